@@ -1,0 +1,26 @@
+# The two commands: `make demo` and `make test`. Both install what is missing
+# (ci/install-deps), configure and build; see README.md.
+BUILD_DIR ?= build
+export BUILD_DIR
+
+.PHONY: all deps build test demo bench clean
+
+all: build
+
+deps:
+	ci/install-deps
+
+build: deps
+	ci/build
+
+test: deps
+	ci/test
+
+demo: build
+	ci/demo
+
+bench: build
+	ci/bench
+
+clean:
+	rm -rf $(BUILD_DIR)
