@@ -1,0 +1,64 @@
+// The build as the tools see it: options, shards, progress, merge.
+//
+// A build of a cell is cut into S shards by Morton prefix of each pair's key
+// space (see shard_plan.h). ComputeShard() computes one shard into a
+// self-describing shard file (bytes); MergeShards() checks a complete set of
+// shard files and merges them into the table content. BuildTable() is both
+// in one process. Whatever S, the thread count or the order shards are
+// computed in, the merged content is the same, byte for byte once written.
+#ifndef CTAB_BUILDER_BUILD_BUILD_API_H_
+#define CTAB_BUILDER_BUILD_BUILD_API_H_
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "builder/config/cell_config.h"
+#include "builder/model/swept_bodies.h"
+#include "common/status.h"
+#include "common/table_content.h"
+
+namespace ctab {
+
+struct BuildOptions {
+  TableOptions table;  // layout, split axes, threshold, symmetry (config, then flags)
+  int threads = 0;     // OpenMP threads; 0 = all cores
+  SweptOptions swept;  // part of the table's meaning: recorded in shard files
+};
+
+struct ShardSpec {
+  uint32_t index = 0;  // K in [0, count)
+  uint32_t count = 1;  // S >= 1
+};
+
+// Receives progress from a running build; implementations must be
+// thread-safe (Add is called from worker threads).
+class ProgressSink {
+ public:
+  virtual ~ProgressSink() = default;
+  virtual void SetTotal(uint64_t units) = 0;  // work units of this shard
+  virtual void Add(uint64_t units) = 0;
+  // Polled by the build; when true the build stops soon with kCancelled.
+  virtual bool Cancelled() const = 0;
+};
+
+// Computes shard `spec` of the build. REQUIRES: config validated.
+// Returns the shard file bytes (shard_file.h), or kCancelled.
+Result<std::string> ComputeShard(const CellConfig& config, const BuildOptions& options,
+                                 ShardSpec spec, ProgressSink* progress = nullptr);
+
+// Merges shard files (their bytes; `names` label them in messages). Refuses
+// a missing, duplicate, foreign (other config or options) or corrupt shard
+// with a clear error.
+Result<TableContent> MergeShards(const std::vector<std::string>& shard_files,
+                                 const std::vector<std::string>& names);
+
+// All shards in this process, then merge. Fills header fields (names,
+// workspaces, hash, version); build_time_unix is set by the caller.
+Result<TableContent> BuildTable(const CellConfig& config, const BuildOptions& options,
+                                ProgressSink* progress = nullptr);
+
+}  // namespace ctab
+
+#endif  // CTAB_BUILDER_BUILD_BUILD_API_H_

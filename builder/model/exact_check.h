@@ -1,0 +1,59 @@
+// The exact collision check of spec Section 4 on one configuration: inverse
+// kinematics, bodies, and the SAT between every body pair of every pair of
+// robots the cell checks. The reference every table is measured against.
+#ifndef CTAB_BUILDER_MODEL_EXACT_CHECK_H_
+#define CTAB_BUILDER_MODEL_EXACT_CHECK_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "builder/config/cell_config.h"
+#include "builder/model/delta_robot.h"
+#include "common/query_text.h"
+#include "common/status.h"
+
+namespace ctab {
+
+struct RobotPair {
+  int a = 0;  // robot indices, a < b
+  int b = 1;
+};
+
+// The pairs a cell checks: the config's explicit list, or for `pairs: auto`
+// every pair whose reach envelopes (swept bodies of the whole workspace,
+// a rigorous bound) overlap. Pair order: lexicographic (a, b).
+std::vector<RobotPair> PlanPairs(const CellConfig& config, const std::vector<DeltaRobot>& robots);
+
+struct ExactAnswer {
+  AnswerKind kind = AnswerKind::kFree;
+  uint64_t pair_mask = 0;     // bit k: pair k of pairs() collides
+  uint64_t outside_mask = 0;  // bit r: robot r's TCP is outside its workspace
+};
+
+class ExactChecker {
+ public:
+  // REQUIRES: config validated.
+  explicit ExactChecker(const CellConfig& config);
+
+  const std::vector<DeltaRobot>& robots() const { return robots_; }
+  const std::vector<RobotPair>& pairs() const { return pairs_; }
+  int robot_count() const { return static_cast<int>(robots_.size()); }
+
+  // tcp: 3 doubles per robot, config order, base frames. Never throws.
+  ExactAnswer Check(const double* tcp) const noexcept;
+  // True if pair k collides at these TCPs (no workspace check).
+  bool PairCollides(int k, const double* tcp) const noexcept;
+
+  // "free", "collision left-right", "outside left", as spec Section 5.
+  std::string Format(const ExactAnswer& answer) const;
+
+ private:
+  CellConfig config_;
+  std::vector<DeltaRobot> robots_;
+  std::vector<RobotPair> pairs_;
+};
+
+}  // namespace ctab
+
+#endif  // CTAB_BUILDER_MODEL_EXACT_CHECK_H_

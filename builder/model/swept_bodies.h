@@ -1,0 +1,44 @@
+// Cell-swept bodies (spec Section 6): for a box of TCPs, one box per body
+// that provably contains that body for every reachable TCP in the box. The
+// argument that makes this a proof is written in swept_bodies.cc.
+#ifndef CTAB_BUILDER_MODEL_SWEPT_BODIES_H_
+#define CTAB_BUILDER_MODEL_SWEPT_BODIES_H_
+
+#include <Eigen/Core>
+
+#include "builder/model/delta_robot.h"
+#include "builder/model/obb.h"
+
+namespace ctab {
+
+// A box of TCPs in a robot's base frame: [lo, hi] per axis, lo <= hi.
+struct TcpBox {
+  Eigen::Vector3d lo;
+  Eigen::Vector3d hi;
+};
+
+// The TCP box of grid cell (i, j, k) of `robot`'s workspace, grown by
+// kCellPad on every side so that it contains every TCP that
+// AxisGrid::CellOf maps to this cell despite rounding.
+TcpBox GridCellBox(const RobotConfig& robot, const std::array<uint32_t, 3>& grid,
+                   const std::array<uint32_t, 3>& cell);
+
+// Rounding guard for cell boxes and swept extents: 1 nm. Every computed
+// quantity is O(1 m) and carries a relative rounding error of a few 1e-16,
+// so 1e-9 m covers it with a margin of about a million.
+inline constexpr double kCellPad = 1e-9;
+
+struct SweptOptions {
+  // The cell box is cut into subdivisions^3 sub-boxes; each gets a rigorous
+  // bound and the result is their union. More is tighter and slower.
+  int subdivisions = 4;
+};
+
+// Fills `out` (in W) with body_count() boxes: out->body[k] contains body k
+// of `robot` for every reachable TCP in `cell`.
+void SweptBodies(const DeltaRobot& robot, const TcpBox& cell, const SweptOptions& options,
+                 BodySet* out);
+
+}  // namespace ctab
+
+#endif  // CTAB_BUILDER_MODEL_SWEPT_BODIES_H_

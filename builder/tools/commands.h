@@ -1,0 +1,19 @@
+// The subcommands of ctab-build. Each lives in its own cmd_<name>.cc and
+// returns the process exit code (0 ok, 1 failure, 2 usage error).
+#ifndef CTAB_BUILDER_TOOLS_COMMANDS_H_
+#define CTAB_BUILDER_TOOLS_COMMANDS_H_
+
+namespace ctab {
+
+struct Command {
+  const char* name;
+  const char* summary;  // one line for `ctab-build --help`
+  int (*run)(int argc, char** argv);  // argv[0] is the command name
+};
+
+// Declarations of every command; the table is in ctab_build_main.cc.
+// (Add yours here and in kCommands, and its file to tools/CMakeLists.txt.)
+
+}  // namespace ctab
+
+#endif  // CTAB_BUILDER_TOOLS_COMMANDS_H_
