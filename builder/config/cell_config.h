@@ -66,6 +66,16 @@ struct TableOptions {
   std::vector<int> split;
 };
 
+// Most tool boxes per robot. Must equal kMaxTools of builder/model/obb.h
+// (the model's fixed-capacity BodySet); config does not depend on the model,
+// so the model side checks static_assert(kMaxConfigTools == kMaxTools).
+inline constexpr int kMaxConfigTools = 8;
+
+// Grid counts per axis: powers of two in [kMinGridCells, kMaxGridCells]
+// (Morton codes of a pair's 6D key use 10 bits per axis).
+inline constexpr uint32_t kMinGridCells = 2;
+inline constexpr uint32_t kMaxGridCells = 1024;
+
 struct CellConfig {
   std::string source;  // file the config came from (for messages)
   std::string cell;
@@ -73,13 +83,22 @@ struct CellConfig {
   std::array<uint32_t, 3> grid{};  // cells per robot axis x, y, z
   TableOptions table;
   bool pairs_auto = true;
-  std::vector<std::pair<int, int>> pairs;  // when !pairs_auto: robot indices, first < second
+  // When !pairs_auto: robot indices, first < second, sorted, no duplicates
+  // (a set of pairs; the order they were written in carries no meaning).
+  std::vector<std::pair<int, int>> pairs;
 };
 
 // Reads, parses and validates a config file (including reachability).
+// Never throws; every failure is a Status (kNotFound/kIoError for the file,
+// kInvalidArgument for its content). Thread-safe (no shared state).
 Result<CellConfig> LoadCellConfig(const std::string& path);
 // The same from text; `source` names it in messages.
 Result<CellConfig> ParseCellConfig(const std::string& yaml_text, const std::string& source);
+
+// Every key path the loader accepts, in the form "robots[].geometry.upper_arm"
+// ("[]" marks a list element). Built from the same tables the loader checks
+// keys against; schemas/cell.schema.json must document exactly these.
+std::vector<std::string> AcceptedConfigKeys();
 
 // A hash of the config's meaning (not its text): two files that parse to the
 // same values hash the same. Covers everything that changes the table
