@@ -1,0 +1,20 @@
+# ctab_builder: sampling, layouts, slice clustering, symmetry, table writer.
+# SuiteSparse (CXSparse) for the slice clustering's S * S^T; Debian ships no
+# CMake package for it in 5.12, so find it by hand.
+find_library(CTAB_CXSPARSE_LIB NAMES cxsparse REQUIRED)
+find_path(CTAB_SUITESPARSE_INCLUDE NAMES suitesparse/cs.h REQUIRED)
+
+add_library(ctab_builder STATIC
+  slice_cluster.cc
+  symmetry.cc
+  monotonicity.cc
+)
+target_include_directories(ctab_builder PRIVATE ${CTAB_SUITESPARSE_INCLUDE})
+target_link_libraries(ctab_builder PUBLIC ctab_model ctab_config ctab_common
+  PRIVATE ${CTAB_CXSPARSE_LIB})
+
+# The table writer (runtime engineer): ctab_common and the standard library
+# only, so runtime tests and tools can write tables without the builder's
+# dependencies. ctab_builder users get it through ctab_table_writer.
+add_library(ctab_table_writer STATIC table_writer.cc)
+target_link_libraries(ctab_table_writer PUBLIC ctab_common)

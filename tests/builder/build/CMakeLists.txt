@@ -1,0 +1,1 @@
+ctab_add_test(slice_cluster_test SOURCES slice_cluster_test.cc LIBS ctab_builder)
