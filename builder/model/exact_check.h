@@ -15,6 +15,10 @@
 
 namespace ctab {
 
+// Robots whose bodies Check() keeps on the stack (bigger cells recompute
+// bodies per pair). Masks are 64 bits: at most 64 robots and 64 pairs.
+inline constexpr int kMaxCachedRobots = 12;
+
 struct RobotPair {
   int a = 0;  // robot indices, a < b
   int b = 1;
@@ -29,6 +33,10 @@ struct ExactAnswer {
   AnswerKind kind = AnswerKind::kFree;
   uint64_t pair_mask = 0;     // bit k: pair k of pairs() collides
   uint64_t outside_mask = 0;  // bit r: robot r's TCP is outside its workspace
+  // kInvalid answers only: bit r: robot r's TCP is inside its workspace but
+  // not reachable (the loader checks corners and grid corners, not every
+  // point). kInvalid with no bit set: a non-finite coordinate.
+  uint64_t unreachable_mask = 0;
 };
 
 class ExactChecker {
@@ -41,11 +49,17 @@ class ExactChecker {
   int robot_count() const { return static_cast<int>(robots_.size()); }
 
   // tcp: 3 doubles per robot, config order, base frames. Never throws.
+  // Precedence: a non-finite coordinate (kInvalid), then any TCP outside its
+  // closed workspace box (kOutside, every such robot listed), then an
+  // unreachable TCP (kInvalid), then kCollision / kFree.
+  // Allocates nothing for up to kMaxCachedRobots robots.
   ExactAnswer Check(const double* tcp) const noexcept;
-  // True if pair k collides at these TCPs (no workspace check).
+  // True if pair k collides at these TCPs (no workspace check; false if
+  // either TCP is unreachable: no bodies).
   bool PairCollides(int k, const double* tcp) const noexcept;
 
-  // "free", "collision left-right", "outside left", as spec Section 5.
+  // "free", "collision left-right", "outside left", "invalid <reason>", as
+  // spec Section 5.
   std::string Format(const ExactAnswer& answer) const;
 
  private:

@@ -1,0 +1,187 @@
+#include "builder/model/exact_check.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "builder/model/sat.h"
+#include "builder/model/swept_bodies.h"
+#include "common/grid.h"
+
+namespace ctab {
+namespace {
+
+// The reach envelope is the union over a coarse grid of sub-boxes of the
+// workspace; 4 per axis (64 boxes, each with 2^3 sub-boxes) is a fraction
+// of a millisecond per robot and much tighter than one box.
+constexpr int kEnvelopeCells = 4;
+constexpr int kEnvelopeSubdivisions = 2;
+
+// An AABB in W that contains every body of `robot` for every reachable TCP
+// of its workspace: the union of the AABBs of its swept bodies (each of
+// which contains the bodies over its sub-box, swept_bodies.cc), grown by
+// kCellPad to cover the rounding of BoundsOf.
+Aabb ReachEnvelope(const DeltaRobot& robot) {
+  const std::array<uint32_t, 3> grid = {kEnvelopeCells, kEnvelopeCells, kEnvelopeCells};
+  Aabb env;
+  SweptOptions options;
+  options.subdivisions = kEnvelopeSubdivisions;
+  BodySet swept;
+  for (uint32_t i = 0; i < grid[0]; ++i) {
+    for (uint32_t j = 0; j < grid[1]; ++j) {
+      for (uint32_t k = 0; k < grid[2]; ++k) {
+        // GridCellBox's cells cover the closed workspace box (their edges
+        // are the same doubles and the outer edges are min and max, padded).
+        const TcpBox box = GridCellBox(robot.config(), grid, {i, j, k});
+        SweptBodies(robot, box, options, &swept);
+        for (int b = 0; b < swept.count; ++b) env.Extend(BoundsOf(swept.body[b]));
+      }
+    }
+  }
+  env.lo.array() -= kCellPad;
+  env.hi.array() += kCellPad;
+  return env;
+}
+
+bool Collides(const BodySet& a, const BodySet& b) {
+  for (int i = 0; i < a.count; ++i) {
+    for (int j = 0; j < b.count; ++j) {
+      if (ObbOverlap(a.body[i], b.body[j])) return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+std::vector<RobotPair> PlanPairs(const CellConfig& config, const std::vector<DeltaRobot>& robots) {
+  std::vector<RobotPair> pairs;
+  const int n = static_cast<int>(robots.size());
+  if (!config.pairs_auto) {
+    for (const auto& [a, b] : config.pairs) {
+      if (a < 0 || b < 0 || a >= n || b >= n || a == b) continue;  // validated by the loader
+      pairs.push_back(RobotPair{std::min(a, b), std::max(a, b)});
+    }
+    std::sort(pairs.begin(), pairs.end(),
+              [](const RobotPair& x, const RobotPair& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+    pairs.erase(std::unique(pairs.begin(), pairs.end(),
+                            [](const RobotPair& x, const RobotPair& y) { return x.a == y.a && x.b == y.b; }),
+                pairs.end());
+    return pairs;
+  }
+  std::vector<Aabb> envelopes;
+  envelopes.reserve(n);
+  for (const DeltaRobot& robot : robots) envelopes.push_back(ReachEnvelope(robot));
+  // Dropping a pair is safe only because the envelopes are proven (they
+  // contain every body at every reachable TCP): disjoint envelopes mean the
+  // two robots can never touch.
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) {
+      if (envelopes[a].Overlaps(envelopes[b])) pairs.push_back(RobotPair{a, b});
+    }
+  }
+  return pairs;
+}
+
+ExactChecker::ExactChecker(const CellConfig& config) : config_(config) {
+  robots_.reserve(config_.robots.size());
+  for (const RobotConfig& r : config_.robots) robots_.emplace_back(r);
+  pairs_ = PlanPairs(config_, robots_);
+  if (pairs_.size() > 64) pairs_.resize(64);  // pair_mask is 64 bits (see header)
+}
+
+bool ExactChecker::PairCollides(int k, const double* tcp) const noexcept {
+  const RobotPair& pair = pairs_[k];
+  BodySet a, b;
+  if (!robots_[pair.a].Bodies(Eigen::Vector3d(tcp[3 * pair.a], tcp[3 * pair.a + 1], tcp[3 * pair.a + 2]), &a)) {
+    return false;
+  }
+  if (!robots_[pair.b].Bodies(Eigen::Vector3d(tcp[3 * pair.b], tcp[3 * pair.b + 1], tcp[3 * pair.b + 2]), &b)) {
+    return false;
+  }
+  return Collides(a, b);
+}
+
+ExactAnswer ExactChecker::Check(const double* tcp) const noexcept {
+  ExactAnswer answer;
+  const int n = robot_count();
+  for (int i = 0; i < 3 * n; ++i) {
+    if (!std::isfinite(tcp[i])) {
+      answer.kind = AnswerKind::kInvalid;
+      return answer;
+    }
+  }
+  for (int r = 0; r < n && r < 64; ++r) {
+    const WorkspaceBox& ws = robots_[r].config().workspace;
+    for (int k = 0; k < 3; ++k) {
+      // AxisGrid::Contains is the closed-box test the tables use.
+      const AxisGrid axis(ws.min[k], ws.max[k], config_.grid[k]);
+      if (!axis.Contains(tcp[3 * r + k])) answer.outside_mask |= uint64_t{1} << r;
+    }
+  }
+  if (answer.outside_mask != 0) {
+    answer.kind = AnswerKind::kOutside;
+    return answer;
+  }
+  if (n <= kMaxCachedRobots) {
+    std::array<BodySet, kMaxCachedRobots> bodies;
+    for (int r = 0; r < n; ++r) {
+      if (!robots_[r].Bodies(Eigen::Vector3d(tcp[3 * r], tcp[3 * r + 1], tcp[3 * r + 2]), &bodies[r])) {
+        answer.unreachable_mask |= uint64_t{1} << r;
+      }
+    }
+    if (answer.unreachable_mask != 0) {
+      answer.kind = AnswerKind::kInvalid;
+      return answer;
+    }
+    for (size_t k = 0; k < pairs_.size(); ++k) {
+      if (Collides(bodies[pairs_[k].a], bodies[pairs_[k].b])) answer.pair_mask |= uint64_t{1} << k;
+    }
+  } else {
+    Eigen::Vector3d theta;
+    for (int r = 0; r < n && r < 64; ++r) {
+      if (!robots_[r].InverseKinematics(Eigen::Vector3d(tcp[3 * r], tcp[3 * r + 1], tcp[3 * r + 2]), &theta)) {
+        answer.unreachable_mask |= uint64_t{1} << r;
+      }
+    }
+    if (answer.unreachable_mask != 0) {
+      answer.kind = AnswerKind::kInvalid;
+      return answer;
+    }
+    for (size_t k = 0; k < pairs_.size(); ++k) {
+      if (PairCollides(static_cast<int>(k), tcp)) answer.pair_mask |= uint64_t{1} << k;
+    }
+  }
+  answer.kind = answer.pair_mask != 0 ? AnswerKind::kCollision : AnswerKind::kFree;
+  return answer;
+}
+
+std::string ExactChecker::Format(const ExactAnswer& answer) const {
+  std::vector<std::string> names;
+  switch (answer.kind) {
+    case AnswerKind::kFree:
+      return FormatAnswer(AnswerKind::kFree, names);
+    case AnswerKind::kCollision:
+      for (size_t k = 0; k < pairs_.size(); ++k) {
+        if (answer.pair_mask >> k & 1) {
+          names.push_back(robots_[pairs_[k].a].name() + "-" + robots_[pairs_[k].b].name());
+        }
+      }
+      return FormatAnswer(AnswerKind::kCollision, names);
+    case AnswerKind::kOutside:
+      for (int r = 0; r < robot_count() && r < 64; ++r) {
+        if (answer.outside_mask >> r & 1) names.push_back(robots_[r].name());
+      }
+      return FormatAnswer(AnswerKind::kOutside, names);
+    case AnswerKind::kInvalid:
+      break;
+  }
+  if (answer.unreachable_mask == 0) return FormatAnswer(AnswerKind::kInvalid, names, "non-finite TCP");
+  std::string reason = "unreachable";
+  for (int r = 0; r < robot_count() && r < 64; ++r) {
+    if (answer.unreachable_mask >> r & 1) reason += " " + robots_[r].name();
+  }
+  return FormatAnswer(AnswerKind::kInvalid, names, reason);
+}
+
+}  // namespace ctab

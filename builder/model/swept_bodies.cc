@@ -1,0 +1,429 @@
+// Cell-swept bodies: the argument.
+//
+// Notation as in spec Sections 2 and 3, everything in the base frame B; the
+// finished boxes are mapped to W by the rigid X_WB, which preserves
+// containment. Let C be the TCP box (a grid cell grown by kCellPad) and p any
+// REACHABLE TCP in C. We build, per body, a box that contains the body at p.
+//
+// (1) Split. C is cut into k^3 sub-boxes Q (k = SweptOptions::subdivisions)
+//     whose union is C (shared edges are the same doubles, the last edge is
+//     C's own upper bound). A box containing the body for every p in every Q
+//     contains it for every p in C.
+//
+// (2) Elbow angle of arm i over Q. With d = p + (plate_radius - base_radius)
+//     e_i, the numbers a = d.e_i, b = d.z, c = d.t_i are affine in p, so their
+//     ranges over Q are the exact intervals of projecting Q; (e_i, z, t_i) is
+//     orthonormal, so |d|^2 = a^2 + b^2 + c^2, and interval arithmetic on
+//     K = (|d|^2 + l1^2 - l2^2) / (2 l1) and rho = sqrt(a^2 + b^2) gives
+//     intervals that contain K(p) and rho(p) for every p in Q (the product of
+//     the a, b, c intervals is a superset of their joint range). If rho > 0 on
+//     Q, K/rho lies in [K]/[rho]. A reachable p has |K/rho| <= 1, so
+//     intersecting with [-1, 1] loses no reachable p; if the intersection is
+//     empty no p of Q is reachable and Q has no bodies at all. acos is
+//     decreasing, so acos(K/rho) in [acos(hi), acos(lo)]. The angle
+//     psi = atan2(b, a) over the rectangle [a] x [b]: a closed convex set
+//     that misses the origin lies in an open half-plane through it, so its
+//     directions form an arc shorter than pi containing the direction of the
+//     rectangle's centre, and the arc's ends are directions of corners. We
+//     measure each corner's angle relative to the centre's (atan2 of cross
+//     and dot: in (-pi, pi) and never near its branch cut, since the arc is
+//     shorter than pi) and take min and max. If the rectangle contains the origin we use the whole
+//     circle. Then th = -psi - acos(K/rho) lies, modulo 2 pi, in
+//     [-psi_hi - acos_hi, -psi_lo - acos_lo]; only th mod 2 pi matters for
+//     the elbow position.
+//     Rounding: every interval operation (+, *, /, sqrt, squares and the box
+//     projection) rounds its bounds outward (Down/Up below step at least one
+//     ulp beyond the correctly rounded IEEE result), so the intervals are
+//     rigorous. atan2, acos, cos and sin come from libm, accurate to a few
+//     ulp (glibc documents <= 2 ulp for these); angles are <= 2 pi, so an ulp
+//     is <= 8.9e-16 rad and the few evaluations that enter one endpoint err by
+//     < 1e-14 rad. kAngleMargin = 4e-12 rad widens each endpoint by 400 times
+//     that. It moves the elbow by at most l1 * 4e-12 m, which is negligible.
+//
+// (3) Supports. For a direction w, the support h_X(w) = max_{x in X} w.x.
+//     - Elbow: E_i(p) lies on the arc A_i + l1 (cos th e_i - sin th z),
+//       th in [th_lo, th_hi]. Its support is
+//       w.A_i + l1 max_th (alpha cos th - beta sin th), alpha = w.e_i,
+//       beta = w.z; the function is R cos(th - th*), R = hypot(alpha, beta),
+//       so the maximum over the interval is R if th* lies in it (mod 2 pi;
+//       tested as f(mid) >= R cos(half width), with a tolerance that only
+//       admits more) and the larger endpoint value otherwise.
+//     - Plate joint: P_i(p) = p + plate_radius e_i ranges over the box
+//       Q + plate_radius e_i, whose support is the box support.
+//
+// (4) The lower-arm box at p (spec Section 3) is the Minkowski sum of the
+//     segment [E, P] (centre (E+P)/2, half length L/2 along u), the rectangle
+//     {alpha u + beta v : |alpha| <= (w/2)|tu|, |beta| <= (w/2) sqrt(1-tu^2)}
+//     and the cube of half size r in the frame (u, v, n). Its support in a
+//     unit direction d is therefore
+//       max(d.E, d.P) + (w/2)(|tu| |d.u| + sqrt(1-tu^2) |d.v|)
+//                     + r (|d.u| + |d.v| + |d.n|).
+//     Over p in Q: max(d.E, d.P) <= max(h_arc(d), h_Pbox(d)) (every point of
+//     the segment is a convex combination of an E and a P, and the support
+//     of a convex combination is at most the max of the supports). For the
+//     other terms we bound, over Q, intervals of:
+//       w.u for any w: u = (P - E)/L, so w.u lies in
+//         [(-h_Pbox(-w) - h_arc(w)) / L, (h_Pbox(w) + h_arc(-w)) / L]
+//         (the support of the Minkowski difference Pbox - arc), and in
+//         [-|w|, |w|] since |u| = 1;
+//       tu = t.u (w = t above; it is exactly t.p / L);
+//       d.v = (d.t - tu (d.u)) / sqrt(1 - tu^2)  (v = (t - tu u)/sqrt(1-tu^2));
+//       d.n = u.(t x d) / sqrt(1 - tu^2)        (n = u x v = u x t / sqrt(..));
+//     by interval arithmetic, then tightened with (d.u)^2 + (d.v)^2 + (d.n)^2
+//     = 1, and the rectangle term also by Cauchy-Schwarz:
+//     |tu||d.u| + sqrt(1-tu^2)|d.v| <= sqrt((d.u)^2 + (d.v)^2)
+//     = sqrt(1 - (d.n)^2). Upper bounds of products of non-negative factors
+//     are products of upper bounds. The sum is an upper bound of the body's
+//     support in d for every reachable p in Q.
+//
+// (5) The swept box of arm i uses fixed axes a_1, a_2, a_3 (the exact box's
+//     axes at the cell centre, Gram-Schmidt orthonormalised). For each of the
+//     six directions +-a_k the maximum over the sub-boxes of the bound in (4)
+//     bounds the support of the body over C. A convex body lies in the slab
+//     {x : -h(-a_k) <= a_k.x <= h(a_k)} of each axis, so in the box that is the
+//     intersection of the three slabs; that box is the swept body.
+//     It is then grown by kCellPad on every axis, which absorbs the rounding
+//     of the support evaluations, of the box's own centre and extents, and of
+//     the exact body a caller computes (all O(1e-15) m at the O(1) m scale of
+//     a cell).
+//
+// (6) Tools translate with the TCP and do not rotate: the union of
+//     {p + c + s : |s_k| <= h_k} over p in C is exactly the box with centre
+//     mid(C) + c and half extents h + half(C); grown by kCellPad.
+//
+// Tightness: every interval above over-estimates a first-order quantity by
+// a bounded factor, so the excess shrinks linearly with the sub-box size;
+// what remains as k grows is the swing of the box's axes over the cell.
+#include "builder/model/swept_bodies.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "common/grid.h"
+
+namespace ctab {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// See (2) above: covers libm's error in atan2/acos with a factor of ~400.
+constexpr double kAngleMargin = 4e-12;
+
+// Outward rounding of a correctly rounded IEEE result y: the exact value
+// lies within half an ulp of y, and ulp(y) <= 2^-52 |y|; subtracting
+// 4.5e-16 |y| (about 2 ulp) and rounding moves at least 1.5 ulp down. The
+// 1e-300 covers results near zero and subnormals.
+inline double Down(double y) { return y - (std::abs(y) * 4.5e-16 + 1e-300); }
+inline double Up(double y) { return y + (std::abs(y) * 4.5e-16 + 1e-300); }
+
+struct Iv {
+  double lo, hi;
+};
+
+inline Iv Add(Iv x, Iv y) { return {Down(x.lo + y.lo), Up(x.hi + y.hi)}; }
+inline Iv Sub(Iv x, Iv y) { return {Down(x.lo - y.hi), Up(x.hi - y.lo)}; }
+inline Iv Mul(Iv x, Iv y) {
+  const double p1 = x.lo * y.lo, p2 = x.lo * y.hi, p3 = x.hi * y.lo, p4 = x.hi * y.hi;
+  return {Down(std::min(std::min(p1, p2), std::min(p3, p4))),
+          Up(std::max(std::max(p1, p2), std::max(p3, p4)))};
+}
+// REQUIRES: y.lo > 0.
+inline Iv Div(Iv x, Iv y) {
+  const double q1 = x.lo / y.lo, q2 = x.lo / y.hi, q3 = x.hi / y.lo, q4 = x.hi / y.hi;
+  return {Down(std::min(std::min(q1, q2), std::min(q3, q4))),
+          Up(std::max(std::max(q1, q2), std::max(q3, q4)))};
+}
+inline Iv Sqr(Iv x) {
+  if (x.lo >= 0) return {Down(x.lo * x.lo), Up(x.hi * x.hi)};
+  if (x.hi <= 0) return {Down(x.hi * x.hi), Up(x.lo * x.lo)};
+  return {0.0, Up(std::max(x.lo * x.lo, x.hi * x.hi))};
+}
+inline Iv Sqrt(Iv x) {
+  return {std::max(0.0, Down(std::sqrt(std::max(0.0, x.lo)))), Up(std::sqrt(std::max(0.0, x.hi)))};
+}
+inline Iv Clip(Iv x, double lo, double hi) { return {std::max(x.lo, lo), std::min(x.hi, hi)}; }
+inline double AbsMax(Iv x) { return std::max(std::abs(x.lo), std::abs(x.hi)); }
+// min over the interval of x^2 (0 if it contains 0).
+inline double SqrMin(Iv x) {
+  if (x.lo > 0) return x.lo * x.lo;
+  if (x.hi < 0) return x.hi * x.hi;
+  return 0.0;
+}
+// Rounded down: a lower bound of a square may be used to make an upper
+// bound sqrt(1 - ...) smaller only if it is itself rounded down.
+inline double SqrMinDown(Iv x) { return Down(SqrMin(x)); }
+
+// The range of w . p over the box [lo, hi], rounded outward.
+inline Iv Project(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eigen::Vector3d& w) {
+  Iv s{0.0, 0.0};
+  for (int k = 0; k < 3; ++k) {
+    const double x = w[k] * lo[k], y = w[k] * hi[k];
+    s = Add(s, Iv{Down(std::min(x, y)), Up(std::max(x, y))});
+  }
+  return s;
+}
+
+// What one arm needs over one sub-box.
+struct ArmOverBox {
+  // Elbow arc angles [lo, hi] (full: the whole circle).
+  bool full = false;
+  double cos_lo = 1, sin_lo = 0, cos_hi = 1, sin_hi = 0;
+  double cos_mid = 1, sin_mid = 0, cos_half = 1;
+  Iv tu{0, 0};  // t_i . u
+  Iv s{1, 1};   // sqrt(1 - tu^2)
+};
+
+// Computes the elbow-angle interval of arm i over [lo, hi] (step (2)); false
+// if no TCP of the box is reachable for this arm.
+bool ElbowInterval(const DeltaRobot& robot, int i, const Eigen::Vector3d& lo,
+                   const Eigen::Vector3d& hi, ArmOverBox* out) {
+  const DeltaGeometry& g = robot.config().geometry;
+  const Eigen::Vector3d& e = robot.e(i);
+  const Eigen::Vector3d& t = robot.t(i);
+  const Iv offset{g.plate_radius - g.base_radius, g.plate_radius - g.base_radius};
+  // plate_radius - base_radius is one rounded subtraction: widen it.
+  const Iv c_off{Down(offset.lo), Up(offset.hi)};
+  const Iv a = Add(Project(lo, hi, e), c_off);
+  const Iv b{lo.z(), hi.z()};
+  const Iv c = Project(lo, hi, t);
+  const Iv ab2 = Add(Sqr(a), Sqr(b));
+  const Iv d2 = Add(ab2, Sqr(c));
+  const Iv l1{g.upper_arm, g.upper_arm}, l2{g.lower_arm, g.lower_arm};
+  const Iv kappa = Sub(Sqr(l1), Sqr(l2));
+  const Iv K = Div(Add(d2, kappa), Iv{2.0 * g.upper_arm, 2.0 * g.upper_arm});  // 2x is exact
+  const Iv rho = Sqrt(ab2);
+  Iv ratio{-kInf, kInf};
+  if (rho.lo > 0) ratio = Div(K, rho);
+  if (ratio.lo > 1.0 || ratio.hi < -1.0) return false;  // no reachable p in the box
+  ratio = Clip(ratio, -1.0, 1.0);
+  const double acos_lo = std::acos(ratio.hi);
+  const double acos_hi = std::acos(ratio.lo);
+
+  // t . u = (t . p) / L exactly (t is orthogonal to e_i, z and A_i).
+  out->tu = Div(c, Iv{g.lower_arm, g.lower_arm});
+  out->tu = Clip(out->tu, -1.0, 1.0);
+  out->s = Sqrt(Sub(Iv{1.0, 1.0}, Sqr(out->tu)));
+
+  const bool origin_inside = a.lo <= 0 && 0 <= a.hi && b.lo <= 0 && 0 <= b.hi;
+  if (origin_inside) {
+    out->full = true;
+    return true;
+  }
+  const double ac = 0.5 * (a.lo + a.hi), bc = 0.5 * (b.lo + b.hi);
+  const double psi_c = std::atan2(bc, ac);
+  double dmin = kInf, dmax = -kInf;
+  const double ca[2] = {a.lo, a.hi}, cb[2] = {b.lo, b.hi};
+  for (double ak : ca) {
+    for (double bk : cb) {
+      const double delta = std::atan2(ac * bk - bc * ak, ac * ak + bc * bk);
+      dmin = std::min(dmin, delta);
+      dmax = std::max(dmax, delta);
+    }
+  }
+  const double th_lo = -(psi_c + dmax) - acos_hi - kAngleMargin;
+  const double th_hi = -(psi_c + dmin) - acos_lo + kAngleMargin;
+  const double half_width = 0.5 * (th_hi - th_lo);
+  if (!(half_width < kPi)) {
+    out->full = true;
+    return true;
+  }
+  const double mid = 0.5 * (th_lo + th_hi);
+  out->full = false;
+  out->cos_lo = std::cos(th_lo);
+  out->sin_lo = std::sin(th_lo);
+  out->cos_hi = std::cos(th_hi);
+  out->sin_hi = std::sin(th_hi);
+  out->cos_mid = std::cos(mid);
+  out->sin_mid = std::sin(mid);
+  out->cos_half = std::cos(half_width);
+  return true;
+}
+
+// Support of the elbow arc of arm i in direction w (step (3)).
+inline double ArcSupport(const DeltaRobot& robot, int i, const ArmOverBox& arm,
+                         const Eigen::Vector3d& w) {
+  const double l1 = robot.config().geometry.upper_arm;
+  const double alpha = w.dot(robot.e(i)), beta = w.z();
+  const double R = std::hypot(alpha, beta);
+  const double base = w.dot(robot.actuator_point_B(i));
+  if (arm.full) return base + l1 * R;
+  // f(mid) >= R cos(half width) <=> the maximiser lies in the interval;
+  // the 1e-12 R tolerance only admits more (R is the largest value anyway).
+  const double f_mid = alpha * arm.cos_mid - beta * arm.sin_mid;
+  if (f_mid >= R * arm.cos_half - 1e-12 * R) return base + l1 * R;
+  const double f_lo = alpha * arm.cos_lo - beta * arm.sin_lo;
+  const double f_hi = alpha * arm.cos_hi - beta * arm.sin_hi;
+  return base + l1 * std::max(f_lo, f_hi);
+}
+
+// Support of the plate-joint box Q + plate_radius e_i in direction w.
+inline double PlateSupport(const DeltaRobot& robot, int i, const Eigen::Vector3d& lo,
+                           const Eigen::Vector3d& hi, const Eigen::Vector3d& w) {
+  double s = robot.config().geometry.plate_radius * w.dot(robot.e(i));
+  for (int k = 0; k < 3; ++k) s += std::max(w[k] * lo[k], w[k] * hi[k]);
+  return s;
+}
+
+// Interval of w . u over the sub-box (step (4)).
+inline Iv DotU(const DeltaRobot& robot, int i, const ArmOverBox& arm, const Eigen::Vector3d& lo,
+               const Eigen::Vector3d& hi, const Eigen::Vector3d& w) {
+  const double L = robot.config().geometry.lower_arm;
+  const double up = (PlateSupport(robot, i, lo, hi, w) + ArcSupport(robot, i, arm, -w)) / L;
+  const double dn = (-PlateSupport(robot, i, lo, hi, -w) - ArcSupport(robot, i, arm, w)) / L;
+  const double norm = w.norm();
+  // These supports are not rounded outward; their O(1e-16) error is
+  // absorbed by the 1e-12 margin here (it only widens the interval).
+  return Clip(Iv{dn - 1e-12, up + 1e-12}, -norm - 1e-12, norm + 1e-12);
+}
+
+// Upper bound over the sub-box of the lower-arm body's support in the unit
+// direction d (step (4)).
+double LowerArmSupportBound(const DeltaRobot& robot, int i, const ArmOverBox& arm,
+                            const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+                            const Eigen::Vector3d& d) {
+  const DeltaGeometry& g = robot.config().geometry;
+  const double half_w = 0.5 * g.lower_arm_width, r = g.rod_radius;
+  const double seg = std::max(ArcSupport(robot, i, arm, d), PlateSupport(robot, i, lo, hi, d));
+  // A unit vector's components along an orthonormal frame: each <= 1 (plus
+  // rounding of |d|, which is 1 to ~1e-16).
+  constexpr double kOne = 1.0 + 1e-12;
+  Iv du = DotU(robot, i, arm, lo, hi, d);
+  Iv dv{-kOne, kOne}, dn{-kOne, kOne};
+  if (arm.s.lo > 0) {
+    const Eigen::Vector3d& t = robot.t(i);
+    const double dt = d.dot(t);
+    const Iv num = Sub(Iv{Down(dt), Up(dt)}, Mul(arm.tu, du));
+    dv = Clip(Div(num, arm.s), -kOne, kOne);
+    const Eigen::Vector3d txd = t.cross(d);
+    dn = Clip(Div(DotU(robot, i, arm, lo, hi, txd), arm.s), -kOne, kOne);
+  }
+  // (d.u)^2 + (d.v)^2 + (d.n)^2 = |d|^2 <= kOne^2.
+  const double one2 = kOne * kOne;
+  const double mu = std::min(AbsMax(du), std::sqrt(std::max(0.0, one2 - SqrMinDown(dv) - SqrMinDown(dn))));
+  const double mv = std::min(AbsMax(dv), std::sqrt(std::max(0.0, one2 - SqrMinDown(du) - SqrMinDown(dn))));
+  const double mn = std::min(AbsMax(dn), std::sqrt(std::max(0.0, one2 - SqrMinDown(du) - SqrMinDown(dv))));
+  const double rect = half_w * std::min(AbsMax(arm.tu) * mu + arm.s.hi * mv,
+                                        std::sqrt(std::max(0.0, one2 - SqrMinDown(dn))));
+  return seg + rect + r * (mu + mv + mn);
+}
+
+// Orthonormal, right-handed axes of the exact lower-arm boxes at a
+// reachable TCP of [lo, hi] (the centre, else a sub-box centre), else B's.
+// Any axes give a valid swept box (step (5)); these make it tight.
+void ReferenceAxes(const DeltaRobot& robot, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+                   int k, Eigen::Matrix3d axes[3]) {
+  BodySet bodies;
+  bool ok = robot.Bodies_B(0.5 * (lo + hi), &bodies);
+  for (int s = 0; !ok && s < k * k * k; ++s) {
+    const Eigen::Vector3d f((s % k + 0.5) / k, ((s / k) % k + 0.5) / k, (s / (k * k) + 0.5) / k);
+    ok = robot.Bodies_B(lo + (hi - lo).cwiseProduct(f), &bodies);
+  }
+  for (int i = 0; i < 3; ++i) {
+    if (!ok) {
+      axes[i].setIdentity();
+      continue;
+    }
+    const Eigen::Matrix3d& ax = bodies.body[i].axes;
+    const Eigen::Vector3d u = ax.col(0).normalized();
+    const Eigen::Vector3d v = (ax.col(1) - u.dot(ax.col(1)) * u).normalized();
+    axes[i].col(0) = u;
+    axes[i].col(1) = v;
+    axes[i].col(2) = u.cross(v);
+  }
+}
+
+}  // namespace
+
+TcpBox GridCellBox(const RobotConfig& robot, const std::array<uint32_t, 3>& grid,
+                   const std::array<uint32_t, 3>& cell) {
+  TcpBox box;
+  for (int k = 0; k < 3; ++k) {
+    const AxisGrid axis(robot.workspace.min[k], robot.workspace.max[k], grid[k]);
+    box.lo[k] = axis.lower(cell[k]) - kCellPad;
+    box.hi[k] = axis.upper(cell[k]) + kCellPad;
+  }
+  return box;
+}
+
+void SweptBodies(const DeltaRobot& robot, const TcpBox& cell, const SweptOptions& options,
+                 BodySet* out) {
+  const int k = std::max(1, options.subdivisions);
+  const Eigen::Vector3d& lo = cell.lo;
+  const Eigen::Vector3d& hi = cell.hi;
+
+  Eigen::Matrix3d axes[3];
+  // h[i][2 * j + s]: support bound of arm i in direction (s ? -1 : +1) axis j.
+  double h[3][6];
+  bool any[3] = {false, false, false};
+  ReferenceAxes(robot, lo, hi, k, axes);
+  for (int i = 0; i < 3; ++i) {
+    for (double& x : h[i]) x = -kInf;
+  }
+
+  // Sub-box edges: index 0 is lo, index k is hi (exactly), shared between
+  // neighbours, so the sub-boxes cover the cell.
+  auto edge = [&](int axis, int j) {
+    if (j == 0) return lo[axis];
+    if (j == k) return hi[axis];
+    return lo[axis] + (hi[axis] - lo[axis]) * (static_cast<double>(j) / k);
+  };
+  for (int sx = 0; sx < k; ++sx) {
+    for (int sy = 0; sy < k; ++sy) {
+      for (int sz = 0; sz < k; ++sz) {
+        const Eigen::Vector3d qlo(edge(0, sx), edge(1, sy), edge(2, sz));
+        const Eigen::Vector3d qhi(edge(0, sx + 1), edge(1, sy + 1), edge(2, sz + 1));
+        ArmOverBox arm[3];
+        bool reachable = true;
+        for (int i = 0; i < 3 && reachable; ++i) {
+          reachable = ElbowInterval(robot, i, qlo, qhi, &arm[i]);
+        }
+        // A TCP is reachable only if all three arms are: if one arm has no
+        // reachable TCP in Q, Q contributes no body.
+        if (!reachable) continue;
+        for (int i = 0; i < 3; ++i) {
+          any[i] = true;
+          for (int j = 0; j < 3; ++j) {
+            const Eigen::Vector3d d = axes[i].col(j);
+            h[i][2 * j] = std::max(h[i][2 * j], LowerArmSupportBound(robot, i, arm[i], qlo, qhi, d));
+            h[i][2 * j + 1] =
+                std::max(h[i][2 * j + 1], LowerArmSupportBound(robot, i, arm[i], qlo, qhi, -d));
+          }
+        }
+      }
+    }
+  }
+
+  for (int i = 0; i < 3; ++i) {
+    Obb box_B;
+    box_B.axes = axes[i];
+    if (!any[i]) {
+      // No reachable TCP in the cell: no body to contain. A point box at the
+      // cell centre keeps the set well formed.
+      box_B.center = 0.5 * (lo + hi);
+      box_B.half.setZero();
+    } else {
+      box_B.center.setZero();
+      for (int j = 0; j < 3; ++j) {
+        const double plus = h[i][2 * j], minus = h[i][2 * j + 1];
+        box_B.center += 0.5 * (plus - minus) * axes[i].col(j);
+        box_B.half[j] = 0.5 * (plus + minus) + kCellPad;
+      }
+    }
+    out->body[i] = robot.ToWorld(box_B);
+  }
+  int b = 3;
+  const Eigen::Vector3d mid = 0.5 * (lo + hi), grow = 0.5 * (hi - lo);
+  for (const ToolBox& tool : robot.config().tools) {
+    if (b >= kMaxBodies) break;
+    Obb box_B;
+    box_B.center = mid + Eigen::Vector3d(tool.center[0], tool.center[1], tool.center[2]);
+    box_B.half = Eigen::Vector3d(tool.half_extents[0], tool.half_extents[1], tool.half_extents[2]) +
+                 grow + Eigen::Vector3d::Constant(kCellPad);
+    out->body[b++] = robot.ToWorld(box_B);
+  }
+  out->count = b;
+}
+
+}  // namespace ctab
