@@ -152,19 +152,20 @@ class Parser {
   Status ReadScalarText(const YAML::Node& n, const std::string& path, const char* what,
                         std::string* out) const;
   Status ReadName(const YAML::Node& n, const std::string& path, std::string* out) const;
-  Status ReadVec3(const YAML::Node& n, const std::string& path, std::array<double, 3>* out,
+  // Errors about a whole value (wrong type or size) point at its key's line:
+  // a block collection's own mark is its first element, a line later.
+  Status ReadVec3(const Entry& e, const std::string& path, std::array<double, 3>* out,
                   std::array<YAML::Node, 3>* elems) const;
   Status ReadRobot(const YAML::Node& n, const std::string& path, RobotConfig* robot,
                    YAML::Node* workspace_node) const;
   Status ReadGeometry(const YAML::Node& n, const std::string& path, DeltaGeometry* g) const;
-  Status ReadTools(const YAML::Node& n, const std::string& path,
-                   std::vector<ToolBox>* tools) const;
+  Status ReadTools(const Entry& e, const std::string& path, std::vector<ToolBox>* tools) const;
   Status ReadMount(const YAML::Node& n, const std::string& path, Mount* mount) const;
   Status ReadWorkspace(const YAML::Node& n, const std::string& path, WorkspaceBox* ws) const;
   Status ReadGrid(const YAML::Node& n, const std::string& path,
                   std::array<uint32_t, 3>* grid) const;
   Status ReadTable(const YAML::Node& n, const std::string& path, TableOptions* table) const;
-  Status ReadPairs(const YAML::Node& n, const std::string& path, CellConfig* config) const;
+  Status ReadPairs(const Entry& e, const std::string& path, CellConfig* config) const;
   Status CheckReachable(const RobotConfig& robot, const std::array<uint32_t, 3>& grid,
                         const YAML::Node& workspace_node, const std::string& path) const;
 
@@ -299,10 +300,11 @@ Status Parser::ReadName(const YAML::Node& n, const std::string& path, std::strin
   return Status::Ok();
 }
 
-Status Parser::ReadVec3(const YAML::Node& n, const std::string& path, std::array<double, 3>* out,
+Status Parser::ReadVec3(const Entry& entry, const std::string& path, std::array<double, 3>* out,
                         std::array<YAML::Node, 3>* elems) const {
+  const YAML::Node& n = entry.value;
   if (!n.IsSequence() || n.size() != 3)
-    return Error(n, path, "must be a list of 3 numbers [x, y, z]");
+    return Error(entry.key_node, path, "must be a list of 3 numbers [x, y, z]");
   for (size_t i = 0; i < 3; ++i) {
     const YAML::Node e = n[i];
     CTAB_RETURN_IF_ERROR(ReadDouble(e, Index(path, i), &(*out)[i]));
@@ -337,11 +339,13 @@ Status Parser::ReadGeometry(const YAML::Node& n, const std::string& path,
   return Status::Ok();
 }
 
-Status Parser::ReadTools(const YAML::Node& n, const std::string& path,
+Status Parser::ReadTools(const Entry& entry, const std::string& path,
                          std::vector<ToolBox>* tools) const {
-  if (!n.IsSequence()) return Error(n, path, "must be a list of {center, half_extents} boxes");
+  const YAML::Node& n = entry.value;
+  if (!n.IsSequence())
+    return Error(entry.key_node, path, "must be a list of {center, half_extents} boxes");
   if (n.size() > static_cast<size_t>(kMaxConfigTools))
-    return Error(n, path,
+    return Error(entry.key_node, path,
                  "at most " + std::to_string(kMaxConfigTools) + " tools per robot, got " +
                      std::to_string(n.size()));
   for (size_t i = 0; i < n.size(); ++i) {
@@ -349,10 +353,10 @@ Status Parser::ReadTools(const YAML::Node& n, const std::string& path,
     MapView m;
     CTAB_RETURN_IF_ERROR(ReadMap(n[i], p, "robots[].tools[]", &m));
     ToolBox tool;
-    CTAB_RETURN_IF_ERROR(ReadVec3(m.Find("center")->value, Join(p, "center"), &tool.center, nullptr));
+    CTAB_RETURN_IF_ERROR(ReadVec3(*m.Find("center"), Join(p, "center"), &tool.center, nullptr));
     std::array<YAML::Node, 3> elems;
     const std::string hp = Join(p, "half_extents");
-    CTAB_RETURN_IF_ERROR(ReadVec3(m.Find("half_extents")->value, hp, &tool.half_extents, &elems));
+    CTAB_RETURN_IF_ERROR(ReadVec3(*m.Find("half_extents"), hp, &tool.half_extents, &elems));
     for (size_t k = 0; k < 3; ++k)
       if (!(tool.half_extents[k] > 0.0))
         return Error(elems[k], Index(hp, k), "must be > 0, got " + Quote(elems[k].Scalar()));
@@ -365,7 +369,7 @@ Status Parser::ReadMount(const YAML::Node& n, const std::string& path, Mount* mo
   MapView m;
   CTAB_RETURN_IF_ERROR(ReadMap(n, path, "robots[].mount", &m));
   CTAB_RETURN_IF_ERROR(
-      ReadVec3(m.Find("position")->value, Join(path, "position"), &mount->position, nullptr));
+      ReadVec3(*m.Find("position"), Join(path, "position"), &mount->position, nullptr));
   const Entry* deg = m.Find("yaw_deg");
   const Entry* rad = m.Find("yaw");
   if (deg != nullptr && rad != nullptr)
@@ -387,8 +391,8 @@ Status Parser::ReadWorkspace(const YAML::Node& n, const std::string& path,
   MapView m;
   CTAB_RETURN_IF_ERROR(ReadMap(n, path, "robots[].workspace", &m));
   std::array<YAML::Node, 3> max_elems;
-  CTAB_RETURN_IF_ERROR(ReadVec3(m.Find("min")->value, Join(path, "min"), &ws->min, nullptr));
-  CTAB_RETURN_IF_ERROR(ReadVec3(m.Find("max")->value, Join(path, "max"), &ws->max, &max_elems));
+  CTAB_RETURN_IF_ERROR(ReadVec3(*m.Find("min"), Join(path, "min"), &ws->min, nullptr));
+  CTAB_RETURN_IF_ERROR(ReadVec3(*m.Find("max"), Join(path, "max"), &ws->max, &max_elems));
   for (size_t k = 0; k < 3; ++k) {
     if (!(ws->min[k] < ws->max[k]))
       return Error(max_elems[k], Index(Join(path, "max"), k),
@@ -411,11 +415,12 @@ Status Parser::ReadRobot(const YAML::Node& n, const std::string& path, RobotConf
   CTAB_RETURN_IF_ERROR(
       ReadGeometry(m.Find("geometry")->value, Join(path, "geometry"), &robot->geometry));
   if (const Entry* tools = m.Find("tools"); tools != nullptr && !tools->value.IsNull())
-    CTAB_RETURN_IF_ERROR(ReadTools(tools->value, Join(path, "tools"), &robot->tools));
+    CTAB_RETURN_IF_ERROR(ReadTools(*tools, Join(path, "tools"), &robot->tools));
   CTAB_RETURN_IF_ERROR(ReadMount(m.Find("mount")->value, Join(path, "mount"), &robot->mount));
-  *workspace_node = m.Find("workspace")->value;
+  // Reachability errors point at the `workspace:` key: the box as a whole.
+  *workspace_node = m.Find("workspace")->key_node;
   CTAB_RETURN_IF_ERROR(
-      ReadWorkspace(*workspace_node, Join(path, "workspace"), &robot->workspace));
+      ReadWorkspace(m.Find("workspace")->value, Join(path, "workspace"), &robot->workspace));
   return Status::Ok();
 }
 
@@ -426,7 +431,7 @@ Status Parser::ReadGrid(const YAML::Node& n, const std::string& path,
   const YAML::Node cells = m.Find("cells")->value;
   const std::string cp = Join(path, "cells");
   if (!cells.IsSequence() || cells.size() != 3)
-    return Error(cells, cp, "must be a list of 3 cell counts [nx, ny, nz]");
+    return Error(m.Find("cells")->key_node, cp, "must be a list of 3 cell counts [nx, ny, nz]");
   for (size_t k = 0; k < 3; ++k) {
     const YAML::Node e = cells[k];
     uint64_t v = 0;
@@ -502,7 +507,8 @@ Status Parser::ReadTable(const YAML::Node& n, const std::string& path,
   return Status::Ok();
 }
 
-Status Parser::ReadPairs(const YAML::Node& n, const std::string& path, CellConfig* c) const {
+Status Parser::ReadPairs(const Entry& entry, const std::string& path, CellConfig* c) const {
+  const YAML::Node& n = entry.value;
   if (n.IsScalar()) {
     if (n.Scalar() == "auto") {
       c->pairs_auto = true;
@@ -511,7 +517,7 @@ Status Parser::ReadPairs(const YAML::Node& n, const std::string& path, CellConfi
     return Error(n, path, "must be auto or a list of [name, name] pairs, got " + Quote(n.Scalar()));
   }
   if (!n.IsSequence() || n.size() == 0)
-    return Error(n, path, "must be auto or a non-empty list of [name, name] pairs");
+    return Error(entry.key_node, path, "must be auto or a non-empty list of [name, name] pairs");
   c->pairs_auto = false;
   c->pairs.clear();
   std::vector<int> first_line;  // line of each stored pair, for duplicate messages
@@ -608,7 +614,8 @@ Result<CellConfig> Parser::Parse(const std::string& text) {
   CTAB_RETURN_IF_ERROR(ReadName(top.Find("cell")->value, "cell", &c.cell));
 
   const YAML::Node robots = top.Find("robots")->value;
-  if (!robots.IsSequence()) return Error(robots, "robots", "must be a list of robots");
+  const YAML::Node robots_key = top.Find("robots")->key_node;
+  if (!robots.IsSequence()) return Error(robots_key, "robots", "must be a list of robots");
   std::vector<YAML::Node> workspace_nodes;
   for (size_t i = 0; i < robots.size(); ++i) {
     RobotConfig robot;
@@ -624,13 +631,13 @@ Result<CellConfig> Parser::Parse(const std::string& text) {
     workspace_nodes.push_back(ws);
   }
   if (c.robots.size() < 2)
-    return Error(robots, "robots",
+    return Error(robots_key, "robots",
                  "a cell needs at least 2 robots, got " + std::to_string(c.robots.size()));
 
   CTAB_RETURN_IF_ERROR(ReadGrid(top.Find("grid")->value, "grid", &c.grid));
   if (const Entry* t = top.Find("table"); t != nullptr && !t->value.IsNull())
     CTAB_RETURN_IF_ERROR(ReadTable(t->value, "table", &c.table));
-  if (const Entry* p = top.Find("pairs")) CTAB_RETURN_IF_ERROR(ReadPairs(p->value, "pairs", &c));
+  if (const Entry* p = top.Find("pairs")) CTAB_RETURN_IF_ERROR(ReadPairs(*p, "pairs", &c));
 
   for (size_t i = 0; i < c.robots.size(); ++i)
     CTAB_RETURN_IF_ERROR(CheckReachable(c.robots[i], c.grid, workspace_nodes[i],
