@@ -52,6 +52,11 @@ const char *ctab_robot_name(const ctab_table *t, int robot);
 int ctab_pair_robots(const ctab_table *t, int pair, int *robot_a, int *robot_b);
 /* 64-bit content hash of the table (excludes the build time). */
 uint64_t ctab_content_hash(const ctab_table *t);
+/* Robot r's TCP workspace box (base frame, metres): 3 doubles each; either
+   pointer may be NULL. 0, CTAB_E_RANGE or CTAB_E_INVALID. */
+int ctab_robot_workspace(const ctab_table *t, int robot, double *min_xyz, double *max_xyz);
+/* Cells per robot axis x, y, z. 0 or CTAB_E_INVALID. */
+int ctab_grid(const ctab_table *t, uint32_t *cells_xyz);
 
 /* tcp: 3 doubles per robot, config order, each in its own base frame.
    Returns CTAB_FREE (0), CTAB_COLLISION (1) or a negative error

@@ -1,0 +1,107 @@
+// The constants of the table file format, shared by the writer
+// (builder/build/table_writer.cc) and the reader (runtime/src/table_reader.cc).
+// schemas/table_format.md is normative; this header mirrors it. Any change
+// here bumps kFormatVersion, updates the document and adds a golden file.
+#ifndef CTAB_COMMON_TABLE_FORMAT_H_
+#define CTAB_COMMON_TABLE_FORMAT_H_
+
+#include <cstdint>
+
+namespace ctab::format {
+
+// "CTAB" "TBL" 0x1a: the 0x1a (Ctrl-Z) stops `type` on DOS-like systems and
+// makes a text-mode transfer visibly break the magic. Read as a LE uint64.
+inline constexpr uint64_t kHeaderMagic = 0x1a4c4254'42415443ull;  // bytes "CTABTBL\x1a"
+// Different from the header magic so a file cut and glued to another header
+// is not mistaken for complete: bytes "ctabEND\n".
+inline constexpr uint64_t kFooterMagic = 0x0a444e45'62617463ull;
+
+inline constexpr uint32_t kFormatVersion = 1;
+
+// Every section starts at a multiple of 64 bytes: one cache line, and a
+// multiple of every element size, so arrays are read in place after mmap.
+inline constexpr uint64_t kAlignment = 64;
+
+inline constexpr uint64_t kHeaderSize = 64;
+inline constexpr uint64_t kFooterSize = 64;
+inline constexpr uint64_t kDirectoryEntrySize = 32;
+inline constexpr uint64_t kMetaFixedSize = 48;
+inline constexpr uint64_t kRobotRecordSize = 56;
+inline constexpr uint64_t kPairRecordSize = 96;
+inline constexpr uint64_t kBuildInfoSize = 64;
+
+// Header field offsets (the first 12 bytes never change between versions).
+inline constexpr int kHdrMagic = 0;              // u64
+inline constexpr int kHdrVersion = 8;            // u32
+inline constexpr int kHdrHeaderSize = 12;        // u32 = 64
+inline constexpr int kHdrRequiredFeatures = 16;  // u64
+inline constexpr int kHdrOptionalFeatures = 24;  // u64
+inline constexpr int kHdrChecksum = 56;          // u64 XXH64 of bytes [0, 56)
+
+// Footer field offsets (relative to file_size - 64).
+inline constexpr int kFtrDirectoryOffset = 0;  // u64
+inline constexpr int kFtrSectionCount = 8;     // u32 (+ u32 zero)
+inline constexpr int kFtrDirectoryChecksum = 16;
+inline constexpr int kFtrContentEnd = 24;      // u64: end of the hashed content
+inline constexpr int kFtrContentHash = 32;     // u64 XXH64 of bytes [0, content_end)
+inline constexpr int kFtrFileSize = 40;        // u64
+inline constexpr int kFtrChecksum = 48;        // u64 XXH64 of footer bytes [0, 48)
+inline constexpr int kFtrMagic = 56;           // u64 kFooterMagic
+
+// Required features: a reader refuses a file with a bit it does not know.
+inline constexpr uint64_t kReqLayout6D = 1ull << 0;     // some pair uses layout 6D
+inline constexpr uint64_t kReqLayout5D = 1ull << 1;     // ... 5D (intervals)
+inline constexpr uint64_t kReqLayout4D = 1ull << 2;     // ... 4D (slices)
+inline constexpr uint64_t kReqSymmetryFold = 1ull << 3;  // some pair is folded in y
+// Reserved for what comes next (schemas/table_format.md "Reserved bits");
+// a v1 writer never sets them and a v1 reader refuses them.
+inline constexpr uint64_t kReqThreeValued = 1ull << 8;   // free / colliding / boundary cells
+inline constexpr uint64_t kReqRefinedGrid = 1ull << 9;   // multi-resolution refinement
+inline constexpr uint64_t kKnownRequiredFeatures =
+    kReqLayout6D | kReqLayout5D | kReqLayout4D | kReqSymmetryFold;
+
+// Optional features: a reader may ignore them (and their sections).
+inline constexpr uint64_t kOptSignature = 1ull << 0;  // reserved: a publisher signature section
+inline constexpr uint64_t kKnownOptionalFeatures = 0;
+
+// Section kinds (directory entry `kind`). Unknown kinds are checksummed and
+// otherwise skipped; a kind a reader must understand comes with a required bit.
+enum SectionKind : uint32_t {
+  kSecMeta = 1,             // global: cell, robots, grid, pairs, strings
+  kSecCodes = 2,            // per pair: u64 node codes, strictly increasing
+  kSecLevels = 3,           // per pair: u8 node levels
+  kSecIntervalOffsets = 4,  // per pair, 5D: u32, node_count + 1 entries
+  kSecIntervals = 5,        // per pair, 5D: (first, last) in u8 or u16
+  kSecSliceIds = 6,         // per pair, 4D: u8 | u16 | u32 per node
+  kSecSlices = 7,           // per pair, 4D: u64 words, slice_count * W
+  kSecBuildInfo = 8,        // global, after the hashed content: build time
+  kSecSignature = 9,        // reserved (kOptSignature)
+  kSecBoundaryCells = 10,   // reserved (kReqThreeValued)
+};
+
+inline constexpr uint32_t kGlobalSection = 0xFFFFFFFFu;  // directory `pair` of global sections
+
+// Pair record flag bits.
+inline constexpr uint8_t kPairFolded = 1u << 0;
+
+// Pairs per table: the C API reports colliding pairs in one uint64 mask.
+inline constexpr uint32_t kMaxPairs = 64;
+// Robots per table: every pair of 11 robots is 55 <= 64 pairs; more robots
+// are allowed as long as the pair list stays within kMaxPairs.
+inline constexpr uint32_t kMaxRobots = 64;
+// Node count limit: the reader's search directory stores u32 node indices.
+inline constexpr uint64_t kMaxNodes = 0xFFFFFFFEull;
+
+// Element widths chosen by the writer (narrowest that fits).
+inline constexpr int IntervalWidthFor(uint32_t split_cells) { return split_cells <= 256 ? 1 : 2; }
+inline constexpr int SliceIdWidthFor(uint64_t slice_count) {
+  return slice_count <= 256 ? 1 : slice_count <= 65536 ? 2 : 4;
+}
+// Words per 4D slice: ceil(rows * cols / 64).
+inline constexpr uint64_t SliceWords(uint32_t rows, uint32_t cols) {
+  return (uint64_t{rows} * cols + 63) / 64;
+}
+
+}  // namespace ctab::format
+
+#endif  // CTAB_COMMON_TABLE_FORMAT_H_

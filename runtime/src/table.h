@@ -1,0 +1,55 @@
+// ctab::rt::Table: an open, verified table and its queries. The C API
+// (c_api.cc) is a thin shell over this class; the tools use it directly for
+// what the C API does not expose (sections, feature words).
+//
+// Thread safety: after Open returns, every const method may be called from
+// any number of threads at once. Queries are noexcept, allocate nothing and
+// take no lock.
+#ifndef CTAB_RUNTIME_SRC_TABLE_H_
+#define CTAB_RUNTIME_SRC_TABLE_H_
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "runtime/src/file_bytes.h"
+#include "runtime/src/table_view.h"
+
+namespace ctab::rt {
+
+class Table {
+ public:
+  // 0 or a CTAB_E_* code with *detail naming what failed.
+  static int OpenFile(const std::string& path, std::unique_ptr<Table>* out, std::string* detail);
+  static int OpenMemory(const void* data, size_t size, std::unique_ptr<Table>* out,
+                        std::string* detail);
+
+  const TableView& view() const { return view_; }
+  bool mapped() const { return bytes_.mapped(); }
+  int robot_count() const { return static_cast<int>(view_.robots.size()); }
+  int pair_count() const { return static_cast<int>(view_.pairs.size()); }
+
+  // ctab_query: CTAB_FREE, CTAB_COLLISION, CTAB_E_OUTSIDE or CTAB_E_INVALID.
+  // *pairs (if not null) gets the colliding pair mask (0 on errors).
+  int Query(const double* tcp, uint64_t* pairs) const noexcept;
+  // ctab_query_motion (motion.cc).
+  int QueryMotion(const double* from, const double* to, uint64_t* pairs) const noexcept;
+  // ctab_query_batch.
+  int QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs) const noexcept;
+
+  // Maps tcp to per-robot cells: 0, CTAB_E_INVALID (NaN/inf; takes
+  // precedence) or CTAB_E_OUTSIDE. cells holds 3 per robot.
+  int CellsOf(const double* tcp, uint32_t* cells) const noexcept;
+
+ private:
+  Table() = default;
+  int Init(std::string* detail);
+
+  FileBytes bytes_;
+  TableView view_;
+};
+
+}  // namespace ctab::rt
+
+#endif  // CTAB_RUNTIME_SRC_TABLE_H_

@@ -1,0 +1,541 @@
+// Decodes and verifies what builder/build/table_writer.cc writes
+// (schemas/table_format.md, version 1). Every check happens here, once, in
+// the order of the format document's "What the reader checks"; the query
+// path then reads the arrays in place without checking anything.
+//
+// Bounds arithmetic: every offset and size comes from the file, so sums are
+// checked for overflow before use (Within()).
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <new>
+
+#include "common/le_coding.h"
+#include "common/xxhash64.h"
+#include "ctab/ctab.h"
+#include "runtime/src/table_view.h"
+
+namespace ctab::rt {
+namespace {
+
+namespace fmt = ::ctab::format;
+
+static_assert(kHostIsLittleEndian,
+              "the runtime reads u64/u32 arrays in place: little-endian hosts only");
+
+// True if [off, off + len) lies within [0, limit), without overflow.
+bool Within(uint64_t off, uint64_t len, uint64_t limit) {
+  return off <= limit && len <= limit - off;
+}
+
+const char* KindName(uint32_t kind) {
+  switch (kind) {
+    case fmt::kSecMeta: return "META";
+    case fmt::kSecCodes: return "CODES";
+    case fmt::kSecLevels: return "LEVELS";
+    case fmt::kSecIntervalOffsets: return "INTERVAL_OFFSETS";
+    case fmt::kSecIntervals: return "INTERVALS";
+    case fmt::kSecSliceIds: return "SLICE_IDS";
+    case fmt::kSecSlices: return "SLICES";
+    case fmt::kSecBuildInfo: return "BUILD_INFO";
+    default: return "unknown";
+  }
+}
+
+class Parser {
+ public:
+  Parser(const uint8_t* data, uint64_t size, TableView* out, std::string* detail)
+      : d_(data), size_(size), t_(out), detail_(detail) {}
+
+  int Run() {
+    int rc;
+    if ((rc = Header()) != 0) return rc;
+    if ((rc = Footer()) != 0) return rc;
+    if ((rc = Directory()) != 0) return rc;
+    if ((rc = Meta()) != 0) return rc;
+    for (size_t k = 0; k < t_->pairs.size(); ++k) {
+      if ((rc = PairSections(k)) != 0) return rc;
+      if ((rc = PairContent(k)) != 0) return rc;
+      BuildDirectory(&t_->pairs[k]);
+    }
+    return 0;
+  }
+
+ private:
+  int Fail(int code, std::string msg) {
+    *detail_ = std::move(msg);
+    return code;
+  }
+
+  int Header() {
+    if (size_ < fmt::kHeaderSize + fmt::kFooterSize + fmt::kAlignment) {
+      return Fail(CTAB_E_FORMAT, "file too small for a ctab table (" + std::to_string(size_) +
+                                     " bytes; truncated?)");
+    }
+    if (LoadU64(d_ + fmt::kHdrMagic) != fmt::kHeaderMagic) {
+      return Fail(CTAB_E_FORMAT, "bad header magic: not a ctab table");
+    }
+    t_->format_version = LoadU32(d_ + fmt::kHdrVersion);
+    if (t_->format_version != fmt::kFormatVersion) {
+      return Fail(CTAB_E_VERSION, "format version " + std::to_string(t_->format_version) +
+                                      " not supported (this runtime reads version " +
+                                      std::to_string(fmt::kFormatVersion) + ")");
+    }
+    if (LoadU64(d_ + fmt::kHdrChecksum) != Xxh64(d_, fmt::kHdrChecksum)) {
+      return Fail(CTAB_E_CHECKSUM, "header checksum mismatch");
+    }
+    if (LoadU32(d_ + fmt::kHdrHeaderSize) != fmt::kHeaderSize) {
+      return Fail(CTAB_E_CORRUPT, "header: header_size is not 64");
+    }
+    t_->required_features = LoadU64(d_ + fmt::kHdrRequiredFeatures);
+    t_->optional_features = LoadU64(d_ + fmt::kHdrOptionalFeatures);
+    const uint64_t unknown = t_->required_features & ~fmt::kKnownRequiredFeatures;
+    if (unknown != 0) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "0x%llx", static_cast<unsigned long long>(unknown));
+      return Fail(CTAB_E_FEATURE,
+                  std::string("table requires unknown features (required bits ") + buf + ")");
+    }
+    for (int i = 32; i < 56; ++i) {
+      if (d_[i] != 0) return Fail(CTAB_E_CORRUPT, "header: reserved bytes not zero");
+    }
+    return 0;
+  }
+
+  int Footer() {
+    const uint8_t* f = d_ + size_ - fmt::kFooterSize;
+    if (LoadU64(f + fmt::kFtrMagic) != fmt::kFooterMagic) {
+      return Fail(CTAB_E_FORMAT, "bad footer magic: file truncated or extended");
+    }
+    if (LoadU64(f + fmt::kFtrChecksum) != Xxh64(f, fmt::kFtrChecksum)) {
+      return Fail(CTAB_E_CHECKSUM, "footer checksum mismatch");
+    }
+    if (LoadU64(f + fmt::kFtrFileSize) != size_) {
+      return Fail(CTAB_E_FORMAT, "footer says the file has " +
+                                     std::to_string(LoadU64(f + fmt::kFtrFileSize)) +
+                                     " bytes, it has " + std::to_string(size_) +
+                                     " (truncated or extended)");
+    }
+    t_->file_size = size_;
+    dir_offset_ = LoadU64(f + fmt::kFtrDirectoryOffset);
+    section_count_ = LoadU32(f + fmt::kFtrSectionCount);
+    content_end_ = LoadU64(f + fmt::kFtrContentEnd);
+    t_->content_hash = LoadU64(f + fmt::kFtrContentHash);
+    if (LoadU32(f + fmt::kFtrSectionCount + 4) != 0) {
+      return Fail(CTAB_E_CORRUPT, "footer: reserved word not zero");
+    }
+    return 0;
+  }
+
+  int Directory() {
+    const uint64_t limit = size_ - fmt::kFooterSize;
+    if (dir_offset_ % fmt::kAlignment != 0 || dir_offset_ < fmt::kHeaderSize ||
+        !Within(dir_offset_, uint64_t{section_count_} * fmt::kDirectoryEntrySize, limit)) {
+      return Fail(CTAB_E_CORRUPT, "footer: directory offset/size out of bounds");
+    }
+    const uint64_t dir_bytes = uint64_t{section_count_} * fmt::kDirectoryEntrySize;
+    if (LoadU64(d_ + size_ - fmt::kFooterSize + fmt::kFtrDirectoryChecksum) !=
+        Xxh64(d_ + dir_offset_, dir_bytes)) {
+      return Fail(CTAB_E_CHECKSUM, "directory checksum mismatch");
+    }
+    for (uint64_t i = dir_offset_ + dir_bytes; i < limit; ++i) {
+      if (d_[i] != 0) return Fail(CTAB_E_CORRUPT, "directory padding not zero");
+    }
+    uint64_t prev_end = fmt::kHeaderSize;
+    for (uint32_t i = 0; i < section_count_; ++i) {
+      const uint8_t* e = d_ + dir_offset_ + uint64_t{i} * fmt::kDirectoryEntrySize;
+      SectionInfo s{LoadU32(e), LoadU32(e + 4), LoadU64(e + 8), LoadU64(e + 16), LoadU64(e + 24)};
+      const std::string name = "section " + std::to_string(i) + " (" + KindName(s.kind) + ")";
+      if (s.offset % fmt::kAlignment != 0) return Fail(CTAB_E_CORRUPT, name + ": misaligned");
+      if (s.offset < prev_end || !Within(s.offset, s.size, dir_offset_)) {
+        return Fail(CTAB_E_CORRUPT, name + ": offset/size out of bounds or overlapping");
+      }
+      for (uint64_t j = prev_end; j < s.offset; ++j) {
+        if (d_[j] != 0) return Fail(CTAB_E_CORRUPT, name + ": padding before it not zero");
+      }
+      prev_end = s.offset + s.size;
+      t_->sections.push_back(s);
+    }
+    for (uint64_t j = prev_end; j < dir_offset_; ++j) {
+      if (d_[j] != 0) return Fail(CTAB_E_CORRUPT, "padding before the directory not zero");
+    }
+    for (size_t i = 0; i < t_->sections.size(); ++i) {
+      const SectionInfo& s = t_->sections[i];
+      if (Xxh64(d_ + s.offset, s.size) != s.checksum) {
+        return Fail(CTAB_E_CHECKSUM, "section " + std::to_string(i) + " (" + KindName(s.kind) +
+                                         (s.pair == fmt::kGlobalSection
+                                              ? std::string()
+                                              : ", pair " + std::to_string(s.pair)) +
+                                         ") checksum mismatch");
+      }
+    }
+    // Exactly one META and one BUILD_INFO; BUILD_INFO starts the unhashed tail.
+    const SectionInfo* meta = nullptr;
+    const SectionInfo* info = nullptr;
+    for (const SectionInfo& s : t_->sections) {
+      const SectionInfo** slot =
+          s.kind == fmt::kSecMeta ? &meta : s.kind == fmt::kSecBuildInfo ? &info : nullptr;
+      if (slot == nullptr) continue;
+      if (*slot != nullptr) return Fail(CTAB_E_CORRUPT, std::string("duplicate ") + KindName(s.kind));
+      if (s.pair != fmt::kGlobalSection) {
+        return Fail(CTAB_E_CORRUPT, std::string(KindName(s.kind)) + " must be a global section");
+      }
+      *slot = &s;
+    }
+    if (meta == nullptr) return Fail(CTAB_E_CORRUPT, "no META section");
+    if (info == nullptr) return Fail(CTAB_E_CORRUPT, "no BUILD_INFO section");
+    if (info->offset != content_end_ || info->size != fmt::kBuildInfoSize) {
+      return Fail(CTAB_E_CORRUPT, "BUILD_INFO is not at content_end or has the wrong size");
+    }
+    for (const SectionInfo& s : t_->sections) {
+      if (s.kind != fmt::kSecBuildInfo && s.offset < content_end_ &&
+          s.offset + s.size > content_end_) {
+        return Fail(CTAB_E_CORRUPT, "a section straddles content_end");
+      }
+      if (s.offset >= content_end_ && s.kind != fmt::kSecBuildInfo && s.kind <= fmt::kSecSlices) {
+        return Fail(CTAB_E_CORRUPT, std::string(KindName(s.kind)) + " lies outside the hashed content");
+      }
+    }
+    if (Xxh64(d_, content_end_) != t_->content_hash) {
+      return Fail(CTAB_E_CHECKSUM, "content hash mismatch");
+    }
+    t_->build_time_unix = LoadI64(d_ + info->offset);
+    for (uint64_t j = 8; j < info->size; ++j) {
+      if (d_[info->offset + j] != 0) return Fail(CTAB_E_CORRUPT, "BUILD_INFO reserved bytes not zero");
+    }
+    meta_ = *meta;
+    return 0;
+  }
+
+  int String(const uint8_t* rec, std::string* out, const std::string& what) {
+    const uint32_t off = LoadU32(rec), len = LoadU32(rec + 4);
+    if (off < strings_begin_ || !Within(off, len, meta_.size)) {
+      return Fail(CTAB_E_CORRUPT, "META: " + what + " string out of bounds");
+    }
+    out->assign(reinterpret_cast<const char*>(d_ + meta_.offset + off), len);
+    return 0;
+  }
+
+  int Meta() {
+    const uint8_t* m = d_ + meta_.offset;
+    if (meta_.size < fmt::kMetaFixedSize) return Fail(CTAB_E_CORRUPT, "META too small");
+    const uint32_t robots = LoadU32(m), pairs = LoadU32(m + 4);
+    if (robots < 2 || robots > fmt::kMaxRobots) {
+      return Fail(CTAB_E_CORRUPT, "META: robot count " + std::to_string(robots) + " not in 2..64");
+    }
+    if (pairs > fmt::kMaxPairs) {
+      return Fail(CTAB_E_FEATURE, "META: " + std::to_string(pairs) +
+                                      " pairs; the C API reports at most 64");
+    }
+    if (pairs == 0) return Fail(CTAB_E_CORRUPT, "META: no pairs");
+    strings_begin_ = fmt::kMetaFixedSize + fmt::kRobotRecordSize * robots +
+                     fmt::kPairRecordSize * pairs;
+    if (strings_begin_ > meta_.size) return Fail(CTAB_E_CORRUPT, "META: records exceed the section");
+    for (int i = 0; i < 3; ++i) {
+      const uint32_t g = LoadU32(m + 8 + 4 * i);
+      if (g < 2 || g > 1024 || (g & (g - 1)) != 0) {
+        return Fail(CTAB_E_CORRUPT, "META: grid[" + std::to_string(i) + "] = " + std::to_string(g) +
+                                        " is not a power of two in 2..1024");
+      }
+      t_->grid[i] = g;
+    }
+    t_->threshold = LoadU32(m + 20);
+    t_->config_hash = LoadU64(m + 24);
+    int rc;
+    if ((rc = String(m + 32, &t_->cell, "cell name")) != 0) return rc;
+    if ((rc = String(m + 40, &t_->builder_version, "builder version")) != 0) return rc;
+    for (uint32_t r = 0; r < robots; ++r) {
+      const uint8_t* rec = m + fmt::kMetaFixedSize + fmt::kRobotRecordSize * r;
+      RobotView rv;
+      for (int i = 0; i < 3; ++i) {
+        rv.workspace_min[i] = LoadF64(rec + 8 * i);
+        rv.workspace_max[i] = LoadF64(rec + 24 + 8 * i);
+        if (!(std::isfinite(rv.workspace_min[i]) && std::isfinite(rv.workspace_max[i]) &&
+              rv.workspace_min[i] < rv.workspace_max[i])) {
+          return Fail(CTAB_E_CORRUPT, "META: robot " + std::to_string(r) + " workspace invalid");
+        }
+        rv.axis[i] = AxisGrid(rv.workspace_min[i], rv.workspace_max[i], t_->grid[i]);
+      }
+      if ((rc = String(rec + 48, &rv.name, "robot name")) != 0) return rc;
+      t_->robots.push_back(std::move(rv));
+    }
+    uint64_t needed = 0;
+    for (uint32_t k = 0; k < pairs; ++k) {
+      const uint8_t* rec = m + fmt::kMetaFixedSize + fmt::kRobotRecordSize * robots +
+                           fmt::kPairRecordSize * k;
+      if ((rc = PairRecord(k, rec, &needed)) != 0) return rc;
+    }
+    if (needed != t_->required_features) {
+      return Fail(CTAB_E_CORRUPT, "required feature bits do not match the pairs' layouts and folds");
+    }
+    return 0;
+  }
+
+  int PairRecord(uint32_t k, const uint8_t* rec, uint64_t* needed) {
+    const std::string where = "META: pair " + std::to_string(k) + ": ";
+    PairView p;
+    p.robot_a = LoadU32(rec);
+    p.robot_b = LoadU32(rec + 4);
+    if (p.robot_a >= p.robot_b || p.robot_b >= t_->robots.size()) {
+      return Fail(CTAB_E_CORRUPT, where + "robot indices out of range or unordered");
+    }
+    p.dims = rec[8];
+    const uint8_t s0 = rec[9], s1 = rec[10], flags = rec[11];
+    if (p.dims != 4 && p.dims != 5 && p.dims != 6) {
+      return Fail(CTAB_E_CORRUPT, where + "layout " + std::to_string(p.dims) + " unknown");
+    }
+    if ((flags & ~fmt::kPairFolded) != 0 || LoadU16(rec + 14) != 0 || LoadU64(rec + 88) != 0) {
+      return Fail(CTAB_E_CORRUPT, where + "reserved bits not zero");
+    }
+    p.folded = (flags & fmt::kPairFolded) != 0;
+    *needed |= p.dims == 6 ? fmt::kReqLayout6D : p.dims == 5 ? fmt::kReqLayout5D : fmt::kReqLayout4D;
+    if (p.folded) *needed |= fmt::kReqSymmetryFold;
+    const bool s0_used = p.dims <= 5, s1_used = p.dims == 4;
+    if ((s0_used ? s0 > 5 : s0 != 0xFF) || (s1_used ? (s1 > 5 || s1 == s0) : s1 != 0xFF)) {
+      return Fail(CTAB_E_CORRUPT, where + "split axes invalid for the layout");
+    }
+    p.split0 = s0_used ? s0 : -1;
+    p.split1 = s1_used ? s1 : -1;
+    p.grid_y = t_->grid[1];
+    for (int j = 0; j < 6; ++j) {
+      p.axis_cells[j] = LoadU32(rec + 16 + 4 * j);
+      uint32_t expect = t_->grid[j % 3];
+      if (j == 1 && p.folded) expect /= 2;
+      if (p.axis_cells[j] != expect) {
+        return Fail(CTAB_E_CORRUPT, where + "axis_cells[" + std::to_string(j) + "] = " +
+                                        std::to_string(p.axis_cells[j]) + ", expected " +
+                                        std::to_string(expect) + " from grid and fold");
+      }
+    }
+    std::array<int, kMaxMortonAxes> bits{};
+    int key = 0;
+    for (int j = 0; j < 6; ++j) {
+      if (j == p.split0 || j == p.split1) continue;
+      p.key_axes[key] = j;
+      bits[key] = Log2Exact(p.axis_cells[j]);
+      ++key;
+    }
+    p.space = MortonSpace(key, bits);
+    for (int l = 0; l <= p.space.max_level(); ++l) {
+      const int s = p.space.span_bits(l);
+      p.span_mask[l] = s >= 64 ? ~uint64_t{0} : (uint64_t{1} << s) - 1;
+    }
+    const int iw = rec[12], sw = rec[13];
+    const uint32_t rows = LoadU32(rec + 40), cols = LoadU32(rec + 44);
+    const uint64_t n = LoadU64(rec + 48);
+    const uint64_t ni = LoadU64(rec + 56), ns = LoadU64(rec + 64);
+    if (n > fmt::kMaxNodes) return Fail(CTAB_E_FEATURE, where + "more nodes than this runtime indexes");
+    p.n = static_cast<uint32_t>(n);
+    p.colliding_cells = LoadU64(rec + 72);
+    p.cells_added_by_clustering = LoadU64(rec + 80);
+    if (p.dims == 5) {
+      if (iw != fmt::IntervalWidthFor(p.axis_cells[p.split0])) {
+        return Fail(CTAB_E_CORRUPT, where + "interval width is not the narrowest that fits");
+      }
+      p.interval_width = iw;
+      p.interval_count = ni;
+    } else if (iw != 0 || ni != 0) {
+      return Fail(CTAB_E_CORRUPT, where + "interval fields set for a non-5D layout");
+    }
+    if (p.dims == 4) {
+      if (rows != p.axis_cells[p.split0] || cols != p.axis_cells[p.split1]) {
+        return Fail(CTAB_E_CORRUPT, where + "slice shape does not match the split axes");
+      }
+      if (sw != fmt::SliceIdWidthFor(ns)) {
+        return Fail(CTAB_E_CORRUPT, where + "slice id width is not the narrowest that fits");
+      }
+      if (n > 0 && ns == 0) return Fail(CTAB_E_CORRUPT, where + "nodes but no slices");
+      p.slice_rows = rows;
+      p.slice_cols = cols;
+      p.slice_id_width = sw;
+      p.slice_count = ns;
+      p.words_per_slice = fmt::SliceWords(rows, cols);
+    } else if (sw != 0 || ns != 0 || rows != 0 || cols != 0) {
+      return Fail(CTAB_E_CORRUPT, where + "slice fields set for a non-4D layout");
+    }
+    t_->pairs.push_back(std::move(p));
+    return 0;
+  }
+
+  // Finds the pair's sections, checks presence, uniqueness and exact sizes.
+  int PairSections(size_t k) {
+    PairView& p = t_->pairs[k];
+    const std::string where = "pair " + std::to_string(k) + ": ";
+    const SectionInfo* found[fmt::kSecSlices + 1] = {};
+    for (const SectionInfo& s : t_->sections) {
+      if (s.kind == fmt::kSecMeta || s.kind == fmt::kSecBuildInfo) continue;
+      if (s.kind < fmt::kSecCodes || s.kind > fmt::kSecSlices) continue;  // unknown: skipped
+      if (s.pair >= t_->pairs.size()) {
+        return Fail(CTAB_E_CORRUPT, std::string(KindName(s.kind)) + " section for pair " +
+                                        std::to_string(s.pair) + ", which does not exist");
+      }
+      if (s.pair != k) continue;
+      if (found[s.kind] != nullptr) {
+        return Fail(CTAB_E_CORRUPT, where + "duplicate " + KindName(s.kind) + " section");
+      }
+      found[s.kind] = &s;
+    }
+    struct Need {
+      uint32_t kind;
+      bool used;
+      uint64_t size;
+    };
+    const Need needs[] = {
+        {fmt::kSecCodes, true, uint64_t{p.n} * 8},
+        {fmt::kSecLevels, true, p.n},
+        {fmt::kSecIntervalOffsets, p.dims == 5, (uint64_t{p.n} + 1) * 4},
+        {fmt::kSecIntervals, p.dims == 5, p.interval_count * 2 * p.interval_width},
+        {fmt::kSecSliceIds, p.dims == 4, uint64_t{p.n} * p.slice_id_width},
+        {fmt::kSecSlices, p.dims == 4, p.slice_count * p.words_per_slice * 8},
+    };
+    for (const Need& nd : needs) {
+      const SectionInfo* s = found[nd.kind];
+      if (!nd.used) {
+        if (s != nullptr) return Fail(CTAB_E_CORRUPT, where + KindName(nd.kind) + " section not used by its layout");
+        continue;
+      }
+      if (s == nullptr) return Fail(CTAB_E_CORRUPT, where + "missing " + KindName(nd.kind) + " section");
+      // The size fields were checked to fit the file, so a counted size that
+      // would not fit (or overflowed) differs from s->size here.
+      if (s->size != nd.size || (nd.kind == fmt::kSecIntervals && p.interval_count > s->size) ||
+          (nd.kind == fmt::kSecSlices && p.slice_count > s->size)) {
+        return Fail(CTAB_E_CORRUPT, where + KindName(nd.kind) + " has " + std::to_string(s->size) +
+                                        " bytes, the pair record implies " + std::to_string(nd.size));
+      }
+      const uint8_t* base = d_ + s->offset;
+      switch (nd.kind) {
+        case fmt::kSecCodes: p.codes = reinterpret_cast<const uint64_t*>(base); break;
+        case fmt::kSecLevels: p.levels = base; break;
+        case fmt::kSecIntervalOffsets: p.interval_offsets = reinterpret_cast<const uint32_t*>(base); break;
+        case fmt::kSecIntervals: p.intervals = base; break;
+        case fmt::kSecSliceIds: p.slice_ids = base; break;
+        case fmt::kSecSlices: p.slices = reinterpret_cast<const uint64_t*>(base); break;
+      }
+    }
+    return 0;
+  }
+
+  int PairContent(size_t k) {
+    PairView& p = t_->pairs[k];
+    const std::string where = "pair " + std::to_string(k) + ": ";
+    const int total = p.space.total_bits();
+    const uint64_t key_end_minus_1 = total >= 64 ? ~uint64_t{0} : (uint64_t{1} << total) - 1;
+    uint64_t prev_last = 0;  // last code covered by the previous node
+    for (uint32_t i = 0; i < p.n; ++i) {
+      const uint8_t level = p.levels[i];
+      if (level > p.space.max_level()) {
+        return Fail(CTAB_E_CORRUPT, where + "node " + std::to_string(i) + " level " +
+                                        std::to_string(level) + " exceeds the key space's " +
+                                        std::to_string(p.space.max_level()));
+      }
+      const uint64_t code = p.codes[i], mask = p.span_mask[level];
+      if ((code & mask) != 0 || code > key_end_minus_1) {
+        return Fail(CTAB_E_CORRUPT, where + "node " + std::to_string(i) +
+                                        " code not aligned to its level or outside the key space");
+      }
+      if (i > 0 && code <= prev_last) {
+        return Fail(CTAB_E_CORRUPT, where + "codes not strictly sorted and disjoint at node " +
+                                        std::to_string(i));
+      }
+      prev_last = code | mask;
+    }
+    if (p.dims == 5) {
+      if (p.interval_offsets[0] != 0 || p.interval_offsets[p.n] != p.interval_count) {
+        return Fail(CTAB_E_CORRUPT, where + "interval offsets do not span the intervals");
+      }
+      const uint32_t cells = p.axis_cells[p.split0];
+      for (uint32_t i = 0; i < p.n; ++i) {
+        const uint32_t b = p.interval_offsets[i], e = p.interval_offsets[i + 1];
+        if (e < b || e > p.interval_count) {
+          return Fail(CTAB_E_CORRUPT,
+                      where + "interval offsets not monotone or out of range at node " +
+                          std::to_string(i));
+        }
+        int64_t prev = -1;
+        for (uint32_t j = b; j < e; ++j) {
+          const uint32_t first = IntervalEnd(p, j, 0), last = IntervalEnd(p, j, 1);
+          if (first > last || last >= cells || static_cast<int64_t>(first) <= prev) {
+            return Fail(CTAB_E_CORRUPT, where + "interval " + std::to_string(j) +
+                                            " out of range, empty or not sorted/disjoint");
+          }
+          prev = last;
+        }
+      }
+    }
+    if (p.dims == 4) {
+      for (uint32_t i = 0; i < p.n; ++i) {
+        const uint64_t id = SliceId(p, i);
+        if (id >= p.slice_count) {
+          return Fail(CTAB_E_CORRUPT, where + "node " + std::to_string(i) + " slice id " +
+                                          std::to_string(id) + " >= slice count " +
+                                          std::to_string(p.slice_count));
+        }
+      }
+      const uint64_t bits = uint64_t{p.slice_rows} * p.slice_cols;
+      if (bits % 64 != 0) {
+        const uint64_t pad = ~((uint64_t{1} << (bits % 64)) - 1);
+        for (uint64_t s = 0; s < p.slice_count; ++s) {
+          if ((p.slices[(s + 1) * p.words_per_slice - 1] & pad) != 0) {
+            return Fail(CTAB_E_CORRUPT, where + "slice " + std::to_string(s) + " padding bits set");
+          }
+        }
+      }
+    }
+    return 0;
+  }
+
+  static uint32_t IntervalEnd(const PairView& p, uint64_t j, int which) {
+    return p.interval_width == 1 ? p.intervals[2 * j + which]
+                                 : LoadU16(p.intervals + 4 * j + 2 * which);
+  }
+  static uint64_t SliceId(const PairView& p, uint64_t i) {
+    switch (p.slice_id_width) {
+      case 1: return p.slice_ids[i];
+      case 2: return LoadU16(p.slice_ids + 2 * i);
+      default: return LoadU32(p.slice_ids + 4 * i);
+    }
+  }
+
+  // The search directory: about one prefix per node (so a bucket holds a
+  // node or two on average), at most 2^20 prefixes (4 MiB) per pair.
+  static void BuildDirectory(PairView* p) {
+    constexpr int kMaxDirBits = 20;
+    const int total = p->space.total_bits();
+    int bits = p->n == 0 ? 0 : std::bit_width(p->n);
+    bits = std::min({bits, total, kMaxDirBits});
+    p->dir_shift = total - bits;
+    const uint64_t buckets = uint64_t{1} << bits;
+    p->dir.assign(buckets + 1, p->n);
+    uint64_t node = 0;
+    for (uint64_t b = 0; b < buckets; ++b) {
+      const uint64_t start = b << p->dir_shift;
+      while (node < p->n && p->codes[node] < start) ++node;
+      p->dir[b] = static_cast<uint32_t>(node);
+    }
+    p->dir[buckets] = p->n;
+  }
+
+  const uint8_t* d_;
+  uint64_t size_;
+  TableView* t_;
+  std::string* detail_;
+  uint64_t dir_offset_ = 0, content_end_ = 0;
+  uint32_t section_count_ = 0;
+  SectionInfo meta_;
+  uint64_t strings_begin_ = 0;
+};
+
+}  // namespace
+
+int ParseTable(const uint8_t* data, uint64_t size, TableView* out, std::string* detail) {
+  try {
+    return Parser(data, size, out, detail).Run();
+  } catch (const std::bad_alloc&) {
+    *detail = "out of memory while opening the table";
+    return CTAB_E_NOMEM;
+  }
+}
+
+}  // namespace ctab::rt

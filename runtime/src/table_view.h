@@ -1,0 +1,97 @@
+// The runtime's view of a verified table file: pointers into the mapped
+// bytes plus what open derived from them (grids, Morton spaces, the search
+// directory). Built once by ParseTable (table_reader.cc); read-only after,
+// so any number of threads may query one view concurrently.
+#ifndef CTAB_RUNTIME_SRC_TABLE_VIEW_H_
+#define CTAB_RUNTIME_SRC_TABLE_VIEW_H_
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/grid.h"
+#include "common/morton.h"
+#include "common/table_format.h"
+
+namespace ctab::rt {
+
+struct RobotView {
+  std::string name;
+  std::array<double, 3> workspace_min{};
+  std::array<double, 3> workspace_max{};
+  std::array<AxisGrid, 3> axis;  // exactly AxisGrid(min, max, grid[i]) as the builder uses
+};
+
+struct SectionInfo {
+  uint32_t kind = 0;
+  uint32_t pair = 0;
+  uint64_t offset = 0;
+  uint64_t size = 0;
+  uint64_t checksum = 0;
+};
+
+struct PairView {
+  uint32_t robot_a = 0, robot_b = 1;
+  int dims = 6;                  // key dimensions = layout (6, 5, 4)
+  int split0 = -1, split1 = -1;  // 6D axes split off
+  bool folded = false;
+  uint32_t grid_y = 0;  // full y cell count, for the reflection
+  std::array<uint32_t, 6> axis_cells{};
+  std::array<int, 6> key_axes{};  // key axis i is 6D axis key_axes[i]
+  MortonSpace space;
+  // (1 << span_bits(l)) - 1 per level; levels are verified <= max_level.
+  std::array<uint64_t, kMaxAxisBits + 1> span_mask{};
+
+  uint32_t n = 0;  // nodes
+  const uint64_t* codes = nullptr;
+  const uint8_t* levels = nullptr;
+
+  // Search directory over the top dir_bits of the code: the nodes whose
+  // codes start with prefix p are [dir[p], dir[p + 1]). Built at open.
+  int dir_shift = 0;
+  std::vector<uint32_t> dir;
+
+  // 5D
+  const uint32_t* interval_offsets = nullptr;
+  const uint8_t* intervals = nullptr;
+  int interval_width = 0;  // bytes per endpoint
+  uint64_t interval_count = 0;
+  // 4D
+  const uint8_t* slice_ids = nullptr;
+  int slice_id_width = 0;
+  const uint64_t* slices = nullptr;
+  uint64_t words_per_slice = 0;
+  uint32_t slice_rows = 0, slice_cols = 0;
+  uint64_t slice_count = 0;
+
+  uint64_t colliding_cells = 0;
+  uint64_t cells_added_by_clustering = 0;
+};
+
+struct TableView {
+  uint32_t format_version = 0;
+  uint64_t required_features = 0;
+  uint64_t optional_features = 0;
+  std::string cell;
+  std::string builder_version;
+  std::array<uint32_t, 3> grid{};
+  uint32_t threshold = 0;
+  uint64_t config_hash = 0;
+  uint64_t content_hash = 0;
+  int64_t build_time_unix = 0;
+  uint64_t file_size = 0;
+  std::vector<RobotView> robots;
+  std::vector<PairView> pairs;
+  std::vector<SectionInfo> sections;
+};
+
+// Verifies `data` (size bytes, 64-byte aligned, kept alive by the caller for
+// the life of *out) completely, per schemas/table_format.md "What the reader
+// checks", and fills *out. Returns 0 or a CTAB_E_* code with *detail set.
+// Never reads outside [data, data + size).
+int ParseTable(const uint8_t* data, uint64_t size, TableView* out, std::string* detail);
+
+}  // namespace ctab::rt
+
+#endif  // CTAB_RUNTIME_SRC_TABLE_VIEW_H_
