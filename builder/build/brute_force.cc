@@ -1,0 +1,89 @@
+#include "builder/build/brute_force.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <map>
+
+#include "builder/build/condense.h"
+#include "builder/model/sat.h"
+
+namespace ctab {
+
+uint64_t Linear6(const PairSpace& space, const uint32_t* c6) {
+  uint64_t i = 0;
+  for (int j = 0; j < 6; ++j) i = i * space.axis_cells[j] + c6[j];
+  return i;
+}
+
+void Unlinear6(const PairSpace& space, uint64_t linear, uint32_t* c6) {
+  for (int j = 5; j >= 0; --j) {
+    c6[j] = static_cast<uint32_t>(linear % space.axis_cells[j]);
+    linear /= space.axis_cells[j];
+  }
+}
+
+bool BruteForceCellCollides(const RobotCells& a, const RobotCells& b, const uint32_t* c6) {
+  const uint64_t ca = a.Index(c6[0], c6[1], c6[2]);
+  const uint64_t cb = b.Index(c6[3], c6[4], c6[5]);
+  bool hit = false;
+  // Deliberately no early exit and no bounding-volume test: the reference
+  // runs every SAT.
+  for (int i = 0; i < a.body_count(); ++i) {
+    for (int j = 0; j < b.body_count(); ++j) hit |= ObbOverlap(a.body(ca, i), b.body(cb, j));
+  }
+  return hit;
+}
+
+std::vector<uint64_t> BruteForceColliding(const PairSpace& space, const RobotCells& a,
+                                          const RobotCells& b, int threads, uint32_t a_first,
+                                          uint32_t a_count) {
+  const auto& n = space.axis_cells;
+  const uint32_t x_end = std::min<uint64_t>(n[0], uint64_t{a_first} + a_count);
+  const int64_t a_cells = static_cast<int64_t>(x_end - std::min(a_first, x_end)) * n[1] * n[2];
+  std::vector<std::vector<uint64_t>> per(a_cells);
+  const int t = threads > 0 ? threads : omp_get_max_threads();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(t)
+  for (int64_t i = 0; i < a_cells; ++i) {
+    uint32_t c6[6];
+    c6[0] = a_first + static_cast<uint32_t>(i / (uint64_t{n[1]} * n[2]));
+    c6[1] = static_cast<uint32_t>((i / n[2]) % n[1]);
+    c6[2] = static_cast<uint32_t>(i % n[2]);
+    for (c6[3] = 0; c6[3] < n[3]; ++c6[3]) {
+      for (c6[4] = 0; c6[4] < n[4]; ++c6[4]) {
+        for (c6[5] = 0; c6[5] < n[5]; ++c6[5]) {
+          if (BruteForceCellCollides(a, b, c6)) per[i].push_back(Linear6(space, c6));
+        }
+      }
+    }
+  }
+  std::vector<uint64_t> out;
+  for (auto& v : per) out.insert(out.end(), v.begin(), v.end());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+NodeList NodesFromCells(const PairSpace& space, const std::vector<uint64_t>& colliding) {
+  // Group the colliding cells by key cell, setting payload bits.
+  const uint32_t words = space.payload_words();
+  std::map<uint64_t, std::vector<uint64_t>> by_key;
+  for (uint64_t lin : colliding) {
+    uint32_t c6[6];
+    Unlinear6(space, lin, c6);
+    uint32_t key[kMaxMortonAxes];
+    for (int j = 0; j < space.key_count; ++j) key[j] = c6[space.key_axes[j]];
+    const uint64_t code = space.key.EncodePortable(key);
+    auto& w = by_key[code];
+    if (w.empty()) w.assign(words, 0);
+    uint32_t bit = 0;
+    if (space.split_count >= 1) bit = c6[space.split[0]];
+    if (space.split_count == 2) bit = bit * space.axis_cells[space.split[1]] + c6[space.split[1]];
+    w[bit >> 6] |= uint64_t{1} << (bit & 63);
+  }
+  NodeList nodes(words);
+  for (const auto& [code, w] : by_key) nodes.Push(code, 0, nodes.dict.Intern(w.data()));
+  CondenseSorted(space.key, &nodes);
+  return nodes;
+}
+
+}  // namespace ctab

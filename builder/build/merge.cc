@@ -1,0 +1,129 @@
+#include "builder/build/merge.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <string>
+
+#include "builder/build/build_api.h"
+#include "builder/build/condense.h"
+#include "builder/build/layout_encode.h"
+
+namespace ctab {
+
+namespace {
+
+std::string Hex(uint64_t v) {
+  char buf[20];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+std::string ShardName(uint32_t index, uint32_t count) {
+  return std::to_string(index) + "/" + std::to_string(count);
+}
+
+}  // namespace
+
+Result<TableContent> MergeParsedShards(std::vector<ShardFile> shards) {
+  const ShardFile& head = shards.front();
+  TableContent out;
+  out.cell = head.cell;
+  out.robots = head.robots;
+  out.grid = head.grid;
+  out.config_hash = head.config_hash;
+  out.builder_version = head.builder_version;
+  out.threshold = head.layout == Layout::k4D ? head.threshold : 0;
+  for (size_t p = 0; p < head.pairs.size(); ++p) {
+    const PairSpace& space = head.pairs[p].space;
+    NodeList all(space.payload_words());
+    for (ShardFile& s : shards) {
+      NodeList& part = s.pairs[p].nodes;
+      if (all.size() > 0 && part.size() > 0) {
+        const uint64_t end = all.codes.back() + (uint64_t{1} << space.key.span_bits(all.levels.back()));
+        if (part.codes.front() < end) {
+          return Status::Corrupt("shard " + ShardName(s.shard_index, s.shard_count) + ": pair " +
+                                 std::to_string(p) + " overlaps the shard before it");
+        }
+      }
+      all.Append(part);
+      part = NodeList(1);  // free as we go
+    }
+    CondenseSorted(space.key, &all);
+    PairTable table;
+    CTAB_RETURN_IF_ERROR(EncodePairTable(space, all, out.threshold, &table));
+    out.pairs.push_back(std::move(table));
+  }
+  return out;
+}
+
+Result<TableContent> MergeShards(const std::vector<std::string>& shard_files,
+                                 const std::vector<std::string>& names) {
+  if (shard_files.empty()) return Status::InvalidArgument("merge: no shard files given");
+  auto name_of = [&names](size_t i) {
+    return i < names.size() ? names[i] : "shard file #" + std::to_string(i + 1);
+  };
+  std::vector<ShardFile> parsed;
+  for (size_t i = 0; i < shard_files.size(); ++i) {
+    Result<ShardFile> f = ParseShard(shard_files[i], name_of(i));
+    if (!f.ok()) return f.status();
+    parsed.push_back(std::move(f).value());
+  }
+  const ShardFile& ref = parsed.front();
+  const std::string ref_name = name_of(0);
+  for (size_t i = 1; i < parsed.size(); ++i) {
+    const ShardFile& f = parsed[i];
+    if (f.config_hash != ref.config_hash) {
+      return Status::Mismatch(name_of(i) + ": foreign shard: built from another config (hash " +
+                              Hex(f.config_hash) + ", " + ref_name + " has " +
+                              Hex(ref.config_hash) + ")");
+    }
+    if (f.options_fingerprint != ref.options_fingerprint) {
+      return Status::Mismatch(name_of(i) + ": foreign shard: built with other options (layout, "
+                              "split, threshold, symmetry, swept options or builder version) "
+                              "than " + ref_name);
+    }
+    if (f.shard_count != ref.shard_count) {
+      return Status::Mismatch(name_of(i) + ": foreign shard: part of a " +
+                              std::to_string(f.shard_count) + "-shard build, " + ref_name +
+                              " of a " + std::to_string(ref.shard_count) + "-shard build");
+    }
+    bool same_pairs = f.pairs.size() == ref.pairs.size() && f.robots.size() == ref.robots.size();
+    for (size_t p = 0; same_pairs && p < f.pairs.size(); ++p) {
+      same_pairs = f.pairs[p].space.robot_a == ref.pairs[p].space.robot_a &&
+                   f.pairs[p].space.robot_b == ref.pairs[p].space.robot_b &&
+                   f.pairs[p].space.folded == ref.pairs[p].space.folded;
+    }
+    if (!same_pairs) {
+      return Status::Mismatch(name_of(i) + ": foreign shard: its robot pairs differ from " +
+                              ref_name);
+    }
+  }
+  // Every index exactly once.
+  std::vector<size_t> slot(ref.shard_count, SIZE_MAX);
+  for (size_t i = 0; i < parsed.size(); ++i) {
+    const uint32_t k = parsed[i].shard_index;
+    if (slot[k] != SIZE_MAX) {
+      return Status::Mismatch("duplicate shard " + ShardName(k, ref.shard_count) + ": " +
+                              name_of(slot[k]) + " and " + name_of(i));
+    }
+    slot[k] = i;
+  }
+  std::string missing;
+  uint32_t missing_count = 0;
+  for (uint32_t k = 0; k < ref.shard_count; ++k) {
+    if (slot[k] != SIZE_MAX) continue;
+    if (missing_count++ < 10) missing += (missing.empty() ? "" : ", ") + ShardName(k, ref.shard_count);
+  }
+  if (missing_count > 0) {
+    return Status::NotFound("missing " + std::to_string(missing_count) + " of " +
+                            std::to_string(ref.shard_count) + " shards: " + missing +
+                            (missing_count > 10 ? ", ..." : ""));
+  }
+  const uint32_t count = ref.shard_count;
+  std::vector<ShardFile> ordered;
+  ordered.reserve(parsed.size());
+  for (uint32_t k = 0; k < count; ++k) ordered.push_back(std::move(parsed[slot[k]]));
+  return MergeParsedShards(std::move(ordered));
+}
+
+}  // namespace ctab
