@@ -1,0 +1,276 @@
+#include "runtime/dds/client.h"
+
+#include <cstring>
+
+#include "ctab/ctab.h"
+#include "ctab_dds.h"  // generated from schemas/ctab_dds.idl
+#include "runtime/dds/ctab_dds_client.h"
+
+namespace ctab::dds {
+
+namespace {
+
+// Replies taken per dds_take.
+constexpr int kTakeBatch = 32;
+
+// Reader-side filter: only this client's replies enter the reader history.
+bool OwnReply(const void* sample, void* arg) {
+  return static_cast<const ctab_dds_Reply*>(sample)->client_id == *static_cast<uint64_t*>(arg);
+}
+
+}  // namespace
+
+struct Client::Buffers {
+  ctab_dds_Query query;
+  ctab_dds_Reply replies[kTakeBatch];
+  void* ptrs[kTakeBatch];
+  dds_sample_info_t infos[kTakeBatch];
+};
+
+Client::Client(const ClientOptions& options)
+    : options_(options), client_id_(RandomId()), ring_(kMaxInFlight), bufs_(new Buffers) {
+  std::memset(&bufs_->query, 0, sizeof bufs_->query);
+  for (int i = 0; i < kTakeBatch; ++i) bufs_->ptrs[i] = &bufs_->replies[i];
+}
+
+Client::~Client() {
+  if (own_participant_ && participant_ > 0) {
+    dds_delete(participant_);
+  } else {
+    // Shared participant: delete only what we created.
+    if (waitset_ > 0) dds_delete(waitset_);
+    if (query_writer_ > 0) dds_delete(query_writer_);
+    if (reply_reader_ > 0) dds_delete(reply_reader_);
+    if (reply_topic_ > 0) dds_delete(reply_topic_);
+  }
+}
+
+Result<std::unique_ptr<Client>> Client::Connect(const ClientOptions& options) {
+  if (options.cell.empty() || options.cell.size() > ctab_dds_kMaxCellName) {
+    return Status::InvalidArgument("cell name must have 1.." +
+                                   std::to_string(ctab_dds_kMaxCellName) + " characters");
+  }
+  std::unique_ptr<Client> c(new Client(options));
+  Status s = c->Init();
+  if (!s.ok()) return s;
+  return c;
+}
+
+Status Client::Init() {
+  if (options_.participant > 0) {
+    participant_ = options_.participant;
+  } else {
+    auto pp = CreateParticipant(options_.dds);
+    if (!pp.ok()) return pp.status();
+    participant_ = *pp;
+    own_participant_ = true;
+  }
+  CopyBounded(options_.cell, bufs_->query.cell, sizeof bufs_->query.cell);
+  bufs_->query.client_id = client_id_;
+
+  dds_entity_t qt = dds_create_topic(participant_, &ctab_dds_Query_desc,
+                                     QueryTopicName(options_.cell).c_str(), nullptr, nullptr);
+  if (qt < 0) return Status::IoError(DdsError("create query topic", qt));
+  // A topic entity of our own for the reply reader: Cyclone's filters are
+  // per topic entity (set before the reader is created).
+  reply_topic_ = dds_create_topic(participant_, &ctab_dds_Reply_desc,
+                                  ReplyTopicName(options_.cell).c_str(), nullptr, nullptr);
+  if (reply_topic_ < 0) return Status::IoError(DdsError("create reply topic", reply_topic_));
+  dds_return_t rc = dds_set_topic_filter_and_arg(reply_topic_, OwnReply, &client_id_);
+  if (rc != 0) return Status::IoError(DdsError("dds_set_topic_filter_and_arg", rc));
+
+  dds_qos_t* q = QueryWriterQos();
+  query_writer_ = dds_create_writer(participant_, qt, q, nullptr);
+  dds_delete_qos(q);
+  if (query_writer_ < 0) return Status::IoError(DdsError("create query writer", query_writer_));
+  q = ReplyQos();
+  reply_reader_ = dds_create_reader(participant_, reply_topic_, q, nullptr);
+  dds_delete_qos(q);
+  if (reply_reader_ < 0) return Status::IoError(DdsError("create reply reader", reply_reader_));
+
+  waitset_ = dds_create_waitset(participant_);
+  if (waitset_ < 0) return Status::IoError(DdsError("create waitset", waitset_));
+  read_cond_ = dds_create_readcondition(reply_reader_, DDS_ANY_STATE);
+  if (read_cond_ < 0) return Status::IoError(DdsError("create readcondition", read_cond_));
+  rc = dds_waitset_attach(waitset_, read_cond_, 0);
+  if (rc != 0) return Status::IoError(DdsError("dds_waitset_attach", rc));
+  return Status::Ok();
+}
+
+bool Client::ServiceAvailable() const {
+  dds_publication_matched_status_t pm;
+  dds_subscription_matched_status_t sm;
+  if (dds_get_publication_matched_status(query_writer_, &pm) != 0) return false;
+  if (dds_get_subscription_matched_status(reply_reader_, &sm) != 0) return false;
+  return pm.current_count > 0 && sm.current_count > 0;
+}
+
+Status Client::WaitForService(std::chrono::nanoseconds timeout) {
+  const int64_t deadline = MonotonicNs() + timeout.count();
+  // Polling: matching is a one-off at startup; 5 ms steps cost nothing.
+  while (!ServiceAvailable()) {
+    if (MonotonicNs() >= deadline) {
+      return Status::Cancelled("timeout: no server for cell '" + options_.cell + "'");
+    }
+    dds_sleepfor(DDS_MSECS(5));
+  }
+  return Status::Ok();
+}
+
+Result<uint64_t> Client::Send(const double* tcp, int robots, const double* target) {
+  if (tcp == nullptr || robots < 1 || robots > static_cast<int>(ctab_dds_kMaxRobots)) {
+    return Status::InvalidArgument("robots must be 1..8 and tcp non-null");
+  }
+  const uint64_t seq = next_seq_;
+  Slot& slot = ring_[seq % ring_.size()];
+  if (slot.seq != 0) {
+    return Status::InvalidArgument("too many queries in flight (max " +
+                                   std::to_string(kMaxInFlight) + "): collect some first");
+  }
+  ctab_dds_Query& q = bufs_->query;
+  q.seq = seq;
+  q.robot_count = static_cast<uint16_t>(robots);
+  std::memcpy(q.tcp, tcp, sizeof(double) * 3 * robots);
+  q.has_target = target != nullptr;
+  if (target != nullptr) std::memcpy(q.target, target, sizeof(double) * 3 * robots);
+  slot.seq = seq;
+  slot.done = false;
+  slot.result.send_ns = MonotonicNs();
+  dds_return_t rc = dds_write(query_writer_, &q);
+  if (rc != 0) {
+    slot.seq = 0;
+    return Status::IoError(DdsError("dds_write query", rc));
+  }
+  ++next_seq_;
+  ++in_flight_;
+  return seq;
+}
+
+bool Client::Drain() {
+  for (;;) {
+    dds_return_t n = dds_take(reply_reader_, bufs_->ptrs, bufs_->infos, kTakeBatch, kTakeBatch);
+    if (n < 0) return false;
+    if (n == 0) return true;
+    const int64_t now = MonotonicNs();
+    for (int i = 0; i < n; ++i) {
+      if (!bufs_->infos[i].valid_data) continue;
+      const ctab_dds_Reply& r = bufs_->replies[i];
+      if (r.client_id != client_id_) {
+        ++misrouted_;
+        continue;
+      }
+      Slot& slot = ring_[r.seq % ring_.size()];
+      if (slot.seq != r.seq || slot.done) {
+        ++late_;  // timed out earlier, or a second server's duplicate
+        continue;
+      }
+      QueryResult& out = slot.result;
+      out.seq = r.seq;
+      out.status = r.status;
+      out.pairs = r.pairs;
+      out.table_version = r.table_version;
+      out.table_hash = r.table_hash;
+      out.server_receive_ns = r.server_receive_ns;
+      out.server_send_ns = r.server_send_ns;
+      out.receive_ns = now;
+      slot.done = true;
+    }
+    if (n < kTakeBatch) return true;
+  }
+}
+
+Result<QueryResult> Client::Collect(uint64_t seq, std::chrono::nanoseconds timeout) {
+  Slot& slot = ring_[seq % ring_.size()];
+  if (seq == 0 || slot.seq != seq) {
+    return Status::InvalidArgument("query " + std::to_string(seq) + " is not in flight");
+  }
+  const int64_t deadline = MonotonicNs() + timeout.count();
+  for (;;) {
+    if (!Drain()) return Status::IoError("dds_take replies failed");
+    if (slot.done) break;
+    int64_t left = deadline - MonotonicNs();
+    if (left <= 0) {
+      slot.seq = 0;  // a reply arriving later is dropped as late
+      --in_flight_;
+      return Status::Cancelled("timeout waiting for reply " + std::to_string(seq));
+    }
+    dds_waitset_wait(waitset_, nullptr, 0, left);
+  }
+  QueryResult r = slot.result;
+  slot.seq = 0;
+  --in_flight_;
+  return r;
+}
+
+Result<QueryResult> Client::Query(const double* tcp, int robots, const double* target,
+                                  std::chrono::nanoseconds timeout) {
+  auto seq = Send(tcp, robots, target);
+  if (!seq.ok()) return seq.status();
+  return Collect(*seq, timeout);
+}
+
+}  // namespace ctab::dds
+
+// ---- C API ---------------------------------------------------------------
+
+struct ctab_dds_client {
+  std::unique_ptr<ctab::dds::Client> client;
+};
+
+extern "C" {
+
+int ctab_dds_client_open(const char* cell, int domain, const char* config_path,
+                         ctab_dds_client** out) {
+  if (cell == nullptr || out == nullptr) return CTAB_DDS_E_ARG;
+  *out = nullptr;
+  try {
+    ctab::dds::ClientOptions o;
+    o.cell = cell;
+    o.dds.domain = domain;
+    if (config_path != nullptr) o.dds.config_path = config_path;
+    auto c = ctab::dds::Client::Connect(o);
+    if (!c.ok()) {
+      return c.status().code() == ctab::StatusCode::kInvalidArgument ? CTAB_DDS_E_ARG
+                                                                    : CTAB_DDS_E_DDS;
+    }
+    *out = new ctab_dds_client{std::move(*c)};
+    return 0;
+  } catch (...) {
+    return CTAB_E_NOMEM;
+  }
+}
+
+void ctab_dds_client_close(ctab_dds_client* c) { delete c; }
+
+int ctab_dds_client_wait(ctab_dds_client* c, int timeout_ms) {
+  if (c == nullptr || timeout_ms < 0) return CTAB_DDS_E_ARG;
+  try {
+    return c->client->WaitForService(std::chrono::milliseconds(timeout_ms)).ok()
+               ? 0
+               : CTAB_DDS_E_TIMEOUT;
+  } catch (...) {
+    return CTAB_E_NOMEM;
+  }
+}
+
+int ctab_dds_query(ctab_dds_client* c, const double* tcp, int robots, const double* target,
+                   int timeout_ms, uint64_t* pairs, uint64_t* version) {
+  if (c == nullptr || tcp == nullptr || timeout_ms < 0) return CTAB_DDS_E_ARG;
+  try {
+    auto r = c->client->Query(tcp, robots, target, std::chrono::milliseconds(timeout_ms));
+    if (!r.ok()) {
+      switch (r.status().code()) {
+        case ctab::StatusCode::kCancelled: return CTAB_DDS_E_TIMEOUT;
+        case ctab::StatusCode::kInvalidArgument: return CTAB_DDS_E_ARG;
+        default: return CTAB_DDS_E_DDS;
+      }
+    }
+    if (pairs != nullptr) *pairs = r->pairs;
+    if (version != nullptr) *version = r->table_version;
+    return r->status;
+  } catch (...) {
+    return CTAB_E_NOMEM;
+  }
+}
+
+}  // extern "C"

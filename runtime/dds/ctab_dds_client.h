@@ -1,0 +1,39 @@
+/* The ctab DDS query client as a C API (C99), for controllers written in C.
+ * A thin wrapper over ctab::dds::Client (runtime/dds/client.h): same
+ * semantics, one client per thread.
+ */
+#ifndef CTAB_RUNTIME_DDS_CTAB_DDS_CLIENT_H_
+#define CTAB_RUNTIME_DDS_CTAB_DDS_CLIENT_H_
+
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct ctab_dds_client ctab_dds_client;
+
+/* Below the runtime's CTAB_E_* and the service's status codes. */
+#define CTAB_DDS_E_TIMEOUT -200 /* no reply / no service within the timeout */
+#define CTAB_DDS_E_DDS -201     /* DDS entity creation or write failed */
+#define CTAB_DDS_E_ARG -202     /* bad argument */
+
+/* config_path may be NULL (Cyclone's defaults / CYCLONEDDS_URI).
+   Returns 0 and *out, or a negative code. */
+int ctab_dds_client_open(const char *cell, int domain, const char *config_path,
+                         ctab_dds_client **out);
+void ctab_dds_client_close(ctab_dds_client *c);
+/* 0 once a server is matched, CTAB_DDS_E_TIMEOUT otherwise. */
+int ctab_dds_client_wait(ctab_dds_client *c, int timeout_ms);
+/* As ctab_query / ctab_query_motion (target NULL: point query), answered by
+   the server: CTAB_FREE, CTAB_COLLISION, a negative ctab or service code,
+   or CTAB_DDS_E_TIMEOUT. pairs (may be NULL) gets the colliding-pair mask;
+   version (may be NULL) the table version that answered. */
+int ctab_dds_query(ctab_dds_client *c, const double *tcp, int robots, const double *target,
+                   int timeout_ms, uint64_t *pairs, uint64_t *version);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* CTAB_RUNTIME_DDS_CTAB_DDS_CLIENT_H_ */

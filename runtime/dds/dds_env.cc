@@ -1,0 +1,141 @@
+#include "runtime/dds/dds_env.h"
+
+#include <time.h>
+
+#include <cstring>
+#include <filesystem>
+#include <mutex>
+#include <random>
+#include <set>
+
+namespace ctab::dds {
+
+Result<dds_entity_t> CreateParticipant(const DdsOptions& options) {
+  if (options.domain < 0 || options.domain > 232) {
+    return Status::InvalidArgument("DDS domain " + std::to_string(options.domain) +
+                                   " out of range 0..232 (default port mapping)");
+  }
+  static std::mutex mu;
+  static std::set<int> created;  // domains this process created itself
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    if (!options.config_path.empty() && created.count(options.domain) == 0) {
+      std::error_code ec;
+      std::filesystem::path p = std::filesystem::absolute(options.config_path, ec);
+      if (ec || !std::filesystem::exists(p, ec)) {
+        return Status::NotFound("DDS config not found: " + options.config_path);
+      }
+      std::string uri = "file://" + p.string();
+      dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(options.domain), uri.c_str());
+      // PRECONDITION_NOT_MET: the domain exists already (created implicitly
+      // by an earlier participant of this process): keep its config.
+      if (d < 0 && d != DDS_RETCODE_PRECONDITION_NOT_MET) {
+        return Status::InvalidArgument(DdsError("dds_create_domain", d) + " with " + uri);
+      }
+      created.insert(options.domain);
+    }
+  }
+  dds_entity_t pp = dds_create_participant(static_cast<dds_domainid_t>(options.domain), nullptr,
+                                           nullptr);
+  if (pp < 0) return Status::IoError(DdsError("dds_create_participant", pp));
+  return pp;
+}
+
+namespace {
+
+std::string EncodeCell(const std::string& cell) {
+  static const char kHex[] = "0123456789abcdef";
+  std::string out;
+  for (unsigned char c : cell) {
+    if ((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9')) {
+      out += static_cast<char>(c);
+    } else if (c == '_') {
+      out += "__";
+    } else {
+      out += '_';
+      out += kHex[c >> 4];
+      out += kHex[c & 15];
+    }
+  }
+  return out;
+}
+
+dds_qos_t* Reliable(dds_duration_t max_blocking) {
+  dds_qos_t* q = dds_create_qos();
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, max_blocking);
+  return q;
+}
+
+}  // namespace
+
+std::string QueryTopicName(const std::string& cell) { return "ctab/" + EncodeCell(cell) + "/query"; }
+std::string ReplyTopicName(const std::string& cell) { return "ctab/" + EncodeCell(cell) + "/reply"; }
+
+dds_qos_t* QueryWriterQos() {
+  // 100 ms: a write blocks only if kMaxInFlight queries are unacknowledged,
+  // which means the server is gone; fail fast rather than stall a 1 ms cycle.
+  dds_qos_t* q = Reliable(DDS_MSECS(100));
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, kMaxInFlight);
+  return q;
+}
+
+dds_qos_t* QueryReaderQos() {
+  dds_qos_t* q = Reliable(DDS_MSECS(100));
+  dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+  return q;
+}
+
+dds_qos_t* ReplyQos() {
+  dds_qos_t* q = Reliable(DDS_MSECS(100));
+  dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, kMaxInFlight);
+  return q;
+}
+
+dds_qos_t* VersionQos() {
+  dds_qos_t* q = Reliable(DDS_SECS(60));
+  dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+  return q;
+}
+
+dds_qos_t* StatusQos() {
+  dds_qos_t* q = Reliable(DDS_SECS(1));
+  dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+  return q;
+}
+
+int64_t MonotonicNs() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return int64_t{ts.tv_sec} * 1000000000 + ts.tv_nsec;
+}
+
+int64_t RealtimeNs() {
+  timespec ts;
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return int64_t{ts.tv_sec} * 1000000000 + ts.tv_nsec;
+}
+
+uint64_t RandomId() {
+  static std::mutex mu;
+  static std::mt19937_64 rng{std::random_device{}() ^
+                             static_cast<uint64_t>(MonotonicNs())};
+  std::lock_guard<std::mutex> lock(mu);
+  uint64_t v = 0;
+  while (v == 0) v = rng();
+  return v;
+}
+
+std::string DdsError(const char* what, dds_return_t rc) {
+  return std::string(what) + ": " + dds_strretcode(rc) + " (" + std::to_string(rc) + ")";
+}
+
+bool CopyBounded(const std::string& s, char* dst, size_t capacity) {
+  if (s.size() + 1 > capacity) return false;
+  std::memcpy(dst, s.c_str(), s.size() + 1);
+  return true;
+}
+
+}  // namespace ctab::dds

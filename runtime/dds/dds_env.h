@@ -1,0 +1,79 @@
+// What every ctab DDS entity shares: how a participant is created on a
+// domain with a config, the topic names, the QoS of each topic and the
+// clock used in timestamps. One place, so servers, clients and publishers
+// can never disagree on a QoS and silently fail to match.
+//
+// Thread safety: all functions are safe to call from any thread.
+#ifndef CTAB_RUNTIME_DDS_DDS_ENV_H_
+#define CTAB_RUNTIME_DDS_DDS_ENV_H_
+
+#include <dds/dds.h>
+
+#include <cstdint>
+#include <string>
+
+#include "common/status.h"
+
+namespace ctab::dds {
+
+// Where to talk. domain: the DDS domain id (0..232 with the default port
+// mapping). config_path: a Cyclone XML file (e.g. configs/dds-loopback.xml);
+// empty = Cyclone's default lookup (CYCLONEDDS_URI or built-in defaults).
+struct DdsOptions {
+  int domain = 0;
+  std::string config_path;
+};
+
+// Creates a participant on options.domain. The first call for a domain in
+// a process creates the domain from config_path; later calls for the same
+// domain reuse it (a process has one config per domain: Cyclone rule). The
+// domain then lives until the process exits. Returns the participant
+// handle, owned by the caller (dds_delete it).
+Result<dds_entity_t> CreateParticipant(const DdsOptions& options);
+
+// Topic names. Per-cell request/reply topics (like ROS 2 services) so a
+// server only receives its own cell's queries; the cell name is encoded
+// injectively into DDS topic-name characters ([A-Za-z0-9_/] only: '_' ->
+// "__", any other byte -> "_xx" hex).
+std::string QueryTopicName(const std::string& cell);
+std::string ReplyTopicName(const std::string& cell);
+inline constexpr const char* kTableVersionTopic = "ctab/table_version";
+inline constexpr const char* kServerStatusTopic = "ctab/server_status";
+
+// Most queries one client may have in flight (pipelining). The reply
+// writer's KEEP_LAST depth per client instance equals this, so as long as a
+// client respects it no reply is ever dropped from the history before it
+// is acknowledged.
+inline constexpr int kMaxInFlight = 256;
+
+// QoS (caller owns the result: dds_delete_qos).
+//   Query:   reliable, volatile, writer KEEP_LAST kMaxInFlight, reader KEEP_ALL.
+//   Reply:   reliable, transient-local (a reply written before the server's
+//            writer matched a just-started client's reader is still
+//            delivered), KEEP_LAST kMaxInFlight per client instance.
+//   Version: reliable, transient-local, KEEP_LAST 1 per cell; writes may
+//            block up to 60 s on a slow reader of a 64 MiB blob.
+//   Status:  reliable, transient-local, KEEP_LAST 1 per (cell, server).
+dds_qos_t* QueryWriterQos();
+dds_qos_t* QueryReaderQos();
+dds_qos_t* ReplyQos();
+dds_qos_t* VersionQos();
+dds_qos_t* StatusQos();
+
+// CLOCK_MONOTONIC in nanoseconds (latency measurement) and CLOCK_REALTIME
+// in nanoseconds (logs, status).
+int64_t MonotonicNs();
+int64_t RealtimeNs();
+
+// A random 64-bit id, never 0 (client ids, server ids).
+uint64_t RandomId();
+
+// "dds_create_topic: ... (DDS_RETCODE_...)" from a negative return code.
+std::string DdsError(const char* what, dds_return_t rc);
+
+// Copies s into a fixed char[N] field, NUL-terminated. False if it does not fit.
+bool CopyBounded(const std::string& s, char* dst, size_t capacity);
+
+}  // namespace ctab::dds
+
+#endif  // CTAB_RUNTIME_DDS_DDS_ENV_H_

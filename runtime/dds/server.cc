@@ -1,0 +1,296 @@
+#include "runtime/dds/server.h"
+
+#include <cstdio>
+#include <cstring>
+
+#include "ctab_dds.h"  // generated from schemas/ctab_dds.idl
+#include "runtime/dds/version_check.h"
+
+namespace ctab::dds {
+
+namespace {
+
+// Queries taken per dds_take: a burst from many pipelining clients is
+// drained in few calls; 64 x ~420 bytes of preallocated samples.
+constexpr int kTakeBatch = 64;
+
+}  // namespace
+
+Server::Server(const ServerOptions& options) : options_(options), server_id_(RandomId()) {}
+
+Server::~Server() {
+  Stop();
+  if (participant_ > 0) dds_delete(participant_);
+}
+
+Result<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
+  if (options.cell.empty() || options.cell.size() > ctab_dds_kMaxCellName) {
+    return Status::InvalidArgument("cell name must have 1.." +
+                                   std::to_string(ctab_dds_kMaxCellName) + " characters");
+  }
+  std::unique_ptr<Server> s(new Server(options));
+  Status st = s->Init();
+  if (!st.ok()) return st;
+  return s;
+}
+
+void Server::Log(const std::string& line) const {
+  if (options_.log) std::fprintf(stderr, "ctab serve [%s]: %s\n", options_.cell.c_str(), line.c_str());
+}
+
+Status Server::Init() {
+  // 1. Startup table: cache first, then --table.
+  if (!options_.cache_dir.empty()) {
+    cache_ = std::make_unique<TableCache>(options_.cache_dir, options_.cell);
+    CTAB_RETURN_IF_ERROR(cache_->Init());
+    std::vector<std::string> notes;
+    auto cached = cache_->LoadNewest(&notes);
+    for (const std::string& n : notes) Log("cache: " + n);
+    if (cached.ok()) {
+      Log("loaded cached version " + std::to_string((*cached)->version));
+      live_.Swap(std::move(*cached));
+    }
+  }
+  if (live_.Current() == nullptr && !options_.table_path.empty()) {
+    ctab_table* t = nullptr;
+    int rc = ctab_open(options_.table_path.c_str(), &t);
+    if (rc != 0) {
+      return Status::Corrupt(options_.table_path + ": " + ctab_strerror(rc) + " " +
+                             ctab_last_error_detail());
+    }
+    auto lt = MakeLoadedTable(t, 0, 0);
+    if (lt->cell != options_.cell) {
+      return Status::Mismatch(options_.table_path + ": table is for cell '" + lt->cell +
+                              "', not '" + options_.cell + "'");
+    }
+    Log("loaded " + options_.table_path + " as version 0");
+    live_.Swap(std::move(lt));
+  }
+  if (const LoadedTable* lt = live_.Current()) {
+    has_table_ = true;
+    live_version_ = lt->version;
+    live_hash_ = lt->content_hash;
+  }
+
+  // 2. DDS entities.
+  auto pp = CreateParticipant(options_.dds);
+  if (!pp.ok()) return pp.status();
+  participant_ = *pp;
+  auto fail = [](const char* what, dds_return_t rc) { return Status::IoError(DdsError(what, rc)); };
+
+  dds_entity_t qt = dds_create_topic(participant_, &ctab_dds_Query_desc,
+                                     QueryTopicName(options_.cell).c_str(), nullptr, nullptr);
+  if (qt < 0) return fail("create query topic", qt);
+  dds_entity_t rt = dds_create_topic(participant_, &ctab_dds_Reply_desc,
+                                     ReplyTopicName(options_.cell).c_str(), nullptr, nullptr);
+  if (rt < 0) return fail("create reply topic", rt);
+  dds_entity_t vt = dds_create_topic(participant_, &ctab_dds_TableVersion_desc, kTableVersionTopic,
+                                     nullptr, nullptr);
+  if (vt < 0) return fail("create version topic", vt);
+  dds_entity_t st = dds_create_topic(participant_, &ctab_dds_ServerStatus_desc, kServerStatusTopic,
+                                     nullptr, nullptr);
+  if (st < 0) return fail("create status topic", st);
+
+  dds_qos_t* q = QueryReaderQos();
+  query_reader_ = dds_create_reader(participant_, qt, q, nullptr);
+  dds_delete_qos(q);
+  if (query_reader_ < 0) return fail("create query reader", query_reader_);
+  q = ReplyQos();
+  reply_writer_ = dds_create_writer(participant_, rt, q, nullptr);
+  dds_delete_qos(q);
+  if (reply_writer_ < 0) return fail("create reply writer", reply_writer_);
+  q = VersionQos();
+  version_reader_ = dds_create_reader(participant_, vt, q, nullptr);
+  dds_delete_qos(q);
+  if (version_reader_ < 0) return fail("create version reader", version_reader_);
+  q = StatusQos();
+  status_writer_ = dds_create_writer(participant_, st, q, nullptr);
+  dds_delete_qos(q);
+  if (status_writer_ < 0) return fail("create status writer", status_writer_);
+
+  query_ws_ = dds_create_waitset(participant_);
+  version_ws_ = dds_create_waitset(participant_);
+  stop_guard_ = dds_create_guardcondition(participant_);
+  dds_entity_t stop_guard2 = dds_create_guardcondition(participant_);
+  if (query_ws_ < 0 || version_ws_ < 0 || stop_guard_ < 0 || stop_guard2 < 0) {
+    return Status::IoError("cannot create waitsets / guard conditions");
+  }
+  dds_entity_t qrc = dds_create_readcondition(query_reader_, DDS_ANY_STATE);
+  dds_entity_t vrc = dds_create_readcondition(version_reader_, DDS_ANY_STATE);
+  if (qrc < 0 || vrc < 0) return Status::IoError("cannot create read conditions");
+  dds_return_t rc = dds_waitset_attach(query_ws_, qrc, 0);
+  if (rc == 0) rc = dds_waitset_attach(query_ws_, stop_guard_, 1);
+  if (rc == 0) rc = dds_waitset_attach(version_ws_, vrc, 0);
+  if (rc == 0) rc = dds_waitset_attach(version_ws_, stop_guard2, 1);
+  if (rc != 0) return fail("dds_waitset_attach", rc);
+  stop_guard2_ = stop_guard2;
+
+  PublishStatus();
+  query_thread_ = std::thread([this] { QueryLoop(); });
+  version_thread_ = std::thread([this] { VersionLoop(); });
+  Log("ready on domain " + std::to_string(options_.dds.domain) +
+      (has_table_ ? " with version " + std::to_string(live_version_.load()) : " without a table"));
+  return Status::Ok();
+}
+
+void Server::Stop() {
+  if (stop_.exchange(true)) return;
+  if (stop_guard_ > 0) dds_set_guardcondition(stop_guard_, true);
+  if (stop_guard2_ > 0) dds_set_guardcondition(stop_guard2_, true);
+  if (query_thread_.joinable()) query_thread_.join();
+  if (version_thread_.joinable()) version_thread_.join();
+}
+
+void Server::QueryLoop() {
+  ctab_dds_Query samples[kTakeBatch];
+  void* ptrs[kTakeBatch];
+  dds_sample_info_t infos[kTakeBatch];
+  for (int i = 0; i < kTakeBatch; ++i) ptrs[i] = &samples[i];  // never loans
+  char cell[sizeof(samples[0].cell)] = {};
+  CopyBounded(options_.cell, cell, sizeof cell);
+  ctab_dds_Reply reply;
+
+  while (!stop_.load(std::memory_order_acquire)) {
+    dds_return_t w = dds_waitset_wait(query_ws_, nullptr, 0, DDS_INFINITY);
+    if (w < 0) break;
+    for (;;) {
+      dds_return_t n = dds_take(query_reader_, ptrs, infos, kTakeBatch, kTakeBatch);
+      if (n <= 0) break;
+      const int64_t t_recv = MonotonicNs();
+      const LoadedTable* lt = live_.Acquire(0);
+      for (int i = 0; i < n; ++i) {
+        if (!infos[i].valid_data) continue;
+        const ctab_dds_Query& qu = samples[i];
+        std::memset(&reply, 0, sizeof reply);
+        reply.client_id = qu.client_id;
+        reply.seq = qu.seq;
+        reply.server_receive_ns = t_recv;
+        int status;
+        uint64_t pairs = 0;
+        if (lt == nullptr) {
+          status = ctab_dds_kStatusNoTable;
+        } else if (std::strncmp(qu.cell, cell, sizeof cell) != 0) {
+          status = ctab_dds_kStatusWrongCell;
+        } else if (qu.robot_count != lt->robot_count()) {
+          status = ctab_dds_kStatusBadRobots;
+        } else if (qu.has_target) {
+          status = ctab_query_motion(lt->table, qu.tcp, qu.target, &pairs);
+        } else {
+          status = ctab_query(lt->table, qu.tcp, &pairs);
+        }
+        if (lt != nullptr) {
+          reply.table_version = lt->version;
+          reply.table_hash = lt->content_hash;
+        }
+        reply.status = status;
+        reply.pairs = status == CTAB_COLLISION ? pairs : 0;
+        reply.server_send_ns = MonotonicNs();
+        dds_write(reply_writer_, &reply);
+        queries_.fetch_add(1, std::memory_order_relaxed);
+        if (status < 0) query_errors_.fetch_add(1, std::memory_order_relaxed);
+      }
+      live_.Release(0);
+    }
+  }
+}
+
+void Server::VersionLoop() {
+  int64_t last_status = MonotonicNs();
+  while (!stop_.load(std::memory_order_acquire)) {
+    // 1 s timeout: the status (with counters) is republished at least once
+    // a second even when no version arrives.
+    dds_return_t w = dds_waitset_wait(version_ws_, nullptr, 0, DDS_SECS(1));
+    if (w < 0) break;
+    bool changed = false;
+    for (;;) {
+      void* ptrs[1] = {nullptr};  // loan: Cyclone owns the (large) bytes buffer
+      dds_sample_info_t info;
+      dds_return_t n = dds_take(version_reader_, ptrs, &info, 1, 1);
+      if (n <= 0) break;
+      if (info.valid_data) {
+        HandleVersion(ptrs[0]);
+        changed = true;
+      }
+      dds_return_loan(version_reader_, ptrs, n);
+    }
+    int64_t now = MonotonicNs();
+    if (changed || now - last_status >= 1000000000) {
+      PublishStatus();
+      last_status = now;
+    }
+  }
+}
+
+void Server::HandleVersion(const void* sample) {
+  const auto* v = static_cast<const ctab_dds_TableVersion*>(sample);
+  VersionCandidate c;
+  c.cell.assign(v->cell, strnlen(v->cell, sizeof v->cell));
+  if (c.cell != options_.cell) return;  // another cell's version: not for us
+  c.version = v->version;
+  c.content_hash = v->content_hash;
+  c.bytes = v->bytes._buffer;
+  c.size = v->bytes._length;
+  VersionDecision d = CheckVersion(c, options_.cell, live_.Current());
+  if (d.verdict == Verdict::kAlreadyLive) {
+    Log(d.reason);
+    return;
+  }
+  if (d.verdict == Verdict::kReject) {
+    rejected_.fetch_add(1, std::memory_order_relaxed);
+    {
+      std::lock_guard<std::mutex> lock(rejection_mu_);
+      last_rejection_ = d.reason;
+      rejected_version_ = c.version;
+    }
+    Log("rejected " + d.reason);
+    return;
+  }
+  uint64_t version = d.table->version, hash = d.table->content_hash;
+  live_.Swap(std::move(d.table));
+  live_version_ = version;
+  live_hash_ = hash;
+  has_table_ = true;
+  accepted_.fetch_add(1, std::memory_order_relaxed);
+  char h[24];
+  std::snprintf(h, sizeof h, "%016llx", static_cast<unsigned long long>(hash));
+  Log("version " + std::to_string(version) + " live (" + std::to_string(c.size) + " bytes, hash " +
+      h + ")");
+  if (cache_) {
+    Status s = cache_->Store(version, c.bytes, c.size);
+    if (!s.ok()) Log("cache: " + s.ToString());
+  }
+}
+
+void Server::PublishStatus() {
+  ctab_dds_ServerStatus s;
+  std::memset(&s, 0, sizeof s);
+  CopyBounded(options_.cell, s.cell, sizeof s.cell);
+  s.server_id = server_id_;
+  s.has_table = has_table_.load();
+  s.live_version = live_version_.load();
+  s.live_hash = live_hash_.load();
+  s.versions_accepted = accepted_.load();
+  s.versions_rejected = rejected_.load();
+  {
+    std::lock_guard<std::mutex> lock(rejection_mu_);
+    s.rejected_version = rejected_version_;
+    std::snprintf(s.last_rejection, sizeof s.last_rejection, "%s", last_rejection_.c_str());
+  }
+  s.queries = queries_.load();
+  s.query_errors = query_errors_.load();
+  s.update_time_ns = RealtimeNs();
+  dds_write(status_writer_, &s);
+}
+
+bool Server::has_table() const { return has_table_.load(); }
+uint64_t Server::live_version() const { return live_version_.load(); }
+uint64_t Server::live_hash() const { return live_hash_.load(); }
+ServerCounters Server::counters() const {
+  return {queries_.load(), query_errors_.load(), accepted_.load(), rejected_.load()};
+}
+std::string Server::last_rejection() const {
+  std::lock_guard<std::mutex> lock(rejection_mu_);
+  return last_rejection_;
+}
+
+}  // namespace ctab::dds

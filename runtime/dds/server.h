@@ -1,0 +1,112 @@
+// ctab serve: the query service of one cell over DDS, with live table
+// versions.
+//
+// Threads (both waitset-driven, started by Start, joined by Stop):
+//   query thread: takes queries from the cell's query topic into a
+//     preallocated sample array, answers each from the live table (see
+//     live_table.h) and writes one reply keyed by the client's id. Our code
+//     allocates nothing per query (Cyclone allocates its serialized sample
+//     per write internally; with loans and SHM off there is no way around
+//     that in 0.10).
+//   version thread: takes table versions for the cell, checks them fully
+//     (version_check.h), swaps accepted ones in, caches them, and publishes
+//     the server status on every change and once a second (counters).
+// A table version being verified (up to ~100 ms for 64 MiB) therefore
+// never delays a query.
+//
+// Startup table: the newest usable cache entry under cache_dir if any, else
+// the file given with table_path (as version 0), else none (queries get
+// kStatusNoTable until a version arrives). A table file given explicitly
+// must be for the server's cell.
+//
+// Thread safety: Start/Stop from one thread; accessors from any thread.
+#ifndef CTAB_RUNTIME_DDS_SERVER_H_
+#define CTAB_RUNTIME_DDS_SERVER_H_
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "common/status.h"
+#include "runtime/dds/dds_env.h"
+#include "runtime/dds/live_table.h"
+#include "runtime/dds/table_cache.h"
+
+namespace ctab::dds {
+
+struct ServerOptions {
+  std::string cell;
+  std::string table_path;  // optional
+  std::string cache_dir;   // optional
+  DdsOptions dds;
+  bool log = true;         // one line per event on stderr
+};
+
+struct ServerCounters {
+  uint64_t queries = 0;
+  uint64_t query_errors = 0;  // replies with a negative status
+  uint64_t versions_accepted = 0;
+  uint64_t versions_rejected = 0;
+};
+
+class Server {
+ public:
+  static Result<std::unique_ptr<Server>> Start(const ServerOptions& options);
+  ~Server();  // Stop()
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  void Stop();
+
+  uint64_t server_id() const { return server_id_; }
+  const std::string& cell() const { return options_.cell; }
+  // Live table version and hash; has_table false before the first table.
+  bool has_table() const;
+  uint64_t live_version() const;
+  uint64_t live_hash() const;
+  ServerCounters counters() const;
+  std::string last_rejection() const;
+  const LiveTable& live() const { return live_; }
+
+ private:
+  explicit Server(const ServerOptions& options);
+  Status Init();
+  void QueryLoop();
+  void VersionLoop();
+  void HandleVersion(const void* sample);
+  void PublishStatus();
+  void Log(const std::string& line) const;
+
+  ServerOptions options_;
+  uint64_t server_id_;
+  LiveTable live_;
+  std::unique_ptr<TableCache> cache_;
+
+  dds_entity_t participant_ = 0;
+  dds_entity_t query_reader_ = 0, reply_writer_ = 0;
+  dds_entity_t version_reader_ = 0, status_writer_ = 0;
+  dds_entity_t query_ws_ = 0, version_ws_ = 0;
+  dds_entity_t stop_guard_ = 0, stop_guard2_ = 0;
+  std::thread query_thread_, version_thread_;
+  std::atomic<bool> stop_{false};
+
+  std::atomic<uint64_t> queries_{0}, query_errors_{0};
+  std::atomic<uint64_t> accepted_{0}, rejected_{0};
+  // Mirror of the live table's identity for accessors on other threads.
+  std::atomic<bool> has_table_{false};
+  std::atomic<uint64_t> live_version_{0}, live_hash_{0};
+  mutable std::mutex rejection_mu_;
+  std::string last_rejection_;
+  uint64_t rejected_version_ = 0;
+};
+
+// `ctab serve` / ctab-serve: parses the command line, runs a Server until
+// SIGINT or SIGTERM. argv[0] is the command name. Returns the exit code.
+int RunServeCommand(int argc, char** argv);
+
+}  // namespace ctab::dds
+
+#endif  // CTAB_RUNTIME_DDS_SERVER_H_
