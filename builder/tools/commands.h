@@ -13,6 +13,7 @@ struct Command {
 
 // Declarations of every command; the table is in ctab_build_main.cc.
 // (Add yours here and in kCommands, and its file to tools/CMakeLists.txt.)
+int RunPublish(int argc, char** argv);  // cmd_publish.cc (only with DDS)
 
 }  // namespace ctab
 

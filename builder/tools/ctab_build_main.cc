@@ -10,6 +10,9 @@ namespace {
 
 const Command kCommands[] = {
     // {"name", "summary", RunName},
+#ifdef CTAB_WITH_DDS_PUBLISH
+    {"publish", "publish a table version to the cell servers over DDS", RunPublish},
+#endif
     {nullptr, nullptr, nullptr},
 };
 

@@ -1,0 +1,124 @@
+// ctab-build publish TABLE --cell NAME [--version V] [--domain N] [--config dds.xml]
+//
+// Publishes a table file as a new version of the cell on the DDS
+// TableVersion topic and stays up (its writer holds the version for
+// servers that join later) until SIGINT or SIGTERM.
+#include <signal.h>
+#include <time.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include "builder/tools/commands.h"
+#include "runtime/dds/publisher.h"
+
+namespace ctab {
+
+namespace {
+
+void PublishUsage(FILE* out) {
+  std::fprintf(out,
+               "usage: ctab-build publish TABLE --cell NAME [--version V] [--domain N]\n"
+               "                          [--config dds.xml]\n"
+               "Publishes TABLE as version V of cell NAME (default V: ms since the epoch)\n"
+               "and serves it to late-joining servers until SIGINT/SIGTERM.\n");
+}
+
+bool ParseU64(const char* s, uint64_t* out) {
+  char* end = nullptr;
+  errno = 0;
+  unsigned long long v = std::strtoull(s, &end, 10);
+  if (end == s || *end != '\0' || errno != 0 || s[0] == '-') return false;
+  *out = v;
+  return true;
+}
+
+}  // namespace
+
+int RunPublish(int argc, char** argv) {
+  std::string table, cell;
+  uint64_t version = 0;
+  bool have_version = false;
+  dds::DdsOptions dds_options;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    bool has_value = i + 1 < argc;
+    if (a == "--help" || a == "-h") {
+      PublishUsage(stdout);
+      return 0;
+    } else if (a == "--cell" && has_value) {
+      cell = argv[++i];
+    } else if (a == "--version" && has_value) {
+      if (!ParseU64(argv[++i], &version) || version == 0) {
+        std::fprintf(stderr, "publish: bad --version '%s' (a positive integer)\n", argv[i]);
+        return 2;
+      }
+      have_version = true;
+    } else if (a == "--domain" && has_value) {
+      uint64_t d = 0;
+      if (!ParseU64(argv[++i], &d) || d > 232) {
+        std::fprintf(stderr, "publish: bad --domain '%s' (0..232)\n", argv[i]);
+        return 2;
+      }
+      dds_options.domain = static_cast<int>(d);
+    } else if (a == "--config" && has_value) {
+      dds_options.config_path = argv[++i];
+    } else if (!a.empty() && a[0] != '-' && table.empty()) {
+      table = a;
+    } else {
+      std::fprintf(stderr, "publish: unexpected argument '%s'\n", a.c_str());
+      PublishUsage(stderr);
+      return 2;
+    }
+  }
+  if (table.empty() || cell.empty()) {
+    PublishUsage(stderr);
+    return 2;
+  }
+  std::ifstream in(table, std::ios::binary);
+  if (!in) {
+    std::fprintf(stderr, "publish: cannot read %s\n", table.c_str());
+    return 1;
+  }
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!have_version) version = dds::DefaultVersionNumber();
+
+  // Signals blocked before DDS creates its threads; waited for below.
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+
+  auto pub = dds::TablePublisher::Create(dds_options);
+  if (!pub.ok()) {
+    std::fprintf(stderr, "publish: %s\n", pub.status().ToString().c_str());
+    return 1;
+  }
+  auto v = (*pub)->Publish(cell, version, bytes.data(), bytes.size());
+  if (!v.ok()) {
+    std::fprintf(stderr, "publish: %s: %s\n", table.c_str(), v.status().ToString().c_str());
+    return 1;
+  }
+  std::fprintf(stderr, "publish: cell %s version %llu (%zu bytes, hash %016llx) on domain %d\n",
+               cell.c_str(), static_cast<unsigned long long>(v->version), v->size,
+               static_cast<unsigned long long>(v->content_hash), dds_options.domain);
+  int matched = -1;
+  for (;;) {
+    timespec one_second{1, 0};
+    int sig = sigtimedwait(&set, nullptr, &one_second);
+    if (sig == SIGINT || sig == SIGTERM) break;
+    int m = (*pub)->matched_readers();
+    if (m != matched) {
+      std::fprintf(stderr, "publish: %d server(s) subscribed\n", m);
+      matched = m;
+    }
+  }
+  std::fprintf(stderr, "publish: stopped\n");
+  return 0;
+}
+
+}  // namespace ctab
