@@ -1,0 +1,158 @@
+// The fast sampler (culling, streaming condensation) against the brute-force
+// reference (every cell, every body pair, SAT): identical colliding cells
+// and identical encoded pair tables, for every layout, split choice and
+// fold, on small cells.
+#include "builder/build/sampler.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+#include <string>
+#include <vector>
+
+#include "builder/build/brute_force.h"
+#include "builder/build/condense.h"
+#include "builder/build/layout_encode.h"
+#include "builder/build/robot_cells.h"
+#include "builder/build/shard_plan.h"
+#include "builder/model/exact_check.h"
+#include "tests/builder/build/build_test_util.h"
+
+namespace ctab {
+namespace {
+
+// The 6D cells (Linear6) a node list marks.
+std::vector<uint64_t> CellsOf(const PairSpace& s, const NodeList& nodes) {
+  std::vector<uint64_t> out;
+  for (size_t k = 0; k < nodes.size(); ++k) {
+    const uint64_t n = uint64_t{1} << s.key.span_bits(nodes.levels[k]);
+    const uint64_t* w = nodes.dict.Get(nodes.ids[k]);
+    for (uint64_t i = 0; i < n; ++i) {
+      uint32_t key[kMaxMortonAxes];
+      s.key.DecodePortable(nodes.codes[k] + i, key);
+      uint32_t c6[6] = {0, 0, 0, 0, 0, 0};
+      for (int j = 0; j < s.key_count; ++j) c6[s.key_axes[j]] = key[j];
+      for (uint32_t bit = 0; bit < s.payload_bits(); ++bit) {
+        if (!((w[bit / 64] >> (bit % 64)) & 1u)) continue;
+        if (s.split_count >= 1) c6[s.split[0]] = s.split_count == 2 ? bit / s.cols() : bit;
+        if (s.split_count == 2) c6[s.split[1]] = bit % s.cols();
+        out.push_back(Linear6(s, c6));
+      }
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+void ExpectSameTable(const PairTable& x, const PairTable& y) {
+  EXPECT_EQ(x.codes, y.codes);
+  EXPECT_EQ(x.levels, y.levels);
+  EXPECT_EQ(x.interval_offsets, y.interval_offsets);
+  EXPECT_EQ(x.intervals, y.intervals);
+  EXPECT_EQ(x.slice_of_node, y.slice_of_node);
+  EXPECT_EQ(x.slice_words, y.slice_words);
+  EXPECT_EQ(x.colliding_cells, y.colliding_cells);
+  EXPECT_EQ(x.axis_cells, y.axis_cells);
+}
+
+struct Case {
+  std::string name;
+  std::string config;
+  std::array<uint32_t, 3> grid;
+  Layout layout;
+  std::vector<int> split;
+  bool folded;
+};
+
+class SamplerVsBruteForce : public ::testing::TestWithParam<Case> {};
+
+TEST_P(SamplerVsBruteForce, IdenticalCellsAndTables) {
+  const Case& c = GetParam();
+  const CellConfig config = testing::LoadConfig(c.config, c.grid);
+  std::vector<DeltaRobot> robots;
+  for (const RobotConfig& r : config.robots) robots.emplace_back(r);
+  const std::vector<RobotPair> pairs = PlanPairs(config, robots);
+  ASSERT_FALSE(pairs.empty());
+  std::vector<RobotCells> cells;
+  for (const DeltaRobot& r : robots) cells.push_back(RobotCells::Compute(r, config.grid, {}, 2));
+  const std::vector<int> split = *ResolveSplitAxes(c.layout, c.split);
+  uint64_t total_colliding = 0;
+  for (const RobotPair& p : pairs) {
+    SCOPED_TRACE("pair " + std::to_string(p.a) + "-" + std::to_string(p.b));
+    const PairSpace s = MakePairSpace(p.a, p.b, c.layout, split, c.folded, config.grid);
+    const PairSampler sampler(s, cells[p.a], cells[p.b]);
+    NodeList fast(s.payload_words());
+    sampler.SampleNode(0, s.key.max_level(), &fast);
+
+    const std::vector<uint64_t> brute = BruteForceColliding(s, cells[p.a], cells[p.b], 2);
+    total_colliding += brute.size();
+    EXPECT_EQ(CellsOf(s, fast), brute);
+
+    // The whole-space recursion is already canonical ...
+    NodeList again = fast;
+    CondenseSorted(s.key, &again);
+    EXPECT_EQ(again.codes, fast.codes);
+    // ... and equals the brute-force cells condensed independently.
+    const NodeList reference = NodesFromCells(s, brute);
+    PairTable t_fast, t_ref;
+    ASSERT_TRUE(EncodePairTable(s, fast, 0, &t_fast).ok());
+    ASSERT_TRUE(EncodePairTable(s, reference, 0, &t_ref).ok());
+    ExpectSameTable(t_fast, t_ref);
+    EXPECT_EQ(t_fast.colliding_cells, brute.size());
+
+    // Blocks at every level, concatenated and condensed, give the same.
+    for (int level = 0; level <= s.key.max_level(); ++level) {
+      NodeList blocks(s.payload_words());
+      const uint64_t n = uint64_t{1} << (s.key.total_bits() - s.key.span_bits(level));
+      for (uint64_t b = 0; b < n; ++b) {
+        NodeList part(s.payload_words());
+        sampler.SampleNode(b << s.key.span_bits(level), level, &part);
+        blocks.Append(part);
+      }
+      CondenseSorted(s.key, &blocks);
+      PairTable t_blocks;
+      ASSERT_TRUE(EncodePairTable(s, blocks, 0, &t_blocks).ok());
+      SCOPED_TRACE("block level " + std::to_string(level));
+      ExpectSameTable(t_blocks, t_ref);
+    }
+  }
+  // The cases are chosen so the pair does collide somewhere: a test on an
+  // empty set would prove nothing.
+  EXPECT_GT(total_colliding, 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cells, SamplerVsBruteForce,
+    ::testing::Values(
+        Case{"two_delta_4_6d", "two_delta", {4, 4, 4}, Layout::k6D, {}, false},
+        Case{"two_delta_8_6d", "two_delta", {8, 8, 8}, Layout::k6D, {}, false},
+        Case{"two_delta_8_6d_folded", "two_delta", {8, 8, 8}, Layout::k6D, {}, true},
+        Case{"two_delta_8_5d_z2", "two_delta", {8, 8, 8}, Layout::k5D, {}, false},
+        Case{"two_delta_8_5d_x", "two_delta", {8, 8, 8}, Layout::k5D, {0}, false},
+        Case{"two_delta_8_4d_zz2", "two_delta", {8, 8, 8}, Layout::k4D, {}, false},
+        Case{"two_delta_8_4d_yy2_folded", "two_delta", {8, 8, 8}, Layout::k4D, {1, 4}, true},
+        Case{"two_delta_8_4d_y2z2", "two_delta", {8, 8, 8}, Layout::k4D, {4, 5}, false},
+        Case{"two_delta_8_4d_xy", "two_delta", {8, 8, 8}, Layout::k4D, {0, 1}, false},
+        Case{"two_delta_8_4d_z2x", "two_delta", {8, 8, 8}, Layout::k4D, {5, 0}, false},
+        Case{"three_delta_line_4_6d", "three_delta_line", {4, 4, 4}, Layout::k6D, {}, false},
+        Case{"three_delta_line_4_5d", "three_delta_line", {4, 4, 4}, Layout::k5D, {}, false},
+        Case{"three_delta_line_8_4d", "three_delta_line", {8, 8, 8}, Layout::k4D, {}, false},
+        Case{"asym_848_6d", "two_delta", {8, 4, 8}, Layout::k6D, {}, false},
+        Case{"asym_848_5d", "two_delta", {8, 4, 8}, Layout::k5D, {}, true},
+        Case{"asym_848_4d", "two_delta", {8, 4, 8}, Layout::k4D, {}, false},
+        Case{"asym_848_4d_yy2", "two_delta", {8, 4, 8}, Layout::k4D, {1, 4}, false}),
+    [](const ::testing::TestParamInfo<Case>& i) { return i.param.name; });
+
+TEST(ShardPlan, BlockLevelDependsOnlyOnTheSpace) {
+  std::array<int, kMaxMortonAxes> bits{5, 5, 5, 5, 5, 5};
+  const MortonSpace six(6, bits);
+  // 2^30 cells: level 3 leaves 2^12 = 4096 blocks, level 4 only 64.
+  EXPECT_EQ(BlockLevel(six), 3);
+  const MortonSpace four(4, bits);  // 2^20: level 2 leaves 2^12
+  EXPECT_EQ(BlockLevel(four), 2);
+  std::array<int, kMaxMortonAxes> small{2, 2, 2, 2, 0, 0};
+  EXPECT_EQ(BlockLevel(MortonSpace(4, small)), 0);  // 256 cells: every cell a block
+}
+
+}  // namespace
+}  // namespace ctab
