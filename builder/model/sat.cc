@@ -18,7 +18,7 @@ namespace {
 // with |T| while the |R| epsilon scales with the box extents and vanishes for
 // needle-like boxes (two zero extents).
 //
-// Value: 1e-12. It must dominate the rounding of R and T: each entry of R
+// Value: kSatEpsilon = 1e-12 (sat.h). It must dominate the rounding of R and T: each entry of R
 // and T carries at most ~3u relative error, so the noise on either side of a
 // test is below 8u * (|T|_1 + sum of extents) ~ 1e-15 * that sum; 1e-12 is
 // ~1000 times more. It must also stay far below the 1e-9 m band inside which
@@ -31,11 +31,16 @@ namespace {
 // "separated" into an "overlap", never the reverse: the epsilon is
 // conservative. A NaN anywhere makes every comparison false, hence "overlap"
 // (also conservative).
-constexpr double kSatEpsilon = 1e-12;
+static_assert(kSatEpsilon == 1e-12, "update the argument above");
 
 }  // namespace
 
 bool ObbOverlap(const Obb& a, const Obb& b) noexcept {
+  return ObbOverlapWithEpsilon(a, b, kSatEpsilon, kSatEpsilon);
+}
+
+bool ObbOverlapWithEpsilon(const Obb& a, const Obb& b, double r_epsilon,
+                           double t_epsilon) noexcept {
   const Eigen::Matrix3d& A = a.axes;
   const Eigen::Matrix3d& B = b.axes;
   const Eigen::Vector3d& ea = a.half;
@@ -44,8 +49,8 @@ bool ObbOverlap(const Obb& a, const Obb& b) noexcept {
   // R(i, j) = a_i . b_j; T = the centre offset in a's frame.
   const Eigen::Matrix3d R = A.transpose() * B;
   const Eigen::Vector3d T = A.transpose() * (b.center - a.center);
-  const Eigen::Matrix3d AbsR = R.cwiseAbs().array() + kSatEpsilon;
-  const double slack = kSatEpsilon * T.cwiseAbs().sum();
+  const Eigen::Matrix3d AbsR = R.cwiseAbs().array() + r_epsilon;
+  const double slack = t_epsilon * T.cwiseAbs().sum();
 
   // Closed boxes: separated only if the gap is strictly positive.
   // Face normals of a.

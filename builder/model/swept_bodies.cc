@@ -246,7 +246,9 @@ inline double ArcSupport(const DeltaRobot& robot, int i, const ArmOverBox& arm,
                          const Eigen::Vector3d& w) {
   const double l1 = robot.config().geometry.upper_arm;
   const double alpha = w.dot(robot.e(i)), beta = w.z();
-  const double R = std::hypot(alpha, beta);
+  // sqrt rather than hypot (no overflow at these magnitudes, and several
+  // times faster); its rounding is far inside kCellPad.
+  const double R = std::sqrt(alpha * alpha + beta * beta);
   const double base = w.dot(robot.actuator_point_B(i));
   if (arm.full) return base + l1 * R;
   // f(mid) >= R cos(half width) <=> the maximiser lies in the interval;
@@ -266,30 +268,33 @@ inline double PlateSupport(const DeltaRobot& robot, int i, const Eigen::Vector3d
   return s;
 }
 
-// Interval of w . u over the sub-box (step (4)).
-inline Iv DotU(const DeltaRobot& robot, int i, const ArmOverBox& arm, const Eigen::Vector3d& lo,
-               const Eigen::Vector3d& hi, const Eigen::Vector3d& w) {
-  const double L = robot.config().geometry.lower_arm;
-  const double up = (PlateSupport(robot, i, lo, hi, w) + ArcSupport(robot, i, arm, -w)) / L;
-  const double dn = (-PlateSupport(robot, i, lo, hi, -w) - ArcSupport(robot, i, arm, w)) / L;
-  const double norm = w.norm();
-  // These supports are not rounded outward; their O(1e-16) error is
-  // absorbed by the 1e-12 margin here (it only widens the interval).
+// Interval of w . u over the sub-box (step (4)), from the four supports
+// h_Pbox(+-w), h_arc(+-w).
+inline Iv DotU(double plate_plus, double plate_minus, double arc_plus, double arc_minus,
+               double inv_L, double norm) {
+  const double up = (plate_plus + arc_minus) * inv_L;
+  const double dn = (-plate_minus - arc_plus) * inv_L;
+  // These supports are not rounded outward; their O(1e-16) error (and that
+  // of inv_L) is absorbed by the 1e-12 margin here, which only widens.
   return Clip(Iv{dn - 1e-12, up + 1e-12}, -norm - 1e-12, norm + 1e-12);
 }
 
-// Upper bound over the sub-box of the lower-arm body's support in the unit
-// direction d (step (4)).
-double LowerArmSupportBound(const DeltaRobot& robot, int i, const ArmOverBox& arm,
-                            const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
-                            const Eigen::Vector3d& d) {
+// Upper bounds over the sub-box of the lower-arm body's support in the unit
+// directions +d and -d (step (4)). The bounds of |d.u|, |d.v|, |d.n| are the
+// same for both signs; only the segment term differs.
+void LowerArmSupportBounds(const DeltaRobot& robot, int i, const ArmOverBox& arm,
+                           const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+                           const Eigen::Vector3d& d, double* plus, double* minus) {
   const DeltaGeometry& g = robot.config().geometry;
   const double half_w = 0.5 * g.lower_arm_width, r = g.rod_radius;
-  const double seg = std::max(ArcSupport(robot, i, arm, d), PlateSupport(robot, i, lo, hi, d));
+  const double inv_L = 1.0 / g.lower_arm;
+  const double arc_p = ArcSupport(robot, i, arm, d), arc_m = ArcSupport(robot, i, arm, -d);
+  const double plate_p = PlateSupport(robot, i, lo, hi, d);
+  const double plate_m = PlateSupport(robot, i, lo, hi, -d);
   // A unit vector's components along an orthonormal frame: each <= 1 (plus
   // rounding of |d|, which is 1 to ~1e-16).
   constexpr double kOne = 1.0 + 1e-12;
-  Iv du = DotU(robot, i, arm, lo, hi, d);
+  const Iv du = DotU(plate_p, plate_m, arc_p, arc_m, inv_L, kOne);
   Iv dv{-kOne, kOne}, dn{-kOne, kOne};
   if (arm.s.lo > 0) {
     const Eigen::Vector3d& t = robot.t(i);
@@ -297,16 +302,22 @@ double LowerArmSupportBound(const DeltaRobot& robot, int i, const ArmOverBox& ar
     const Iv num = Sub(Iv{Down(dt), Up(dt)}, Mul(arm.tu, du));
     dv = Clip(Div(num, arm.s), -kOne, kOne);
     const Eigen::Vector3d txd = t.cross(d);
-    dn = Clip(Div(DotU(robot, i, arm, lo, hi, txd), arm.s), -kOne, kOne);
+    const Iv un = DotU(PlateSupport(robot, i, lo, hi, txd), PlateSupport(robot, i, lo, hi, -txd),
+                       ArcSupport(robot, i, arm, txd), ArcSupport(robot, i, arm, -txd), inv_L,
+                       txd.norm());
+    dn = Clip(Div(un, arm.s), -kOne, kOne);
   }
   // (d.u)^2 + (d.v)^2 + (d.n)^2 = |d|^2 <= kOne^2.
   const double one2 = kOne * kOne;
-  const double mu = std::min(AbsMax(du), std::sqrt(std::max(0.0, one2 - SqrMinDown(dv) - SqrMinDown(dn))));
-  const double mv = std::min(AbsMax(dv), std::sqrt(std::max(0.0, one2 - SqrMinDown(du) - SqrMinDown(dn))));
-  const double mn = std::min(AbsMax(dn), std::sqrt(std::max(0.0, one2 - SqrMinDown(du) - SqrMinDown(dv))));
-  const double rect = half_w * std::min(AbsMax(arm.tu) * mu + arm.s.hi * mv,
-                                        std::sqrt(std::max(0.0, one2 - SqrMinDown(dn))));
-  return seg + rect + r * (mu + mv + mn);
+  const double u2 = SqrMinDown(du), v2 = SqrMinDown(dv), n2 = SqrMinDown(dn);
+  const double mu = std::min(AbsMax(du), std::sqrt(std::max(0.0, one2 - v2 - n2)));
+  const double mv = std::min(AbsMax(dv), std::sqrt(std::max(0.0, one2 - u2 - n2)));
+  const double mn = std::min(AbsMax(dn), std::sqrt(std::max(0.0, one2 - u2 - v2)));
+  const double rect =
+      half_w * std::min(AbsMax(arm.tu) * mu + arm.s.hi * mv, std::sqrt(std::max(0.0, one2 - n2)));
+  const double rest = rect + r * (mu + mv + mn);
+  *plus = std::max(arc_p, plate_p) + rest;
+  *minus = std::max(arc_m, plate_m) + rest;
 }
 
 // Orthonormal, right-handed axes of the exact lower-arm boxes at a
@@ -385,10 +396,10 @@ void SweptBodies(const DeltaRobot& robot, const TcpBox& cell, const SweptOptions
         for (int i = 0; i < 3; ++i) {
           any[i] = true;
           for (int j = 0; j < 3; ++j) {
-            const Eigen::Vector3d d = axes[i].col(j);
-            h[i][2 * j] = std::max(h[i][2 * j], LowerArmSupportBound(robot, i, arm[i], qlo, qhi, d));
-            h[i][2 * j + 1] =
-                std::max(h[i][2 * j + 1], LowerArmSupportBound(robot, i, arm[i], qlo, qhi, -d));
+            double plus, minus;
+            LowerArmSupportBounds(robot, i, arm[i], qlo, qhi, axes[i].col(j), &plus, &minus);
+            h[i][2 * j] = std::max(h[i][2 * j], plus);
+            h[i][2 * j + 1] = std::max(h[i][2 * j + 1], minus);
           }
         }
       }

@@ -1,0 +1,327 @@
+// Property tests of the cell-swept bodies (builder/model/swept_bodies.cc):
+// every corner of every exact body at a point of a cell lies in the swept
+// body of the cell; swept bodies overlap whenever exact bodies at points of
+// the cells do; and a negative control showing the containment test bites.
+// Also measures the mean volume ratio swept / exact (cell centre).
+#include "builder/model/swept_bodies.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+#include <random>
+
+#include "builder/model/exact_check.h"
+#include "builder/model/sat.h"
+#include "common/grid.h"
+#include "model_test_util.h"
+
+namespace ctab {
+namespace {
+
+using testing::LoadShipped;
+using testing::ShippedConfigNames;
+
+struct Cell {
+  int config = 0, robot = 0;
+  std::array<uint32_t, 3> index{};
+};
+
+class SweptBodiesTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    for (const std::string& name : ShippedConfigNames()) {
+      configs_.push_back(LoadShipped(name));
+      ASSERT_GE(configs_.back().robots.size(), 2u) << name;
+      std::vector<DeltaRobot> robots;
+      for (const RobotConfig& r : configs_.back().robots) robots.emplace_back(r);
+      robots_.push_back(std::move(robots));
+    }
+  }
+
+  Cell RandomCell(std::mt19937_64& rng, int config = -1) const {
+    Cell c;
+    c.config = config >= 0 ? config : static_cast<int>(rng() % configs_.size());
+    c.robot = static_cast<int>(rng() % configs_[c.config].robots.size());
+    for (int k = 0; k < 3; ++k) c.index[k] = static_cast<uint32_t>(rng() % configs_[c.config].grid[k]);
+    return c;
+  }
+
+  const DeltaRobot& RobotOf(const Cell& c) const { return robots_[c.config][c.robot]; }
+
+  TcpBox BoxOf(const Cell& c) const {
+    return GridCellBox(configs_[c.config].robots[c.robot], configs_[c.config].grid, c.index);
+  }
+
+  // A point of the (unpadded) cell; with probability 1/4 per coordinate it is
+  // snapped to the cell's lower or upper edge, where extremes tend to be.
+  Eigen::Vector3d RandomPointIn(const Cell& c, std::mt19937_64& rng) const {
+    const RobotConfig& r = configs_[c.config].robots[c.robot];
+    Eigen::Vector3d p;
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (int k = 0; k < 3; ++k) {
+      const AxisGrid axis(r.workspace.min[k], r.workspace.max[k], configs_[c.config].grid[k]);
+      const double lo = axis.lower(c.index[k]), hi = axis.upper(c.index[k]);
+      const uint64_t pick = rng() % 8;
+      if (pick == 0) {
+        p[k] = lo;
+      } else if (pick == 1) {
+        p[k] = hi;
+      } else {
+        p[k] = lo + (hi - lo) * unit(rng);
+      }
+    }
+    return p;
+  }
+
+  struct Containment {
+    int64_t draws = 0, reachable = 0, corners = 0, violations = 0;
+    double worst_excess = -1e300;      // max over corners of (|local| - half), metres
+    double worst_arm_excess = -1e300;  // the same, lower arms only
+  };
+
+  // Draws `cells` random cells (all configs, robots, grids) and
+  // `points_per_cell` points in each; counts corners of exact bodies at the
+  // point that fall outside the cell's swept bodies, each grown by `grow`
+  // (negative for the negative control).
+  Containment CheckContainment(int cells, int points_per_cell, const SweptOptions& options,
+                               double grow, uint64_t seed) const {
+    Containment out;
+    std::mt19937_64 rng(seed);
+    BodySet swept, exact;
+    for (int c = 0; c < cells; ++c) {
+      const Cell cell = RandomCell(rng);
+      const DeltaRobot& robot = RobotOf(cell);
+      SweptBodies(robot, BoxOf(cell), options, &swept);
+      for (int b = 0; b < swept.count; ++b) swept.body[b].half.array() += grow;
+      for (int s = 0; s < points_per_cell; ++s) {
+        ++out.draws;
+        if (!robot.Bodies(RandomPointIn(cell, rng), &exact)) continue;
+        ++out.reachable;
+        EXPECT_EQ(exact.count, swept.count);
+        for (int b = 0; b < exact.count; ++b) {
+          const Obb& box = swept.body[b];
+          for (const Eigen::Vector3d& corner : exact.body[b].Corners()) {
+            ++out.corners;
+            const Eigen::Vector3d local = box.axes.transpose() * (corner - box.center);
+            const double excess = (local.cwiseAbs() - box.half).maxCoeff();
+            out.worst_excess = std::max(out.worst_excess, excess);
+            if (b < 3) out.worst_arm_excess = std::max(out.worst_arm_excess, excess);
+            // Tolerance 0: rounding is already inside the box (kCellPad), so
+            // any tolerance here could only hide a real violation.
+            if (!box.Contains(corner, 0.0)) ++out.violations;
+          }
+        }
+      }
+    }
+    return out;
+  }
+
+  std::vector<CellConfig> configs_;
+  std::vector<std::vector<DeltaRobot>> robots_;
+};
+
+TEST_F(SweptBodiesTest, EveryExactCornerLiesInTheSweptBodyMillionDraws) {
+  // 2000 cells x 500 points = 1e6 (cell, point) draws at the default k.
+  const Containment r = CheckContainment(2000, 500, SweptOptions{}, 0.0, 1);
+  std::printf(
+      "draws %lld reachable %lld corners %lld violations %lld worst excess %.3e m (arms %.3e m)\n",
+      static_cast<long long>(r.draws), static_cast<long long>(r.reachable),
+      static_cast<long long>(r.corners), static_cast<long long>(r.violations), r.worst_excess,
+      r.worst_arm_excess);
+  EXPECT_GE(r.draws, 1000000);
+  EXPECT_GT(r.reachable, r.draws * 99 / 100);  // the shipped workspaces are reachable
+  EXPECT_EQ(r.violations, 0);
+  EXPECT_LT(r.worst_excess, -kCellPad / 2);  // inside by at least part of the pad
+}
+
+TEST_F(SweptBodiesTest, ContainmentHoldsForOtherSubdivisions) {
+  // k = 1 (one interval over the whole cell) and an odd k.
+  for (int k : {1, 3}) {
+    SweptOptions options;
+    options.subdivisions = k;
+    const Containment r = CheckContainment(400, 250, options, 0.0, 100 + k);
+    EXPECT_EQ(r.violations, 0) << "k=" << k;
+    EXPECT_GT(r.corners, 0);
+  }
+}
+
+TEST_F(SweptBodiesTest, NegativeControlShrunkBoxesAreCaught) {
+  // Shrinking every swept box by 1 mm must produce violations: the
+  // containment test above is able to fail, and the boxes are tight to
+  // better than a millimetre somewhere.
+  const Containment r = CheckContainment(200, 200, SweptOptions{}, -1e-3, 7);
+  std::printf("shrunk by 1 mm: %lld of %lld corners outside\n", static_cast<long long>(r.violations),
+              static_cast<long long>(r.corners));
+  EXPECT_GT(r.violations, 0);
+}
+
+TEST_F(SweptBodiesTest, SweptBodiesOverlapWheneverExactBodiesOverlap) {
+  // Random configurations of every checked pair of every shipped config;
+  // whenever the exact bodies collide, the swept bodies of the two cells
+  // must overlap. Rejection sampling finds colliding draws; each colliding
+  // draw's cell pair is then probed at more point pairs.
+  std::mt19937_64 rng(3);
+  int colliding = 0, probed = 0;
+  for (size_t ci = 0; ci < configs_.size(); ++ci) {
+    const CellConfig& config = configs_[ci];
+    ExactChecker checker(config);
+    for (size_t k = 0; k < checker.pairs().size(); ++k) {
+      const RobotPair pair = checker.pairs()[k];
+      int found = 0;
+      for (int attempt = 0; attempt < 200000 && found < 300; ++attempt) {
+        Cell ca, cb;
+        ca.config = cb.config = static_cast<int>(ci);
+        ca.robot = pair.a;
+        cb.robot = pair.b;
+        for (int d = 0; d < 3; ++d) {
+          ca.index[d] = static_cast<uint32_t>(rng() % config.grid[d]);
+          cb.index[d] = static_cast<uint32_t>(rng() % config.grid[d]);
+        }
+        std::vector<double> tcp(3 * config.robots.size(), 0.0);
+        const Eigen::Vector3d pa = RandomPointIn(ca, rng), pb = RandomPointIn(cb, rng);
+        for (int d = 0; d < 3; ++d) {
+          tcp[3 * pair.a + d] = pa[d];
+          tcp[3 * pair.b + d] = pb[d];
+        }
+        if (!checker.PairCollides(static_cast<int>(k), tcp.data())) continue;
+        ++found;
+        ++colliding;
+        BodySet sa, sb;
+        SweptBodies(RobotOf(ca), BoxOf(ca), SweptOptions{}, &sa);
+        SweptBodies(RobotOf(cb), BoxOf(cb), SweptOptions{}, &sb);
+        bool overlap = false;
+        for (int i = 0; i < sa.count && !overlap; ++i) {
+          for (int j = 0; j < sb.count && !overlap; ++j) overlap = ObbOverlap(sa.body[i], sb.body[j]);
+        }
+        EXPECT_TRUE(overlap) << config.cell << " pair " << k;
+        // More point pairs of the same cells: any exact collision among
+        // them is covered by the same swept overlap.
+        for (int s = 0; s < 20; ++s) {
+          const Eigen::Vector3d qa = RandomPointIn(ca, rng), qb = RandomPointIn(cb, rng);
+          for (int d = 0; d < 3; ++d) {
+            tcp[3 * pair.a + d] = qa[d];
+            tcp[3 * pair.b + d] = qb[d];
+          }
+          ++probed;
+          if (checker.PairCollides(static_cast<int>(k), tcp.data())) {
+            EXPECT_TRUE(overlap);
+          }
+        }
+      }
+      EXPECT_GT(found, 50) << config.cell << " pair " << k << ": too few colliding draws";
+    }
+  }
+  std::printf("colliding draws %d, extra point pairs probed %d\n", colliding, probed);
+}
+
+TEST_F(SweptBodiesTest, ToolBoxIsTheToolGrownByTheHalfCell) {
+  const CellConfig& config = configs_[2];  // three_delta_line carries tools
+  ASSERT_FALSE(config.robots[0].tools.empty());
+  const DeltaRobot robot(config.robots[0]);
+  const TcpBox box = GridCellBox(config.robots[0], config.grid, {3, 5, 7});
+  BodySet swept;
+  SweptBodies(robot, box, SweptOptions{}, &swept);
+  const ToolBox& tool = config.robots[0].tools[0];
+  const Obb& s = swept.body[3];
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(s.half[k], tool.half_extents[k] + 0.5 * (box.hi[k] - box.lo[k]), 2 * kCellPad);
+    EXPECT_NEAR(s.center[k] - robot.X_WB().translation()[k], 0.5 * (box.lo[k] + box.hi[k]) + tool.center[k],
+                1e-12);
+  }
+}
+
+TEST_F(SweptBodiesTest, GridCellBoxHoldsEveryPointMappedToTheCell) {
+  // Points at and next to the cell edges (one ulp either side) that
+  // AxisGrid::CellOf maps to the cell lie in GridCellBox.
+  const RobotConfig& r = configs_[0].robots[1];
+  for (int k = 0; k < 3; ++k) {
+    const AxisGrid axis(r.workspace.min[k], r.workspace.max[k], configs_[0].grid[k]);
+    for (uint32_t j = 0; j < axis.cells; ++j) {
+      std::array<uint32_t, 3> cell = {0, 0, 0};
+      cell[k] = j;
+      const TcpBox box = GridCellBox(r, configs_[0].grid, cell);
+      for (double edge : {axis.lower(j), axis.upper(j)}) {
+        for (double p : {std::nextafter(edge, -1e9), edge, std::nextafter(edge, 1e9)}) {
+          if (!axis.Contains(p) || axis.CellOf(p) != j) continue;
+          EXPECT_GE(p, box.lo[k]);
+          EXPECT_LE(p, box.hi[k]);
+        }
+      }
+    }
+  }
+}
+
+TEST_F(SweptBodiesTest, VolumeRatioSweptOverExact) {
+  // Mean over random cells and lower arms of vol(swept) / vol(exact at the
+  // cell centre), for the two benchmark grids and k = 1, 2, 4, 8.
+  const int kCells = 200;
+  // sampled_ratio: the same for the smallest box with the swept box's axes
+  // that holds the exact bodies at 9^3 points of the cell (a lower bound on
+  // what any valid box with those axes can reach), to show the slack.
+  std::printf("%-16s %3s %10s %10s %10s %12s\n", "config", "k", "arm_ratio", "sampled", "all_ratio",
+              "us_per_cell");
+  for (int config = 0; config < 2; ++config) {
+    double previous = 1e300;
+    for (int k : {1, 2, 4, 8}) {
+      std::mt19937_64 rng(42);  // same cells for every k
+      SweptOptions options;
+      options.subdivisions = k;
+      double arm_sum = 0, all_sum = 0, sampled_sum = 0;
+      int arm_n = 0, all_n = 0;
+      double seconds = 0;
+      BodySet swept, exact;
+      for (int c = 0; c < kCells; ++c) {
+        const Cell cell = RandomCell(rng, config);
+        const TcpBox box = BoxOf(cell);
+        const auto start = std::chrono::steady_clock::now();
+        SweptBodies(RobotOf(cell), box, options, &swept);
+        seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        ASSERT_TRUE(RobotOf(cell).Bodies(0.5 * (box.lo + box.hi), &exact));
+        Eigen::Vector3d lo[3], hi[3];
+        for (int b = 0; b < 3; ++b) {
+          lo[b].setConstant(1e300);
+          hi[b].setConstant(-1e300);
+        }
+        constexpr int kS = 9;
+        for (int s = 0; s < kS * kS * kS; ++s) {
+          const Eigen::Vector3d f(s % kS, (s / kS) % kS, s / (kS * kS));
+          BodySet at;
+          if (!RobotOf(cell).Bodies(box.lo + (box.hi - box.lo).cwiseProduct(f / (kS - 1)), &at)) continue;
+          for (int b = 0; b < 3; ++b) {
+            for (const Eigen::Vector3d& corner : at.body[b].Corners()) {
+              const Eigen::Vector3d local = swept.body[b].axes.transpose() * corner;
+              lo[b] = lo[b].cwiseMin(local);
+              hi[b] = hi[b].cwiseMax(local);
+            }
+          }
+        }
+        for (int b = 0; b < 3; ++b) {
+          sampled_sum += (hi[b] - lo[b]).prod() / exact.body[b].Volume();
+        }
+        for (int b = 0; b < exact.count; ++b) {
+          const double ratio = swept.body[b].Volume() / exact.body[b].Volume();
+          // The swept box of an arm has the centre box's axes and contains
+          // it, so it is at least as large along each of them.
+          EXPECT_GE(ratio, 1.0 - 1e-9);
+          all_sum += ratio;
+          ++all_n;
+          if (b < 3) {
+            arm_sum += ratio;
+            ++arm_n;
+          }
+        }
+      }
+      const double arm_mean = arm_sum / arm_n;
+      std::printf("%-16s %3d %10.4f %10.4f %10.4f %12.1f\n", configs_[config].cell.c_str(), k,
+                  arm_mean, sampled_sum / arm_n, all_sum / all_n, 1e6 * seconds / kCells);
+      // Subdividing never loosens the bound much (it is a max over a finer
+      // cover); allow the interval noise of one level.
+      EXPECT_LE(arm_mean, previous * 1.001);
+      previous = arm_mean;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace ctab
