@@ -2,3 +2,6 @@ ctab_add_test(config_test SOURCES config_test.cc LIBS ctab_config)
 ctab_add_test(bad_config_test SOURCES bad_config_test.cc LIBS ctab_config)
 ctab_add_test(config_fuzz_test SOURCES config_fuzz_test.cc LIBS ctab_config)
 ctab_add_test(reachability_test SOURCES reachability_test.cc LIBS ctab_config)
+# The schema test walks YAML itself (against the JSON Schema), so it links yaml-cpp directly.
+find_package(yaml-cpp REQUIRED)
+ctab_add_test(schema_test SOURCES schema_test.cc json_reader.cc yaml_schema_check.cc LIBS ctab_config yaml-cpp)
