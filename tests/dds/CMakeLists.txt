@@ -1,0 +1,16 @@
+# DDS service tests: only when ctab_dds is built (CTAB_WITH_DDS, Cyclone found).
+if(NOT TARGET ctab_dds)
+  return()
+endif()
+add_library(ctab_dds_test_tables STATIC test_tables.cc)
+target_link_libraries(ctab_dds_test_tables PUBLIC ctab_table_writer ctab_common GTest::gtest)
+target_compile_definitions(ctab_dds_test_tables PRIVATE CTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+ctab_add_test(dds_live_table_test SOURCES live_table_test.cc
+  LIBS ctab_dds ctab_dds_test_tables LABELS dds)
+ctab_add_test(dds_version_check_test SOURCES version_check_test.cc
+  LIBS ctab_dds ctab_dds_test_tables LABELS dds)
+ctab_add_test(dds_table_cache_test SOURCES table_cache_test.cc
+  LIBS ctab_dds ctab_dds_test_tables LABELS dds)
+ctab_add_test(dds_service_test SOURCES service_test.cc
+  LIBS ctab_dds ctab_dds_test_tables LABELS dds)

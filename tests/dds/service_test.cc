@@ -1,0 +1,453 @@
+// The DDS service end to end on loopback: servers, publishers and clients
+// in one process, each test on its own domain id and with a per-process
+// discovery tag (test_tables.h), so tests run in parallel and never see
+// another run's entities.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include "ctab/ctab.h"
+#include "ctab_dds.h"
+#include "runtime/dds/client.h"
+#include "runtime/dds/ctab_dds_client.h"
+#include "runtime/dds/publisher.h"
+#include "runtime/dds/server.h"
+#include "tests/dds/test_tables.h"
+
+namespace ctab::dds {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+using testing::MakeTable;
+using testing::TestTableSpec;
+
+constexpr auto kDiscovery = 20s;  // generous: a loaded 2-core machine
+constexpr auto kReplyTimeout = 5s;
+
+// Polls cond every 10 ms until true or timeout.
+template <typename F>
+bool WaitFor(F cond, std::chrono::milliseconds timeout = 20000ms) {
+  auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    if (cond()) return true;
+    std::this_thread::sleep_for(10ms);
+  }
+  return cond();
+}
+
+// In-process reference of one table's bytes.
+class Reference {
+ public:
+  explicit Reference(const std::string& bytes) {
+    EXPECT_EQ(ctab_open_memory(bytes.data(), bytes.size(), &t_), 0);
+  }
+  ~Reference() { ctab_close(t_); }
+  int Query(const double* tcp, const double* target, uint64_t* pairs) const {
+    *pairs = 0;
+    int s = target ? ctab_query_motion(t_, tcp, target, pairs) : ctab_query(t_, tcp, pairs);
+    if (s != CTAB_COLLISION) *pairs = 0;
+    return s;
+  }
+  uint64_t hash() const { return ctab_content_hash(t_); }
+
+ private:
+  ctab_table* t_ = nullptr;
+};
+
+class ServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    testing::UseProcessTag();
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    // One domain id per test case (distinct within this binary).
+    static const std::map<std::string, int> kDomains = {
+        {"ConcurrentClientsMatchInProcess", 141}, {"LateJoiningServerGetsCurrentVersion", 142},
+        {"BadVersionsRejectedWhileOldServes", 143}, {"RestartLoadsCache", 144},
+        {"HotSwapUnderLoadNoFailedQuery", 145},     {"NoMisroutingWithSameSequences", 146},
+        {"StatusCodesAndCApi", 147},
+    };
+    auto it = kDomains.find(info->name());
+    ASSERT_NE(it, kDomains.end()) << "give " << info->name() << " a domain id";
+    dds_.domain = it->second;
+    dds_.config_path = testing::LoopbackConfig();
+    dir_ = fs::temp_directory_path() /
+           ("ctab_dds_test_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::unique_ptr<Server> StartServer(const std::string& table_path = "",
+                                      const std::string& cache = "") {
+    ServerOptions o;
+    o.cell = "test_cell";
+    o.table_path = table_path;
+    o.cache_dir = cache;
+    o.dds = dds_;
+    o.log = false;
+    auto s = Server::Start(o);
+    EXPECT_TRUE(s.ok()) << s.status().ToString();
+    return s.ok() ? std::move(*s) : nullptr;
+  }
+  std::unique_ptr<Client> Connect(const std::string& cell = "test_cell") {
+    ClientOptions o;
+    o.cell = cell;
+    o.dds = dds_;
+    auto c = Client::Connect(o);
+    EXPECT_TRUE(c.ok()) << c.status().ToString();
+    if (!c.ok()) return nullptr;
+    Status s = (*c)->WaitForService(kDiscovery);
+    EXPECT_TRUE(s.ok()) << s.ToString();
+    return std::move(*c);
+  }
+  std::string WriteFile(const std::string& name, const std::string& bytes) {
+    std::string p = (dir_ / name).string();
+    std::ofstream(p, std::ios::binary) << bytes;
+    return p;
+  }
+
+  DdsOptions dds_;
+  fs::path dir_;
+};
+
+TEST_F(ServiceTest, ConcurrentClientsMatchInProcess) {
+  const std::string bytes = MakeTable({.variant = 0});
+  Reference ref(bytes);
+  auto server = StartServer(WriteFile("t.ctab", bytes));
+  ASSERT_TRUE(server);
+  const int kClients = 4, kQueries = 400;
+  std::vector<std::unique_ptr<Client>> clients;
+  for (int i = 0; i < kClients; ++i) clients.push_back(Connect());
+  for (auto& c : clients) ASSERT_TRUE(c);
+  std::atomic<int> mismatches{0}, failures{0}, collisions{0};
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kClients; ++i) {
+    threads.emplace_back([&, i] {
+      uint64_t state = 1000 + i;
+      for (int q = 0; q < kQueries; ++q) {
+        std::vector<double> tcp = testing::RandomTcp(2, &state);
+        std::vector<double> target = testing::RandomTcp(2, &state);
+        // Every 7th query: a TCP outside the workspace (negative status).
+        if (q % 7 == 3) tcp[2] = -2.0;
+        // Every 5th: drive robot a to the +x edge and b to the -x edge at
+        // the same y, where the test table collides.
+        if (q % 5 == 0) {
+          tcp[0] = 0.39;
+          tcp[3] = -0.39;
+          tcp[4] = tcp[1];
+          tcp[5] = tcp[2];
+        }
+        const double* tg = q % 3 == 1 ? target.data() : nullptr;
+        auto r = clients[i]->Query(tcp.data(), 2, tg, kReplyTimeout);
+        if (!r.ok()) {
+          ++failures;
+          continue;
+        }
+        uint64_t pairs;
+        int expect = ref.Query(tcp.data(), tg, &pairs);
+        if (r->status != expect || r->pairs != pairs || r->table_hash != ref.hash()) ++mismatches;
+        if (r->status == CTAB_COLLISION) ++collisions;
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(failures.load(), 0);
+  EXPECT_EQ(mismatches.load(), 0);
+  EXPECT_GT(collisions.load(), 0);  // the comparison covered both answers
+  for (auto& c : clients) EXPECT_EQ(c->misrouted(), 0u);
+  EXPECT_EQ(server->counters().queries, uint64_t{kClients * kQueries});
+}
+
+TEST_F(ServiceTest, LateJoiningServerGetsCurrentVersion) {
+  auto pub = TablePublisher::Create(dds_);
+  ASSERT_TRUE(pub.ok()) << pub.status().ToString();
+  const std::string v1 = MakeTable({.variant = 1}), v2 = MakeTable({.variant = 2});
+  ASSERT_TRUE((*pub)->Publish("test_cell", 1, v1.data(), v1.size()).ok());
+  ASSERT_TRUE((*pub)->Publish("test_cell", 2, v2.data(), v2.size()).ok());
+  // The server starts after both were published and has no table itself.
+  auto server = StartServer();
+  ASSERT_TRUE(server);
+  ASSERT_TRUE(WaitFor([&] { return server->live_version() == 2; }))
+      << "live version " << server->live_version();
+  EXPECT_EQ(server->live_hash(), Reference(v2).hash());
+  auto client = Connect();
+  ASSERT_TRUE(client);
+  double tcp[6] = {0, 0, -0.7, 0, 0, -0.7};
+  auto r = client->Query(tcp, 2, nullptr, kReplyTimeout);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->table_version, 2u);
+  // Keep-last-1: version 1 was never offered to the late joiner.
+  EXPECT_EQ(server->counters().versions_accepted, 1u);
+  EXPECT_EQ(server->counters().versions_rejected, 0u);
+}
+
+// Reads the ServerStatus topic like a monitoring tool.
+class StatusWatcher {
+ public:
+  explicit StatusWatcher(const DdsOptions& o) {
+    pp_ = *CreateParticipant(o);
+    dds_entity_t t = dds_create_topic(pp_, &ctab_dds_ServerStatus_desc, kServerStatusTopic,
+                                      nullptr, nullptr);
+    dds_qos_t* q = StatusQos();
+    reader_ = dds_create_reader(pp_, t, q, nullptr);
+    dds_delete_qos(q);
+  }
+  ~StatusWatcher() { dds_delete(pp_); }
+  // The newest status of server_id seen so far (reads, keeps the samples).
+  bool Latest(uint64_t server_id, ctab_dds_ServerStatus* out) {
+    void* ptrs[16] = {nullptr};
+    dds_sample_info_t infos[16];
+    dds_return_t n = dds_read(reader_, ptrs, infos, 16, 16);
+    bool found = false;
+    for (int i = 0; i < n; ++i) {
+      auto* s = static_cast<ctab_dds_ServerStatus*>(ptrs[i]);
+      if (infos[i].valid_data && s->server_id == server_id) {
+        *out = *s;
+        found = true;
+      }
+    }
+    if (n > 0) dds_return_loan(reader_, ptrs, n);
+    return found;
+  }
+
+ private:
+  dds_entity_t pp_ = 0, reader_ = 0;
+};
+
+TEST_F(ServiceTest, BadVersionsRejectedWhileOldServes) {
+  auto pub = TablePublisher::Create(dds_);
+  ASSERT_TRUE(pub.ok());
+  const std::string good = MakeTable({.variant = 1});
+  ASSERT_TRUE((*pub)->Publish("test_cell", 5, good.data(), good.size()).ok());
+  auto server = StartServer();
+  ASSERT_TRUE(server);
+  ASSERT_TRUE(WaitFor([&] { return server->live_version() == 5; }));
+  auto client = Connect();
+  ASSERT_TRUE(client);
+  StatusWatcher watcher(dds_);
+
+  std::string corrupt = MakeTable({.variant = 2});
+  const uint64_t corrupt_hash = Reference(corrupt).hash();
+  corrupt[corrupt.size() / 2] ^= 0x40;
+  const std::string other_cell = MakeTable({.cell = "elsewhere", .variant = 3});
+  const std::string older = MakeTable({.variant = 4});
+  struct Bad {
+    const char* name;
+    std::function<Status()> publish;
+    const char* reason;
+  } bads[] = {
+      {"corrupt", [&] { return (*pub)->PublishRaw("test_cell", 6, corrupt_hash, corrupt.data(),
+                                                  corrupt.size()); }, "open failed"},
+      {"other_cell", [&] {
+         auto r = (*pub)->Publish("test_cell", 7, other_cell.data(), other_cell.size(), true);
+         return r.ok() ? Status::Ok() : r.status();
+       }, "cell 'elsewhere'"},
+      {"older", [&] {
+         auto r = (*pub)->Publish("test_cell", 4, older.data(), older.size());
+         return r.ok() ? Status::Ok() : r.status();
+       }, "not newer"},
+  };
+  uint64_t rejected = 0;
+  double tcp[6] = {0.39, 0.1, -0.6, -0.39, 0.1, -0.6};
+  for (const Bad& b : bads) {
+    SCOPED_TRACE(b.name);
+    ASSERT_TRUE(b.publish().ok());
+    ++rejected;
+    ASSERT_TRUE(WaitFor([&] { return server->counters().versions_rejected == rejected; }));
+    EXPECT_NE(server->last_rejection().find(b.reason), std::string::npos)
+        << server->last_rejection();
+    // The status topic reports it.
+    ctab_dds_ServerStatus st;
+    ASSERT_TRUE(WaitFor([&] {
+      return watcher.Latest(server->server_id(), &st) && st.versions_rejected == rejected;
+    }));
+    EXPECT_NE(std::string(st.last_rejection).find(b.reason), std::string::npos)
+        << st.last_rejection;
+    EXPECT_EQ(st.live_version, 5u);
+    // The old table keeps serving.
+    auto r = client->Query(tcp, 2, nullptr, kReplyTimeout);
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r->table_version, 5u);
+    EXPECT_GE(r->status, 0);
+  }
+  EXPECT_EQ(server->live_version(), 5u);
+}
+
+TEST_F(ServiceTest, RestartLoadsCache) {
+  const std::string cache = (dir_ / "cache").string();
+  const std::string v7 = MakeTable({.variant = 3});
+  {
+    auto pub = TablePublisher::Create(dds_);
+    ASSERT_TRUE(pub.ok());
+    // An older file given with --table is superseded by the published version.
+    auto server = StartServer(WriteFile("base.ctab", MakeTable({.variant = 0})), cache);
+    ASSERT_TRUE(server);
+    EXPECT_EQ(server->live_version(), 0u);
+    ASSERT_TRUE((*pub)->Publish("test_cell", 7, v7.data(), v7.size()).ok());
+    ASSERT_TRUE(WaitFor([&] { return server->live_version() == 7; }));
+  }  // server and publisher gone
+  auto server = StartServer(WriteFile("base2.ctab", MakeTable({.variant = 0})), cache);
+  ASSERT_TRUE(server);
+  // Loaded synchronously at start, before any DDS traffic: from the cache.
+  EXPECT_EQ(server->live_version(), 7u);
+  EXPECT_EQ(server->live_hash(), Reference(v7).hash());
+  auto client = Connect();
+  ASSERT_TRUE(client);
+  double tcp[6] = {0, 0, -0.7, 0, 0, -0.7};
+  auto r = client->Query(tcp, 2, nullptr, kReplyTimeout);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->table_version, 7u);
+}
+
+TEST_F(ServiceTest, HotSwapUnderLoadNoFailedQuery) {
+  auto pub = TablePublisher::Create(dds_);
+  ASSERT_TRUE(pub.ok());
+  std::map<uint64_t, std::unique_ptr<Reference>> refs;  // by version
+  std::vector<std::string> tables;
+  for (int v = 0; v < 4; ++v) tables.push_back(MakeTable({.variant = v}));
+  ASSERT_TRUE((*pub)->Publish("test_cell", 1, tables[1].data(), tables[1].size()).ok());
+  refs[1] = std::make_unique<Reference>(tables[1]);
+  for (uint64_t v = 2; v <= 12; ++v) refs[v] = std::make_unique<Reference>(tables[v % 4]);
+  auto server = StartServer();
+  ASSERT_TRUE(server);
+  ASSERT_TRUE(WaitFor([&] { return server->live_version() == 1; }));
+  const int kClients = 2;
+  std::vector<std::unique_ptr<Client>> clients;
+  for (int i = 0; i < kClients; ++i) clients.push_back(Connect());
+  std::atomic<bool> stop{false};
+  std::atomic<int> failed{0}, wrong{0}, answered{0};
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kClients; ++i) {
+    threads.emplace_back([&, i] {
+      uint64_t state = 77 + i;
+      const int kDepth = 8;  // pipelined
+      while (!stop.load()) {
+        std::vector<std::vector<double>> tcps;
+        std::vector<uint64_t> seqs;
+        for (int k = 0; k < kDepth; ++k) {
+          tcps.push_back(testing::RandomTcp(2, &state));
+          if (k % 2 == 0) {
+            tcps.back()[0] = 0.39;
+            tcps.back()[3] = -0.39;
+            tcps.back()[4] = tcps.back()[1];
+          }
+          auto s = clients[i]->Send(tcps.back().data(), 2, nullptr);
+          if (!s.ok()) ++failed; else seqs.push_back(*s);
+        }
+        for (size_t k = 0; k < seqs.size(); ++k) {
+          auto r = clients[i]->Collect(seqs[k], kReplyTimeout);
+          if (!r.ok() || r->status < 0) {
+            ++failed;
+            continue;
+          }
+          ++answered;
+          auto it = refs.find(r->table_version);
+          uint64_t pairs;
+          if (it == refs.end() || it->second->Query(tcps[k].data(), nullptr, &pairs) != r->status ||
+              pairs != r->pairs || it->second->hash() != r->table_hash) {
+            ++wrong;
+          }
+        }
+      }
+    });
+  }
+  for (uint64_t v = 2; v <= 12; ++v) {
+    const std::string& t = tables[v % 4];
+    ASSERT_TRUE((*pub)->Publish("test_cell", v, t.data(), t.size()).ok());
+    ASSERT_TRUE(WaitFor([&] { return server->live_version() == v; }));
+    std::this_thread::sleep_for(20ms);
+  }
+  stop = true;
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(failed.load(), 0);
+  EXPECT_EQ(wrong.load(), 0);
+  EXPECT_GT(answered.load(), 100);
+  EXPECT_EQ(server->counters().versions_accepted, 12u);
+}
+
+TEST_F(ServiceTest, NoMisroutingWithSameSequences) {
+  const std::string bytes = MakeTable({.variant = 0});
+  auto server = StartServer(WriteFile("t.ctab", bytes));
+  ASSERT_TRUE(server);
+  auto a = Connect(), b = Connect();
+  ASSERT_TRUE(a && b);
+  ASSERT_NE(a->client_id(), b->client_id());
+  // A rogue participant writes replies for a third client id with the same
+  // sequence numbers: neither client may ever take them.
+  auto rogue_pp = CreateParticipant(dds_);
+  ASSERT_TRUE(rogue_pp.ok());
+  dds_entity_t rt = dds_create_topic(*rogue_pp, &ctab_dds_Reply_desc,
+                                     ReplyTopicName("test_cell").c_str(), nullptr, nullptr);
+  dds_qos_t* q = ReplyQos();
+  dds_entity_t rogue = dds_create_writer(*rogue_pp, rt, q, nullptr);
+  dds_delete_qos(q);
+  // a asks where the table collides, b where it is free: same seq numbers.
+  const double collide[6] = {0.39, 0.1, -0.6, -0.39, 0.1, -0.6};
+  const double free_tcp[6] = {-0.39, 0.1, -0.6, 0.39, 0.1, -0.6};
+  Reference ref(bytes);
+  uint64_t pa, pb;
+  ASSERT_EQ(ref.Query(collide, nullptr, &pa), CTAB_COLLISION);
+  ASSERT_EQ(ref.Query(free_tcp, nullptr, &pb), CTAB_FREE);
+  const int kRounds = 50, kDepth = 16;
+  int wrong = 0;
+  for (int round = 0; round < kRounds; ++round) {
+    std::vector<uint64_t> sa, sb;
+    for (int k = 0; k < kDepth; ++k) {
+      sa.push_back(*a->Send(collide, 2, nullptr));
+      sb.push_back(*b->Send(free_tcp, 2, nullptr));
+      ctab_dds_Reply fake{};
+      fake.client_id = a->client_id() ^ b->client_id() ^ 1;  // neither
+      fake.seq = sa.back();
+      fake.status = CTAB_FREE;
+      dds_write(rogue, &fake);
+    }
+    EXPECT_EQ(sa, sb);  // the same sequence numbers on both clients
+    for (int k = 0; k < kDepth; ++k) {
+      auto ra = a->Collect(sa[k], kReplyTimeout);
+      auto rb = b->Collect(sb[k], kReplyTimeout);
+      ASSERT_TRUE(ra.ok() && rb.ok());
+      if (ra->status != CTAB_COLLISION || ra->seq != sa[k]) ++wrong;
+      if (rb->status != CTAB_FREE || rb->seq != sb[k]) ++wrong;
+    }
+  }
+  EXPECT_EQ(wrong, 0);
+  EXPECT_EQ(a->misrouted() + b->misrouted(), 0u);  // the filter dropped the rogue's
+  EXPECT_EQ(a->late() + b->late(), 0u);
+  dds_delete(*rogue_pp);
+}
+
+TEST_F(ServiceTest, StatusCodesAndCApi) {
+  auto server = StartServer();  // no table yet
+  ASSERT_TRUE(server);
+  ctab_dds_client* c = nullptr;
+  ASSERT_EQ(ctab_dds_client_open("test_cell", dds_.domain, dds_.config_path.c_str(), &c), 0);
+  ASSERT_EQ(ctab_dds_client_wait(c, 20000), 0);
+  double tcp[9] = {0.39, 0.1, -0.6, -0.39, 0.1, -0.6, 0, 0, -0.7};
+  uint64_t pairs = 0, version = 99;
+  EXPECT_EQ(ctab_dds_query(c, tcp, 2, nullptr, 5000, &pairs, &version), ctab_dds_kStatusNoTable);
+  auto pub = TablePublisher::Create(dds_);
+  const std::string bytes = MakeTable({.variant = 0});
+  ASSERT_TRUE((*pub)->Publish("test_cell", 3, bytes.data(), bytes.size()).ok());
+  ASSERT_TRUE(WaitFor([&] { return server->live_version() == 3; }));
+  EXPECT_EQ(ctab_dds_query(c, tcp, 2, nullptr, 5000, &pairs, &version), CTAB_COLLISION);
+  EXPECT_EQ(pairs, 1u);
+  EXPECT_EQ(version, 3u);
+  EXPECT_EQ(ctab_dds_query(c, tcp, 3, nullptr, 5000, &pairs, &version), ctab_dds_kStatusBadRobots);
+  tcp[2] = -5;  // outside
+  EXPECT_EQ(ctab_dds_query(c, tcp, 2, nullptr, 5000, &pairs, &version), CTAB_E_OUTSIDE);
+  EXPECT_EQ(ctab_dds_query(c, tcp, 0, nullptr, 5000, &pairs, &version), CTAB_DDS_E_ARG);
+  ctab_dds_client_close(c);
+  // A client of a cell nobody serves times out.
+  ASSERT_EQ(ctab_dds_client_open("no_such_cell", dds_.domain, dds_.config_path.c_str(), &c), 0);
+  EXPECT_EQ(ctab_dds_client_wait(c, 300), CTAB_DDS_E_TIMEOUT);
+  ctab_dds_client_close(c);
+}
+
+}  // namespace
+}  // namespace ctab::dds
