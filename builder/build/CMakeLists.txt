@@ -33,3 +33,16 @@ target_compile_definitions(ctab_builder PRIVATE CTAB_VERSION_STRING="${CTAB_VERS
 # dependencies. ctab_builder users get it through ctab_table_writer.
 add_library(ctab_table_writer STATIC table_writer.cc)
 target_link_libraries(ctab_table_writer PUBLIC ctab_common)
+
+# Distribution (distrib engineer): progress display, worker process pool.
+target_sources(ctab_builder PRIVATE progress.cc process_pool.cc)
+# MPI builds in their own library, so only ctab-build links MPI.
+if(CTAB_WITH_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    add_library(ctab_mpi_build STATIC mpi_build.cc)
+    target_link_libraries(ctab_mpi_build PUBLIC ctab_builder MPI::MPI_CXX)
+  else()
+    message(WARNING "CTAB_WITH_MPI: MPI not found; ctab-build is built without --mpi")
+  endif()
+endif()

@@ -1,9 +1,20 @@
 # ctab-build. Each command is a cmd_<name>.cc; add yours to this list.
 add_executable(ctab-build
   ctab_build_main.cc
+  build_flags.cc
+  cmd_build.cc
+  cmd_merge.cc
+  cmd_shard.cc
+  cmd_report.cc
 )
 target_compile_definitions(ctab-build PRIVATE CTAB_VERSION_STRING="${CTAB_VERSION_STRING}")
 target_link_libraries(ctab-build PRIVATE ctab_common)
+target_link_libraries(ctab-build PRIVATE ctab_builder ctab_table_writer)
+# --mpi (cmd_build.cc): only when ctab_mpi_build exists (CTAB_WITH_MPI and MPI found).
+if(TARGET ctab_mpi_build)
+  target_link_libraries(ctab-build PRIVATE ctab_mpi_build)
+  target_compile_definitions(ctab-build PRIVATE CTAB_WITH_MPI=1)
+endif()
 # publish (cmd_publish.cc): only with the DDS service (runtime/dds, ctab_dds).
 if(TARGET ctab_dds)
   target_sources(ctab-build PRIVATE cmd_publish.cc)

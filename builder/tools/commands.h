@@ -13,7 +13,11 @@ struct Command {
 
 // Declarations of every command; the table is in ctab_build_main.cc.
 // (Add yours here and in kCommands, and its file to tools/CMakeLists.txt.)
+int RunBuild(int argc, char** argv);  // cmd_build.cc
+int RunShard(int argc, char** argv);  // cmd_shard.cc
+int RunMerge(int argc, char** argv);  // cmd_merge.cc
 int RunPublish(int argc, char** argv);  // cmd_publish.cc (only with DDS)
+int RunReport(int argc, char** argv);  // cmd_report.cc
 
 }  // namespace ctab
 

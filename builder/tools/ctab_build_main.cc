@@ -10,6 +10,10 @@ namespace {
 
 const Command kCommands[] = {
     // {"name", "summary", RunName},
+    {"build", "build the table of a cell config (threads, processes or MPI)", RunBuild},
+    {"shard", "compute one shard of a build into a shard file", RunShard},
+    {"merge", "merge a complete set of shard files into the table", RunMerge},
+    {"report", "build every layout and threshold; Table III / Fig. 5 analog", RunReport},
 #ifdef CTAB_WITH_DDS_PUBLISH
     {"publish", "publish a table version to the cell servers over DDS", RunPublish},
 #endif

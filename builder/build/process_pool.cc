@@ -1,0 +1,376 @@
+#include "builder/build/process_pool.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <deque>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+
+#include "builder/build/progress.h"
+
+namespace ctab {
+namespace {
+
+// How long the pool sleeps in poll() between checks of its workers and of
+// Cancelled(): short enough that Ctrl-C feels immediate, long enough to cost
+// nothing.
+constexpr int kPollMs = 100;
+
+// Progress lines are written at most this often by a worker.
+constexpr int64_t kPipeWriteIntervalNs = 100'000'000;
+
+int64_t NowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+std::string DescribeExit(int status) {
+  char buf[96];
+  if (WIFSIGNALED(status)) {
+    const int sig = WTERMSIG(status);
+    const char* name = sigabbrev_np(sig);
+    std::snprintf(buf, sizeof buf, "killed by signal %d (SIG%s)", sig, name ? name : "?");
+  } else if (WIFEXITED(status)) {
+    std::snprintf(buf, sizeof buf, "exited with status %d", WEXITSTATUS(status));
+  } else {
+    std::snprintf(buf, sizeof buf, "ended with wait status %#x", status);
+  }
+  return buf;
+}
+
+Result<std::string> ReadWholeFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::NotFound(path + ": no such file");
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) return Status::IoError(path + ": read failed");
+  return bytes;
+}
+
+struct Worker {
+  pid_t pid = -1;
+  uint32_t task = 0;
+  int attempt = 1;
+  int read_fd = -1;
+  std::string line_buffer;  // bytes of an unfinished line
+  uint64_t total = 0;       // last "total" it reported
+  uint64_t done = 0;        // last "done" it reported
+};
+
+// Parses complete "total N" / "done N" lines; anything else is ignored
+// (progress is advisory, never a reason to fail).
+void ParseProgress(Worker* w) {
+  size_t start = 0;
+  for (size_t nl; (nl = w->line_buffer.find('\n', start)) != std::string::npos; start = nl + 1) {
+    const std::string line = w->line_buffer.substr(start, nl - start);
+    unsigned long long v = 0;
+    char key[8] = {0};
+    if (std::sscanf(line.c_str(), "%7s %llu", key, &v) != 2) continue;
+    if (std::strcmp(key, "total") == 0) w->total = v;
+    if (std::strcmp(key, "done") == 0) w->done = v;
+  }
+  w->line_buffer.erase(0, start);
+}
+
+// Reads what the worker wrote; returns false at end of file.
+bool DrainPipe(Worker* w) {
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = read(w->read_fd, buf, sizeof buf);
+    if (n > 0) {
+      w->line_buffer.append(buf, static_cast<size_t>(n));
+      continue;
+    }
+    ParseProgress(w);
+    if (n == 0) return false;
+    return errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR;
+  }
+}
+
+class Pool {
+ public:
+  Pool(uint32_t task_count, const ProcessPoolOptions& options)
+      : n_(task_count),
+        options_(options),
+        attempts_(task_count, 0),
+        failures_(task_count),
+        outputs_(task_count),
+        finished_done_(task_count, 0),
+        known_total_(task_count, 0) {
+    for (uint32_t k = 0; k < n_; ++k) pending_.push_back(k);
+  }
+  ~Pool() { KillAll(); }
+
+  Result<std::vector<std::string>> Run() {
+    while (finished_ < n_) {
+      if (options_.progress != nullptr && options_.progress->Cancelled()) {
+        KillAll();
+        return Status::Cancelled("build cancelled; workers stopped");
+      }
+      while (static_cast<int>(running_.size()) < options_.max_running && !pending_.empty()) {
+        const uint32_t task = pending_.front();
+        pending_.pop_front();
+        CTAB_RETURN_IF_ERROR(Launch(task));
+      }
+      WaitForActivity();
+      for (size_t i = 0; i < running_.size();) {
+        Worker& w = running_[i];
+        int status = 0;
+        const pid_t r = waitpid(w.pid, &status, WNOHANG);
+        if (r == 0) {
+          ++i;
+          continue;
+        }
+        // Reaped (or lost: r < 0 means it is not our child any more, which
+        // only a foreign reaper can cause; treat it as a failed attempt).
+        DrainPipe(&w);  // its last lines
+        close(w.read_fd);
+        Worker ended = std::move(w);
+        running_.erase(running_.begin() + static_cast<std::ptrdiff_t>(i));
+        Status s = Finish(ended, r < 0 ? -1 : status);
+        if (!s.ok()) {
+          KillAll();
+          return s;
+        }
+      }
+      ReportProgress();
+    }
+    ReportProgress();
+    return std::move(outputs_);
+  }
+
+ private:
+  std::string Name(uint32_t task) const {
+    if (options_.task_name) return options_.task_name(task);
+    return "task " + std::to_string(task);
+  }
+
+  void Log(const std::string& line) const {
+    if (options_.log) {
+      options_.log(line);
+    } else {
+      std::fprintf(stderr, "%s\n", line.c_str());
+    }
+  }
+
+  std::string OutputPath(uint32_t task) const {
+    const std::string name =
+        options_.output_name ? options_.output_name(task) : "task-" + std::to_string(task);
+    return options_.work_dir + "/" + name;
+  }
+
+  Status Launch(uint32_t task) {
+    Worker w;
+    w.task = task;
+    w.attempt = ++attempts_[task];
+    WorkerLaunch launch{task, w.attempt, OutputPath(task)};
+    // A previous attempt may have left its file; only this attempt's counts.
+    unlink(launch.output_path.c_str());
+    const std::vector<std::string> args = options_.argv(launch);
+    if (args.empty()) return Status::Internal("process pool: empty worker argv");
+    // Everything the child needs is prepared before fork(): between fork
+    // and exec only async-signal-safe calls are allowed (the parent has
+    // other threads, e.g. the progress display).
+    std::vector<char*> argv;
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    int fds[2];
+    if (pipe2(fds, O_CLOEXEC) != 0) {
+      return Status::IoError(std::string("process pool: pipe: ") + std::strerror(errno));
+    }
+    const pid_t parent = getpid();
+    const pid_t pid = fork();
+    if (pid < 0) {
+      const int e = errno;
+      close(fds[0]);
+      close(fds[1]);
+      return Status::IoError(std::string("process pool: fork: ") + std::strerror(e));
+    }
+    if (pid == 0) {
+      // Child. Die with the parent, whatever kills it.
+      prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (getppid() != parent) _exit(127);
+      if (fds[1] == kWorkerProgressFd) {
+        fcntl(fds[1], F_SETFD, 0);  // keep it across exec
+      } else {
+        dup2(fds[1], kWorkerProgressFd);  // the copy has no FD_CLOEXEC
+      }
+      sigset_t none;
+      sigemptyset(&none);
+      sigprocmask(SIG_SETMASK, &none, nullptr);
+      execv(argv[0], argv.data());
+      static const char kMsg[] = "ctab-build: cannot exec worker\n";
+      ssize_t ignored = write(STDERR_FILENO, kMsg, sizeof kMsg - 1);
+      (void)ignored;
+      _exit(127);
+    }
+    close(fds[1]);
+    fcntl(fds[0], F_SETFL, fcntl(fds[0], F_GETFL) | O_NONBLOCK);
+    w.pid = pid;
+    w.read_fd = fds[0];
+    running_.push_back(std::move(w));
+    return Status::Ok();
+  }
+
+  void WaitForActivity() {
+    std::vector<pollfd> pfds;
+    for (const Worker& w : running_) pfds.push_back({w.read_fd, POLLIN, 0});
+    // A worker that exits closes its pipe (POLLHUP), which wakes us too.
+    poll(pfds.data(), pfds.size(), kPollMs);
+    for (Worker& w : running_) DrainPipe(&w);
+  }
+
+  // Judges an ended attempt; an error only when the task is out of attempts.
+  Status Finish(const Worker& w, int wait_status) {
+    std::string failure;
+    const std::string path = OutputPath(w.task);
+    if (wait_status < 0) {
+      failure = "worker pid " + std::to_string(w.pid) + " vanished (reaped elsewhere)";
+    } else if (!(WIFEXITED(wait_status) && WEXITSTATUS(wait_status) == 0)) {
+      failure = "worker pid " + std::to_string(w.pid) + " " + DescribeExit(wait_status);
+    } else {
+      Result<std::string> bytes = ReadWholeFile(path);
+      if (!bytes.ok()) {
+        failure = "worker pid " + std::to_string(w.pid) + " exited 0 but wrote no output (" +
+                  bytes.status().message() + ")";
+      } else {
+        Status check = options_.check_output ? options_.check_output(w.task, bytes.value())
+                                             : Status::Ok();
+        if (check.ok()) {
+          outputs_[w.task] = std::move(bytes).value();
+          finished_done_[w.task] = std::max(w.done, w.total);
+          if (w.total > 0) known_total_[w.task] = w.total;
+          ++finished_;
+          return Status::Ok();
+        }
+        failure = "worker pid " + std::to_string(w.pid) + " wrote an invalid output: " +
+                  check.ToString();
+      }
+    }
+    // The work this attempt did is lost; it stays counted as done and the
+    // estimated total grows by as much, so the percentage does not jump back.
+    wasted_ += w.done;
+    if (w.total > 0) known_total_[w.task] = w.total;
+    failures_[w.task].push_back("attempt " + std::to_string(w.attempt) + ": " + failure);
+    if (w.attempt < options_.max_attempts) {
+      Log("ctab-build: " + Name(w.task) + ": " + failure + "; recomputing it (attempt " +
+          std::to_string(w.attempt + 1) + " of " + std::to_string(options_.max_attempts) + ")");
+      pending_.push_front(w.task);  // first in line: it holds up the merge
+      return Status::Ok();
+    }
+    std::string message = Name(w.task) + " failed " + std::to_string(w.attempt) +
+                          " times, giving up:";
+    for (const std::string& f : failures_[w.task]) message += "\n  " + f;
+    return Status::Internal(message);
+  }
+
+  void ReportProgress() {
+    if (options_.progress == nullptr) return;
+    uint64_t done = wasted_;
+    uint64_t known = 0;
+    uint32_t known_count = 0;
+    for (uint32_t k = 0; k < n_; ++k) {
+      done += finished_done_[k];
+      if (known_total_[k] > 0) {
+        known += known_total_[k];
+        ++known_count;
+      }
+    }
+    for (const Worker& w : running_) {
+      done += w.done;
+      if (w.total > 0 && known_total_[w.task] == 0) {
+        known += w.total;
+        ++known_count;
+      }
+    }
+    // Shards are balanced by estimated work, so the tasks not yet started
+    // are estimated at the mean of those whose totals are known.
+    if (known_count > 0) {
+      const uint64_t estimate =
+          known + (n_ - known_count) * (known / known_count) + wasted_;
+      options_.progress->SetTotal(std::max(estimate, done));
+    }
+    if (done > reported_done_) {
+      options_.progress->Add(done - reported_done_);
+      reported_done_ = done;
+    }
+  }
+
+  void KillAll() {
+    for (Worker& w : running_) kill(w.pid, SIGKILL);
+    for (Worker& w : running_) {
+      int status;
+      while (waitpid(w.pid, &status, 0) < 0 && errno == EINTR) {
+      }
+      close(w.read_fd);
+    }
+    running_.clear();
+  }
+
+  const uint32_t n_;
+  const ProcessPoolOptions& options_;
+  std::deque<uint32_t> pending_;
+  std::vector<Worker> running_;
+  std::vector<int> attempts_;
+  std::vector<std::vector<std::string>> failures_;
+  std::vector<std::string> outputs_;
+  std::vector<uint64_t> finished_done_;
+  std::vector<uint64_t> known_total_;
+  uint32_t finished_ = 0;
+  uint64_t wasted_ = 0;
+  uint64_t reported_done_ = 0;
+};
+
+}  // namespace
+
+Result<std::vector<std::string>> RunProcessPool(uint32_t task_count,
+                                                const ProcessPoolOptions& options) {
+  if (options.max_running < 1 || options.max_attempts < 1 || !options.argv) {
+    return Status::InvalidArgument(
+        "process pool: need max_running >= 1, max_attempts >= 1 and an argv builder");
+  }
+  Pool pool(task_count, options);
+  return pool.Run();
+}
+
+void PipeProgressSink::WriteLine(const char* key, uint64_t value) {
+  char buf[48];
+  const int n = std::snprintf(buf, sizeof buf, "%s %llu\n", key,
+                              static_cast<unsigned long long>(value));
+  // One write of < PIPE_BUF bytes is atomic; a failed write is ignored
+  // (see the header).
+  ssize_t ignored = write(fd_, buf, static_cast<size_t>(n));
+  (void)ignored;
+}
+
+void PipeProgressSink::SetTotal(uint64_t units) {
+  std::lock_guard<std::mutex> lock(write_mu_);
+  WriteLine("total", units);
+}
+
+void PipeProgressSink::Add(uint64_t units) {
+  done_.fetch_add(units);
+  const int64_t now = NowNs();
+  int64_t last = last_write_ns_.load();
+  if (now - last < kPipeWriteIntervalNs) return;
+  if (!last_write_ns_.compare_exchange_strong(last, now)) return;  // another thread writes
+  Flush();
+}
+
+bool PipeProgressSink::Cancelled() const { return InterruptRequested(); }
+
+void PipeProgressSink::Flush() {
+  std::lock_guard<std::mutex> lock(write_mu_);
+  WriteLine("done", done_.load());
+}
+
+}  // namespace ctab

@@ -1,0 +1,72 @@
+// Command-line parsing shared by the build commands (build, shard, and any
+// command that builds a table): the table-layout overrides of issue 4
+// (--layout, --split, --threshold, --symmetry) and checked integer values.
+#ifndef CTAB_BUILDER_TOOLS_BUILD_FLAGS_H_
+#define CTAB_BUILDER_TOOLS_BUILD_FLAGS_H_
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "builder/config/cell_config.h"
+#include "common/status.h"
+
+namespace ctab {
+
+// Flags given on the command line; unset ones leave the config's value.
+struct TableFlags {
+  std::optional<Layout> layout;
+  std::optional<std::vector<int>> split;
+  std::optional<uint32_t> threshold;
+  std::optional<SymmetryMode> symmetry;
+};
+
+// Help text for the four flags, one per line, indented by two spaces.
+extern const char kTableFlagsHelp[];
+
+// Walks a command line: argv[*i] is a flag; Value() takes its value from
+// "--flag=value" or from the next argument.
+class FlagCursor {
+ public:
+  FlagCursor(int argc, char** argv) : argc_(argc), argv_(argv) {}
+  bool Done() const { return i_ >= argc_; }
+  // The current argument without any "=value" part; advances past it.
+  std::string Next();
+  // The value of the flag Next() returned, or an error naming the flag.
+  Result<std::string> Value();
+  Result<int64_t> IntValue(int64_t min, int64_t max);
+
+ private:
+  int argc_;
+  char** argv_;
+  int i_ = 1;  // argv[0] is the command name
+  std::string flag_;
+  std::optional<std::string> inline_value_;
+};
+
+// If `flag` is one of the table flags, reads its value into `flags` and
+// returns true (an invalid value is an error); otherwise false.
+Result<bool> ConsumeTableFlag(const std::string& flag, FlagCursor* cursor, TableFlags* flags);
+
+// The config's table options with the flags applied, checked: the split
+// axes must number 6 - dims for the layout (when a flag changes the layout
+// but not the split, a config split of the wrong count falls back to the
+// new layout's default).
+Result<TableOptions> ApplyTableFlags(const TableOptions& config_table, const TableFlags& flags);
+
+// Flags that reproduce `table` exactly (what a worker process is given).
+std::vector<std::string> TableOptionsToArgs(const TableOptions& table);
+
+// The build time recorded in a table: $SOURCE_DATE_EPOCH when set (the
+// reproducible-builds convention, so that two builds can be compared byte
+// for byte), else now. Errors: a malformed SOURCE_DATE_EPOCH.
+Result<int64_t> BuildTimeUnix();
+
+// Parses an integer with every character checked (no atoi).
+Result<int64_t> ParseInt(const std::string& text, int64_t min, int64_t max,
+                         const std::string& what);
+
+}  // namespace ctab
+
+#endif  // CTAB_BUILDER_TOOLS_BUILD_FLAGS_H_

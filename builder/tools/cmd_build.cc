@@ -1,0 +1,448 @@
+// ctab-build build: config in, table out; in this process, in P worker
+// processes on this machine, or over MPI ranks.
+//
+//   P = 1, no --shards: BuildTable in process (threads only).
+//   P = 1, --shards S:  the S shards one after another in process, merged.
+//   P > 1:              S shards (default 4 P) handed out to P worker
+//                       processes (`ctab-build shard`, process_pool.h).
+//   --mpi:              under mpirun, shards over the ranks (mpi_build.h).
+// Whatever the route, the table has the same bytes.
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "builder/build/build_api.h"
+#include "builder/build/process_pool.h"
+#include "builder/build/progress.h"
+#include "builder/build/shard_file.h"
+#include "builder/build/table_writer.h"
+#include "builder/config/cell_config.h"
+#include "builder/tools/build_flags.h"
+#include "builder/tools/commands.h"
+
+#ifdef CTAB_WITH_MPI
+#include <mpi.h>
+
+#include "builder/build/mpi_build.h"
+#endif
+
+namespace ctab {
+namespace {
+
+// Default shards per process: 4 per worker lets the dynamic hand-out even
+// out shards whose work estimates were off, at a negligible cost per shard.
+constexpr uint32_t kShardsPerWorker = 4;
+// Attempts per shard: a shard survives two worker deaths; a third means
+// something systematic (out of memory, a bug) that retrying will not fix.
+constexpr int kMaxAttempts = 3;
+// Limits of the integer flags: beyond any machine we target, small enough
+// that nothing downstream overflows.
+constexpr int64_t kMaxProcesses = 1024;
+constexpr int64_t kMaxThreads = 4096;
+constexpr int64_t kMaxShards = int64_t{1} << 20;
+
+struct BuildArgs {
+  std::string config_path;
+  std::string output;
+  int processes = 1;
+  int threads = -1;      // -1: not given
+  uint32_t shards = 0;   // 0: not given
+  bool mpi = false;
+  bool quiet = false;
+  std::string keep_shards;  // directory, or empty
+  TableFlags table_flags;
+};
+
+void PrintBuildUsage(FILE* out) {
+  std::fprintf(
+      out,
+      "usage: ctab-build build CONFIG -o TABLE [options]\n"
+      "       mpirun -np N ctab-build build CONFIG -o TABLE --mpi [options]\n\n"
+      "Builds the collision table of CONFIG. The table's bytes do not depend on how\n"
+      "it was built (processes, threads, shards, ranks).\n\n"
+      "options:\n"
+      "  -o, --output TABLE    the table file to write (atomically)\n"
+      "  --processes P         worker processes on this machine (default 1: in process)\n"
+      "  --threads T           OpenMP threads per process (default: all cores for P = 1,\n"
+      "                        else cores / P, at least 1)\n"
+      "  --shards S            shards to cut the build into (default: 4 per process or rank)\n"
+      "  --mpi                 run under mpirun: rank 0 hands out shards and writes the table\n"
+      "%s"
+      "  --keep-shards DIR     keep the shard files in DIR (created if missing)\n"
+      "  --quiet               no progress on stderr\n\n"
+      "Progress: a bar on a terminal, plain lines otherwise, after the first second.\n"
+      "Ctrl-C stops the build (exit 130) and writes no table; a second Ctrl-C quits at once.\n"
+      "The table records the build time: $SOURCE_DATE_EPOCH if set, else now.\n",
+      kTableFlagsHelp);
+}
+
+// Returns 0 to go on, else the exit code (help printed, or usage error).
+int ParseBuildArgs(int argc, char** argv, BuildArgs* a) {
+  FlagCursor args(argc, argv);
+  Status error;
+  auto take_int = [&](int64_t min, int64_t max, auto* out) {
+    Result<int64_t> v = args.IntValue(min, max);
+    if (v.ok()) {
+      *out = static_cast<std::remove_reference_t<decltype(*out)>>(v.value());
+    } else {
+      error = v.status();
+    }
+  };
+  auto take_string = [&](std::string* out) {
+    Result<std::string> v = args.Value();
+    if (v.ok()) {
+      *out = v.value();
+    } else {
+      error = v.status();
+    }
+  };
+  while (!args.Done() && error.ok()) {
+    const std::string flag = args.Next();
+    if (flag == "--help" || flag == "-h") {
+      PrintBuildUsage(stdout);
+      return -1;
+    }
+    Result<bool> table_flag = ConsumeTableFlag(flag, &args, &a->table_flags);
+    if (!table_flag.ok()) {
+      error = table_flag.status();
+    } else if (table_flag.value()) {
+      continue;
+    } else if (flag == "-o" || flag == "--output") {
+      take_string(&a->output);
+    } else if (flag == "--processes") {
+      take_int(1, kMaxProcesses, &a->processes);
+    } else if (flag == "--threads") {
+      take_int(0, kMaxThreads, &a->threads);
+    } else if (flag == "--shards") {
+      take_int(1, kMaxShards, &a->shards);
+    } else if (flag == "--keep-shards") {
+      take_string(&a->keep_shards);
+    } else if (flag == "--mpi") {
+      a->mpi = true;
+    } else if (flag == "--quiet" || flag == "-q") {
+      a->quiet = true;
+    } else if (!flag.empty() && flag[0] == '-') {
+      error = Status::InvalidArgument("unknown option '" + flag + "'");
+    } else if (a->config_path.empty()) {
+      a->config_path = flag;
+    } else {
+      error = Status::InvalidArgument("unexpected argument '" + flag + "'");
+    }
+  }
+  if (error.ok() && a->config_path.empty()) error = Status::InvalidArgument("missing CONFIG");
+  if (error.ok() && a->output.empty()) error = Status::InvalidArgument("missing -o TABLE");
+  if (error.ok() && a->mpi && a->processes > 1) {
+    error = Status::InvalidArgument("--mpi and --processes exclude each other (use mpirun -np)");
+  }
+  if (!error.ok()) {
+    std::fprintf(stderr, "ctab-build build: %s\n\n", error.message().c_str());
+    PrintBuildUsage(stderr);
+    return 2;
+  }
+  return 0;
+}
+
+// 6D cells the build covers, for the cells/s figure; 0 when unknown (pairs:
+// auto with three or more robots: which pairs interact is found later).
+double CellsOfBuild(const CellConfig& config) {
+  const double per_robot =
+      static_cast<double>(config.grid[0]) * config.grid[1] * config.grid[2];
+  double pairs = 0;
+  if (!config.pairs_auto) {
+    pairs = static_cast<double>(config.pairs.size());
+  } else if (config.robots.size() == 2) {
+    pairs = 1;  // at most one pair; if it cannot meet, the build is instant
+  }
+  return pairs * per_robot * per_robot;
+}
+
+std::string ShardName(ShardSpec s) {
+  return "shard " + std::to_string(s.index) + "/" + std::to_string(s.count);
+}
+
+std::string ShardFileName(ShardSpec s) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "shard-%05u-of-%05u.ctabshard", s.index, s.count);
+  return buf;
+}
+
+// Shard-level progress of a sequence of shards in one process, mapped onto
+// the whole build (shards are balanced by work, so each unseen shard is
+// estimated at the size of the current one).
+class ShardSequenceProgress final : public ProgressSink {
+ public:
+  ShardSequenceProgress(ProgressSink* outer, uint32_t count) : outer_(outer), count_(count) {}
+  void SetTotal(uint64_t units) override {
+    current_ = units;
+    outer_->SetTotal(finished_ + units * (count_ - index_));
+  }
+  void Add(uint64_t units) override { outer_->Add(units); }
+  bool Cancelled() const override { return outer_->Cancelled(); }
+  void NextShard() {
+    finished_ += current_;
+    current_ = 0;
+    ++index_;
+  }
+
+ private:
+  ProgressSink* const outer_;
+  const uint32_t count_;
+  uint32_t index_ = 0;
+  uint64_t finished_ = 0;
+  uint64_t current_ = 0;
+};
+
+// The work directory of a multi-process build: --keep-shards DIR, or a
+// fresh temporary directory removed when this goes out of scope.
+class WorkDir {
+ public:
+  ~WorkDir() {
+    if (!temporary_ || path_.empty()) return;
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  Status Init(const std::string& keep) {
+    std::error_code ec;
+    if (!keep.empty()) {
+      std::filesystem::create_directories(keep, ec);
+      if (ec) return Status::IoError(keep + ": cannot create directory: " + ec.message());
+      path_ = keep;
+      return Status::Ok();
+    }
+    const char* tmp = std::getenv("TMPDIR");
+    std::string pattern = std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") +
+                          "/ctab-build-XXXXXX";
+    if (mkdtemp(pattern.data()) == nullptr) {
+      return Status::IoError(pattern + ": cannot create temporary directory");
+    }
+    path_ = pattern;
+    temporary_ = true;
+    return Status::Ok();
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  bool temporary_ = false;
+};
+
+Result<TableContent> BuildInProcessShards(const CellConfig& config, const BuildOptions& options,
+                                          uint32_t shards, const std::string& keep_dir,
+                                          ProgressSink* progress) {
+  ShardSequenceProgress sequence(progress, shards);
+  std::vector<std::string> files, names;
+  for (uint32_t k = 0; k < shards; ++k) {
+    const ShardSpec spec{k, shards};
+    Result<std::string> bytes = ComputeShard(config, options, spec, &sequence);
+    if (!bytes.ok()) return bytes.status();
+    sequence.NextShard();
+    if (!keep_dir.empty()) {
+      CTAB_RETURN_IF_ERROR(WriteFileAtomically(keep_dir + "/" + ShardFileName(spec), bytes.value()));
+    }
+    files.push_back(std::move(bytes).value());
+    names.push_back(ShardName(spec));
+  }
+  return MergeShards(files, names);
+}
+
+Result<TableContent> BuildInProcesses(const BuildArgs& args, const CellConfig& config,
+                                      const BuildOptions& options, uint32_t shards,
+                                      ProgressSink* progress) {
+  WorkDir dir;
+  CTAB_RETURN_IF_ERROR(dir.Init(args.keep_shards));
+  const uint64_t config_hash = ConfigHash(config);
+  std::vector<std::string> worker_flags = TableOptionsToArgs(options.table);
+  ProcessPoolOptions pool;
+  pool.max_running = args.processes;
+  pool.max_attempts = kMaxAttempts;
+  pool.work_dir = dir.path();
+  pool.progress = progress;
+  pool.output_name = [shards](uint32_t k) { return ShardFileName({k, shards}); };
+  pool.task_name = [shards](uint32_t k) { return ShardName({k, shards}); };
+  pool.argv = [&](const WorkerLaunch& w) {
+    // /proc/self/exe: this very binary, even if the file was replaced or
+    // deleted since it started (a rebuild during a long build).
+    std::vector<std::string> argv = {"/proc/self/exe", "shard", args.config_path,
+                                     "--shard", std::to_string(w.task) + "/" + std::to_string(shards),
+                                     "-o", w.output_path,
+                                     "--threads", std::to_string(options.threads),
+                                     "--quiet",
+                                     "--progress-fd", std::to_string(kWorkerProgressFd),
+                                     "--attempt", std::to_string(w.attempt)};
+    argv.insert(argv.end(), worker_flags.begin(), worker_flags.end());
+    return argv;
+  };
+  pool.check_output = [&](uint32_t k, const std::string& bytes) -> Status {
+    // Cheap identity checks so that a bad file is recomputed now; the
+    // merge checks everything else (options, overlaps) across the set.
+    Result<ShardFile> shard = ParseShard(bytes, ShardName({k, shards}));
+    if (!shard.ok()) return shard.status();
+    if (shard->shard_index != k || shard->shard_count != shards ||
+        shard->config_hash != config_hash) {
+      return Status::Mismatch("the file is shard " + std::to_string(shard->shard_index) + "/" +
+                              std::to_string(shard->shard_count) + " of another build");
+    }
+    return Status::Ok();
+  };
+  Result<std::vector<std::string>> files = RunProcessPool(shards, pool);
+  if (!files.ok()) return files.status();
+  std::vector<std::string> names;
+  for (uint32_t k = 0; k < shards; ++k) names.push_back(ShardName({k, shards}));
+  return MergeShards(files.value(), names);
+}
+
+// Reports the end of a build and writes the table; returns the exit code.
+int FinishBuild(Result<TableContent> table, const std::string& output, ConsoleProgress* progress) {
+  if (table.ok()) {
+    Result<int64_t> when = BuildTimeUnix();
+    Status written = when.ok() ? Status::Ok() : when.status();
+    if (written.ok()) {
+      table->build_time_unix = when.value();
+      written = WriteTable(table.value(), output);
+    }
+    progress->Finish(written.ok());
+    if (!written.ok()) {
+      std::fprintf(stderr, "ctab-build build: %s\n", written.ToString().c_str());
+      return 1;
+    }
+    return 0;
+  }
+  progress->Finish(false);
+  if (table.status().code() == StatusCode::kCancelled || InterruptRequested()) {
+    std::fprintf(stderr, "ctab-build build: cancelled; no table written\n");
+    return kInterruptedExitCode;
+  }
+  std::fprintf(stderr, "ctab-build build: %s\n", table.status().ToString().c_str());
+  return 1;
+}
+
+Result<BuildOptions> ResolveOptions(const CellConfig& config, const BuildArgs& args,
+                                    int workers) {
+  Result<TableOptions> table = ApplyTableFlags(config.table, args.table_flags);
+  if (!table.ok()) return table.status();
+  BuildOptions options;
+  options.table = table.value();
+  if (args.threads >= 0) {
+    options.threads = args.threads;
+  } else if (workers > 1) {
+    // Share the cores among the workers rather than oversubscribe them.
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    options.threads = std::max(1, cores / workers);
+  }
+  return options;
+}
+
+int RunLocalBuild(const BuildArgs& args) {
+  Result<CellConfig> config = LoadCellConfig(args.config_path);
+  if (!config.ok()) {
+    std::fprintf(stderr, "ctab-build build: %s\n", config.status().message().c_str());
+    return 1;
+  }
+  Result<BuildOptions> options = ResolveOptions(config.value(), args, args.processes);
+  if (!options.ok()) {
+    std::fprintf(stderr, "ctab-build build: %s\n", options.status().message().c_str());
+    return 2;
+  }
+  InstallInterruptHandler(!args.quiet);
+  ConsoleProgress progress(ProgressOptions{
+      .quiet = args.quiet, .label = "build", .cells_total = CellsOfBuild(config.value())});
+  if (args.processes > 1) {
+    const uint32_t shards = args.shards > 0 ? args.shards : kShardsPerWorker * args.processes;
+    return FinishBuild(BuildInProcesses(args, config.value(), options.value(), shards, &progress),
+                       args.output, &progress);
+  }
+  if (args.shards > 0 || !args.keep_shards.empty()) {
+    const uint32_t shards = std::max<uint32_t>(1, args.shards);
+    if (!args.keep_shards.empty()) {
+      std::error_code ec;
+      std::filesystem::create_directories(args.keep_shards, ec);
+      if (ec) {
+        std::fprintf(stderr, "ctab-build build: %s: cannot create directory: %s\n",
+                     args.keep_shards.c_str(), ec.message().c_str());
+        return 1;
+      }
+    }
+    return FinishBuild(BuildInProcessShards(config.value(), options.value(), shards,
+                                            args.keep_shards, &progress),
+                       args.output, &progress);
+  }
+  return FinishBuild(BuildTable(config.value(), options.value(), &progress), args.output,
+                     &progress);
+}
+
+#ifdef CTAB_WITH_MPI
+// MPI_Init and MPI_Abort belong here, in the command's main path, never in
+// the library (mpi_build.h).
+int RunMpiBuild(int argc, char** argv, const BuildArgs& args) {
+  int provided = 0;
+  if (MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS) {
+    std::fprintf(stderr, "ctab-build build: MPI_Init_thread failed\n");
+    return 1;
+  }
+  const int rank = MpiRank();
+  const bool root = rank == 0;
+  auto fail = [&](const Status& s, int code) {
+    std::fprintf(stderr, "ctab-build build (rank %d): %s\n", rank, s.ToString().c_str());
+    // Other ranks may be blocked waiting for this one: only an abort frees them.
+    MPI_Abort(MPI_COMM_WORLD, code);
+    return code;
+  };
+  // Every rank gets the config from rank 0; errors are the same everywhere,
+  // so every rank returns without anyone waiting.
+  Result<std::string> text = MpiBroadcastFile(args.config_path);
+  Result<CellConfig> config =
+      text.ok() ? ParseCellConfig(text.value(), args.config_path) : Result<CellConfig>(text.status());
+  Result<BuildOptions> options =
+      config.ok() ? ResolveOptions(config.value(), args, 1) : Result<BuildOptions>(config.status());
+  if (!options.ok()) {
+    if (root) std::fprintf(stderr, "ctab-build build: %s\n", options.status().message().c_str());
+    MPI_Finalize();
+    return 1;
+  }
+  InstallInterruptHandler(root && !args.quiet);
+  ConsoleProgress progress(ProgressOptions{.quiet = args.quiet || !root,
+                                           .label = "build (shards)",
+                                           .cells_total = CellsOfBuild(config.value())});
+  const int size = MpiSize();
+  const uint32_t shards =
+      args.shards > 0 ? args.shards : kShardsPerWorker * static_cast<uint32_t>(std::max(1, size - 1));
+  Result<std::optional<TableContent>> table =
+      MpiBuildTable(config.value(), options.value(), shards, &progress);
+  if (!table.ok()) {
+    progress.Finish(false);
+    if (table.status().code() == StatusCode::kCancelled || InterruptRequested()) {
+      if (root) std::fprintf(stderr, "ctab-build build: cancelled; no table written\n");
+      return fail(table.status(), kInterruptedExitCode);
+    }
+    return fail(table.status(), 1);
+  }
+  int code = 0;
+  if (root) code = FinishBuild(std::move(table.value().value()), args.output, &progress);
+  MPI_Finalize();
+  return code;
+}
+#endif
+
+}  // namespace
+
+int RunBuild(int argc, char** argv) {
+  BuildArgs args;
+  if (const int code = ParseBuildArgs(argc, argv, &args); code != 0) return code < 0 ? 0 : code;
+  if (!args.mpi) return RunLocalBuild(args);
+#ifdef CTAB_WITH_MPI
+  return RunMpiBuild(argc, argv, args);
+#else
+  std::fprintf(stderr, "ctab-build build: --mpi: this ctab-build was built without MPI "
+                       "(configure with -DCTAB_WITH_MPI=ON and Open MPI installed)\n");
+  return 2;
+#endif
+}
+
+}  // namespace ctab

@@ -1,0 +1,100 @@
+// ctab-build merge: turns a complete set of shard files into the table.
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "builder/build/build_api.h"
+#include "builder/build/table_writer.h"
+#include "builder/tools/build_flags.h"
+#include "builder/tools/commands.h"
+
+namespace ctab {
+namespace {
+
+void PrintMergeUsage(FILE* out) {
+  std::fprintf(out,
+               "usage: ctab-build merge FILE... -o TABLE\n\n"
+               "Merges the shard files of one build (from `ctab-build shard`, in any order)\n"
+               "into the table, written atomically. Refuses a missing, duplicate, foreign\n"
+               "(other config or options) or corrupt shard.\n\n"
+               "options:\n"
+               "  -o, --output TABLE    the table file to write\n"
+               "  --quiet               accepted for symmetry with build; merge prints only errors\n\n"
+               "The table records the build time: $SOURCE_DATE_EPOCH if set, else now.\n");
+}
+
+Result<std::string> ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::NotFound(path + ": cannot open shard file");
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) return Status::IoError(path + ": read failed");
+  return bytes;
+}
+
+}  // namespace
+
+int RunMerge(int argc, char** argv) {
+  std::vector<std::string> inputs;
+  std::string output;
+  FlagCursor args(argc, argv);
+  Status error;
+  while (!args.Done() && error.ok()) {
+    const std::string flag = args.Next();
+    if (flag == "--help" || flag == "-h") {
+      PrintMergeUsage(stdout);
+      return 0;
+    }
+    if (flag == "-o" || flag == "--output") {
+      Result<std::string> v = args.Value();
+      if (v.ok()) {
+        output = v.value();
+      } else {
+        error = v.status();
+      }
+    } else if (flag == "--quiet" || flag == "-q") {
+      // Nothing to silence: merge shows no progress.
+    } else if (!flag.empty() && flag[0] == '-') {
+      error = Status::InvalidArgument("unknown option '" + flag + "'");
+    } else {
+      inputs.push_back(flag);
+    }
+  }
+  if (error.ok() && inputs.empty()) error = Status::InvalidArgument("no shard files given");
+  if (error.ok() && output.empty()) error = Status::InvalidArgument("missing -o TABLE");
+  if (!error.ok()) {
+    std::fprintf(stderr, "ctab-build merge: %s\n\n", error.message().c_str());
+    PrintMergeUsage(stderr);
+    return 2;
+  }
+
+  std::vector<std::string> files;
+  for (const std::string& path : inputs) {
+    Result<std::string> bytes = ReadFile(path);
+    if (!bytes.ok()) {
+      std::fprintf(stderr, "ctab-build merge: %s\n", bytes.status().ToString().c_str());
+      return 1;
+    }
+    files.push_back(std::move(bytes).value());
+  }
+  Result<TableContent> table = MergeShards(files, inputs);
+  if (!table.ok()) {
+    std::fprintf(stderr, "ctab-build merge: %s\n", table.status().ToString().c_str());
+    return 1;
+  }
+  Result<int64_t> when = BuildTimeUnix();
+  if (!when.ok()) {
+    std::fprintf(stderr, "ctab-build merge: %s\n", when.status().ToString().c_str());
+    return 1;
+  }
+  table->build_time_unix = when.value();
+  Status written = WriteTable(table.value(), output);
+  if (!written.ok()) {
+    std::fprintf(stderr, "ctab-build merge: %s\n", written.ToString().c_str());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace ctab

@@ -1,0 +1,192 @@
+// ctab-build shard: computes one shard of a build into a shard file.
+//
+// Run by hand to spread a build over machines without MPI (then `merge`),
+// and by `build --processes P` as its worker process.
+#include <signal.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <string>
+
+#include "builder/build/build_api.h"
+#include "builder/build/process_pool.h"
+#include "builder/build/progress.h"
+#include "builder/build/table_writer.h"
+#include "builder/config/cell_config.h"
+#include "builder/tools/build_flags.h"
+#include "builder/tools/commands.h"
+
+namespace ctab {
+namespace {
+
+// Shard counts: 2^20 is far beyond any useful split (a pair has about 4096
+// blocks) and keeps K/S parsing within 32 bits.
+constexpr int64_t kMaxShards = int64_t{1} << 20;
+
+void PrintShardUsage(FILE* out) {
+  std::fprintf(out,
+               "usage: ctab-build shard CONFIG --shard K/S -o FILE [options]\n\n"
+               "Computes shard K of S (0 <= K < S) of the build of CONFIG into a shard file;\n"
+               "`ctab-build merge` turns a complete set of shard files into the table.\n\n"
+               "options:\n"
+               "  --shard K/S           which shard, of how many\n"
+               "  -o, --output FILE     the shard file to write (atomically)\n"
+               "  --threads T           OpenMP threads (default: all cores)\n"
+               "%s"
+               "  --quiet               no progress on stderr\n\n"
+               "Test hook (for fault-injection tests only): CTAB_TEST_KILL_SHARD=K[:N] makes the\n"
+               "process computing shard K kill itself with SIGKILL, before writing its file,\n"
+               "on attempts 1..N (default N = 1; see --attempt). Never set it otherwise.\n",
+               kTableFlagsHelp);
+}
+
+Result<ShardSpec> ParseShardSpec(const std::string& text) {
+  const size_t slash = text.find('/');
+  auto bad = [&] {
+    return Status::InvalidArgument("--shard must be K/S with 0 <= K < S, got '" + text + "'");
+  };
+  if (slash == std::string::npos) return bad();
+  Result<int64_t> s = ParseInt(text.substr(slash + 1), 1, kMaxShards, "--shard S");
+  Result<int64_t> k = ParseInt(text.substr(0, slash), 0, kMaxShards - 1, "--shard K");
+  if (!s.ok() || !k.ok() || k.value() >= s.value()) return bad();
+  return ShardSpec{static_cast<uint32_t>(k.value()), static_cast<uint32_t>(s.value())};
+}
+
+// The fault-injection hook documented in the usage: true when this process
+// (shard `spec`, attempt `attempt`) must die.
+bool TestHookSaysDie(ShardSpec spec, int64_t attempt) {
+  const char* env = std::getenv("CTAB_TEST_KILL_SHARD");
+  if (env == nullptr || *env == '\0') return false;
+  const std::string text = env;
+  const size_t colon = text.find(':');
+  Result<int64_t> k = ParseInt(text.substr(0, colon), 0, kMaxShards, "CTAB_TEST_KILL_SHARD");
+  Result<int64_t> n = colon == std::string::npos
+                          ? Result<int64_t>(1)
+                          : ParseInt(text.substr(colon + 1), 0, 1 << 30, "CTAB_TEST_KILL_SHARD");
+  if (!k.ok() || !n.ok()) {
+    std::fprintf(stderr, "ctab-build shard: ignoring malformed CTAB_TEST_KILL_SHARD='%s'\n", env);
+    return false;
+  }
+  return k.value() == spec.index && attempt <= n.value();
+}
+
+}  // namespace
+
+int RunShard(int argc, char** argv) {
+  std::string config_path, output;
+  std::optional<ShardSpec> spec;
+  TableFlags table_flags;
+  int threads = 0;
+  bool quiet = false;
+  int progress_fd = -1;  // internal: the progress pipe of `build --processes`
+  int64_t attempt = 1;   // internal: which attempt of this shard (for the test hook)
+  FlagCursor args(argc, argv);
+  Status error;
+  while (!args.Done() && error.ok()) {
+    const std::string flag = args.Next();
+    if (flag == "--help" || flag == "-h") {
+      PrintShardUsage(stdout);
+      return 0;
+    }
+    Result<bool> table_flag = ConsumeTableFlag(flag, &args, &table_flags);
+    if (!table_flag.ok()) {
+      error = table_flag.status();
+    } else if (table_flag.value()) {
+      continue;
+    } else if (flag == "--shard") {
+      Result<std::string> v = args.Value();
+      Result<ShardSpec> s = v.ok() ? ParseShardSpec(v.value()) : Result<ShardSpec>(v.status());
+      if (s.ok()) {
+        spec = s.value();
+      } else {
+        error = s.status();
+      }
+    } else if (flag == "-o" || flag == "--output") {
+      Result<std::string> v = args.Value();
+      if (v.ok()) output = v.value();
+      else error = v.status();
+    } else if (flag == "--threads") {
+      Result<int64_t> v = args.IntValue(0, 4096);
+      if (v.ok()) threads = static_cast<int>(v.value());
+      else error = v.status();
+    } else if (flag == "--quiet" || flag == "-q") {
+      quiet = true;
+    } else if (flag == "--progress-fd") {
+      Result<int64_t> v = args.IntValue(0, 1 << 20);
+      if (v.ok()) progress_fd = static_cast<int>(v.value());
+      else error = v.status();
+    } else if (flag == "--attempt") {
+      Result<int64_t> v = args.IntValue(1, 1 << 30);
+      if (v.ok()) attempt = v.value();
+      else error = v.status();
+    } else if (!flag.empty() && flag[0] == '-') {
+      error = Status::InvalidArgument("unknown option '" + flag + "'");
+    } else if (config_path.empty()) {
+      config_path = flag;
+    } else {
+      error = Status::InvalidArgument("unexpected argument '" + flag + "'");
+    }
+  }
+  if (error.ok() && config_path.empty()) error = Status::InvalidArgument("missing CONFIG");
+  if (error.ok() && !spec) error = Status::InvalidArgument("missing --shard K/S");
+  if (error.ok() && output.empty()) error = Status::InvalidArgument("missing -o FILE");
+  if (!error.ok()) {
+    std::fprintf(stderr, "ctab-build shard: %s\n\n", error.message().c_str());
+    PrintShardUsage(stderr);
+    return 2;
+  }
+
+  Result<CellConfig> config = LoadCellConfig(config_path);
+  if (!config.ok()) {
+    std::fprintf(stderr, "ctab-build shard: %s\n", config.status().message().c_str());
+    return 1;
+  }
+  Result<TableOptions> table = ApplyTableFlags(config->table, table_flags);
+  if (!table.ok()) {
+    std::fprintf(stderr, "ctab-build shard: %s\n", table.status().message().c_str());
+    return 2;
+  }
+  BuildOptions options;
+  options.table = table.value();
+  options.threads = threads;
+
+  // A worker of `build --processes` reports on its pipe and stays quiet:
+  // the parent announces the interrupt and draws the progress.
+  InstallInterruptHandler(!quiet && progress_fd < 0);
+  const std::string label = "shard " + std::to_string(spec->index) + "/" +
+                            std::to_string(spec->count);
+  std::unique_ptr<ConsoleProgress> console;
+  std::unique_ptr<PipeProgressSink> pipe;
+  ProgressSink* sink;
+  if (progress_fd >= 0) {
+    signal(SIGPIPE, SIG_IGN);  // a parent gone away is noticed by PDEATHSIG, not here
+    pipe = std::make_unique<PipeProgressSink>(progress_fd);
+    sink = pipe.get();
+  } else {
+    console = std::make_unique<ConsoleProgress>(ProgressOptions{.quiet = quiet, .label = label});
+    sink = console.get();
+  }
+
+  Result<std::string> bytes = ComputeShard(config.value(), options, spec.value(), sink);
+  if (pipe) pipe->Flush();
+  if (console) console->Finish(bytes.ok());
+  if (!bytes.ok()) {
+    if (bytes.status().code() == StatusCode::kCancelled || InterruptRequested()) {
+      if (progress_fd < 0) std::fprintf(stderr, "ctab-build shard: cancelled; no file written\n");
+      return kInterruptedExitCode;
+    }
+    std::fprintf(stderr, "ctab-build shard: %s: %s\n", label.c_str(),
+                 bytes.status().ToString().c_str());
+    return 1;
+  }
+  if (TestHookSaysDie(spec.value(), attempt)) raise(SIGKILL);
+  Status written = WriteFileAtomically(output, bytes.value());
+  if (!written.ok()) {
+    std::fprintf(stderr, "ctab-build shard: %s\n", written.ToString().c_str());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace ctab
