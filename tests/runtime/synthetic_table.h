@@ -1,0 +1,90 @@
+// Synthetic tables for runtime tests: a brute-force colliding-set predicate
+// over a small grid (random integer blobs plus noise, deterministic from a
+// seed) and an independent, deliberately simple encoder into TableContent
+// for every layout and fold. The encoder shares nothing with the builder's
+// condensation code: its own bit interleaving (written from the bit order in
+// common/morton.h), its own bottom-up condensation, its own slice store.
+#ifndef CTAB_TESTS_RUNTIME_SYNTHETIC_TABLE_H_
+#define CTAB_TESTS_RUNTIME_SYNTHETIC_TABLE_H_
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/grid.h"
+#include "common/table_content.h"
+
+namespace ctab::testing {
+
+// splitmix64: deterministic on every platform (std distributions are not).
+class SplitMix {
+ public:
+  explicit SplitMix(uint64_t seed) : s_(seed) {}
+  uint64_t Next() {
+    uint64_t z = (s_ += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  }
+  uint32_t Below(uint32_t n) { return static_cast<uint32_t>(Next() % n); }
+  double Uniform() { return static_cast<double>(Next() >> 11) * 0x1.0p-53; }  // [0, 1)
+
+ private:
+  uint64_t s_;
+};
+
+// The truth of one pair: which of the full (unfolded) 6D cells collide.
+class PairTruth {
+ public:
+  // Random blobs (axis-weighted L1 balls, integer arithmetic) and `noise`
+  // isolated cells. If `symmetric`, the truth is made invariant under the
+  // y reflection (a.y, b.y) -> (n-1-a.y, n-1-b.y), as the fold assumes.
+  PairTruth(std::array<uint32_t, 3> grid, uint64_t seed, int blobs, int noise, bool symmetric);
+
+  const std::array<uint32_t, 6>& cells() const { return n_; }
+  uint64_t Index(const uint32_t* c) const;
+  bool At(const uint32_t* c) const { return bits_[Index(c)]; }
+  uint64_t size() const { return bits_.size(); }
+  uint64_t count() const;
+  void Set(const uint32_t* c, bool v) { bits_[Index(c)] = v; }
+
+ private:
+  std::array<uint32_t, 6> n_{};
+  std::vector<bool> bits_;
+};
+
+struct PairSpec {
+  uint32_t robot_a = 0, robot_b = 1;
+  Layout layout = Layout::k6D;
+  std::array<uint8_t, 2> split{2, 5};
+  bool folded = false;
+  bool condense = true;  // false: every key cell is its own level-0 node
+};
+
+// Encodes `truth` as the pair table `spec` asks for.
+PairTable EncodePair(const PairTruth& truth, const std::array<uint32_t, 3>& grid,
+                     const PairSpec& spec);
+
+// A complete table: robots r0, r1, ... with workspaces [-0.5 - 0.1 r, 0.5 + 0.2 r]
+// style boxes (distinct per robot and axis), one PairTruth per spec.
+struct SyntheticTable {
+  TableContent content;
+  std::vector<PairTruth> truths;  // per pair
+};
+SyntheticTable MakeSyntheticTable(int robots, std::array<uint32_t, 3> grid,
+                                  const std::vector<PairSpec>& pairs, uint64_t seed,
+                                  int blobs = 4, int noise = 6);
+
+// The reference answer for robot TCPs `tcp` (3 per robot, inside): the
+// pair mask of the truths at AxisGrid::CellOf cells.
+uint64_t ReferenceMask(const SyntheticTable& t, const double* tcp);
+
+// A TCP inside cell j of axis g at fraction u in [0, 1] of the cell.
+double PointInCell(const AxisGrid& g, uint32_t j, double u);
+
+AxisGrid GridOf(const TableContent& c, int robot, int axis);
+
+}  // namespace ctab::testing
+
+#endif  // CTAB_TESTS_RUNTIME_SYNTHETIC_TABLE_H_
