@@ -147,8 +147,7 @@ class Parser {
                  MapView* out) const;
   Status ReadDouble(const YAML::Node& n, const std::string& path, double* out) const;
   Status ReadPositive(const YAML::Node& n, const std::string& path, double* out) const;
-  Status ReadUint(const YAML::Node& n, const std::string& path, uint64_t max,
-                  uint64_t* out) const;
+  Status ReadUint(const YAML::Node& n, const std::string& path, uint64_t max, uint64_t* out) const;
   Status ReadScalarText(const YAML::Node& n, const std::string& path, const char* what,
                         std::string* out) const;
   Status ReadName(const YAML::Node& n, const std::string& path, std::string* out) const;
@@ -220,9 +219,8 @@ Status Parser::ReadMap(const YAML::Node& n, const std::string& path,
 
 bool IsYamlNonFinite(const std::string& s) {
   // YAML 1.1/1.2 spellings of NaN and infinity (yaml-cpp's as<double> takes them).
-  static const char* const kSpellings[] = {".nan", ".NaN", ".NAN",  ".inf",  ".Inf",
-                                           ".INF", "+.inf", "+.Inf", "+.INF", "-.inf",
-                                           "-.Inf", "-.INF"};
+  static const char* const kSpellings[] = {".nan",  ".NaN",  ".NAN",  ".inf",  ".Inf",  ".INF",
+                                           "+.inf", "+.Inf", "+.INF", "-.inf", "-.Inf", "-.INF"};
   for (const char* k : kSpellings)
     if (s == k) return true;
   return false;
@@ -241,7 +239,8 @@ Status Parser::ReadScalarText(const YAML::Node& n, const std::string& path, cons
 Status Parser::ReadDouble(const YAML::Node& n, const std::string& path, double* out) const {
   std::string text;
   CTAB_RETURN_IF_ERROR(ReadScalarText(n, path, "a number", &text));
-  if (n.Tag() == "!") return Error(n, path, "must be a number, got the quoted string " + Quote(text));
+  if (n.Tag() == "!")
+    return Error(n, path, "must be a number, got the quoted string " + Quote(text));
   if (IsYamlNonFinite(text)) return Error(n, path, "must be finite, got " + Quote(text));
   const char* begin = text.data();
   const char* end = text.data() + text.size();
@@ -295,8 +294,7 @@ bool IsValidName(const std::string& s) {
 
 Status Parser::ReadName(const YAML::Node& n, const std::string& path, std::string* out) const {
   CTAB_RETURN_IF_ERROR(ReadScalarText(n, path, "a name", out));
-  if (!IsValidName(*out))
-    return Error(n, path, "must match [A-Za-z0-9_.-]+, got " + Quote(*out));
+  if (!IsValidName(*out)) return Error(n, path, "must match [A-Za-z0-9_.-]+, got " + Quote(*out));
   return Status::Ok();
 }
 
@@ -313,8 +311,7 @@ Status Parser::ReadVec3(const Entry& entry, const std::string& path, std::array<
   return Status::Ok();
 }
 
-Status Parser::ReadGeometry(const YAML::Node& n, const std::string& path,
-                            DeltaGeometry* g) const {
+Status Parser::ReadGeometry(const YAML::Node& n, const std::string& path, DeltaGeometry* g) const {
   MapView m;
   CTAB_RETURN_IF_ERROR(ReadMap(n, path, "robots[].geometry", &m));
   struct Field {
@@ -386,8 +383,7 @@ Status Parser::ReadMount(const YAML::Node& n, const std::string& path, Mount* mo
   return Status::Ok();
 }
 
-Status Parser::ReadWorkspace(const YAML::Node& n, const std::string& path,
-                             WorkspaceBox* ws) const {
+Status Parser::ReadWorkspace(const YAML::Node& n, const std::string& path, WorkspaceBox* ws) const {
   MapView m;
   CTAB_RETURN_IF_ERROR(ReadMap(n, path, "robots[].workspace", &m));
   std::array<YAML::Node, 3> max_elems;
@@ -446,8 +442,7 @@ Status Parser::ReadGrid(const YAML::Node& n, const std::string& path,
   return Status::Ok();
 }
 
-Status Parser::ReadTable(const YAML::Node& n, const std::string& path,
-                         TableOptions* table) const {
+Status Parser::ReadTable(const YAML::Node& n, const std::string& path, TableOptions* table) const {
   MapView m;
   CTAB_RETURN_IF_ERROR(ReadMap(n, path, "table", &m));
   if (const Entry* e = m.Find("layout")) {
@@ -559,9 +554,9 @@ Status Parser::CheckReachable(const RobotConfig& robot, const std::array<uint32_
                               const YAML::Node& workspace_node, const std::string& path) const {
   const WorkspaceBox& ws = robot.workspace;
   auto fail = [&](const std::array<double, 3>& p, const DeltaReach& r, const std::string& what) {
-    return Error(workspace_node, path,
-                 what + PointText(p) + " is not reachable (arm " + std::to_string(r.arm) +
-                     ": |K| > rho)");
+    return Error(
+        workspace_node, path,
+        what + PointText(p) + " is not reachable (arm " + std::to_string(r.arm) + ": |K| > rho)");
   };
   // The eight box corners first: the most likely to fail, and the clearest message.
   for (int k = 0; k < 8; ++k) {

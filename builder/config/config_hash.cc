@@ -50,8 +50,8 @@ uint64_t ConfigHash(const CellConfig& c) {
     k.Str(r.name);
     k.Str(r.kind);
     const DeltaGeometry& g = r.geometry;
-    for (double d : {g.base_radius, g.upper_arm, g.lower_arm, g.plate_radius, g.lower_arm_width,
-                     g.rod_radius})
+    for (double d :
+         {g.base_radius, g.upper_arm, g.lower_arm, g.plate_radius, g.lower_arm_width, g.rod_radius})
       k.F64(d);
     k.U64(r.tools.size());
     for (const ToolBox& t : r.tools) {

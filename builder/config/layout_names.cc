@@ -21,7 +21,8 @@ Result<std::vector<int>> ParseSplitAxes(const std::string& text) {
   auto bad = [&](const std::string& why) {
     return Status::InvalidArgument("split axes " + why +
                                    " (use names x y z for robot a, x' y' z' for robot b, "
-                                   "e.g. \"z,z'\"), got '" + text + "'");
+                                   "e.g. \"z,z'\"), got '" +
+                                   text + "'");
   };
   size_t i = 0;
   while (i < text.size()) {

@@ -5,16 +5,39 @@
 
 namespace ctab {
 
+namespace {
+
+// e_i = (cos phi_i, sin phi_i, 0) with phi_i = i * 120 degrees, evaluated as
+// the spec writes it (std::cos(i * 2 pi / 3)), once: the workspace check
+// calls DeltaReachMargin for every grid corner.
+struct ArmDirections {
+  std::array<double, kDeltaArms> cos_phi, sin_phi;
+};
+
+const ArmDirections& Directions() {
+  static const ArmDirections dirs = [] {
+    constexpr double kArmStep = 2.0 * 3.14159265358979323846 / 3.0;
+    ArmDirections d;
+    for (int i = 0; i < kDeltaArms; ++i) {
+      d.cos_phi[i] = std::cos(i * kArmStep);
+      d.sin_phi[i] = std::sin(i * kArmStep);
+    }
+    return d;
+  }();
+  return dirs;
+}
+
+}  // namespace
+
 DeltaReach DeltaReachMargin(const DeltaGeometry& g, const std::array<double, 3>& p_B) {
-  // phi_i = i * 120 degrees, evaluated as the spec writes it.
-  constexpr double kArmStep = 2.0 * 3.14159265358979323846 / 3.0;
+  const ArmDirections& dirs = Directions();
   DeltaReach out;
   out.reachable = true;
   out.margin = std::numeric_limits<double>::infinity();
   int first_nonfinite = -1;
   for (int i = 0; i < kDeltaArms; ++i) {
-    const double c = std::cos(i * kArmStep);
-    const double s = std::sin(i * kArmStep);
+    const double c = dirs.cos_phi[i];
+    const double s = dirs.sin_phi[i];
     // d = P_i - A_i = p_B + (plate_radius - base_radius) * e_i.
     const double r = g.plate_radius - g.base_radius;
     const double dx = p_B[0] + r * c;

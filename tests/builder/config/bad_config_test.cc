@@ -59,7 +59,8 @@ struct BadCase {
 
 std::string NineTools() {
   std::string s = "    tools:\n";
-  for (int i = 0; i < 9; ++i) s += "      - {center: [0, 0, 0], half_extents: [0.01, 0.01, 0.01]}\n";
+  for (int i = 0; i < 9; ++i)
+    s += "      - {center: [0, 0, 0], half_extents: [0.01, 0.01, 0.01]}\n";
   return s;
 }
 
@@ -68,8 +69,9 @@ const std::string kNineTools = NineTools();
 const BadCase kCases[] = {
     {"UnknownTopKey", "pairs: auto", "pairs: auto\ncolour: red", "colour", "colour",
      "unknown key 'colour'"},
-    {"UnknownNestedKey", "      rod_radius: 0.012\n", "      rod_radius: 0.012\n      rod_radus: 0.01\n",
-     "rod_radus", "robots[0].geometry.rod_radus", "unknown key"},
+    {"UnknownNestedKey", "      rod_radius: 0.012\n",
+     "      rod_radius: 0.012\n      rod_radus: 0.01\n", "rod_radus",
+     "robots[0].geometry.rod_radus", "unknown key"},
     {"UnknownMountKey", "yaw_deg: 90}", "yaw_deg: 90, pitch: 3}", "pitch", "robots[1].mount.pitch",
      "unknown key"},
     {"MergeKeyRejected", "    geometry: *g\n", "    geometry: {<<: *g}\n", "<<",
@@ -78,48 +80,51 @@ const BadCase kCases[] = {
      "table.threshold", "duplicate key"},
     {"MissingTopKey", "grid:\n  cells: [8, 8, 8]\n", "", "cell: test_cell", "grid",
      "missing required key"},
-    {"MissingRobotKey", "    kind: delta3\n    geometry: *g\n", "    geometry: *g\n",
-     "name: right", "robots[1].kind", "missing required key"},
-    {"MissingWorkspaceMax", "      max: [0.30, 0.30, -0.55]\n", "", "min: [-0.30", "robots[1].workspace.max",
-     "missing required key"},
-    {"NegativeLength", "upper_arm: 0.350", "upper_arm: -0.350", "upper_arm", "robots[0].geometry.upper_arm",
-     "must be > 0"},
+    {"MissingRobotKey", "    kind: delta3\n    geometry: *g\n", "    geometry: *g\n", "name: right",
+     "robots[1].kind", "missing required key"},
+    {"MissingWorkspaceMax", "      max: [0.30, 0.30, -0.55]\n", "", "min: [-0.30",
+     "robots[1].workspace.max", "missing required key"},
+    {"NegativeLength", "upper_arm: 0.350", "upper_arm: -0.350", "upper_arm",
+     "robots[0].geometry.upper_arm", "must be > 0"},
     {"ZeroLengthInSecondRobot", "    geometry: *g\n",
      "    geometry: {base_radius: 0.2, upper_arm: 0.35, lower_arm: 0.8, plate_radius: 0.06,\n"
      "               lower_arm_width: 0, rod_radius: 0.012}\n",
      "lower_arm_width: 0,", "robots[1].geometry.lower_arm_width", "must be > 0"},
-    {"NaN", "plate_radius: 0.060", "plate_radius: .nan", "plate_radius", "robots[0].geometry.plate_radius",
-     "must be finite"},
+    {"NaN", "plate_radius: 0.060", "plate_radius: .nan", "plate_radius",
+     "robots[0].geometry.plate_radius", "must be finite"},
     {"Infinity", "min: [-0.30, -0.30, -0.80]", "min: [-0.30, -.inf, -0.80]", "min: [-0.30",
      "robots[1].workspace.min[1]", "must be finite"},
-    {"NotANumber", "base_radius: 0.200", "base_radius: abc", "base_radius", "robots[0].geometry.base_radius",
-     "must be a number"},
+    {"NotANumber", "base_radius: 0.200", "base_radius: abc", "base_radius",
+     "robots[0].geometry.base_radius", "must be a number"},
     {"QuotedNumber", "base_radius: 0.200", "base_radius: \"0.200\"", "base_radius",
      "robots[0].geometry.base_radius", "quoted string"},
-    {"NumberOutOfRange", "yaw_deg: 90}", "yaw_deg: 1e999}", "yaw_deg: 1e999", "robots[1].mount.yaw_deg",
-     "out of range"},
+    {"NumberOutOfRange", "yaw_deg: 90}", "yaw_deg: 1e999}", "yaw_deg: 1e999",
+     "robots[1].mount.yaw_deg", "out of range"},
     {"ListForNumber", "rod_radius: 0.012", "rod_radius: [0.012]", "rod_radius",
      "robots[0].geometry.rod_radius", "must be a number"},
-    {"LowerArmNotLonger", "lower_arm: 0.800", "lower_arm: 0.350", "lower_arm:", "robots[0].geometry.lower_arm",
-     "must be > upper_arm"},
-    {"RodTooThick", "rod_radius: 0.012", "rod_radius: 0.050", "rod_radius", "robots[0].geometry.rod_radius",
-     "must be < lower_arm_width / 2"},
-    {"DuplicateNames", "name: right", "name: left", "name: left\n    kind: delta3\n    geometry: *g",
-     "robots[1].name", "duplicate robot name 'left'"},
+    {"LowerArmNotLonger", "lower_arm: 0.800", "lower_arm: 0.350",
+     "lower_arm:", "robots[0].geometry.lower_arm", "must be > upper_arm"},
+    {"RodTooThick", "rod_radius: 0.012", "rod_radius: 0.050", "rod_radius",
+     "robots[0].geometry.rod_radius", "must be < lower_arm_width / 2"},
+    {"DuplicateNames", "name: right", "name: left",
+     "name: left\n    kind: delta3\n    geometry: *g", "robots[1].name",
+     "duplicate robot name 'left'"},
     {"BadNameChars", "name: right", "name: right arm", "right arm", "robots[1].name",
      "must match [A-Za-z0-9_.-]+"},
     {"BadCellName", "cell: test_cell", "cell: \"test/cell\"", "cell:", "cell", "must match"},
     {"OneRobot",
-     "  - name: right\n    kind: delta3\n    geometry: *g\n    mount: {position: [0.70, 0, 0], yaw_deg: 90}\n"
+     "  - name: right\n    kind: delta3\n    geometry: *g\n    mount: {position: [0.70, 0, 0], "
+     "yaw_deg: 90}\n"
      "    workspace:\n      min: [-0.30, -0.30, -0.80]\n      max: [0.30, 0.30, -0.55]\n",
      "", "robots:", "robots", "at least 2 robots"},
-    {"RobotsNotAList", nullptr, "cell: c\nrobots: two\ngrid: {cells: [2, 2, 2]}\n", "robots:",
-     "robots", "must be a list"},
-    {"UnknownKind", "    kind: delta3\n    geometry: *g", "    kind: scara\n    geometry: *g", "scara",
-     "robots[1].kind", "unknown robot kind 'scara'"},
+    {"RobotsNotAList", nullptr, "cell: c\nrobots: two\ngrid: {cells: [2, 2, 2]}\n",
+     "robots:", "robots", "must be a list"},
+    {"UnknownKind", "    kind: delta3\n    geometry: *g", "    kind: scara\n    geometry: *g",
+     "scara", "robots[1].kind", "unknown robot kind 'scara'"},
     {"GridNotPowerOfTwo", "cells: [8, 8, 8]", "cells: [8, 12, 8]", "cells:", "grid.cells[1]",
      "power of two"},
-    {"Grid2048", "cells: [8, 8, 8]", "cells: [8, 8, 2048]", "cells:", "grid.cells[2]", "power of two"},
+    {"Grid2048", "cells: [8, 8, 8]", "cells: [8, 8, 2048]", "cells:", "grid.cells[2]",
+     "power of two"},
     {"GridOne", "cells: [8, 8, 8]", "cells: [1, 8, 8]", "cells:", "grid.cells[0]", "2..1024"},
     {"GridFractional", "cells: [8, 8, 8]", "cells: [8, 8.0, 8]", "cells:", "grid.cells[1]",
      "must be an integer"},
@@ -129,11 +134,13 @@ const BadCase kCases[] = {
     {"WorkspaceWrongLength", "min: [-0.30, -0.30, -0.80]", "min: [-0.30, -0.30]", "min: [-0.30",
      "robots[1].workspace.min", "list of 3 numbers"},
     {"UnreachableCorner", "    workspace:\n      min: [-0.30, -0.30, -0.80]",
-     "    workspace:\n      min: [-0.30, -0.30, -1.20]", "    workspace:\n      min: [-0.30, -0.30, -1.20]",
-     "robots[1].workspace", "point (-0.300, -0.300, -1.200) is not reachable (arm"},
+     "    workspace:\n      min: [-0.30, -0.30, -1.20]",
+     "    workspace:\n      min: [-0.30, -0.30, -1.20]", "robots[1].workspace",
+     "point (-0.300, -0.300, -1.200) is not reachable (arm"},
     // Corners reachable, centre of the top face not (too close to the base:
     // |P - A| < lower_arm - upper_arm there). Only the grid-corner check sees it.
-    {"UnreachableGridPointOnly", "    workspace:\n      min: [-0.30, -0.30, -0.80]\n      max: [0.30, 0.30, -0.55]",
+    {"UnreachableGridPointOnly",
+     "    workspace:\n      min: [-0.30, -0.30, -0.80]\n      max: [0.30, 0.30, -0.55]",
      "    workspace:\n      min: [-0.40, -0.40, -0.80]\n      max: [0.40, 0.40, -0.40]",
      "    workspace:\n      min: [-0.40, -0.40, -0.80]", "robots[1].workspace",
      ", -0.400) is not reachable"},
@@ -141,26 +148,29 @@ const BadCase kCases[] = {
      "no robot named 'middle'"},
     {"PairWithItself", "pairs: auto", "pairs: [[left, left]]", "pairs:", "pairs[0]",
      "two different robots"},
-    {"DuplicatePair", "pairs: auto", "pairs:\n  - [left, right]\n  - [right, left]", "[right, left]",
-     "pairs[1]", "duplicate pair left-right"},
+    {"DuplicatePair", "pairs: auto", "pairs:\n  - [left, right]\n  - [right, left]",
+     "[right, left]", "pairs[1]", "duplicate pair left-right"},
     {"PairsNotAuto", "pairs: auto", "pairs: all", "pairs:", "pairs", "must be auto"},
     {"BadLayout", "layout: 4d", "layout: 3d", "layout", "table.layout", "6d, 5d or 4d"},
     {"BadSymmetry", "symmetry: auto", "symmetry: on", "symmetry", "table.symmetry", "auto or off"},
     {"NegativeThreshold", "threshold: 0", "threshold: -1", "threshold", "table.threshold", ">= 0"},
-    {"TooManyTools", "    tools:\n      - {center: [0, 0, -0.04], half_extents: [0.07, 0.07, 0.04]}\n",
+    {"TooManyTools",
+     "    tools:\n      - {center: [0, 0, -0.04], half_extents: [0.07, 0.07, 0.04]}\n",
      kNineTools.c_str(), "tools:", "robots[0].tools", "at most 8 tools"},
-    {"ToolZeroExtent", "half_extents: [0.07, 0.07, 0.04]", "half_extents: [0.07, 0.07, 0]", "half_extents",
-     "robots[0].tools[0].half_extents[2]", "must be > 0"},
+    {"ToolZeroExtent", "half_extents: [0.07, 0.07, 0.04]", "half_extents: [0.07, 0.07, 0]",
+     "half_extents", "robots[0].tools[0].half_extents[2]", "must be > 0"},
     {"ToolMissingCenter", "{center: [0, 0, -0.04], half_extents", "{half_extents", "half_extents",
      "robots[0].tools[0].center", "missing required key"},
-    {"BadSplitAxis", "  symmetry: auto\n", "  symmetry: auto\n  split: \"z,w\"\n", "split", "table.split",
-     "unknown axis"},
+    {"BadSplitAxis", "  symmetry: auto\n", "  symmetry: auto\n  split: \"z,w\"\n", "split",
+     "table.split", "unknown axis"},
     {"SplitCountFor5d", "layout: 4d", "layout: 5d\n  split: [z, \"z'\"]", "split", "table.split",
      "layout 5d splits 1"},
     {"SplitSameAxisTwice", "layout: 4d", "layout: 4d\n  split: [z, z]", "split", "table.split",
      "must differ"},
-    {"SplitOn6d", "layout: 4d", "layout: 6d\n  split: \"z'\"", "split", "table.split", "layout 6d splits 0"},
-    {"YawTwice", "yaw_deg: 90}", "yaw_deg: 90, yaw: 1.5}", "yaw: 1.5", "robots[1].mount.yaw", "not both"},
+    {"SplitOn6d", "layout: 4d", "layout: 6d\n  split: \"z'\"", "split", "table.split",
+     "layout 6d splits 0"},
+    {"YawTwice", "yaw_deg: 90}", "yaw_deg: 90, yaw: 1.5}", "yaw: 1.5", "robots[1].mount.yaw",
+     "not both"},
     // yaml-cpp notices the unclosed list where the next key starts.
     {"SyntaxError", "cells: [8, 8, 8]", "cells: [8, 8, 8", "table:", "(document)",
      "YAML syntax error"},
@@ -197,7 +207,8 @@ TEST_P(BadConfigTest, NamesFileLineAndKeyPath) {
   ASSERT_FALSE(r.ok()) << "accepted a bad config:\n" << text;
   EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
   const std::string& m = r.status().message();
-  const std::string prefix = std::string(kSource) + ":" + std::to_string(line) + ": " + c.path + ": ";
+  const std::string prefix =
+      std::string(kSource) + ":" + std::to_string(line) + ": " + c.path + ": ";
   EXPECT_EQ(m.substr(0, prefix.size()), prefix) << "message: " << m;
   EXPECT_NE(m.find(c.message), std::string::npos) << "message: " << m;
 }

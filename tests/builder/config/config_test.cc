@@ -107,7 +107,8 @@ robots:
   - name: b
     kind: delta3
     geometry: *g
-    mount: )" + mount1 + R"(
+    mount: )" +
+         mount1 + R"(
     workspace: *w
 grid: {cells: [4, 8, 2]}
 )" + extra;
@@ -155,8 +156,11 @@ TEST(CellConfigTest, TableSection) {
       {"table: {layout: 6d}", Layout::k6D, 0, SymmetryMode::kAuto, {}},
       {"table: {layout: 5d, split: \"z'\"}", Layout::k5D, 0, SymmetryMode::kAuto, {5}},
       {"table: {layout: 5d, split: [y]}", Layout::k5D, 0, SymmetryMode::kAuto, {1}},
-      {"table: {layout: 4d, threshold: 7, symmetry: off, split: \"y,y'\"}", Layout::k4D, 7,
-       SymmetryMode::kOff, {1, 4}},
+      {"table: {layout: 4d, threshold: 7, symmetry: off, split: \"y,y'\"}",
+       Layout::k4D,
+       7,
+       SymmetryMode::kOff,
+       {1, 4}},
       {"table: {split: [z, \"z'\"]}", Layout::k4D, 0, SymmetryMode::kAuto, {2, 5}},
       {"table: {split: \"zz'\", threshold: +3}", Layout::k4D, 3, SymmetryMode::kAuto, {2, 5}},
   };
@@ -256,7 +260,8 @@ TEST(LayoutNamesTest, ParseLayout) {
   EXPECT_EQ(*ParseLayout("6d"), Layout::k6D);
   EXPECT_EQ(*ParseLayout("5d"), Layout::k5D);
   EXPECT_EQ(*ParseLayout("4d"), Layout::k4D);
-  for (const char* bad : {"", "3d", "4", "4D ", "d4", "6dd"}) EXPECT_FALSE(ParseLayout(bad).ok()) << bad;
+  for (const char* bad : {"", "3d", "4", "4D ", "d4", "6dd"})
+    EXPECT_FALSE(ParseLayout(bad).ok()) << bad;
 }
 
 TEST(LayoutNamesTest, ParseSplitAxes) {
@@ -265,8 +270,9 @@ TEST(LayoutNamesTest, ParseSplitAxes) {
     std::vector<int> axes;
     const char* canonical;
   };
-  const Case cases[] = {{"z,z'", {2, 5}, "zz'"}, {"zz'", {2, 5}, "zz'"}, {"y,y'", {1, 4}, "yy'"},
-                        {"z'", {5}, "z'"},       {"y'", {4}, "y'"},      {"x", {0}, "x"},
+  const Case cases[] = {{"z,z'", {2, 5}, "zz'"},  {"zz'", {2, 5}, "zz'"},
+                        {"y,y'", {1, 4}, "yy'"},  {"z'", {5}, "z'"},
+                        {"y'", {4}, "y'"},        {"x", {0}, "x"},
                         {"x', y", {3, 1}, "x'y"}, {" z ,  x' ", {2, 3}, "zx'"}};
   for (const Case& c : cases) {
     Result<std::vector<int>> r = ParseSplitAxes(c.text);

@@ -32,7 +32,8 @@ class Reader {
     return false;
   }
   void Space() {
-    while (i_ < s_.size() && (s_[i_] == ' ' || s_[i_] == '\n' || s_[i_] == '\r' || s_[i_] == '\t')) ++i_;
+    while (i_ < s_.size() && (s_[i_] == ' ' || s_[i_] == '\n' || s_[i_] == '\r' || s_[i_] == '\t'))
+      ++i_;
   }
   bool Literal(const char* word) {
     size_t n = std::char_traits<char>::length(word);
@@ -62,7 +63,7 @@ class Reader {
     *cp = 0;
     for (int k = 0; k < 4; ++k) {
       char c = s_[i_++];
-      unsigned d = (c >= '0' && c <= '9') ? c - '0'
+      unsigned d = (c >= '0' && c <= '9')   ? c - '0'
                    : (c >= 'a' && c <= 'f') ? c - 'a' + 10
                    : (c >= 'A' && c <= 'F') ? c - 'A' + 10
                                             : 16;
@@ -85,14 +86,30 @@ class Reader {
       if (i_ >= s_.size()) return Fail("unterminated escape");
       char e = s_[i_++];
       switch (e) {
-        case '"': *out += '"'; break;
-        case '\\': *out += '\\'; break;
-        case '/': *out += '/'; break;
-        case 'b': *out += '\b'; break;
-        case 'f': *out += '\f'; break;
-        case 'n': *out += '\n'; break;
-        case 'r': *out += '\r'; break;
-        case 't': *out += '\t'; break;
+        case '"':
+          *out += '"';
+          break;
+        case '\\':
+          *out += '\\';
+          break;
+        case '/':
+          *out += '/';
+          break;
+        case 'b':
+          *out += '\b';
+          break;
+        case 'f':
+          *out += '\f';
+          break;
+        case 'n':
+          *out += '\n';
+          break;
+        case 'r':
+          *out += '\r';
+          break;
+        case 't':
+          *out += '\t';
+          break;
         case 'u': {
           unsigned cp = 0;
           if (!Hex4(&cp)) return false;
@@ -154,7 +171,10 @@ class Reader {
         if (!Value(&v, depth + 1)) return false;
         out->object.emplace_back(std::move(key), std::move(v));
         Space();
-        if (i_ < s_.size() && s_[i_] == ',') { ++i_; continue; }
+        if (i_ < s_.size() && s_[i_] == ',') {
+          ++i_;
+          continue;
+        }
         if (i_ < s_.size() && s_[i_] == '}') return ++i_, true;
         return Fail("expected ',' or '}'");
       }
@@ -169,7 +189,10 @@ class Reader {
         if (!Value(&v, depth + 1)) return false;
         out->array.push_back(std::move(v));
         Space();
-        if (i_ < s_.size() && s_[i_] == ',') { ++i_; continue; }
+        if (i_ < s_.size() && s_[i_] == ',') {
+          ++i_;
+          continue;
+        }
         if (i_ < s_.size() && s_[i_] == ']') return ++i_, true;
         return Fail("expected ',' or ']'");
       }
@@ -178,9 +201,20 @@ class Reader {
       out->type = Json::Type::kString;
       return String(&out->string);
     }
-    if (c == 't') { out->type = Json::Type::kBool; out->boolean = true; return Literal("true"); }
-    if (c == 'f') { out->type = Json::Type::kBool; out->boolean = false; return Literal("false"); }
-    if (c == 'n') { out->type = Json::Type::kNull; return Literal("null"); }
+    if (c == 't') {
+      out->type = Json::Type::kBool;
+      out->boolean = true;
+      return Literal("true");
+    }
+    if (c == 'f') {
+      out->type = Json::Type::kBool;
+      out->boolean = false;
+      return Literal("false");
+    }
+    if (c == 'n') {
+      out->type = Json::Type::kNull;
+      return Literal("null");
+    }
     out->type = Json::Type::kNumber;
     return Number(&out->number);
   }

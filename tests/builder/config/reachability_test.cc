@@ -4,14 +4,14 @@
 // |P_i - E_i(theta)| over the circle numerically (dense sampling, then
 // golden-section refinement) and asks whether lower_arm lies between them;
 // for reachable points it also closes the spec's inverse kinematics.
+#include "builder/config/reachability.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
-
-#include "builder/config/reachability.h"
 
 namespace ctab {
 namespace {
@@ -49,7 +49,10 @@ double Extremum(const DeltaGeometry& g, V3 p, int i, double sign) {
   const double r = (std::sqrt(5.0) - 1) / 2;
   for (int it = 0; it < 100; ++it) {
     double m1 = hi - r * (hi - lo), m2 = lo + r * (hi - lo);
-    if (sign * Distance(g, p, i, m1) < sign * Distance(g, p, i, m2)) hi = m2; else lo = m1;
+    if (sign * Distance(g, p, i, m1) < sign * Distance(g, p, i, m2))
+      hi = m2;
+    else
+      lo = m1;
   }
   return std::min(best, sign * Distance(g, p, i, (lo + hi) / 2)) * sign;
 }
@@ -116,7 +119,8 @@ TEST(ReachabilityTest, AgreesWithDirectEvaluationOnRandomPoints) {
 TEST(ReachabilityTest, ConstructedBoundaryPoints) {
   const DeltaGeometry& g = kGeometry;
   const double r = g.base_radius - g.plate_radius;
-  const double z_out = -std::sqrt((g.upper_arm + g.lower_arm) * (g.upper_arm + g.lower_arm) - r * r);
+  const double z_out =
+      -std::sqrt((g.upper_arm + g.lower_arm) * (g.upper_arm + g.lower_arm) - r * r);
   const double z_in = -std::sqrt((g.lower_arm - g.upper_arm) * (g.lower_arm - g.upper_arm) - r * r);
   constexpr double kStep = 1e-9;  // far above rounding (~1e-16 m), far below any cell
   EXPECT_TRUE(DeltaReachable(g, {0, 0, z_out + kStep}));
@@ -125,7 +129,7 @@ TEST(ReachabilityTest, ConstructedBoundaryPoints) {
   EXPECT_FALSE(DeltaReachable(g, {0, 0, z_in + kStep}));
   DeltaReach just_out = DeltaReachMargin(g, {0, 0, z_out - kStep});
   EXPECT_LT(just_out.margin, 0.0);
-  EXPECT_GT(just_out.margin, -1e-8);  // misses by about the step
+  EXPECT_GT(just_out.margin, -1e-8);                          // misses by about the step
   EXPECT_EQ(just_out.arm_margin[0], just_out.arm_margin[0]);  // not NaN
   // Off-axis: step the plate joint of arm 0 radially outward past full stretch.
   const double x_edge = -std::sqrt(1.15 * 1.15 - 0.6 * 0.6) - (g.plate_radius - g.base_radius);
@@ -139,7 +143,8 @@ TEST(ReachabilityTest, ConstructedBoundaryPoints) {
 TEST(ReachabilityTest, NonFiniteIsUnreachable) {
   const double inf = std::numeric_limits<double>::infinity();
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (auto p : {std::array<double, 3>{nan, 0, -0.7}, {0, inf, -0.7}, {0, 0, -inf}, {1e200, 0, -0.7}}) {
+  for (auto p :
+       {std::array<double, 3>{nan, 0, -0.7}, {0, inf, -0.7}, {0, 0, -inf}, {1e200, 0, -0.7}}) {
     DeltaReach r = DeltaReachMargin(kGeometry, p);
     EXPECT_FALSE(r.reachable);
     EXPECT_FALSE(r.margin >= 0);
@@ -152,8 +157,9 @@ TEST(ReachabilityTest, ShippedWorkspaceIsReachableWithMargin) {
   for (int i = 0; i <= 80; ++i)
     for (int j = 0; j <= 80; ++j)
       for (int k = 0; k <= 25; ++k)
-        worst = std::min(worst, DeltaReachMargin(kGeometry, {-0.4 + 0.01 * i, -0.4 + 0.01 * j,
-                                                             -0.8 + 0.01 * k}).margin);
+        worst = std::min(
+            worst, DeltaReachMargin(kGeometry, {-0.4 + 0.01 * i, -0.4 + 0.01 * j, -0.8 + 0.01 * k})
+                       .margin);
   EXPECT_GT(worst, 0.005);
 }
 

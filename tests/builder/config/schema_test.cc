@@ -78,8 +78,9 @@ TEST_F(SchemaTest, CheckerRejectsViolations) {
   };
   const Case cases[] = {
       {"unknown_key", "pairs: auto", "pairs: auto\ncolour: red", "(document): key 'colour'"},
-      {"missing_required", "      rod_radius: 0.012         # radius of each rod; must be < lower_arm_width / 2\n",
-       "", "robots[0].geometry: missing required 'rod_radius'"},
+      {"missing_required",
+       "      rod_radius: 0.012         # radius of each rod; must be < lower_arm_width / 2\n", "",
+       "robots[0].geometry: missing required 'rod_radius'"},
       {"bad_kind", "kind: delta3", "kind: scara", "robots[0].kind"},
       {"grid_not_pow2", "cells: [16, 16, 16]", "cells: [16, 12, 16]", "grid.cells[1]"},
       {"grid_two", "cells: [16, 16, 16]", "cells: [16, 16]", "grid.cells"},

@@ -84,11 +84,14 @@ std::string Join(const std::string& path, const std::string& key) {
   return path.empty() ? key : path + "." + key;
 }
 
-const std::set<std::string> kSupported = {
-    "$schema", "$id",      "$defs",    "title",    "description",          "type",
-    "properties", "required", "additionalProperties", "items", "minItems", "maxItems",
-    "enum",    "const",    "pattern",  "minimum",  "maximum",              "exclusiveMinimum",
-    "$ref",    "oneOf",    "anyOf",    "not"};
+const std::set<std::string> kSupported = {"$schema",    "$id",         "$defs",
+                                          "title",      "description", "type",
+                                          "properties", "required",    "additionalProperties",
+                                          "items",      "minItems",    "maxItems",
+                                          "enum",       "const",       "pattern",
+                                          "minimum",    "maximum",     "exclusiveMinimum",
+                                          "$ref",       "oneOf",       "anyOf",
+                                          "not"};
 
 void FindUnsupported(const Json& s, std::set<std::string>* out, bool is_schema) {
   if (s.is(Json::Type::kArray)) {
@@ -141,8 +144,8 @@ void YamlSchemaCheck::CheckNode(const YAML::Node& n, const Json& schema, const s
   }
   if (const Json* c = schema.Find("const"); c != nullptr && !Equals(s, *c))
     fail("not the const value");
-  if (const Json* p = schema.Find("pattern"); p != nullptr && s.type == YType::kString &&
-                                              !std::regex_search(s.text, std::regex(p->string)))
+  if (const Json* p = schema.Find("pattern");
+      p != nullptr && s.type == YType::kString && !std::regex_search(s.text, std::regex(p->string)))
     fail("'" + s.text + "' does not match " + p->string);
   const bool numeric = s.type == YType::kInteger || s.type == YType::kNumber;
   if (numeric) {
