@@ -11,3 +11,22 @@ ctab_add_test(ctab_runtime_query_test
 ctab_add_test(ctab_runtime_corruption_test
   SOURCES corruption_test.cc
   LIBS ctab_runtime_testlib)
+
+ctab_add_test(ctab_runtime_golden_test
+  SOURCES golden_test.cc
+  LIBS ctab_runtime_testlib)
+
+# The C API from C99 (not C++): compiles ctab.h as C and links libctab.so.
+add_executable(ctab_runtime_c_api_test c_api_test.c)
+set_target_properties(ctab_runtime_c_api_test PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF
+  LINKER_LANGUAGE C)
+target_compile_options(ctab_runtime_c_api_test PRIVATE -pedantic-errors)
+target_compile_definitions(ctab_runtime_c_api_test PRIVATE CTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(ctab_runtime_c_api_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/include)
+target_link_libraries(ctab_runtime_c_api_test PRIVATE ctab_runtime_shared m)
+add_test(NAME ctab_runtime_c_api_test COMMAND ctab_runtime_c_api_test)
+
+# libctab.so must not depend on the builder's libraries.
+add_test(NAME ctab_runtime_link_check
+  COMMAND ${CMAKE_COMMAND} -DLIB=$<TARGET_FILE:ctab_runtime_shared>
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/link_check.cmake)

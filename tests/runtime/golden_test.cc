@@ -1,0 +1,135 @@
+// Golden files of format version 1 (tests/runtime/golden/v1_*.ctab): the
+// writer must still produce exactly those bytes from the same content, and
+// the reader must still open them and give the recorded answers
+// (v1_*.answers: one query per line, 3 numbers per robot, then the expected
+// ctab_query result and pair mask).
+//
+// The golden content comes from MakeSyntheticTable with the fixed arguments
+// below; that generator is therefore frozen: if it must change, add new
+// golden files (v2_* or new names) instead of editing these. Old golden
+// files are never edited.
+//
+// To create the files once (refuses to overwrite):
+//   CTAB_WRITE_GOLDEN=1 build/tests/runtime/ctab_runtime_golden_test
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "builder/build/table_writer.h"
+#include "ctab/ctab.h"
+#include "tests/runtime/synthetic_table.h"
+
+namespace ctab::testing {
+namespace {
+
+struct Golden {
+  std::string name;
+  int robots;
+  std::array<uint32_t, 3> grid;
+  std::vector<PairSpec> pairs;
+  uint64_t seed;
+};
+
+std::vector<Golden> Goldens() {
+  return {
+      {"v1_6d", 2, {4, 4, 4}, {{0, 1, Layout::k6D, {2, 5}, false, true}}, 101},
+      {"v1_5d_folded", 2, {4, 4, 4}, {{0, 1, Layout::k5D, {5, 0}, true, true}}, 102},
+      {"v1_4d", 2, {4, 4, 4}, {{0, 1, Layout::k4D, {2, 5}, false, true}}, 103},
+      {"v1_multi",
+       3,
+       {4, 2, 4},
+       {{0, 1, Layout::k6D, {2, 5}, true, true},
+        {0, 2, Layout::k5D, {0, 0}, false, true},
+        {1, 2, Layout::k4D, {1, 4}, true, true}},
+       104},
+  };
+}
+
+std::string Dir() { return std::string(CTAB_SOURCE_DIR) + "/tests/runtime/golden/"; }
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void PrintTo(const Golden& g, std::ostream* os) { *os << g.name; }
+
+class GoldenTest : public ::testing::TestWithParam<Golden> {
+ protected:
+  SyntheticTable Make() const {
+    const Golden& g = GetParam();
+    return MakeSyntheticTable(g.robots, g.grid, g.pairs, g.seed, 3, 4);
+  }
+};
+
+TEST_P(GoldenTest, WriterStillProducesTheGoldenBytes) {
+  const Golden& g = GetParam();
+  SyntheticTable t = Make();
+  Result<std::string> bytes = SerializeTable(t.content);
+  ASSERT_TRUE(bytes.ok());
+  const std::string path = Dir() + g.name + ".ctab";
+  if (std::getenv("CTAB_WRITE_GOLDEN") != nullptr) {
+    ASSERT_FALSE(std::ifstream(path).good()) << path << " exists; golden files are never rewritten";
+    ASSERT_TRUE(WriteFileAtomically(path, *bytes).ok());
+    // Recorded answers: random points, every robot inside.
+    SplitMix rng(g.seed);
+    std::ofstream out(Dir() + g.name + ".answers");
+    out.precision(17);
+    for (int i = 0; i < 500; ++i) {
+      std::vector<double> tcp;
+      for (int r = 0; r < g.robots; ++r) {
+        for (int a = 0; a < 3; ++a) {
+          const AxisGrid ax = GridOf(t.content, r, a);
+          tcp.push_back(PointInCell(ax, rng.Below(ax.cells), rng.Uniform()));
+          out << tcp.back() << ' ';
+        }
+      }
+      const uint64_t mask = ReferenceMask(t, tcp.data());
+      out << (mask ? 1 : 0) << ' ' << mask << '\n';
+    }
+  }
+  const std::string golden = ReadFile(path);
+  ASSERT_FALSE(golden.empty()) << "missing " << path;
+  EXPECT_EQ(golden.size(), bytes->size());
+  EXPECT_TRUE(golden == *bytes) << g.name << ": the writer's bytes changed; a format change "
+                                   "needs a new version and new golden files";
+}
+
+TEST_P(GoldenTest, ReaderStillAnswersFromTheGoldenFile) {
+  const Golden& g = GetParam();
+  ctab_table* t = nullptr;
+  ASSERT_EQ(ctab_open((Dir() + g.name + ".ctab").c_str(), &t), 0) << ctab_last_error_detail();
+  ASSERT_EQ(ctab_robot_count(t), g.robots);
+  std::ifstream in(Dir() + g.name + ".answers");
+  ASSERT_TRUE(in.good());
+  int lines = 0, colliding = 0;
+  std::vector<double> tcp(3 * g.robots);
+  int want;
+  uint64_t want_mask;
+  while (true) {
+    for (double& v : tcp) in >> v;
+    in >> want >> want_mask;
+    if (!in) break;
+    uint64_t mask;
+    EXPECT_EQ(ctab_query(t, tcp.data(), &mask), want) << "line " << lines + 1;
+    EXPECT_EQ(mask, want_mask) << "line " << lines + 1;
+    ++lines;
+    colliding += want;
+  }
+  EXPECT_EQ(lines, 500);
+  EXPECT_GT(colliding, 0);
+  EXPECT_LT(colliding, lines);
+  ctab_close(t);
+}
+
+INSTANTIATE_TEST_SUITE_P(V1, GoldenTest, ::testing::ValuesIn(Goldens()),
+                         [](const auto& info) { return info.param.name; });
+
+}  // namespace
+}  // namespace ctab::testing
