@@ -340,8 +340,8 @@ int RunReport(int argc, char** argv) {
         const PairTable& p = content.pairs[k];
         Row r;
         r.pair = static_cast<uint32_t>(k);
-        r.layout = "6d";
-        r.split = "-";
+        r.layout.assign("6d");
+        r.split.assign(1, '-');
         r.folded = p.folded;
         r.codes = p.codes.size();
         r.file_bytes = file.value().size();
