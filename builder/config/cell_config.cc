@@ -8,6 +8,7 @@
 // errors; those are caught here and turned into a Status with their line.
 #include "builder/config/cell_config.h"
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -99,16 +100,43 @@ std::string Fmt(double v) {
 }
 
 // A short, printable echo of user text for messages.
+std::string Printable(const std::string& s);
 std::string Quote(const std::string& s) {
+  std::string out(1, '\'');  // built by appends: GCC 12 warns (-Wrestrict) on "'" + temp
+  out += Printable(s);
+  out += '\'';
+  return out;
+}
+
+// User text made safe for one-line messages: non-printable bytes become '?'.
+std::string Printable(const std::string& s) {
   constexpr size_t kMaxEcho = 40;  // keep one-line messages one line
-  std::string out = "'";
+  std::string out;
   for (size_t i = 0; i < s.size() && i < kMaxEcho; ++i) {
     unsigned char c = static_cast<unsigned char>(s[i]);
     out += (c >= 0x20 && c < 0x7f) ? static_cast<char>(c) : '?';
   }
   if (s.size() > kMaxEcho) out += "...";
-  return out + "'";
+  return out;
 }
+
+// Edit distance, for "did you mean" hints on misspelt keys.
+size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diag = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+const char* NearestKey(const std::string& name, const KeyTable& table);
 
 class Parser {
  public:
@@ -171,6 +199,18 @@ class Parser {
   std::string source_;
 };
 
+// The table's key closest to `name`, if it is a plausible typo (at most two
+// edits, and fewer edits than half the name so "x" does not suggest "yaw").
+const char* NearestKey(const std::string& name, const KeyTable& table) {
+  const char* best = nullptr;
+  size_t best_d = 3;
+  for (size_t i = 0; i < table.count; ++i) {
+    size_t d = EditDistance(name, table.rules[i].name);
+    if (d < best_d && 2 * d < name.size()) best = table.rules[i].name, best_d = d;
+  }
+  return best;
+}
+
 const KeyTable* FindTable(const std::string& prefix) {
   for (const KeyTable& t : kTables)
     if (prefix == t.prefix) return &t;
@@ -198,10 +238,13 @@ Status Parser::ReadMap(const YAML::Node& n, const std::string& path,
     bool known = false;
     for (size_t i = 0; i < table->count; ++i) known = known || name == table->rules[i].name;
     if (!known) {
-      std::string hint = name == "<<" ? " (YAML merge keys are not supported; alias the whole "
-                                        "mapping instead)"
-                                      : "";
-      return Error(key, Join(path, name),
+      std::string hint;
+      if (name == "<<") {
+        hint = " (YAML merge keys are not supported; alias the whole mapping instead)";
+      } else if (const char* near = NearestKey(name, *table)) {
+        hint = " (did you mean '" + std::string(near) + "'?)";
+      }
+      return Error(key, Join(path, Printable(name)),
                    "unknown key " + Quote(name) + hint + "; allowed: " + allowed);
     }
     for (const Entry& e : out->entries)
@@ -592,6 +635,9 @@ Result<CellConfig> Parser::Parse(const std::string& text) {
   std::vector<YAML::Node> docs;
   try {
     docs = YAML::LoadAll(text);
+  } catch (const YAML::DeepRecursion& e) {
+    int line = e.mark.is_null() ? 1 : e.mark.line + 1;
+    return Error(line, "", "YAML nested too deeply");
   } catch (const YAML::Exception& e) {
     int line = e.mark.is_null() ? 1 : e.mark.line + 1;
     return Error(line, "", "YAML syntax error: " + e.msg);

@@ -72,6 +72,8 @@ const BadCase kCases[] = {
     {"UnknownNestedKey", "      rod_radius: 0.012\n",
      "      rod_radius: 0.012\n      rod_radus: 0.01\n", "rod_radus",
      "robots[0].geometry.rod_radus", "unknown key"},
+    {"MisspeltKeyGetsHint", "upper_arm: 0.350", "uper_arm: 0.350", "uper_arm",
+     "robots[0].geometry.uper_arm", "did you mean 'upper_arm'?"},
     {"UnknownMountKey", "yaw_deg: 90}", "yaw_deg: 90, pitch: 3}", "pitch", "robots[1].mount.pitch",
      "unknown key"},
     {"MergeKeyRejected", "    geometry: *g\n", "    geometry: {<<: *g}\n", "<<",
@@ -242,6 +244,14 @@ TEST(BadConfigBaseTest, EmptyDocument) {
     EXPECT_EQ(r.status().message().rfind("bad.yaml:1: (document): ", 0), 0u)
         << r.status().message();
   }
+}
+
+TEST(BadConfigBaseTest, DeepNestingIsAnErrorNotACrash) {
+  // yaml-cpp guards its recursion depth and throws; the loader reports it.
+  const std::string deep = "cell: " + std::string(100000, '[') + std::string(100000, ']') + "\n";
+  Result<CellConfig> r = ParseCellConfig(deep, kSource);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message().rfind("bad.yaml:1: (document): ", 0), 0u) << r.status().message();
 }
 
 TEST(BadConfigBaseTest, TwoDocuments) {
