@@ -30,3 +30,25 @@ add_test(NAME ctab_runtime_c_api_test COMMAND ctab_runtime_c_api_test)
 add_test(NAME ctab_runtime_link_check
   COMMAND ${CMAKE_COMMAND} -DLIB=$<TARGET_FILE:ctab_runtime_shared>
           -P ${CMAKE_CURRENT_SOURCE_DIR}/link_check.cmake)
+
+ctab_add_test(ctab_runtime_motion_test
+  SOURCES motion_test.cc
+  LIBS ctab_runtime_testlib)
+
+find_package(Threads REQUIRED)
+ctab_add_test(ctab_runtime_thread_test
+  SOURCES thread_test.cc
+  LIBS ctab_runtime_testlib Threads::Threads)
+
+# Fuzz target: with clang, a real libFuzzer binary (not run by ctest); in
+# every build, a driver that runs the target over golden + mutated files.
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_executable(ctab_fuzz_table_open fuzz_table_open.cc)
+  target_compile_options(ctab_fuzz_table_open PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(ctab_fuzz_table_open PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(ctab_fuzz_table_open PRIVATE ctab_runtime)
+endif()
+add_executable(ctab_runtime_fuzz_driver fuzz_driver.cc fuzz_table_open.cc)
+target_link_libraries(ctab_runtime_fuzz_driver PRIVATE ctab_runtime_testlib)
+target_compile_definitions(ctab_runtime_fuzz_driver PRIVATE CTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME ctab_runtime_fuzz_driver COMMAND ctab_runtime_fuzz_driver 5000)
