@@ -1,0 +1,152 @@
+// ctab info TABLE: what a table holds, after full verification: cell,
+// robots and workspaces, grid, per pair the layout, split axes, fold, node
+// and payload counts and section sizes, the format version, content hash,
+// builder version and build time.
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <memory>
+#include <string>
+
+#include "common/table_format.h"
+#include "ctab/ctab.h"
+#include "runtime/src/table.h"
+#include "runtime/tools/commands.h"
+
+namespace ctab::cli {
+namespace {
+
+namespace fmt = ::ctab::format;
+
+constexpr const char* kUsage =
+    "usage: ctab info TABLE\n"
+    "\n"
+    "Opens and fully verifies TABLE, then prints its cell, robots, workspaces,\n"
+    "grid, per-pair layout, split axes, fold and section sizes, the format\n"
+    "version, content hash, builder version and build time.\n";
+
+const char* const kAxisNames[6] = {"x", "y", "z", "x'", "y'", "z'"};
+
+const char* KindName(uint32_t kind) {
+  switch (kind) {
+    case fmt::kSecMeta: return "meta";
+    case fmt::kSecCodes: return "codes";
+    case fmt::kSecLevels: return "levels";
+    case fmt::kSecIntervalOffsets: return "interval_offsets";
+    case fmt::kSecIntervals: return "intervals";
+    case fmt::kSecSliceIds: return "slice_ids";
+    case fmt::kSecSlices: return "slices";
+    case fmt::kSecBuildInfo: return "build_info";
+    default: return "unknown";
+  }
+}
+
+std::string Features(uint64_t req) {
+  std::string s;
+  auto add = [&](uint64_t bit, const char* name) {
+    if (req & bit) s += s.empty() ? name : std::string(", ") + name;
+  };
+  add(fmt::kReqLayout6D, "layout-6d");
+  add(fmt::kReqLayout5D, "layout-5d");
+  add(fmt::kReqLayout4D, "layout-4d");
+  add(fmt::kReqSymmetryFold, "symmetry-fold");
+  return s.empty() ? "none" : s;
+}
+
+}  // namespace
+
+int RunInfo(int argc, char** argv) {
+  std::string path;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (argv[i][0] == '-' || !path.empty()) {
+      std::fprintf(stderr, "ctab info: unexpected argument '%s'\n%s", argv[i], kUsage);
+      return 2;
+    }
+    path = argv[i];
+  }
+  if (path.empty()) {
+    std::fputs(kUsage, stderr);
+    return 2;
+  }
+  std::unique_ptr<rt::Table> table;
+  std::string detail;
+  const int rc = rt::Table::OpenFile(path, &table, &detail);
+  if (rc != 0) {
+    std::fprintf(stderr, "ctab info: %s: %s\n", ctab_strerror(rc), detail.c_str());
+    return 1;
+  }
+  const rt::TableView& v = table->view();
+  char when[64] = "?";
+  const std::time_t bt = static_cast<std::time_t>(v.build_time_unix);
+  std::tm tm{};
+  if (gmtime_r(&bt, &tm) != nullptr) std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &tm);
+
+  std::printf("table:           %s\n", path.c_str());
+  std::printf("format version:  %u\n", v.format_version);
+  std::printf("features:        required 0x%llx (%s), optional 0x%llx\n",
+              static_cast<unsigned long long>(v.required_features),
+              Features(v.required_features).c_str(),
+              static_cast<unsigned long long>(v.optional_features));
+  std::printf("content hash:    %016llx\n", static_cast<unsigned long long>(v.content_hash));
+  std::printf("config hash:     %016llx\n", static_cast<unsigned long long>(v.config_hash));
+  std::printf("builder version: %s\n", v.builder_version.c_str());
+  std::printf("build time:      %s (unix %lld)\n", when, static_cast<long long>(v.build_time_unix));
+  std::printf("file size:       %llu bytes%s\n", static_cast<unsigned long long>(v.file_size),
+              table->mapped() ? " (mapped)" : "");
+  std::printf("cell:            %s\n", v.cell.c_str());
+  std::printf("grid:            %u x %u x %u cells per robot\n", v.grid[0], v.grid[1], v.grid[2]);
+  std::printf("threshold:       %u\n", v.threshold);
+  std::printf("robots:          %zu\n", v.robots.size());
+  for (size_t r = 0; r < v.robots.size(); ++r) {
+    const rt::RobotView& rb = v.robots[r];
+    std::printf("  %zu %-10s workspace x [%g, %g] y [%g, %g] z [%g, %g]  cell %.4g x %.4g x %.4g m\n",
+                r, rb.name.c_str(), rb.workspace_min[0], rb.workspace_max[0], rb.workspace_min[1],
+                rb.workspace_max[1], rb.workspace_min[2], rb.workspace_max[2],
+                rb.axis[0].cell_size(), rb.axis[1].cell_size(), rb.axis[2].cell_size());
+  }
+  std::printf("pairs:           %zu\n", v.pairs.size());
+  for (size_t k = 0; k < v.pairs.size(); ++k) {
+    const rt::PairView& p = v.pairs[k];
+    std::string split;
+    if (p.split0 >= 0) split += kAxisNames[p.split0];
+    if (p.split1 >= 0) split += kAxisNames[p.split1];
+    std::printf("  pair %zu: %s-%s  layout %dd  split %s  fold %s  axis cells %u %u %u %u %u %u\n",
+                k, v.robots[p.robot_a].name.c_str(), v.robots[p.robot_b].name.c_str(), p.dims,
+                split.empty() ? "-" : split.c_str(), p.folded ? "y (a.y >= n/2 reflected)" : "no",
+                p.axis_cells[0], p.axis_cells[1], p.axis_cells[2], p.axis_cells[3],
+                p.axis_cells[4], p.axis_cells[5]);
+    std::printf("          nodes %u", p.n);
+    if (p.dims == 5) std::printf("  intervals %llu", static_cast<unsigned long long>(p.interval_count));
+    if (p.dims == 4) {
+      std::printf("  slices %llu (%u x %u cells)", static_cast<unsigned long long>(p.slice_count),
+                  p.slice_rows, p.slice_cols);
+    }
+    std::printf("  colliding cells %llu", static_cast<unsigned long long>(p.colliding_cells));
+    if (p.dims == 4) {
+      std::printf("  added by clustering %llu",
+                  static_cast<unsigned long long>(p.cells_added_by_clustering));
+    }
+    std::printf("\n          bytes:");
+    uint64_t total = 0;
+    for (const rt::SectionInfo& s : v.sections) {
+      if (s.pair != k) continue;
+      std::printf(" %s %llu", KindName(s.kind), static_cast<unsigned long long>(s.size));
+      total += s.size;
+    }
+    std::printf("  (total %llu)\n", static_cast<unsigned long long>(total));
+  }
+  std::printf("sections:        %zu\n", v.sections.size());
+  for (const rt::SectionInfo& s : v.sections) {
+    std::printf("  %-16s %-6s offset %10llu  size %10llu  xxh64 %016llx\n", KindName(s.kind),
+                s.pair == fmt::kGlobalSection ? "global" : ("pair " + std::to_string(s.pair)).c_str(),
+                static_cast<unsigned long long>(s.offset), static_cast<unsigned long long>(s.size),
+                static_cast<unsigned long long>(s.checksum));
+  }
+  return 0;
+}
+
+}  // namespace ctab::cli

@@ -1,0 +1,21 @@
+// The subcommands of `ctab`, the runtime's command-line tool. Each lives in
+// its own cmd_<name>.cc and returns the exit code (0 ok, 1 failure, 2 usage).
+// To add one (e.g. `ctab serve`): declare it here, add it to kCommands in
+// ctab_main.cc and its file to runtime/tools/CMakeLists.txt.
+#ifndef CTAB_RUNTIME_TOOLS_COMMANDS_H_
+#define CTAB_RUNTIME_TOOLS_COMMANDS_H_
+
+namespace ctab::cli {
+
+struct Command {
+  const char* name;
+  const char* summary;  // one line for `ctab --help`
+  int (*run)(int argc, char** argv);  // argv[0] is the command name
+};
+
+int RunQuery(int argc, char** argv);
+int RunInfo(int argc, char** argv);
+
+}  // namespace ctab::cli
+
+#endif  // CTAB_RUNTIME_TOOLS_COMMANDS_H_
