@@ -52,3 +52,12 @@ add_executable(ctab_runtime_fuzz_driver fuzz_driver.cc fuzz_table_open.cc)
 target_link_libraries(ctab_runtime_fuzz_driver PRIVATE ctab_runtime_testlib)
 target_compile_definitions(ctab_runtime_fuzz_driver PRIVATE CTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME ctab_runtime_fuzz_driver COMMAND ctab_runtime_fuzz_driver 5000)
+
+ctab_add_test(ctab_runtime_cpp_wrapper_test
+  SOURCES cpp_wrapper_test.cc
+  LIBS ctab_runtime_testlib)
+
+ctab_add_test(ctab_runtime_tool_test
+  SOURCES ctab_tool_test.cc
+  LIBS ctab_common)
+add_dependencies(ctab_runtime_tool_test ctab)

@@ -59,11 +59,13 @@ class Table {
   // given) gets the code and message, and false is returned.
   static bool Open(const std::string& path, Table* out, OpenError* error = nullptr) {
     ctab_table* t = nullptr;
-    return Finish(ctab_open(path.c_str(), &t), t, out, error);
+    const int rc = ctab_open(path.c_str(), &t);  // before reading t
+    return Finish(rc, t, out, error);
   }
   static bool OpenMemory(const void* data, size_t size, Table* out, OpenError* error = nullptr) {
     ctab_table* t = nullptr;
-    return Finish(ctab_open_memory(data, size, &t), t, out, error);
+    const int rc = ctab_open_memory(data, size, &t);
+    return Finish(rc, t, out, error);
   }
 
   bool is_open() const { return t_ != nullptr; }
