@@ -12,29 +12,32 @@ namespace ctab {
 namespace {
 
 // The reach envelope is the union over a coarse grid of sub-boxes of the
-// workspace; 4 per axis (64 boxes, each with 2^3 sub-boxes) is a fraction
-// of a millisecond per robot and much tighter than one box.
+// workspace: 4 per axis, each with 2^3 sub-boxes, costs ~1 ms per robot.
+// On three_delta_line it drops pair (a, c) from a mount distance 2.2 cm
+// above the distance where the true AABBs of the bodies start to meet
+// (finer grids gain < 1 cm; exact_check_test measures it).
 constexpr int kEnvelopeCells = 4;
 constexpr int kEnvelopeSubdivisions = 2;
 
 // An AABB in W that contains every body of `robot` for every reachable TCP
-// of its workspace: the union of the AABBs of its swept bodies (each of
-// which contains the bodies over its sub-box, swept_bodies.cc), grown by
-// kCellPad to cover the rounding of BoundsOf.
+// of its workspace: the union over a grid of sub-boxes of the swept world
+// AABBs (SweptBounds, each proven to contain the bodies over its sub-box,
+// swept_bodies.cc), grown by kCellPad to cover the rounding of the union.
 Aabb ReachEnvelope(const DeltaRobot& robot) {
   const std::array<uint32_t, 3> grid = {kEnvelopeCells, kEnvelopeCells, kEnvelopeCells};
   Aabb env;
   SweptOptions options;
   options.subdivisions = kEnvelopeSubdivisions;
-  BodySet swept;
+  std::array<Aabb, kMaxBodies> bounds;
+  int count = 0;
   for (uint32_t i = 0; i < grid[0]; ++i) {
     for (uint32_t j = 0; j < grid[1]; ++j) {
       for (uint32_t k = 0; k < grid[2]; ++k) {
         // GridCellBox's cells cover the closed workspace box (their edges
         // are the same doubles and the outer edges are min and max, padded).
         const TcpBox box = GridCellBox(robot.config(), grid, {i, j, k});
-        SweptBodies(robot, box, options, &swept);
-        for (int b = 0; b < swept.count; ++b) env.Extend(BoundsOf(swept.body[b]));
+        SweptBounds(robot, box, options, &bounds, &count);
+        for (int b = 0; b < count; ++b) env.Extend(bounds[b]);
       }
     }
   }

@@ -358,17 +358,18 @@ TcpBox GridCellBox(const RobotConfig& robot, const std::array<uint32_t, 3>& grid
   return box;
 }
 
-void SweptBodies(const DeltaRobot& robot, const TcpBox& cell, const SweptOptions& options,
-                 BodySet* out) {
-  const int k = std::max(1, options.subdivisions);
+namespace {
+
+// Steps (1)-(5) for given per-arm axes: fills out->body[0..2] (in W) with
+// the box of slabs along axes[i] that holds arm i over the cell, then the
+// tool boxes (step (6)).
+void SweptWithAxes(const DeltaRobot& robot, const TcpBox& cell, int k, const Eigen::Matrix3d axes[3],
+                   BodySet* out) {
   const Eigen::Vector3d& lo = cell.lo;
   const Eigen::Vector3d& hi = cell.hi;
-
-  Eigen::Matrix3d axes[3];
   // h[i][2 * j + s]: support bound of arm i in direction (s ? -1 : +1) axis j.
   double h[3][6];
   bool any[3] = {false, false, false};
-  ReferenceAxes(robot, lo, hi, k, axes);
   for (int i = 0; i < 3; ++i) {
     for (double& x : h[i]) x = -kInf;
   }
@@ -435,6 +436,32 @@ void SweptBodies(const DeltaRobot& robot, const TcpBox& cell, const SweptOptions
     out->body[b++] = robot.ToWorld(box_B);
   }
   out->count = b;
+}
+
+}  // namespace
+
+void SweptBodies(const DeltaRobot& robot, const TcpBox& cell, const SweptOptions& options,
+                 BodySet* out) {
+  const int k = std::max(1, options.subdivisions);
+  Eigen::Matrix3d axes[3];
+  ReferenceAxes(robot, cell.lo, cell.hi, k, axes);
+  SweptWithAxes(robot, cell, k, axes, out);
+}
+
+void SweptBounds(const DeltaRobot& robot, const TcpBox& cell, const SweptOptions& options,
+                 std::array<Aabb, kMaxBodies>* out, int* count) {
+  const int k = std::max(1, options.subdivisions);
+  // W's axes expressed in B: the slabs of step (5) along them are the
+  // world AABB of the arm over the cell, without the corners an AABB of a
+  // tilted swept box would add.
+  const Eigen::Matrix3d world_in_B = robot.X_WB().linear().transpose();
+  const Eigen::Matrix3d axes[3] = {world_in_B, world_in_B, world_in_B};
+  BodySet boxes;
+  SweptWithAxes(robot, cell, k, axes, &boxes);
+  // The boxes in W have axes R_WB R_WB^T = I up to rounding; BoundsOf covers
+  // that rounding only to ~1e-16, inside the kCellPad the boxes carry.
+  for (int b = 0; b < boxes.count; ++b) (*out)[b] = BoundsOf(boxes.body[b]);
+  *count = boxes.count;
 }
 
 }  // namespace ctab

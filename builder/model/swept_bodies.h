@@ -39,6 +39,13 @@ struct SweptOptions {
 void SweptBodies(const DeltaRobot& robot, const TcpBox& cell, const SweptOptions& options,
                  BodySet* out);
 
+// Axis-aligned boxes in W, (*out)[k] containing body k of `robot` for every
+// reachable TCP in `cell`; *count = body_count(). The same argument as
+// SweptBodies with the slabs taken along W's axes, so the result is much
+// tighter than BoundsOf(SweptBodies(...)). Used for reach envelopes.
+void SweptBounds(const DeltaRobot& robot, const TcpBox& cell, const SweptOptions& options,
+                 std::array<Aabb, kMaxBodies>* out, int* count);
+
 }  // namespace ctab
 
 #endif  // CTAB_BUILDER_MODEL_SWEPT_BODIES_H_

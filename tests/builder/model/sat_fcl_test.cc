@@ -9,17 +9,13 @@
 
 #include <Eigen/Geometry>
 #include <cstdio>
-#include <fcl/geometry/shape/box.h>
-#include <fcl/math/bv/OBB.h>
-#include <fcl/narrowphase/collision.h>
-#include <fcl/narrowphase/collision_object.h>
 #include <functional>
-#include <memory>
 #include <numbers>
 #include <random>
 
 #include "builder/model/obb.h"
 #include "builder/model/sat.h"
+#include "fcl_reference.h"
 
 namespace ctab {
 namespace {
@@ -27,49 +23,8 @@ namespace {
 // The band the task allows: pairs this close to touching may disagree.
 constexpr double kTouchBand = 1e-9;
 
-class FclBoxes {
- public:
-  FclBoxes()
-      : a_(std::make_shared<fcl::Box<double>>(1, 1, 1)),
-        b_(std::make_shared<fcl::Box<double>>(1, 1, 1)),
-        oa_(a_),
-        ob_(b_) {}
-
-  bool Collide(const Obb& a, const Obb& b, double grow = 0.0) {
-    Set(a, grow, a_, &oa_);
-    Set(b, grow, b_, &ob_);
-    fcl::CollisionRequest<double> request;
-    fcl::CollisionResult<double> result;
-    fcl::collide(&oa_, &ob_, request, result);
-    return result.isCollision();
-  }
-
- private:
-  static void Set(const Obb& box, double grow, const std::shared_ptr<fcl::Box<double>>& shape,
-                  fcl::CollisionObject<double>* object) {
-    shape->side = 2.0 * (box.half.array() + grow).max(0.0).matrix();
-    shape->computeLocalAABB();
-    fcl::Transform3<double> X = fcl::Transform3<double>::Identity();
-    X.linear() = box.axes;
-    X.translation() = box.center;
-    object->setTransform(X);
-    object->computeAABB();
-  }
-
-  std::shared_ptr<fcl::Box<double>> a_, b_;
-  fcl::CollisionObject<double> oa_, ob_;
-};
-
-bool FclObbOverlap(const Obb& a, const Obb& b, double grow = 0.0) {
-  fcl::OBB<double> fa, fb;
-  fa.axis = a.axes;
-  fa.To = a.center;
-  fa.extent = (a.half.array() + grow).max(0.0).matrix();
-  fb.axis = b.axes;
-  fb.To = b.center;
-  fb.extent = (b.half.array() + grow).max(0.0).matrix();
-  return fa.overlap(fb);
-}
+using testing::FclBoxes;
+using testing::FclObbOverlap;
 
 struct Tally {
   int64_t pairs = 0, overlapping = 0;

@@ -146,6 +146,40 @@ TEST_F(SweptBodiesTest, ContainmentHoldsForOtherSubdivisions) {
   }
 }
 
+TEST_F(SweptBodiesTest, SweptBoundsHoldEveryExactCorner) {
+  // The world AABBs used for reach envelopes: 400 cells x 250 points.
+  std::mt19937_64 rng(77);
+  int64_t corners = 0, violations = 0;
+  std::array<Aabb, kMaxBodies> bounds;
+  BodySet exact, swept;
+  for (int c = 0; c < 400; ++c) {
+    const Cell cell = RandomCell(rng);
+    int count = 0;
+    SweptBounds(RobotOf(cell), BoxOf(cell), SweptOptions{}, &bounds, &count);
+    SweptBodies(RobotOf(cell), BoxOf(cell), SweptOptions{}, &swept);
+    ASSERT_EQ(count, swept.count);
+    for (int b = 0; b < count; ++b) {
+      // Never looser than the AABB of the swept box.
+      const Aabb loose = BoundsOf(swept.body[b]);
+      EXPECT_TRUE((bounds[b].lo.array() >= loose.lo.array() - 1e-9).all());
+      EXPECT_TRUE((bounds[b].hi.array() <= loose.hi.array() + 1e-9).all());
+    }
+    for (int s = 0; s < 250; ++s) {
+      if (!RobotOf(cell).Bodies(RandomPointIn(cell, rng), &exact)) continue;
+      for (int b = 0; b < exact.count; ++b) {
+        for (const Eigen::Vector3d& corner : exact.body[b].Corners()) {
+          ++corners;
+          if ((corner.array() < bounds[b].lo.array()).any() || (corner.array() > bounds[b].hi.array()).any()) {
+            ++violations;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(corners, 100000);
+  EXPECT_EQ(violations, 0);
+}
+
 TEST_F(SweptBodiesTest, NegativeControlShrunkBoxesAreCaught) {
   // Shrinking every swept box by 1 mm must produce violations: the
   // containment test above is able to fail, and the boxes are tight to
