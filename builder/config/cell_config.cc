@@ -21,6 +21,7 @@
 #include <system_error>
 
 #include "builder/config/reachability.h"
+#include "common/grid.h"
 
 namespace ctab {
 namespace {
@@ -31,6 +32,13 @@ constexpr double kPi = 3.14159265358979323846;
 // any real cell (centimetres) yet keeps the grid mapping (common/grid.h)
 // well conditioned: min + (max - min) * j / n stays strictly increasing.
 constexpr double kMinCellSize = 1e-6;
+
+// Limits of the workspace reachability proof (ProveBoxReachable). A piece
+// of the box 1 um across that still cannot be certified lies within about a
+// micrometre of the reach limit, far inside any mechanical tolerance: such a
+// workspace is rejected rather than trusted. 2^20 pieces cost ~0.1 s.
+constexpr double kReachProofMinEdge = 1e-6;
+constexpr int kReachProofMaxBoxes = 1 << 20;
 
 // ---------------------------------------------------------------------------
 // Key tables: the loader checks each mapping against its table, and
@@ -613,13 +621,15 @@ Status Parser::CheckReachable(const RobotConfig& robot, const std::array<uint32_
       return Error(workspace_node, path,
                    "cells along axis " + std::to_string(a) + " would be smaller than 1 um");
   }
-  // Every grid-cell corner, computed exactly as common/grid.h's AxisGrid::lower().
+  // Every grid-cell corner, computed by common/grid.h's AxisGrid as the
+  // builder will: lower(j) for every cell and upper(n - 1), plus max itself
+  // should upper(n - 1) round differently.
   std::array<std::vector<double>, 3> ticks;
   for (int a = 0; a < 3; ++a) {
-    for (uint32_t j = 0; j <= grid[a]; ++j)
-      ticks[a].push_back(j == grid[a] ? ws.max[a]
-                                      : ws.min[a] + (ws.max[a] - ws.min[a]) *
-                                                        (static_cast<double>(j) / grid[a]));
+    const AxisGrid axis(ws.min[a], ws.max[a], grid[a]);
+    for (uint32_t j = 0; j < grid[a]; ++j) ticks[a].push_back(axis.lower(j));
+    ticks[a].push_back(axis.upper(grid[a] - 1));
+    if (ticks[a].back() != ws.max[a]) ticks[a].push_back(ws.max[a]);
   }
   for (double z : ticks[2])
     for (double y : ticks[1])
@@ -628,6 +638,23 @@ Status Parser::CheckReachable(const RobotConfig& robot, const std::array<uint32_
         DeltaReach r = DeltaReachMargin(robot.geometry, p);
         if (!r.reachable) return fail(p, r, "grid point ");
       }
+  // Then every point in between: the reachable set is not convex (the zone
+  // too close to the base is a convex hole that can poke into a cell between
+  // its corners), so corners alone prove nothing about a cell's interior.
+  BoxReach box =
+      ProveBoxReachable(robot.geometry, ws.min, ws.max, kReachProofMinEdge, kReachProofMaxBoxes);
+  if (box.outcome == BoxReach::Outcome::kUnreachable) {
+    DeltaReach r = DeltaReachMargin(robot.geometry, box.point);
+    return fail(box.point, r, "interior point ");
+  }
+  if (box.outcome == BoxReach::Outcome::kUndecided) {
+    char margin[32];
+    std::snprintf(margin, sizeof(margin), "%.1e", box.margin);
+    return Error(workspace_node, path,
+                 "cannot prove every point reachable: near " + PointText(box.point) +
+                     " the box grazes the reach limit (arm " + std::to_string(box.arm) +
+                     ", margin " + margin + " m); keep the workspace clear of it");
+  }
   return Status::Ok();
 }
 

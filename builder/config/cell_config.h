@@ -88,7 +88,11 @@ struct CellConfig {
   std::vector<std::pair<int, int>> pairs;
 };
 
-// Reads, parses and validates a config file (including reachability).
+// Reads, parses and validates a config file, including reachability: every
+// workspace corner, every grid-cell corner (the first unreachable one is
+// reported), then every point in between, proved by interval bisection
+// (builder/config/reachability.h); a workspace that grazes the reach limit
+// within ~1 um cannot be proved and is rejected too.
 // Never throws; every failure is a Status (kNotFound/kIoError for the file,
 // kInvalidArgument for its content). Thread-safe (no shared state).
 Result<CellConfig> LoadCellConfig(const std::string& path);

@@ -4,6 +4,8 @@
 // asking the loader) and the right key path.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -235,6 +237,44 @@ TEST(BadConfigBaseTest, GridPointCaseHasReachableCorners) {
     EXPECT_TRUE(DeltaReachable(g, p)) << k;
   }
   EXPECT_FALSE(DeltaReachable(g, {0, 0, -0.40}));
+}
+
+// All 27 grid corners of this workspace are reachable, but points right below
+// an actuator axis near the top face (e.g. below arm 0's at x = base_radius -
+// plate_radius = 0.14, y = 0) are too close to it: only the interior proof
+// sees them.
+TEST(BadConfigBaseTest, UnreachableInteriorPointOnly) {
+  const char kText[] = R"(cell: hole
+robots:
+  - name: a
+    kind: delta3
+    geometry: &g {base_radius: 0.2, upper_arm: 0.35, lower_arm: 0.8, plate_radius: 0.06,
+                  lower_arm_width: 0.1, rod_radius: 0.012}
+    mount: {position: [0, 0, 0]}
+    workspace: {min: [-0.4, -0.4, -0.8], max: [0.4, 0.4, -0.55]}
+  - name: b
+    kind: delta3
+    geometry: *g
+    mount: {position: [0.7, 0, 0]}
+    workspace: {min: [-0.325, -0.30, -0.80], max: [0.275, 0.30, -0.435]}
+grid: {cells: [2, 2, 2]}
+)";
+  const DeltaGeometry g{0.200, 0.350, 0.800, 0.060, 0.100, 0.012};
+  const std::array<double, 3> lo{-0.325, -0.30, -0.80}, hi{0.275, 0.30, -0.435};
+  for (int i = 0; i <= 2; ++i)
+    for (int j = 0; j <= 2; ++j)
+      for (int k = 0; k <= 2; ++k) {
+        std::array<double, 3> p{lo[0] + (hi[0] - lo[0]) * i / 2, lo[1] + (hi[1] - lo[1]) * j / 2,
+                                lo[2] + (hi[2] - lo[2]) * k / 2};
+        ASSERT_TRUE(DeltaReachable(g, p)) << i << j << k;  // the premise of this test
+      }
+  ASSERT_FALSE(DeltaReachable(g, {0.14, 0.0, -0.435}));
+  Result<CellConfig> r = ParseCellConfig(kText, kSource);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message().rfind("bad.yaml:13: robots[1].workspace: interior point (", 0), 0u)
+      << r.status().message();
+  EXPECT_NE(r.status().message().find(") is not reachable (arm "), std::string::npos)
+      << r.status().message();
 }
 
 TEST(BadConfigBaseTest, EmptyDocument) {

@@ -151,6 +151,112 @@ TEST(ReachabilityTest, NonFiniteIsUnreachable) {
   }
 }
 
+// The interval bound is sound: for random boxes, no point of the box has a
+// smaller margin than the bound. (Unsound would let the loader accept a
+// workspace with unreachable points.)
+TEST(ReachabilityTest, LowerBoundIsSoundOnRandomBoxes) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> xy(-1.0, 1.0), z(-1.2, 0.0), size(0.0, 0.3);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int tight = 0;
+  for (int n = 0; n < 20000; ++n) {
+    std::array<double, 3> lo{xy(rng), xy(rng), z(rng)}, hi;
+    for (int k = 0; k < 3; ++k) hi[k] = lo[k] + (n % 10 == 0 ? 0.0 : size(rng));  // some points
+    const double bound = DeltaMarginLowerBound(kGeometry, lo, hi);
+    double worst = std::numeric_limits<double>::infinity();
+    for (int m = 0; m < 50; ++m) {
+      std::array<double, 3> p;
+      for (int k = 0; k < 3; ++k) {
+        // Corners half the time: extremes of the box are where bounds get tested.
+        double t = m < 8 ? ((m >> k) & 1) : unit(rng);
+        p[k] = lo[k] + t * (hi[k] - lo[k]);
+      }
+      worst = std::min(worst, DeltaReachMargin(kGeometry, p).margin);
+    }
+    ASSERT_LE(bound, worst) << "box " << lo[0] << " " << lo[1] << " " << lo[2] << " .. " << hi[0]
+                            << " " << hi[1] << " " << hi[2];
+    if (n % 10 == 0) {
+      // A single point: the bound is the margin minus the rounding pad.
+      EXPECT_NEAR(bound, worst - kReachRoundingPad, 1e-12);
+      ++tight;
+    }
+  }
+  EXPECT_GT(tight, 1000);
+}
+
+TEST(ReachabilityTest, ProveBoxReachableOutcomes) {
+  // The default workspace: proved.
+  BoxReach ok = ProveBoxReachable(kGeometry, {-0.4, -0.4, -0.8}, {0.4, 0.4, -0.55}, 1e-6, 1 << 20);
+  EXPECT_EQ(ok.outcome, BoxReach::Outcome::kReachable);
+  // Directly below arm 0's actuator axis, the plate joint is closer to the
+  // axis than lower_arm - upper_arm: a hole in the reachable set.
+  BoxReach bad =
+      ProveBoxReachable(kGeometry, {-0.325, -0.3, -0.8}, {0.275, 0.3, -0.435}, 1e-6, 1 << 20);
+  ASSERT_EQ(bad.outcome, BoxReach::Outcome::kUnreachable);
+  EXPECT_FALSE(DeltaReachable(kGeometry, bad.point));
+  EXPECT_GE(bad.point[0], -0.325);
+  EXPECT_LE(bad.point[0], 0.275);
+  EXPECT_GE(bad.point[2], -0.8);
+  EXPECT_LE(bad.point[2], -0.435);
+  // Limits reached: the proof gives up (kUndecided) rather than guess. The
+  // default workspace needs subdividing (its whole-box bound is negative).
+  ASSERT_LT(DeltaMarginLowerBound(kGeometry, {-0.4, -0.4, -0.8}, {0.4, 0.4, -0.55}), 0.0);
+  BoxReach no_budget = ProveBoxReachable(kGeometry, {-0.4, -0.4, -0.8}, {0.4, 0.4, -0.55}, 1e-6, 0);
+  EXPECT_EQ(no_budget.outcome, BoxReach::Outcome::kUndecided);
+  EXPECT_TRUE(DeltaReachable(kGeometry, no_budget.point));
+  BoxReach coarse =
+      ProveBoxReachable(kGeometry, {-0.4, -0.4, -0.8}, {0.4, 0.4, -0.55}, 1.0, 1 << 20);
+  EXPECT_EQ(coarse.outcome, BoxReach::Outcome::kUndecided);
+  // Straight below the centre the bound is exact (rho and K both peak at the
+  // top), so a segment ending 1e-9 m inside the fully folded limit is proved.
+  const double r = kGeometry.base_radius - kGeometry.plate_radius;
+  const double fold = kGeometry.lower_arm - kGeometry.upper_arm;
+  const double z_in = -std::sqrt(fold * fold - r * r);
+  EXPECT_EQ(
+      ProveBoxReachable(kGeometry, {0, 0, z_in - 0.01}, {0, 0, z_in - 1e-9}, 1e-6, 1 << 20).outcome,
+      BoxReach::Outcome::kReachable);
+  // An unreachable sliver 1e-9 m thick, thinner than min_edge: no probe lands
+  // in it, but nothing is proved either: kUndecided (the loader rejects it).
+  EXPECT_EQ(
+      ProveBoxReachable(kGeometry, {0, 0, z_in - 0.01}, {0, 0, z_in + 1e-9}, 1e-6, 1 << 20).outcome,
+      BoxReach::Outcome::kUndecided);
+  // A thicker one is found.
+  BoxReach found =
+      ProveBoxReachable(kGeometry, {0, 0, z_in - 0.01}, {0, 0, z_in + 1e-4}, 1e-6, 1 << 20);
+  ASSERT_EQ(found.outcome, BoxReach::Outcome::kUnreachable);
+  EXPECT_GT(found.point[2], z_in);
+}
+
+// Random boxes: whatever the proof says is true of sampled points.
+TEST(ReachabilityTest, ProveBoxReachableAgreesWithSampling) {
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> xy(-0.9, 0.9), z(-1.2, -0.2), size(0.01, 0.4);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int proved = 0, refuted = 0;
+  for (int n = 0; n < 2000; ++n) {
+    std::array<double, 3> lo{xy(rng), xy(rng), z(rng)}, hi;
+    for (int k = 0; k < 3; ++k) hi[k] = lo[k] + size(rng);
+    BoxReach b = ProveBoxReachable(kGeometry, lo, hi, 1e-6, 1 << 16);
+    if (b.outcome == BoxReach::Outcome::kReachable) {
+      ++proved;
+      for (int m = 0; m < 200; ++m) {
+        std::array<double, 3> p;
+        for (int k = 0; k < 3; ++k) p[k] = lo[k] + unit(rng) * (hi[k] - lo[k]);
+        ASSERT_TRUE(DeltaReachable(kGeometry, p));
+      }
+    } else if (b.outcome == BoxReach::Outcome::kUnreachable) {
+      ++refuted;
+      ASSERT_FALSE(DeltaReachable(kGeometry, b.point));
+      for (int k = 0; k < 3; ++k) {
+        ASSERT_GE(b.point[k], lo[k]);
+        ASSERT_LE(b.point[k], hi[k]);
+      }
+    }
+  }
+  EXPECT_GT(proved, 100);
+  EXPECT_GT(refuted, 100);
+}
+
 TEST(ReachabilityTest, ShippedWorkspaceIsReachableWithMargin) {
   // The default workspace sits well inside the reach: 5 mm on a 1 mm lattice.
   double worst = 1e9;

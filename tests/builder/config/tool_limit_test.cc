@@ -22,12 +22,14 @@ std::string CellWithTools(int n) {
              "], half_extents: [0.02, 0.02, 0.01]}\n";
   return "cell: tools\nrobots:\n"
          "  - name: a\n    kind: delta3\n"
-         "    geometry: &g {base_radius: 0.2, upper_arm: 0.35, lower_arm: 0.8, plate_radius: 0.06,\n"
+         "    geometry: &g {base_radius: 0.2, upper_arm: 0.35, lower_arm: 0.8, plate_radius: "
+         "0.06,\n"
          "                  lower_arm_width: 0.1, rod_radius: 0.012}\n" +
          tools +
          "    mount: {position: [0, 0, 0]}\n"
          "    workspace: &w {min: [-0.4, -0.4, -0.8], max: [0.4, 0.4, -0.55]}\n"
-         "  - {name: b, kind: delta3, geometry: *g, mount: {position: [0.7, 0, 0]}, workspace: *w}\n"
+         "  - {name: b, kind: delta3, geometry: *g, mount: {position: [0.7, 0, 0]}, workspace: "
+         "*w}\n"
          "grid: {cells: [2, 2, 2]}\n";
 }
 
