@@ -82,22 +82,29 @@ PairList AllPairsCandidates(const SliceSet& s, uint32_t t) {
 // n * kBlockColumns entries (a few MB for n in the tens of thousands).
 constexpr uint32_t kBlockColumns = 64;
 
+// Slices are renumbered by (popcount, index). A block of columns [j0, j1) of
+// S^T (in that order) is multiplied only by the rows [lo, j1) of S whose
+// popcount is within t of the block's smallest: |A xor B| >= ||A| - |B||
+// rules out every other row, and rows >= j1 would give pairs (i > j) that
+// another block yields. The window's S is the transpose of a column view
+// of S^T, so no n x n product is ever formed.
 PairList SparseCandidates(const SliceSet& s, uint32_t t) {
   const uint32_t w = s.words_per_slice(), n = s.size();
   const uint32_t cells = s.rows * s.cols;
   const std::vector<uint32_t> pc = Popcounts(s);
+  const std::vector<uint32_t> order = ByPopcount(pc);  // sorted position -> slice
   PairList out;
-  // S^T in compressed columns: column j = the cells of slice j, ascending.
+  // S^T in compressed columns, column q = the cells of slice order[q], ascending.
   std::vector<int> st_p(n + 1, 0);
   std::vector<int> st_i;
-  for (uint32_t j = 0; j < n; ++j) {
-    const uint64_t* sw = &s.words[size_t{j} * w];
+  for (uint32_t q = 0; q < n; ++q) {
+    const uint64_t* sw = &s.words[size_t{order[q]} * w];
     for (uint32_t k = 0; k < w; ++k) {
       for (uint64_t bits = sw[k]; bits != 0; bits &= bits - 1) {
         st_i.push_back(static_cast<int>(k * 64 + std::countr_zero(bits)));
       }
     }
-    st_p[j + 1] = static_cast<int>(st_i.size());
+    st_p[q + 1] = static_cast<int>(st_i.size());
   }
   std::vector<double> st_x(st_i.size(), 1.0);
   cs_di st{};
@@ -105,46 +112,55 @@ PairList SparseCandidates(const SliceSet& s, uint32_t t) {
   st.m = static_cast<int>(cells);
   st.n = static_cast<int>(n);
   st.p = st_p.data();
-  st.i = st_i.empty() ? nullptr : st_i.data();
-  st.x = st_x.empty() ? nullptr : st_x.data();
+  st.i = st_i.data();
+  st.x = st_x.data();
   st.nz = -1;
-  if (!st_i.empty()) {
-    cs_di* sm = cs_di_transpose(&st, 1);  // S: slices x cells
-    if (sm != nullptr) {
-      for (uint32_t j0 = 0; j0 < n; j0 += kBlockColumns) {
-        const uint32_t j1 = std::min(n, j0 + kBlockColumns);
-        cs_di block = st;  // a view of columns [j0, j1) of S^T
-        block.n = static_cast<int>(j1 - j0);
-        block.p = st_p.data() + j0;
-        cs_di* c = cs_di_multiply(sm, &block);  // |A and B| for B in the block
-        if (c == nullptr) continue;             // out of memory: small-slice pass below still runs
-        for (uint32_t jj = 0; jj < j1 - j0; ++jj) {
-          const uint32_t j = j0 + jj;
-          for (int q = c->p[jj]; q < c->p[jj + 1]; ++q) {
-            const uint32_t i = static_cast<uint32_t>(c->i[q]);
-            if (i >= j) continue;
-            const int64_t both = static_cast<int64_t>(c->x[q] + 0.5);
-            const int64_t x = int64_t{pc[i]} + pc[j] - 2 * both;
-            if (x <= int64_t{t}) out.emplace_back(i, j);
-          }
-        }
-        cs_di_spfree(c);
+  uint32_t lo = 0;
+  for (uint32_t j0 = 0; j0 < n && !st_i.empty(); j0 += kBlockColumns) {
+    const uint32_t j1 = std::min(n, j0 + kBlockColumns);
+    while (pc[order[lo]] + t < pc[order[j0]]) ++lo;
+    cs_di rows = st;  // columns [lo, j1) of S^T
+    rows.n = static_cast<int>(j1 - lo);
+    rows.p = st_p.data() + lo;
+    cs_di block = st;  // columns [j0, j1) of S^T
+    block.n = static_cast<int>(j1 - j0);
+    block.p = st_p.data() + j0;
+    if (st_p[j1] == st_p[j0] || st_p[j1] == st_p[lo]) continue;  // all empty
+    // cs_di_transpose needs p[0] == 0 and reads i/x from p[0]: rebase the view.
+    std::vector<int> rp(rows.n + 1);
+    for (int q = 0; q <= rows.n; ++q) rp[q] = st_p[lo + q] - st_p[lo];
+    rows.p = rp.data();
+    rows.i = st_i.data() + st_p[lo];
+    rows.x = st_x.data() + st_p[lo];
+    rows.nzmax = std::max(1, rp[rows.n]);
+    cs_di* sm = cs_di_transpose(&rows, 1);  // S restricted to the window: (j1-lo) x cells
+    if (sm == nullptr) continue;
+    cs_di* c = cs_di_multiply(sm, &block);  // (j1-lo) x (j1-j0): |A and B|
+    cs_di_spfree(sm);
+    if (c == nullptr) continue;  // out of memory: small-slice pass below still runs
+    for (uint32_t jj = 0; jj < j1 - j0; ++jj) {
+      const uint32_t qj = j0 + jj;
+      for (int e = c->p[jj]; e < c->p[jj + 1]; ++e) {
+        const uint32_t qi = lo + static_cast<uint32_t>(c->i[e]);
+        if (qi >= qj) continue;
+        const uint32_t i = order[qi], j = order[qj];
+        const int64_t both = static_cast<int64_t>(c->x[e] + 0.5);
+        const int64_t x = int64_t{pc[i]} + pc[j] - 2 * both;
+        if (x <= int64_t{t}) out.emplace_back(std::min(i, j), std::max(i, j));
       }
-      cs_di_spfree(sm);
     }
+    cs_di_spfree(c);
   }
   // Pairs that share no cell are absent from S * S^T; they qualify iff
   // |A| + |B| <= t, so both are "small" (popcount <= t): check those directly.
   std::vector<uint32_t> small;
-  for (uint32_t i = 0; i < n; ++i) {
-    if (pc[i] <= t) small.push_back(i);
-  }
+  for (uint32_t q = 0; q < n && pc[order[q]] <= t; ++q) small.push_back(order[q]);
   for (size_t x = 0; x < small.size(); ++x) {
     for (size_t y = x + 1; y < small.size(); ++y) {
       const uint32_t i = small[x], j = small[y];
-      if (pc[i] + pc[j] > t) continue;
+      if (pc[i] + pc[j] > t) break;  // small is sorted by popcount
       if (XorCount(&s.words[size_t{i} * w], &s.words[size_t{j} * w], w) <= t) {
-        out.emplace_back(i, j);
+        out.emplace_back(std::min(i, j), std::max(i, j));
       }
     }
   }
@@ -154,37 +170,31 @@ PairList SparseCandidates(const SliceSet& s, uint32_t t) {
 
 }  // namespace
 
-// kAuto's cost model. The sparse product costs sum_k c_k^2 multiply-adds
-// (c_k = slices containing cell k, Gustavson's algorithm touches every pair
-// sharing a cell once per shared cell); all-pairs costs one W-word XOR
-// popcount per pair inside the popcount window. kSparseFlopCost is the
-// measured ratio of one sparse multiply-add (with its scatter and the final
-// scan) to one 64-bit XOR+popcount word; see tests/bench/cluster_bench.cc.
-constexpr double kSparseFlopCost = 4.0;
+// kAuto's cost model, per pair of slices inside the popcount window (the
+// only pairs either method looks at). The windowed sparse product costs
+// about |A and B| <= min(|A|, |B|) multiply-adds per pair (Gustavson's
+// algorithm touches a pair once per shared cell), plus building the
+// adjacency of every candidate; the all-pairs scan costs one XOR+popcount
+// per 64-bit word, W per pair, and only for seeds, not all pairs. So the
+// sparse path wins only when slices are large and sparsely filled (W big,
+// popcounts small). kSparseFlopCost is the measured cost of one sparse
+// multiply-add in units of one word of XOR+popcount (tests/bench/
+// cluster_bench.cc, BM_Cluster on the synthetic sparse and the real sets).
+constexpr double kSparseFlopCost = 8.0;
 
 ClusterMethod ChooseClusterMethod(const SliceSet& slices, uint32_t threshold) {
   const uint32_t w = slices.words_per_slice(), n = slices.size();
-  if (n < 2 || w == 0) return ClusterMethod::kAllPairs;
+  if (n < 2 || w == 0 || threshold == 0) return ClusterMethod::kAllPairs;
   const std::vector<uint32_t> pc = Popcounts(slices);
   const std::vector<uint32_t> order = ByPopcount(pc);
-  double window_pairs = 0;
+  double window_pairs = 0, overlap_bound = 0;
   for (size_t x = 0, y = 0; x < order.size(); ++x) {
     if (y < x + 1) y = x + 1;
     while (y < order.size() && pc[order[y]] - pc[order[x]] <= threshold) ++y;
     window_pairs += static_cast<double>(y - x - 1);
+    overlap_bound += static_cast<double>(y - x - 1) * pc[order[x]];  // min(|A|, |B|) = |A|
   }
-  std::vector<uint64_t> per_cell(size_t{slices.rows} * slices.cols, 0);
-  for (uint32_t j = 0; j < n; ++j) {
-    const uint64_t* sw = &slices.words[size_t{j} * w];
-    for (uint32_t k = 0; k < w; ++k) {
-      for (uint64_t bits = sw[k]; bits != 0; bits &= bits - 1) {
-        ++per_cell[k * 64 + std::countr_zero(bits)];
-      }
-    }
-  }
-  double flops = 0;
-  for (uint64_t c : per_cell) flops += static_cast<double>(c) * static_cast<double>(c);
-  const double sparse_cost = kSparseFlopCost * flops;
+  const double sparse_cost = kSparseFlopCost * overlap_bound;
   const double all_pairs_cost = window_pairs * w;
   return sparse_cost < all_pairs_cost ? ClusterMethod::kSparse : ClusterMethod::kAllPairs;
 }
@@ -220,32 +230,68 @@ SliceClustering ClusterSlices(const SliceSet& slices, uint32_t threshold, Cluste
     out.words = slices.words;
     return out;
   }
-  const PairList pairs = CandidatePairs(slices, threshold, out.method_used);
   const std::vector<uint32_t> pc = Popcounts(slices);
+  const std::vector<uint32_t> by_pc = ByPopcount(pc);
+  std::vector<uint32_t> pos(n);  // slice -> position in by_pc
+  for (uint32_t q = 0; q < n; ++q) pos[by_pc[q]] = q;
+  constexpr uint32_t kUnassigned = ~0u;
+  std::vector<uint32_t> cluster(n, kUnassigned);
 
-  // Adjacency in CSR form with each slice's partners sorted by (distance, index).
-  std::vector<uint32_t> adj_p(n + 1, 0);
-  for (const auto& [i, j] : pairs) {
-    ++adj_p[i + 1];
-    ++adj_p[j + 1];
+  // kSparse: every candidate pair up front (S * S^T), as CSR adjacency.
+  // kAllPairs: each seed scans the still unassigned slices of its popcount
+  // window (cost: clusters x window, far below all pairs when t is large).
+  // Either way a seed's partner list is {unassigned m : |seed xor m| <= t}
+  // sorted by (distance, index), so both give the same clustering.
+  const bool sparse = out.method_used == ClusterMethod::kSparse;
+  std::vector<uint32_t> adj_p;
+  std::vector<std::pair<uint32_t, uint32_t>> adj;  // (distance, partner)
+  if (sparse) {
+    const PairList pairs = SparseCandidates(slices, threshold);
+    adj_p.assign(n + 1, 0);
+    for (const auto& [i, j] : pairs) {
+      ++adj_p[i + 1];
+      ++adj_p[j + 1];
+    }
+    for (uint32_t i = 0; i < n; ++i) adj_p[i + 1] += adj_p[i];
+    adj.resize(adj_p[n]);
+    std::vector<uint32_t> fill(adj_p.begin(), adj_p.end() - 1);
+    for (const auto& [i, j] : pairs) {
+      const uint32_t d = XorCount(&slices.words[size_t{i} * w], &slices.words[size_t{j} * w], w);
+      adj[fill[i]++] = {d, j};
+      adj[fill[j]++] = {d, i};
+    }
   }
-  for (uint32_t i = 0; i < n; ++i) adj_p[i + 1] += adj_p[i];
-  std::vector<std::pair<uint32_t, uint32_t>> adj(adj_p[n]);  // (distance, partner)
-  std::vector<uint32_t> fill(adj_p.begin(), adj_p.end() - 1);
-  for (const auto& [i, j] : pairs) {
-    const uint32_t d = XorCount(&slices.words[size_t{i} * w], &slices.words[size_t{j} * w], w);
-    adj[fill[i]++] = {d, j};
-    adj[fill[j]++] = {d, i};
-  }
-  for (uint32_t i = 0; i < n; ++i) std::sort(adj.begin() + adj_p[i], adj.begin() + adj_p[i + 1]);
+  std::vector<std::pair<uint32_t, uint32_t>> partners;
+  auto collect = [&](uint32_t seed) {
+    partners.clear();
+    if (sparse) {
+      for (uint32_t q = adj_p[seed]; q < adj_p[seed + 1]; ++q) {
+        if (cluster[adj[q].second] == kUnassigned) partners.push_back(adj[q]);
+      }
+    } else {
+      const uint64_t* sw = &slices.words[size_t{seed} * w];
+      for (uint32_t q = pos[seed]; q-- > 0 && pc[by_pc[q]] + threshold >= pc[seed];) {
+        const uint32_t m = by_pc[q];
+        if (cluster[m] != kUnassigned) continue;
+        const uint32_t d = XorCount(sw, &slices.words[size_t{m} * w], w);
+        if (d <= threshold) partners.emplace_back(d, m);
+      }
+      for (uint32_t q = pos[seed] + 1; q < n && pc[by_pc[q]] <= pc[seed] + threshold; ++q) {
+        const uint32_t m = by_pc[q];
+        if (cluster[m] != kUnassigned) continue;
+        const uint32_t d = XorCount(sw, &slices.words[size_t{m} * w], w);
+        if (d <= threshold) partners.emplace_back(d, m);
+      }
+    }
+    std::sort(partners.begin(), partners.end());
+  };
 
+  // Seeds by popcount descending, then index.
   std::vector<uint32_t> seeds(n);
   std::iota(seeds.begin(), seeds.end(), 0u);
   std::stable_sort(seeds.begin(), seeds.end(),
                    [&](uint32_t x, uint32_t y) { return pc[x] > pc[y]; });
 
-  constexpr uint32_t kUnassigned = ~0u;
-  std::vector<uint32_t> cluster(n, kUnassigned);
   std::vector<std::vector<uint64_t>> reps;
   std::vector<uint64_t> trial(w);
   for (uint32_t seed : seeds) {
@@ -255,9 +301,8 @@ SliceClustering ClusterSlices(const SliceSet& slices, uint32_t threshold, Cluste
                               slices.words.begin() + size_t{seed + 1} * w);
     uint32_t min_member = pc[seed];
     cluster[seed] = id;
-    for (uint32_t q = adj_p[seed]; q < adj_p[seed + 1]; ++q) {
-      const uint32_t m = adj[q].second;
-      if (cluster[m] != kUnassigned) continue;
+    collect(seed);
+    for (const auto& [d, m] : partners) {
       const uint64_t* mw = &slices.words[size_t{m} * w];
       for (uint32_t k = 0; k < w; ++k) trial[k] = rep[k] | mw[k];
       const uint32_t u = Popcount(trial.data(), w);
