@@ -6,10 +6,16 @@ add_executable(ctab-build
   cmd_merge.cc
   cmd_shard.cc
   cmd_report.cc
+  cmd_verify.cc
+  cmd_exact.cc
 )
 target_compile_definitions(ctab-build PRIVATE CTAB_VERSION_STRING="${CTAB_VERSION_STRING}")
 target_link_libraries(ctab-build PRIVATE ctab_common)
 target_link_libraries(ctab-build PRIVATE ctab_builder ctab_table_writer)
+# exact (cmd_exact.cc): the exact collision check.
+target_link_libraries(ctab-build PRIVATE ctab_model)
+# verify (cmd_verify.cc): queries through the runtime C API, checks with ctab_model.
+target_link_libraries(ctab-build PRIVATE ctab_runtime ctab_model)
 # --mpi (cmd_build.cc): only when ctab_mpi_build exists (CTAB_WITH_MPI and MPI found).
 if(TARGET ctab_mpi_build)
   target_link_libraries(ctab-build PRIVATE ctab_mpi_build)

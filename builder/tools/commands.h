@@ -18,6 +18,8 @@ int RunShard(int argc, char** argv);  // cmd_shard.cc
 int RunMerge(int argc, char** argv);  // cmd_merge.cc
 int RunPublish(int argc, char** argv);  // cmd_publish.cc (only with DDS)
 int RunReport(int argc, char** argv);  // cmd_report.cc
+int RunVerify(int argc, char** argv);  // cmd_verify.cc
+int RunExact(int argc, char** argv);  // cmd_exact.cc
 
 }  // namespace ctab
 

@@ -14,6 +14,8 @@ const Command kCommands[] = {
     {"shard", "compute one shard of a build into a shard file", RunShard},
     {"merge", "merge a complete set of shard files into the table", RunMerge},
     {"report", "build every layout and threshold; Table III / Fig. 5 analog", RunReport},
+    {"verify", "measure a table against the exact model (FN must be 0)", RunVerify},
+    {"exact", "answer queries with the exact collision check (no table)", RunExact},
 #ifdef CTAB_WITH_DDS_PUBLISH
     {"publish", "publish a table version to the cell servers over DDS", RunPublish},
 #endif

@@ -127,6 +127,8 @@ int ctab_pair_robots(const ctab_table* t, int pair, int* robot_a, int* robot_b) 
 
 uint64_t ctab_content_hash(const ctab_table* t) { return t ? t->impl->view().content_hash : 0; }
 
+uint64_t ctab_config_hash(const ctab_table* t) { return t ? t->impl->view().config_hash : 0; }
+
 int ctab_robot_workspace(const ctab_table* t, int robot, double* min_xyz, double* max_xyz) {
   if (t == nullptr) return CTAB_E_INVALID;
   if (robot < 0 || robot >= t->impl->robot_count()) return CTAB_E_RANGE;

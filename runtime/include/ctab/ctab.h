@@ -52,6 +52,8 @@ const char *ctab_robot_name(const ctab_table *t, int robot);
 int ctab_pair_robots(const ctab_table *t, int pair, int *robot_a, int *robot_b);
 /* 64-bit content hash of the table (excludes the build time). */
 uint64_t ctab_content_hash(const ctab_table *t);
+/* ConfigHash of the cell config the table was built from. */
+uint64_t ctab_config_hash(const ctab_table *t);
 /* Robot r's TCP workspace box (base frame, metres): 3 doubles each; either
    pointer may be NULL. 0, CTAB_E_RANGE or CTAB_E_INVALID. */
 int ctab_robot_workspace(const ctab_table *t, int robot, double *min_xyz, double *max_xyz);

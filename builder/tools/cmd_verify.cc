@@ -1,0 +1,334 @@
+// ctab-build verify CONFIG TABLE [--samples N] [--seed S] [--boundary M]
+//                  [--motions K] [--steps T]
+//
+// Measures a table against the exact model (builder/model/exact_check.h)
+// through the runtime's C API, exactly as a controller would query it:
+//   - N uniform random queries inside the workspaces: TP, TN, FP, FN and the
+//     false-alarm rate FP / (FP + TN) (FP among the exactly free queries);
+//   - M boundary queries: colliding configurations found by bisection
+//     between a free and a colliding sample, within 1e-9 m of the collision
+//     surface (the hardest place for a grid); the free side of each, 1e-9 m
+//     away, gives the false-alarm rate along the boundary;
+//   - K motions: straight segments, the exact model checked at T steps
+//     along each; a motion where the exact model collides but
+//     ctab_query_motion says free is a missed motion.
+// Exit status 1 on any false negative or missed motion (the one
+// unacceptable bug), 2 on usage errors.
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "builder/config/cell_config.h"
+#include "builder/model/exact_check.h"
+#include "builder/tools/commands.h"
+#include "ctab/ctab.h"
+
+namespace ctab {
+namespace {
+
+constexpr const char* kUsage =
+    "usage: ctab-build verify CONFIG TABLE [--samples N] [--seed S] [--boundary M]\n"
+    "                         [--motions K] [--steps T]\n"
+    "\n"
+    "Compares TABLE with the exact collision check of CONFIG on N uniform random\n"
+    "queries (default 100000), M boundary queries found by bisection to within\n"
+    "1e-9 m of the collision surface (default 10000) and K straight motions\n"
+    "(default 1000) checked exactly at T steps each (default 1000). Prints TP, TN,\n"
+    "FP, FN and false-alarm rates; exits 1 on any false negative.\n";
+
+// Bisection stops when the free and the colliding point are this close
+// (Euclidean, over all robots' TCP coordinates, metres): the 1e-9.
+constexpr double kBoundaryTolerance = 1e-9;
+
+class Rng {  // splitmix64: reproducible for a given --seed on every platform
+ public:
+  explicit Rng(uint64_t s) : s_(s) {}
+  double Uniform() {
+    uint64_t z = (s_ += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
+  }
+
+ private:
+  uint64_t s_;
+};
+
+bool ParseCount(const char* s, uint64_t* out) {
+  char* end = nullptr;
+  errno = 0;
+  const unsigned long long v = std::strtoull(s, &end, 10);
+  if (errno != 0 || end == s || *end != '\0' || s[0] == '-') return false;
+  *out = v;
+  return true;
+}
+
+struct Counts {
+  uint64_t tp = 0, tn = 0, fp = 0, fn = 0;
+  void Add(bool exact, bool table) {
+    if (exact && table) ++tp;
+    else if (exact) ++fn;
+    else if (table) ++fp;
+    else ++tn;
+  }
+};
+
+double Percent(uint64_t a, uint64_t b) { return b == 0 ? 0.0 : 100.0 * a / b; }
+
+}  // namespace
+
+int RunVerify(int argc, char** argv) {
+  std::string config_path, table_path;
+  uint64_t samples = 100000, seed = 1, boundary = 10000, motions = 1000, steps = 1000;
+  for (int i = 1; i < argc; ++i) {
+    const char* a = argv[i];
+    if (std::strcmp(a, "--help") == 0 || std::strcmp(a, "-h") == 0) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    uint64_t* target = std::strcmp(a, "--samples") == 0    ? &samples
+                       : std::strcmp(a, "--seed") == 0     ? &seed
+                       : std::strcmp(a, "--boundary") == 0 ? &boundary
+                       : std::strcmp(a, "--motions") == 0  ? &motions
+                       : std::strcmp(a, "--steps") == 0    ? &steps
+                                                           : nullptr;
+    if (target != nullptr) {
+      if (i + 1 >= argc || !ParseCount(argv[i + 1], target)) {
+        std::fprintf(stderr, "ctab-build verify: %s needs a non-negative integer\n%s", a, kUsage);
+        return 2;
+      }
+      ++i;
+    } else if (a[0] == '-') {
+      std::fprintf(stderr, "ctab-build verify: unknown option '%s'\n%s", a, kUsage);
+      return 2;
+    } else if (config_path.empty()) {
+      config_path = a;
+    } else if (table_path.empty()) {
+      table_path = a;
+    } else {
+      std::fprintf(stderr, "ctab-build verify: unexpected argument '%s'\n%s", a, kUsage);
+      return 2;
+    }
+  }
+  if (table_path.empty() || steps == 0) {
+    std::fputs(kUsage, stderr);
+    return 2;
+  }
+  Result<CellConfig> config = LoadCellConfig(config_path);
+  if (!config.ok()) {
+    std::fprintf(stderr, "ctab-build verify: %s\n", config.status().ToString().c_str());
+    return 1;
+  }
+  ctab_table* t = nullptr;
+  const int rc = ctab_open(table_path.c_str(), &t);
+  if (rc != 0) {
+    std::fprintf(stderr, "ctab-build verify: %s: %s\n", ctab_strerror(rc), ctab_last_error_detail());
+    return 1;
+  }
+  struct Closer {
+    ctab_table* t;
+    ~Closer() { ctab_close(t); }
+  } closer{t};
+  if (ctab_config_hash(t) != ConfigHash(*config)) {
+    std::fprintf(stderr,
+                 "ctab-build verify: %s was not built from %s (config hash %016llx, table has "
+                 "%016llx)\n",
+                 table_path.c_str(), config_path.c_str(),
+                 static_cast<unsigned long long>(ConfigHash(*config)),
+                 static_cast<unsigned long long>(ctab_config_hash(t)));
+    return 1;
+  }
+  const ExactChecker checker(*config);
+  const int robots = checker.robot_count();
+  if (ctab_robot_count(t) != robots) {
+    std::fprintf(stderr, "ctab-build verify: robot count differs between config and table\n");
+    return 1;
+  }
+  // Table pair k <-> checker pair map[k] (by robot indices). A pair the
+  // checker checks but the table lacks would be a silent false negative.
+  const int pairs = ctab_pair_count(t);
+  std::vector<int> map(pairs, -1);
+  std::vector<bool> covered(checker.pairs().size(), false);
+  for (int k = 0; k < pairs; ++k) {
+    int a, b;
+    ctab_pair_robots(t, k, &a, &b);
+    for (size_t j = 0; j < checker.pairs().size(); ++j) {
+      if (checker.pairs()[j].a == a && checker.pairs()[j].b == b) {
+        map[k] = static_cast<int>(j);
+        covered[j] = true;
+      }
+    }
+  }
+  for (size_t j = 0; j < covered.size(); ++j) {
+    if (!covered[j]) {
+      std::fprintf(stderr, "ctab-build verify: the table has no entry for pair %s-%s\n",
+                   config->robots[checker.pairs()[j].a].name.c_str(),
+                   config->robots[checker.pairs()[j].b].name.c_str());
+      return 1;
+    }
+  }
+  // Exact pair mask in table pair order.
+  auto exact_mask = [&](const double* tcp) {
+    const ExactAnswer e = checker.Check(tcp);
+    uint64_t m = 0;
+    for (int k = 0; k < pairs; ++k) {
+      if (map[k] >= 0 && ((e.pair_mask >> map[k]) & 1)) m |= uint64_t{1} << k;
+    }
+    return m;
+  };
+  std::vector<double> lo(3 * robots), hi(3 * robots);
+  for (int r = 0; r < robots; ++r) {
+    for (int a = 0; a < 3; ++a) {
+      lo[3 * r + a] = config->robots[r].workspace.min[a];
+      hi[3 * r + a] = config->robots[r].workspace.max[a];
+    }
+  }
+  Rng rng(seed);
+  auto sample = [&](double* tcp) {
+    for (int i = 0; i < 3 * robots; ++i) tcp[i] = lo[i] + (hi[i] - lo[i]) * rng.Uniform();
+  };
+
+  std::printf("verify: %s against the exact model of %s (cell %s, %d pair(s)), seed %llu\n",
+              table_path.c_str(), config_path.c_str(), config->cell.c_str(), pairs,
+              static_cast<unsigned long long>(seed));
+  // 1. Uniform queries. Keep some free and colliding samples for bisection.
+  Counts uniform;
+  std::vector<Counts> per_pair(pairs);
+  std::vector<std::vector<double>> free_pool, hit_pool;
+  constexpr size_t kPool = 4096;  // endpoints to pair up for bisection
+  std::vector<double> tcp(3 * robots);
+  bool failed = false;
+  for (uint64_t i = 0; i < samples; ++i) {
+    sample(tcp.data());
+    const uint64_t e = exact_mask(tcp.data());
+    uint64_t m = 0;
+    const int q = ctab_query(t, tcp.data(), &m);
+    if (q < 0) {
+      std::fprintf(stderr, "verify: table refused a query inside the workspaces: %s\n",
+                   ctab_strerror(q));
+      return 1;
+    }
+    uniform.Add(e != 0, q == CTAB_COLLISION);
+    for (int k = 0; k < pairs; ++k) per_pair[k].Add((e >> k) & 1, (m >> k) & 1);
+    if ((e & ~m) != 0 && !failed) {
+      failed = true;
+      std::printf("FALSE NEGATIVE at");
+      for (double v : tcp) std::printf(" %.17g", v);
+      std::printf("\n");
+    }
+    auto& pool = e ? hit_pool : free_pool;
+    if (pool.size() < kPool) pool.push_back(tcp);
+  }
+  std::printf("uniform:  %llu queries  TP %llu  TN %llu  FP %llu  FN %llu  false-alarm rate %.3f%%\n",
+              static_cast<unsigned long long>(samples), static_cast<unsigned long long>(uniform.tp),
+              static_cast<unsigned long long>(uniform.tn), static_cast<unsigned long long>(uniform.fp),
+              static_cast<unsigned long long>(uniform.fn), Percent(uniform.fp, uniform.fp + uniform.tn));
+  for (int k = 0; k < pairs; ++k) {
+    int a, b;
+    ctab_pair_robots(t, k, &a, &b);
+    const Counts& c = per_pair[k];
+    std::printf("  pair %d %s-%s:  TP %llu  TN %llu  FP %llu  FN %llu  false-alarm rate %.3f%%\n", k,
+                ctab_robot_name(t, a), ctab_robot_name(t, b), static_cast<unsigned long long>(c.tp),
+                static_cast<unsigned long long>(c.tn), static_cast<unsigned long long>(c.fp),
+                static_cast<unsigned long long>(c.fn), Percent(c.fp, c.fp + c.tn));
+  }
+
+  // 2. Boundary queries by bisection.
+  // More colliding samples if the uniform phase found too few.
+  for (uint64_t tries = 0; boundary > 0 && hit_pool.size() < 16 && tries < 1000000; ++tries) {
+    sample(tcp.data());
+    if (exact_mask(tcp.data()) != 0) hit_pool.push_back(tcp);
+  }
+  Counts edge_hit, edge_free;
+  uint64_t done = 0;
+  if (boundary > 0 && !hit_pool.empty() && !free_pool.empty()) {
+    std::vector<double> f(3 * robots), c(3 * robots), mid(3 * robots);
+    for (uint64_t i = 0; i < boundary; ++i) {
+      f = free_pool[static_cast<size_t>(rng.Uniform() * free_pool.size())];
+      c = hit_pool[static_cast<size_t>(rng.Uniform() * hit_pool.size())];
+      // The box of workspaces is convex, so every midpoint stays inside.
+      for (int it = 0; it < 200; ++it) {
+        double d2 = 0;
+        for (int j = 0; j < 3 * robots; ++j) d2 += (c[j] - f[j]) * (c[j] - f[j]);
+        if (std::sqrt(d2) <= kBoundaryTolerance) break;
+        for (int j = 0; j < 3 * robots; ++j) mid[j] = 0.5 * (f[j] + c[j]);
+        (exact_mask(mid.data()) != 0 ? c : f) = mid;
+      }
+      const uint64_t ec = exact_mask(c.data());
+      uint64_t mc = 0, mf = 0;
+      const int qc = ctab_query(t, c.data(), &mc);
+      const int qf = ctab_query(t, f.data(), &mf);
+      edge_hit.Add(true, qc == CTAB_COLLISION);
+      edge_free.Add(false, qf == CTAB_COLLISION);
+      if ((ec & ~mc) != 0) {
+        ++edge_hit.fn;  // a pair missed even though the query as a whole was flagged
+        if (!failed) {
+          failed = true;
+          std::printf("FALSE NEGATIVE (boundary) at");
+          for (double v : c) std::printf(" %.17g", v);
+          std::printf("\n");
+        }
+      }
+      ++done;
+    }
+  }
+  std::printf("boundary: %llu colliding queries within %g m of the collision surface: "
+              "detected %llu (%.3f%%)  FN %llu\n",
+              static_cast<unsigned long long>(done), kBoundaryTolerance,
+              static_cast<unsigned long long>(edge_hit.tp), Percent(edge_hit.tp, done),
+              static_cast<unsigned long long>(edge_hit.fn));
+  std::printf("          their free sides (exactly free, within %g m): FP %llu  "
+              "false-alarm rate along the boundary %.3f%%\n",
+              kBoundaryTolerance, static_cast<unsigned long long>(edge_free.fp),
+              Percent(edge_free.fp, done));
+
+  // 3. Motions: half long (anywhere to anywhere), half short (within 5 % of
+  // each workspace axis), so both the walk and small steps are exercised.
+  uint64_t exact_hits = 0, table_hits = 0, missed = 0;
+  std::vector<double> from(3 * robots), to(3 * robots), p(3 * robots);
+  for (uint64_t i = 0; i < motions; ++i) {
+    sample(from.data());
+    sample(to.data());
+    if (i % 2 == 1) {
+      for (int j = 0; j < 3 * robots; ++j) {
+        to[j] = std::fmin(hi[j], std::fmax(lo[j], from[j] + 0.05 * (to[j] - from[j])));
+      }
+    }
+    bool exact = false;
+    for (uint64_t s = 0; s <= steps && !exact; ++s) {
+      const double u = static_cast<double>(s) / static_cast<double>(steps);
+      for (int j = 0; j < 3 * robots; ++j) p[j] = from[j] + u * (to[j] - from[j]);
+      exact = exact_mask(p.data()) != 0;
+    }
+    const int q = ctab_query_motion(t, from.data(), to.data(), nullptr);
+    exact_hits += exact;
+    table_hits += q == CTAB_COLLISION;
+    if (exact && q != CTAB_COLLISION) {
+      ++missed;
+      if (!failed) {
+        failed = true;
+        std::printf("MISSED MOTION from");
+        for (double v : from) std::printf(" %.17g", v);
+        std::printf(" to");
+        for (double v : to) std::printf(" %.17g", v);
+        std::printf("\n");
+      }
+    }
+  }
+  std::printf("motions:  %llu (exact model at %llu steps each): exact colliding %llu  table "
+              "colliding %llu  missed (exact collides, table free) %llu\n",
+              static_cast<unsigned long long>(motions), static_cast<unsigned long long>(steps),
+              static_cast<unsigned long long>(exact_hits), static_cast<unsigned long long>(table_hits),
+              static_cast<unsigned long long>(missed));
+  uint64_t pair_fn = 0;
+  for (const Counts& c : per_pair) pair_fn += c.fn;
+  const bool pass = uniform.fn == 0 && pair_fn == 0 && edge_hit.fn == 0 && missed == 0;
+  std::printf("result:   %s\n", pass ? "PASS (no false negatives)" : "FAIL (false negatives)");
+  return pass ? 0 : 1;
+}
+
+}  // namespace ctab
