@@ -123,6 +123,13 @@ int main(int argc, char** argv) {
     }
   }
   ctab::sim::SimReport r = ctab::sim::RunCellSim(*config, backend->get(), o);
+  if (r.home_conflicts > 0) {
+    std::fprintf(stderr,
+                 "ctab-sim: warning: %d home conflicts: some lower-priority robot's home is not\n"
+                 "  clear of a higher robot's work area in this table, so a lower robot cannot\n"
+                 "  always get out of the way (holds of higher robots, possible starvation)\n",
+                 r.home_conflicts);
+  }
 
   std::printf("ctab-sim: cell %s, %d robots, %.1f s simulated at 1 kHz (%llu cycles, %.1f s wall), "
               "queries %s\n",

@@ -14,3 +14,9 @@ ctab_add_test(dds_table_cache_test SOURCES table_cache_test.cc
   LIBS ctab_dds ctab_dds_test_tables LABELS dds)
 ctab_add_test(dds_service_test SOURCES service_test.cc
   LIBS ctab_dds ctab_dds_test_tables LABELS dds)
+
+# The simulated cell: needs ctab-sim's library and the sampler for a real table.
+if(TARGET ctab_sim AND TARGET ctab_builder)
+  ctab_add_test(dds_sim_test SOURCES sim_test.cc
+    LIBS ctab_sim ctab_builder ctab_table_writer ctab_dds_test_tables LABELS dds)
+endif()
