@@ -37,3 +37,12 @@ target_compile_features(ctab_dds PUBLIC cxx_std_20)
 # runtime/tools' ctab).
 add_executable(ctab-serve serve_main.cc)
 target_link_libraries(ctab-serve PRIVATE ctab_dds)
+
+# `ctab serve`: runtime/tools defines the ctab tool before this directory is
+# processed; add the subcommand to it from here so ctab links DDS only when
+# DDS is built.
+if(TARGET ctab)
+  target_sources(ctab PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/serve_cli.cc)
+  target_link_libraries(ctab PRIVATE ctab_dds)
+  target_compile_definitions(ctab PRIVATE CTAB_WITH_DDS_SERVE=1)
+endif()

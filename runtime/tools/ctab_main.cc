@@ -10,6 +10,9 @@ namespace {
 const Command kCommands[] = {
     {"query", "answer text queries (spec Section 5) from a table", RunQuery},
     {"info", "describe a table: cell, robots, grid, layouts, sections, hashes", RunInfo},
+#ifdef CTAB_WITH_DDS_SERVE
+    {"serve", "answer collision queries for a cell over DDS (live table versions)", RunServe},
+#endif
     {nullptr, nullptr, nullptr},
 };
 
