@@ -16,7 +16,6 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <set>
 #include <sstream>
 #include <system_error>
 
@@ -107,15 +106,6 @@ std::string Fmt(double v) {
   return buf;
 }
 
-// A short, printable echo of user text for messages.
-std::string Printable(const std::string& s);
-std::string Quote(const std::string& s) {
-  std::string out(1, '\'');  // built by appends: GCC 12 warns (-Wrestrict) on "'" + temp
-  out += Printable(s);
-  out += '\'';
-  return out;
-}
-
 // User text made safe for one-line messages: non-printable bytes become '?'.
 std::string Printable(const std::string& s) {
   constexpr size_t kMaxEcho = 40;  // keep one-line messages one line
@@ -125,6 +115,14 @@ std::string Printable(const std::string& s) {
     out += (c >= 0x20 && c < 0x7f) ? static_cast<char>(c) : '?';
   }
   if (s.size() > kMaxEcho) out += "...";
+  return out;
+}
+
+// A short, printable echo of user text for messages.
+std::string Quote(const std::string& s) {
+  std::string out(1, '\'');  // built by appends: GCC 12 warns (-Wrestrict) on "'" + temp
+  out += Printable(s);
+  out += '\'';
   return out;
 }
 
