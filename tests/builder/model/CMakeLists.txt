@@ -4,7 +4,7 @@ ctab_add_test(obb_sat_test SOURCES obb_test.cc sat_fcl_test.cc LIBS ctab_model f
 ctab_add_test(delta_robot_test SOURCES delta_robot_test.cc LIBS ctab_model)
 ctab_add_test(swept_bodies_test SOURCES swept_bodies_test.cc LIBS ctab_model)
 ctab_add_test(exact_check_test SOURCES exact_check_test.cc LIBS ctab_model fcl)
-ctab_add_test(exact_cli_test SOURCES exact_cli_test.cc LIBS ctab_common)
+ctab_add_test(exact_cli_test SOURCES exact_cli_test.cc LIBS ctab_model)
 if(TARGET ctab-build)
   add_dependencies(exact_cli_test ctab-build)
 endif()
