@@ -38,7 +38,9 @@ double Distance(const DeltaGeometry& g, V3 p, int i, double theta) {
 
 // Extremum of Distance over theta: sign = +1 for min, -1 for max.
 double Extremum(const DeltaGeometry& g, V3 p, int i, double sign) {
-  constexpr int kSamples = 720;
+  // |P - E(theta)|^2 = C - 2 U rho cos(theta + const): one minimum, one maximum
+  // per turn, so a coarse scan finds the right basin and golden section polishes.
+  constexpr int kSamples = 180;
   double best = 1e300, best_t = 0;
   for (int k = 0; k < kSamples; ++k) {
     double t = 2 * kPi * k / kSamples;
