@@ -1,13 +1,18 @@
-// Stage 3a: per robot side of a pair, union AABBs of the cell blocks a
-// key-space quadtree node covers, so culling a node costs two lookups.
+// Stage 3a: per robot side of a pair, bounding boxes of the cell blocks a
+// key-space quadtree node covers, so culling a node costs a few box tests.
 //
 // A level-l node covers, along each of the side's key axes, a dyadic range of
 // min(2^l, n) cells, and along its split axes the full range. Level l of the
-// pyramid holds one padded AABB (robot_cells.h) per such block; level 0 is a
-// robot cell's AABB unioned over the split axes ("column" when one split axis
-// belongs to this side).
-// Memory: about 8/7 of the level-0 block count times sizeof(Aabb).
-// Thread safety: immutable after Build; concurrent reads are safe.
+// pyramid holds, per such block and per body k, an OBB that contains body k
+// of every cell of the block (oriented like the block's first cell's body,
+// extents from the exact support function of the children's boxes, padded
+// by kCullPad), and that OBB's AABB. The robot's union AABB would be useless
+// here: a Delta robot's arms span most of its reach, so two neighbours'
+// union boxes almost always overlap; per-body oriented boxes follow the
+// slanted arms closely.
+// Memory: about 8/7 of the level-0 block count times bodies times
+// (sizeof(Obb) + sizeof(Aabb)).
+// Thread safety: immutable after construction; concurrent reads are safe.
 #ifndef CTAB_BUILDER_BUILD_CULLING_PYRAMID_H_
 #define CTAB_BUILDER_BUILD_CULLING_PYRAMID_H_
 
@@ -28,26 +33,36 @@ class CullingPyramid {
   CullingPyramid(const PairSpace& space, int side, const RobotCells& cells);
 
   int levels() const { return static_cast<int>(levels_.size()); }
-  // The block of cell (x, y, z) (stored indices; split axes ignored) at
+  int body_count() const { return body_count_; }
+  // Block index of cell (x, y, z) (stored indices; split axes ignored) at
   // `level`. REQUIRES: level < levels().
-  const Aabb& At(int level, const std::array<uint32_t, 3>& cell) const {
+  uint64_t Block(int level, const std::array<uint32_t, 3>& cell) const {
     const Level& lv = levels_[level];
     uint64_t i = 0;
-    for (int t = 0; t < 3; ++t) {
-      const uint32_t b = key_[t] ? (cell[t] >> level) : 0u;
-      i = i * lv.blocks[t] + b;
-    }
-    return lv.boxes[i];
+    for (int t = 0; t < 3; ++t) i = i * lv.blocks[t] + (key_[t] ? (cell[t] >> level) : 0u);
+    return i;
+  }
+  const Obb* obbs(int level, uint64_t block) const {
+    return &levels_[level].obbs[block * body_count_];
+  }
+  const Aabb* aabbs(int level, uint64_t block) const {
+    return &levels_[level].aabbs[block * body_count_];
   }
 
  private:
   struct Level {
     std::array<uint32_t, 3> blocks{};
-    std::vector<Aabb> boxes;
+    std::vector<Obb> obbs;    // block-major, body_count_ per block
+    std::vector<Aabb> aabbs;  // the same, axis-aligned
   };
   std::array<bool, 3> key_{};
+  int body_count_ = 0;
   std::vector<Level> levels_;
 };
+
+// True if some body pair's block boxes overlap (the node may collide).
+bool BlocksMayCollide(const CullingPyramid& a, int level_a, uint64_t block_a,
+                      const CullingPyramid& b, int level_b, uint64_t block_b);
 
 }  // namespace ctab
 

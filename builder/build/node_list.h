@@ -37,6 +37,7 @@ class PayloadDict {
   uint32_t words_;
   std::vector<uint64_t> data_;
   std::unordered_multimap<uint64_t, uint32_t> index_;  // hash -> ids
+  uint32_t last_ = kEmptyPayload;                      // id Intern returned last
 };
 
 struct NodeList {

@@ -49,7 +49,8 @@ RobotCells RobotCells::Compute(const DeltaRobot& robot, const std::array<uint32_
   return out;
 }
 
-bool CellPairCollides(const RobotCells& a, uint64_t ca, const RobotCells& b, uint64_t cb) {
+bool CellPairCollides(const RobotCells& a, uint64_t ca, const RobotCells& b, uint64_t cb,
+                      int* hint) {
   if (!a.aabb(ca).Overlaps(b.aabb(cb))) return false;
   const Aabb& union_b = b.aabb(cb);
   const Aabb* aa = a.body_aabbs(ca);
@@ -58,10 +59,17 @@ bool CellPairCollides(const RobotCells& a, uint64_t ca, const RobotCells& b, uin
   const Obb* ob = b.bodies(cb);
   const int na = a.body_count();
   const int nb = b.body_count();
+  if (hint != nullptr && *hint >= 0) {
+    const int i = *hint / nb, j = *hint % nb;
+    if (aa[i].Overlaps(ab[j]) && ObbOverlap(oa[i], ob[j])) return true;
+  }
   for (int i = 0; i < na; ++i) {
     if (!aa[i].Overlaps(union_b)) continue;
     for (int j = 0; j < nb; ++j) {
-      if (aa[i].Overlaps(ab[j]) && ObbOverlap(oa[i], ob[j])) return true;
+      if (aa[i].Overlaps(ab[j]) && ObbOverlap(oa[i], ob[j])) {
+        if (hint != nullptr) *hint = i * nb + j;
+        return true;
+      }
     }
   }
   return false;

@@ -63,7 +63,11 @@ class RobotCells {
 // True if some swept body of cell ca of `a` overlaps some swept body of cell
 // cb of `b`: union AABBs, then per body pair AABBs, then the SAT. Exactly
 // the SAT's answer (the AABB tests only skip pairs the SAT would reject).
-bool CellPairCollides(const RobotCells& a, uint64_t ca, const RobotCells& b, uint64_t cb);
+// `hint` (optional, per thread, initially -1) remembers the body pair that
+// last proved a collision and is tried first: neighbouring cells usually
+// collide through the same pair. It changes the cost, never the answer.
+bool CellPairCollides(const RobotCells& a, uint64_t ca, const RobotCells& b, uint64_t cb,
+                      int* hint = nullptr);
 
 }  // namespace ctab
 

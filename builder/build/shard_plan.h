@@ -24,9 +24,10 @@ namespace ctab {
 // 4096 blocks per pair let 64 shards of 64 blocks each balance within a few
 // percent, and keep the per-block bookkeeping (a NodeList each) negligible.
 inline constexpr uint64_t kTargetBlocksPerPair = 4096;
-// Estimating two levels below the block visits 2^(2 * key dims) nodes per
-// block at most (4096 in 6D): cheap next to sampling, fine enough to balance.
-inline constexpr int kEstimateDepth = 2;
+// Estimating one level below the block visits 2^(key dims) nodes per block
+// at most (64 in 6D), each a few SATs: about 1 % of the sampling time on
+// two_delta_fine (two levels cost 20 %), and fine enough to balance.
+inline constexpr int kEstimateDepth = 1;
 
 struct PlanBlock {
   uint32_t pair = 0;  // index into the build's pair list
