@@ -91,6 +91,19 @@
 //     {p + c + s : |s_k| <= h_k} over p in C is exactly the box with centre
 //     mid(C) + c and half extents h + half(C); grown by kCellPad.
 //
+// (7) Floating point. The swept box must contain the body the exact model
+//     COMPUTES (DeltaRobot::Bodies), whose angle, elbow and frame carry
+//     rounding. Its elbow angle is atan2 and acos of computed a, b and K/rho;
+//     we widen [a] by 1e-14 and [K/rho] by 1e-14 (1 + |d|^2/(l1 rho)), far
+//     above their rounding (a few 1e-16 of the magnitudes involved), so the
+//     computed values lie in the intervals. Its u = (P - E)/L is off unit
+//     length by what the angle error moves the elbow; acos amplifies a ratio
+//     error by 1/sqrt(1 - x^2), so the bound frame_slack grows near the
+//     reachability boundary (infinite at |K/rho| = 1, where the unit-norm
+//     tightening and the clipping in (4) are then skipped). On the shipped
+//     workspaces |K/rho| <= 0.85, so frame_slack ~ 1e-13. Every other
+//     rounding (O(1e-15) m) is inside kCellPad.
+//
 // Tightness: every interval above over-estimates a first-order quantity by
 // a bounded factor, so the excess shrinks linearly with the sub-box size;
 // what remains as k grows is the swing of the box's axes over the cell.
@@ -173,6 +186,10 @@ struct ArmOverBox {
   double cos_mid = 1, sin_mid = 0, cos_half = 1;
   Iv tu{0, 0};  // t_i . u
   Iv s{1, 1};   // sqrt(1 - tu^2)
+  // Bound on | |u|^2 - 1 | for the u the exact model computes (see step
+  // (7)); infinite near the reachability boundary, where the unit-norm
+  // tightening is then not used.
+  double frame_slack = 0;
 };
 
 // Computes the elbow-angle interval of arm i over [lo, hi] (step (2)); false
@@ -185,8 +202,8 @@ bool ElbowInterval(const DeltaRobot& robot, int i, const Eigen::Vector3d& lo,
   const Iv offset{g.plate_radius - g.base_radius, g.plate_radius - g.base_radius};
   // plate_radius - base_radius is one rounded subtraction: widen it.
   const Iv c_off{Down(offset.lo), Up(offset.hi)};
-  const Iv a = Add(Project(lo, hi, e), c_off);
-  const Iv b{lo.z(), hi.z()};
+  Iv a = Add(Project(lo, hi, e), c_off);
+  const Iv b{lo.z(), hi.z()};  // d.z = p.z exactly (e_i.z = 0)
   const Iv c = Project(lo, hi, t);
   const Iv ab2 = Add(Sqr(a), Sqr(b));
   const Iv d2 = Add(ab2, Sqr(c));
@@ -195,9 +212,28 @@ bool ElbowInterval(const DeltaRobot& robot, int i, const Eigen::Vector3d& lo,
   const Iv K = Div(Add(d2, kappa), Iv{2.0 * g.upper_arm, 2.0 * g.upper_arm});  // 2x is exact
   const Iv rho = Sqrt(ab2);
   Iv ratio{-kInf, kInf};
-  if (rho.lo > 0) ratio = Div(K, rho);
+  if (rho.lo > 0) {
+    ratio = Div(K, rho);
+    // Step (7): contain the ratio the exact model computes in floating
+    // point, not only the real one.
+    const double widen = 1e-14 * (1.0 + d2.hi / (g.upper_arm * rho.lo));
+    ratio = Iv{ratio.lo - widen, ratio.hi + widen};
+  }
   if (ratio.lo > 1.0 || ratio.hi < -1.0) return false;  // no reachable p in the box
   ratio = Clip(ratio, -1.0, 1.0);
+  {
+    // Step (7): the exact model's angle errs by at most acos' times its
+    // ratio error (<= 1e-14) plus a few ulp; its elbow by l1 times that;
+    // |P - E| = L and so |u| = 1 by (l1 / L) times that again, doubled for
+    // |u|^2. Infinite when the ratio interval reaches +-1.
+    const double m = std::max(std::abs(ratio.lo), std::abs(ratio.hi));
+    const double one_minus = 1.0 - m * m;
+    const double slope = one_minus > 1e-20 ? 1.0 / std::sqrt(one_minus) : kInf;
+    out->frame_slack = 4.0 * (g.upper_arm / g.lower_arm) * (1e-14 * slope + 1e-14) + 1e-14;
+  }
+  // The computed a = d.e_i also carries rounding (~1e-16 of |p|): widen
+  // the rectangle by 1e-14 (ample for TCP coordinates up to ~20 m).
+  a = Iv{a.lo - 1e-14, a.hi + 1e-14};
   const double acos_lo = std::acos(ratio.hi);
   const double acos_hi = std::acos(ratio.lo);
 
@@ -291,9 +327,10 @@ void LowerArmSupportBounds(const DeltaRobot& robot, int i, const ArmOverBox& arm
   const double arc_p = ArcSupport(robot, i, arm, d), arc_m = ArcSupport(robot, i, arm, -d);
   const double plate_p = PlateSupport(robot, i, lo, hi, d);
   const double plate_m = PlateSupport(robot, i, lo, hi, -d);
-  // A unit vector's components along an orthonormal frame: each <= 1 (plus
-  // rounding of |d|, which is 1 to ~1e-16).
-  constexpr double kOne = 1.0 + 1e-12;
+  // A unit vector's components along the box's frame: each <= 1, up to the
+  // rounding of |d| (1 to ~1e-16) and the frame's own deviation from
+  // orthonormal (step (7)); kOne covers both (infinite: no clipping).
+  const double kOne = 1.0 + 1e-12 + arm.frame_slack;
   const Iv du = DotU(plate_p, plate_m, arc_p, arc_m, inv_L, kOne);
   Iv dv{-kOne, kOne}, dn{-kOne, kOne};
   if (arm.s.lo > 0) {
@@ -304,10 +341,10 @@ void LowerArmSupportBounds(const DeltaRobot& robot, int i, const ArmOverBox& arm
     const Eigen::Vector3d txd = t.cross(d);
     const Iv un = DotU(PlateSupport(robot, i, lo, hi, txd), PlateSupport(robot, i, lo, hi, -txd),
                        ArcSupport(robot, i, arm, txd), ArcSupport(robot, i, arm, -txd), inv_L,
-                       txd.norm());
+                       txd.norm() * kOne);
     dn = Clip(Div(un, arm.s), -kOne, kOne);
   }
-  // (d.u)^2 + (d.v)^2 + (d.n)^2 = |d|^2 <= kOne^2.
+  // (d.u)^2 + (d.v)^2 + (d.n)^2 = |d|^2 <= kOne^2 (up to the frame slack).
   const double one2 = kOne * kOne;
   const double u2 = SqrMinDown(du), v2 = SqrMinDown(dv), n2 = SqrMinDown(dn);
   const double mu = std::min(AbsMax(du), std::sqrt(std::max(0.0, one2 - v2 - n2)));

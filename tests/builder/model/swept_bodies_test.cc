@@ -180,6 +180,48 @@ TEST_F(SweptBodiesTest, SweptBoundsHoldEveryExactCorner) {
   EXPECT_EQ(violations, 0);
 }
 
+TEST(SweptBodiesBoundaryTest, ContainmentHoldsNearTheReachabilityBoundary) {
+  // A workspace (not one the loader would accept) that runs into the
+  // stretched-arm limit z = -sqrt(1.15^2 - 0.14^2) = -1.14145 on the axis:
+  // some cells are partly unreachable and |K/rho| gets close to 1, where
+  // acos is ill-conditioned (step (7) of swept_bodies.cc).
+  RobotConfig r;
+  r.name = "edge";
+  r.kind = "delta3";
+  r.geometry = {0.200, 0.350, 0.800, 0.060, 0.100, 0.012};
+  r.workspace = {{-0.08, -0.08, -1.1416}, {0.08, 0.08, -1.10}};
+  const std::array<uint32_t, 3> grid = {8, 8, 16};
+  const DeltaRobot robot(r);
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int64_t reachable = 0, violations = 0;
+  BodySet swept, exact;
+  for (int k : {1, 4}) {
+    SweptOptions options;
+    options.subdivisions = k;
+    for (uint32_t cz = 0; cz < grid[2]; ++cz) {
+      for (int c = 0; c < 20; ++c) {
+        const std::array<uint32_t, 3> cell = {static_cast<uint32_t>(rng() % 8), static_cast<uint32_t>(rng() % 8), cz};
+        const TcpBox box = GridCellBox(r, grid, cell);
+        SweptBodies(robot, box, options, &swept);
+        for (int s = 0; s < 300; ++s) {
+          Eigen::Vector3d p;
+          for (int d = 0; d < 3; ++d) p[d] = box.lo[d] + kCellPad + (box.hi[d] - box.lo[d] - 2 * kCellPad) * u(rng);
+          if (!robot.Bodies(p, &exact)) continue;
+          ++reachable;
+          for (int b = 0; b < exact.count; ++b) {
+            for (const Eigen::Vector3d& corner : exact.body[b].Corners()) {
+              if (!swept.body[b].Contains(corner, 0.0)) ++violations;
+            }
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(reachable, 10000);
+  EXPECT_EQ(violations, 0);
+}
+
 TEST_F(SweptBodiesTest, NegativeControlShrunkBoxesAreCaught) {
   // Shrinking every swept box by 1 mm must produce violations: the
   // containment test above is able to fail, and the boxes are tight to
