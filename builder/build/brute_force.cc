@@ -63,6 +63,24 @@ std::vector<uint64_t> BruteForceColliding(const PairSpace& space, const RobotCel
   return out;
 }
 
+uint64_t BruteForceCountInNode(const PairSpace& space, const RobotCells& a, const RobotCells& b,
+                               uint64_t code, int level) {
+  const uint64_t key_cells = uint64_t{1} << space.key.span_bits(level);
+  uint64_t count = 0;
+  for (uint64_t k = 0; k < key_cells; ++k) {
+    uint32_t key[kMaxMortonAxes];
+    space.key.DecodePortable(code + k, key);
+    uint32_t c6[6] = {0, 0, 0, 0, 0, 0};
+    for (int j = 0; j < space.key_count; ++j) c6[space.key_axes[j]] = key[j];
+    for (uint32_t bit = 0; bit < space.payload_bits(); ++bit) {
+      if (space.split_count >= 1) c6[space.split[0]] = space.split_count == 2 ? bit / space.cols() : bit;
+      if (space.split_count == 2) c6[space.split[1]] = bit % space.cols();
+      count += BruteForceCellCollides(a, b, c6);
+    }
+  }
+  return count;
+}
+
 NodeList NodesFromCells(const PairSpace& space, const std::vector<uint64_t>& colliding) {
   // Group the colliding cells by key cell, setting payload bits.
   const uint32_t words = space.payload_words();

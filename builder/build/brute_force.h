@@ -28,6 +28,12 @@ std::vector<uint64_t> BruteForceColliding(const PairSpace& space, const RobotCel
                                           const RobotCells& b, int threads,
                                           uint32_t a_first = 0, uint32_t a_count = ~0u);
 
+// The number of colliding 6D cells inside the key-space node (code, level)
+// (all its key cells times every split cell), brute force. For timing the
+// reference on a subset of a large space. Single-threaded.
+uint64_t BruteForceCountInNode(const PairSpace& space, const RobotCells& a, const RobotCells& b,
+                               uint64_t code, int level);
+
 // The condensed node list (condense.h) of a set of colliding 6D cells in
 // the pair's layout: independent of the fast sampler's recursion.
 NodeList NodesFromCells(const PairSpace& space, const std::vector<uint64_t>& colliding);
