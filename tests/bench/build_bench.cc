@@ -1,0 +1,202 @@
+// Build throughput of the sampler (issue 3, item 6) on two_delta_fine (32
+// cells per robot axis, 1.07e9 6D cells per pair), side by side with the
+// brute-force reference in the same run.
+//
+//   BM_FastVsBrute/T   both on the same fixed subset of blocks (every 256th
+//                      6D block of the plan: 16 of 4096, 1/256 of the pair's
+//                      cells), T threads each; counters give cells/s of both
+//                      and their ratio. The brute force on the whole cell
+//                      would take hours, so it is timed on this subset and its
+//                      full-cell time is extrapolated (brute_full_est_s).
+//   BM_FullBuild/L/T   BuildTable on the whole cell, layout L (6 or 4), T
+//                      threads: 6D cells per second including the swept-body
+//                      precompute, stored nodes, colliding cells.
+//   BM_PeakRss         peak resident memory (getrusage max RSS of a forked
+//                      child that runs one 4D build) for 16 vs 32 per axis,
+//                      beside the stored node count and the 6D cell count.
+// Run: build/tests/bench/build_bench --benchmark_filter=... (nice it).
+#include <benchmark/benchmark.h>
+#include <omp.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "builder/build/brute_force.h"
+#include "builder/build/build_api.h"
+#include "builder/build/robot_cells.h"
+#include "builder/build/sampler.h"
+#include "builder/build/shard_plan.h"
+#include "builder/model/exact_check.h"
+
+namespace ctab {
+namespace {
+
+CellConfig Fine(uint32_t grid = 32) {
+  Result<CellConfig> c = LoadCellConfig(std::string(CTAB_SOURCE_DIR) + "/configs/two_delta_fine.yaml");
+  if (!c.ok()) {
+    std::fprintf(stderr, "%s\n", c.status().ToString().c_str());
+    std::abort();  // a benchmark main: nothing to recover
+  }
+  CellConfig config = *c;
+  config.grid = {grid, grid, grid};
+  return config;
+}
+
+double Now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Every 256th block of a 4096-block plan: spread evenly over the key space
+// (so over near, far and colliding regions alike), 16 blocks in all.
+constexpr uint64_t kSubsetStride = 256;
+
+struct Fixture {
+  CellConfig config = Fine();
+  std::vector<DeltaRobot> robots;
+  std::unique_ptr<RobotCells> a, b;
+  PairSpace space;
+  std::unique_ptr<PairSampler> sampler;
+  int level = 0;
+  std::vector<uint64_t> subset;
+  double precompute_s = 0;
+
+  Fixture() {
+    for (const RobotConfig& r : config.robots) robots.emplace_back(r);
+    const double t0 = Now();
+    a = std::make_unique<RobotCells>(RobotCells::Compute(robots[0], config.grid, {}, 2));
+    b = std::make_unique<RobotCells>(RobotCells::Compute(robots[1], config.grid, {}, 2));
+    precompute_s = Now() - t0;
+    space = MakePairSpace(0, 1, Layout::k6D, {}, false, config.grid);
+    sampler = std::make_unique<PairSampler>(space, *a, *b);
+    level = BlockLevel(space.key);
+    const uint64_t blocks = uint64_t{1} << (space.key.total_bits() - space.key.span_bits(level));
+    for (uint64_t k = kSubsetStride / 2; k < blocks; k += kSubsetStride) {
+      subset.push_back(k << space.key.span_bits(level));
+    }
+  }
+  static Fixture& Get() {
+    static Fixture f;
+    return f;
+  }
+};
+
+void BM_FastVsBrute(benchmark::State& state) {
+  Fixture& f = Fixture::Get();
+  const int threads = static_cast<int>(state.range(0));
+  const int64_t n = static_cast<int64_t>(f.subset.size());
+  const double cells = static_cast<double>(n) * static_cast<double>(uint64_t{1} << f.space.key.span_bits(f.level));
+  double fast_s = 0, brute_s = 0;
+  uint64_t fast_colliding = 0, brute_colliding = 0;
+  for (auto _ : state) {
+    double t0 = Now();
+    std::vector<uint64_t> counts(n, 0);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+    for (int64_t i = 0; i < n; ++i) {
+      NodeList out(1);
+      f.sampler->SampleNode(f.subset[i], f.level, &out);
+      for (size_t k = 0; k < out.size(); ++k) counts[i] += uint64_t{1} << f.space.key.span_bits(out.levels[k]);
+    }
+    fast_s = Now() - t0;
+    fast_colliding = 0;
+    for (uint64_t c : counts) fast_colliding += c;
+    t0 = Now();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+    for (int64_t i = 0; i < n; ++i) {
+      counts[i] = BruteForceCountInNode(f.space, *f.a, *f.b, f.subset[i], f.level);
+    }
+    brute_s = Now() - t0;
+    brute_colliding = 0;
+    for (uint64_t c : counts) brute_colliding += c;
+    state.SetIterationTime(fast_s);
+  }
+  if (fast_colliding != brute_colliding) state.SkipWithError("fast and brute force disagree");
+  const double full = static_cast<double>(uint64_t{1} << f.space.key.total_bits());
+  state.counters["fast_cells_per_s"] = cells / fast_s;
+  state.counters["brute_cells_per_s"] = cells / brute_s;
+  state.counters["speedup"] = brute_s / fast_s;
+  state.counters["brute_full_est_s"] = brute_s * full / cells;
+  state.counters["subset_colliding_share"] = static_cast<double>(brute_colliding) / cells;
+  state.counters["precompute_s"] = f.precompute_s;
+}
+BENCHMARK(BM_FastVsBrute)->Arg(1)->Arg(2)->UseManualTime()->Iterations(1)->Repetitions(3)
+    ->ReportAggregatesOnly(false)->Unit(benchmark::kSecond);
+
+void BM_FullBuild(benchmark::State& state) {
+  const CellConfig config = Fine();
+  BuildOptions o;
+  o.table.layout = static_cast<Layout>(state.range(0));
+  o.table.symmetry = SymmetryMode::kOff;  // every cell sampled: comparable with brute force
+  o.threads = static_cast<int>(state.range(1));
+  uint64_t nodes = 0, colliding = 0;
+  for (auto _ : state) {
+    Result<TableContent> t = BuildTable(config, o);
+    if (!t.ok()) {
+      state.SkipWithError(t.status().ToString().c_str());
+      return;
+    }
+    nodes = t->pairs[0].codes.size();
+    colliding = t->pairs[0].colliding_cells;
+  }
+  const double cells = std::pow(32.0, 6);
+  state.counters["cells_per_s"] = benchmark::Counter(cells, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["stored_nodes"] = static_cast<double>(nodes);
+  state.counters["colliding_cells"] = static_cast<double>(colliding);
+}
+BENCHMARK(BM_FullBuild)->Args({6, 1})->Args({6, 2})->Args({4, 1})->Args({4, 2})
+    ->Iterations(1)->Unit(benchmark::kSecond)->MeasureProcessCPUTime()->UseRealTime();
+
+// Runs one 4D build of `grid` in a child process; returns its peak RSS in
+// MB and the stored node count through a pipe.
+std::pair<double, uint64_t> ChildPeakRss(uint32_t grid) {
+  int fd[2];
+  if (pipe(fd) != 0) return {-1, 0};
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fd[0]);
+    BuildOptions o;
+    o.table.layout = Layout::k4D;
+    o.threads = 2;
+    Result<TableContent> t = BuildTable(Fine(grid), o);
+    uint64_t msg[2] = {0, 0};
+    if (t.ok()) {
+      for (const PairTable& p : t->pairs) msg[1] += p.codes.size();
+      rusage u{};
+      getrusage(RUSAGE_SELF, &u);
+      msg[0] = static_cast<uint64_t>(u.ru_maxrss);  // KiB on Linux
+    }
+    (void)!write(fd[1], msg, sizeof msg);
+    _exit(0);
+  }
+  close(fd[1]);
+  uint64_t msg[2] = {0, 0};
+  (void)!read(fd[0], msg, sizeof msg);
+  close(fd[0]);
+  waitpid(pid, nullptr, 0);
+  return {static_cast<double>(msg[0]) / 1024.0, msg[1]};
+}
+
+void BM_PeakRss(benchmark::State& state) {
+  std::pair<double, uint64_t> r16, r32;
+  for (auto _ : state) {
+    r16 = ChildPeakRss(16);
+    r32 = ChildPeakRss(32);
+  }
+  state.counters["rss16_MB"] = r16.first;
+  state.counters["rss32_MB"] = r32.first;
+  state.counters["nodes16"] = static_cast<double>(r16.second);
+  state.counters["nodes32"] = static_cast<double>(r32.second);
+  state.counters["cells_ratio"] = 64;  // (32/16)^6
+}
+BENCHMARK(BM_PeakRss)->Iterations(1)->Unit(benchmark::kSecond);
+
+}  // namespace
+}  // namespace ctab
+
+BENCHMARK_MAIN();
