@@ -12,29 +12,31 @@
 
 namespace ctab::rt {
 
+// Index of the last node with codes[k] <= code, or -1. REQUIRES: n > 0.
+// The nodes of code's bucket are [lo, hi); nodes before lo have smaller
+// codes, nodes from hi on larger ones (sorted), so a search from lo - 1 by
+// halving steps over the whole array finds the answer with a fixed number
+// of probes (no data-dependent branch: the selects become cmov). Probes
+// past the end are clamped to n - 1, which is correct: if codes[n - 1] <=
+// code then n - 1 is the answer.
+inline int64_t LastNodeAtOrBefore(const PairView& p, uint64_t code) noexcept {
+  int64_t pos = static_cast<int64_t>(p.dir[code >> p.dir_shift]) - 1;
+  const int64_t last = static_cast<int64_t>(p.n) - 1;
+  for (int s = p.search_steps - 1; s >= 0; --s) {
+    int64_t probe = pos + (int64_t{1} << s);
+    probe = probe < last ? probe : last;
+    pos = p.codes[probe] <= code ? probe : pos;
+  }
+  return pos;
+}
+
 // Index of the node that contains key `code`, or -1.
 inline int64_t FindNode(const PairView& p, uint64_t code) noexcept {
-  const uint64_t bucket = code >> p.dir_shift;
-  const uint32_t lo = p.dir[bucket];
-  uint32_t len = p.dir[bucket + 1] - lo;
-  // Last node with codes[k] <= code. Nodes of this bucket are [lo, lo + len);
-  // if none of them qualifies the candidate is lo - 1, a node from an
-  // earlier bucket that may extend into this one.
-  int64_t k;
-  if (len == 0) {
-    k = static_cast<int64_t>(lo) - 1;
-  } else {
-    const uint64_t* base = p.codes + lo;
-    // Branch-free lower search: the compiler turns the select into cmov.
-    while (len > 1) {
-      const uint32_t half = len / 2;
-      base = base[half] <= code ? base + half : base;
-      len -= half;
-    }
-    k = (base - p.codes) - (*base > code ? 1 : 0);
-  }
-  if (k < 0) return -1;
-  return code - p.codes[k] <= p.span_mask[p.levels[k]] ? k : -1;
+  if (p.n == 0) return -1;
+  const int64_t k = LastNodeAtOrBefore(p, code);
+  const int64_t ks = k < 0 ? 0 : k;
+  const bool hit = (k >= 0) & (code - p.codes[ks] <= p.span_mask[p.levels[ks]]);
+  return hit ? k : -1;
 }
 
 inline uint32_t IntervalEnd(const PairView& p, uint64_t j, int which) noexcept {
@@ -60,18 +62,19 @@ inline uint64_t SliceIdOf(const PairView& p, uint64_t k) noexcept {
   }
 }
 
-// Applies the fold (if any) to 6D cell indices c, in place.
+// Applies the fold (if any) to 6D cell indices c, in place. Branch-free:
+// whether a random query lies in the reflected half is unpredictable.
 inline void FoldCell(const PairView& p, uint32_t* c) noexcept {
-  if (p.folded && c[1] >= p.axis_cells[1]) {
-    c[1] = p.grid_y - 1 - c[1];
-    c[4] = p.grid_y - 1 - c[4];
-  }
+  const uint32_t flip = -static_cast<uint32_t>(p.folded & (c[1] >= p.axis_cells[1]));
+  const uint32_t top = p.grid_y - 1;
+  c[1] ^= (c[1] ^ (top - c[1])) & flip;
+  c[4] ^= (c[4] ^ (top - c[4])) & flip;
 }
 
+// The key's Morton code (table_view.h: spread tables).
 inline uint64_t KeyCode(const PairView& p, const uint32_t* c) noexcept {
-  uint32_t key[6];
-  for (int i = 0; i < 6; ++i) key[i] = c[p.key_axes[i]];
-  return p.space.Encode(key);
+  return p.spread[0][c[0]] + p.spread[1][c[1]] + p.spread[2][c[2]] + p.spread[3][c[3]] +
+         p.spread[4][c[4]] + p.spread[5][c[5]];
 }
 
 // Payload test of node k for (already folded) cell c.
@@ -92,13 +95,20 @@ inline bool NodeCollides(const PairView& p, int64_t k, const uint32_t* c) noexce
 }
 
 // True if 6D cell c (unfolded: a.x a.y a.z b.x b.y b.z, each < its grid
-// count) is colliding. REQUIRES: indices in range.
+// count) is colliding. REQUIRES: indices in range. Branch-free for 6D and
+// 4D: the node's payload is read whether or not the node contains the key
+// (a valid node index either way) and combined with the hit bit.
 inline bool CellCollides(const PairView& p, const uint32_t* c_in) noexcept {
+  if (p.n == 0) return false;
   uint32_t c[6];
   for (int i = 0; i < 6; ++i) c[i] = c_in[i];
   FoldCell(p, c);
-  const int64_t k = FindNode(p, KeyCode(p, c));
-  return k >= 0 && NodeCollides(p, k, c);
+  const uint64_t code = KeyCode(p, c);
+  const int64_t k = LastNodeAtOrBefore(p, code);
+  const int64_t ks = k < 0 ? 0 : k;
+  const bool hit = (k >= 0) & (code - p.codes[ks] <= p.span_mask[p.levels[ks]]);
+  if (p.dims == 5) return hit && NodeCollides(p, ks, c);
+  return hit & NodeCollides(p, ks, c);
 }
 
 }  // namespace ctab::rt

@@ -37,22 +37,23 @@ int Table::Init(std::string* detail) {
 }
 
 int Table::CellsOf(const double* tcp, uint32_t* cells) const noexcept {
-  bool invalid = false, outside = false;
-  const size_t robots = view_.robots.size();
-  for (size_t r = 0; r < robots; ++r) {
-    const RobotView& rv = view_.robots[r];
-    for (int i = 0; i < 3; ++i) {
-      const double p = tcp[3 * r + i];
-      if (!std::isfinite(p)) {
-        invalid = true;
-      } else if (!rv.axis[i].Contains(p)) {
-        outside = true;
-      } else {
-        cells[3 * r + i] = rv.axis[i].CellOf(p);
-      }
-    }
+  // Fast path without data-dependent branches: Contains is false for NaN
+  // and inf as well as outside, so one flag covers every bad coordinate;
+  // only then is it worth telling invalid (takes precedence) from outside.
+  const size_t n = view_.axes.size();
+  const AxisGrid* axes = view_.axes.data();
+  bool bad = false;
+  for (size_t i = 0; i < n; ++i) {
+    const double p = tcp[i];
+    const bool in = axes[i].Contains(p);
+    bad |= !in;
+    cells[i] = in ? axes[i].CellOf(p) : 0;
   }
-  return invalid ? CTAB_E_INVALID : outside ? CTAB_E_OUTSIDE : 0;
+  if (!bad) return 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(tcp[i])) return CTAB_E_INVALID;
+  }
+  return CTAB_E_OUTSIDE;
 }
 
 int Table::Query(const double* tcp, uint64_t* pairs) const noexcept {
@@ -68,10 +69,9 @@ int Table::Query(const double* tcp, uint64_t* pairs) const noexcept {
     uint32_t c[6];
     std::memcpy(c, cells + 3 * p.robot_a, 3 * sizeof(uint32_t));
     std::memcpy(c + 3, cells + 3 * p.robot_b, 3 * sizeof(uint32_t));
-    if (CellCollides(p, c)) {
-      mask |= uint64_t{1} << k;
-      if (pairs == nullptr) break;  // the answer is known; the mask is not wanted
-    }
+    // Every pair is answered (no early exit): the OR keeps the loop free
+    // of a data-dependent branch.
+    mask |= uint64_t{CellCollides(p, c)} << k;
   }
   if (pairs != nullptr) *pairs = mask;
   return mask != 0 ? CTAB_COLLISION : CTAB_FREE;
@@ -80,43 +80,60 @@ int Table::Query(const double* tcp, uint64_t* pairs) const noexcept {
 int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs) const noexcept {
   if (results == nullptr || (n > 0 && tcp == nullptr)) return CTAB_E_INVALID;
   const size_t stride = 3 * view_.robots.size();
-  // Software pipeline: compute the key codes of a block of queries and
-  // prefetch the directory bucket and the first candidate code of each, then
-  // finish the searches. Independent queries overlap their cache misses.
-  constexpr size_t kBlock = 16;  // enough misses in flight to cover DRAM latency
-  if (view_.pairs.size() != 1) {
+  if (view_.pairs.size() != 1 || view_.pairs[0].n == 0) {
     for (size_t i = 0; i < n; ++i) {
       results[i] = Query(tcp + i * stride, pairs != nullptr ? pairs + i : nullptr);
     }
     return 0;
   }
+  // Single pair: a software pipeline over blocks of queries. Each stage
+  // issues the loads the next stage needs for every query of the block
+  // (directory bucket, first candidate code, node payload, slice word), so
+  // the cache misses of independent queries overlap instead of queueing.
+  constexpr size_t kBlock = 16;  // misses in flight: enough to cover DRAM latency
   const PairView& p = view_.pairs[0];
   uint32_t cell[kBlock][6];
   uint64_t code[kBlock];
+  int64_t node[kBlock];
   int rc[kBlock];
   for (size_t b = 0; b < n; b += kBlock) {
     const size_t m = n - b < kBlock ? n - b : kBlock;
     for (size_t j = 0; j < m; ++j) {
       uint32_t cells[3 * format::kMaxRobots];
       rc[j] = CellsOf(tcp + (b + j) * stride, cells);
-      if (rc[j] != 0) continue;
       std::memcpy(cell[j], cells + 3 * p.robot_a, 3 * sizeof(uint32_t));
       std::memcpy(cell[j] + 3, cells + 3 * p.robot_b, 3 * sizeof(uint32_t));
+      if (rc[j] != 0) std::memset(cell[j], 0, sizeof cell[j]);  // a valid cell; answer discarded
       FoldCell(p, cell[j]);
       code[j] = KeyCode(p, cell[j]);
       __builtin_prefetch(&p.dir[code[j] >> p.dir_shift]);
     }
     for (size_t j = 0; j < m; ++j) {
-      if (rc[j] != 0) continue;
       const uint32_t lo = p.dir[code[j] >> p.dir_shift];
-      if (lo < p.n) __builtin_prefetch(p.codes + lo);
+      __builtin_prefetch(p.codes + (lo < p.n ? lo : p.n - 1));
     }
     for (size_t j = 0; j < m; ++j) {
-      int r = rc[j];
-      if (r == 0) {
-        const int64_t k = FindNode(p, code[j]);
-        r = (k >= 0 && NodeCollides(p, k, cell[j])) ? CTAB_COLLISION : CTAB_FREE;
+      const int64_t k = LastNodeAtOrBefore(p, code[j]);
+      node[j] = k;
+      const int64_t ks = k < 0 ? 0 : k;
+      __builtin_prefetch(p.levels + ks);
+      if (p.dims == 4) __builtin_prefetch(p.slice_ids + ks * p.slice_id_width);
+      if (p.dims == 5) __builtin_prefetch(p.interval_offsets + ks);
+    }
+    if (p.dims == 4) {
+      for (size_t j = 0; j < m; ++j) {
+        const int64_t ks = node[j] < 0 ? 0 : node[j];
+        const uint64_t bit = uint64_t{cell[j][p.split0]} * p.slice_cols + cell[j][p.split1];
+        __builtin_prefetch(p.slices + SliceIdOf(p, ks) * p.words_per_slice + bit / 64);
       }
+    }
+    for (size_t j = 0; j < m; ++j) {
+      const int64_t k = node[j];
+      const int64_t ks = k < 0 ? 0 : k;
+      const bool hit = (k >= 0) & (code[j] - p.codes[ks] <= p.span_mask[p.levels[ks]]);
+      const bool collides = p.dims == 5 ? hit && NodeCollides(p, ks, cell[j])
+                                        : hit & NodeCollides(p, ks, cell[j]);
+      const int r = rc[j] != 0 ? rc[j] : collides ? CTAB_COLLISION : CTAB_FREE;
       results[b + j] = r;
       if (pairs != nullptr) pairs[b + j] = r == CTAB_COLLISION ? 1 : 0;
     }

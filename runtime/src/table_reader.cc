@@ -59,6 +59,7 @@ class Parser {
       if ((rc = PairSections(k)) != 0) return rc;
       if ((rc = PairContent(k)) != 0) return rc;
       BuildDirectory(&t_->pairs[k]);
+      BuildSpread(&t_->pairs[k]);
     }
     return 0;
   }
@@ -259,6 +260,7 @@ class Parser {
         rv.axis[i] = AxisGrid(rv.workspace_min[i], rv.workspace_max[i], t_->grid[i]);
       }
       if ((rc = String(rec + 48, &rv.name, "robot name")) != 0) return rc;
+      for (int i = 0; i < 3; ++i) t_->axes.push_back(rv.axis[i]);
       t_->robots.push_back(std::move(rv));
     }
     uint64_t needed = 0;
@@ -498,23 +500,49 @@ class Parser {
     }
   }
 
-  // The search directory: about one prefix per node (so a bucket holds a
-  // node or two on average), at most 2^20 prefixes (4 MiB) per pair.
+  // The search directory: about two prefixes per node (so most buckets hold
+  // zero or one node and the search is a probe or two; a key space smaller
+  // than that gets one bucket per key), at most 2^21 prefixes (8 MiB) per pair.
   static void BuildDirectory(PairView* p) {
-    constexpr int kMaxDirBits = 20;
+    constexpr int kMaxDirBits = 21;
     const int total = p->space.total_bits();
-    int bits = p->n == 0 ? 0 : std::bit_width(p->n);
+    int bits = p->n == 0 ? 0 : std::bit_width(p->n) + 1;
     bits = std::min({bits, total, kMaxDirBits});
     p->dir_shift = total - bits;
     const uint64_t buckets = uint64_t{1} << bits;
     p->dir.assign(buckets + 1, p->n);
     uint64_t node = 0;
+    uint32_t max_len = 0;
     for (uint64_t b = 0; b < buckets; ++b) {
       const uint64_t start = b << p->dir_shift;
       while (node < p->n && p->codes[node] < start) ++node;
       p->dir[b] = static_cast<uint32_t>(node);
+      if (b > 0) max_len = std::max(max_len, p->dir[b] - p->dir[b - 1]);
     }
     p->dir[buckets] = p->n;
+    max_len = std::max(max_len, p->dir[buckets] - p->dir[buckets - 1]);
+    p->search_steps = std::bit_width(max_len);
+  }
+
+  static void BuildSpread(PairView* p) {
+    size_t total = 0;
+    for (int j = 0; j < 6; ++j) total += p->axis_cells[j];
+    p->spread_store.assign(total, 0);
+    size_t at = 0;
+    std::array<size_t, 6> start{};
+    for (int j = 0; j < 6; ++j) {
+      start[j] = at;
+      at += p->axis_cells[j];
+    }
+    for (int i = 0; i < p->space.axes(); ++i) {
+      const int j = p->key_axes[i];
+      uint32_t index[kMaxMortonAxes] = {};
+      for (uint32_t v = 0; v < p->axis_cells[j]; ++v) {
+        index[i] = v;
+        p->spread_store[start[j] + v] = p->space.Encode(index);
+      }
+    }
+    for (int j = 0; j < 6; ++j) p->spread[j] = p->spread_store.data() + start[j];
   }
 
   const uint8_t* d_;

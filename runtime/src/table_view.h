@@ -47,10 +47,22 @@ struct PairView {
   const uint64_t* codes = nullptr;
   const uint8_t* levels = nullptr;
 
+  // Morton code of a (folded) cell = sum over the six 6D axes j of
+  // spread[j][c[j]]: axis j's index with its bits moved to their places in
+  // the key code (MortonSpace::Encode of that axis alone, so the normative
+  // bit order stays in common/morton.h); all zeros for split axes. The
+  // masks are disjoint, so the sum is the interleaving. Built at open;
+  // spread_store owns the memory.
+  std::array<const uint64_t*, 6> spread{};
+  std::vector<uint64_t> spread_store;
+
   // Search directory over the top dir_bits of the code: the nodes whose
   // codes start with prefix p are [dir[p], dir[p + 1]). Built at open.
   int dir_shift = 0;
   std::vector<uint32_t> dir;
+  // Probes of the fixed-length branch-free search: 2^search_steps exceeds
+  // the largest bucket, so the search always ends on the answer.
+  int search_steps = 0;
 
   // 5D
   const uint32_t* interval_offsets = nullptr;
@@ -82,6 +94,8 @@ struct TableView {
   int64_t build_time_unix = 0;
   uint64_t file_size = 0;
   std::vector<RobotView> robots;
+  // robots[r].axis[i] at axes[3 * r + i], contiguous for the query path.
+  std::vector<AxisGrid> axes;
   std::vector<PairView> pairs;
   std::vector<SectionInfo> sections;
 };

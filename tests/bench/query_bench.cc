@@ -1,0 +1,379 @@
+// Query benchmarks of the runtime, with the exact check in the same run for
+// the ratio (issue 5, "Benchmarks"):
+//   Latency/<table>/warm   every query timed alone (rdtsc), random queries
+//                          back to back; p50 / p99 / p99.9 in ns;
+//   Latency/<table>/cold   the same, with every cache line of the table
+//                          (file sections, search directory, view) flushed
+//                          (clflush) before each query: a table in DRAM;
+//   Loop/<table>           a loop of independent ctab_query calls (ns each);
+//   Batch/<table>          ctab_query_batch, queries per second on one core;
+//   Motion{Short,Long}     ctab_query_motion over short (a few cells) and
+//                          workspace-long segments;
+//   Exact{Latency,Loop}    ExactChecker::Check on the same queries.
+// A summary with the ratios follows the Google Benchmark output.
+//
+// Tables: CTAB_BENCH_TABLES="a.ctab,b.ctab" (default: every *.ctab in
+// $CTAB_BENCH_TABLE_DIR, else <build>/bench-tables), e.g.
+//   for l in 6d 5d 4d; do build/builder/tools/ctab-build build configs/two_delta.yaml
+//     -o build/bench-tables/two_delta_$l.ctab --layout $l --quiet; done   (one line)
+// Without tables it benchmarks synthetic tables of realistic size (16 cells
+// per axis). The exact check uses CTAB_BENCH_CONFIG (default
+// configs/two_delta.yaml); queries are uniform in each table's workspaces.
+#include <benchmark/benchmark.h>
+#include <x86intrin.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "builder/build/table_writer.h"
+#include "builder/config/cell_config.h"
+#include "builder/model/exact_check.h"
+#include "ctab/ctab.h"
+#include "runtime/src/table.h"
+#include "tests/runtime/synthetic_table.h"
+
+namespace {
+
+using ctab::testing::SplitMix;
+
+struct BenchTable {
+  std::string name;
+  std::string bytes;  // synthetic tables only
+  ctab_table* t = nullptr;
+  std::unique_ptr<ctab::rt::Table> rt;  // for flushing its memory (cold runs)
+  int robots = 0;
+  std::vector<double> queries;  // kQueries x 3 * robots, uniform in the workspaces
+  std::vector<double> lo, hi;
+};
+
+constexpr size_t kQueries = 1 << 16;  // 3 MiB of two-robot queries: fits L2 (queries are not what we measure)
+std::vector<std::unique_ptr<BenchTable>> g_tables;
+std::unique_ptr<ctab::ExactChecker> g_exact;
+std::vector<double> g_exact_queries;
+std::map<std::string, double> g_summary;
+double g_ns_per_tick = 0;
+volatile int g_sink = 0;
+
+double CalibrateTsc() {
+  const auto t0 = std::chrono::steady_clock::now();
+  const uint64_t c0 = __rdtsc();
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(200)) {
+  }
+  const uint64_t c1 = __rdtsc();
+  const auto t1 = std::chrono::steady_clock::now();
+  return std::chrono::duration<double, std::nano>(t1 - t0).count() / static_cast<double>(c1 - c0);
+}
+
+inline uint64_t TickStart() {
+  _mm_lfence();
+  const uint64_t t = __rdtsc();
+  _mm_lfence();
+  return t;
+}
+inline uint64_t TickEnd() {
+  unsigned aux;
+  const uint64_t t = __rdtscp(&aux);
+  _mm_lfence();
+  return t;
+}
+
+// Cost of an empty timed region, subtracted from every sample.
+uint64_t TimerOverhead() {
+  std::vector<uint64_t> d(10001);
+  for (auto& x : d) {
+    const uint64_t a = TickStart();
+    x = TickEnd() - a;
+  }
+  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+  return d[d.size() / 2];
+}
+
+void FlushRange(const void* p, size_t n) {
+  const char* c = static_cast<const char*>(p);
+  for (size_t i = 0; i < n; i += 64) _mm_clflush(c + i);
+}
+
+void FlushTable(const ctab::rt::Table& t) {
+  const ctab::rt::TableView& v = t.view();
+  for (const ctab::rt::PairView& p : v.pairs) {
+    FlushRange(p.codes, p.n * 8ull);
+    FlushRange(p.levels, p.n);
+    FlushRange(p.dir.data(), p.dir.size() * 4);
+    if (p.interval_offsets) FlushRange(p.interval_offsets, (p.n + 1ull) * 4);
+    if (p.intervals) FlushRange(p.intervals, p.interval_count * 2 * p.interval_width);
+    if (p.slice_ids) FlushRange(p.slice_ids, uint64_t{p.n} * p.slice_id_width);
+    if (p.slices) FlushRange(p.slices, p.slice_count * p.words_per_slice * 8);
+    FlushRange(&p, sizeof p);
+  }
+  FlushRange(v.pairs.data(), v.pairs.size() * sizeof(v.pairs[0]));
+  FlushRange(v.robots.data(), v.robots.size() * sizeof(v.robots[0]));
+  FlushRange(&v, sizeof v);
+  _mm_mfence();
+}
+
+struct Percentiles {
+  double p50, p99, p999, max;
+};
+
+Percentiles Summarize(std::vector<uint64_t>* ticks) {
+  std::sort(ticks->begin(), ticks->end());
+  auto at = [&](double q) {
+    const size_t i = std::min(ticks->size() - 1, static_cast<size_t>(q * ticks->size()));
+    return (*ticks)[i] * g_ns_per_tick;
+  };
+  return {at(0.5), at(0.99), at(0.999), ticks->back() * g_ns_per_tick};
+}
+
+void Report(benchmark::State& state, const std::string& key, const Percentiles& p) {
+  state.counters["p50_ns"] = p.p50;
+  state.counters["p99_ns"] = p.p99;
+  state.counters["p99.9_ns"] = p.p999;
+  state.counters["max_ns"] = p.max;
+  g_summary[key + " p50"] = p.p50;
+  g_summary[key + " p99"] = p.p99;
+  g_summary[key + " p99.9"] = p.p999;
+}
+
+void BM_Latency(benchmark::State& state, BenchTable* bt, bool cold) {
+  const uint64_t overhead = TimerOverhead();
+  const size_t n = cold ? 20000 : 500000;
+  const size_t stride = 3 * bt->robots;
+  std::vector<uint64_t> ticks(n);
+  for (auto _ : state) {
+    int acc = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const double* q = &bt->queries[(i % kQueries) * stride];
+      if (cold) FlushTable(*bt->rt);
+      const uint64_t a = TickStart();
+      acc += bt->rt->Query(q, nullptr);  // what ctab_query forwards to
+      const uint64_t b = TickEnd();
+      ticks[i] = b - a > overhead ? b - a - overhead : 0;
+    }
+    g_sink = acc;
+  }
+  Report(state, bt->name + (cold ? " cold" : " warm"), Summarize(&ticks));
+}
+
+void BM_Loop(benchmark::State& state, BenchTable* bt) {
+  const size_t stride = 3 * bt->robots;
+  size_t i = 0;
+  int acc = 0;
+  for (auto _ : state) {
+    acc += ctab_query(bt->t, &bt->queries[(i++ & (kQueries - 1)) * stride], nullptr);
+  }
+  g_sink = acc;
+  state.SetItemsProcessed(state.iterations());
+}
+
+void BM_Batch(benchmark::State& state, BenchTable* bt) {
+  std::vector<int> results(kQueries);
+  for (auto _ : state) {
+    ctab_query_batch(bt->t, kQueries, bt->queries.data(), results.data(), nullptr);
+    benchmark::DoNotOptimize(results.data());
+  }
+  state.SetItemsProcessed(state.iterations() * kQueries);
+}
+
+void BM_Motion(benchmark::State& state, BenchTable* bt, bool shortm) {
+  const size_t stride = 3 * bt->robots;
+  // Short: each coordinate moves up to 2 % of its workspace axis (a cell or
+  // two at 16-32 cells); long: query i to query i + 1.
+  std::vector<double> to(bt->queries.size());
+  for (size_t i = 0; i < kQueries; ++i) {
+    for (size_t j = 0; j < stride; ++j) {
+      const double f = bt->queries[i * stride + j];
+      const double other = bt->queries[((i + 1) % kQueries) * stride + j];
+      to[i * stride + j] =
+          shortm ? std::clamp(f + 0.02 * (other - f), bt->lo[j], bt->hi[j]) : other;
+    }
+  }
+  size_t i = 0;
+  int acc = 0;
+  for (auto _ : state) {
+    const size_t k = (i++ & (kQueries - 1)) * stride;
+    acc += ctab_query_motion(bt->t, &bt->queries[k], &to[k], nullptr);
+  }
+  g_sink = acc;
+  state.SetItemsProcessed(state.iterations());
+}
+
+void BM_ExactLatency(benchmark::State& state) {
+  const uint64_t overhead = TimerOverhead();
+  const size_t n = 100000, stride = 3 * g_exact->robot_count();
+  std::vector<uint64_t> ticks(n);
+  for (auto _ : state) {
+    int acc = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const uint64_t a = TickStart();
+      acc += static_cast<int>(g_exact->Check(&g_exact_queries[(i % kQueries) * stride]).kind);
+      const uint64_t b = TickEnd();
+      ticks[i] = b - a > overhead ? b - a - overhead : 0;
+    }
+    g_sink = acc;
+  }
+  Report(state, "exact", Summarize(&ticks));
+}
+
+void BM_ExactLoop(benchmark::State& state) {
+  const size_t stride = 3 * g_exact->robot_count();
+  size_t i = 0;
+  int acc = 0;
+  for (auto _ : state) {
+    acc += static_cast<int>(g_exact->Check(&g_exact_queries[(i++ & (kQueries - 1)) * stride]).kind);
+  }
+  g_sink = acc;
+  state.SetItemsProcessed(state.iterations());
+}
+
+void FillQueries(BenchTable* bt) {
+  bt->robots = ctab_robot_count(bt->t);
+  bt->lo.resize(3 * bt->robots);
+  bt->hi.resize(3 * bt->robots);
+  for (int r = 0; r < bt->robots; ++r) ctab_robot_workspace(bt->t, r, &bt->lo[3 * r], &bt->hi[3 * r]);
+  SplitMix rng(12345);
+  bt->queries.resize(kQueries * 3 * bt->robots);
+  for (size_t i = 0; i < bt->queries.size(); ++i) {
+    const size_t j = i % (3 * bt->robots);
+    bt->queries[i] = bt->lo[j] + (bt->hi[j] - bt->lo[j]) * rng.Uniform();
+  }
+}
+
+bool AddFile(const std::string& path) {
+  auto bt = std::make_unique<BenchTable>();
+  bt->name = std::filesystem::path(path).stem().string();
+  std::string detail;
+  if (ctab_open(path.c_str(), &bt->t) != 0 ||
+      ctab::rt::Table::OpenFile(path, &bt->rt, &detail) != 0) {
+    std::fprintf(stderr, "query_bench: cannot open %s: %s\n", path.c_str(), ctab_last_error_detail());
+    return false;
+  }
+  FillQueries(bt.get());
+  g_tables.push_back(std::move(bt));
+  return true;
+}
+
+void AddSynthetic() {
+  using ctab::Layout;
+  const std::vector<std::pair<std::string, ctab::testing::PairSpec>> specs = {
+      {"synthetic16_6d", {0, 1, Layout::k6D, {2, 5}, true, true}},
+      {"synthetic16_5d", {0, 1, Layout::k5D, {5, 0}, true, true}},
+      {"synthetic16_4d", {0, 1, Layout::k4D, {2, 5}, true, true}},
+  };
+  for (const auto& [name, spec] : specs) {
+    auto bt = std::make_unique<BenchTable>();
+    bt->name = name;
+    auto s = ctab::testing::MakeSyntheticTable(2, {16, 16, 16}, {spec}, 7, 12, 20000);
+    bt->bytes = *ctab::SerializeTable(s.content);
+    std::string detail;
+    ctab_open_memory(bt->bytes.data(), bt->bytes.size(), &bt->t);
+    ctab::rt::Table::OpenMemory(bt->bytes.data(), bt->bytes.size(), &bt->rt, &detail);
+    FillQueries(bt.get());
+    g_tables.push_back(std::move(bt));
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  g_ns_per_tick = CalibrateTsc();
+  std::vector<std::string> paths;
+  if (const char* list = std::getenv("CTAB_BENCH_TABLES")) {
+    std::string s = list;
+    for (size_t b = 0, e; b <= s.size(); b = e + 1) {
+      e = s.find(',', b);
+      if (e == std::string::npos) e = s.size();
+      if (e > b) paths.push_back(s.substr(b, e - b));
+    }
+  } else {
+    const char* d = std::getenv("CTAB_BENCH_TABLE_DIR");
+    const std::filesystem::path dir = d ? d : std::string(CTAB_BINARY_DIR) + "/bench-tables";
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+      if (e.path().extension() == ".ctab") paths.push_back(e.path().string());
+    }
+    std::sort(paths.begin(), paths.end());
+  }
+  for (const auto& p : paths) AddFile(p);
+  if (g_tables.empty()) {
+    std::fprintf(stderr, "query_bench: no tables given; using synthetic 16^3 tables\n");
+    AddSynthetic();
+  }
+  const char* cfg = std::getenv("CTAB_BENCH_CONFIG");
+  const std::string config_path = cfg ? cfg : std::string(CTAB_SOURCE_DIR) + "/configs/two_delta.yaml";
+  ctab::Result<ctab::CellConfig> config = ctab::LoadCellConfig(config_path);
+  if (config.ok()) {
+    g_exact = std::make_unique<ctab::ExactChecker>(*config);
+    SplitMix rng(12345);
+    const int robots = g_exact->robot_count();
+    g_exact_queries.resize(kQueries * 3 * robots);
+    for (size_t i = 0; i < g_exact_queries.size(); ++i) {
+      const int r = static_cast<int>((i % (3 * robots)) / 3), a = static_cast<int>(i % 3);
+      const double lo = config->robots[r].workspace.min[a], hi = config->robots[r].workspace.max[a];
+      g_exact_queries[i] = lo + (hi - lo) * rng.Uniform();
+    }
+    benchmark::RegisterBenchmark("ExactLatency", BM_ExactLatency)->Iterations(1)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark("ExactLoop", BM_ExactLoop);
+  } else {
+    std::fprintf(stderr, "query_bench: no exact check: %s\n", config.status().ToString().c_str());
+  }
+  for (auto& t : g_tables) {
+    BenchTable* bt = t.get();
+    benchmark::RegisterBenchmark(("Latency/" + bt->name + "/warm").c_str(), BM_Latency, bt, false)
+        ->Iterations(1)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("Latency/" + bt->name + "/cold").c_str(), BM_Latency, bt, true)
+        ->Iterations(1)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("Loop/" + bt->name).c_str(), BM_Loop, bt);
+    benchmark::RegisterBenchmark(("Batch/" + bt->name).c_str(), BM_Batch, bt);
+    benchmark::RegisterBenchmark(("MotionShort/" + bt->name).c_str(), BM_Motion, bt, true);
+    benchmark::RegisterBenchmark(("MotionLong/" + bt->name).c_str(), BM_Motion, bt, false);
+  }
+  // Loop/Batch per-query cost for the summary, from a reporter hook.
+  class Collector : public benchmark::ConsoleReporter {
+   public:
+    void ReportRuns(const std::vector<Run>& runs) override {
+      for (const Run& r : runs) {
+        const std::string n = r.benchmark_name();
+        if (r.iterations > 0 && (n.rfind("Loop", 0) == 0 || n.rfind("ExactLoop", 0) == 0 ||
+                                 n.rfind("Batch", 0) == 0 || n.rfind("Motion", 0) == 0)) {
+          auto it = r.counters.find("items_per_second");
+          if (it != r.counters.end() && it->second.value > 0) g_summary[n + " ns"] = 1e9 / it->second.value;
+        }
+      }
+      ConsoleReporter::ReportRuns(runs);
+    }
+  } reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+
+  std::printf("\nsummary (ns per query; ratios against the exact check in this run)\n");
+  const double ex50 = g_summary.count("exact p50") ? g_summary["exact p50"] : 0;
+  const double exloop = g_summary.count("ExactLoop ns") ? g_summary["ExactLoop ns"] : 0;
+  if (ex50 > 0) {
+    std::printf("  exact check: p50 %.0f  p99 %.0f  p99.9 %.0f  loop %.0f\n", ex50,
+                g_summary["exact p99"], g_summary["exact p99.9"], exloop);
+  }
+  for (auto& t : g_tables) {
+    const std::string& n = t->name;
+    const double w50 = g_summary[n + " warm p50"], loop = g_summary["Loop/" + n + " ns"];
+    const double batch = g_summary["Batch/" + n + " ns"];
+    std::printf("  %-22s warm p50 %5.1f p99 %6.1f p99.9 %6.1f | cold p50 %6.1f p99 %6.1f p99.9 %6.1f |"
+                " loop %5.1f  batch %5.1f (%.1f M/s) | motion short %.0f long %.0f",
+                n.c_str(), w50, g_summary[n + " warm p99"], g_summary[n + " warm p99.9"],
+                g_summary[n + " cold p50"], g_summary[n + " cold p99"], g_summary[n + " cold p99.9"],
+                loop, batch, batch > 0 ? 1e3 / batch : 0, g_summary["MotionShort/" + n + " ns"],
+                g_summary["MotionLong/" + n + " ns"]);
+    if (ex50 > 0 && w50 > 0 && loop > 0) {
+      std::printf(" | exact/table: p50 %.0fx loop %.0fx", ex50 / w50, exloop / loop);
+    }
+    std::printf("\n");
+  }
+  for (auto& t : g_tables) ctab_close(t->t);
+  return 0;
+}
