@@ -24,7 +24,9 @@ bool DeltaRobot::InverseKinematics(const Eigen::Vector3d& p_B, Eigen::Vector3d* 
     const Eigen::Vector3d d = p_B + (g.plate_radius - g.base_radius) * e_[i];
     const double a = d.dot(e_[i]);
     const double b = d.z();
-    const double rho = std::hypot(a, b);
+    // sqrt rather than hypot: no overflow at these magnitudes, and the
+    // same expression as Bodies_B, so both agree on reachability.
+    const double rho = std::sqrt(a * a + b * b);
     const double K = (d.squaredNorm() + g.upper_arm * g.upper_arm - g.lower_arm * g.lower_arm) /
                      (2.0 * g.upper_arm);
     // Written as !(<=) so that NaN input is unreachable.
@@ -44,12 +46,32 @@ Eigen::Vector3d DeltaRobot::Elbow_B(int i, double theta) const {
 }
 
 bool DeltaRobot::Bodies_B(const Eigen::Vector3d& p_B, BodySet* out) const {
-  Eigen::Vector3d theta;
-  if (!InverseKinematics(p_B, &theta)) return false;
   const DeltaGeometry& g = config_.geometry;
   const double L = g.lower_arm, w = g.lower_arm_width, r = g.rod_radius;
   for (int i = 0; i < 3; ++i) {
-    const Eigen::Vector3d E = Elbow_B(i, theta[i]);
+    // The elbow of Section 2 without a transcendental call: with
+    // psi = atan2(b, a) and alpha = acos(K / rho), th = -(psi + alpha), so
+    // cos th = cos psi cos alpha - sin psi sin alpha and
+    // -sin th = sin psi cos alpha + cos psi sin alpha, where cos psi = a/rho,
+    // sin psi = b/rho, cos alpha = K/rho, sin alpha = sqrt(1 - (K/rho)^2) >= 0
+    // (acos lies in [0, pi]). The same point as Elbow_B(i, th) up to
+    // rounding (delta_robot_test checks 1e-12), about 5x faster.
+    const Eigen::Vector3d d = p_B + (g.plate_radius - g.base_radius) * e_[i];
+    const double a = d.dot(e_[i]), b = d.z();
+    const double rho = std::sqrt(a * a + b * b);
+    const double K = (d.squaredNorm() + g.upper_arm * g.upper_arm - L * L) / (2.0 * g.upper_arm);
+    if (!(std::abs(K) <= rho)) return false;
+    double c_psi = 1.0, s_psi = 0.0, c_alpha = 0.0;
+    if (rho > 0.0) {
+      c_psi = a / rho;
+      s_psi = b / rho;
+      c_alpha = K / rho;
+    }
+    const double s_alpha = std::sqrt(std::max(0.0, 1.0 - c_alpha * c_alpha));
+    const double cos_th = c_psi * c_alpha - s_psi * s_alpha;
+    const double minus_sin_th = s_psi * c_alpha + c_psi * s_alpha;
+    const Eigen::Vector3d E =
+        actuator_point_B(i) + g.upper_arm * (cos_th * e_[i] + minus_sin_th * Eigen::Vector3d::UnitZ());
     const Eigen::Vector3d P = p_B + g.plate_radius * e_[i];
     // Spec Section 3, literally: u = (P - E) / L (|P - E| = L by the IK).
     const Eigen::Vector3d u = (P - E) / L;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <new>
+#include <type_traits>
 
 #include "builder/model/sat.h"
 #include "builder/model/swept_bodies.h"
@@ -127,7 +129,16 @@ ExactAnswer ExactChecker::Check(const double* tcp) const noexcept {
     return answer;
   }
   if (n <= kMaxCachedRobots) {
-    std::array<BodySet, kMaxCachedRobots> bodies;
+    // Constructs only the n sets used: a std::array of kMaxCachedRobots
+    // would initialise ~16 KB of boxes per query (most of its cost).
+    union Storage {
+      Storage() {}
+      ~Storage() {}
+      BodySet sets[kMaxCachedRobots];
+    } storage;
+    static_assert(std::is_trivially_destructible_v<BodySet>);
+    BodySet* bodies = storage.sets;
+    for (int r = 0; r < n; ++r) new (&bodies[r]) BodySet;
     for (int r = 0; r < n; ++r) {
       if (!robots_[r].Bodies(Eigen::Vector3d(tcp[3 * r], tcp[3 * r + 1], tcp[3 * r + 2]), &bodies[r])) {
         answer.unreachable_mask |= uint64_t{1} << r;

@@ -93,10 +93,12 @@
 //
 // (7) Floating point. The swept box must contain the body the exact model
 //     COMPUTES (DeltaRobot::Bodies), whose angle, elbow and frame carry
-//     rounding. Its elbow angle is atan2 and acos of computed a, b and K/rho;
-//     we widen [a] by 1e-14 and [K/rho] by 1e-14 (1 + |d|^2/(l1 rho)), far
-//     above their rounding (a few 1e-16 of the magnitudes involved), so the
-//     computed values lie in the intervals. Its u = (P - E)/L is off unit
+//     rounding. Its elbow is the point at angle -(atan2(b, a) + acos(K/rho))
+//     for ITS computed a, b and K/rho (Bodies_B evaluates the cosine and
+//     sine of that angle algebraically, to a few ulp); we widen [a] by 1e-14
+//     and [K/rho] by 1e-14 (1 + |d|^2/(l1 rho)), far above their rounding
+//     (a few 1e-16 of the magnitudes involved), so the computed values lie
+//     in the intervals. Its u = (P - E)/L is off unit
 //     length by what the angle error moves the elbow; acos amplifies a ratio
 //     error by 1/sqrt(1 - x^2), so the bound frame_slack grows near the
 //     reachability boundary (infinite at |K/rho| = 1, where the unit-norm

@@ -178,6 +178,13 @@ TEST(DeltaRobotTest, ClosureOnRandomReachablePoints) {
         for (int k = 0; k < 3; ++k) p[k] = rc.workspace.min[k] + (rc.workspace.max[k] - rc.workspace.min[k]) * u(rng);
         Eigen::Vector3d th;
         ASSERT_TRUE(robot.InverseKinematics(p, &th)) << name << " " << p.transpose();
+        BodySet bodies;
+        ASSERT_TRUE(robot.Bodies_B(p, &bodies));
+        for (int i = 0; i < 3; ++i) {
+          // Bodies_B computes the elbow without atan2/acos: the same point.
+          const Eigen::Vector3d centre = 0.5 * (robot.Elbow_B(i, th[i]) + p + g.plate_radius * robot.e(i));
+          ASSERT_NEAR((bodies.body[i].center - centre).norm(), 0.0, 1e-12);
+        }
         for (int i = 0; i < 3; ++i) {
           const Eigen::Vector3d E = robot.Elbow_B(i, th[i]);
           const Eigen::Vector3d P = p + g.plate_radius * robot.e(i);
