@@ -107,18 +107,37 @@ bool Client::ServiceAvailable() const {
 
 Status Client::WaitForService(std::chrono::nanoseconds timeout) {
   const int64_t deadline = MonotonicNs() + timeout.count();
+  auto timed_out = [&] {
+    return Status::Cancelled("timeout: no server for cell '" + options_.cell + "'");
+  };
   // Polling: matching is a one-off at startup; 5 ms steps cost nothing.
   while (!ServiceAvailable()) {
-    if (MonotonicNs() >= deadline) {
-      return Status::Cancelled("timeout: no server for cell '" + options_.cell + "'");
-    }
+    if (MonotonicNs() >= deadline) return timed_out();
     dds_sleepfor(DDS_MSECS(5));
   }
-  return Status::Ok();
+  // Matched here does not mean the server's reader has matched our writer
+  // yet (what we write before that is not delivered to a volatile reader):
+  // probe until a probe is answered.
+  const double zeros[3 * ctab_dds_kMaxRobots] = {};
+  for (;;) {
+    int64_t left = deadline - MonotonicNs();
+    if (left <= 0) return timed_out();
+    probing_allowed_ = true;
+    auto seq = Send(zeros, 0, nullptr);
+    probing_allowed_ = false;
+    if (!seq.ok()) return seq.status();
+    probe_floor_ = *seq;
+    // 100 ms per probe: discovery on loopback completes within a few ms.
+    auto r = Collect(*seq, std::chrono::nanoseconds(std::min<int64_t>(left, 100000000)));
+    if (r.ok()) return Status::Ok();
+  }
 }
 
 Result<uint64_t> Client::Send(const double* tcp, int robots, const double* target) {
-  if (tcp == nullptr || robots < 1 || robots > static_cast<int>(ctab_dds_kMaxRobots)) {
+  const bool probing = tcp != nullptr && robots == 0 && target == nullptr && probing_allowed_;
+  // robots == 0 only for WaitForService's probes (tcp is then all zeros).
+  if (tcp == nullptr || robots < (probing ? 0 : 1) ||
+      robots > static_cast<int>(ctab_dds_kMaxRobots)) {
     return Status::InvalidArgument("robots must be 1..8 and tcp non-null");
   }
   const uint64_t seq = next_seq_;
@@ -161,8 +180,9 @@ bool Client::Drain() {
       }
       Slot& slot = ring_[r.seq % ring_.size()];
       if (slot.seq != r.seq || slot.done) {
-        ++late_;  // timed out earlier, or a second server's duplicate
-        continue;
+        // A probe answered after its own wait ended is expected, not late.
+        if (r.seq > probe_floor_ || r.status != ctab_dds_kStatusProbe) ++late_;
+        continue;  // timed out earlier, or a second server's duplicate
       }
       QueryResult& out = slot.result;
       out.seq = r.seq;

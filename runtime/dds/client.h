@@ -68,8 +68,11 @@ class Client {
   Client(const Client&) = delete;
   Client& operator=(const Client&) = delete;
 
-  // Waits until a server of the cell is matched in both directions (our
-  // query writer has a reader and our reply reader has a writer).
+  // Waits until a server of the cell answers: first until it is matched in
+  // both directions (our query writer has a reader and our reply reader a
+  // writer), then until a probe query (robot_count 0, answered with
+  // ctab_dds_kStatusProbe) comes back, which proves the server's side has
+  // matched us too.
   Status WaitForService(std::chrono::nanoseconds timeout);
   bool ServiceAvailable() const;
 
@@ -111,6 +114,8 @@ class Client {
   dds_entity_t query_writer_ = 0, reply_reader_ = 0, reply_topic_ = 0;
   dds_entity_t waitset_ = 0, read_cond_ = 0;
   uint64_t misrouted_ = 0, late_ = 0;
+  uint64_t probe_floor_ = 0;      // last probe's sequence number
+  bool probing_allowed_ = false;  // Send accepts robots == 0 (probes)
   struct Buffers;                  // preallocated query + reply samples (client.cc)
   std::unique_ptr<Buffers> bufs_;
 };

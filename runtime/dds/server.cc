@@ -167,7 +167,9 @@ void Server::QueryLoop() {
         reply.server_receive_ns = t_recv;
         int status;
         uint64_t pairs = 0;
-        if (lt == nullptr) {
+        if (qu.robot_count == 0) {
+          status = ctab_dds_kStatusProbe;  // Client::WaitForService
+        } else if (lt == nullptr) {
           status = ctab_dds_kStatusNoTable;
         } else if (std::strncmp(qu.cell, cell, sizeof cell) != 0) {
           status = ctab_dds_kStatusWrongCell;
@@ -186,6 +188,7 @@ void Server::QueryLoop() {
         reply.pairs = status == CTAB_COLLISION ? pairs : 0;
         reply.server_send_ns = MonotonicNs();
         dds_write(reply_writer_, &reply);
+        if (status == ctab_dds_kStatusProbe) continue;
         queries_.fetch_add(1, std::memory_order_relaxed);
         if (status < 0) query_errors_.fetch_add(1, std::memory_order_relaxed);
       }
