@@ -47,7 +47,11 @@ TEST(LiveTableTest, SwapsUnderConcurrentReaders) {
       }
     });
   }
+  // Swap only once every reader runs, and keep swapping while they read.
+  while (reads.load() < 1000) std::this_thread::yield();
   for (uint64_t v = 1; v <= 300; ++v) live.Swap(Load(v % 2 == 0 ? a : b, v));
+  const uint64_t reads_at_end = reads.load();
+  while (reads.load() < reads_at_end + 1000) std::this_thread::yield();
   stop = true;
   for (auto& t : readers) t.join();
   EXPECT_EQ(bad.load(), 0u);

@@ -161,7 +161,9 @@ TEST_F(ServiceTest, ConcurrentClientsMatchInProcess) {
   EXPECT_EQ(mismatches.load(), 0);
   EXPECT_GT(collisions.load(), 0);  // the comparison covered both answers
   for (auto& c : clients) EXPECT_EQ(c->misrouted(), 0u);
-  EXPECT_EQ(server->counters().queries, uint64_t{kClients * kQueries});
+  // The server counts a query after writing its reply: allow it to catch up.
+  EXPECT_TRUE(WaitFor([&] { return server->counters().queries == uint64_t{kClients * kQueries}; }))
+      << server->counters().queries;
 }
 
 TEST_F(ServiceTest, LateJoiningServerGetsCurrentVersion) {
