@@ -12,9 +12,10 @@ DeltaRobot::DeltaRobot(const RobotConfig& config) : config_(config) {
     t_[i] = Eigen::Vector3d(-std::sin(phi), std::cos(phi), 0.0);
   }
   X_WB_ = Eigen::Isometry3d::Identity();
-  X_WB_.translation() =
-      Eigen::Vector3d(config_.mount.position[0], config_.mount.position[1], config_.mount.position[2]);
-  X_WB_.linear() = Eigen::AngleAxisd(config_.mount.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X_WB_.translation() = Eigen::Vector3d(config_.mount.position[0], config_.mount.position[1],
+                                        config_.mount.position[2]);
+  X_WB_.linear() =
+      Eigen::AngleAxisd(config_.mount.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }
 
 bool DeltaRobot::InverseKinematics(const Eigen::Vector3d& p_B, Eigen::Vector3d* theta) const {
@@ -42,7 +43,8 @@ bool DeltaRobot::InverseKinematics(const Eigen::Vector3d& p_B, Eigen::Vector3d* 
 
 Eigen::Vector3d DeltaRobot::Elbow_B(int i, double theta) const {
   return actuator_point_B(i) +
-         config_.geometry.upper_arm * (std::cos(theta) * e_[i] - std::sin(theta) * Eigen::Vector3d::UnitZ());
+         config_.geometry.upper_arm *
+             (std::cos(theta) * e_[i] - std::sin(theta) * Eigen::Vector3d::UnitZ());
 }
 
 bool DeltaRobot::Bodies_B(const Eigen::Vector3d& p_B, BodySet* out) const {
@@ -71,7 +73,8 @@ bool DeltaRobot::Bodies_B(const Eigen::Vector3d& p_B, BodySet* out) const {
     const double cos_th = c_psi * c_alpha - s_psi * s_alpha;
     const double minus_sin_th = s_psi * c_alpha + c_psi * s_alpha;
     const Eigen::Vector3d E =
-        actuator_point_B(i) + g.upper_arm * (cos_th * e_[i] + minus_sin_th * Eigen::Vector3d::UnitZ());
+        actuator_point_B(i) +
+        g.upper_arm * (cos_th * e_[i] + minus_sin_th * Eigen::Vector3d::UnitZ());
     const Eigen::Vector3d P = p_B + g.plate_radius * e_[i];
     // Spec Section 3, literally: u = (P - E) / L (|P - E| = L by the IK).
     const Eigen::Vector3d u = (P - E) / L;

@@ -67,10 +67,13 @@ std::vector<RobotPair> PlanPairs(const CellConfig& config, const std::vector<Del
       if (a < 0 || b < 0 || a >= n || b >= n || a == b) continue;  // validated by the loader
       pairs.push_back(RobotPair{std::min(a, b), std::max(a, b)});
     }
-    std::sort(pairs.begin(), pairs.end(),
-              [](const RobotPair& x, const RobotPair& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+    std::sort(pairs.begin(), pairs.end(), [](const RobotPair& x, const RobotPair& y) {
+      return x.a != y.a ? x.a < y.a : x.b < y.b;
+    });
     pairs.erase(std::unique(pairs.begin(), pairs.end(),
-                            [](const RobotPair& x, const RobotPair& y) { return x.a == y.a && x.b == y.b; }),
+                            [](const RobotPair& x, const RobotPair& y) {
+                              return x.a == y.a && x.b == y.b;
+                            }),
                 pairs.end());
     return pairs;
   }
@@ -98,10 +101,12 @@ ExactChecker::ExactChecker(const CellConfig& config) : config_(config) {
 bool ExactChecker::PairCollides(int k, const double* tcp) const noexcept {
   const RobotPair& pair = pairs_[k];
   BodySet a, b;
-  if (!robots_[pair.a].Bodies(Eigen::Vector3d(tcp[3 * pair.a], tcp[3 * pair.a + 1], tcp[3 * pair.a + 2]), &a)) {
+  if (!robots_[pair.a].Bodies(
+          Eigen::Vector3d(tcp[3 * pair.a], tcp[3 * pair.a + 1], tcp[3 * pair.a + 2]), &a)) {
     return false;
   }
-  if (!robots_[pair.b].Bodies(Eigen::Vector3d(tcp[3 * pair.b], tcp[3 * pair.b + 1], tcp[3 * pair.b + 2]), &b)) {
+  if (!robots_[pair.b].Bodies(
+          Eigen::Vector3d(tcp[3 * pair.b], tcp[3 * pair.b + 1], tcp[3 * pair.b + 2]), &b)) {
     return false;
   }
   return Collides(a, b);
@@ -140,7 +145,8 @@ ExactAnswer ExactChecker::Check(const double* tcp) const noexcept {
     BodySet* bodies = storage.sets;
     for (int r = 0; r < n; ++r) new (&bodies[r]) BodySet;
     for (int r = 0; r < n; ++r) {
-      if (!robots_[r].Bodies(Eigen::Vector3d(tcp[3 * r], tcp[3 * r + 1], tcp[3 * r + 2]), &bodies[r])) {
+      if (!robots_[r].Bodies(Eigen::Vector3d(tcp[3 * r], tcp[3 * r + 1], tcp[3 * r + 2]),
+                             &bodies[r])) {
         answer.unreachable_mask |= uint64_t{1} << r;
       }
     }
@@ -154,7 +160,8 @@ ExactAnswer ExactChecker::Check(const double* tcp) const noexcept {
   } else {
     Eigen::Vector3d theta;
     for (int r = 0; r < n && r < 64; ++r) {
-      if (!robots_[r].InverseKinematics(Eigen::Vector3d(tcp[3 * r], tcp[3 * r + 1], tcp[3 * r + 2]), &theta)) {
+      if (!robots_[r].InverseKinematics(Eigen::Vector3d(tcp[3 * r], tcp[3 * r + 1], tcp[3 * r + 2]),
+                                        &theta)) {
         answer.unreachable_mask |= uint64_t{1} << r;
       }
     }
@@ -190,7 +197,8 @@ std::string ExactChecker::Format(const ExactAnswer& answer) const {
     case AnswerKind::kInvalid:
       break;
   }
-  if (answer.unreachable_mask == 0) return FormatAnswer(AnswerKind::kInvalid, names, "non-finite TCP");
+  if (answer.unreachable_mask == 0)
+    return FormatAnswer(AnswerKind::kInvalid, names, "non-finite TCP");
   std::string reason = "unreachable";
   for (int r = 0; r < robot_count() && r < 64; ++r) {
     if (answer.unreachable_mask >> r & 1) reason += " " + robots_[r].name();

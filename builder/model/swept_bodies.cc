@@ -27,8 +27,9 @@
 //     rectangle's centre, and the arc's ends are directions of corners. We
 //     measure each corner's angle relative to the centre's (atan2 of cross
 //     and dot: in (-pi, pi) and never near its branch cut, since the arc is
-//     shorter than pi) and take min and max. If the rectangle contains the origin we use the whole
-//     circle. Then th = -psi - acos(K/rho) lies, modulo 2 pi, in
+//     shorter than pi) and take min and max. If the rectangle contains the
+//     origin we use the whole circle. Then th = -psi - acos(K/rho) lies,
+//     modulo 2 pi, in
 //     [-psi_hi - acos_hi, -psi_lo - acos_lo]; only th mod 2 pi matters for
 //     the elbow position.
 //     Rounding: every interval operation (+, *, /, sqrt, squares and the box
@@ -44,7 +45,7 @@
 //     - Elbow: E_i(p) lies on the arc A_i + l1 (cos th e_i - sin th z),
 //       th in [th_lo, th_hi]. Its support is
 //       w.A_i + l1 max_th (alpha cos th - beta sin th), alpha = w.e_i,
-//       beta = w.z; the function is R cos(th - th*), R = hypot(alpha, beta),
+//       beta = w.z; the function is R cos(th - th*), R = |(alpha, beta)|,
 //       so the maximum over the interval is R if th* lies in it (mod 2 pi;
 //       tested as f(mid) >= R cos(half width), with a tolerance that only
 //       admits more) and the larger endpoint value otherwise.
@@ -97,14 +98,16 @@
 //     for ITS computed a, b and K/rho (Bodies_B evaluates the cosine and
 //     sine of that angle algebraically, to a few ulp); we widen [a] by 1e-14
 //     and [K/rho] by 1e-14 (1 + |d|^2/(l1 rho)), far above their rounding
-//     (a few 1e-16 of the magnitudes involved), so the computed values lie
-//     in the intervals. Its u = (P - E)/L is off unit
-//     length by what the angle error moves the elbow; acos amplifies a ratio
-//     error by 1/sqrt(1 - x^2), so the bound frame_slack grows near the
-//     reachability boundary (infinite at |K/rho| = 1, where the unit-norm
-//     tightening and the clipping in (4) are then skipped). On the shipped
-//     workspaces |K/rho| <= 0.85, so frame_slack ~ 1e-13. Every other
-//     rounding (O(1e-15) m) is inside kCellPad.
+//     (a few 1e-16 of the magnitudes involved; this also covers e_i and t_i
+//     being unit vectors only to ~1e-16, so that a^2 + b^2 + c^2 is |d|^2 only
+//     to that relative error), so the computed values lie in the intervals.
+//     Its u = (P - E)/L is off unit length by what the angle error moves the
+//     elbow; acos amplifies a ratio error by 1/sqrt(1 - x^2), so the bound
+//     frame_slack grows near the reachability boundary (infinite at
+//     |K/rho| = 1, where the unit-norm tightening and the clipping in (4)
+//     are then skipped). On the shipped workspaces |K/rho| <= 0.85, so
+//     frame_slack ~ 1e-13. Every other rounding (O(1e-15) m) is inside
+//     kCellPad.
 //
 // Tightness: every interval above over-estimates a first-order quantity by
 // a bounded factor, so the excess shrinks linearly with the sub-box size;
@@ -402,8 +405,8 @@ namespace {
 // Steps (1)-(5) for given per-arm axes: fills out->body[0..2] (in W) with
 // the box of slabs along axes[i] that holds arm i over the cell, then the
 // tool boxes (step (6)).
-void SweptWithAxes(const DeltaRobot& robot, const TcpBox& cell, int k, const Eigen::Matrix3d axes[3],
-                   BodySet* out) {
+void SweptWithAxes(const DeltaRobot& robot, const TcpBox& cell, int k,
+                   const Eigen::Matrix3d axes[3], BodySet* out) {
   const Eigen::Vector3d& lo = cell.lo;
   const Eigen::Vector3d& hi = cell.hi;
   // h[i][2 * j + s]: support bound of arm i in direction (s ? -1 : +1) axis j.

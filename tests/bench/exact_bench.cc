@@ -8,12 +8,12 @@
 // items_per_second is queries (or box pairs) per second; ns per item is
 // 1e9 / that.
 #include <benchmark/benchmark.h>
-
-#include <Eigen/Geometry>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/math/bv/OBB.h>
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/collision_object.h>
+
+#include <Eigen/Geometry>
 #include <memory>
 #include <random>
 #include <string>
@@ -33,7 +33,8 @@ const CellConfig& Config(int index) {
   static std::vector<CellConfig> configs = [] {
     std::vector<CellConfig> out;
     for (const char* name : kConfigs) {
-      Result<CellConfig> c = LoadCellConfig(std::string(CTAB_SOURCE_DIR) + "/configs/" + name + ".yaml");
+      Result<CellConfig> c =
+          LoadCellConfig(std::string(CTAB_SOURCE_DIR) + "/configs/" + name + ".yaml");
       if (!c.ok()) {
         std::fprintf(stderr, "%s\n", c.status().ToString().c_str());
         std::abort();  // a benchmark binary's main-level failure
@@ -53,7 +54,8 @@ std::vector<double> Queries(const CellConfig& config) {
   std::vector<double> q;
   for (int s = 0; s < 4096; ++s) {
     for (const RobotConfig& r : config.robots) {
-      for (int k = 0; k < 3; ++k) q.push_back(r.workspace.min[k] + (r.workspace.max[k] - r.workspace.min[k]) * u(rng));
+      for (int k = 0; k < 3; ++k)
+        q.push_back(r.workspace.min[k] + (r.workspace.max[k] - r.workspace.min[k]) * u(rng));
     }
   }
   return q;
@@ -96,7 +98,9 @@ class FclCheck {
   bool Check(const double* tcp) {
     for (size_t r = 0; r < robots_.size(); ++r) {
       BodySet set;
-      if (!checker_.robots()[r].Bodies(Eigen::Vector3d(tcp[3 * r], tcp[3 * r + 1], tcp[3 * r + 2]), &set)) return false;
+      if (!checker_.robots()[r].Bodies(Eigen::Vector3d(tcp[3 * r], tcp[3 * r + 1], tcp[3 * r + 2]),
+                                       &set))
+        return false;
       for (int b = 0; b < set.count; ++b) {
         Body& body = robots_[r][b];
         body.box->side = 2.0 * set.body[b].half;
@@ -115,7 +119,8 @@ class FclCheck {
         for (size_t j = 0; j < robots_[pair.b].size() && !hit; ++j) {
           fcl::CollisionRequest<double> request;
           fcl::CollisionResult<double> result;
-          fcl::collide(robots_[pair.a][i].object.get(), robots_[pair.b][j].object.get(), request, result);
+          fcl::collide(robots_[pair.a][i].object.get(), robots_[pair.b][j].object.get(), request,
+                       result);
           hit = result.isCollision();
         }
       }
@@ -167,10 +172,12 @@ const BoxPairs& Pairs() {
     for (int s = 0; s < 4096; ++s) {
       Obb x, y;
       for (Obb* box : {&x, &y}) {
-        box->axes = Eigen::Quaterniond(n(rng), n(rng), n(rng), n(rng)).normalized().toRotationMatrix();
+        box->axes =
+            Eigen::Quaterniond(n(rng), n(rng), n(rng), n(rng)).normalized().toRotationMatrix();
         box->half = Eigen::Vector3d(size(rng), size(rng), size(rng));
       }
-      y.center = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized() * dist(rng) * (x.half.norm() + y.half.norm());
+      y.center = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized() * dist(rng) *
+                 (x.half.norm() + y.half.norm());
       out.a.push_back(x);
       out.b.push_back(y);
       fcl::OBB<double> fx, fy;
@@ -226,7 +233,8 @@ void BM_SweptBodiesPerCell(benchmark::State& state) {
   std::vector<TcpBox> cells;
   for (int s = 0; s < 256; ++s) {
     cells.push_back(GridCellBox(config.robots[0], config.grid,
-                                {static_cast<uint32_t>(rng() % config.grid[0]), static_cast<uint32_t>(rng() % config.grid[1]),
+                                {static_cast<uint32_t>(rng() % config.grid[0]),
+                                 static_cast<uint32_t>(rng() % config.grid[1]),
                                  static_cast<uint32_t>(rng() % config.grid[2])}));
   }
   size_t i = 0;

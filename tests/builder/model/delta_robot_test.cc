@@ -106,7 +106,8 @@ TEST(DeltaRobotTest, SymmetricPointsGiveEqualAngles) {
   const DeltaRobot robot(TwoDeltaLeft());
   Eigen::Vector3d th, th_rot;
   const Eigen::Vector3d p(0.17, -0.09, -0.66);
-  const Eigen::Matrix3d rot = Eigen::AngleAxisd(2 * std::numbers::pi / 3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d rot =
+      Eigen::AngleAxisd(2 * std::numbers::pi / 3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   ASSERT_TRUE(robot.InverseKinematics(p, &th));
   ASSERT_TRUE(robot.InverseKinematics(rot * p, &th_rot));
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(AngleDiff(th_rot[(i + 1) % 3], th[i]), 0.0, 1e-12);
@@ -150,7 +151,8 @@ TEST(DeltaRobotTest, ReachabilityMatchesTheSpecInequalityOnRandomPoints) {
     for (int i = 0; i < 3; ++i) {
       const Eigen::Vector3d d = p + g.plate_radius * robot.e(i) - robot.actuator_point_B(i);
       const double rho = std::hypot(d.dot(robot.e(i)), d.z());
-      const double K = (d.squaredNorm() + g.upper_arm * g.upper_arm - g.lower_arm * g.lower_arm) / (2 * g.upper_arm);
+      const double K = (d.squaredNorm() + g.upper_arm * g.upper_arm - g.lower_arm * g.lower_arm) /
+                       (2 * g.upper_arm);
       expect = expect && std::abs(K) <= rho;
       margin = std::min(margin, std::abs(rho - std::abs(K)));
     }
@@ -175,14 +177,16 @@ TEST(DeltaRobotTest, ClosureOnRandomReachablePoints) {
       std::uniform_real_distribution<double> u(0.0, 1.0);
       for (int s = 0; s < 20000; ++s) {
         Eigen::Vector3d p;
-        for (int k = 0; k < 3; ++k) p[k] = rc.workspace.min[k] + (rc.workspace.max[k] - rc.workspace.min[k]) * u(rng);
+        for (int k = 0; k < 3; ++k)
+          p[k] = rc.workspace.min[k] + (rc.workspace.max[k] - rc.workspace.min[k]) * u(rng);
         Eigen::Vector3d th;
         ASSERT_TRUE(robot.InverseKinematics(p, &th)) << name << " " << p.transpose();
         BodySet bodies;
         ASSERT_TRUE(robot.Bodies_B(p, &bodies));
         for (int i = 0; i < 3; ++i) {
           // Bodies_B computes the elbow without atan2/acos: the same point.
-          const Eigen::Vector3d centre = 0.5 * (robot.Elbow_B(i, th[i]) + p + g.plate_radius * robot.e(i));
+          const Eigen::Vector3d centre =
+              0.5 * (robot.Elbow_B(i, th[i]) + p + g.plate_radius * robot.e(i));
           ASSERT_NEAR((bodies.body[i].center - centre).norm(), 0.0, 1e-12);
         }
         for (int i = 0; i < 3; ++i) {
@@ -193,11 +197,12 @@ TEST(DeltaRobotTest, ClosureOnRandomReachablePoints) {
           ASSERT_NEAR((E - robot.actuator_point_B(i)).dot(robot.t(i)), 0.0, 1e-12);
           // Elbow-out: the elbow is farther out along e_i than the other root.
           const Eigen::Vector3d d = P - robot.actuator_point_B(i);
-          const double other = -std::atan2(d.z(), d.dot(robot.e(i))) +
-                               std::acos(std::clamp((d.squaredNorm() + g.upper_arm * g.upper_arm -
-                                                     g.lower_arm * g.lower_arm) /
-                                                        (2 * g.upper_arm * std::hypot(d.dot(robot.e(i)), d.z())),
-                                                    -1.0, 1.0));
+          const double other =
+              -std::atan2(d.z(), d.dot(robot.e(i))) +
+              std::acos(std::clamp(
+                  (d.squaredNorm() + g.upper_arm * g.upper_arm - g.lower_arm * g.lower_arm) /
+                      (2 * g.upper_arm * std::hypot(d.dot(robot.e(i)), d.z())),
+                  -1.0, 1.0));
           EXPECT_GE(E.dot(robot.e(i)), robot.Elbow_B(i, other).dot(robot.e(i)) - 1e-12);
         }
       }
@@ -207,8 +212,8 @@ TEST(DeltaRobotTest, ClosureOnRandomReachablePoints) {
 
 // Points on (and in) the rods of arm i at p: the spec's segments
 // E +- (w/2) t to P +- (w/2) t, each thickened by r (a capsule).
-std::vector<Eigen::Vector3d> RodSurfacePoints(const DeltaRobot& robot, int i, const Eigen::Vector3d& p,
-                                              std::mt19937_64& rng) {
+std::vector<Eigen::Vector3d> RodSurfacePoints(const DeltaRobot& robot, int i,
+                                              const Eigen::Vector3d& p, std::mt19937_64& rng) {
   const DeltaGeometry& g = robot.config().geometry;
   Eigen::Vector3d th;
   EXPECT_TRUE(robot.InverseKinematics(p, &th));
@@ -221,7 +226,8 @@ std::vector<Eigen::Vector3d> RodSurfacePoints(const DeltaRobot& robot, int i, co
     const Eigen::Vector3d offset = side * 0.5 * g.lower_arm_width * robot.t(i);
     for (int s = 0; s < 200; ++s) {
       const double along = s < 100 ? (s % 2) : u(rng);  // half of them on the end caps
-      const Eigen::Vector3d dir = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+      const Eigen::Vector3d dir =
+          Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
       const double rad = s % 3 == 0 ? g.rod_radius * u(rng) : g.rod_radius;
       out.push_back(E + offset + along * (P - E) + rad * dir);
     }
@@ -238,13 +244,16 @@ TEST(DeltaRobotTest, LowerArmBoxContainsBothRodsAndHasOrthonormalAxes) {
       std::uniform_real_distribution<double> u(0.0, 1.0);
       for (int s = 0; s < 300; ++s) {
         Eigen::Vector3d p;
-        for (int k = 0; k < 3; ++k) p[k] = rc.workspace.min[k] + (rc.workspace.max[k] - rc.workspace.min[k]) * u(rng);
+        for (int k = 0; k < 3; ++k)
+          p[k] = rc.workspace.min[k] + (rc.workspace.max[k] - rc.workspace.min[k]) * u(rng);
         BodySet bodies;
         ASSERT_TRUE(robot.Bodies_B(p, &bodies));
         ASSERT_EQ(bodies.count, 3 + static_cast<int>(rc.tools.size()));
         for (int i = 0; i < 3; ++i) {
           const Obb& box = bodies.body[i];
-          EXPECT_LT((box.axes.transpose() * box.axes - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-12);
+          EXPECT_LT(
+              (box.axes.transpose() * box.axes - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(),
+              1e-12);
           EXPECT_NEAR(box.axes.determinant(), 1.0, 1e-12);  // right-handed
           for (const Eigen::Vector3d& q : RodSurfacePoints(robot, i, p, rng)) {
             // 1e-12: the rod surface points are computed with rounding.
@@ -283,7 +292,8 @@ TEST(DeltaRobotTest, BoxIsTightAroundTheRods) {
         reach = reach.cwiseMax((box.axes.transpose() * (q - box.center)).cwiseAbs());
       }
     }
-    for (int j = 0; j < 3; ++j) EXPECT_GT(reach[j], box.half[j] - 1e-3) << "arm " << i << " axis " << j;
+    for (int j = 0; j < 3; ++j)
+      EXPECT_GT(reach[j], box.half[j] - 1e-3) << "arm " << i << " axis " << j;
   }
 }
 
@@ -301,9 +311,12 @@ TEST(DeltaRobotTest, MountMapsBodiesToTheWorld) {
   for (int k = 0; k < in_w.count; ++k) {
     // x_W = position + Rz(90 deg) x_B = position + (-y_B, x_B, z_B).
     const Eigen::Vector3d& c = in_b.body[k].center;
-    EXPECT_NEAR((in_w.body[k].center - Eigen::Vector3d(0.7 - c.y(), -0.2 + c.x(), 1.5 + c.z())).norm(), 0.0, 1e-12);
-    EXPECT_NEAR((in_w.body[k].axes.col(0) - Eigen::Vector3d(-in_b.body[k].axes(1, 0), in_b.body[k].axes(0, 0),
-                                                             in_b.body[k].axes(2, 0)))
+    EXPECT_NEAR(
+        (in_w.body[k].center - Eigen::Vector3d(0.7 - c.y(), -0.2 + c.x(), 1.5 + c.z())).norm(), 0.0,
+        1e-12);
+    EXPECT_NEAR((in_w.body[k].axes.col(0) - Eigen::Vector3d(-in_b.body[k].axes(1, 0),
+                                                            in_b.body[k].axes(0, 0),
+                                                            in_b.body[k].axes(2, 0)))
                     .norm(),
                 0.0, 1e-12);
     EXPECT_EQ(in_w.body[k].half, in_b.body[k].half);

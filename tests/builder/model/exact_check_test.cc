@@ -103,7 +103,8 @@ TEST(ExactCheckTest, PairAnswersMatchFclOnTheSameBoxes) {
     for (int s = 0; s < 20000; ++s) {
       std::vector<double> tcp;
       for (const RobotConfig& r : config.robots) {
-        for (int k = 0; k < 3; ++k) tcp.push_back(r.workspace.min[k] + (r.workspace.max[k] - r.workspace.min[k]) * u(rng));
+        for (int k = 0; k < 3; ++k)
+          tcp.push_back(r.workspace.min[k] + (r.workspace.max[k] - r.workspace.min[k]) * u(rng));
       }
       const ExactAnswer answer = checker.Check(tcp.data());
       ASSERT_TRUE(answer.kind == AnswerKind::kFree || answer.kind == AnswerKind::kCollision);
@@ -223,8 +224,8 @@ TEST(ExactCheckTest, AutoPairsKeepEveryPairThatCanMeetAndDropOnlyProvenOnes) {
     for (int b = 0; b < c.count; ++b) min_x_c = std::min(min_x_c, BoundsOf(c.body[b]).lo.x() - hi);
   }
   const double sampled = max_x_a - min_x_c;
-  std::printf("pair (a, c) dropped beyond mount distance %.4f m; sampled AABB contact at %.4f m\n", hi,
-              sampled);
+  std::printf("pair (a, c) dropped beyond mount distance %.4f m; sampled AABB contact at %.4f m\n",
+              hi, sampled);
   EXPECT_GE(hi, sampled);
   EXPECT_LT(hi - sampled, 0.04);  // measured: 2.2 cm
 }

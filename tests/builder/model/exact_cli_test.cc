@@ -41,8 +41,9 @@ struct CliRun {
 class ExactCliTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("ctab_exact_cli_" + std::to_string(getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("ctab_exact_cli_" + std::to_string(getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
     ASSERT_TRUE(fs::exists(kBinary)) << kBinary;
   }
@@ -125,7 +126,8 @@ std::vector<Case> ThreeRobotCases() {
   };
 }
 
-void ExpectAnswers(const std::string& config_name, const std::vector<Case>& cases, const CliRun& r) {
+void ExpectAnswers(const std::string& config_name, const std::vector<Case>& cases,
+                   const CliRun& r) {
   ASSERT_EQ(r.status, 0) << r.err;
   std::vector<std::string> expected;
   for (const Case& c : cases) {
@@ -137,15 +139,18 @@ void ExpectAnswers(const std::string& config_name, const std::vector<Case>& case
   std::vector<std::string> library;
   for (const Case& c : cases) {
     const ParsedLine p = ParseQueryLine(c.line, checker.robot_count());
-    if (p.kind == LineKind::kQuery) library.push_back(checker.Format(checker.Check(p.values.data())));
-    if (p.kind == LineKind::kInvalid) library.push_back(FormatAnswer(AnswerKind::kInvalid, {}, p.reason));
+    if (p.kind == LineKind::kQuery)
+      library.push_back(checker.Format(checker.Check(p.values.data())));
+    if (p.kind == LineKind::kInvalid)
+      library.push_back(FormatAnswer(AnswerKind::kInvalid, {}, p.reason));
   }
   EXPECT_EQ(Lines(r.out), library) << config_name;
 }
 
 TEST_F(ExactCliTest, AnswersEveryShippedConfigOnStdinAndFromAFile) {
   for (const std::string& name : testing::ShippedConfigNames()) {
-    const std::vector<Case> cases = name == "three_delta_line" ? ThreeRobotCases() : TwoRobotCases();
+    const std::vector<Case> cases =
+        name == "three_delta_line" ? ThreeRobotCases() : TwoRobotCases();
     std::string text;
     for (const Case& c : cases) text += c.line + "\n";
     const std::string config = testing::ConfigPath(name);
@@ -186,7 +191,8 @@ TEST_F(ExactCliTest, UsageErrorsAndHelp) {
   const CliRun help = Exact("--help");
   EXPECT_EQ(help.status, 0);
   EXPECT_NE(help.out.find("usage: ctab-build exact CONFIG [--input FILE]"), std::string::npos);
-  const CliRun unreadable = Exact(Quote(testing::ConfigPath("two_delta")) + " --input " + Quote((dir_ / "none").string()));
+  const CliRun unreadable = Exact(Quote(testing::ConfigPath("two_delta")) + " --input " +
+                                  Quote((dir_ / "none").string()));
   EXPECT_EQ(unreadable.status, 1);
 }
 

@@ -28,8 +28,8 @@ using testing::FclObbOverlap;
 
 struct Tally {
   int64_t pairs = 0, overlapping = 0;
-  int64_t collide_near = 0, collide_bad = 0;    // ours vs fcl::collide
-  int64_t obb_near = 0, obb_eps = 0, obb_bad = 0;  // ours vs fcl::OBB
+  int64_t collide_near = 0, collide_bad = 0;          // ours vs fcl::collide
+  int64_t obb_near = 0, obb_eps = 0, obb_bad = 0;     // ours vs fcl::OBB
   int64_t obb_formula_near = 0, obb_formula_bad = 0;  // our code at eps 1e-6 vs fcl::OBB
 
   void Add(const Tally& o) {
@@ -55,7 +55,9 @@ class SatVsFcl {
     const bool collide = fcl_.Collide(a, b);
     const bool fcl_obb = FclObbOverlap(a, b);
     // Touching within the band: fcl::collide flips between grown and shrunk.
-    auto near_touch = [&] { return fcl_.Collide(a, b, kTouchBand) != fcl_.Collide(a, b, -kTouchBand); };
+    auto near_touch = [&] {
+      return fcl_.Collide(a, b, kTouchBand) != fcl_.Collide(a, b, -kTouchBand);
+    };
     if (ours != collide || ours_sym != collide) {
       if (near_touch()) {
         ++t->collide_near;
@@ -88,12 +90,16 @@ class SatVsFcl {
   }
 
  private:
-  static void Report(const char* ref, const char* family, const Obb& a, const Obb& b, bool ours, bool theirs) {
+  static void Report(const char* ref, const char* family, const Obb& a, const Obb& b, bool ours,
+                     bool theirs) {
     Eigen::IOFormat f(17);
-    std::printf("DISAGREE with %s (%s): ours %d theirs %d\n A c %s h %s\n axes\n%s\n B c %s h %s\n axes\n%s\n", ref,
-                family, ours, theirs, ToString(a.center.transpose()).c_str(), ToString(a.half.transpose()).c_str(),
-                ToString(a.axes).c_str(), ToString(b.center.transpose()).c_str(), ToString(b.half.transpose()).c_str(),
-                ToString(b.axes).c_str());
+    std::printf(
+        "DISAGREE with %s (%s): ours %d theirs %d\n A c %s h %s\n axes\n%s\n B c %s h %s\n "
+        "axes\n%s\n",
+        ref, family, ours, theirs, ToString(a.center.transpose()).c_str(),
+        ToString(a.half.transpose()).c_str(), ToString(a.axes).c_str(),
+        ToString(b.center.transpose()).c_str(), ToString(b.half.transpose()).c_str(),
+        ToString(b.axes).c_str());
   }
   template <typename M>
   static std::string ToString(const M& m) {
@@ -145,32 +151,38 @@ std::vector<Family> Families() {
                  b->half = RandomHalf(rng);
                  PlaceNear(*a, b, rng);
                }});
-  f.push_back({"parallel axes (signed permutation)", 20000, [](std::mt19937_64& rng, Obb* a, Obb* b) {
-                 a->center.setZero();
-                 a->axes = RandomRotation(rng);
-                 a->half = RandomHalf(rng);
-                 Eigen::Matrix3d perm = Eigen::Matrix3d::Zero();
-                 int order[3] = {0, 1, 2};
-                 std::shuffle(order, order + 3, rng);
-                 for (int j = 0; j < 3; ++j) perm(order[j], j) = (rng() & 1) ? 1.0 : -1.0;
-                 if (perm.determinant() < 0) perm.col(0) *= -1.0;
-                 b->axes = a->axes * perm;
-                 b->half = RandomHalf(rng);
-                 PlaceNear(*a, b, rng);
-               }});
-  f.push_back({"near-parallel (rotation 1e-12..1e-2)", 20000, [](std::mt19937_64& rng, Obb* a, Obb* b) {
-                 std::uniform_real_distribution<double> e(-12.0, -2.0);
-                 a->center.setZero();
-                 a->axes = RandomRotation(rng);
-                 a->half = RandomHalf(rng);
-                 b->axes = Eigen::AngleAxisd(std::pow(10.0, e(rng)), RandomUnit(rng)).toRotationMatrix() * a->axes;
-                 b->half = RandomHalf(rng);
-                 PlaceNear(*a, b, rng);
-               }});
-  f.push_back({"touching faces, exact (dyadic, axis-aligned)", 20000, [](std::mt19937_64& rng, Obb* a, Obb* b) {
+  f.push_back(
+      {"parallel axes (signed permutation)", 20000, [](std::mt19937_64& rng, Obb* a, Obb* b) {
+         a->center.setZero();
+         a->axes = RandomRotation(rng);
+         a->half = RandomHalf(rng);
+         Eigen::Matrix3d perm = Eigen::Matrix3d::Zero();
+         int order[3] = {0, 1, 2};
+         std::shuffle(order, order + 3, rng);
+         for (int j = 0; j < 3; ++j) perm(order[j], j) = (rng() & 1) ? 1.0 : -1.0;
+         if (perm.determinant() < 0) perm.col(0) *= -1.0;
+         b->axes = a->axes * perm;
+         b->half = RandomHalf(rng);
+         PlaceNear(*a, b, rng);
+       }});
+  f.push_back(
+      {"near-parallel (rotation 1e-12..1e-2)", 20000, [](std::mt19937_64& rng, Obb* a, Obb* b) {
+         std::uniform_real_distribution<double> e(-12.0, -2.0);
+         a->center.setZero();
+         a->axes = RandomRotation(rng);
+         a->half = RandomHalf(rng);
+         b->axes = Eigen::AngleAxisd(std::pow(10.0, e(rng)), RandomUnit(rng)).toRotationMatrix() *
+                   a->axes;
+         b->half = RandomHalf(rng);
+         PlaceNear(*a, b, rng);
+       }});
+  f.push_back({"touching faces, exact (dyadic, axis-aligned)", 20000,
+               [](std::mt19937_64& rng, Obb* a, Obb* b) {
                  // Multiples of 1/64: every sum below is exact, so the boxes
                  // touch exactly (or miss/overlap by exactly 1/64).
-                 auto dy = [&](int lo, int hi) { return (lo + static_cast<int>(rng() % (hi - lo + 1))) / 64.0; };
+                 auto dy = [&](int lo, int hi) {
+                   return (lo + static_cast<int>(rng() % (hi - lo + 1))) / 64.0;
+                 };
                  a->axes.setIdentity();
                  b->axes.setIdentity();
                  a->half = Eigen::Vector3d(dy(1, 64), dy(1, 64), dy(1, 64));
@@ -181,7 +193,8 @@ std::vector<Family> Families() {
                  const double shift = dy(-1, 1);  // -1/64, 0, +1/64
                  b->center = a->center;
                  for (int k = 0; k < 3; ++k) {
-                   if (k != axis) b->center[k] += dy(-32, 32) * 0.5;  // faces overlap sideways (or not)
+                   if (k != axis)
+                     b->center[k] += dy(-32, 32) * 0.5;  // faces overlap sideways (or not)
                  }
                  b->center[axis] += sign * (a->half[axis] + b->half[axis] + shift);
                }});
@@ -199,24 +212,26 @@ std::vector<Family> Families() {
                  local[axis] = a->half[axis] + b->half[axis] + gaps[rng() % 7];
                  b->center = a->center + a->axes * local;
                }});
-  f.push_back({"shared edge (B hinged on an edge of A)", 20000, [](std::mt19937_64& rng, Obb* a, Obb* b) {
-                 std::uniform_real_distribution<double> u(0.0, 1.0);
-                 const double gaps[] = {0.0, 1e-6, -1e-6, 1e-3, -1e-3};
-                 const Eigen::Matrix3d frame = RandomRotation(rng);
-                 a->half = RandomHalf(rng);
-                 b->half = RandomHalf(rng);
-                 a->center = Eigen::Vector3d::Zero();
-                 a->axes = frame;
-                 // B rotated about x by phi in [0, 90] degrees, its (-y, -z)
-                 // x-edge on A's (+y, +z) x-edge: they share the edge line.
-                 const double phi = 0.5 * std::numbers::pi * u(rng);
-                 const Eigen::Matrix3d R = Eigen::AngleAxisd(phi, Eigen::Vector3d::UnitX()).toRotationMatrix();
-                 b->axes = frame * R;
-                 const Eigen::Vector3d edge_a(u(rng) - 0.5, a->half.y(), a->half.z());
-                 const Eigen::Vector3d edge_b_local(0.0, -b->half.y(), -b->half.z());
-                 const Eigen::Vector3d bisector = Eigen::Vector3d(0, 1, 1).normalized();
-                 b->center = frame * (edge_a - R * edge_b_local + gaps[rng() % 5] * bisector);
-               }});
+  f.push_back(
+      {"shared edge (B hinged on an edge of A)", 20000, [](std::mt19937_64& rng, Obb* a, Obb* b) {
+         std::uniform_real_distribution<double> u(0.0, 1.0);
+         const double gaps[] = {0.0, 1e-6, -1e-6, 1e-3, -1e-3};
+         const Eigen::Matrix3d frame = RandomRotation(rng);
+         a->half = RandomHalf(rng);
+         b->half = RandomHalf(rng);
+         a->center = Eigen::Vector3d::Zero();
+         a->axes = frame;
+         // B rotated about x by phi in [0, 90] degrees, its (-y, -z)
+         // x-edge on A's (+y, +z) x-edge: they share the edge line.
+         const double phi = 0.5 * std::numbers::pi * u(rng);
+         const Eigen::Matrix3d R =
+             Eigen::AngleAxisd(phi, Eigen::Vector3d::UnitX()).toRotationMatrix();
+         b->axes = frame * R;
+         const Eigen::Vector3d edge_a(u(rng) - 0.5, a->half.y(), a->half.z());
+         const Eigen::Vector3d edge_b_local(0.0, -b->half.y(), -b->half.z());
+         const Eigen::Vector3d bisector = Eigen::Vector3d(0, 1, 1).normalized();
+         b->center = frame * (edge_a - R * edge_b_local + gaps[rng() % 5] * bisector);
+       }});
   f.push_back({"identical boxes", 5000, [](std::mt19937_64& rng, Obb* a, Obb* b) {
                  std::normal_distribution<double> n;
                  a->center = Eigen::Vector3d(n(rng), n(rng), n(rng));
@@ -232,7 +247,8 @@ std::vector<Family> Families() {
                  b->axes = RandomRotation(rng);
                  b->half = a->half.minCoeff() * Eigen::Vector3d(s(rng), s(rng), s(rng));
                  const double room = a->half.minCoeff() - b->half.norm();
-                 b->center = a->axes * Eigen::Vector3d(u(rng), u(rng), u(rng)) * (room / std::sqrt(3.0));
+                 b->center =
+                     a->axes * Eigen::Vector3d(u(rng), u(rng), u(rng)) * (room / std::sqrt(3.0));
                  if (rng() & 1) std::swap(*a, *b);
                }});
   f.push_back({"thin boxes (0 or 1e-9 extents)", 40000, [](std::mt19937_64& rng, Obb* a, Obb* b) {
@@ -255,8 +271,8 @@ std::vector<Family> Families() {
 TEST(SatVsFclTest, MillionRandomPairsAndDegenerateFamilies) {
   SatVsFcl check;
   Tally total;
-  std::printf("%-46s %8s %8s %6s %6s %6s %6s %6s %6s\n", "family", "pairs", "overlap", "c_near", "c_bad",
-              "o_near", "o_eps", "o_bad", "f_bad");
+  std::printf("%-46s %8s %8s %6s %6s %6s %6s %6s %6s\n", "family", "pairs", "overlap", "c_near",
+              "c_bad", "o_near", "o_eps", "o_bad", "f_bad");
   uint64_t seed = 1;
   for (const Family& family : Families()) {
     std::mt19937_64 rng(seed++);
@@ -272,7 +288,8 @@ TEST(SatVsFclTest, MillionRandomPairsAndDegenerateFamilies) {
                 static_cast<long long>(t.obb_near), static_cast<long long>(t.obb_eps),
                 static_cast<long long>(t.obb_bad), static_cast<long long>(t.obb_formula_bad));
     // Every family exercises both answers (except the ones that cannot).
-    if (std::string(family.name) != "identical boxes" && std::string(family.name) != "one inside the other") {
+    if (std::string(family.name) != "identical boxes" &&
+        std::string(family.name) != "one inside the other") {
       EXPECT_GT(t.overlapping, 0) << family.name;
       EXPECT_LT(t.overlapping, t.pairs) << family.name;
     } else {
@@ -280,9 +297,10 @@ TEST(SatVsFclTest, MillionRandomPairsAndDegenerateFamilies) {
     }
     total.Add(t);
   }
-  std::printf("c_near/o_near: disagreements within %.0e of touching (allowed); o_eps: fcl::OBB's 1e-6\n"
-              "epsilon over-reporting a gap fcl::collide confirms; *_bad: anything else (must be 0).\n",
-              kTouchBand);
+  std::printf(
+      "c_near/o_near: disagreements within %.0e of touching (allowed); o_eps: fcl::OBB's 1e-6\n"
+      "epsilon over-reporting a gap fcl::collide confirms; *_bad: anything else (must be 0).\n",
+      kTouchBand);
   EXPECT_GE(total.pairs, 1000000);
   EXPECT_EQ(total.collide_bad, 0);
   EXPECT_EQ(total.obb_bad, 0);
@@ -310,7 +328,8 @@ TEST(SatTest, EdgeAxisSeparatesWhatFaceAxesCannot) {
   a.axes = Eigen::AngleAxisd(std::numbers::pi / 4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   b.axes = Eigen::AngleAxisd(std::numbers::pi / 4, Eigen::Vector3d::UnitX()).toRotationMatrix();
   a.half = b.half = Eigen::Vector3d(0.5, 0.5, 0.5);
-  const double reach = std::sqrt(0.5);  // each box's edge is sqrt(0.5) from its centre along the diagonal
+  const double reach =
+      std::sqrt(0.5);  // each box's edge is sqrt(0.5) from its centre along the diagonal
   for (double gap : {1e-3, 1e-6}) {
     b.center = (reach + reach + gap) * Eigen::Vector3d(0, 1, 0);
     FclBoxes fcl;
@@ -332,7 +351,8 @@ TEST(SatTest, CollinearNeedlesOverlap) {
   // Two zero-width boxes on the same line, overlapping: the edge-axis noise
   // must not separate them (the |T| term of our epsilon handles this).
   Obb a, b;
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.9, Eigen::Vector3d(1, -2, 0.5).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.9, Eigen::Vector3d(1, -2, 0.5).normalized()).toRotationMatrix();
   a.axes = b.axes = R;
   a.half = b.half = Eigen::Vector3d(1.0, 0.0, 0.0);
   a.center = Eigen::Vector3d(0.3, 0.1, -0.2);

@@ -43,7 +43,8 @@ class SweptBodiesTest : public ::testing::Test {
     Cell c;
     c.config = config >= 0 ? config : static_cast<int>(rng() % configs_.size());
     c.robot = static_cast<int>(rng() % configs_[c.config].robots.size());
-    for (int k = 0; k < 3; ++k) c.index[k] = static_cast<uint32_t>(rng() % configs_[c.config].grid[k]);
+    for (int k = 0; k < 3; ++k)
+      c.index[k] = static_cast<uint32_t>(rng() % configs_[c.config].grid[k]);
     return c;
   }
 
@@ -169,7 +170,8 @@ TEST_F(SweptBodiesTest, SweptBoundsHoldEveryExactCorner) {
       for (int b = 0; b < exact.count; ++b) {
         for (const Eigen::Vector3d& corner : exact.body[b].Corners()) {
           ++corners;
-          if ((corner.array() < bounds[b].lo.array()).any() || (corner.array() > bounds[b].hi.array()).any()) {
+          if ((corner.array() < bounds[b].lo.array()).any() ||
+              (corner.array() > bounds[b].hi.array()).any()) {
             ++violations;
           }
         }
@@ -201,12 +203,14 @@ TEST(SweptBodiesBoundaryTest, ContainmentHoldsNearTheReachabilityBoundary) {
     options.subdivisions = k;
     for (uint32_t cz = 0; cz < grid[2]; ++cz) {
       for (int c = 0; c < 20; ++c) {
-        const std::array<uint32_t, 3> cell = {static_cast<uint32_t>(rng() % 8), static_cast<uint32_t>(rng() % 8), cz};
+        const std::array<uint32_t, 3> cell = {static_cast<uint32_t>(rng() % 8),
+                                              static_cast<uint32_t>(rng() % 8), cz};
         const TcpBox box = GridCellBox(r, grid, cell);
         SweptBodies(robot, box, options, &swept);
         for (int s = 0; s < 300; ++s) {
           Eigen::Vector3d p;
-          for (int d = 0; d < 3; ++d) p[d] = box.lo[d] + kCellPad + (box.hi[d] - box.lo[d] - 2 * kCellPad) * u(rng);
+          for (int d = 0; d < 3; ++d)
+            p[d] = box.lo[d] + kCellPad + (box.hi[d] - box.lo[d] - 2 * kCellPad) * u(rng);
           if (!robot.Bodies(p, &exact)) continue;
           ++reachable;
           for (int b = 0; b < exact.count; ++b) {
@@ -227,8 +231,8 @@ TEST_F(SweptBodiesTest, NegativeControlShrunkBoxesAreCaught) {
   // containment test above is able to fail, and the boxes are tight to
   // better than a millimetre somewhere.
   const Containment r = CheckContainment(200, 200, SweptOptions{}, -1e-3, 7);
-  std::printf("shrunk by 1 mm: %lld of %lld corners outside\n", static_cast<long long>(r.violations),
-              static_cast<long long>(r.corners));
+  std::printf("shrunk by 1 mm: %lld of %lld corners outside\n",
+              static_cast<long long>(r.violations), static_cast<long long>(r.corners));
   EXPECT_GT(r.violations, 0);
 }
 
@@ -268,7 +272,8 @@ TEST_F(SweptBodiesTest, SweptBodiesOverlapWheneverExactBodiesOverlap) {
         SweptBodies(RobotOf(cb), BoxOf(cb), SweptOptions{}, &sb);
         bool overlap = false;
         for (int i = 0; i < sa.count && !overlap; ++i) {
-          for (int j = 0; j < sb.count && !overlap; ++j) overlap = ObbOverlap(sa.body[i], sb.body[j]);
+          for (int j = 0; j < sb.count && !overlap; ++j)
+            overlap = ObbOverlap(sa.body[i], sb.body[j]);
         }
         EXPECT_TRUE(overlap) << config.cell << " pair " << k;
         // More point pairs of the same cells: any exact collision among
@@ -302,8 +307,8 @@ TEST_F(SweptBodiesTest, ToolBoxIsTheToolGrownByTheHalfCell) {
   const Obb& s = swept.body[3];
   for (int k = 0; k < 3; ++k) {
     EXPECT_NEAR(s.half[k], tool.half_extents[k] + 0.5 * (box.hi[k] - box.lo[k]), 2 * kCellPad);
-    EXPECT_NEAR(s.center[k] - robot.X_WB().translation()[k], 0.5 * (box.lo[k] + box.hi[k]) + tool.center[k],
-                1e-12);
+    EXPECT_NEAR(s.center[k] - robot.X_WB().translation()[k],
+                0.5 * (box.lo[k] + box.hi[k]) + tool.center[k], 1e-12);
   }
 }
 
@@ -363,7 +368,8 @@ TEST_F(SweptBodiesTest, VolumeRatioSweptOverExact) {
         for (int s = 0; s < kS * kS * kS; ++s) {
           const Eigen::Vector3d f(s % kS, (s / kS) % kS, s / (kS * kS));
           BodySet at;
-          if (!RobotOf(cell).Bodies(box.lo + (box.hi - box.lo).cwiseProduct(f / (kS - 1)), &at)) continue;
+          if (!RobotOf(cell).Bodies(box.lo + (box.hi - box.lo).cwiseProduct(f / (kS - 1)), &at))
+            continue;
           for (int b = 0; b < 3; ++b) {
             for (const Eigen::Vector3d& corner : at.body[b].Corners()) {
               const Eigen::Vector3d local = swept.body[b].axes.transpose() * corner;
