@@ -31,6 +31,16 @@ inline constexpr double kCellPad = 1e-9;
 struct SweptOptions {
   // The cell box is cut into subdivisions^3 sub-boxes; each gets a rigorous
   // bound and the result is their union. More is tighter and slower.
+  // Measured (swept_bodies_test VolumeRatioSweptOverExact: mean over lower
+  // arms of vol(swept) / vol(exact box at the cell centre); "floor" is the
+  // same for the smallest box with the same axes holding the exact boxes at
+  // 9^3 points of the cell, which no valid box with those axes can beat):
+  //   k              1      2      4      8     floor
+  //   two_delta     6.17   5.95   5.87   5.83   5.79
+  //   two_delta_fine 3.08  3.02   2.99   2.98   2.97
+  // Cost per cell (exact_bench BM_SweptBodiesPerCell, CPU): 1.5, 9, 73,
+  // 555 us. k = 4 is within 1.5% of the floor and takes ~2.4 s per robot
+  // for a 32^3 grid.
   int subdivisions = 4;
 };
 
