@@ -127,14 +127,22 @@ CullingPyramid::CullingPyramid(const PairSpace& space, int side, const RobotCell
 }
 
 bool BlocksMayCollide(const CullingPyramid& a, int level_a, uint64_t block_a,
-                      const CullingPyramid& b, int level_b, uint64_t block_b) {
+                      const CullingPyramid& b, int level_b, uint64_t block_b, int* hint) {
   const Obb* oa = a.obbs(level_a, block_a);
   const Obb* ob = b.obbs(level_b, block_b);
   const Aabb* aa = a.aabbs(level_a, block_a);
   const Aabb* ab = b.aabbs(level_b, block_b);
+  const int nb = b.body_count();
+  if (hint != nullptr && *hint >= 0) {
+    const int i = *hint / nb, j = *hint % nb;
+    if (aa[i].Overlaps(ab[j]) && ObbOverlap(oa[i], ob[j])) return true;
+  }
   for (int i = 0; i < a.body_count(); ++i) {
-    for (int j = 0; j < b.body_count(); ++j) {
-      if (aa[i].Overlaps(ab[j]) && ObbOverlap(oa[i], ob[j])) return true;
+    for (int j = 0; j < nb; ++j) {
+      if (aa[i].Overlaps(ab[j]) && ObbOverlap(oa[i], ob[j])) {
+        if (hint != nullptr) *hint = i * nb + j;
+        return true;
+      }
     }
   }
   return false;

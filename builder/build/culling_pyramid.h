@@ -61,8 +61,11 @@ class CullingPyramid {
 };
 
 // True if some body pair's block boxes overlap (the node may collide).
+// `hint` (optional, per thread, initially -1): the body pair found
+// overlapping last, tried first; it changes the cost, never the answer.
 bool BlocksMayCollide(const CullingPyramid& a, int level_a, uint64_t block_a,
-                      const CullingPyramid& b, int level_b, uint64_t block_b);
+                      const CullingPyramid& b, int level_b, uint64_t block_b,
+                      int* hint = nullptr);
 
 }  // namespace ctab
 

@@ -81,9 +81,10 @@ void PairSampler::CellPayload(const uint32_t* key_index, uint64_t* words) const 
 
 // ---- The 6D recursion ------------------------------------------------------
 
-bool PairSampler::Overlaps6(int level, const uint32_t* idx) const {
+bool PairSampler::Overlaps6(int level, const uint32_t* idx, int* hint) const {
   return BlocksMayCollide(pyramid6_[0], level, pyramid6_[0].Block(level, {idx[0], idx[1], idx[2]}),
-                          pyramid6_[1], level, pyramid6_[1].Block(level, {idx[3], idx[4], idx[5]}));
+                          pyramid6_[1], level, pyramid6_[1].Block(level, {idx[3], idx[4], idx[5]}),
+                          hint);
 }
 
 PairSampler::Range PairSampler::SideRange6(int side, int level, const uint32_t* idx) const {
@@ -98,26 +99,35 @@ PairSampler::Range PairSampler::SideRange6(int side, int level, const uint32_t* 
 bool PairSampler::NodeFull6(int level, const uint32_t* idx) const {
   const Range ra = SideRange6(0, level, idx);
   const Range rb = SideRange6(1, level, idx);
-  const uint64_t mid_a = a_.Index(ra.lo[0] + ra.len[0] / 2, ra.lo[1] + ra.len[1] / 2,
-                                  ra.lo[2] + ra.len[2] / 2);
-  const uint64_t mid_b = b_.Index(rb.lo[0] + rb.len[0] / 2, rb.lo[1] + rb.len[1] / 2,
-                                  rb.lo[2] + rb.len[2] / 2);
+  auto cell = [](const RobotCells& cells, const Range& r, bool high) {
+    return cells.Index(r.lo[0] + (high ? r.len[0] - 1 : 0), r.lo[1] + (high ? r.len[1] - 1 : 0),
+                       r.lo[2] + (high ? r.len[2] - 1 : 0));
+  };
+  const uint64_t a_lo = cell(a_, ra, false), a_hi = cell(a_, ra, true);
+  const uint64_t b_lo = cell(b_, rb, false), b_hi = cell(b_, rb, true);
   for (int i = 0; i < a_.body_count(); ++i) {
-    const Obb& bi = a_.body(mid_a, i);
+    const Obb& ai0 = a_.body(a_lo, i);
+    const Obb& ai1 = a_.body(a_hi, i);
     for (int j = 0; j < b_.body_count(); ++j) {
-      const Obb& bj = b_.body(mid_b, j);
-      if (!a_.body_aabbs(mid_a)[i].Overlaps(b_.body_aabbs(mid_b)[j])) continue;
-      // Alternating projections onto the two middle-cell bodies shrunk to
-      // a core (0.6 of each half extent): a point deep in both is likely
-      // inside the bodies of the node's other cells too. Verified below, so
-      // the heuristic only decides speed, never the answer. (Measured on
-      // two_delta at 16 per axis: a second, shallower core found 10 % more
-      // full nodes at twice the cost.)
-      constexpr double kCore = 0.6;
-      constexpr int kIterations = 6;
-      Eigen::Vector3d p = 0.5 * (bi.center + bj.center);
-      for (int it = 0; it < kIterations; ++it) p = ClampInto(bj, kCore, ClampInto(bi, kCore, p));
-      if (bi.Contains(p, -kWitnessMargin) && bj.Contains(p, -kWitnessMargin) &&
+      const Obb& bj0 = b_.body(b_lo, j);
+      const Obb& bj1 = b_.body(b_hi, j);
+      if (!a_.body_aabbs(a_lo)[i].Overlaps(b_.body_aabbs(b_lo)[j]) ||
+          !a_.body_aabbs(a_hi)[i].Overlaps(b_.body_aabbs(b_hi)[j])) {
+        continue;
+      }
+      // Cyclic projections onto the bodies of the two extreme cells of each
+      // robot's block, shrunk slightly (kCore) for depth: bodies move nearly
+      // linearly across a block, so a point common to the extremes usually
+      // lies in every cell's body between them. Verified below on every
+      // cell, so the heuristic only decides speed, never the answer.
+      constexpr double kCore = 0.9;
+      constexpr int kIterations = 8;
+      Eigen::Vector3d p = 0.25 * (ai0.center + ai1.center + bj0.center + bj1.center);
+      for (int it = 0; it < kIterations; ++it) {
+        p = ClampInto(bj1, kCore, ClampInto(ai1, kCore, ClampInto(bj0, kCore, ClampInto(ai0, kCore, p))));
+      }
+      if (ai0.Contains(p, -kWitnessMargin) && bj0.Contains(p, -kWitnessMargin) &&
+          ai1.Contains(p, -kWitnessMargin) && bj1.Contains(p, -kWitnessMargin) &&
           InAllCells(a_, ra.lo, ra.len, i, p) && InAllCells(b_, rb.lo, rb.len, j, p)) {
         return true;
       }
@@ -134,7 +144,7 @@ PairSampler::Visit PairSampler::Visit6(int level, uint64_t code, const uint32_t*
                                       b_.Index(idx[3], idx[4], idx[5]), hint);
     return {true, hit ? out->dict.Intern(&kOne) : kEmptyPayload};
   }
-  if (!Overlaps6(level, idx)) return {true, kEmptyPayload};
+  if (!Overlaps6(level, idx, &hint[1])) return {true, kEmptyPayload};
   if (NodeFull6(level, idx)) return {true, out->dict.Intern(&kOne)};
 
   const MortonSpace& key = space6_.key;
@@ -163,9 +173,9 @@ PairSampler::Visit PairSampler::Visit6(int level, uint64_t code, const uint32_t*
       if (seen_block[side][i] == block) return seen_ok[side][i];
     }
     const bool ok = side == 0 ? BlocksMayCollide(pyramid6_[0], child_level, block, pyramid6_[1],
-                                                 level, parent_block[1])
+                                                 level, parent_block[1], &hint[1])
                               : BlocksMayCollide(pyramid6_[0], level, parent_block[0],
-                                                 pyramid6_[1], child_level, block);
+                                                 pyramid6_[1], child_level, block, &hint[1]);
     if (seen_count[side] < kMaxChildBlocks) {
       seen_block[side][seen_count[side]] = block;
       seen_ok[side][seen_count[side]++] = ok;
@@ -246,9 +256,9 @@ PairSampler::Visit PairSampler::VisitRaster(int level, uint64_t code, uint64_t b
 }
 
 void PairSampler::SampleNode(uint64_t code, int level, NodeList* out) const {
-  int hint = -1;
+  int hint[2] = {-1, -1};
   if (space_.split_count == 0) {
-    Sample6(code, level, out, &hint);
+    Sample6(code, level, out, hint);
     return;
   }
   // The block's 6D box: key axes as the key node, split axes in full. It
@@ -280,7 +290,7 @@ void PairSampler::SampleNode(uint64_t code, int level, NodeList* out) const {
       cells6.codes.clear();
       cells6.levels.clear();
       cells6.ids.clear();
-      Sample6(space6_.key.Encode(corner), level, &cells6, &hint);
+      Sample6(space6_.key.Encode(corner), level, &cells6, hint);
       // Rasterise: every cell of every colliding 6D node sets its bit.
       for (size_t k = 0; k < cells6.size(); ++k) {
         uint32_t c6[6];
