@@ -152,16 +152,11 @@ PairList SparseCandidates(const SliceSet& s, uint32_t t) {
     cs_di_spfree(c);
   }
   // Pairs that share no cell are absent from S * S^T; they qualify iff
-  // |A| + |B| <= t, so both are "small" (popcount <= t): check those directly.
-  std::vector<uint32_t> small;
-  for (uint32_t q = 0; q < n && pc[order[q]] <= t; ++q) small.push_back(order[q]);
-  for (size_t x = 0; x < small.size(); ++x) {
-    for (size_t y = x + 1; y < small.size(); ++y) {
-      const uint32_t i = small[x], j = small[y];
-      if (pc[i] + pc[j] > t) break;  // small is sorted by popcount
-      if (XorCount(&s.words[size_t{i} * w], &s.words[size_t{j} * w], w) <= t) {
-        out.emplace_back(std::min(i, j), std::max(i, j));
-      }
+  // |A| + |B| <= t. Any pair with |A| + |B| <= t qualifies whatever its
+  // overlap (|A xor B| <= |A| + |B|), so emit those without looking at bits.
+  for (uint32_t x = 0; x < n && pc[order[x]] <= t; ++x) {
+    for (uint32_t y = x + 1; y < n && pc[order[x]] + pc[order[y]] <= t; ++y) {
+      out.emplace_back(std::min(order[x], order[y]), std::max(order[x], order[y]));
     }
   }
   SortUnique(&out);

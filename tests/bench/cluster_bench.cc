@@ -50,12 +50,38 @@ void Save(const std::string& path, const SliceSet& s) {
   f.write(reinterpret_cast<const char*>(s.uses.data()), static_cast<std::streamsize>(8 * n));
 }
 
-// split 0: zz', 1: yy'.
+// Large, sparsely filled slices (256 x 256 cells, blobs of ~20-80 cells,
+// near-copies): where the sparse product should win (W = 1024 words).
+SliceSet SyntheticSparse() {
+  SliceSet s;
+  s.rows = s.cols = 256;
+  const uint32_t w = s.words_per_slice();
+  uint64_t state = 12345;
+  auto rnd = [&]() { state = state * 6364136223846793005ull + 1442695040888963407ull; return state >> 33; };
+  for (uint32_t b = 0; b < 1000; ++b) {
+    std::vector<uint64_t> v(w, 0);
+    const uint32_t r0 = rnd() % 250, c0 = rnd() % 250, h = 3 + rnd() % 5, l = 3 + rnd() % 8;
+    for (uint32_t r = r0; r < std::min(256u, r0 + h); ++r) {
+      for (uint32_t c = c0; c < std::min(256u, c0 + l); ++c) v[(r * 256 + c) / 64] |= 1ull << ((r * 256 + c) % 64);
+    }
+    for (int k = 0; k < 5; ++k) {
+      std::vector<uint64_t> m = v;
+      const uint32_t bit = ((r0 + rnd() % h) * 256 + c0 + rnd() % (l + 1)) % (256 * 256);
+      m[bit / 64] ^= 1ull << (bit % 64);
+      s.words.insert(s.words.end(), m.begin(), m.end());
+      s.uses.push_back(1);
+    }
+  }
+  return s;  // near-copies may repeat; harmless for timing
+}
+
+// split 0: zz', 1: yy', 2: synthetic sparse.
 const SliceSet& Slices(int split) {
   static std::map<int, SliceSet> cache;
   auto it = cache.find(split);
   if (it != cache.end()) return it->second;
   SliceSet& s = cache[split];
+  if (split == 2) return s = SyntheticSparse();
   Result<CellConfig> config = LoadCellConfig(ConfigPath());
   if (!config.ok()) {
     std::fprintf(stderr, "cluster_bench: %s\n", config.status().ToString().c_str());
@@ -107,12 +133,12 @@ void BM_Candidates(benchmark::State& state, ClusterMethod method) {
 void BM_CandidatesSparse(benchmark::State& state) { BM_Candidates(state, ClusterMethod::kSparse); }
 void BM_CandidatesAllPairs(benchmark::State& state) { BM_Candidates(state, ClusterMethod::kAllPairs); }
 
-void BM_Cluster(benchmark::State& state) {
+void BM_Cluster(benchmark::State& state, ClusterMethod method) {
   const SliceSet& s = Slices(static_cast<int>(state.range(0)));
   const uint32_t t = static_cast<uint32_t>(state.range(1));
   SliceClustering c;
   for (auto _ : state) {
-    c = ClusterSlices(s, t, ClusterMethod::kAuto);
+    c = ClusterSlices(s, t, method);
     benchmark::DoNotOptimize(c.words.data());
   }
   Label(state, s);
@@ -121,16 +147,26 @@ void BM_Cluster(benchmark::State& state) {
   state.counters["sparse"] = c.method_used == ClusterMethod::kSparse;
 }
 
+void BM_ClusterAuto(benchmark::State& state) { BM_Cluster(state, ClusterMethod::kAuto); }
+void BM_ClusterSparse(benchmark::State& state) { BM_Cluster(state, ClusterMethod::kSparse); }
+void BM_ClusterAllPairs(benchmark::State& state) { BM_Cluster(state, ClusterMethod::kAllPairs); }
+
+// Set 2 (synthetic, 65536-cell slices) only up to t = 25: beyond, almost
+// every pair of its small slices is a candidate and the run takes minutes.
 void Args(benchmark::internal::Benchmark* b) {
-  for (int split : {0, 1}) {
-    for (int t : {5, 10, 25, 50, 150}) b->Args({split, t});
+  for (int split : {0, 1, 2}) {
+    for (int t : {5, 10, 25, 50, 150}) {
+      if (split < 2 || t <= 25) b->Args({split, t});
+    }
   }
   b->Unit(benchmark::kMillisecond);
 }
 
 BENCHMARK(BM_CandidatesSparse)->Apply(Args);
 BENCHMARK(BM_CandidatesAllPairs)->Apply(Args);
-BENCHMARK(BM_Cluster)->Apply(Args);
+BENCHMARK(BM_ClusterAuto)->Apply(Args);
+BENCHMARK(BM_ClusterSparse)->Apply(Args);
+BENCHMARK(BM_ClusterAllPairs)->Apply(Args);
 
 }  // namespace
 }  // namespace ctab
