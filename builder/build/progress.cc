@@ -140,7 +140,13 @@ std::string ConsoleProgress::Format(bool final_line) const {
                   Human(static_cast<double>(done)).c_str(), rates.c_str());
     return buf;
   }
-  const double eta = rate > 0 && total > 0 ? static_cast<double>(total - done) / rate : NAN;
+  if (total == 0) {
+    // No total yet: the build is still planning its work.
+    std::snprintf(buf, sizeof buf, "%s%s preparing, elapsed %s", terminal_ ? "" : "ctab-build: ",
+                  options_.label.c_str(), Duration(elapsed).c_str());
+    return buf;
+  }
+  const double eta = rate > 0 ? static_cast<double>(total - done) / rate : NAN;
   if (terminal_) {
     const int filled = static_cast<int>(frac * kBarWidth);
     std::string bar(static_cast<size_t>(filled), '#');

@@ -1,0 +1,98 @@
+// Worker death during `ctab-build build --processes P` (issue 3, item 3):
+// a killed worker's shard is recomputed and the table keeps its bytes; a
+// shard whose worker always dies fails the build with a clear error, no
+// table and no leftover work directory. Deaths are injected with the shard
+// command's test hook CTAB_TEST_KILL_SHARD=K[:N] (SIGKILL on attempts 1..N).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "tests/integration/build_test_util.h"
+
+namespace ctab::testing {
+namespace {
+
+constexpr int kGrid = 8;
+
+class BuildFault : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    config_ = dir_.File("cell.yaml");
+    WriteTwoDeltaConfig(config_, kGrid);
+    tmp_ = dir_.File("tmp");
+    std::filesystem::create_directory(tmp_);
+    const RunResult r = RunCtabBuild(
+        {"build", config_, "-o", dir_.File("ref.ctab"), "--threads", "1", "--quiet"}, dir_.path());
+    ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
+    reference_ = ReadFileOrDie(dir_.File("ref.ctab"));
+  }
+
+  RunResult BuildWithKills(const std::string& hook, const std::string& out) {
+    // TMPDIR points at a directory of ours so the test can see that the
+    // build's work directory is removed.
+    return RunCtabBuild({"build", config_, "-o", out, "--processes", "2", "--threads", "1",
+                         "--shards", "4", "--quiet"},
+                        dir_.path(), {"CTAB_TEST_KILL_SHARD=" + hook, "TMPDIR=" + tmp_});
+  }
+
+  static int Count(const std::string& haystack, const std::string& needle) {
+    int n = 0;
+    for (size_t at = haystack.find(needle); at != std::string::npos;
+         at = haystack.find(needle, at + 1)) {
+      ++n;
+    }
+    return n;
+  }
+
+  TempDir dir_;
+  std::string config_, tmp_, reference_;
+};
+
+struct KillCase {
+  const char* name;
+  const char* hook;
+  int deaths;  // recomputations expected in the messages
+};
+
+TEST_F(BuildFault, KilledWorkersAreRecomputedAndTheTableIsIdentical) {
+  const KillCase kCases[] = {
+      {"first_shard_once", "0", 1},
+      {"middle_shard_twice", "2:2", 2},
+      {"last_shard_once", "3:1", 1},
+  };
+  for (const KillCase& c : kCases) {
+    SCOPED_TRACE(c.name);
+    const std::string out = dir_.File(std::string(c.name) + ".ctab");
+    const RunResult r = BuildWithKills(c.hook, out);
+    ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
+    EXPECT_EQ(Count(r.err, "killed by signal 9"), c.deaths) << r.err;
+    EXPECT_EQ(Count(r.err, "recomputing it"), c.deaths) << r.err;
+    EXPECT_TRUE(ReadFileOrDie(out) == reference_) << "table differs after recomputed shards";
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(tmp_)) << "work directory left behind";
+}
+
+TEST_F(BuildFault, AWorkerThatAlwaysDiesFailsTheBuildClearly) {
+  const std::string out = dir_.File("never.ctab");
+  const RunResult r = BuildWithKills("1:1000", out);
+  EXPECT_TRUE(r.exited && r.exit_code == 1) << Describe(r);
+  EXPECT_NE(r.err.find("shard 1/4 failed 3 times, giving up"), std::string::npos) << r.err;
+  // Each attempt is listed with what happened to it.
+  EXPECT_NE(r.err.find("attempt 3: worker pid"), std::string::npos) << r.err;
+  EXPECT_FALSE(FileExists(out));
+  EXPECT_TRUE(std::filesystem::is_empty(tmp_)) << "work directory left behind";
+}
+
+TEST_F(BuildFault, TheHookIsInertForOtherShards) {
+  // Shard 9 does not exist in a 4-shard build: nothing dies.
+  const std::string out = dir_.File("inert.ctab");
+  const RunResult r = BuildWithKills("9:1000", out);
+  ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
+  EXPECT_EQ(r.err, "");
+  EXPECT_TRUE(ReadFileOrDie(out) == reference_);
+}
+
+}  // namespace
+}  // namespace ctab::testing

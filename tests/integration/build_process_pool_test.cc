@@ -1,0 +1,155 @@
+// The worker process pool (builder/build/process_pool.h) on its own, with
+// /bin/sh one-liners as workers, so each failure mode is produced exactly:
+// a signal, a non-zero exit, no output, an output check_output refuses, a
+// worker that fails once, and cancellation while workers run.
+#include "builder/build/process_pool.h"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "tests/integration/build_test_util.h"
+
+namespace ctab::testing {
+namespace {
+
+// A ProgressSink that records what the pool reports.
+class RecordingSink final : public ProgressSink {
+ public:
+  void SetTotal(uint64_t units) override { total = units; }
+  void Add(uint64_t units) override { done += units; }
+  bool Cancelled() const override { return cancel_after_adds >= 0 && done.load() >= static_cast<uint64_t>(cancel_after_adds); }
+  std::atomic<uint64_t> total{0};
+  std::atomic<uint64_t> done{0};
+  int64_t cancel_after_adds = -1;  // cancel once done reaches this; -1 never
+};
+
+class ProcessPoolTest : public ::testing::Test {
+ protected:
+  // Runs `script(task, attempt)` for each task under sh -c, with $OUT the
+  // output path and fd 3 the progress pipe.
+  Result<std::vector<std::string>> RunPool(
+      uint32_t tasks, int max_running,
+      std::function<std::string(uint32_t task, int attempt)> script,
+      std::function<Status(uint32_t, const std::string&)> check = nullptr) {
+    ProcessPoolOptions o;
+    o.max_running = max_running;
+    o.max_attempts = 3;
+    o.work_dir = dir_.path();
+    o.output_name = [](uint32_t k) { return "out-" + std::to_string(k); };
+    o.task_name = [tasks](uint32_t k) {
+      return "shard " + std::to_string(k) + "/" + std::to_string(tasks);
+    };
+    o.argv = [script](const WorkerLaunch& w) {
+      return std::vector<std::string>{"/bin/sh", "-c",
+                                      "OUT='" + w.output_path + "'; " + script(w.task, w.attempt)};
+    };
+    o.check_output = check;
+    o.progress = &sink_;
+    o.log = [this](const std::string& line) { log_.push_back(line); };
+    return RunProcessPool(tasks, o);
+  }
+
+  TempDir dir_;
+  RecordingSink sink_;
+  std::vector<std::string> log_;
+};
+
+TEST_F(ProcessPoolTest, CollectsEveryOutputByTaskWithProgress) {
+  auto r = RunPool(7, 3, [](uint32_t k, int) {
+    return "echo 'total 10' >&3; printf 'task %s' " + std::to_string(k) +
+           " > \"$OUT\"; echo 'done 10' >&3";
+  });
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_EQ(r->size(), 7u);
+  for (uint32_t k = 0; k < 7; ++k) EXPECT_EQ((*r)[k], "task " + std::to_string(k));
+  EXPECT_EQ(sink_.done.load(), 70u);
+  EXPECT_EQ(sink_.total.load(), 70u);
+  EXPECT_TRUE(log_.empty());
+}
+
+struct FailureCase {
+  const char* name;
+  const char* failing_script;  // what task 1 does on its first attempt
+  const char* expected;        // in the log line
+};
+
+TEST_F(ProcessPoolTest, EachKindOfFailureIsRetriedAndThenSucceeds) {
+  const FailureCase kCases[] = {
+      {"killed_by_signal", "kill -KILL $$", "killed by signal 9 (SIGKILL)"},
+      {"terminated", "kill -TERM $$", "killed by signal 15 (SIGTERM)"},
+      {"nonzero_exit", "exit 3", "exited with status 3"},
+      {"no_output", "exit 0", "exited 0 but wrote no output"},
+      {"refused_output", "printf bad > \"$OUT\"", "wrote an invalid output"},
+  };
+  for (const FailureCase& c : kCases) {
+    SCOPED_TRACE(c.name);
+    log_.clear();
+    const std::string failing = c.failing_script;
+    auto r = RunPool(
+        3, 2,
+        [failing](uint32_t k, int attempt) {
+          if (k == 1 && attempt == 1) return failing;
+          return std::string("printf good > \"$OUT\"");
+        },
+        [](uint32_t, const std::string& bytes) {
+          return bytes == "good" ? Status::Ok() : Status::Corrupt("not good");
+        });
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    EXPECT_EQ((*r)[1], "good");
+    ASSERT_EQ(log_.size(), 1u);
+    EXPECT_NE(log_[0].find("shard 1/3"), std::string::npos) << log_[0];
+    EXPECT_NE(log_[0].find(c.expected), std::string::npos) << log_[0];
+    EXPECT_NE(log_[0].find("recomputing it (attempt 2 of 3)"), std::string::npos) << log_[0];
+  }
+}
+
+TEST_F(ProcessPoolTest, ATaskThatAlwaysFailsEndsTheRunWithEveryAttemptListed) {
+  auto r = RunPool(4, 2, [](uint32_t k, int) {
+    return k == 2 ? std::string("exit 7") : std::string("sleep 0.05; printf x > \"$OUT\"");
+  });
+  ASSERT_FALSE(r.ok());
+  const std::string m = r.status().message();
+  EXPECT_NE(m.find("shard 2/4 failed 3 times"), std::string::npos) << m;
+  for (const char* a : {"attempt 1:", "attempt 2:", "attempt 3:"}) {
+    EXPECT_NE(m.find(a), std::string::npos) << m;
+  }
+  EXPECT_EQ(log_.size(), 2u);  // two retries announced, the third failure is the error
+}
+
+TEST_F(ProcessPoolTest, CancellationKillsRunningWorkersPromptly) {
+  sink_.cancel_after_adds = 1;  // cancel as soon as some progress arrives
+  const auto start = std::chrono::steady_clock::now();
+  auto r = RunPool(4, 2, [](uint32_t, int) {
+    // Each worker reports progress, then would run for 10 minutes.
+    return std::string("echo 'total 5' >&3; echo 'done 1' >&3; exec sleep 600");
+  });
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kCancelled);
+  // Not a timing assertion on speed: 600 s sleepers must have been killed,
+  // not waited for; any bound well under 600 s proves that.
+  EXPECT_LT(seconds, 300);
+}
+
+TEST_F(ProcessPoolTest, AtMostMaxRunningWorkersAtOnce) {
+  // Each worker records itself in a directory while it runs; the count of
+  // simultaneous entries is the concurrency.
+  const std::string live = dir_.File("live");
+  auto r = RunPool(6, 2, [live](uint32_t k, int) {
+    const std::string me = live + "/" + std::to_string(k);
+    return "mkdir -p '" + live + "'; touch '" + me + "'; n=$(ls '" + live +
+           "' | wc -l); sleep 0.2; rm '" + me + "'; printf %s $n > \"$OUT\"";
+  });
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  for (const std::string& n : r.value()) EXPECT_LE(std::stoi(n), 2) << "more than 2 at once";
+}
+
+}  // namespace
+}  // namespace ctab::testing
