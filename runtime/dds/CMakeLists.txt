@@ -29,8 +29,13 @@ add_library(ctab_dds STATIC
   client.cc
   publisher.cc
 )
-target_link_libraries(ctab_dds PUBLIC ctab_runtime ctab_common CycloneDDS::ddsc ctab_dds_types)
-target_include_directories(ctab_dds PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/runtime/include)
+# ctab_dds_types is an INTERFACE library carrying the generated .c as a
+# source: link it PRIVATE so the type descriptors are compiled once, into
+# ctab_dds, and export only the generated header's directory.
+target_link_libraries(ctab_dds PUBLIC ctab_runtime ctab_common CycloneDDS::ddsc
+  PRIVATE ctab_dds_types)
+target_include_directories(ctab_dds PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/runtime/include
+  ${CMAKE_CURRENT_BINARY_DIR})
 target_compile_features(ctab_dds PUBLIC cxx_std_20)
 
 # Standalone server binary (also reachable as `ctab serve` once folded into
