@@ -48,6 +48,15 @@ Aabb ReachEnvelope(const DeltaRobot& robot) {
   return env;
 }
 
+// Sets bit i of *mask, or *truncated if i does not fit in 64 bits.
+void SetBit(uint64_t* mask, int i, bool* truncated) {
+  if (i < 64) {
+    *mask |= uint64_t{1} << i;
+  } else {
+    *truncated = true;
+  }
+}
+
 bool Collides(const BodySet& a, const BodySet& b) {
   for (int i = 0; i < a.count; ++i) {
     for (int j = 0; j < b.count; ++j) {
@@ -95,7 +104,6 @@ ExactChecker::ExactChecker(const CellConfig& config) : config_(config) {
   robots_.reserve(config_.robots.size());
   for (const RobotConfig& r : config_.robots) robots_.emplace_back(r);
   pairs_ = PlanPairs(config_, robots_);
-  if (pairs_.size() > 64) pairs_.resize(64);  // pair_mask is 64 bits (see header)
 }
 
 bool ExactChecker::PairCollides(int k, const double* tcp) const noexcept {
@@ -121,18 +129,25 @@ ExactAnswer ExactChecker::Check(const double* tcp) const noexcept {
       return answer;
     }
   }
-  for (int r = 0; r < n && r < 64; ++r) {
+  // Kinds are decided on every robot and pair; the masks name the first 64
+  // (Format marks the rest), so a big cell never loses a collision.
+  bool outside = false;
+  for (int r = 0; r < n; ++r) {
     const WorkspaceBox& ws = robots_[r].config().workspace;
     for (int k = 0; k < 3; ++k) {
       // AxisGrid::Contains is the closed-box test the tables use.
       const AxisGrid axis(ws.min[k], ws.max[k], config_.grid[k]);
-      if (!axis.Contains(tcp[3 * r + k])) answer.outside_mask |= uint64_t{1} << r;
+      if (!axis.Contains(tcp[3 * r + k])) {
+        outside = true;
+        SetBit(&answer.outside_mask, r, &answer.truncated);
+      }
     }
   }
-  if (answer.outside_mask != 0) {
+  if (outside) {
     answer.kind = AnswerKind::kOutside;
     return answer;
   }
+  bool unreachable = false, collision = false;
   if (n <= kMaxCachedRobots) {
     // Constructs only the n sets used: a std::array of kMaxCachedRobots
     // would initialise ~16 KB of boxes per query (most of its cost).
@@ -147,33 +162,42 @@ ExactAnswer ExactChecker::Check(const double* tcp) const noexcept {
     for (int r = 0; r < n; ++r) {
       if (!robots_[r].Bodies(Eigen::Vector3d(tcp[3 * r], tcp[3 * r + 1], tcp[3 * r + 2]),
                              &bodies[r])) {
-        answer.unreachable_mask |= uint64_t{1} << r;
+        unreachable = true;
+        SetBit(&answer.unreachable_mask, r, &answer.truncated);
       }
     }
-    if (answer.unreachable_mask != 0) {
-      answer.kind = AnswerKind::kInvalid;
-      return answer;
-    }
-    for (size_t k = 0; k < pairs_.size(); ++k) {
-      if (Collides(bodies[pairs_[k].a], bodies[pairs_[k].b])) answer.pair_mask |= uint64_t{1} << k;
+    if (!unreachable) {
+      for (size_t k = 0; k < pairs_.size(); ++k) {
+        if (Collides(bodies[pairs_[k].a], bodies[pairs_[k].b])) {
+          collision = true;
+          SetBit(&answer.pair_mask, static_cast<int>(k), &answer.truncated);
+        }
+      }
     }
   } else {
     Eigen::Vector3d theta;
-    for (int r = 0; r < n && r < 64; ++r) {
+    for (int r = 0; r < n; ++r) {
       if (!robots_[r].InverseKinematics(Eigen::Vector3d(tcp[3 * r], tcp[3 * r + 1], tcp[3 * r + 2]),
                                         &theta)) {
-        answer.unreachable_mask |= uint64_t{1} << r;
+        unreachable = true;
+        SetBit(&answer.unreachable_mask, r, &answer.truncated);
       }
     }
-    if (answer.unreachable_mask != 0) {
-      answer.kind = AnswerKind::kInvalid;
-      return answer;
-    }
-    for (size_t k = 0; k < pairs_.size(); ++k) {
-      if (PairCollides(static_cast<int>(k), tcp)) answer.pair_mask |= uint64_t{1} << k;
+    if (!unreachable) {
+      for (size_t k = 0; k < pairs_.size(); ++k) {
+        if (PairCollides(static_cast<int>(k), tcp)) {
+          collision = true;
+          SetBit(&answer.pair_mask, static_cast<int>(k), &answer.truncated);
+        }
+      }
     }
   }
-  answer.kind = answer.pair_mask != 0 ? AnswerKind::kCollision : AnswerKind::kFree;
+  if (unreachable) {
+    answer.kind = AnswerKind::kInvalid;
+    answer.pair_mask = 0;
+  } else {
+    answer.kind = collision ? AnswerKind::kCollision : AnswerKind::kFree;
+  }
   return answer;
 }
 
@@ -188,11 +212,13 @@ std::string ExactChecker::Format(const ExactAnswer& answer) const {
           names.push_back(robots_[pairs_[k].a].name() + "-" + robots_[pairs_[k].b].name());
         }
       }
+      if (answer.truncated) names.push_back("...");  // pairs beyond the 64 the mask names
       return FormatAnswer(AnswerKind::kCollision, names);
     case AnswerKind::kOutside:
       for (int r = 0; r < robot_count() && r < 64; ++r) {
         if (answer.outside_mask >> r & 1) names.push_back(robots_[r].name());
       }
+      if (answer.truncated) names.push_back("...");
       return FormatAnswer(AnswerKind::kOutside, names);
     case AnswerKind::kInvalid:
       break;
@@ -203,6 +229,7 @@ std::string ExactChecker::Format(const ExactAnswer& answer) const {
   for (int r = 0; r < robot_count() && r < 64; ++r) {
     if (answer.unreachable_mask >> r & 1) reason += " " + robots_[r].name();
   }
+  if (answer.truncated) reason += " ...";
   return FormatAnswer(AnswerKind::kInvalid, names, reason);
 }
 

@@ -16,7 +16,8 @@
 namespace ctab {
 
 // Robots whose bodies Check() keeps on the stack (bigger cells recompute
-// bodies per pair). Masks are 64 bits: at most 64 robots and 64 pairs.
+// bodies per pair). Masks are 64 bits: they name the first 64 robots or
+// pairs; the answer's kind always accounts for all of them.
 inline constexpr int kMaxCachedRobots = 12;
 
 struct RobotPair {
@@ -37,6 +38,9 @@ struct ExactAnswer {
   // not reachable (the loader checks corners and grid corners, not every
   // point). kInvalid with no bit set: a non-finite coordinate.
   uint64_t unreachable_mask = 0;
+  // Some robot or pair beyond index 63 is set (not representable in the
+  // masks; Format prints "..." for it).
+  bool truncated = false;
 };
 
 class ExactChecker {

@@ -137,6 +137,40 @@ TEST(ExactCheckTest, PairAnswersMatchFclOnTheSameBoxes) {
   }
 }
 
+TEST(ExactCheckTest, CollisionOfAPairBeyondTheMaskIsStillReported) {
+  // 12 robots, all 66 pairs listed: pair (10, 11) is index 65, beyond the
+  // 64-bit mask. Only robots 10 and 11 are close, and they collide.
+  CellConfig config = LoadShipped("two_delta");
+  const RobotConfig base = config.robots[0];
+  config.robots.clear();
+  for (int r = 0; r < 12; ++r) {
+    RobotConfig rc = base;
+    rc.name = std::to_string(r);
+    rc.name.insert(rc.name.begin(), 'r');  // not "r" + ...: GCC 12 -Wrestrict false positive
+    rc.mount.position = {r < 11 ? 3.0 * r : 3.0 * 10 + 0.7, 0.0, 0.0};
+    config.robots.push_back(rc);
+  }
+  config.pairs_auto = false;
+  config.pairs.clear();
+  for (int a = 0; a < 12; ++a) {
+    for (int b = a + 1; b < 12; ++b) config.pairs.emplace_back(a, b);
+  }
+  const ExactChecker checker(config);
+  ASSERT_EQ(checker.pairs().size(), 66u);
+  std::vector<double> tcp;
+  for (int r = 0; r < 12; ++r) {
+    tcp.insert(tcp.end(), {0.0, 0.0, -0.7});
+  }
+  EXPECT_EQ(checker.Format(checker.Check(tcp.data())), "free");
+  tcp[3 * 10] = 0.35;
+  tcp[3 * 11] = -0.35;
+  const ExactAnswer answer = checker.Check(tcp.data());
+  EXPECT_EQ(answer.kind, AnswerKind::kCollision);
+  EXPECT_EQ(answer.pair_mask, 0u);
+  EXPECT_TRUE(answer.truncated);
+  EXPECT_EQ(checker.Format(answer), "collision ...");
+}
+
 TEST(ExactCheckTest, ThreeDeltaLineDropsOnlyTheFarPair) {
   const ExactChecker checker(LoadShipped("three_delta_line"));
   ASSERT_EQ(checker.pairs().size(), 2u);
