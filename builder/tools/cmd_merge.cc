@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "builder/build/build_api.h"
+#include "builder/build/shard_file.h"
 #include "builder/build/table_writer.h"
 #include "builder/tools/build_flags.h"
 #include "builder/tools/commands.h"
@@ -15,14 +16,18 @@ namespace {
 
 void PrintMergeUsage(FILE* out) {
   std::fprintf(out,
-               "usage: ctab-build merge FILE... -o TABLE\n\n"
+               "usage: ctab-build merge FILE... -o TABLE [layout flags]\n\n"
                "Merges the shard files of one build (from `ctab-build shard`, in any order)\n"
                "into the table, written atomically. Refuses a missing, duplicate, foreign\n"
                "(other config or options) or corrupt shard.\n\n"
                "options:\n"
                "  -o, --output TABLE    the table file to write\n"
+               "%s"
+               "                        (the shards fix the layout; given flags are checked\n"
+               "                        against what the shards were built with)\n"
                "  --quiet               accepted for symmetry with build; merge prints only errors\n\n"
-               "The table records the build time: $SOURCE_DATE_EPOCH if set, else now.\n");
+               "The table records the build time: $SOURCE_DATE_EPOCH if set, else now.\n",
+               kTableFlagsHelp);
 }
 
 Result<std::string> ReadFile(const std::string& path) {
@@ -33,11 +38,39 @@ Result<std::string> ReadFile(const std::string& path) {
   return bytes;
 }
 
+// The layout flags given to merge must describe the shards: they cannot
+// change a layout that was sampled already. (MergeShards checks that the
+// shards agree with each other; the first one stands for all.)
+Status CheckFlagsMatchShards(const TableFlags& flags, const std::string& first_shard,
+                             const std::string& name) {
+  Result<ShardFile> shard = ParseShard(first_shard, name);
+  if (!shard.ok()) return shard.status();
+  auto mismatch = [&](const std::string& flag, const std::string& built) {
+    return Status::Mismatch(flag + " does not match the shards: " + name + " was built with " +
+                            built);
+  };
+  if (flags.layout && *flags.layout != shard->layout) {
+    return mismatch("--layout", "layout " + std::to_string(LayoutDims(shard->layout)) + "d");
+  }
+  if (flags.split && *flags.split != shard->split) {
+    return mismatch("--split", "split " + SplitAxesName(shard->split));
+  }
+  if (flags.threshold && *flags.threshold != shard->threshold) {
+    return mismatch("--threshold", "threshold " + std::to_string(shard->threshold));
+  }
+  if (flags.symmetry && *flags.symmetry != shard->symmetry) {
+    return mismatch("--symmetry",
+                    std::string("symmetry ") + (shard->symmetry == SymmetryMode::kOff ? "off" : "auto"));
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 int RunMerge(int argc, char** argv) {
   std::vector<std::string> inputs;
   std::string output;
+  TableFlags table_flags;
   FlagCursor args(argc, argv);
   Status error;
   while (!args.Done() && error.ok()) {
@@ -46,7 +79,12 @@ int RunMerge(int argc, char** argv) {
       PrintMergeUsage(stdout);
       return 0;
     }
-    if (flag == "-o" || flag == "--output") {
+    Result<bool> table_flag = ConsumeTableFlag(flag, &args, &table_flags);
+    if (!table_flag.ok()) {
+      error = table_flag.status();
+    } else if (table_flag.value()) {
+      continue;
+    } else if (flag == "-o" || flag == "--output") {
       Result<std::string> v = args.Value();
       if (v.ok()) {
         output = v.value();
@@ -79,6 +117,10 @@ int RunMerge(int argc, char** argv) {
     files.push_back(std::move(bytes).value());
   }
   Result<TableContent> table = MergeShards(files, inputs);
+  if (table.ok()) {
+    Status flags_ok = CheckFlagsMatchShards(table_flags, files.front(), inputs.front());
+    if (!flags_ok.ok()) table = flags_ok;
+  }
   if (!table.ok()) {
     std::fprintf(stderr, "ctab-build merge: %s\n", table.status().ToString().c_str());
     return 1;

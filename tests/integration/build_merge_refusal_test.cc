@@ -124,5 +124,36 @@ TEST_F(MergeRefusal, EachBadSetIsRefusedWithItsReason) {
   }
 }
 
+// Layout flags on merge cannot change what the shards sampled: matching
+// flags are accepted, others refused.
+TEST_F(MergeRefusal, LayoutFlagsMustMatchTheShards) {
+  struct FlagCase {
+    const char* name;
+    std::vector<std::string> flags;
+    const char* expected;  // nullptr: must merge
+  };
+  const FlagCase kFlagCases[] = {
+      {"matching_layout", {"--layout", "4d", "--split", "z,z'"}, nullptr},
+      {"other_layout", {"--layout", "6d"}, "--layout does not match the shards"},
+      {"other_split", {"--split", "y,y'"}, "--split does not match the shards"},
+      {"other_threshold", {"--threshold", "5"}, "--threshold does not match the shards"},
+  };
+  for (const FlagCase& c : kFlagCases) {
+    SCOPED_TRACE(c.name);
+    const std::string out = std::string(c.name) + ".ctab";
+    std::vector<std::string> args = {"merge", Shard(0), Shard(1), Shard(2), Shard(3), "-o", out};
+    args.insert(args.end(), c.flags.begin(), c.flags.end());
+    const RunResult r = RunCtabBuild(args, dir_->path());
+    if (c.expected == nullptr) {
+      EXPECT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
+      EXPECT_TRUE(FileExists(dir_->File(out)));
+    } else {
+      EXPECT_TRUE(r.exited && r.exit_code == 1) << Describe(r);
+      EXPECT_NE(r.err.find(c.expected), std::string::npos) << r.err;
+      EXPECT_FALSE(FileExists(dir_->File(out)));
+    }
+  }
+}
+
 }  // namespace
 }  // namespace ctab::testing
