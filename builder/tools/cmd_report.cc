@@ -461,7 +461,7 @@ int RunReport(int argc, char** argv) {
     std::ofstream gp(out_dir + "/fig5.gp");
     gp << "set terminal pngcairo size 800,500\n"
        << "set output '" << out_dir << "/fig5.png'\n"
-       << "set title 'ctab " << config.cell << ": 4D layout bytes vs threshold t (Fig. 5 analog)'\n"
+       << "set title 'ctab " << config.cell << ": 4D layout bytes vs threshold t (Fig. 5 analog)' noenhanced\n"
        << "set xlabel 't (cells)'\nset ylabel 'bytes (10^4)'\nset key top right\nset grid\n"
        << "plot '" << out_dir << "/fig5.dat' using 1:($2/1e4) with linespoints title \"zz' stored\", "
        << "'' using 1:($3/1e4) with linespoints title \"yy' stored\", "

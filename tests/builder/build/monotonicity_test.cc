@@ -9,7 +9,11 @@
 #include <map>
 #include <random>
 
+#include "builder/build/build_api.h"
+#include "builder/config/cell_config.h"
 #include "common/morton.h"
+#include <fstream>
+#include <sstream>
 
 namespace ctab {
 namespace {
@@ -207,6 +211,49 @@ TEST(CompressedSize, XzShrinksZerosAndKeepsNoise) {
   ASSERT_TRUE(r.ok());
   EXPECT_GT(r.value(), noise.size() * 99 / 100);  // random bytes do not compress
   EXPECT_FALSE(CompressedSize(zeros, "gzip-not-supported").ok());
+}
+
+// Item 5 of issue 4 on real builds: every layout, folded or not, marks
+// exactly the same cells at t = 0 (two_delta at 8 cells per axis).
+TEST(DecodePairBitmap, AllLayoutsAndFoldingMarkTheSameCellsOnABuild) {
+  std::ifstream f(std::string(CTAB_SOURCE_DIR) + "/configs/two_delta.yaml");
+  std::stringstream text;
+  text << f.rdbuf();
+  std::string yaml = text.str();
+  const std::string from = "cells: [16, 16, 16]";
+  ASSERT_NE(yaml.find(from), std::string::npos);
+  yaml.replace(yaml.find(from), from.size(), "cells: [8, 8, 8]");
+  Result<CellConfig> config = ParseCellConfig(yaml, "two_delta_8");
+  ASSERT_TRUE(config.ok()) << config.status().ToString();
+  struct V { const char* name; Layout layout; std::vector<int> split; };
+  const V variants[] = {{"6d", Layout::k6D, {}}, {"5d z'", Layout::k5D, {5}},
+                        {"5d y", Layout::k5D, {1}}, {"4d zz'", Layout::k4D, {2, 5}},
+                        {"4d yy'", Layout::k4D, {1, 4}}};
+  PairBitmap reference;
+  bool have_reference = false, saw_fold = false;
+  for (const V& v : variants) {
+    for (SymmetryMode sym : {SymmetryMode::kOff, SymmetryMode::kAuto}) {
+      BuildOptions o;
+      o.table = config.value().table;
+      o.table.layout = v.layout;
+      o.table.split = v.split;
+      o.table.threshold = 0;
+      o.table.symmetry = sym;
+      Result<TableContent> t = BuildTable(config.value(), o);
+      ASSERT_TRUE(t.ok()) << v.name << ": " << t.status().ToString();
+      ASSERT_EQ(t.value().pairs.size(), 1u);
+      saw_fold |= t.value().pairs[0].folded;
+      Result<PairBitmap> b = DecodePairBitmap(t.value().pairs[0]);
+      ASSERT_TRUE(b.ok()) << v.name << ": " << b.status().ToString();
+      if (!have_reference) {
+        reference = b.value();
+        have_reference = true;
+        ASSERT_GT(reference.Popcount(), 0u);
+      }
+      EXPECT_EQ(b.value(), reference) << v.name << (sym == SymmetryMode::kOff ? " unfolded" : " auto");
+    }
+  }
+  EXPECT_TRUE(saw_fold) << "two_delta is symmetric: symmetry auto should fold";
 }
 
 }  // namespace
