@@ -136,6 +136,65 @@ TEST_F(SweptBodiesTest, EveryExactCornerLiesInTheSweptBodyMillionDraws) {
   EXPECT_LT(r.worst_excess, -kCellPad / 2);  // inside by at least part of the pad
 }
 
+TEST_F(SweptBodiesTest, AdversarialSearchFindsNoCornerOutside) {
+  // Random draws may miss the worst TCP of a cell; here, for every arm,
+  // swept axis, sign and corner, a coordinate hill climb over the cell
+  // looks for the TCP that pushes that corner farthest out.
+  std::mt19937_64 rng(55);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  double worst = -1e300;
+  int64_t climbs = 0;
+  for (int c = 0; c < 100; ++c) {
+    const Cell cell = RandomCell(rng);
+    const DeltaRobot& robot = RobotOf(cell);
+    const TcpBox box = BoxOf(cell);
+    BodySet swept;
+    SweptBodies(robot, box, SweptOptions{}, &swept);
+    for (int b = 0; b < 3; ++b) {
+      for (int axis = 0; axis < 3; ++axis) {
+        for (double sign : {-1.0, 1.0}) {
+          for (int corner = 0; corner < 8; ++corner) {
+            auto excess = [&](const Eigen::Vector3d& p) {
+              BodySet exact;
+              if (!robot.Bodies(p, &exact)) return -1e300;
+              const Eigen::Vector3d local =
+                  swept.body[b].axes.transpose() *
+                  (exact.body[b].Corners()[corner] - swept.body[b].center);
+              return sign * local[axis] - swept.body[b].half[axis];
+            };
+            Eigen::Vector3d p;
+            for (int d = 0; d < 3; ++d) p[d] = box.lo[d] + (box.hi[d] - box.lo[d]) * u(rng);
+            double best = excess(p);
+            for (double step = 0.5; step > 1e-6;) {
+              bool improved = false;
+              for (int d = 0; d < 3; ++d) {
+                for (double s : {-1.0, 1.0}) {
+                  Eigen::Vector3d q = p;
+                  q[d] =
+                      std::clamp(q[d] + s * step * (box.hi[d] - box.lo[d]), box.lo[d], box.hi[d]);
+                  const double e = excess(q);
+                  if (e > best) {
+                    best = e;
+                    p = q;
+                    improved = true;
+                  }
+                }
+              }
+              if (!improved) step *= 0.5;
+            }
+            ++climbs;
+            worst = std::max(worst, best);
+            EXPECT_LT(best, 0.0) << "cell " << cell.index[0] << " " << cell.index[1] << " "
+                                 << cell.index[2] << " body " << b << " axis " << axis;
+          }
+        }
+      }
+    }
+  }
+  std::printf("%lld climbs, worst corner excess %.3e m (negative: inside)\n",
+              static_cast<long long>(climbs), worst);
+}
+
 TEST_F(SweptBodiesTest, ContainmentHoldsForOtherSubdivisions) {
   // k = 1 (one interval over the whole cell) and an odd k.
   for (int k : {1, 3}) {
