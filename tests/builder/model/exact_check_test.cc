@@ -114,7 +114,7 @@ TEST(ExactCheckTest, PairAnswersMatchFclOnTheSameBoxes) {
         ASSERT_TRUE(checker.robots()[pair.a].Bodies(Eigen::Vector3d(&tcp[3 * pair.a]), &a));
         ASSERT_TRUE(checker.robots()[pair.b].Bodies(Eigen::Vector3d(&tcp[3 * pair.b]), &b));
         // Reference: fcl::collide on every body pair; configurations whose
-        // answer flips when every box grows or shrinks by 1e-9 are too
+        // answer flips when robot b's boxes grow or shrink by 1e-9 are too
         // close to touching to call.
         bool ref = false, grown = false, shrunk = false;
         for (int i = 0; i < a.count; ++i) {

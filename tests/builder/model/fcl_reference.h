@@ -23,11 +23,12 @@ class FclBoxes {
         oa_(a_),
         ob_(b_) {}
 
-  // fcl::collide on a and b, each grown by `grow` on every half extent
-  // (clamped at 0).
-  bool Collide(const Obb& a, const Obb& b, double grow = 0.0) {
-    Set(a, grow, a_, &oa_);
-    Set(b, grow, b_, &ob_);
+  // fcl::collide on a and b, with b grown by `grow_b` on every half
+  // extent (clamped at 0): moving b's faces by grow_b changes the gap
+  // between the boxes by between |grow_b| and sqrt(3) |grow_b|.
+  bool Collide(const Obb& a, const Obb& b, double grow_b = 0.0) {
+    Set(a, 0.0, a_, &oa_);
+    Set(b, grow_b, b_, &ob_);
     fcl::CollisionRequest<double> request;
     fcl::CollisionResult<double> result;
     fcl::collide(&oa_, &ob_, request, result);
@@ -50,12 +51,13 @@ class FclBoxes {
   fcl::CollisionObject<double> oa_, ob_;
 };
 
-// fcl::OBB<double>::overlap (Gottschalk's test, epsilon 1e-6).
+// fcl::OBB<double>::overlap (Gottschalk's test, epsilon 1e-6), b grown by
+// `grow`.
 inline bool FclObbOverlap(const Obb& a, const Obb& b, double grow = 0.0) {
   fcl::OBB<double> fa, fb;
   fa.axis = a.axes;
   fa.To = a.center;
-  fa.extent = (a.half.array() + grow).max(0.0).matrix();
+  fa.extent = a.half;
   fb.axis = b.axes;
   fb.To = b.center;
   fb.extent = (b.half.array() + grow).max(0.0).matrix();

@@ -4,7 +4,7 @@
 // (Gottschalk's test with epsilon 1e-6). One million random pairs plus
 // degenerate families. A disagreement is allowed only for pairs within
 // 1e-9 of touching, i.e. where the reference itself changes its answer when
-// both boxes grow or shrink by 1e-9; those are counted and printed.
+// one box grows or shrinks by 1e-9; those are counted and printed.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -54,7 +54,8 @@ class SatVsFcl {
     if (ours) ++t->overlapping;
     const bool collide = fcl_.Collide(a, b);
     const bool fcl_obb = FclObbOverlap(a, b);
-    // Touching within the band: fcl::collide flips between grown and shrunk.
+    // Touching within the band: fcl::collide flips between b grown and b
+    // shrunk by 1e-9.
     auto near_touch = [&] {
       return fcl_.Collide(a, b, kTouchBand) != fcl_.Collide(a, b, -kTouchBand);
     };
