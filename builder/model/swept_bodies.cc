@@ -360,6 +360,20 @@ void LowerArmSupportBounds(const DeltaRobot& robot, int i, const ArmOverBox& arm
   const double rest = rect + r * (mu + mv + mn);
   *plus = std::max(arc_p, plate_p) + rest;
   *minus = std::max(arc_m, plate_m) + rest;
+  // A cap that is always finite: every corner of the box at p lies within
+  // |centre - P| + |half|_1 <= L/2 + (L/2 + w + 3r) of P = p + plate e_i,
+  // so within plate_radius + L + w + 3r of p (doubled margin for |d| and
+  // rounding). Where the bounds above are infinite (a sub-box at the
+  // reachability boundary with |tu| reaching 1, step (7)) this keeps the box
+  // finite, so no NaN can reach a caller's AABB test.
+  const double reach = 2.0 * (g.plate_radius + g.lower_arm + g.lower_arm_width + 3.0 * r);
+  double box_plus = 0.0, box_minus = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    box_plus += std::max(d[k] * lo[k], d[k] * hi[k]);
+    box_minus += std::max(-d[k] * lo[k], -d[k] * hi[k]);
+  }
+  *plus = std::min(*plus, box_plus + reach);
+  *minus = std::min(*minus, box_minus + reach);
 }
 
 // Orthonormal, right-handed axes of the exact lower-arm boxes at a

@@ -266,6 +266,11 @@ TEST(SweptBodiesBoundaryTest, ContainmentHoldsNearTheReachabilityBoundary) {
                                               static_cast<uint32_t>(rng() % 8), cz};
         const TcpBox box = GridCellBox(r, grid, cell);
         SweptBodies(robot, box, options, &swept);
+        for (int b = 0; b < swept.count; ++b) {
+          // Finite even where the cell crosses the boundary (no NaN may
+          // reach an AABB prefilter).
+          ASSERT_TRUE(swept.body[b].center.allFinite() && swept.body[b].half.allFinite());
+        }
         for (int s = 0; s < 300; ++s) {
           Eigen::Vector3d p;
           for (int d = 0; d < 3; ++d)
@@ -283,6 +288,22 @@ TEST(SweptBodiesBoundaryTest, ContainmentHoldsNearTheReachabilityBoundary) {
   }
   EXPECT_GT(reachable, 10000);
   EXPECT_EQ(violations, 0);
+}
+
+TEST(SweptBodiesBoundaryTest, UnreachableCellGivesFiniteBoxes) {
+  RobotConfig r;
+  r.name = "far";
+  r.kind = "delta3";
+  r.geometry = {0.200, 0.350, 0.800, 0.060, 0.100, 0.012};
+  r.workspace = {{3.0, 3.0, -0.8}, {3.5, 3.5, -0.5}};  // beyond any reach
+  const DeltaRobot robot(r);
+  BodySet swept;
+  SweptBodies(robot, GridCellBox(r, {2, 2, 2}, {0, 1, 0}), SweptOptions{}, &swept);
+  ASSERT_EQ(swept.count, 3);
+  for (int b = 0; b < 3; ++b) {
+    EXPECT_TRUE(swept.body[b].center.allFinite());
+    EXPECT_TRUE(swept.body[b].half.allFinite());
+  }
 }
 
 TEST_F(SweptBodiesTest, NegativeControlShrunkBoxesAreCaught) {
