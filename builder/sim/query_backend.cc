@@ -29,8 +29,8 @@ class LocalBackend : public QueryBackend {
 
 class DdsBackend : public QueryBackend {
  public:
-  DdsBackend(std::unique_ptr<dds::Client> c, int robots, int domain)
-      : client_(std::move(c)), robots_(robots), domain_(domain) {
+  DdsBackend(std::unique_ptr<dds::Client> c, int robots, int domain, int timeout_ms)
+      : client_(std::move(c)), robots_(robots), domain_(domain), timeout_ms_(timeout_ms) {
     latencies_.reserve(1 << 20);
   }
   void Run(MotionQuery* q, int n) override {
@@ -49,9 +49,9 @@ class DdsBackend : public QueryBackend {
           ++failures_;
           continue;
         }
-        // 50 ms: far beyond any loopback round trip; a miss means the
-        // server is gone and the cycle must treat it as a collision.
-        auto r = client_->Collect(seqs[i], std::chrono::milliseconds(50));
+        // A miss means the server is gone or stalled: the cycle treats it
+        // as a collision.
+        auto r = client_->Collect(seqs[i], std::chrono::milliseconds(timeout_ms_));
         if (!r.ok()) {
           mq.status = CTAB_E_INVALID;
           ++failures_;
@@ -71,6 +71,7 @@ class DdsBackend : public QueryBackend {
   std::unique_ptr<dds::Client> client_;
   int robots_;
   int domain_;
+  int timeout_ms_;
 };
 
 }  // namespace
@@ -90,7 +91,8 @@ Result<std::unique_ptr<QueryBackend>> MakeLocalBackend(const std::string& table_
 }
 
 Result<std::unique_ptr<QueryBackend>> MakeDdsBackend(const std::string& cell, int robots,
-                                                     int domain, const std::string& config) {
+                                                     int domain, const std::string& config,
+                                                     int reply_timeout_ms) {
   dds::ClientOptions o;
   o.cell = cell;
   o.dds.domain = domain;
@@ -99,7 +101,7 @@ Result<std::unique_ptr<QueryBackend>> MakeDdsBackend(const std::string& cell, in
   if (!c.ok()) return c.status();
   Status s = (*c)->WaitForService(std::chrono::seconds(20));
   if (!s.ok()) return s;
-  return std::unique_ptr<QueryBackend>(new DdsBackend(std::move(*c), robots, domain));
+  return std::unique_ptr<QueryBackend>(new DdsBackend(std::move(*c), robots, domain, reply_timeout_ms));
 }
 
 }  // namespace ctab::sim

@@ -41,8 +41,12 @@ class QueryBackend {
 
 Result<std::unique_ptr<QueryBackend>> MakeLocalBackend(const std::string& table_path,
                                                        int robots);
+// reply_timeout_ms: a query unanswered after this long counts as failed
+// (and as a collision for the cycle). 50 ms is far beyond any loopback
+// round trip; tests on a loaded machine pass more.
 Result<std::unique_ptr<QueryBackend>> MakeDdsBackend(const std::string& cell, int robots,
-                                                     int domain, const std::string& config);
+                                                     int domain, const std::string& config,
+                                                     int reply_timeout_ms = 50);
 
 }  // namespace ctab::sim
 

@@ -108,7 +108,9 @@ TEST_F(SimTest, OverDdsAgainstServer) {
   so.log = false;
   auto server = dds::Server::Start(so);
   ASSERT_TRUE(server.ok()) << server.status().ToString();
-  auto backend = MakeDdsBackend(config_->cell, 2, so.dds.domain, so.dds.config_path);
+  // 2 s per reply: never a timeout on a loaded test machine, so decisions
+  // are exactly those of the in-process run below.
+  auto backend = MakeDdsBackend(config_->cell, 2, so.dds.domain, so.dds.config_path, 2000);
   ASSERT_TRUE(backend.ok()) << backend.status().ToString();
   SimOptions o;
   o.seconds = 3;
