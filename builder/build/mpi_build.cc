@@ -3,6 +3,7 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <climits>
 #include <chrono>
 #include <deque>
 #include <fstream>
@@ -36,32 +37,32 @@ Status MpiError(const char* what, int rc) {
     if (ctab_rc_ != MPI_SUCCESS) return MpiError(what, ctab_rc_); \
   } while (0)
 
-Status SendBytes(const std::string& bytes, int dest) {
-  for (int64_t off = 0; off < static_cast<int64_t>(bytes.size()); off += kMpiChunkBytes) {
-    const int n = static_cast<int>(std::min<int64_t>(kMpiChunkBytes, bytes.size() - off));
+Status SendBytes(const std::string& bytes, int dest, int64_t chunk) {
+  for (int64_t off = 0; off < static_cast<int64_t>(bytes.size()); off += chunk) {
+    const int n = static_cast<int>(std::min<int64_t>(chunk, bytes.size() - off));
     CTAB_MPI_CALL("send chunk", MPI_Send(bytes.data() + off, n, MPI_BYTE, dest, kTagChunk,
                                          MPI_COMM_WORLD));
   }
   return Status::Ok();
 }
 
-Status RecvBytes(int64_t size, int source, std::string* out) {
+Status RecvBytes(int64_t size, int source, int64_t chunk, std::string* out) {
   out->assign(static_cast<size_t>(size), '\0');
-  for (int64_t off = 0; off < size; off += kMpiChunkBytes) {
-    const int n = static_cast<int>(std::min<int64_t>(kMpiChunkBytes, size - off));
+  for (int64_t off = 0; off < size; off += chunk) {
+    const int n = static_cast<int>(std::min<int64_t>(chunk, size - off));
     CTAB_MPI_CALL("receive chunk", MPI_Recv(out->data() + off, n, MPI_BYTE, source, kTagChunk,
                                             MPI_COMM_WORLD, MPI_STATUS_IGNORE));
   }
   return Status::Ok();
 }
 
-Status SendResult(int64_t task, const Result<std::string>& r) {
+Status SendResult(int64_t task, const Result<std::string>& r, int64_t chunk) {
   const std::string& payload = r.ok() ? r.value() : r.status().message();
   const int64_t header[3] = {task, static_cast<int64_t>(r.ok() ? StatusCode::kOk : r.status().code()),
                              static_cast<int64_t>(payload.size())};
   CTAB_MPI_CALL("send result",
                 MPI_Send(header, 3, MPI_INT64_T, kRoot, kTagResult, MPI_COMM_WORLD));
-  return SendBytes(payload, kRoot);
+  return SendBytes(payload, kRoot, chunk);
 }
 
 Status Assign(int dest, int64_t task) {
@@ -69,14 +70,14 @@ Status Assign(int dest, int64_t task) {
   return Status::Ok();
 }
 
-Result<std::vector<std::string>> RunWorker(const MpiTaskFn& compute) {
-  CTAB_RETURN_IF_ERROR(SendResult(-1, std::string()));  // ready
+Result<std::vector<std::string>> RunWorker(const MpiTaskFn& compute, int64_t chunk) {
+  CTAB_RETURN_IF_ERROR(SendResult(-1, std::string(), chunk));  // ready
   for (;;) {
     int64_t task = -1;
     CTAB_MPI_CALL("receive assignment", MPI_Recv(&task, 1, MPI_INT64_T, kRoot, kTagAssign,
                                                  MPI_COMM_WORLD, MPI_STATUS_IGNORE));
     if (task < 0) return std::vector<std::string>();
-    CTAB_RETURN_IF_ERROR(SendResult(task, compute(static_cast<uint32_t>(task))));
+    CTAB_RETURN_IF_ERROR(SendResult(task, compute(static_cast<uint32_t>(task)), chunk));
   }
 }
 
@@ -140,11 +141,17 @@ class Dispatcher {
     return std::move(outputs_);
   }
 
+  // A task that runs out of attempts does not leave the workers hanging:
+  // rank 0 stops handing out work, collects (and drops) the results still
+  // being computed, then stops every worker, so all ranks return.
+  // Cancellation and MPI failures return at once (the caller aborts).
   Result<std::vector<std::string>> RunRemote() {
     const int workers = MpiSize() - 1;
     std::vector<int> idle;
     int ready = 0;  // workers heard from at least once
-    while (finished_ < n_ || ready < workers) {
+    int busy = 0;   // tasks assigned and not yet returned
+    Status failure;
+    while ((failure.ok() && finished_ < n_) || ready < workers || busy > 0) {
       if (Cancelled()) return Status::Cancelled("build cancelled");
       int flag = 0;
       MPI_Status st;
@@ -158,19 +165,26 @@ class Dispatcher {
       CTAB_MPI_CALL("receive result", MPI_Recv(header, 3, MPI_INT64_T, src, kTagResult,
                                                MPI_COMM_WORLD, MPI_STATUS_IGNORE));
       std::string payload;
-      CTAB_RETURN_IF_ERROR(RecvBytes(header[2], src, &payload));
+      CTAB_RETURN_IF_ERROR(RecvBytes(header[2], src, options_.chunk_bytes, &payload));
       if (header[0] < 0) {
         ++ready;
-      } else if (header[0] >= static_cast<int64_t>(n_)) {
-        return Status::Internal("MPI: rank " + std::to_string(src) + " returned unknown task " +
-                                std::to_string(header[0]));
       } else {
-        const auto task = static_cast<uint32_t>(header[0]);
-        Result<std::string> r = header[1] == 0
-                                    ? Result<std::string>(std::move(payload))
-                                    : Result<std::string>(Status(
-                                          static_cast<StatusCode>(header[1]), payload));
-        CTAB_RETURN_IF_ERROR(Record(task, src, std::move(r)));
+        --busy;
+        if (!failure.ok()) {
+          // Draining after a failure: the result no longer matters.
+        } else if (header[0] >= static_cast<int64_t>(n_)) {
+          failure = Status::Internal("MPI: rank " + std::to_string(src) +
+                                     " returned unknown task " + std::to_string(header[0]));
+        } else {
+          const auto task = static_cast<uint32_t>(header[0]);
+          Result<std::string> r = header[1] == 0
+                                      ? Result<std::string>(std::move(payload))
+                                      : Result<std::string>(Status(
+                                            static_cast<StatusCode>(header[1]), payload));
+          failure = Record(task, src, std::move(r));
+          if (!failure.ok() && failure.code() == StatusCode::kCancelled) return failure;
+        }
+        if (!failure.ok()) pending_.clear();
       }
       idle.push_back(src);
       // Hand out whatever is pending (a failure may have requeued a task
@@ -181,10 +195,12 @@ class Dispatcher {
         ++attempts_[task];
         CTAB_RETURN_IF_ERROR(Assign(idle.back(), task));
         idle.pop_back();
+        ++busy;
       }
     }
-    // Every task is done and every worker idle: stop them.
+    // No task left to run and every worker idle: stop them.
     for (int r : idle) CTAB_RETURN_IF_ERROR(Assign(r, -1));
+    if (!failure.ok()) return failure;
     return std::move(outputs_);
   }
 
@@ -242,7 +258,11 @@ Result<std::string> MpiBroadcastFile(const std::string& path) {
 
 Result<std::vector<std::string>> RunMpiTasks(uint32_t task_count, const MpiTaskFn& compute,
                                              const MpiTaskOptions& options) {
-  if (MpiRank() != kRoot) return RunWorker(compute);
+  // Checked alike on every rank, so that all of them return.
+  if (options.chunk_bytes < 1 || options.chunk_bytes > INT_MAX) {
+    return Status::InvalidArgument("MPI: chunk_bytes must be in [1, INT_MAX]");
+  }
+  if (MpiRank() != kRoot) return RunWorker(compute, options.chunk_bytes);
   if (options.max_attempts < 1) return Status::InvalidArgument("MPI: max_attempts must be >= 1");
   Dispatcher dispatcher(task_count, compute, options);
   return dispatcher.Run();

@@ -12,7 +12,7 @@
 // MPI_BYTE, which assumes ranks of one byte order: a homogeneous cluster):
 //   worker -> 0, kTagResult: int64[3] {task, status code, byte count};
 //     task = -1 is "ready" (first message). Then, when byte count > 0,
-//     ceil(count / kMpiChunkBytes) messages of kTagChunk with the bytes:
+//     ceil(count / chunk_bytes) messages of kTagChunk with the bytes:
 //     the shard file when status code = 0, else the error message.
 //   0 -> worker, kTagAssign: int64 task, or -1 = stop.
 // A worker that fails a task reports the error and asks for more; rank 0
@@ -20,8 +20,11 @@
 // with an error. A rank that crashes takes the job down with it (Open MPI's
 // default error handler); MPI cannot recover from that without ULFM.
 //
-// Errors: on an error at rank 0 the worker ranks are left waiting for an
-// assignment: the caller (main, never a library) must then MPI_Abort.
+// Errors: when a task runs out of attempts, rank 0 waits for the tasks
+// still running, stops every worker and returns the error (all ranks
+// return; workers return OK). On cancellation or an MPI failure rank 0
+// returns at once and workers are left waiting for an assignment: the
+// caller (main, never a library) must then MPI_Abort.
 //
 // REQUIRES for everything here: MPI initialized by the caller's main with at
 // least MPI_THREAD_FUNNELED, and calls made from the thread that did it.
@@ -59,6 +62,9 @@ struct MpiTaskOptions {
   std::function<std::string(uint32_t task)> task_name;
   // Rank 0: one line per failure and retry. Empty: printed on stderr.
   std::function<void(const std::string&)> log;
+  // Bytes per message of a result. REQUIRES: the same on every rank, in
+  // [1, INT_MAX]. Tests make it tiny to cross chunk boundaries.
+  int64_t chunk_bytes = kMpiChunkBytes;
 };
 
 using MpiTaskFn = std::function<Result<std::string>(uint32_t task)>;

@@ -113,7 +113,15 @@ ConsoleProgress::~ConsoleProgress() {
   if (drawer_.joinable()) drawer_.join();
 }
 
-void ConsoleProgress::SetTotal(uint64_t units) { total_.store(units); }
+void ConsoleProgress::SetTotal(uint64_t units) {
+  if (units > 0 && work_start_ns_.load() < 0) {
+    int64_t unset = -1;
+    const int64_t now =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start_).count();
+    work_start_ns_.compare_exchange_strong(unset, now);
+  }
+  total_.store(units);
+}
 
 void ConsoleProgress::Add(uint64_t units) { done_.fetch_add(units); }
 
@@ -126,12 +134,17 @@ std::string ConsoleProgress::Format(bool final_line) const {
   const uint64_t total = total_.load();
   const uint64_t done = std::min(done_.load(), total == 0 ? done_.load() : total);
   const double frac = total == 0 ? 0.0 : static_cast<double>(done) / static_cast<double>(total);
-  const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0;
+  // While running: the rate of the work phase (what the ETA needs); at the
+  // end: over the whole run, planning included (what the user waited).
+  const int64_t work_start_ns = work_start_ns_.load();
+  const double span =
+      final_line || work_start_ns < 0 ? elapsed : elapsed - static_cast<double>(work_start_ns) * 1e-9;
+  const double rate = span > 0 ? static_cast<double>(done) / span : 0;
   std::string rates = Human(rate) + " units/s";
-  if (options_.cells_total > 0 && elapsed > 0) {
+  if (options_.cells_total > 0 && span > 0) {
     // Exact at the end; an estimate (work is not spread evenly) before.
     rates += std::string(final_line ? ", " : ", ~") +
-             Human(options_.cells_total * (final_line ? 1.0 : frac) / elapsed) + " 6D cells/s";
+             Human(options_.cells_total * (final_line ? 1.0 : frac) / span) + " 6D cells/s";
   }
   char buf[256];
   if (final_line) {

@@ -92,6 +92,9 @@ class ConsoleProgress final : public ProgressSink {
   const Clock::time_point start_;
   std::atomic<uint64_t> total_{0};
   std::atomic<uint64_t> done_{0};
+  // When the first total arrived (ns since start_; -1 = not yet): rates and
+  // ETA count from there, so the planning before it does not skew them.
+  std::atomic<int64_t> work_start_ns_{-1};
 
   std::mutex mu_;  // guards the fields below and writing to options_.out
   std::condition_variable wake_;

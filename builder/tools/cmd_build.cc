@@ -421,7 +421,13 @@ int RunMpiBuild(int argc, char** argv, const BuildArgs& args) {
       if (root) std::fprintf(stderr, "ctab-build build: cancelled; no table written\n");
       return fail(table.status(), kInterruptedExitCode);
     }
-    return fail(table.status(), 1);
+    // A failed shard or merge: rank 0 stopped every worker (mpi_build.h),
+    // so all ranks can finish cleanly. MPI failures (kIoError) or an error
+    // on a worker rank may leave ranks waiting: abort.
+    if (!root || table.status().code() == StatusCode::kIoError) return fail(table.status(), 1);
+    std::fprintf(stderr, "ctab-build build: %s\n", table.status().ToString().c_str());
+    MPI_Finalize();
+    return 1;
   }
   int code = 0;
   if (root) code = FinishBuild(std::move(table.value().value()), args.output, &progress);

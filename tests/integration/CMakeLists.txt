@@ -21,3 +21,19 @@ foreach(test build_identical_test build_merge_refusal_test build_fault_test
     add_dependencies(${test} ctab-build)
   endif()
 endforeach()
+
+# The MPI dispatcher with trivial tasks: its own main (MPI_Init), launched by
+# mpirun with 1 rank (rank 0 computes everything) and 3 ranks (dispatcher
+# plus two workers), shared memory transports only.
+if(TARGET ctab_mpi_build AND MPIEXEC_EXECUTABLE)
+  add_executable(build_mpi_tasks_test build_mpi_tasks_test.cc)
+  target_link_libraries(build_mpi_tasks_test PRIVATE ctab_mpi_build GTest::gtest)
+  foreach(ranks 1 3)
+    add_test(NAME build_mpi_tasks_test_np${ranks}
+      COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe --allow-run-as-root -np ${ranks}
+              $<TARGET_FILE:build_mpi_tasks_test>)
+    set_tests_properties(build_mpi_tasks_test_np${ranks} PROPERTIES
+      LABELS integration TIMEOUT 120
+      ENVIRONMENT "OMPI_MCA_btl=self,vader;OMPI_MCA_btl_vader_single_copy_mechanism=none;OMPI_MCA_btl_tcp_if_include=lo;OMPI_MCA_oob_tcp_if_include=lo")
+  endforeach()
+endif()
