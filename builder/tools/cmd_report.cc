@@ -23,7 +23,10 @@
 #include <vector>
 
 #include "builder/build/build_api.h"
+#include "builder/build/layout_encode.h"
 #include "builder/build/monotonicity.h"
+#include "builder/build/node_list.h"
+#include "builder/build/pair_space.h"
 #include "builder/build/table_writer.h"
 #include "builder/config/cell_config.h"
 #include "builder/tools/build_flags.h"
@@ -34,9 +37,12 @@ namespace {
 
 constexpr char kUsage[] =
     "usage: ctab-build report CONFIG [--out DIR] [--threads T] [--compressor xz|zstd|none]\n"
+    "                         [--rebuild-each]\n"
     "  Builds 6D, 5D (z') and 4D (zz', yy'; t = 0,5,10,25,50,100,150) tables of CONFIG\n"
     "  and prints the paper's Table III analog; writes DIR/report.csv, DIR/fig5.png,\n"
-    "  DIR/slices_zz.png, DIR/slices_yy.png (DIR defaults to report-<cell>).\n";
+    "  DIR/slices_zz.png, DIR/slices_yy.png (DIR defaults to report-<cell>).\n"
+    "  t > 0 tables are re-encoded from the t = 0 one (same encoder as a build);\n"
+    "  --rebuild-each runs a full build for every t instead.\n";
 
 // The paper's thresholds (Table III, Fig. 5).
 constexpr uint32_t kThresholds[] = {0, 5, 10, 25, 50, 100, 150};
@@ -158,6 +164,32 @@ std::string SliceMosaic(const PairTable& p, uint32_t count) {
   return EncodePng(width, height, px);
 }
 
+// The t > 0 table from the t = 0 one, through the builder's own encoder
+// (EncodePairTable clusters and re-condenses exactly as BuildTable does
+// after sampling), so the 6D space is sampled once per split, not once per
+// t. --rebuild-each runs BuildTable for every t instead; report_test checks
+// that both give the same rows.
+Result<TableContent> Recluster(const TableContent& t0, uint32_t threshold) {
+  TableContent out = t0;
+  out.threshold = threshold;
+  for (size_t k = 0; k < t0.pairs.size(); ++k) {
+    const PairTable& p = t0.pairs[k];
+    if (p.layout != Layout::k4D) continue;
+    const PairSpace space =
+        MakePairSpace(p.robot_a, p.robot_b, p.layout, {p.split[0], p.split[1]}, p.folded, t0.grid);
+    const uint32_t w = space.payload_words();
+    NodeList nodes(w);
+    for (size_t n = 0; n < p.codes.size(); ++n) {
+      const uint32_t id = nodes.dict.Intern(&p.slice_words[uint64_t{p.slice_of_node[n]} * w]);
+      if (id == kEmptyPayload) return Status::Internal("report: empty slice in a 4D table");
+      nodes.Push(p.codes[n], p.levels[n], id);
+    }
+    Status st = EncodePairTable(space, nodes, threshold, &out.pairs[k]);
+    if (!st.ok()) return st;
+  }
+  return out;
+}
+
 // ---- rows ----
 
 struct Row {
@@ -224,6 +256,7 @@ double Share(uint64_t a, uint64_t b) { return b == 0 ? 0.0 : 100.0 * a / b; }
 int RunReport(int argc, char** argv) {
   std::string config_path, out_dir, compressor = "xz";
   int threads = 0;
+  bool rebuild_each = false;
   FlagCursor cur(argc, argv);
   while (!cur.Done()) {
     const std::string a = cur.Next();
@@ -238,6 +271,8 @@ int RunReport(int argc, char** argv) {
       Result<int64_t> v = cur.IntValue(0, 4096);
       if (!v.ok()) return std::fprintf(stderr, "report: %s\n", v.status().message().c_str()), 2;
       threads = static_cast<int>(v.value());
+    } else if (a == "--rebuild-each") {
+      rebuild_each = true;
     } else if (a == "--compressor") {
       Result<std::string> v = cur.Value();
       if (!v.ok() || (v.value() != "xz" && v.value() != "zstd" && v.value() != "none")) {
@@ -274,8 +309,9 @@ int RunReport(int argc, char** argv) {
   }
 
   std::vector<Row> rows;
-  std::vector<PairBitmap> reference;  // per pair, from the 6D build
-  std::vector<PairTable> zz0, yy0;     // t = 0 slices for the mosaics
+  std::map<int, TableContent> t0_tables;  // 4D t = 0 table per first split axis
+  std::vector<PairBitmap> reference;      // per pair, from the 6D build
+  std::vector<PairTable> zz0, yy0;        // t = 0 slices for the mosaics
   std::vector<std::string> pair_names;
   for (const Variant& v : variants) {
     BuildOptions options;
@@ -285,7 +321,10 @@ int RunReport(int argc, char** argv) {
     options.table.threshold = v.threshold;
     options.threads = threads;
     const auto t0 = std::chrono::steady_clock::now();
-    Result<TableContent> built = BuildTable(config, options);
+    const bool derive = !rebuild_each && v.layout == Layout::k4D && v.threshold > 0;
+    const bool keep = !rebuild_each && v.layout == Layout::k4D && v.threshold == 0;
+    Result<TableContent> built =
+        derive ? Recluster(t0_tables[v.split[0]], v.threshold) : BuildTable(config, options);
     const double secs =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!built.ok()) {
@@ -293,7 +332,10 @@ int RunReport(int argc, char** argv) {
                    built.status().ToString().c_str());
       return 1;
     }
+    if (keep) t0_tables[v.split[0]] = built.value();
     const TableContent& content = built.value();
+    std::fprintf(stderr, "report: built %s %s t=%u in %.1f s\n", LayoutName(v).c_str(),
+                 v.split.empty() ? "-" : SplitAxesName(v.split).c_str(), v.threshold, secs);
     Result<std::string> file = SerializeTable(content);
     if (!file.ok()) {
       std::fprintf(stderr, "report: serialize: %s\n", file.status().ToString().c_str());

@@ -125,6 +125,27 @@ TEST_F(ReportTest, ClusteringAddsCellsAndRemovesSlicesAsTGrows) {
   }
 }
 
+// The report derives t > 0 tables from the t = 0 one; a full build for each
+// t must give the same rows (all columns but the build time).
+TEST_F(ReportTest, DerivedThresholdsMatchFullRebuilds) {
+  const std::string cmd = std::string(CTAB_BINARY_DIR) + "/builder/tools/ctab-build report " +
+                          dir_ + "/small.yaml --compressor none --rebuild-each --out " + dir_ +
+                          "/each > /dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  auto strip = [](const std::string& csv) {
+    std::istringstream in(csv);
+    std::string out;
+    for (std::string line; std::getline(in, line);) {
+      if (!line.empty() && line[0] == '#') continue;
+      out += line.substr(0, line.rfind(',')) + "\n";  // drop build_seconds
+    }
+    return out;
+  };
+  const std::string derived = strip(ReadFile(dir_ + "/out/report.csv"));
+  ASSERT_FALSE(derived.empty());
+  EXPECT_EQ(derived, strip(ReadFile(dir_ + "/each/report.csv")));
+}
+
 TEST_F(ReportTest, WritesPngs) {
   for (const char* f : {"fig5.png", "slices_zz.png", "slices_yy.png"}) {
     const std::string png = ReadFile(dir_ + "/out/" + f);
