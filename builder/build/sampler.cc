@@ -36,8 +36,6 @@ bool InAllCells(const RobotCells& cells, const std::array<uint32_t, 3>& lo,
   return true;
 }
 
-bool TestBit(const uint64_t* w, uint32_t bit) { return (w[bit >> 6] >> (bit & 63)) & 1u; }
-
 }  // namespace
 
 PairSampler::PairSampler(const PairSpace& space, const RobotCells& a, const RobotCells& b)
@@ -64,19 +62,6 @@ bool PairSampler::NodeMayCollide(uint64_t code, int level) const {
   for (int j = 0; j < space_.key_count; ++j) c6[space_.key_axes[j]] = idx[j];
   return BlocksMayCollide(pyramid_[0], level, pyramid_[0].Block(level, {c6[0], c6[1], c6[2]}),
                           pyramid_[1], level, pyramid_[1].Block(level, {c6[3], c6[4], c6[5]}));
-}
-
-void PairSampler::CellPayload(const uint32_t* key_index, uint64_t* words) const {
-  std::fill(words, words + space_.payload_words(), 0);
-  uint32_t c6[6] = {0, 0, 0, 0, 0, 0};
-  for (int j = 0; j < space_.key_count; ++j) c6[space_.key_axes[j]] = key_index[j];
-  for (uint32_t bit = 0; bit < space_.payload_bits(); ++bit) {
-    if (space_.split_count >= 1) c6[space_.split[0]] = space_.split_count == 2 ? bit / space_.cols() : bit;
-    if (space_.split_count == 2) c6[space_.split[1]] = bit % space_.cols();
-    if (CellPairCollides(a_, a_.Index(c6[0], c6[1], c6[2]), b_, b_.Index(c6[3], c6[4], c6[5]))) {
-      words[bit >> 6] |= uint64_t{1} << (bit & 63);
-    }
-  }
 }
 
 // ---- The 6D recursion ------------------------------------------------------

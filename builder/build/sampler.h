@@ -57,11 +57,6 @@ class PairSampler {
   // False if the key-space node's block boxes prove it free (for estimates).
   bool NodeMayCollide(uint64_t code, int level) const;
 
-  // Payload of the key cell with key indices `key_index` into `words`
-  // (payload_words() words), one cell test per bit, no culling: a simple
-  // second path for tests.
-  void CellPayload(const uint32_t* key_index, uint64_t* words) const;
-
  private:
   struct Visit {
     bool uniform;

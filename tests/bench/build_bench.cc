@@ -2,8 +2,8 @@
 // cells per robot axis, 1.07e9 6D cells per pair), side by side with the
 // brute-force reference in the same run.
 //
-//   BM_FastVsBrute/T   both on the same fixed subset of blocks (every 256th
-//                      6D block of the plan: 16 of 4096, 1/256 of the pair's
+//   BM_FastVsBrute/T   both on the same fixed subset of blocks (every 64th
+//                      6D block of the plan: 64 of 4096, 1/64 of the pair's
 //                      cells), T threads each; counters give cells/s of both
 //                      and their ratio. The brute force on the whole cell
 //                      would take hours, so it is timed on this subset and its
@@ -19,6 +19,7 @@
 #include <omp.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -53,9 +54,17 @@ double Now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-// Every 256th block of a 4096-block plan: spread evenly over the key space
-// (so over near, far and colliding regions alike), 16 blocks in all.
-constexpr uint64_t kSubsetStride = 256;
+// Process CPU seconds (all threads). The machine is shared: wall time
+// measures the neighbours too, CPU time measures our work.
+double CpuNow() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Every 64th block of a 4096-block plan: spread evenly over the key space
+// (so over near, far and colliding regions alike), 64 blocks in all.
+constexpr uint64_t kSubsetStride = 64;
 
 struct Fixture {
   CellConfig config = Fine();
@@ -92,10 +101,10 @@ void BM_FastVsBrute(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
   const int64_t n = static_cast<int64_t>(f.subset.size());
   const double cells = static_cast<double>(n) * static_cast<double>(uint64_t{1} << f.space.key.span_bits(f.level));
-  double fast_s = 0, brute_s = 0;
+  double fast_s = 0, brute_s = 0, fast_cpu = 0, brute_cpu = 0;
   uint64_t fast_colliding = 0, brute_colliding = 0;
   for (auto _ : state) {
-    double t0 = Now();
+    double t0 = Now(), c0 = CpuNow();
     std::vector<uint64_t> counts(n, 0);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
     for (int64_t i = 0; i < n; ++i) {
@@ -104,14 +113,17 @@ void BM_FastVsBrute(benchmark::State& state) {
       for (size_t k = 0; k < out.size(); ++k) counts[i] += uint64_t{1} << f.space.key.span_bits(out.levels[k]);
     }
     fast_s = Now() - t0;
+    fast_cpu = CpuNow() - c0;
     fast_colliding = 0;
     for (uint64_t c : counts) fast_colliding += c;
     t0 = Now();
+    c0 = CpuNow();
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
     for (int64_t i = 0; i < n; ++i) {
       counts[i] = BruteForceCountInNode(f.space, *f.a, *f.b, f.subset[i], f.level);
     }
     brute_s = Now() - t0;
+    brute_cpu = CpuNow() - c0;
     brute_colliding = 0;
     for (uint64_t c : counts) brute_colliding += c;
     state.SetIterationTime(fast_s);
@@ -121,6 +133,9 @@ void BM_FastVsBrute(benchmark::State& state) {
   state.counters["fast_cells_per_s"] = cells / fast_s;
   state.counters["brute_cells_per_s"] = cells / brute_s;
   state.counters["speedup"] = brute_s / fast_s;
+  state.counters["fast_cpu_cells_per_s"] = cells / fast_cpu;
+  state.counters["brute_cpu_cells_per_s"] = cells / brute_cpu;
+  state.counters["speedup_cpu"] = brute_cpu / fast_cpu;
   state.counters["brute_full_est_s"] = brute_s * full / cells;
   state.counters["subset_colliding_share"] = static_cast<double>(brute_colliding) / cells;
   state.counters["precompute_s"] = f.precompute_s;
@@ -135,8 +150,11 @@ void BM_FullBuild(benchmark::State& state) {
   o.table.symmetry = SymmetryMode::kOff;  // every cell sampled: comparable with brute force
   o.threads = static_cast<int>(state.range(1));
   uint64_t nodes = 0, colliding = 0;
+  double cpu = 0;
   for (auto _ : state) {
+    const double c0 = CpuNow();
     Result<TableContent> t = BuildTable(config, o);
+    cpu = CpuNow() - c0;
     if (!t.ok()) {
       state.SkipWithError(t.status().ToString().c_str());
       return;
@@ -146,40 +164,42 @@ void BM_FullBuild(benchmark::State& state) {
   }
   const double cells = std::pow(32.0, 6);
   state.counters["cells_per_s"] = benchmark::Counter(cells, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["cells_per_cpu_s"] = cells / cpu;
   state.counters["stored_nodes"] = static_cast<double>(nodes);
   state.counters["colliding_cells"] = static_cast<double>(colliding);
 }
 BENCHMARK(BM_FullBuild)->Args({6, 1})->Args({6, 2})->Args({4, 1})->Args({4, 2})
     ->Iterations(1)->Unit(benchmark::kSecond)->MeasureProcessCPUTime()->UseRealTime();
 
-// Runs one 4D build of `grid` in a child process; returns its peak RSS in
-// MB and the stored node count through a pipe.
+// Runs one 4D build of `grid` in a fresh child process (this binary,
+// re-executed with --peak-rss-child=GRID: a forked copy of a process that
+// already ran OpenMP would hang in libgomp) and returns its peak RSS in MB
+// and stored node count, which the child prints on stdout.
 std::pair<double, uint64_t> ChildPeakRss(uint32_t grid) {
-  int fd[2];
-  if (pipe(fd) != 0) return {-1, 0};
-  const pid_t pid = fork();
-  if (pid == 0) {
-    close(fd[0]);
-    BuildOptions o;
-    o.table.layout = Layout::k4D;
-    o.threads = 2;
-    Result<TableContent> t = BuildTable(Fine(grid), o);
-    uint64_t msg[2] = {0, 0};
-    if (t.ok()) {
-      for (const PairTable& p : t->pairs) msg[1] += p.codes.size();
-      rusage u{};
-      getrusage(RUSAGE_SELF, &u);
-      msg[0] = static_cast<uint64_t>(u.ru_maxrss);  // KiB on Linux
-    }
-    (void)!write(fd[1], msg, sizeof msg);
-    _exit(0);
-  }
-  close(fd[1]);
-  uint64_t msg[2] = {0, 0};
-  (void)!read(fd[0], msg, sizeof msg);
-  close(fd[0]);
-  waitpid(pid, nullptr, 0);
-  return {static_cast<double>(msg[0]) / 1024.0, msg[1]};
+  const std::string cmd = "/proc/" + std::to_string(getpid()) + "/exe --peak-rss-child=" +
+                          std::to_string(grid);
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return {-1, 0};
+  double mb = -1;
+  unsigned long long nodes = 0;
+  if (std::fscanf(p, "%lf %llu", &mb, &nodes) != 2) mb = -1;
+  pclose(p);
+  return {mb, nodes};
+}
+
+int PeakRssChild(uint32_t grid) {
+  BuildOptions o;
+  o.table.layout = Layout::k4D;
+  o.threads = 2;
+  Result<TableContent> t = BuildTable(Fine(grid), o);
+  if (!t.ok()) return 1;
+  uint64_t nodes = 0;
+  for (const PairTable& pt : t->pairs) nodes += pt.codes.size();
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  std::printf("%f %llu\n", static_cast<double>(u.ru_maxrss) / 1024.0,  // KiB on Linux
+              static_cast<unsigned long long>(nodes));
+  return 0;
 }
 
 void BM_PeakRss(benchmark::State& state) {
@@ -199,4 +219,14 @@ BENCHMARK(BM_PeakRss)->Iterations(1)->Unit(benchmark::kSecond);
 }  // namespace
 }  // namespace ctab
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  const std::string flag = "--peak-rss-child=";
+  if (argc == 2 && std::string(argv[1]).rfind(flag, 0) == 0) {
+    return ctab::PeakRssChild(static_cast<uint32_t>(std::stoul(std::string(argv[1]).substr(flag.size()))));
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
