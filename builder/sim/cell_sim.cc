@@ -10,6 +10,7 @@
 
 #include "builder/model/exact_check.h"
 #include "builder/sim/trajectory.h"
+#include "common/grid.h"
 #include "ctab/ctab.h"
 
 namespace ctab::sim {
@@ -49,6 +50,7 @@ struct Robot {
   bool replan = false;
   bool held_last = false;
   Vec3 retreat_resume{};  // where a carried item goes after a retreat
+  bool escaped = false;   // this cycle's move was an escape step
   Vec3 pos_W{};
   RobotStats stats;
 
@@ -112,8 +114,28 @@ class Sim {
       out[3 * r + 2] = b[2];
     }
   }
-  // Runs queries, updates counters; returns true if all free.
+  // True if every robot's TCP lies in the same grid cell (common/grid.h,
+  // the runtime's own mapping) at `from` and at `to`: the straight motion
+  // then stays inside one closed 6D cell per pair, which the table marks
+  // colliding iff any configuration in it can collide, so the answer at
+  // `from` alone is exact for the whole motion. (ctab_query_motion is more
+  // conservative for tiny steps next to a cell boundary and, with both
+  // robots there, made them wait for each other forever.)
+  bool SameCells(const double* from, const double* to) const {
+    for (size_t r = 0; r < robots_.size(); ++r) {
+      for (int i = 0; i < 3; ++i) {
+        const AxisGrid& g = grids_[r][i];
+        double a = from[3 * r + i], b = to[3 * r + i];
+        if (!g.Contains(a) || !g.Contains(b) || g.CellOf(a) != g.CellOf(b)) return false;
+      }
+    }
+    return true;
+  }
+  // Runs queries, updates counters.
   void RunQueries(MotionQuery* q, int n) {
+    for (int i = 0; i < n; ++i) {
+      if (q[i].from != q[i].to && SameCells(q[i].from, q[i].to)) q[i].to = q[i].from;
+    }
     backend_->Run(q, n);
     for (int i = 0; i < n; ++i) {
       ++report_.queries;
@@ -137,6 +159,7 @@ class Sim {
   ExactChecker checker_;
   std::mt19937_64 rng_;
   std::vector<Robot> robots_;
+  std::vector<std::array<AxisGrid, 3>> grids_;  // per robot, the table's grid
   std::vector<Item> items_;
   double t_ = 0;
   double next_spawn_ = 0;
@@ -161,6 +184,9 @@ void Sim::SetUpCell() {
       rb.ws_max[i] = rc.workspace.max[i] - kMargin;
     }
     rb.stats.name = rc.name;
+    grids_.push_back({AxisGrid(rc.workspace.min[0], rc.workspace.max[0], config_.grid[0]),
+                      AxisGrid(rc.workspace.min[1], rc.workspace.max[1], config_.grid[1]),
+                      AxisGrid(rc.workspace.min[2], rc.workspace.max[2], config_.grid[2])});
     // World AABB of the (shrunk) box, from its corners.
     double bx_lo = 1e9, bx_hi = -1e9, by_lo = 1e9, by_hi = -1e9;
     for (int c = 0; c < 8; ++c) {
@@ -219,6 +245,26 @@ void Sim::SetUpCell() {
     rb.box_W[2] = z_place_;
     rb.pos_W = rb.home_W;
     rb.seg = Still(rb.home_W, 0);
+  }
+  if (o_.shared_zone_picks) {
+    std::vector<std::pair<double, double>> ranges;
+    for (const Robot& rb : robots_) ranges.emplace_back(rb.pick_x_min, rb.pick_x_max);
+    for (int r = 0; r < n; ++r) {
+      double lo = 1e9, hi = -1e9;  // union of overlaps with the others
+      for (int j = 0; j < n; ++j) {
+        if (j == r) continue;
+        double a = std::max(ranges[r].first, ranges[j].first);
+        double b = std::min(ranges[r].second, ranges[j].second);
+        if (a <= b) {
+          lo = std::min(lo, a);
+          hi = std::max(hi, b);
+        }
+      }
+      if (lo <= hi) {
+        robots_[r].pick_x_min = std::max(ranges[r].first, lo - 0.1);
+        robots_[r].pick_x_max = std::min(ranges[r].second, hi + 0.1);
+      }
+    }
   }
   UpdateOperatingBoxes();
 }
@@ -342,8 +388,12 @@ bool Sim::SeekItem(int r) {
     double x_done = x_pick + o_.belt_speed * o_.grip_time;
     if (x_pick < rb.pick_x_min || x_done > rb.pick_x_max) continue;
     if (!rb.Contains(s.p1) || !rb.Contains({x_done, y_in_, z_pick_})) continue;
-    if (x_now > best_x) {
-      best_x = x_now;
+    // Robot 0 (first along the belt) takes the most downstream item it can
+    // still catch, the others the one they reach soonest: both policies
+    // bring the robots into the shared zone, where their ranges overlap.
+    double score = r == 0 ? x_now : -s.duration;
+    if (score > best_x) {
+      best_x = score;
       best = static_cast<int>(i);
       best_seg = s;
     }
@@ -416,6 +466,17 @@ Vec3 Sim::Proposal(int r) {
 void Sim::Advance(int r, bool moved) {
   Robot& rb = robots_[r];
   if (!moved) return;
+  if (rb.escaped) {
+    // The escape step left the retreat path: retreat afresh from here.
+    rb.escaped = false;
+    rb.retreating = false;
+    Phase keep = rb.phase;
+    Vec3 resume = rb.retreat_resume;
+    StartRetreat(rb);
+    rb.phase = keep;
+    rb.retreat_resume = resume;
+    return;
+  }
   rb.seg_t += o_.dt;
   if (rb.seg_t + 1e-12 < rb.seg.duration) return;
   // Segment finished: next phase.
@@ -489,6 +550,9 @@ SimReport Sim::Run() {
   const int n = static_cast<int>(robots_.size());
   report_.backend = backend_->Describe();
   report_.home_conflicts = CountHomeConflicts();
+  // A running line: the belt is already full of items at t = 0 (as if they
+  // had been arriving for one belt length's travel time).
+  next_spawn_ = -(belt_x_end_ - belt_x_start_) / o_.belt_speed;
   std::uniform_real_distribution<double> jitter(0.5, 1.5);
   const uint64_t cycles = static_cast<uint64_t>(std::llround(o_.seconds / o_.dt));
   std::vector<Vec3> cur(n), next(n), prop(n), future(n), retreat(n);
@@ -610,6 +674,20 @@ SimReport Sim::Run() {
       }
       // Hold. If holding here is unsafe for the near future, retreat.
       next[k] = cur[k];
+      if (trace_ && k > 0 && rb.stats.hold_cycles % 5000 == 1) {
+        MotionQuery qc{curB.data(), curB.data()};
+        backend_->Run(&qc, 1);
+        std::fprintf(stderr, "   point query at current: %d same %d; cur:", qc.status, SameCells(curB.data(), toA.data()));
+        for (int i = 0; i < 3 * n; ++i) std::fprintf(stderr, " %.4f", curB[i]);
+        std::fprintf(stderr, "\n   toA:");
+        for (int i = 0; i < 3 * n; ++i) std::fprintf(stderr, " %.4f", toA[i]);
+        std::fprintf(stderr, "\n   cells from/to:");
+        for (int i = 0; i < 3 * n; ++i) std::fprintf(stderr, " %u/%u(%.3g)", grids_[i / 3][i % 3].CellOf(curB[i]), grids_[i / 3][i % 3].CellOf(toA[i]), toA[i] - curB[i]);
+        std::fprintf(stderr, "\n");
+        std::fprintf(stderr, "t=%.3f robot %d holds: A=%d B=%d C=%d retreating %d seg_t %.4f dur %.4f\n", t_, k,
+                     q[0].status, nq > 1 ? q[1].status : 9, nq > 2 ? q[2].status : 9, rb.retreating,
+                     rb.seg_t, rb.seg.duration);
+      }
       if (k > 0 && q[2].status != CTAB_FREE && !rb.retreating) {
         StartRetreat(rb);
         Vec3 step = rb.seg.At(rb.seg_t + o_.dt);
@@ -625,6 +703,43 @@ SimReport Sim::Run() {
           have_free = true;
           continue;
         }
+      }
+      // A retreating robot whose straight way home is blocked too (the
+      // table is conservative near cell boundaries) escapes sideways: the
+      // first free step among "away from the higher robots", up, down and
+      // the four horizontal directions. Without this the two robots could
+      // wait for each other forever.
+      if (k > 0 && rb.retreating && !moved[k]) {
+        Vec3 away{};
+        for (int j = 0; j < k; ++j) {
+          for (int i = 0; i < 2; ++i) away[i] += cur[k][i] - cur[j][i];
+        }
+        double len = std::hypot(away[0], away[1]);
+        const Vec3 dirs[7] = {len > 0 ? Vec3{away[0] / len, away[1] / len, 0} : Vec3{0, 0, 1},
+                              {0, 0, 1}, {0, 0, -1}, {1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}};
+        // 1 m/s escape speed: 1 mm per cycle, enough to leave a 1.6 cm
+        // z cell in a few tens of cycles.
+        constexpr double kEscapeStep = 0.001;
+        for (const Vec3& d : dirs) {
+          Vec3 step = {cur[k][0] + kEscapeStep * d[0], cur[k][1] + kEscapeStep * d[1],
+                       cur[k][2] + kEscapeStep * d[2]};
+          if (!rb.Contains(step)) continue;
+          std::vector<Vec3> x = a;
+          x[k] = step;
+          PackBase(x, toX.data());
+          MotionQuery qx{curB.data(), toX.data()};
+          RunQueries(&qx, 1);
+          if (qx.status == CTAB_FREE) {
+            next[k] = step;
+            moved[k] = 1;
+            last_free = toX;
+            have_free = true;
+            rb.escaped = true;
+            ++rb.stats.escape_steps;
+            break;
+          }
+        }
+        if (moved[k]) continue;
       }
       if (!rb.retreating) rb.replan = true;
     }

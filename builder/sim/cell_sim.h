@@ -53,6 +53,11 @@ struct SimOptions {
   double grip_time = 0.06;   // s following the belt while the gripper closes
   double release_time = 0.05;
   int box_capacity = 4;
+  // Stress mode: every robot picks only within 0.1 m of where its pick
+  // range overlaps a neighbour's, so the robots work in the shared zone all
+  // the time (tests use it to make sure the robots would collide without
+  // the table).
+  bool shared_zone_picks = false;
 };
 
 struct RobotStats {
@@ -64,6 +69,7 @@ struct RobotStats {
   uint64_t hold_events = 0;     // maximal runs of held cycles
   uint64_t retreat_cycles = 0;
   uint64_t priority_inversions = 0;  // cycles it held because of a lower robot
+  uint64_t escape_steps = 0;  // sideways steps when the way home was blocked
 };
 
 struct SimReport {

@@ -20,10 +20,11 @@ namespace {
 void Usage(FILE* out) {
   std::fprintf(out,
                "usage: ctab-sim CONFIG [--table FILE] [--local] [--seconds S] [--domain N]\n"
-               "                [--config dds.xml] [--realtime] [--seed N]\n"
+               "                [--config dds.xml] [--realtime] [--seed N] [--shared-zone]\n"
                "Simulates the cell's robots doing pick-and-place at 1 kHz, asking the\n"
                "collision table every cycle (over DDS, or in process with --local, which\n"
-               "needs --table), and checks every cycle with the exact model.\n");
+               "needs --table), and checks every cycle with the exact model.\n"
+               "--shared-zone: stress mode, every pick near the neighbours' ranges.\n");
 }
 
 double Percentile(std::vector<int64_t>& v, double p) {
@@ -53,6 +54,8 @@ int main(int argc, char** argv) {
       local = true;
     } else if (a == "--realtime") {
       o.realtime = true;
+    } else if (a == "--shared-zone") {
+      o.shared_zone_picks = true;
     } else if (a == "--seconds" && v) {
       o.seconds = std::strtod(argv[++i], &end);
       if (*end != '\0' || !(o.seconds > 0) || o.seconds > 1e6) {
@@ -138,11 +141,12 @@ int main(int argc, char** argv) {
   double minutes = r.seconds / 60.0;
   for (const auto& s : r.robots) {
     std::printf("  robot %-8s %4d picks (%5.1f per minute), %d boxes, %d missed, held %llu cycles "
-                "in %llu holds, retreated %llu cycles, priority inversions %llu\n",
+                "in %llu holds, retreated %llu cycles (%llu escape steps), priority inversions %llu\n",
                 s.name.c_str(), s.picks, s.picks / minutes, s.boxes, s.missed,
                 static_cast<unsigned long long>(s.hold_cycles),
                 static_cast<unsigned long long>(s.hold_events),
                 static_cast<unsigned long long>(s.retreat_cycles),
+                static_cast<unsigned long long>(s.escape_steps),
                 static_cast<unsigned long long>(s.priority_inversions));
   }
   std::printf("  conveyor: %d items, %d passed unpicked\n", r.items_spawned, r.items_lost);

@@ -89,12 +89,20 @@ TEST_F(SimTest, LocalRunPicksWithoutCollision) {
 
 TEST_F(SimTest, WithoutTheTableTheRobotsCollide) {
   ASSERT_TRUE(config_);
+  // Stress mode (every pick next to the shared zone): without the table the
+  // robots collide, and the ground-truth check must see it...
   AlwaysFree backend;
   SimOptions o;
   o.seconds = 30;
-  SimReport r = RunCellSim(*config_, &backend, o);
-  // The ground-truth check sees what the table prevents.
-  EXPECT_GT(r.actual_collisions, 0u);
+  o.shared_zone_picks = true;
+  EXPECT_GT(RunCellSim(*config_, &backend, o).actual_collisions, 0u);
+  // ...while with the table they never do (liveness in this mode is poor:
+  // see the report; safety is what is asserted).
+  auto local = MakeLocalBackend(*path_, 2);
+  ASSERT_TRUE(local.ok());
+  SimReport r = RunCellSim(*config_, local->get(), o);
+  EXPECT_EQ(r.actual_collisions, 0u) << r.first_collision;
+  EXPECT_GT(r.predicted_collisions, 1000u);
 }
 
 TEST_F(SimTest, OverDdsAgainstServer) {
