@@ -105,7 +105,8 @@ Result<PairBitmap> DecodePairBitmap(const PairTable& pair) {
     const int level = pair.levels[node];
     std::array<uint32_t, 6> extent{};
     for (int j = 0; j < dims; ++j) {
-      extent[j] = std::min<uint32_t>(uint32_t{1} << std::min(level, 20), pair.axis_cells[key_axis[j]]);
+      extent[j] =
+          std::min<uint32_t>(uint32_t{1} << std::min(level, 20), pair.axis_cells[key_axis[j]]);
       if (base[j] + extent[j] > pair.axis_cells[key_axis[j]]) {
         return Status::InvalidArgument("node outside the key space");
       }
@@ -256,9 +257,12 @@ Result<uint64_t> CompressedSize(const std::string& bytes, const std::string& too
   const char* cmd = nullptr;
   // -T1: one thread, so the figure does not depend on the machine's cores
   // (xz's multithreaded mode splits the input into blocks and compresses worse).
-  if (tool == "xz") cmd = "xz -9 -T1 -c";
-  else if (tool == "zstd") cmd = "zstd -19 -q -c";
-  else return Status::InvalidArgument("unknown compressor " + tool);
+  if (tool == "xz")
+    cmd = "xz -9 -T1 -c";
+  else if (tool == "zstd")
+    cmd = "zstd -19 -q -c";
+  else
+    return Status::InvalidArgument("unknown compressor " + tool);
   const char* tmp = std::getenv("TMPDIR");
   std::string path = std::string(tmp != nullptr ? tmp : "/tmp") + "/ctab_bitmap_XXXXXX";
   const int fd = mkstemp(path.data());

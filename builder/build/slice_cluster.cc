@@ -195,8 +195,8 @@ ClusterMethod ChooseClusterMethod(const SliceSet& slices, uint32_t threshold) {
 }
 
 std::vector<std::pair<uint32_t, uint32_t>> CandidatePairs(const SliceSet& slices,
-                                                         uint32_t threshold,
-                                                         ClusterMethod method) {
+                                                          uint32_t threshold,
+                                                          ClusterMethod method) {
   if (slices.size() < 2 || threshold == 0) return {};
   if (method == ClusterMethod::kAuto) method = ChooseClusterMethod(slices, threshold);
   return method == ClusterMethod::kSparse ? SparseCandidates(slices, threshold)
@@ -215,10 +215,10 @@ std::vector<std::pair<uint32_t, uint32_t>> CandidatePairs(const SliceSet& slices
 SliceClustering ClusterSlices(const SliceSet& slices, uint32_t threshold, ClusterMethod method) {
   SliceClustering out;
   const uint32_t w = slices.words_per_slice(), n = slices.size();
-  out.method_used = method == ClusterMethod::kAuto
-                        ? (threshold == 0 ? ClusterMethod::kAllPairs
-                                          : ChooseClusterMethod(slices, threshold))
-                        : method;
+  out.method_used =
+      method == ClusterMethod::kAuto
+          ? (threshold == 0 ? ClusterMethod::kAllPairs : ChooseClusterMethod(slices, threshold))
+          : method;
   if (threshold == 0 || n < 2) {
     out.cluster_of.resize(n);
     std::iota(out.cluster_of.begin(), out.cluster_of.end(), 0u);

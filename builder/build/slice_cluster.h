@@ -20,10 +20,10 @@
 
 namespace ctab {
 
-struct SliceSet {            // distinct slices, t = 0 dedupe already done
-  uint32_t rows = 0, cols = 0;           // bits r*cols + c, W = ceil(rows*cols/64) words per slice
-  std::vector<uint64_t> words;           // slice s at [s*W, (s+1)*W)
-  std::vector<uint64_t> uses;            // how many 4D nodes point at slice s (>= 1)
+struct SliceSet {               // distinct slices, t = 0 dedupe already done
+  uint32_t rows = 0, cols = 0;  // bits r*cols + c, W = ceil(rows*cols/64) words per slice
+  std::vector<uint64_t> words;  // slice s at [s*W, (s+1)*W)
+  std::vector<uint64_t> uses;   // how many 4D nodes point at slice s (>= 1)
 
   uint32_t words_per_slice() const {
     return static_cast<uint32_t>((uint64_t{rows} * cols + 63) / 64);
@@ -37,9 +37,9 @@ struct SliceSet {            // distinct slices, t = 0 dedupe already done
 enum class ClusterMethod { kAuto, kSparse, kAllPairs };
 
 struct SliceClustering {
-  std::vector<uint32_t> cluster_of;      // input slice s -> output slice id
-  std::vector<uint64_t> words;           // output slices (each the bitwise OR of its members)
-  uint64_t added_cells = 0;              // sum over nodes (weighted by uses) of |rep| - |member|
+  std::vector<uint32_t> cluster_of;  // input slice s -> output slice id
+  std::vector<uint64_t> words;       // output slices (each the bitwise OR of its members)
+  uint64_t added_cells = 0;          // sum over nodes (weighted by uses) of |rep| - |member|
   ClusterMethod method_used = ClusterMethod::kAllPairs;
 };
 
@@ -57,8 +57,7 @@ SliceClustering ClusterSlices(const SliceSet& slices, uint32_t threshold,
 // (i, j). Exposed for tests and benchmarks: both methods must return the
 // same list. kAuto picks by size (see slice_cluster.cc for the cutover).
 std::vector<std::pair<uint32_t, uint32_t>> CandidatePairs(const SliceSet& slices,
-                                                         uint32_t threshold,
-                                                         ClusterMethod method);
+                                                          uint32_t threshold, ClusterMethod method);
 
 // The method kAuto picks for this input.
 ClusterMethod ChooseClusterMethod(const SliceSet& slices, uint32_t threshold);

@@ -63,8 +63,8 @@ bool ToolsSymmetric(const RobotConfig& r, std::string* why) {
     for (size_t q = 0; q < r.tools.size() && !found; ++q) {
       const ToolBox& m = r.tools[q];
       if (used[q]) continue;
-      if (m.center[0] == t.center[0] && m.center[1] == -t.center[1] &&
-          m.center[2] == t.center[2] && m.half_extents == t.half_extents) {
+      if (m.center[0] == t.center[0] && m.center[1] == -t.center[1] && m.center[2] == t.center[2] &&
+          m.half_extents == t.half_extents) {
         used[q] = true;
         found = true;
       }
@@ -113,8 +113,7 @@ FoldDecision DecideFold(const CellConfig& config, int robot_a, int robot_b) {
   }
   if (std::abs(AxisAngleGap(a.mount.yaw, b.mount.yaw)) > kPlaneTolerance) {
     std::ostringstream s;
-    s << "base x axes of " << a.name << " and " << b.name
-      << " are not parallel (yaw differs by "
+    s << "base x axes of " << a.name << " and " << b.name << " are not parallel (yaw differs by "
       << (a.mount.yaw - b.mount.yaw) * 180.0 / std::numbers::pi << " deg, not a multiple of 180)";
     d.reason = s.str();
     return d;
@@ -132,8 +131,9 @@ FoldDecision DecideFold(const CellConfig& config, int robot_a, int robot_b) {
     return d;
   }
   d.fold = true;
-  d.reason = "both mounts lie in one vertical plane containing both base x axes, workspaces "
-             "and tools are symmetric in y";
+  d.reason =
+      "both mounts lie in one vertical plane containing both base x axes, workspaces "
+      "and tools are symmetric in y";
   return d;
 }
 

@@ -15,7 +15,10 @@
 
 namespace ctab {
 
-struct FoldDecision { bool fold = false; std::string reason; };  // reason: why (not)
+struct FoldDecision {
+  bool fold = false;
+  std::string reason;
+};  // reason: why (not)
 
 // Whether pair (a, b) of `config` may be stored folded: reflection y -> -y in both robots'
 // base frames maps the pair's collision set onto itself AND the grid cells onto grid cells.

@@ -55,9 +55,12 @@ struct Variant {
 
 std::string LayoutName(const Variant& v) {
   switch (v.layout) {
-    case Layout::k6D: return "6d";
-    case Layout::k5D: return "5d";
-    default: return "4d";
+    case Layout::k6D:
+      return "6d";
+    case Layout::k5D:
+      return "5d";
+    default:
+      return "4d";
   }
 }
 
@@ -90,7 +93,7 @@ std::string EncodePng(uint32_t width, uint32_t height, const std::vector<uint8_t
     raw.push_back('\0');
     raw.append(reinterpret_cast<const char*>(&pixels[size_t{y} * width]), width);
   }
-  std::string z = "\x78\x01";  // zlib header: deflate, 32 KiB window, no dictionary
+  std::string z = "\x78\x01";           // zlib header: deflate, 32 KiB window, no dictionary
   constexpr size_t kMaxStored = 65535;  // a stored block's LEN is 16 bits
   for (size_t off = 0; off < raw.size() || off == 0; off += kMaxStored) {
     const size_t len = std::min(kMaxStored, raw.size() - off);
@@ -113,7 +116,8 @@ std::string EncodePng(uint32_t width, uint32_t height, const std::vector<uint8_t
   std::string ihdr;
   PutBe32(&ihdr, width);
   PutBe32(&ihdr, height);
-  ihdr += std::string("\x08\x00\x00\x00\x00", 5);  // 8-bit, grayscale, deflate, filter 0, no interlace
+  ihdr +=
+      std::string("\x08\x00\x00\x00\x00", 5);  // 8-bit, grayscale, deflate, filter 0, no interlace
   PngChunk(&png, "IHDR", ihdr);
   PngChunk(&png, "IDAT", z);
   PngChunk(&png, "IEND", "");
@@ -134,12 +138,14 @@ std::string SliceMosaic(const PairTable& p, uint32_t count) {
   for (uint32_t id : p.slice_of_node) ++uses[id];
   std::vector<uint32_t> order(s);
   std::iota(order.begin(), order.end(), 0u);
-  std::stable_sort(order.begin(), order.end(), [&](uint32_t x, uint32_t y) { return uses[x] > uses[y]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](uint32_t x, uint32_t y) { return uses[x] > uses[y]; });
   order.resize(std::min(count, s));
   const uint32_t scale = std::max<uint32_t>(1, 96 / std::max(p.slice_rows, p.slice_cols));
   const uint32_t per_row = 8, gap = 2;
   const uint32_t tile_w = p.slice_cols * scale + gap, tile_h = p.slice_rows * scale + gap;
-  const uint32_t rows = std::max<uint32_t>(1, (static_cast<uint32_t>(order.size()) + per_row - 1) / per_row);
+  const uint32_t rows =
+      std::max<uint32_t>(1, (static_cast<uint32_t>(order.size()) + per_row - 1) / per_row);
   const uint32_t width = per_row * tile_w + gap, height = rows * tile_h + gap;
   std::vector<uint8_t> px(size_t{width} * height, 128);
   const uint64_t w = (uint64_t{p.slice_rows} * p.slice_cols + 63) / 64;
@@ -206,8 +212,10 @@ struct Row {
 uint64_t PaperBytes(const PairTable& p) {
   const uint64_t m = p.codes.size();
   switch (p.layout) {
-    case Layout::k6D: return 8 * m + 64;
-    case Layout::k5D: return 12 * m + 16 * p.intervals.size() + 64;
+    case Layout::k6D:
+      return 8 * m + 64;
+    case Layout::k5D:
+      return 12 * m + 16 * p.intervals.size() + 64;
     default: {
       const uint64_t b2 = uint64_t{p.slice_rows} * p.slice_cols;
       const uint64_t b = std::max(p.slice_rows, p.slice_cols);
@@ -416,10 +424,11 @@ int RunReport(int argc, char** argv) {
                 Human(r.paper_bytes).c_str(), Share(r.pair_bytes, six_d_bytes[r.pair]),
                 Human(r.added_decoded).c_str(), Human(r.lost).c_str(), r.build_seconds);
   }
-  std::printf("\n  pair_B: bytes the pair takes in the serialized table; paper_B: Table II\n"
-              "  formulas (6D 8m+64, 5D 12m+16i+64, 4D 8m+s*b^2/8+8b+76); added: cells marked\n"
-              "  beyond the 6D table (clustering's false positives, decoded); lost: 6D cells\n"
-              "  the layout does not mark (must be 0).\n");
+  std::printf(
+      "\n  pair_B: bytes the pair takes in the serialized table; paper_B: Table II\n"
+      "  formulas (6D 8m+64, 5D 12m+16i+64, 4D 8m+s*b^2/8+8b+76); added: cells marked\n"
+      "  beyond the 6D table (clustering's false positives, decoded); lost: 6D cells\n"
+      "  the layout does not mark (must be 0).\n");
   bool ok = true;
   for (const Row& r : rows) {
     if (r.lost != 0) ok = false;
@@ -435,8 +444,8 @@ int RunReport(int argc, char** argv) {
     csv << r.pair_name << ',' << r.layout << ',' << r.split << ',' << r.threshold << ','
         << (r.folded ? 1 : 0) << ',' << r.codes << ',' << r.intervals << ',' << r.slices << ','
         << r.slice_cells << ',' << r.file_bytes << ',' << r.pair_bytes << ',' << r.paper_bytes
-        << ',' << r.colliding << ',' << r.added_recorded << ',' << r.added_decoded << ','
-        << r.lost << ',' << r.build_seconds << '\n';
+        << ',' << r.colliding << ',' << r.added_recorded << ',' << r.added_decoded << ',' << r.lost
+        << ',' << r.build_seconds << '\n';
   }
   static const char* kAxis[6] = {"x", "y", "z", "x'", "y'", "z'"};
   for (size_t k = 0; k < reference.size(); ++k) {
@@ -446,13 +455,14 @@ int RunReport(int argc, char** argv) {
     std::printf("  1D lines with > 1 collision interval (of non-empty lines):");
     for (int a = 0; a < 6; ++a) {
       std::printf(" %s %.2f%%", kAxis[a], Share(m.lines_multi[a], m.lines_nonempty[a]));
-      csv << "# monotonicity," << pair_names[k] << ",lines_" << kAxis[a] << ','
-          << m.lines_multi[a] << ',' << m.lines_nonempty[a] << '\n';
+      csv << "# monotonicity," << pair_names[k] << ",lines_" << kAxis[a] << ',' << m.lines_multi[a]
+          << ',' << m.lines_nonempty[a] << '\n';
     }
-    std::printf("\n  2D slices not orthogonally convex: zz' %.2f%% (%s of %s), yy' %.2f%% (%s of %s)\n",
-                Share(m.zz_slices_nonconvex, m.zz_slices_nonempty), Human(m.zz_slices_nonconvex).c_str(),
-                Human(m.zz_slices_nonempty).c_str(), Share(m.yy_slices_nonconvex, m.yy_slices_nonempty),
-                Human(m.yy_slices_nonconvex).c_str(), Human(m.yy_slices_nonempty).c_str());
+    std::printf(
+        "\n  2D slices not orthogonally convex: zz' %.2f%% (%s of %s), yy' %.2f%% (%s of %s)\n",
+        Share(m.zz_slices_nonconvex, m.zz_slices_nonempty), Human(m.zz_slices_nonconvex).c_str(),
+        Human(m.zz_slices_nonempty).c_str(), Share(m.yy_slices_nonconvex, m.yy_slices_nonempty),
+        Human(m.yy_slices_nonconvex).c_str(), Human(m.yy_slices_nonempty).c_str());
     csv << "# monotonicity," << pair_names[k] << ",slices_zz," << m.zz_slices_nonconvex << ','
         << m.zz_slices_nonempty << '\n';
     csv << "# monotonicity," << pair_names[k] << ",slices_yy," << m.yy_slices_nonconvex << ','
@@ -473,12 +483,12 @@ int RunReport(int argc, char** argv) {
             best_name = r.layout + " " + r.split;
           }
         }
-        std::printf("  yardstick: packed 6D bitmap%s %s B, %s %s B; best lossless layout (%s) "
-                    "%s B = %.2fx of it\n",
-                    half ? " (a.y < n/2 half)" : "", Human(packed.size()).c_str(),
-                    compressor == "xz" ? "xz -9" : "zstd -19", Human(z.value()).c_str(),
-                    best_name.c_str(), Human(best).c_str(),
-                    static_cast<double>(best) / static_cast<double>(z.value()));
+        std::printf(
+            "  yardstick: packed 6D bitmap%s %s B, %s %s B; best lossless layout (%s) "
+            "%s B = %.2fx of it\n",
+            half ? " (a.y < n/2 half)" : "", Human(packed.size()).c_str(),
+            compressor == "xz" ? "xz -9" : "zstd -19", Human(z.value()).c_str(), best_name.c_str(),
+            Human(best).c_str(), static_cast<double>(best) / static_cast<double>(z.value()));
         csv << "# yardstick," << pair_names[k] << ',' << (half ? "half" : "full") << ','
             << compressor << ',' << packed.size() << ',' << z.value() << '\n';
       }
@@ -503,22 +513,26 @@ int RunReport(int argc, char** argv) {
     std::ofstream gp(out_dir + "/fig5.gp");
     gp << "set terminal pngcairo size 800,500\n"
        << "set output '" << out_dir << "/fig5.png'\n"
-       << "set title 'ctab " << config.cell << ": 4D layout bytes vs threshold t (Fig. 5 analog)' noenhanced\n"
+       << "set title 'ctab " << config.cell
+       << ": 4D layout bytes vs threshold t (Fig. 5 analog)' noenhanced\n"
        << "set xlabel 't (cells)'\nset ylabel 'bytes (10^4)'\nset key top right\nset grid\n"
-       << "plot '" << out_dir << "/fig5.dat' using 1:($2/1e4) with linespoints title \"zz' stored\", "
+       << "plot '" << out_dir
+       << "/fig5.dat' using 1:($2/1e4) with linespoints title \"zz' stored\", "
        << "'' using 1:($3/1e4) with linespoints title \"yy' stored\", "
        << "'' using 1:($4/1e4) with lines dashtype 2 title \"zz' Table II\", "
        << "'' using 1:($5/1e4) with lines dashtype 2 title \"yy' Table II\"\n";
     gp.close();
     const std::string cmd = "gnuplot '" + out_dir + "/fig5.gp' 2>&1";
-    if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "report: gnuplot failed (fig5.png not written)\n");
+    if (std::system(cmd.c_str()) != 0)
+      std::fprintf(stderr, "report: gnuplot failed (fig5.png not written)\n");
   }
   if (!zz0.empty()) WriteFile(out_dir + "/slices_zz.png", SliceMosaic(zz0[0], 64));
   if (!yy0.empty()) WriteFile(out_dir + "/slices_yy.png", SliceMosaic(yy0[0], 64));
   std::printf("\nwrote %s/report.csv, fig5.png, slices_zz.png, slices_yy.png\n", out_dir.c_str());
   if (!ok) {
-    std::fprintf(stderr, "report: INVARIANT VIOLATED: some layout lost cells or a t = 0 layout "
-                         "added cells\n");
+    std::fprintf(stderr,
+                 "report: INVARIANT VIOLATED: some layout lost cells or a t = 0 layout "
+                 "added cells\n");
     return 1;
   }
   return 0;

@@ -29,8 +29,9 @@ std::string ConfigPath() {
 bool Load(const std::string& path, SliceSet* s) {
   std::ifstream f(path, std::ios::binary);
   uint64_t n = 0, w = 0;
-  if (!f.read(reinterpret_cast<char*>(&s->rows), 4) || !f.read(reinterpret_cast<char*>(&s->cols), 4) ||
-      !f.read(reinterpret_cast<char*>(&n), 8) || !f.read(reinterpret_cast<char*>(&w), 8)) {
+  if (!f.read(reinterpret_cast<char*>(&s->rows), 4) ||
+      !f.read(reinterpret_cast<char*>(&s->cols), 4) || !f.read(reinterpret_cast<char*>(&n), 8) ||
+      !f.read(reinterpret_cast<char*>(&w), 8)) {
     return false;
   }
   s->words.resize(w);
@@ -57,12 +58,16 @@ SliceSet SyntheticSparse() {
   s.rows = s.cols = 256;
   const uint32_t w = s.words_per_slice();
   uint64_t state = 12345;
-  auto rnd = [&]() { state = state * 6364136223846793005ull + 1442695040888963407ull; return state >> 33; };
+  auto rnd = [&]() {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return state >> 33;
+  };
   for (uint32_t b = 0; b < 1000; ++b) {
     std::vector<uint64_t> v(w, 0);
     const uint32_t r0 = rnd() % 250, c0 = rnd() % 250, h = 3 + rnd() % 5, l = 3 + rnd() % 8;
     for (uint32_t r = r0; r < std::min(256u, r0 + h); ++r) {
-      for (uint32_t c = c0; c < std::min(256u, c0 + l); ++c) v[(r * 256 + c) / 64] |= 1ull << ((r * 256 + c) % 64);
+      for (uint32_t c = c0; c < std::min(256u, c0 + l); ++c)
+        v[(r * 256 + c) / 64] |= 1ull << ((r * 256 + c) % 64);
     }
     for (int k = 0; k < 5; ++k) {
       std::vector<uint64_t> m = v;
@@ -131,7 +136,9 @@ void BM_Candidates(benchmark::State& state, ClusterMethod method) {
 }
 
 void BM_CandidatesSparse(benchmark::State& state) { BM_Candidates(state, ClusterMethod::kSparse); }
-void BM_CandidatesAllPairs(benchmark::State& state) { BM_Candidates(state, ClusterMethod::kAllPairs); }
+void BM_CandidatesAllPairs(benchmark::State& state) {
+  BM_Candidates(state, ClusterMethod::kAllPairs);
+}
 
 void BM_Cluster(benchmark::State& state, ClusterMethod method) {
   const SliceSet& s = Slices(static_cast<int>(state.range(0)));
@@ -142,7 +149,8 @@ void BM_Cluster(benchmark::State& state, ClusterMethod method) {
     benchmark::DoNotOptimize(c.words.data());
   }
   Label(state, s);
-  state.counters["clusters"] = static_cast<double>(c.words.size() / std::max<uint32_t>(1, s.words_per_slice()));
+  state.counters["clusters"] =
+      static_cast<double>(c.words.size() / std::max<uint32_t>(1, s.words_per_slice()));
   state.counters["added_cells"] = static_cast<double>(c.added_cells);
   state.counters["sparse"] = c.method_used == ClusterMethod::kSparse;
 }

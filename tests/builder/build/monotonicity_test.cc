@@ -6,14 +6,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <fstream>
 #include <map>
 #include <random>
+#include <sstream>
 
 #include "builder/build/build_api.h"
 #include "builder/config/cell_config.h"
 #include "common/morton.h"
-#include <fstream>
-#include <sstream>
 
 namespace ctab {
 namespace {
@@ -102,7 +102,11 @@ TEST(DecodePairBitmap, AllLayoutsGiveTheSameCells) {
   const uint32_t n = 4;
   const std::vector<Cell> cells = RandomCells(n, 300, 1);
   const PairBitmap ref = Reference(cells, n);
-  struct L { const char* name; Layout layout; std::array<uint8_t, 2> split; };
+  struct L {
+    const char* name;
+    Layout layout;
+    std::array<uint8_t, 2> split;
+  };
   for (const L& l : {L{"6d", Layout::k6D, {0, 0}}, L{"5d_z'", Layout::k5D, {5, 0}},
                      L{"5d_x", Layout::k5D, {0, 0}}, L{"4d_zz'", Layout::k4D, {2, 5}},
                      L{"4d_yy'", Layout::k4D, {1, 4}}, L{"4d_xz'", Layout::k4D, {0, 5}}}) {
@@ -177,8 +181,12 @@ TEST(MeasureMonotonicity, LShapeIsOrthoConvexButUShapeIsNot) {
   const PairBitmap l = Reference({{0, 0, 0, 0, 0, 0}, {0, 0, 1, 0, 0, 0}, {0, 0, 0, 0, 0, 1}}, 4);
   EXPECT_EQ(MeasureMonotonicity(l).zz_slices_nonconvex, 0u);
   // A U: column z' = 1 has cells at z = 0 and z = 2 only.
-  const PairBitmap u = Reference({{0, 0, 0, 0, 0, 0}, {0, 0, 1, 0, 0, 0}, {0, 0, 2, 0, 0, 0},
-                                  {0, 0, 0, 0, 0, 1}, {0, 0, 2, 0, 0, 1}}, 4);
+  const PairBitmap u = Reference({{0, 0, 0, 0, 0, 0},
+                                  {0, 0, 1, 0, 0, 0},
+                                  {0, 0, 2, 0, 0, 0},
+                                  {0, 0, 0, 0, 0, 1},
+                                  {0, 0, 2, 0, 0, 1}},
+                                 4);
   const MonotonicityStats m = MeasureMonotonicity(u);
   EXPECT_EQ(m.zz_slices_nonconvex, 1u);
   EXPECT_EQ(m.lines_multi[2], 1u);
@@ -225,9 +233,15 @@ TEST(DecodePairBitmap, AllLayoutsAndFoldingMarkTheSameCellsOnABuild) {
   yaml.replace(yaml.find(from), from.size(), "cells: [8, 8, 8]");
   Result<CellConfig> config = ParseCellConfig(yaml, "two_delta_8");
   ASSERT_TRUE(config.ok()) << config.status().ToString();
-  struct V { const char* name; Layout layout; std::vector<int> split; };
-  const V variants[] = {{"6d", Layout::k6D, {}}, {"5d z'", Layout::k5D, {5}},
-                        {"5d y", Layout::k5D, {1}}, {"4d zz'", Layout::k4D, {2, 5}},
+  struct V {
+    const char* name;
+    Layout layout;
+    std::vector<int> split;
+  };
+  const V variants[] = {{"6d", Layout::k6D, {}},
+                        {"5d z'", Layout::k5D, {5}},
+                        {"5d y", Layout::k5D, {1}},
+                        {"4d zz'", Layout::k4D, {2, 5}},
                         {"4d yy'", Layout::k4D, {1, 4}}};
   PairBitmap reference;
   bool have_reference = false, saw_fold = false;
@@ -250,7 +264,8 @@ TEST(DecodePairBitmap, AllLayoutsAndFoldingMarkTheSameCellsOnABuild) {
         have_reference = true;
         ASSERT_GT(reference.Popcount(), 0u);
       }
-      EXPECT_EQ(b.value(), reference) << v.name << (sym == SymmetryMode::kOff ? " unfolded" : " auto");
+      EXPECT_EQ(b.value(), reference)
+          << v.name << (sym == SymmetryMode::kOff ? " unfolded" : " auto");
     }
   }
   EXPECT_TRUE(saw_fold) << "two_delta is symmetric: symmetry auto should fold";

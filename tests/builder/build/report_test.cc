@@ -39,7 +39,8 @@ class ReportTest : public ::testing::Test {
     yaml.replace(at, from.size(), "cells: [8, 8, 8]");
     std::ofstream(dir_ + "/small.yaml") << yaml;
     const std::string cmd = std::string(CTAB_BINARY_DIR) + "/builder/tools/ctab-build report " +
-                            dir_ + "/small.yaml --out " + dir_ + "/out > " + dir_ + "/stdout.txt 2>&1";
+                            dir_ + "/small.yaml --out " + dir_ + "/out > " + dir_ +
+                            "/stdout.txt 2>&1";
     exit_code_ = std::system(cmd.c_str());
     std::istringstream csv(ReadFile(dir_ + "/out/report.csv"));
     std::string line, header;
@@ -64,7 +65,8 @@ class ReportTest : public ::testing::Test {
   }
   const Row* Find(const std::string& layout, const std::string& split, uint32_t t) const {
     for (const Row& r : rows_) {
-      if (r.v.at("layout") == layout && r.v.at("split") == split && r.U("threshold") == t) return &r;
+      if (r.v.at("layout") == layout && r.v.at("split") == split && r.U("threshold") == t)
+        return &r;
     }
     return nullptr;
   }
@@ -97,7 +99,8 @@ TEST_F(ReportTest, NoLayoutLosesACellAndLosslessOnesMatch6D) {
   for (const Row& r : rows_) {
     EXPECT_EQ(r.U("lost_cells"), 0u) << r.v.at("layout") << r.v.at("split") << r.v.at("threshold");
     if (r.U("threshold") == 0) {
-      EXPECT_EQ(r.U("colliding_cells"), six->U("colliding_cells")) << r.v.at("layout") << r.v.at("split");
+      EXPECT_EQ(r.U("colliding_cells"), six->U("colliding_cells"))
+          << r.v.at("layout") << r.v.at("split");
       EXPECT_EQ(r.U("added_decoded"), 0u);
     } else {
       EXPECT_EQ(r.U("colliding_cells"), six->U("colliding_cells") + r.U("added_decoded"));

@@ -109,8 +109,8 @@ std::string CheckClustering(const SliceSet& s, uint32_t t, const SliceClustering
       if (unions[id][q] != c.words[id * w + q]) return "rep " + std::to_string(id) + " != OR";
     }
   }
-  if (added != c.added_cells) return "added_cells " + std::to_string(c.added_cells) +
-                                     " != " + std::to_string(added);
+  if (added != c.added_cells)
+    return "added_cells " + std::to_string(c.added_cells) + " != " + std::to_string(added);
   return "";
 }
 
@@ -120,11 +120,8 @@ struct Case {
 };
 
 const Case kCases[] = {
-    {"tiny_4x4", 4, 4, 8, 3, 1},
-    {"odd_5x7", 5, 7, 20, 4, 2},
-    {"paper_11x11", 11, 11, 40, 5, 3},
-    {"grid16", 16, 16, 60, 6, 4},
-    {"grid32", 32, 32, 30, 8, 5},
+    {"tiny_4x4", 4, 4, 8, 3, 1},  {"odd_5x7", 5, 7, 20, 4, 2},  {"paper_11x11", 11, 11, 40, 5, 3},
+    {"grid16", 16, 16, 60, 6, 4}, {"grid32", 32, 32, 30, 8, 5},
 };
 
 class SliceClusterCases : public ::testing::TestWithParam<Case> {};
@@ -133,7 +130,8 @@ TEST_P(SliceClusterCases, InvariantHoldsForEveryThresholdAndMethod) {
   const Case& k = GetParam();
   const SliceSet s = MakeSlices(k.rows, k.cols, k.base, k.copies, k.seed);
   for (uint32_t t : {1u, 2u, 5u, 10u, 25u, 50u, 150u}) {
-    for (ClusterMethod m : {ClusterMethod::kSparse, ClusterMethod::kAllPairs, ClusterMethod::kAuto}) {
+    for (ClusterMethod m :
+         {ClusterMethod::kSparse, ClusterMethod::kAllPairs, ClusterMethod::kAuto}) {
       const SliceClustering c = ClusterSlices(s, t, m);
       EXPECT_EQ(CheckClustering(s, t, c), "") << "t=" << t << " method=" << static_cast<int>(m);
     }
@@ -196,8 +194,8 @@ TEST(SliceCluster, RejectsMemberThatWouldBreakTheInvariantOfAnother) {
   SliceSet s;
   s.rows = 1;
   s.cols = 16;
-  const uint64_t a = 0x3FF;                    // cells 0..9
-  const uint64_t base = 0x1FF;                 // cells 0..8
+  const uint64_t a = 0x3FF;     // cells 0..9
+  const uint64_t base = 0x1FF;  // cells 0..8
   s.words = {a, base | (1u << 10), base | (1u << 11), base | (1u << 12)};
   s.uses = {1, 1, 1, 1};
   for (ClusterMethod m : {ClusterMethod::kSparse, ClusterMethod::kAllPairs}) {

@@ -59,13 +59,19 @@ const FoldCase kFoldCases[] = {
      },
      true},
     {"asymmetric_workspace_y",
-     [](CellConfig* c) { c->robots[1].workspace.min[1] = -0.4, c->robots[1].workspace.max[1] = 0.3; },
+     [](CellConfig* c) {
+       c->robots[1].workspace.min[1] = -0.4, c->robots[1].workspace.max[1] = 0.3;
+     },
      false},
     {"asymmetric_grid_shifted_workspace",  // same width, boundaries shifted by one cell
-     [](CellConfig* c) { c->robots[0].workspace.min[1] = -0.45, c->robots[0].workspace.max[1] = 0.35; },
+     [](CellConfig* c) {
+       c->robots[0].workspace.min[1] = -0.45, c->robots[0].workspace.max[1] = 0.35;
+     },
      false},
     {"symmetric_tool_on_axis",
-     [](CellConfig* c) { c->robots[0].tools = {ToolBox{{0.0, 0.0, -0.04}, {0.07, 0.05, 0.04}}}; },
+     [](CellConfig* c) {
+       c->robots[0].tools = {ToolBox{{0.0, 0.0, -0.04}, {0.07, 0.05, 0.04}}};
+     },
      true},
     {"symmetric_tool_pair",
      [](CellConfig* c) {
@@ -74,7 +80,9 @@ const FoldCase kFoldCases[] = {
      },
      true},
     {"asymmetric_tool",
-     [](CellConfig* c) { c->robots[1].tools = {ToolBox{{0.0, 0.03, -0.04}, {0.05, 0.05, 0.04}}}; },
+     [](CellConfig* c) {
+       c->robots[1].tools = {ToolBox{{0.0, 0.03, -0.04}, {0.05, 0.05, 0.04}}};
+     },
      false},
     {"asymmetric_tool_pair_sizes",
      [](CellConfig* c) {
@@ -118,8 +126,9 @@ TEST(Symmetry, ExactModelIsMirrorSymmetricWhenFolded) {
     const double yaw = Deg(360.0 * u(rng));
     const double sep = 0.55 + 0.3 * u(rng);
     c.robots[0].mount = Mount{{0.1, -0.2, 0.0}, yaw};
-    c.robots[1].mount = Mount{{0.1 + sep * std::cos(yaw), -0.2 + sep * std::sin(yaw), 0.02 * u(rng)},
-                              trial % 2 == 0 ? yaw : yaw + std::numbers::pi};
+    c.robots[1].mount =
+        Mount{{0.1 + sep * std::cos(yaw), -0.2 + sep * std::sin(yaw), 0.02 * u(rng)},
+              trial % 2 == 0 ? yaw : yaw + std::numbers::pi};
     const double cy = 0.04 * u(rng);
     c.robots[0].tools = {ToolBox{{0.01, cy, -0.04}, {0.04, 0.03, 0.04}},
                          ToolBox{{0.01, -cy, -0.04}, {0.04, 0.03, 0.04}}};
