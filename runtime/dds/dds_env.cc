@@ -89,6 +89,10 @@ dds_qos_t* ReplyQos() {
   dds_qos_t* q = Reliable(DDS_MSECS(100));
   dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, kMaxInFlight);
+  // Replies older than 10 s are useless (every client timeout is shorter)
+  // and would otherwise stay in the server's transient-local history of
+  // every client that ever connected.
+  dds_qset_lifespan(q, DDS_SECS(10));
   return q;
 }
 

@@ -50,7 +50,8 @@ inline constexpr int kMaxInFlight = 256;
 //   Query:   reliable, volatile, writer KEEP_LAST kMaxInFlight, reader KEEP_ALL.
 //   Reply:   reliable, transient-local (a reply written before the server's
 //            writer matched a just-started client's reader is still
-//            delivered), KEEP_LAST kMaxInFlight per client instance.
+//            delivered), KEEP_LAST kMaxInFlight per client instance,
+//            lifespan 10 s (bounds the history a departed client leaves).
 //   Version: reliable, transient-local, KEEP_LAST 1 per cell; writes may
 //            block up to 60 s on a slow reader of a 64 MiB blob.
 //   Status:  reliable, transient-local, KEEP_LAST 1 per (cell, server).
