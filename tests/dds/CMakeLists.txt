@@ -20,3 +20,10 @@ if(TARGET ctab_sim AND TARGET ctab_builder)
   ctab_add_test(dds_sim_test SOURCES sim_test.cc
     LIBS ctab_sim ctab_builder ctab_table_writer ctab_dds_test_tables LABELS dds)
 endif()
+
+# The tools as processes (ctab serve, ctab-build publish).
+if(TARGET ctab AND TARGET ctab-build)
+  ctab_add_test(dds_cli_test SOURCES cli_test.cc
+    LIBS ctab_dds ctab_dds_test_tables LABELS dds)
+  add_dependencies(dds_cli_test ctab ctab-build)
+endif()
