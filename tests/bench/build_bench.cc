@@ -2,18 +2,24 @@
 // cells per robot axis, 1.07e9 6D cells per pair), side by side with the
 // brute-force reference in the same run.
 //
-//   BM_FastVsBrute/T   both on the same fixed subset of blocks (every 64th
-//                      6D block of the plan: 64 of 4096, 1/64 of the pair's
-//                      cells), T threads each; counters give cells/s of both
-//                      and their ratio. The brute force on the whole cell
-//                      would take hours, so it is timed on this subset and its
-//                      full-cell time is extrapolated (brute_full_est_s).
+//   BM_FastVsBrute/T   both on the same fixed subset of blocks (64 of the
+//                      plan's 4096 6D blocks, fixed random draw, 1/64 of the
+//                      pair's cells), T threads each, swept bodies precomputed
+//                      once outside the timing; cells/s of both (wall and
+//                      CPU) and their ratio. The brute force on the whole cell
+//                      would take ~10 min, so it is timed on this subset and
+//                      its full-cell time extrapolated (brute_full_est_s):
+//                      its cost per cell is the same everywhere.
 //   BM_FullBuild/L/T   BuildTable on the whole cell, layout L (6 or 4), T
-//                      threads: 6D cells per second including the swept-body
-//                      precompute, stored nodes, colliding cells.
-//   BM_PeakRss         peak resident memory (getrusage max RSS of a forked
+//                      threads, everything included (swept bodies, plan,
+//                      shard file, merge, encode); speedup_cpu against the
+//                      brute force's CPU rate measured on 4 blocks in the
+//                      same run.
+//   BM_PeakRss         peak resident memory (getrusage max RSS of a fresh
 //                      child that runs one 4D build) for 16 vs 32 per axis,
-//                      beside the stored node count and the 6D cell count.
+//                      beside the stored node count (6D cells grow 64x).
+// CPU-time counters matter on a shared machine: wall time includes the
+// neighbours' load.
 // Run: build/tests/bench/build_bench --benchmark_filter=... (nice it).
 #include <benchmark/benchmark.h>
 #include <omp.h>
@@ -26,6 +32,8 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <random>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -62,9 +70,11 @@ double CpuNow() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-// Every 64th block of a 4096-block plan: spread evenly over the key space
-// (so over near, far and colliding regions alike), 64 blocks in all.
-constexpr uint64_t kSubsetStride = 64;
+// 64 of the plan's 4096 blocks, drawn with a fixed seed. (A fixed stride
+// in Morton order lines up with the code bits and over-samples colliding
+// regions: every 64th block held 32 % colliding cells against 18 % overall.)
+constexpr uint64_t kSubsetBlocks = 64;
+constexpr uint64_t kSubsetSeed = 20261214;
 
 struct Fixture {
   CellConfig config = Fine();
@@ -86,9 +96,10 @@ struct Fixture {
     sampler = std::make_unique<PairSampler>(space, *a, *b);
     level = BlockLevel(space.key);
     const uint64_t blocks = uint64_t{1} << (space.key.total_bits() - space.key.span_bits(level));
-    for (uint64_t k = kSubsetStride / 2; k < blocks; k += kSubsetStride) {
-      subset.push_back(k << space.key.span_bits(level));
-    }
+    std::mt19937_64 rng(kSubsetSeed);
+    std::set<uint64_t> picked;
+    while (picked.size() < std::min(kSubsetBlocks, blocks)) picked.insert(rng() % blocks);
+    for (uint64_t k : picked) subset.push_back(k << space.key.span_bits(level));
   }
   static Fixture& Get() {
     static Fixture f;
@@ -149,6 +160,17 @@ void BM_FullBuild(benchmark::State& state) {
   o.table.layout = static_cast<Layout>(state.range(0));
   o.table.symmetry = SymmetryMode::kOff;  // every cell sampled: comparable with brute force
   o.threads = static_cast<int>(state.range(1));
+  // The reference's rate on 4 blocks of the subset, in this run: its cost
+  // per cell does not depend on the cell (every body pair, no culling), so
+  // it extrapolates to the whole cell.
+  Fixture& f = Fixture::Get();
+  double brute_rate = 0;
+  {
+    const double c0 = CpuNow();
+    for (int i = 0; i < 4; ++i) (void)BruteForceCountInNode(f.space, *f.a, *f.b, f.subset[i], f.level);
+    brute_rate = 4.0 * static_cast<double>(uint64_t{1} << f.space.key.span_bits(f.level)) /
+                 (CpuNow() - c0);
+  }
   uint64_t nodes = 0, colliding = 0;
   double cpu = 0;
   for (auto _ : state) {
@@ -165,6 +187,8 @@ void BM_FullBuild(benchmark::State& state) {
   const double cells = std::pow(32.0, 6);
   state.counters["cells_per_s"] = benchmark::Counter(cells, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["cells_per_cpu_s"] = cells / cpu;
+  state.counters["brute_cells_per_cpu_s"] = brute_rate;
+  state.counters["speedup_cpu"] = cells / brute_rate / cpu;
   state.counters["stored_nodes"] = static_cast<double>(nodes);
   state.counters["colliding_cells"] = static_cast<double>(colliding);
 }
