@@ -51,6 +51,7 @@ struct Robot {
   bool held_last = false;
   Vec3 retreat_resume{};  // where a carried item goes after a retreat
   bool escaped = false;   // this cycle's move was an escape step
+  Vec3 escape_dir{};      // direction of the last escape step
   Vec3 pos_W{};
   RobotStats stats;
 
@@ -715,12 +716,18 @@ SimReport Sim::Run() {
           for (int i = 0; i < 2; ++i) away[i] += cur[k][i] - cur[j][i];
         }
         double len = std::hypot(away[0], away[1]);
-        const Vec3 dirs[7] = {len > 0 ? Vec3{away[0] / len, away[1] / len, 0} : Vec3{0, 0, 1},
+        // The last escape direction first (an escape that keeps changing
+        // direction goes nowhere), then the others; directions that bring
+        // it closer to the higher robots (in xy) are not tried.
+        const Vec3 dirs[8] = {rb.escape_dir,
+                              len > 0 ? Vec3{away[0] / len, away[1] / len, 0} : Vec3{0, 0, 1},
                               {0, 0, 1}, {0, 0, -1}, {1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}};
         // 1 m/s escape speed: 1 mm per cycle, enough to leave a 1.6 cm
         // z cell in a few tens of cycles.
         constexpr double kEscapeStep = 0.001;
         for (const Vec3& d : dirs) {
+          if (d[0] == 0 && d[1] == 0 && d[2] == 0) continue;
+          if (len > 0 && d[0] * away[0] + d[1] * away[1] < 0) continue;
           Vec3 step = {cur[k][0] + kEscapeStep * d[0], cur[k][1] + kEscapeStep * d[1],
                        cur[k][2] + kEscapeStep * d[2]};
           if (!rb.Contains(step)) continue;
@@ -735,6 +742,7 @@ SimReport Sim::Run() {
             last_free = toX;
             have_free = true;
             rb.escaped = true;
+            rb.escape_dir = d;
             ++rb.stats.escape_steps;
             break;
           }
@@ -782,6 +790,14 @@ SimReport Sim::Run() {
       }
     }
     ++report_.cycles;
+    if (trace_ && c % 2000 == 0) {
+      for (int r = 0; r < n; ++r) {
+        const Robot& rb = robots_[r];
+        std::fprintf(stderr, "T %.1f r%d phase %d retreat %d pos %.3f %.3f %.3f item %d seg kind %d t %.3f/%.3f pick [%.3f %.3f]\n", t_, r,
+                     static_cast<int>(rb.phase), rb.retreating, rb.pos_W[0], rb.pos_W[1], rb.pos_W[2], rb.item,
+                     static_cast<int>(rb.seg.kind), rb.seg_t, rb.seg.duration, rb.pick_x_min, rb.pick_x_max);
+      }
+    }
     if (o_.realtime) {
       std::this_thread::sleep_until(wall0 + std::chrono::nanoseconds(static_cast<int64_t>(
                                                 t_ * 1e9)));

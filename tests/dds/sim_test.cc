@@ -96,13 +96,16 @@ TEST_F(SimTest, WithoutTheTableTheRobotsCollide) {
   o.seconds = 30;
   o.shared_zone_picks = true;
   EXPECT_GT(RunCellSim(*config_, &backend, o).actual_collisions, 0u);
-  // ...while with the table they never do (liveness in this mode is poor:
-  // see the report; safety is what is asserted).
+  // ...while with the table they never do. (The lower robot mostly starves
+  // in this mode: the shared zone goes to the higher one.)
   auto local = MakeLocalBackend(*path_, 2);
   ASSERT_TRUE(local.ok());
   SimReport r = RunCellSim(*config_, local->get(), o);
   EXPECT_EQ(r.actual_collisions, 0u) << r.first_collision;
   EXPECT_GT(r.predicted_collisions, 1000u);
+  // No deadlock: the highest-priority robot keeps working (it got stuck
+  // behind the lower one before escape steps existed).
+  EXPECT_GE(r.robots[0].picks, 10);
 }
 
 TEST_F(SimTest, OverDdsAgainstServer) {
