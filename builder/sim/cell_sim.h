@@ -23,9 +23,16 @@
 // the whole step (all robots at once, current -> decided) is checked once
 // more whenever it differs from the last query that was answered free, and
 // if it is not free every robot holds: so every executed step was answered
-// free by the table as one motion. Holding a higher robot for a lower one
-// (a "priority inversion") can only happen in that last fallback and is
-// counted; the lower robot keeps retreating, so it cannot last.
+// free by the table as one motion. A retreating robot whose way home is
+// blocked too takes 1 mm escape steps (keeping its direction, never toward
+// the higher robots). A higher robot still holds for a lower one when even
+// the lower robot's retreat step does not clear its way (the table is
+// conservative: 5 cm cells); these cycles are counted as "priority
+// inversions" (~0.3% of the higher robot's cycles in the default cell) and
+// end as the lower robot retreats or escapes. A motion whose start and end
+// lie in the same grid cell for every robot is answered by the point query
+// of that cell (exact for the closed cell, and ctab_query_motion is more
+// conservative for tiny steps on a cell boundary).
 //
 // Ground truth: after every cycle the exact model checks the robots' TCPs
 // (ExactChecker); any actual collision is counted and fails the run.
