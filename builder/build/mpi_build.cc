@@ -3,8 +3,8 @@
 #include <mpi.h>
 
 #include <algorithm>
-#include <climits>
 #include <chrono>
+#include <climits>
 #include <deque>
 #include <fstream>
 #include <iterator>
@@ -31,17 +31,17 @@ Status MpiError(const char* what, int rc) {
   return Status::IoError(std::string("MPI: ") + what + ": " + std::string(text, len));
 }
 
-#define CTAB_MPI_CALL(what, call)                   \
-  do {                                              \
-    const int ctab_rc_ = (call);                    \
+#define CTAB_MPI_CALL(what, call)                                 \
+  do {                                                            \
+    const int ctab_rc_ = (call);                                  \
     if (ctab_rc_ != MPI_SUCCESS) return MpiError(what, ctab_rc_); \
   } while (0)
 
 Status SendBytes(const std::string& bytes, int dest, int64_t chunk) {
   for (int64_t off = 0; off < static_cast<int64_t>(bytes.size()); off += chunk) {
     const int n = static_cast<int>(std::min<int64_t>(chunk, bytes.size() - off));
-    CTAB_MPI_CALL("send chunk", MPI_Send(bytes.data() + off, n, MPI_BYTE, dest, kTagChunk,
-                                         MPI_COMM_WORLD));
+    CTAB_MPI_CALL("send chunk",
+                  MPI_Send(bytes.data() + off, n, MPI_BYTE, dest, kTagChunk, MPI_COMM_WORLD));
   }
   return Status::Ok();
 }
@@ -58,10 +58,10 @@ Status RecvBytes(int64_t size, int source, int64_t chunk, std::string* out) {
 
 Status SendResult(int64_t task, const Result<std::string>& r, int64_t chunk) {
   const std::string& payload = r.ok() ? r.value() : r.status().message();
-  const int64_t header[3] = {task, static_cast<int64_t>(r.ok() ? StatusCode::kOk : r.status().code()),
+  const int64_t header[3] = {task,
+                             static_cast<int64_t>(r.ok() ? StatusCode::kOk : r.status().code()),
                              static_cast<int64_t>(payload.size())};
-  CTAB_MPI_CALL("send result",
-                MPI_Send(header, 3, MPI_INT64_T, kRoot, kTagResult, MPI_COMM_WORLD));
+  CTAB_MPI_CALL("send result", MPI_Send(header, 3, MPI_INT64_T, kRoot, kTagResult, MPI_COMM_WORLD));
   return SendBytes(payload, kRoot, chunk);
 }
 
@@ -177,10 +177,10 @@ class Dispatcher {
                                      " returned unknown task " + std::to_string(header[0]));
         } else {
           const auto task = static_cast<uint32_t>(header[0]);
-          Result<std::string> r = header[1] == 0
-                                      ? Result<std::string>(std::move(payload))
-                                      : Result<std::string>(Status(
-                                            static_cast<StatusCode>(header[1]), payload));
+          Result<std::string> r =
+              header[1] == 0
+                  ? Result<std::string>(std::move(payload))
+                  : Result<std::string>(Status(static_cast<StatusCode>(header[1]), payload));
           failure = Record(task, src, std::move(r));
           if (!failure.ok() && failure.code() == StatusCode::kCancelled) return failure;
         }
@@ -269,8 +269,8 @@ Result<std::vector<std::string>> RunMpiTasks(uint32_t task_count, const MpiTaskF
 }
 
 Result<std::optional<TableContent>> MpiBuildTable(const CellConfig& config,
-                                                  const BuildOptions& options,
-                                                  uint32_t shard_count, ProgressSink* progress) {
+                                                  const BuildOptions& options, uint32_t shard_count,
+                                                  ProgressSink* progress) {
   // Workers poll only the interrupt flag (mpirun turns Ctrl-C into SIGTERM
   // for every rank); rank 0's sink shows the progress.
   ConsoleProgress worker_sink(ProgressOptions{.quiet = true});

@@ -82,8 +82,8 @@ Result<std::vector<std::string>> RunMpiTasks(uint32_t task_count, const MpiTaskF
 // other ranks return nullopt. REQUIRES: config validated, same config,
 // options and shard_count on every rank.
 Result<std::optional<TableContent>> MpiBuildTable(const CellConfig& config,
-                                                  const BuildOptions& options,
-                                                  uint32_t shard_count, ProgressSink* progress);
+                                                  const BuildOptions& options, uint32_t shard_count,
+                                                  ProgressSink* progress);
 
 }  // namespace ctab
 

@@ -243,8 +243,8 @@ class Pool {
         failure = "worker pid " + std::to_string(w.pid) + " exited 0 but wrote no output (" +
                   bytes.status().message() + ")";
       } else {
-        Status check = options_.check_output ? options_.check_output(w.task, bytes.value())
-                                             : Status::Ok();
+        Status check =
+            options_.check_output ? options_.check_output(w.task, bytes.value()) : Status::Ok();
         if (check.ok()) {
           outputs_[w.task] = std::move(bytes).value();
           finished_done_[w.task] = std::max(w.done, w.total);
@@ -252,8 +252,8 @@ class Pool {
           ++finished_;
           return Status::Ok();
         }
-        failure = "worker pid " + std::to_string(w.pid) + " wrote an invalid output: " +
-                  check.ToString();
+        failure =
+            "worker pid " + std::to_string(w.pid) + " wrote an invalid output: " + check.ToString();
       }
     }
     // The work this attempt did is lost; it stays counted as done and the
@@ -267,8 +267,8 @@ class Pool {
       pending_.push_front(w.task);  // first in line: it holds up the merge
       return Status::Ok();
     }
-    std::string message = Name(w.task) + " failed " + std::to_string(w.attempt) +
-                          " times, giving up:";
+    std::string message =
+        Name(w.task) + " failed " + std::to_string(w.attempt) + " times, giving up:";
     for (const std::string& f : failures_[w.task]) message += "\n  " + f;
     return Status::Internal(message);
   }
@@ -295,8 +295,7 @@ class Pool {
     // Shards are balanced by estimated work, so the tasks not yet started
     // are estimated at the mean of those whose totals are known.
     if (known_count > 0) {
-      const uint64_t estimate =
-          known + (n_ - known_count) * (known / known_count) + wasted_;
+      const uint64_t estimate = known + (n_ - known_count) * (known / known_count) + wasted_;
       options_.progress->SetTotal(std::max(estimate, done));
     }
     if (done > reported_done_) {
@@ -344,8 +343,8 @@ Result<std::vector<std::string>> RunProcessPool(uint32_t task_count,
 
 void PipeProgressSink::WriteLine(const char* key, uint64_t value) {
   char buf[48];
-  const int n = std::snprintf(buf, sizeof buf, "%s %llu\n", key,
-                              static_cast<unsigned long long>(value));
+  const int n =
+      std::snprintf(buf, sizeof buf, "%s %llu\n", key, static_cast<unsigned long long>(value));
   // One write of < PIPE_BUF bytes is atomic; a failed write is ignored
   // (see the header).
   ssize_t ignored = write(fd_, buf, static_cast<size_t>(n));

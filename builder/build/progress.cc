@@ -137,8 +137,9 @@ std::string ConsoleProgress::Format(bool final_line) const {
   // While running: the rate of the work phase (what the ETA needs); at the
   // end: over the whole run, planning included (what the user waited).
   const int64_t work_start_ns = work_start_ns_.load();
-  const double span =
-      final_line || work_start_ns < 0 ? elapsed : elapsed - static_cast<double>(work_start_ns) * 1e-9;
+  const double span = final_line || work_start_ns < 0
+                          ? elapsed
+                          : elapsed - static_cast<double>(work_start_ns) * 1e-9;
   const double rate = span > 0 ? static_cast<double>(done) / span : 0;
   std::string rates = Human(rate) + " units/s";
   if (options_.cells_total > 0 && span > 0) {
@@ -155,8 +156,9 @@ std::string ConsoleProgress::Format(bool final_line) const {
   }
   if (total == 0) {
     // No total yet: the build is still planning its work.
-    std::snprintf(buf, sizeof buf, "%s%s preparing, elapsed %s", terminal_ ? "" : "ctab-build: ",
-                  options_.label.c_str(), Duration(elapsed).c_str());
+    std::snprintf(buf, sizeof buf, "%s%s preparing, elapsed %s",
+                  terminal_ ? "" : "ctab-build: ", options_.label.c_str(),
+                  Duration(elapsed).c_str());
     return buf;
   }
   const double eta = rate > 0 ? static_cast<double>(total - done) / rate : NAN;

@@ -50,7 +50,7 @@ void RequestInterrupt();
 struct ProgressOptions {
   enum class Mode { kAuto, kTerminal, kPlain };
   bool quiet = false;
-  Mode mode = Mode::kAuto;  // kAuto: kTerminal iff isatty(stderr)
+  Mode mode = Mode::kAuto;      // kAuto: kTerminal iff isatty(stderr)
   std::string label = "build";  // "build", "shard 3/8": names the work in lines
   // 6D cells the whole run covers; 0 = unknown (no cells/s shown). Work
   // units are spread over cells roughly evenly, so cells/s is shown as an
@@ -99,9 +99,9 @@ class ConsoleProgress final : public ProgressSink {
   std::mutex mu_;  // guards the fields below and writing to options_.out
   std::condition_variable wake_;
   bool stop_ = false;
-  bool shown_ = false;           // something was printed
-  double last_plain_s_ = 0;      // time of the last plain line
-  int last_plain_decile_ = -1;   // 10 % step of the last plain line
+  bool shown_ = false;          // something was printed
+  double last_plain_s_ = 0;     // time of the last plain line
+  int last_plain_decile_ = -1;  // 10 % step of the last plain line
   std::thread drawer_;
 };
 

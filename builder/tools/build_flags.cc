@@ -8,7 +8,8 @@ namespace ctab {
 
 const char kTableFlagsHelp[] =
     "  --layout 6d|5d|4d     table layout (default: the config's table: section, else 4d)\n"
-    "  --split AXES          axes split off the quadtree, e.g. \"z,z'\" or \"y,y'\" (4d), \"z'\" (5d)\n"
+    "  --split AXES          axes split off the quadtree, e.g. \"z,z'\" or \"y,y'\" (4d), \"z'\" "
+    "(5d)\n"
     "  --threshold T         4d slice clustering threshold in cells (0 = exact slices)\n"
     "  --symmetry auto|off   fold the mirror symmetry when it is sound, or never\n";
 
@@ -34,6 +35,15 @@ Result<std::string> FlagCursor::Value() {
   return std::string(argv_[i_++]);
 }
 
+void FlagCursor::StringInto(std::string* out, Status* error) {
+  Result<std::string> v = Value();
+  if (v.ok()) {
+    *out = v.value();
+  } else {
+    *error = v.status();
+  }
+}
+
 Result<int64_t> FlagCursor::IntValue(int64_t min, int64_t max) {
   Result<std::string> v = Value();
   if (!v.ok()) return v.status();
@@ -45,10 +55,9 @@ Result<int64_t> ParseInt(const std::string& text, int64_t min, int64_t max,
   errno = 0;
   char* end = nullptr;
   const long long v = std::strtoll(text.c_str(), &end, 10);
-  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || v < min ||
-      v > max) {
-    return Status::InvalidArgument(what + " must be an integer in [" + std::to_string(min) +
-                                   ", " + std::to_string(max) + "], got '" + text + "'");
+  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || v < min || v > max) {
+    return Status::InvalidArgument(what + " must be an integer in [" + std::to_string(min) + ", " +
+                                   std::to_string(max) + "], got '" + text + "'");
   }
   return static_cast<int64_t>(v);
 }
@@ -88,8 +97,9 @@ Result<bool> ConsumeTableFlag(const std::string& flag, FlagCursor* cursor, Table
 
 Result<TableOptions> ApplyTableFlags(const TableOptions& config_table, const TableFlags& flags) {
   TableOptions t = config_table;
-  const size_t want_split = [](Layout l) { return static_cast<size_t>(6 - LayoutDims(l)); }(
-      flags.layout.value_or(t.layout));
+  const size_t want_split = [](Layout l) {
+    return static_cast<size_t>(6 - LayoutDims(l));
+  }(flags.layout.value_or(t.layout));
   if (flags.layout) {
     t.layout = *flags.layout;
     if (!flags.split && !t.split.empty() && t.split.size() != want_split) t.split.clear();
@@ -108,9 +118,9 @@ Result<TableOptions> ApplyTableFlags(const TableOptions& config_table, const Tab
 
 std::vector<std::string> TableOptionsToArgs(const TableOptions& table) {
   std::vector<std::string> args = {
-      "--layout", std::to_string(LayoutDims(table.layout)) + "d",
+      "--layout",    std::to_string(LayoutDims(table.layout)) + "d",
       "--threshold", std::to_string(table.threshold),
-      "--symmetry", table.symmetry == SymmetryMode::kOff ? "off" : "auto"};
+      "--symmetry",  table.symmetry == SymmetryMode::kOff ? "off" : "auto"};
   if (!table.split.empty()) {
     args.push_back("--split");
     args.push_back(SplitAxesName(table.split));

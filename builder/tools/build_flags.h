@@ -14,6 +14,12 @@
 
 namespace ctab {
 
+// Limits of the integer flags shared by the build commands. Shards: 2^20
+// is far beyond any useful split (a pair has about 4096 blocks) and keeps
+// K/S within 32 bits. Threads: beyond any machine we target.
+inline constexpr int64_t kMaxShards = int64_t{1} << 20;
+inline constexpr int64_t kMaxThreads = 4096;
+
 // Flags given on the command line; unset ones leave the config's value.
 struct TableFlags {
   std::optional<Layout> layout;
@@ -36,6 +42,17 @@ class FlagCursor {
   // The value of the flag Next() returned, or an error naming the flag.
   Result<std::string> Value();
   Result<int64_t> IntValue(int64_t min, int64_t max);
+  // The same into *out; a bad or missing value goes to *error instead.
+  void StringInto(std::string* out, Status* error);
+  template <typename T>
+  void IntInto(int64_t min, int64_t max, T* out, Status* error) {
+    Result<int64_t> v = IntValue(min, max);
+    if (v.ok()) {
+      *out = static_cast<T>(v.value());
+    } else {
+      *error = v.status();
+    }
+  }
 
  private:
   int argc_;

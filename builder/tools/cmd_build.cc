@@ -42,18 +42,15 @@ constexpr uint32_t kShardsPerWorker = 4;
 // Attempts per shard: a shard survives two worker deaths; a third means
 // something systematic (out of memory, a bug) that retrying will not fix.
 constexpr int kMaxAttempts = 3;
-// Limits of the integer flags: beyond any machine we target, small enough
-// that nothing downstream overflows.
+// Worker processes on one machine: beyond any machine we target.
 constexpr int64_t kMaxProcesses = 1024;
-constexpr int64_t kMaxThreads = 4096;
-constexpr int64_t kMaxShards = int64_t{1} << 20;
 
 struct BuildArgs {
   std::string config_path;
   std::string output;
   int processes = 1;
-  int threads = -1;      // -1: not given
-  uint32_t shards = 0;   // 0: not given
+  int threads = -1;     // -1: not given
+  uint32_t shards = 0;  // 0: not given
   bool mpi = false;
   bool quiet = false;
   std::string keep_shards;  // directory, or empty
@@ -87,22 +84,6 @@ void PrintBuildUsage(FILE* out) {
 int ParseBuildArgs(int argc, char** argv, BuildArgs* a) {
   FlagCursor args(argc, argv);
   Status error;
-  auto take_int = [&](int64_t min, int64_t max, auto* out) {
-    Result<int64_t> v = args.IntValue(min, max);
-    if (v.ok()) {
-      *out = static_cast<std::remove_reference_t<decltype(*out)>>(v.value());
-    } else {
-      error = v.status();
-    }
-  };
-  auto take_string = [&](std::string* out) {
-    Result<std::string> v = args.Value();
-    if (v.ok()) {
-      *out = v.value();
-    } else {
-      error = v.status();
-    }
-  };
   while (!args.Done() && error.ok()) {
     const std::string flag = args.Next();
     if (flag == "--help" || flag == "-h") {
@@ -115,15 +96,15 @@ int ParseBuildArgs(int argc, char** argv, BuildArgs* a) {
     } else if (table_flag.value()) {
       continue;
     } else if (flag == "-o" || flag == "--output") {
-      take_string(&a->output);
+      args.StringInto(&a->output, &error);
     } else if (flag == "--processes") {
-      take_int(1, kMaxProcesses, &a->processes);
+      args.IntInto(1, kMaxProcesses, &a->processes, &error);
     } else if (flag == "--threads") {
-      take_int(0, kMaxThreads, &a->threads);
+      args.IntInto(0, kMaxThreads, &a->threads, &error);
     } else if (flag == "--shards") {
-      take_int(1, kMaxShards, &a->shards);
+      args.IntInto(1, kMaxShards, &a->shards, &error);
     } else if (flag == "--keep-shards") {
-      take_string(&a->keep_shards);
+      args.StringInto(&a->keep_shards, &error);
     } else if (flag == "--mpi") {
       a->mpi = true;
     } else if (flag == "--quiet" || flag == "-q") {
@@ -152,8 +133,7 @@ int ParseBuildArgs(int argc, char** argv, BuildArgs* a) {
 // 6D cells the build covers, for the cells/s figure; 0 when unknown (pairs:
 // auto with three or more robots: which pairs interact is found later).
 double CellsOfBuild(const CellConfig& config) {
-  const double per_robot =
-      static_cast<double>(config.grid[0]) * config.grid[1] * config.grid[2];
+  const double per_robot = static_cast<double>(config.grid[0]) * config.grid[1] * config.grid[2];
   double pairs = 0;
   if (!config.pairs_auto) {
     pairs = static_cast<double>(config.pairs.size());
@@ -217,8 +197,8 @@ class WorkDir {
       return Status::Ok();
     }
     const char* tmp = std::getenv("TMPDIR");
-    std::string pattern = std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") +
-                          "/ctab-build-XXXXXX";
+    std::string pattern =
+        std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") + "/ctab-build-XXXXXX";
     if (mkdtemp(pattern.data()) == nullptr) {
       return Status::IoError(pattern + ": cannot create temporary directory");
     }
@@ -244,7 +224,8 @@ Result<TableContent> BuildInProcessShards(const CellConfig& config, const BuildO
     if (!bytes.ok()) return bytes.status();
     sequence.NextShard();
     if (!keep_dir.empty()) {
-      CTAB_RETURN_IF_ERROR(WriteFileAtomically(keep_dir + "/" + ShardFileName(spec), bytes.value()));
+      CTAB_RETURN_IF_ERROR(
+          WriteFileAtomically(keep_dir + "/" + ShardFileName(spec), bytes.value()));
     }
     files.push_back(std::move(bytes).value());
     names.push_back(ShardName(spec));
@@ -269,13 +250,20 @@ Result<TableContent> BuildInProcesses(const BuildArgs& args, const CellConfig& c
   pool.argv = [&](const WorkerLaunch& w) {
     // /proc/self/exe: this very binary, even if the file was replaced or
     // deleted since it started (a rebuild during a long build).
-    std::vector<std::string> argv = {"/proc/self/exe", "shard", args.config_path,
-                                     "--shard", std::to_string(w.task) + "/" + std::to_string(shards),
-                                     "-o", w.output_path,
-                                     "--threads", std::to_string(options.threads),
+    std::vector<std::string> argv = {"/proc/self/exe",
+                                     "shard",
+                                     args.config_path,
+                                     "--shard",
+                                     std::to_string(w.task) + "/" + std::to_string(shards),
+                                     "-o",
+                                     w.output_path,
+                                     "--threads",
+                                     std::to_string(options.threads),
                                      "--quiet",
-                                     "--progress-fd", std::to_string(kWorkerProgressFd),
-                                     "--attempt", std::to_string(w.attempt)};
+                                     "--progress-fd",
+                                     std::to_string(kWorkerProgressFd),
+                                     "--attempt",
+                                     std::to_string(w.attempt)};
     argv.insert(argv.end(), worker_flags.begin(), worker_flags.end());
     return argv;
   };
@@ -323,8 +311,7 @@ int FinishBuild(Result<TableContent> table, const std::string& output, ConsolePr
   return 1;
 }
 
-Result<BuildOptions> ResolveOptions(const CellConfig& config, const BuildArgs& args,
-                                    int workers) {
+Result<BuildOptions> ResolveOptions(const CellConfig& config, const BuildArgs& args, int workers) {
   Result<TableOptions> table = ApplyTableFlags(config.table, args.table_flags);
   if (!table.ok()) return table.status();
   BuildOptions options;
@@ -369,9 +356,9 @@ int RunLocalBuild(const BuildArgs& args) {
         return 1;
       }
     }
-    return FinishBuild(BuildInProcessShards(config.value(), options.value(), shards,
-                                            args.keep_shards, &progress),
-                       args.output, &progress);
+    return FinishBuild(
+        BuildInProcessShards(config.value(), options.value(), shards, args.keep_shards, &progress),
+        args.output, &progress);
   }
   return FinishBuild(BuildTable(config.value(), options.value(), &progress), args.output,
                      &progress);
@@ -397,8 +384,8 @@ int RunMpiBuild(int argc, char** argv, const BuildArgs& args) {
   // Every rank gets the config from rank 0; errors are the same everywhere,
   // so every rank returns without anyone waiting.
   Result<std::string> text = MpiBroadcastFile(args.config_path);
-  Result<CellConfig> config =
-      text.ok() ? ParseCellConfig(text.value(), args.config_path) : Result<CellConfig>(text.status());
+  Result<CellConfig> config = text.ok() ? ParseCellConfig(text.value(), args.config_path)
+                                        : Result<CellConfig>(text.status());
   Result<BuildOptions> options =
       config.ok() ? ResolveOptions(config.value(), args, 1) : Result<BuildOptions>(config.status());
   if (!options.ok()) {
@@ -411,8 +398,9 @@ int RunMpiBuild(int argc, char** argv, const BuildArgs& args) {
                                            .label = "build (shards)",
                                            .cells_total = CellsOfBuild(config.value())});
   const int size = MpiSize();
-  const uint32_t shards =
-      args.shards > 0 ? args.shards : kShardsPerWorker * static_cast<uint32_t>(std::max(1, size - 1));
+  const uint32_t shards = args.shards > 0
+                              ? args.shards
+                              : kShardsPerWorker * static_cast<uint32_t>(std::max(1, size - 1));
   Result<std::optional<TableContent>> table =
       MpiBuildTable(config.value(), options.value(), shards, &progress);
   if (!table.ok()) {
@@ -445,8 +433,9 @@ int RunBuild(int argc, char** argv) {
 #ifdef CTAB_WITH_MPI
   return RunMpiBuild(argc, argv, args);
 #else
-  std::fprintf(stderr, "ctab-build build: --mpi: this ctab-build was built without MPI "
-                       "(configure with -DCTAB_WITH_MPI=ON and Open MPI installed)\n");
+  std::fprintf(stderr,
+               "ctab-build build: --mpi: this ctab-build was built without MPI "
+               "(configure with -DCTAB_WITH_MPI=ON and Open MPI installed)\n");
   return 2;
 #endif
 }

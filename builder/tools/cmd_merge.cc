@@ -15,19 +15,20 @@ namespace ctab {
 namespace {
 
 void PrintMergeUsage(FILE* out) {
-  std::fprintf(out,
-               "usage: ctab-build merge FILE... -o TABLE [layout flags]\n\n"
-               "Merges the shard files of one build (from `ctab-build shard`, in any order)\n"
-               "into the table, written atomically. Refuses a missing, duplicate, foreign\n"
-               "(other config or options) or corrupt shard.\n\n"
-               "options:\n"
-               "  -o, --output TABLE    the table file to write\n"
-               "%s"
-               "                        (the shards fix the layout; given flags are checked\n"
-               "                        against what the shards were built with)\n"
-               "  --quiet               accepted for symmetry with build; merge prints only errors\n\n"
-               "The table records the build time: $SOURCE_DATE_EPOCH if set, else now.\n",
-               kTableFlagsHelp);
+  std::fprintf(
+      out,
+      "usage: ctab-build merge FILE... -o TABLE [layout flags]\n\n"
+      "Merges the shard files of one build (from `ctab-build shard`, in any order)\n"
+      "into the table, written atomically. Refuses a missing, duplicate, foreign\n"
+      "(other config or options) or corrupt shard.\n\n"
+      "options:\n"
+      "  -o, --output TABLE    the table file to write\n"
+      "%s"
+      "                        (the shards fix the layout; given flags are checked\n"
+      "                        against what the shards were built with)\n"
+      "  --quiet               accepted for symmetry with build; merge prints only errors\n\n"
+      "The table records the build time: $SOURCE_DATE_EPOCH if set, else now.\n",
+      kTableFlagsHelp);
 }
 
 Result<std::string> ReadFile(const std::string& path) {
@@ -59,8 +60,8 @@ Status CheckFlagsMatchShards(const TableFlags& flags, const std::string& first_s
     return mismatch("--threshold", "threshold " + std::to_string(shard->threshold));
   }
   if (flags.symmetry && *flags.symmetry != shard->symmetry) {
-    return mismatch("--symmetry",
-                    std::string("symmetry ") + (shard->symmetry == SymmetryMode::kOff ? "off" : "auto"));
+    return mismatch("--symmetry", std::string("symmetry ") +
+                                      (shard->symmetry == SymmetryMode::kOff ? "off" : "auto"));
   }
   return Status::Ok();
 }
@@ -85,12 +86,7 @@ int RunMerge(int argc, char** argv) {
     } else if (table_flag.value()) {
       continue;
     } else if (flag == "-o" || flag == "--output") {
-      Result<std::string> v = args.Value();
-      if (v.ok()) {
-        output = v.value();
-      } else {
-        error = v.status();
-      }
+      args.StringInto(&output, &error);
     } else if (flag == "--quiet" || flag == "-q") {
       // Nothing to silence: merge shows no progress.
     } else if (!flag.empty() && flag[0] == '-') {

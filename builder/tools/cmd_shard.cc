@@ -20,10 +20,6 @@
 namespace ctab {
 namespace {
 
-// Shard counts: 2^20 is far beyond any useful split (a pair has about 4096
-// blocks) and keeps K/S parsing within 32 bits.
-constexpr int64_t kMaxShards = int64_t{1} << 20;
-
 void PrintShardUsage(FILE* out) {
   std::fprintf(out,
                "usage: ctab-build shard CONFIG --shard K/S -o FILE [options]\n\n"
@@ -103,23 +99,15 @@ int RunShard(int argc, char** argv) {
         error = s.status();
       }
     } else if (flag == "-o" || flag == "--output") {
-      Result<std::string> v = args.Value();
-      if (v.ok()) output = v.value();
-      else error = v.status();
+      args.StringInto(&output, &error);
     } else if (flag == "--threads") {
-      Result<int64_t> v = args.IntValue(0, 4096);
-      if (v.ok()) threads = static_cast<int>(v.value());
-      else error = v.status();
+      args.IntInto(0, kMaxThreads, &threads, &error);
     } else if (flag == "--quiet" || flag == "-q") {
       quiet = true;
     } else if (flag == "--progress-fd") {
-      Result<int64_t> v = args.IntValue(0, 1 << 20);
-      if (v.ok()) progress_fd = static_cast<int>(v.value());
-      else error = v.status();
+      args.IntInto(0, 1 << 20, &progress_fd, &error);
     } else if (flag == "--attempt") {
-      Result<int64_t> v = args.IntValue(1, 1 << 30);
-      if (v.ok()) attempt = v.value();
-      else error = v.status();
+      args.IntInto(1, 1 << 30, &attempt, &error);
     } else if (!flag.empty() && flag[0] == '-') {
       error = Status::InvalidArgument("unknown option '" + flag + "'");
     } else if (config_path.empty()) {
@@ -154,8 +142,8 @@ int RunShard(int argc, char** argv) {
   // A worker of `build --processes` reports on its pipe and stays quiet:
   // the parent announces the interrupt and draws the progress.
   InstallInterruptHandler(!quiet && progress_fd < 0);
-  const std::string label = "shard " + std::to_string(spec->index) + "/" +
-                            std::to_string(spec->count);
+  const std::string label =
+      "shard " + std::to_string(spec->index) + "/" + std::to_string(spec->count);
   std::unique_ptr<ConsoleProgress> console;
   std::unique_ptr<PipeProgressSink> pipe;
   ProgressSink* sink;

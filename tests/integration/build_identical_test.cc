@@ -23,9 +23,8 @@ class BuildIdentical : public ::testing::Test {
   void SetUp() override {
     config_ = dir_.File("cell.yaml");
     WriteTwoDeltaConfig(config_, kGrid);
-    const RunResult r = RunCtabBuild({"build", config_, "-o", dir_.File("ref.ctab"), "--threads",
-                                      "1", "--quiet"},
-                                     dir_.path());
+    const RunResult r = RunCtabBuild(
+        {"build", config_, "-o", dir_.File("ref.ctab"), "--threads", "1", "--quiet"}, dir_.path());
     ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
     reference_ = ReadFileOrDie(dir_.File("ref.ctab"));
     ASSERT_GT(reference_.size(), 64u);
@@ -45,8 +44,12 @@ struct Route {
 
 // The (P, T, S) of the issue, plus in-process sharding (P = 1, S > 1).
 const Route kRoutes[] = {
-    {"P1_T1_S1", 1, 1, 1}, {"P1_T2_S1", 1, 2, 1}, {"P2_T1_S4", 2, 1, 4},
-    {"P2_T2_S7", 2, 2, 7}, {"P3_T1_S5", 3, 1, 5}, {"P1_T2_S3", 1, 2, 3},
+    {"P1_T1_S1", 1, 1, 1},
+    {"P1_T2_S1", 1, 2, 1},
+    {"P2_T1_S4", 2, 1, 4},
+    {"P2_T2_S7", 2, 2, 7},
+    {"P3_T1_S5", 3, 1, 5},
+    {"P1_T2_S3", 1, 2, 3},
     {"P2_T1_default_shards", 2, 1, 0},
 };
 
@@ -54,9 +57,11 @@ TEST_F(BuildIdentical, EveryProcessThreadShardRouteGivesTheSameBytes) {
   for (const Route& route : kRoutes) {
     SCOPED_TRACE(route.name);
     const std::string out = dir_.File(std::string(route.name) + ".ctab");
-    std::vector<std::string> args = {"build", config_, "-o", out,
+    std::vector<std::string> args = {"build",       config_,
+                                     "-o",          out,
                                      "--processes", std::to_string(route.processes),
-                                     "--threads", std::to_string(route.threads), "--quiet"};
+                                     "--threads",   std::to_string(route.threads),
+                                     "--quiet"};
     if (route.shards > 0) {
       args.push_back("--shards");
       args.push_back(std::to_string(route.shards));
@@ -72,10 +77,10 @@ TEST_F(BuildIdentical, ShardFilesMergedInAnyOrderGiveTheSameBytes) {
   std::vector<std::string> files;
   for (int k = 0; k < kShards; ++k) {
     files.push_back(dir_.File(Numbered("s", k, ".shard")));
-    const RunResult r = RunCtabBuild({"shard", config_, "--shard",
-                                      std::to_string(k) + "/" + std::to_string(kShards), "-o",
-                                      files.back(), "--threads", "1", "--quiet"},
-                                     dir_.path());
+    const RunResult r = RunCtabBuild(
+        {"shard", config_, "--shard", std::to_string(k) + "/" + std::to_string(kShards), "-o",
+         files.back(), "--threads", "1", "--quiet"},
+        dir_.path());
     ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
   }
   // Reversed, then a few seeded shuffles: the order on the command line
@@ -102,10 +107,10 @@ TEST_F(BuildIdentical, ShardFilesMergedInAnyOrderGiveTheSameBytes) {
 
 TEST_F(BuildIdentical, KeptShardsOfAProcessBuildMergeToTheSameBytes) {
   const std::string keep = dir_.File("kept");
-  const RunResult r = RunCtabBuild({"build", config_, "-o", dir_.File("p.ctab"), "--processes",
-                                    "2", "--threads", "1", "--shards", "3", "--keep-shards", keep,
-                                    "--quiet"},
-                                   dir_.path());
+  const RunResult r =
+      RunCtabBuild({"build", config_, "-o", dir_.File("p.ctab"), "--processes", "2", "--threads",
+                    "1", "--shards", "3", "--keep-shards", keep, "--quiet"},
+                   dir_.path());
   ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
   std::vector<std::string> args = {"merge"};
   int shard_files = 0;

@@ -12,7 +12,7 @@
 namespace ctab::testing {
 namespace {
 
-constexpr int kGrid = 4;    // 4096 robot-cell pairs: each shard is instant
+constexpr int kGrid = 4;  // 4096 robot-cell pairs: each shard is instant
 constexpr int kShards = 4;
 
 // Shards of the main build and of a few foreign builds, made once.
@@ -44,9 +44,9 @@ class MergeRefusal : public ::testing::Test {
 
   static void MakeShard(const std::string& config, int k, int count,
                         const std::vector<std::string>& flags, const std::string& out) {
-    std::vector<std::string> args = {"shard", config, "--shard",
-                                     std::to_string(k) + "/" + std::to_string(count),
-                                     "-o", out, "--threads", "1", "--quiet"};
+    std::vector<std::string> args = {
+        "shard",     config, "--shard", std::to_string(k) + "/" + std::to_string(count), "-o", out,
+        "--threads", "1",    "--quiet"};
     args.insert(args.end(), flags.begin(), flags.end());
     const RunResult r = RunCtabBuild(args, dir_->path());
     ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);

@@ -5,8 +5,6 @@
 // Run under mpirun by ctest (tests/integration/CMakeLists.txt) with 1 and
 // 3 ranks; every test is collective (all ranks run it), assertions come
 // after the collective calls so that a failure cannot desynchronize ranks.
-#include "builder/build/mpi_build.h"
-
 #include <gtest/gtest.h>
 #include <mpi.h>
 #include <sys/stat.h>
@@ -16,6 +14,8 @@
 #include <cstring>
 #include <string>
 #include <vector>
+
+#include "builder/build/mpi_build.h"
 
 namespace ctab {
 namespace {

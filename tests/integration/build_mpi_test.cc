@@ -26,8 +26,8 @@ const std::vector<std::string> kMpiEnv = {
 };
 
 std::vector<std::string> MpiRun(int ranks, const std::vector<std::string>& args) {
-  std::vector<std::string> argv = {"mpirun", "--oversubscribe", "--allow-run-as-root", "-np",
-                                   std::to_string(ranks), CtabBuildPath()};
+  std::vector<std::string> argv = {"mpirun", "--oversubscribe",     "--allow-run-as-root",
+                                   "-np",    std::to_string(ranks), CtabBuildPath()};
   argv.insert(argv.end(), args.begin(), args.end());
   return argv;
 }
@@ -63,8 +63,8 @@ TEST_F(BuildMpi, RanksGiveTheSameBytes) {
   for (const MpiCase& c : kCases) {
     SCOPED_TRACE(c.name);
     const std::string out = dir_.File(std::string(c.name) + ".ctab");
-    std::vector<std::string> args = {"build", config_, "-o", out, "--mpi", "--threads", "1",
-                                     "--quiet"};
+    std::vector<std::string> args = {"build", config_,     "-o", out,
+                                     "--mpi", "--threads", "1",  "--quiet"};
     if (c.shards > 0) {
       args.push_back("--shards");
       args.push_back(std::to_string(c.shards));

@@ -2,8 +2,6 @@
 // /bin/sh one-liners as workers, so each failure mode is produced exactly:
 // a signal, a non-zero exit, no output, an output check_output refuses, a
 // worker that fails once, and cancellation while workers run.
-#include "builder/build/process_pool.h"
-
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -13,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "builder/build/process_pool.h"
 #include "tests/integration/build_test_util.h"
 
 namespace ctab::testing {
@@ -23,7 +22,9 @@ class RecordingSink final : public ProgressSink {
  public:
   void SetTotal(uint64_t units) override { total = units; }
   void Add(uint64_t units) override { done += units; }
-  bool Cancelled() const override { return cancel_after_adds >= 0 && done.load() >= static_cast<uint64_t>(cancel_after_adds); }
+  bool Cancelled() const override {
+    return cancel_after_adds >= 0 && done.load() >= static_cast<uint64_t>(cancel_after_adds);
+  }
   std::atomic<uint64_t> total{0};
   std::atomic<uint64_t> done{0};
   int64_t cancel_after_adds = -1;  // cancel once done reaches this; -1 never

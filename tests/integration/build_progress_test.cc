@@ -62,7 +62,9 @@ TEST(ConsoleProgress, PlainModePrintsWholeLinesWithPercentRateAndEta) {
   p.Finish(true);
   const std::string text = out.Text();
   EXPECT_EQ(text.find('\r'), std::string::npos) << "plain mode must not redraw in place";
-  EXPECT_TRUE(std::regex_search(text, std::regex(R"(build 50% \(100 of 200 units, .* units/s, ~.* 6D cells/s\), elapsed .*, ETA )")))
+  EXPECT_TRUE(std::regex_search(
+      text, std::regex(
+                R"(build 50% \(100 of 200 units, .* units/s, ~.* 6D cells/s\), elapsed .*, ETA )")))
       << text;
   EXPECT_NE(text.find("ctab-build: build done in"), std::string::npos) << text;
   EXPECT_NE(text.find("200 units"), std::string::npos) << text;
@@ -71,9 +73,8 @@ TEST(ConsoleProgress, PlainModePrintsWholeLinesWithPercentRateAndEta) {
 
 TEST(ConsoleProgress, TerminalModeRedrawsOneLineWithABar) {
   ProgressFile out;
-  ConsoleProgress p(ProgressOptions{.mode = ProgressOptions::Mode::kTerminal,
-                                    .start_after_s = 0,
-                                    .out = out.get()});
+  ConsoleProgress p(ProgressOptions{
+      .mode = ProgressOptions::Mode::kTerminal, .start_after_s = 0, .out = out.get()});
   p.SetTotal(4);
   p.Add(1);
   ASSERT_TRUE(out.WaitFor("25.0%")) << out.Text();
@@ -89,8 +90,10 @@ TEST(ConsoleProgress, TerminalModeRedrawsOneLineWithABar) {
 TEST(ConsoleProgress, QuietAndShortBuildsPrintNothing) {
   ProgressFile quiet_out, short_out;
   {
-    ConsoleProgress quiet(ProgressOptions{.quiet = true, .mode = ProgressOptions::Mode::kPlain,
-                                          .start_after_s = 0, .out = quiet_out.get()});
+    ConsoleProgress quiet(ProgressOptions{.quiet = true,
+                                          .mode = ProgressOptions::Mode::kPlain,
+                                          .start_after_s = 0,
+                                          .out = quiet_out.get()});
     quiet.SetTotal(10);
     quiet.Add(5);
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -98,8 +101,8 @@ TEST(ConsoleProgress, QuietAndShortBuildsPrintNothing) {
   }
   {
     // A build that ends before start_after_s (1 hour here) shows nothing.
-    ConsoleProgress brief(ProgressOptions{.mode = ProgressOptions::Mode::kPlain,
-                                          .start_after_s = 3600, .out = short_out.get()});
+    ConsoleProgress brief(ProgressOptions{
+        .mode = ProgressOptions::Mode::kPlain, .start_after_s = 3600, .out = short_out.get()});
     brief.SetTotal(10);
     brief.Add(10);
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -143,7 +146,8 @@ class BuildCommandProgress : public ::testing::Test {
   std::vector<std::string> Leftovers() const {
     std::vector<std::string> left;
     for (const std::string& name : dir_.List()) {
-      if (name != "tmp" && name.rfind(".child-", 0) != 0 && name.find(".yaml") == std::string::npos) {
+      if (name != "tmp" && name.rfind(".child-", 0) != 0 &&
+          name.find(".yaml") == std::string::npos) {
         left.push_back(name);
       }
     }
@@ -192,7 +196,8 @@ TEST_F(BuildCommandProgress, NonTerminalBuildPrintsPlainProgressLines) {
       R"(ctab-build: build \d+% \(\S+ of \S+ units, \S+ units/s, ~\S+ 6D cells/s\), elapsed \S+, ETA \S+\n)");
   for (int i = 0; i < 600; ++i) {
     const std::string err = child.Stderr();
-    if (std::distance(std::sregex_iterator(err.begin(), err.end(), line), std::sregex_iterator()) >= 2) {
+    if (std::distance(std::sregex_iterator(err.begin(), err.end(), line), std::sregex_iterator()) >=
+        2) {
       break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -201,7 +206,8 @@ TEST_F(BuildCommandProgress, NonTerminalBuildPrintsPlainProgressLines) {
   child.Signal(SIGKILL);
   EXPECT_EQ(err.find('\r'), std::string::npos) << "a pipe got terminal redraws";
   EXPECT_EQ(err.find("\033["), std::string::npos) << "a pipe got escape sequences";
-  EXPECT_GE(std::distance(std::sregex_iterator(err.begin(), err.end(), line), std::sregex_iterator()), 2)
+  EXPECT_GE(
+      std::distance(std::sregex_iterator(err.begin(), err.end(), line), std::sregex_iterator()), 2)
       << err;
 }
 

@@ -180,7 +180,7 @@ RunResult Child::Wait(double timeout_s) {
 }
 
 RunResult RunProcess(const std::vector<std::string>& argv, const std::string& dir,
-              const std::vector<std::string>& env, double timeout_s) {
+                     const std::vector<std::string>& env, double timeout_s) {
   Child child(argv, dir, env);
   return child.Wait(timeout_s);
 }

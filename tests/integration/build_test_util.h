@@ -41,10 +41,10 @@ bool FileExists(const std::string& path);
 void WriteTwoDeltaConfig(const std::string& path, int cells, const std::string& cell_name = "");
 
 struct RunResult {
-  bool exited = false;    // exited normally (else killed by a signal)
-  int exit_code = -1;     // when exited
-  int term_signal = 0;    // when killed
-  bool timed_out = false; // we killed it after the timeout
+  bool exited = false;     // exited normally (else killed by a signal)
+  int exit_code = -1;      // when exited
+  int term_signal = 0;     // when killed
+  bool timed_out = false;  // we killed it after the timeout
   std::string out;
   std::string err;
 };
@@ -78,7 +78,7 @@ class Child {
 // Runs to completion (timeout: a generous bound for builds of a few seconds
 // on a loaded 2-core machine; a hang fails the test instead of blocking ctest).
 RunResult RunProcess(const std::vector<std::string>& argv, const std::string& dir,
-              const std::vector<std::string>& env = {}, double timeout_s = 300);
+                     const std::vector<std::string>& env = {}, double timeout_s = 300);
 
 // `ctab-build ARGS...` through Run.
 RunResult RunCtabBuild(const std::vector<std::string>& args, const std::string& dir,
