@@ -119,9 +119,9 @@ class Sim {
   // the runtime's own mapping) at `from` and at `to`: the straight motion
   // then stays inside one closed 6D cell per pair, which the table marks
   // colliding iff any configuration in it can collide, so the answer at
-  // `from` alone is exact for the whole motion. (ctab_query_motion is more
-  // conservative for tiny steps next to a cell boundary and, with both
-  // robots there, made them wait for each other forever.)
+  // `from` alone covers the whole motion (a cheap shortcut; the deadlock
+  // once seen next to a cell boundary was a real crossing into a colliding
+  // cell and is handled by escape steps).
   bool SameCells(const double* from, const double* to) const {
     for (size_t r = 0; r < robots_.size(); ++r) {
       for (int i = 0; i < 3; ++i) {
