@@ -82,9 +82,15 @@ bool SegmentCollides(const PairView& p, const RobotView& ra, const RobotView& rb
   AxisWalk ax[6];
   uint32_t cell[6];
   for (int j = 0; j < 6; ++j) {
-    const RobotView& r = j < 3 ? ra : rb;
-    const AxisGrid& g = r.axis[j % 3];
-    const double p0 = (j < 3 ? from_a : from_b)[j % 3], p1 = (j < 3 ? to_a : to_b)[j % 3];
+    // Plain locals, not `(j < 3 ? from_a : from_b)[j % 3]`: GCC 12 with
+    // -fsanitize=shift/signed-integer-overflow/integer-divide-by-zero reads
+    // the wrong element from that expression (seen in the sanitizer build).
+    const bool on_a = j < 3;
+    const int axis = on_a ? j : j - 3;
+    const AxisGrid& g = (on_a ? ra : rb).axis[axis];
+    const double* from_r = on_a ? from_a : from_b;
+    const double* to_r = on_a ? to_a : to_b;
+    const double p0 = from_r[axis], p1 = to_r[axis];
     AxisWalk& w = ax[j];
     w.cur = c_from[j];
     w.end = c_to[j];

@@ -143,7 +143,12 @@ void Report(benchmark::State& state, const std::string& key, const Percentiles& 
 
 void BM_Latency(benchmark::State& state, BenchTable* bt, bool cold) {
   const uint64_t overhead = TimerOverhead();
-  const size_t n = cold ? 20000 : 500000;
+  // Cold: flushing costs about a nanosecond per cache line of the table, so
+  // big tables get fewer samples (at least 1000; p99.9 is then the maximum).
+  uint64_t bytes = 0;
+  for (const auto& s : bt->rt->view().sections) bytes += s.size;
+  const size_t n = cold ? std::clamp<size_t>(static_cast<size_t>(4e8 / (bytes + 1)), 1000, 20000)
+                        : 500000;
   const size_t stride = 3 * bt->robots;
   std::vector<uint64_t> ticks(n);
   for (auto _ : state) {

@@ -169,7 +169,21 @@ TEST_P(RandomMotionTest, NeverFreeWhereAReferenceFindsACollidingCell) {
     for (size_t k = 0; k + 1 < times.size(); ++k) {
       ref |= MaskAt(s, from.data(), to.data(), 0.5 * (times[k] + times[k + 1]), &buf);
     }
-    ASSERT_EQ(got & ref, ref) << "motion " << m << ": the walk missed a colliding cell";
+    if ((got & ref) != ref) {
+      std::string where;
+      char b[40];
+      for (size_t i = 0; i < dims; ++i) {
+        std::snprintf(b, sizeof b, " %.17g", from[i]);
+        where += b;
+      }
+      where += " ->";
+      for (size_t i = 0; i < dims; ++i) {
+        std::snprintf(b, sizeof b, " %.17g", to[i]);
+        where += b;
+      }
+      ADD_FAILURE() << "motion " << m << ": the walk missed a colliding cell:" << where;
+      break;
+    }
     reported += got != 0;
     ref_hits += ref != 0;
     extra += (got & ~ref) != 0;
