@@ -81,7 +81,7 @@ PairSampler::Range PairSampler::SideRange6(int side, int level, const uint32_t* 
   return r;
 }
 
-bool PairSampler::NodeFull6(int level, const uint32_t* idx) const {
+bool PairSampler::NodeFull6(int level, const uint32_t* idx, int hint) const {
   const Range ra = SideRange6(0, level, idx);
   const Range rb = SideRange6(1, level, idx);
   auto cell = [](const RobotCells& cells, const Range& r, bool high) {
@@ -90,10 +90,19 @@ bool PairSampler::NodeFull6(int level, const uint32_t* idx) const {
   };
   const uint64_t a_lo = cell(a_, ra, false), a_hi = cell(a_, ra, true);
   const uint64_t b_lo = cell(b_, rb, false), b_hi = cell(b_, rb, true);
-  for (int i = 0; i < a_.body_count(); ++i) {
-    const Obb& ai0 = a_.body(a_lo, i);
-    const Obb& ai1 = a_.body(a_hi, i);
-    for (int j = 0; j < b_.body_count(); ++j) {
+  const int nb = b_.body_count();
+  const int pairs = a_.body_count() * nb;
+  // Only the body pair of the last cell hit when there is one: it is
+  // usually the colliding pair, and every failed try costs a few cell tests
+  // (measured on two_delta_fine: trying every pair costs 20 % more time).
+  const int last = hint >= 0 ? 0 : pairs;
+  for (int t = -1; t < last; ++t) {
+    const int pair = t < 0 ? hint : t;
+    if (pair < 0 || (t >= 0 && pair == hint)) continue;
+    const int i = pair / nb, j = pair % nb;
+    {
+      const Obb& ai0 = a_.body(a_lo, i);
+      const Obb& ai1 = a_.body(a_hi, i);
       const Obb& bj0 = b_.body(b_lo, j);
       const Obb& bj1 = b_.body(b_hi, j);
       if (!a_.body_aabbs(a_lo)[i].Overlaps(b_.body_aabbs(b_lo)[j]) ||
@@ -130,7 +139,7 @@ PairSampler::Visit PairSampler::Visit6(int level, uint64_t code, const uint32_t*
     return {true, hit ? out->dict.Intern(&kOne) : kEmptyPayload};
   }
   if (!Overlaps6(level, idx, &hint[1])) return {true, kEmptyPayload};
-  if (NodeFull6(level, idx)) return {true, out->dict.Intern(&kOne)};
+  if (NodeFull6(level, idx, hint[0])) return {true, out->dict.Intern(&kOne)};
 
   const MortonSpace& key = space6_.key;
   const int child_level = level - 1;

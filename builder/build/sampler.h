@@ -69,7 +69,7 @@ class PairSampler {
   // hint[0]: body pair of the last cell hit, hint[1]: of the last block overlap.
   Visit Visit6(int level, uint64_t code, const uint32_t* idx, NodeList* out, int* hint) const;
   bool Overlaps6(int level, const uint32_t* idx, int* hint) const;
-  bool NodeFull6(int level, const uint32_t* idx) const;
+  bool NodeFull6(int level, const uint32_t* idx, int hint) const;
   Range SideRange6(int side, int level, const uint32_t* idx) const;
   void Sample6(uint64_t code, int level, NodeList* out, int* hint) const;
   // The key-space condensation of a rasterised block (5D, 4D).
