@@ -10,6 +10,7 @@
 #include <cstring>
 
 #include "ctab/ctab.h"
+#include "runtime/src/huge_pages.h"
 
 namespace ctab::rt {
 
@@ -17,6 +18,8 @@ FileBytes::~FileBytes() {
   if (data_ == nullptr) return;
   if (mapped_) {
     ::munmap(data_, size_);
+  } else if (huge_) {
+    FreeHuge(data_, size_);
   } else {
     std::free(data_);
   }
@@ -60,6 +63,17 @@ int FileBytes::OpenFile(const std::string& path, std::string* detail) {
     void* m = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
     if (m != MAP_FAILED) {
       ::close(fd);
+      if (size >= kHugePageMin) {
+        void* h = AllocHuge(size);
+        if (h != nullptr) {
+          std::memcpy(h, m, size);
+          ::munmap(m, size);
+          data_ = static_cast<uint8_t*>(h);
+          size_ = size;
+          huge_ = true;
+          return 0;
+        }
+      }
       data_ = static_cast<uint8_t*>(m);
       size_ = size;
       mapped_ = true;

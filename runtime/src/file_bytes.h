@@ -1,7 +1,11 @@
 // The bytes of a table file, kept alive for the table's lifetime: a
 // read-only private mmap, or (when mmap is not possible, and for
 // ctab_open_memory) a 64-byte-aligned heap copy, so the in-place u64 arrays
-// are aligned either way.
+// are aligned either way. Files of 2 MiB and more are copied from the
+// mapping into anonymous huge-page memory (huge_pages.h): file mappings get
+// 4 KiB pages, and TLB misses then dominate the query. Table files are
+// immutable (writers replace them by rename), so a mapping never changes
+// under a reader.
 #ifndef CTAB_RUNTIME_SRC_FILE_BYTES_H_
 #define CTAB_RUNTIME_SRC_FILE_BYTES_H_
 
@@ -32,7 +36,8 @@ class FileBytes {
   int AllocAligned(size_t size, std::string* detail);
   uint8_t* data_ = nullptr;
   uint64_t size_ = 0;
-  bool mapped_ = false;
+  bool mapped_ = false;  // file mapping: munmap(data_, size_)
+  bool huge_ = false;    // anonymous huge-page copy: FreeHuge(data_, size_)
 };
 
 }  // namespace ctab::rt

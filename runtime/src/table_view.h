@@ -13,6 +13,7 @@
 #include "common/grid.h"
 #include "common/morton.h"
 #include "common/table_format.h"
+#include "runtime/src/huge_pages.h"
 
 namespace ctab::rt {
 
@@ -59,7 +60,7 @@ struct PairView {
   // Search directory over the top dir_bits of the code: the nodes whose
   // codes start with prefix p are [dir[p], dir[p + 1]). Built at open.
   int dir_shift = 0;
-  std::vector<uint32_t> dir;
+  std::vector<uint32_t, HugePageAllocator<uint32_t>> dir;
   // Probes of the fixed-length branch-free search: 2^search_steps exceeds
   // the largest bucket, so the search always ends on the answer.
   int search_steps = 0;
