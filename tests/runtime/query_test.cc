@@ -4,7 +4,10 @@
 // SerializeTable and opened with ctab_open_memory.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 #include <vector>
@@ -223,6 +226,42 @@ TEST_P(QueryTest, ContentHashExcludesBuildTime) {
 
 INSTANTIATE_TEST_SUITE_P(Layouts, QueryTest, ::testing::ValuesIn(Cases()),
                          [](const auto& info) { return info.param.name; });
+
+}  // namespace
+}  // namespace ctab::testing
+
+namespace ctab::testing {
+namespace {
+
+// A file of more than 2 MiB goes through the huge-page copy in ctab_open
+// (file_bytes.cc); it must answer like the memory-opened table and the truth.
+TEST(LargeTableTest, FileOpenedThroughHugePageCopyAnswersTheTruth) {
+  SyntheticTable s = MakeSyntheticTable(2, {16, 16, 8},
+                                        {{0, 1, Layout::k6D, {2, 5}, false, /*condense=*/false}}, 21);
+  Result<std::string> bytes = SerializeTable(s.content);
+  ASSERT_TRUE(bytes.ok());
+  ASSERT_GT(bytes->size(), size_t{2} << 20);
+  const std::string path = ::testing::TempDir() + "ctab_large_" + std::to_string(::getpid()) + ".ctab";
+  ASSERT_TRUE(WriteFileAtomically(path, *bytes).ok());
+  ctab_table* file = nullptr;
+  ASSERT_EQ(ctab_open(path.c_str(), &file), 0) << ctab_last_error_detail();
+  SplitMix rng(3);
+  double tcp[6];
+  int collisions = 0;
+  for (int i = 0; i < 200000; ++i) {
+    for (int j = 0; j < 6; ++j) {
+      const AxisGrid g = GridOf(s.content, j / 3, j % 3);
+      tcp[j] = g.min + (g.max - g.min) * rng.Uniform();
+    }
+    uint64_t m;
+    const int rc = ctab_query(file, tcp, &m);
+    ASSERT_EQ(m, ReferenceMask(s, tcp)) << i;
+    collisions += rc == CTAB_COLLISION;
+  }
+  EXPECT_GT(collisions, 0);
+  ctab_close(file);
+  std::remove(path.c_str());
+}
 
 }  // namespace
 }  // namespace ctab::testing
