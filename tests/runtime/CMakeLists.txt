@@ -61,3 +61,7 @@ ctab_add_test(ctab_runtime_tool_test
   SOURCES ctab_tool_test.cc
   LIBS ctab_common)
 add_dependencies(ctab_runtime_tool_test ctab)
+
+ctab_add_test(ctab_runtime_pair_lookup_test
+  SOURCES pair_lookup_test.cc
+  LIBS ctab_runtime_testlib)
