@@ -6,6 +6,18 @@
 // through BuildTable and cached in $TMPDIR/ctab_cluster_bench_<cell>_<split>.bin
 // so reruns skip the build. Run:
 //   build/tests/bench/cluster_bench --benchmark_filter=...
+//
+// Measured 2026-12-14 (2 shared cores, load ~8; CPU time, one iteration):
+// two_delta_fine zz' (86,602 slices of 32x32) and yy' (180,927 of 16x32,
+// folded), CandidatePairs sparse vs all-pairs:
+//   zz' t=5 12.6 s vs 2.0 s, t=10 23.8 s vs 4.1 s;
+//   yy' t=5 58.0 s vs 7.7 s, t=10 129 s vs 19.2 s   (sparse 6-7x slower);
+// synthetic 5,000 slices of 256x256 with 9-80 cells each:
+//   t=5 36 ms vs 4,281 ms, t=25 59 ms vs 20,492 ms (sparse 120-350x faster).
+// Real slices are dense (hundreds of cells in 512-1024), so S * S^T is
+// nearly full; kAuto picks all-pairs there and sparse on the synthetic set.
+// ClusterSlices (kAuto) on two_delta_fine: zz' 0.43 s at t=5 to 0.21 s at
+// t=150; yy' 1.35 s to 0.19 s (per-seed scan: cost falls as clusters grow).
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -159,22 +171,32 @@ void BM_ClusterAuto(benchmark::State& state) { BM_Cluster(state, ClusterMethod::
 void BM_ClusterSparse(benchmark::State& state) { BM_Cluster(state, ClusterMethod::kSparse); }
 void BM_ClusterAllPairs(benchmark::State& state) { BM_Cluster(state, ClusterMethod::kAllPairs); }
 
-// Set 2 (synthetic, 65536-cell slices) only up to t = 25: beyond, almost
-// every pair of its small slices is a candidate and the run takes minutes.
-void Args(benchmark::internal::Benchmark* b) {
-  for (int split : {0, 1, 2}) {
-    for (int t : {5, 10, 25, 50, 150}) {
-      if (split < 2 || t <= 25) b->Args({split, t});
-    }
+// Real sets (0, 1): candidate enumeration and the sparse clustering are
+// output-bound (almost every pair within the popcount window qualifies at
+// large t, ~1e10 pairs on two_delta_fine), so they run at small t only; the
+// default (kAuto) and all-pairs clustering run at every t of the report.
+// Set 2 (synthetic, 65536-cell slices) up to t = 25.
+void SmallT(benchmark::internal::Benchmark* b) {
+  for (int split : {0, 1}) {
+    for (int t : {5, 10}) b->Args({split, t});
   }
+  for (int t : {5, 10, 25}) b->Args({2, t});
   b->Unit(benchmark::kMillisecond);
 }
 
-BENCHMARK(BM_CandidatesSparse)->Apply(Args);
-BENCHMARK(BM_CandidatesAllPairs)->Apply(Args);
-BENCHMARK(BM_ClusterAuto)->Apply(Args);
-BENCHMARK(BM_ClusterSparse)->Apply(Args);
-BENCHMARK(BM_ClusterAllPairs)->Apply(Args);
+void AllT(benchmark::internal::Benchmark* b) {
+  for (int split : {0, 1}) {
+    for (int t : {5, 10, 25, 50, 100, 150}) b->Args({split, t});
+  }
+  for (int t : {5, 10, 25}) b->Args({2, t});
+  b->Unit(benchmark::kMillisecond);
+}
+
+BENCHMARK(BM_CandidatesSparse)->Apply(SmallT);
+BENCHMARK(BM_CandidatesAllPairs)->Apply(SmallT);
+BENCHMARK(BM_ClusterAuto)->Apply(AllT);
+BENCHMARK(BM_ClusterSparse)->Apply(SmallT);
+BENCHMARK(BM_ClusterAllPairs)->Apply(AllT);
 
 }  // namespace
 }  // namespace ctab
