@@ -207,7 +207,7 @@ std::string ExactChecker::Format(const ExactAnswer& answer) const {
     case AnswerKind::kFree:
       return FormatAnswer(AnswerKind::kFree, names);
     case AnswerKind::kCollision:
-      for (size_t k = 0; k < pairs_.size(); ++k) {
+      for (size_t k = 0; k < pairs_.size() && k < 64; ++k) {
         if (answer.pair_mask >> k & 1) {
           names.push_back(robots_[pairs_[k].a].name() + "-" + robots_[pairs_[k].b].name());
         }
