@@ -19,6 +19,20 @@
 // Without tables it benchmarks synthetic tables of realistic size (16 cells
 // per axis). The exact check uses CTAB_BENCH_CONFIG (default
 // configs/two_delta.yaml); queries are uniform in each table's workspaces.
+//
+// Measured 2026-12-14 on the shared 2-core VM (load average 7-9, so wall
+// time ~2.5x CPU time; rdtsc latencies are wall clock), tables built by
+// ctab-build (threshold 0, symmetry auto), --benchmark_min_time=0.3,
+// ns per query; exact check in the same run: p50 535, loop 573:
+//   table             warm p50/p99/p99.9   cold p50   loop  batch(M/s)  motion short/long
+//   two_delta 6d        192 /  695 / 1109     1979     119    20.8        322 / 3394
+//   two_delta 5d        205 / 1017 / 1479     1554     121    27.2        230 / 2765
+//   two_delta 4d         44 /  348 /  684     1008      40    35.7        100 / 2344
+//   two_delta_fine 6d   320 / 1888 / 3722     4384     481     7.8        693 / 9691
+//   two_delta_fine 5d   239 / 1265 / 1795     3833     307    20.0        523 / 8230
+//   two_delta_fine 4d   179 /  865 / 1355     2985     100    31.0        241 / 5620
+// The targets (p50 50x, loop 100x faster than exact, p99.9 < 1 us,
+// 50 M/s batch on fine 4d) are NOT met here: 12x / 14x on two_delta 4d.
 #include <benchmark/benchmark.h>
 #include <x86intrin.h>
 
