@@ -18,6 +18,9 @@
 // nearly full; kAuto picks all-pairs there and sparse on the synthetic set.
 // ClusterSlices (kAuto) on two_delta_fine: zz' 0.43 s at t=5 to 0.21 s at
 // t=150; yy' 1.35 s to 0.19 s (per-seed scan: cost falls as clusters grow).
+// ClusterSlices forced sparse vs all-pairs (same clusters, same added cells):
+//   fine zz' t=5 12.65 s vs 0.41 s; yy' t=5 57.6 s vs 1.34 s;
+//   synthetic t=5 88 ms vs 728 ms, t=25 516 ms vs 2,822 ms.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
