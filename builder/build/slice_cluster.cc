@@ -172,9 +172,13 @@ PairList SparseCandidates(const SliceSet& s, uint32_t t) {
 // adjacency of every candidate; the all-pairs scan costs one XOR+popcount
 // per 64-bit word, W per pair, and only for seeds, not all pairs. So the
 // sparse path wins only when slices are large and sparsely filled (W big,
-// popcounts small). kSparseFlopCost is the measured cost of one sparse
-// multiply-add in units of one word of XOR+popcount (tests/bench/
-// cluster_bench.cc, BM_Cluster on the synthetic sparse and the real sets).
+// popcounts small). kSparseFlopCost is the cost of one sparse multiply-add
+// in units of one word of XOR+popcount. cluster_bench.cc measured: the
+// two_delta_fine sets (mean popcount / W = 391/16 and 209/8, about 25) run
+// 30-40x slower sparse; the synthetic set (about 40/1024 = 0.04) runs 5-8x
+// faster sparse. Those imply a per-flop cost between about 1 and 3; 8 errs
+// towards all-pairs, whose worst case (W per window pair) is bounded, while
+// a dense S * S^T is not. The cutover: sparse iff 8 * popcount < W.
 constexpr double kSparseFlopCost = 8.0;
 
 ClusterMethod ChooseClusterMethod(const SliceSet& slices, uint32_t threshold) {
