@@ -56,13 +56,24 @@ Result<std::string> ComputeShard(const CellConfig& config, const BuildOptions& o
   for (const RobotConfig& r : config.robots) robots.emplace_back(r);
   const std::vector<RobotPair> pairs = PlanPairs(config, robots);
 
+  // The robots some pair needs, computed together so that robots equal in
+  // their base frames share the swept-body work (RobotCells::ComputeAll).
   std::vector<std::unique_ptr<RobotCells>> cells(robots.size());
-  for (const RobotPair& p : pairs) {
-    for (int r : {p.a, p.b}) {
-      if (!cells[r]) {
-        cells[r] = std::make_unique<RobotCells>(
-            RobotCells::Compute(robots[r], config.grid, options.swept, threads));
+  {
+    std::vector<bool> needed(robots.size(), false);
+    for (const RobotPair& p : pairs) needed[p.a] = needed[p.b] = true;
+    std::vector<const DeltaRobot*> which;
+    std::vector<size_t> index;
+    for (size_t r = 0; r < robots.size(); ++r) {
+      if (needed[r]) {
+        which.push_back(&robots[r]);
+        index.push_back(r);
       }
+    }
+    std::vector<RobotCells> computed =
+        RobotCells::ComputeAll(which, config.grid, options.swept, threads);
+    for (size_t i = 0; i < index.size(); ++i) {
+      cells[index[i]] = std::make_unique<RobotCells>(std::move(computed[i]));
     }
   }
 

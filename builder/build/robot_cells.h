@@ -52,12 +52,26 @@ class RobotCells {
   static RobotCells Compute(const DeltaRobot& robot, const std::array<uint32_t, 3>& grid,
                             const SweptOptions& options, int threads);
 
+  // The same as Compute for each robot of `robots` (result i for robots[i],
+  // bit for bit what Compute returns), but robots whose bodies agree in the
+  // base frame (same geometry, tools and workspace; the mount may differ)
+  // share one computation of the swept bodies in B (SweptBodies_B), each
+  // only mapping it to W: two_delta's two robots cost one.
+  static std::vector<RobotCells> ComputeAll(const std::vector<const DeltaRobot*>& robots,
+                                            const std::array<uint32_t, 3>& grid,
+                                            const SweptOptions& options, int threads);
+
  private:
   std::array<uint32_t, 3> grid_{};
   int body_count_ = 0;
   std::vector<Obb> bodies_;
   std::vector<Aabb> body_aabbs_;
   std::vector<Aabb> cell_aabbs_;
+
+  // Sizes the arrays for `grid` and body_count bodies.
+  void Allocate(const std::array<uint32_t, 3>& grid, int body_count);
+  // Fills cell c from its bodies in W.
+  void SetCell(uint64_t c, const Obb* bodies_W);
 };
 
 // True if some swept body of cell ca of `a` overlaps some swept body of cell

@@ -416,11 +416,11 @@ TcpBox GridCellBox(const RobotConfig& robot, const std::array<uint32_t, 3>& grid
 
 namespace {
 
-// Steps (1)-(5) for given per-arm axes: fills out->body[0..2] (in W) with
-// the box of slabs along axes[i] that holds arm i over the cell, then the
-// tool boxes (step (6)).
+// Steps (1)-(5) for given per-arm axes: fills out->body[0..2] with the box
+// of slabs along axes[i] that holds arm i over the cell, then the tool boxes
+// (step (6)); in W if `to_world`, else in B (the same boxes before ToWorld).
 void SweptWithAxes(const DeltaRobot& robot, const TcpBox& cell, int k,
-                   const Eigen::Matrix3d axes[3], BodySet* out) {
+                   const Eigen::Matrix3d axes[3], bool to_world, BodySet* out) {
   const Eigen::Vector3d& lo = cell.lo;
   const Eigen::Vector3d& hi = cell.hi;
   // h[i][2 * j + s]: support bound of arm i in direction (s ? -1 : +1) axis j.
@@ -479,7 +479,7 @@ void SweptWithAxes(const DeltaRobot& robot, const TcpBox& cell, int k,
         box_B.half[j] = 0.5 * (plus + minus) + kCellPad;
       }
     }
-    out->body[i] = robot.ToWorld(box_B);
+    out->body[i] = to_world ? robot.ToWorld(box_B) : box_B;
   }
   int b = 3;
   const Eigen::Vector3d mid = 0.5 * (lo + hi), grow = 0.5 * (hi - lo);
@@ -489,7 +489,7 @@ void SweptWithAxes(const DeltaRobot& robot, const TcpBox& cell, int k,
     box_B.center = mid + Eigen::Vector3d(tool.center[0], tool.center[1], tool.center[2]);
     box_B.half = Eigen::Vector3d(tool.half_extents[0], tool.half_extents[1], tool.half_extents[2]) +
                  grow + Eigen::Vector3d::Constant(kCellPad);
-    out->body[b++] = robot.ToWorld(box_B);
+    out->body[b++] = to_world ? robot.ToWorld(box_B) : box_B;
   }
   out->count = b;
 }
@@ -501,7 +501,15 @@ void SweptBodies(const DeltaRobot& robot, const TcpBox& cell, const SweptOptions
   const int k = std::max(1, options.subdivisions);
   Eigen::Matrix3d axes[3];
   ReferenceAxes(robot, cell.lo, cell.hi, k, axes);
-  SweptWithAxes(robot, cell, k, axes, out);
+  SweptWithAxes(robot, cell, k, axes, /*to_world=*/true, out);
+}
+
+void SweptBodies_B(const DeltaRobot& robot, const TcpBox& cell, const SweptOptions& options,
+                   BodySet* out_B) {
+  const int k = std::max(1, options.subdivisions);
+  Eigen::Matrix3d axes[3];
+  ReferenceAxes(robot, cell.lo, cell.hi, k, axes);
+  SweptWithAxes(robot, cell, k, axes, /*to_world=*/false, out_B);
 }
 
 void SweptBounds(const DeltaRobot& robot, const TcpBox& cell, const SweptOptions& options,
@@ -513,7 +521,7 @@ void SweptBounds(const DeltaRobot& robot, const TcpBox& cell, const SweptOptions
   const Eigen::Matrix3d world_in_B = robot.X_WB().linear().transpose();
   const Eigen::Matrix3d axes[3] = {world_in_B, world_in_B, world_in_B};
   BodySet boxes;
-  SweptWithAxes(robot, cell, k, axes, &boxes);
+  SweptWithAxes(robot, cell, k, axes, /*to_world=*/true, &boxes);
   // The boxes in W have axes R_WB R_WB^T = I up to rounding; BoundsOf covers
   // that rounding only to ~1e-16, inside the kCellPad the boxes carry.
   for (int b = 0; b < boxes.count; ++b) (*out)[b] = BoundsOf(boxes.body[b]);

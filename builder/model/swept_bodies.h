@@ -49,6 +49,13 @@ struct SweptOptions {
 void SweptBodies(const DeltaRobot& robot, const TcpBox& cell, const SweptOptions& options,
                  BodySet* out);
 
+// The same boxes in `robot`'s base frame B, before the mapping to W:
+// SweptBodies(...)->body[k] is bit for bit robot.ToWorld(out_B->body[k]).
+// They depend only on the robot's geometry and tools (not its mount), so
+// robots that differ only in mount can share them (RobotCells::ComputeAll).
+void SweptBodies_B(const DeltaRobot& robot, const TcpBox& cell, const SweptOptions& options,
+                   BodySet* out_B);
+
 // Axis-aligned boxes in W, (*out)[k] containing body k of `robot` for every
 // reachable TCP in `cell`; *count = body_count(). The same argument as
 // SweptBodies with the slabs taken along W's axes, so the result is much
