@@ -8,21 +8,22 @@
 #include <cstdint>
 #include <cstring>
 
+#include "runtime/src/pair_directory.h"
 #include "runtime/src/table_view.h"
 
 namespace ctab::rt {
 
-// Index of the last node with codes[k] <= code, or -1. REQUIRES: n > 0.
-// The nodes of code's bucket are [lo, hi); nodes before lo have smaller
-// codes, nodes from hi on larger ones (sorted), so a search from lo - 1 by
-// halving steps over the whole array finds the answer with a fixed number
-// of probes (no data-dependent branch: the selects become cmov). Probes
+// Index of the last node with codes[k] <= code, or -1, searching from
+// node lo - 1 with `steps` halving probes. REQUIRES: n > 0; nodes before lo
+// have codes <= code; fewer than 2^steps nodes from lo on have codes <=
+// code (both hold for a search entry's lo and search_steps, and for lo = 0,
+// full_steps). No data-dependent branch: the selects become cmov. Probes
 // past the end are clamped to n - 1, which is correct: if codes[n - 1] <=
 // code then n - 1 is the answer.
-inline int64_t LastNodeAtOrBefore(const PairView& p, uint64_t code) noexcept {
-  int64_t pos = static_cast<int64_t>(p.dir[code >> p.dir_shift]) - 1;
+inline int64_t LastNodeFrom(const PairView& p, int64_t lo, int steps, uint64_t code) noexcept {
+  int64_t pos = lo - 1;
   const int64_t last = static_cast<int64_t>(p.n) - 1;
-  for (int s = p.search_steps - 1; s >= 0; --s) {
+  for (int s = steps - 1; s >= 0; --s) {
     int64_t probe = pos + (int64_t{1} << s);
     probe = probe < last ? probe : last;
     pos = p.codes[probe] <= code ? probe : pos;
@@ -30,7 +31,12 @@ inline int64_t LastNodeAtOrBefore(const PairView& p, uint64_t code) noexcept {
   return pos;
 }
 
-// Index of the node that contains key `code`, or -1.
+// The same over the whole node array (no directory). REQUIRES: n > 0.
+inline int64_t LastNodeAtOrBefore(const PairView& p, uint64_t code) noexcept {
+  return LastNodeFrom(p, 0, p.full_steps, code);
+}
+
+// Index of the node that contains key `code`, or -1 (plain search).
 inline int64_t FindNode(const PairView& p, uint64_t code) noexcept {
   if (p.n == 0) return -1;
   const int64_t k = LastNodeAtOrBefore(p, code);
@@ -77,38 +83,85 @@ inline uint64_t KeyCode(const PairView& p, const uint32_t* c) noexcept {
          p.spread[4][c[4]] + p.spread[5][c[5]];
 }
 
+// True if node k's interval list holds split-axis index v (5D).
+inline bool IntervalsHold(const PairView& p, uint64_t k, uint32_t v) noexcept {
+  const uint32_t e = p.interval_offsets[k + 1];
+  for (uint32_t j = p.interval_offsets[k]; j < e; ++j) {
+    if (v < IntervalEnd(p, j, 0)) return false;  // sorted: no later interval holds v
+    if (v <= IntervalEnd(p, j, 1)) return true;
+  }
+  return false;
+}
+
+// Bit index of (folded) cell c in its 4D slice.
+inline uint64_t SliceBit(const PairView& p, const uint32_t* c) noexcept {
+  return uint64_t{c[p.split0]} * p.slice_cols + c[p.split1];
+}
+
 // Payload test of node k for (already folded) cell c.
 inline bool NodeCollides(const PairView& p, int64_t k, const uint32_t* c) noexcept {
   if (p.dims == 6) return true;
-  if (p.dims == 5) {
-    const uint32_t s = c[p.split0];
-    const uint32_t e = p.interval_offsets[k + 1];
-    for (uint32_t j = p.interval_offsets[k]; j < e; ++j) {
-      if (s < IntervalEnd(p, j, 0)) return false;  // sorted: no later interval holds s
-      if (s <= IntervalEnd(p, j, 1)) return true;
-    }
-    return false;
-  }
-  const uint64_t bit = uint64_t{c[p.split0]} * p.slice_cols + c[p.split1];
+  if (p.dims == 5) return IntervalsHold(p, static_cast<uint64_t>(k), c[p.split0]);
+  const uint64_t bit = SliceBit(p, c);
   const uint64_t word = p.slices[SliceIdOf(p, k) * p.words_per_slice + bit / 64];
   return (word >> (bit % 64)) & 1u;
 }
 
+// The answer through the search, for a search entry (pair_directory.h).
+// Out of line of the hot path: boundary blocks only.
+[[gnu::noinline]] inline bool SearchCollides(const PairView& p, uint64_t code, const uint32_t* c,
+                                             uint32_t entry) noexcept {
+  const int64_t k = LastNodeFrom(p, entry & kDirLoMask, p.search_steps, code);
+  const int64_t ks = k < 0 ? 0 : k;
+  const bool hit = (k >= 0) & (code - p.codes[ks] <= p.span_mask[p.levels[ks]]);
+  return hit && NodeCollides(p, ks, c);
+}
+
+// The answer of a resolved (hit or empty) entry for folded cell c.
+// Branch-free for 6D and 4D: an empty 4D entry has payload 0, a valid word
+// index (slice 0 exists whenever a node does), and its hit bit is 0.
+inline bool ResolvedCollides(const PairView& p, uint32_t entry, const uint32_t* c) noexcept {
+  const bool hit = (entry & kDirHit) != 0;
+  if (p.dims == 6) return hit;
+  if (p.dims == 4) {
+    const uint64_t bit = SliceBit(p, c);
+    const uint64_t word = p.slices[(entry & kDirPayloadMask) + bit / 64];
+    return hit & static_cast<bool>((word >> (bit % 64)) & 1u);
+  }
+  return hit && IntervalsHold(p, entry & kDirPayloadMask, c[p.split0]);
+}
+
+// The directory entry of key code `code`.
+inline uint32_t DirEntry(const PairView& p, uint64_t code) noexcept {
+  return p.dir[code >> p.dir_shift];
+}
+
+// True if folded cell c with key code `code` is colliding. REQUIRES: n > 0.
+inline bool CodeCollides(const PairView& p, uint64_t code, const uint32_t* c) noexcept {
+  const uint32_t e = DirEntry(p, code);
+  if (e & kDirSearch) [[unlikely]] return SearchCollides(p, code, c, e);
+  return ResolvedCollides(p, e, c);
+}
+
 // True if 6D cell c (unfolded: a.x a.y a.z b.x b.y b.z, each < its grid
-// count) is colliding. REQUIRES: indices in range. Branch-free for 6D and
-// 4D: the node's payload is read whether or not the node contains the key
-// (a valid node index either way) and combined with the hit bit.
+// count) is colliding. REQUIRES: indices in range.
 inline bool CellCollides(const PairView& p, const uint32_t* c_in) noexcept {
   if (p.n == 0) return false;
   uint32_t c[6];
   for (int i = 0; i < 6; ++i) c[i] = c_in[i];
   FoldCell(p, c);
-  const uint64_t code = KeyCode(p, c);
-  const int64_t k = LastNodeAtOrBefore(p, code);
-  const int64_t ks = k < 0 ? 0 : k;
-  const bool hit = (k >= 0) & (code - p.codes[ks] <= p.span_mask[p.levels[ks]]);
-  if (p.dims == 5) return hit && NodeCollides(p, ks, c);
-  return hit & NodeCollides(p, ks, c);
+  return CodeCollides(p, KeyCode(p, c), c);
+}
+
+// The same through the plain search only (no directory): the reference the
+// directory is tested against.
+inline bool CellCollidesBySearch(const PairView& p, const uint32_t* c_in) noexcept {
+  if (p.n == 0) return false;
+  uint32_t c[6];
+  for (int i = 0; i < 6; ++i) c[i] = c_in[i];
+  FoldCell(p, c);
+  const int64_t k = FindNode(p, KeyCode(p, c));
+  return k >= 0 && NodeCollides(p, k, c);
 }
 
 }  // namespace ctab::rt

@@ -88,13 +88,15 @@ int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs
   }
   // Single pair: a software pipeline over blocks of queries. Each stage
   // issues the loads the next stage needs for every query of the block
-  // (directory bucket, first candidate code, node payload, slice word), so
-  // the cache misses of independent queries overlap instead of queueing.
+  // (directory entry, then the slice word or interval offsets it names),
+  // so the cache misses of independent queries overlap instead of queueing.
+  // Search entries (boundary blocks of a partial directory) take the plain
+  // search in the last stage, unprefetched.
   constexpr size_t kBlock = 16;  // misses in flight: enough to cover DRAM latency
   const PairView& p = view_.pairs[0];
   uint32_t cell[kBlock][6];
   uint64_t code[kBlock];
-  int64_t node[kBlock];
+  uint32_t entry[kBlock];
   int rc[kBlock];
   for (size_t b = 0; b < n; b += kBlock) {
     const size_t m = n - b < kBlock ? n - b : kBlock;
@@ -108,31 +110,27 @@ int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs
       code[j] = KeyCode(p, cell[j]);
       __builtin_prefetch(&p.dir[code[j] >> p.dir_shift]);
     }
-    for (size_t j = 0; j < m; ++j) {
-      const uint32_t lo = p.dir[code[j] >> p.dir_shift];
-      __builtin_prefetch(p.codes + (lo < p.n ? lo : p.n - 1));
-    }
-    for (size_t j = 0; j < m; ++j) {
-      const int64_t k = LastNodeAtOrBefore(p, code[j]);
-      node[j] = k;
-      const int64_t ks = k < 0 ? 0 : k;
-      __builtin_prefetch(p.levels + ks);
-      if (p.dims == 4) __builtin_prefetch(p.slice_ids + ks * p.slice_id_width);
-      if (p.dims == 5) __builtin_prefetch(p.interval_offsets + ks);
-    }
     if (p.dims == 4) {
       for (size_t j = 0; j < m; ++j) {
-        const int64_t ks = node[j] < 0 ? 0 : node[j];
-        const uint64_t bit = uint64_t{cell[j][p.split0]} * p.slice_cols + cell[j][p.split1];
-        __builtin_prefetch(p.slices + SliceIdOf(p, ks) * p.words_per_slice + bit / 64);
+        entry[j] = DirEntry(p, code[j]);
+        // A search entry's low bits are a node index, not a word index:
+        // clamp so the (harmless) prefetch stays inside the slices.
+        const uint64_t w = (entry[j] & kDirSearch) ? 0 : entry[j] & kDirPayloadMask;
+        __builtin_prefetch(p.slices + w + SliceBit(p, cell[j]) / 64);
       }
+    } else if (p.dims == 5) {
+      for (size_t j = 0; j < m; ++j) {
+        entry[j] = DirEntry(p, code[j]);
+        const uint64_t k = (entry[j] & kDirHit) ? entry[j] & kDirPayloadMask : 0;
+        __builtin_prefetch(p.interval_offsets + k);
+      }
+    } else {
+      for (size_t j = 0; j < m; ++j) entry[j] = DirEntry(p, code[j]);
     }
     for (size_t j = 0; j < m; ++j) {
-      const int64_t k = node[j];
-      const int64_t ks = k < 0 ? 0 : k;
-      const bool hit = (k >= 0) & (code[j] - p.codes[ks] <= p.span_mask[p.levels[ks]]);
-      const bool collides = p.dims == 5 ? hit && NodeCollides(p, ks, cell[j])
-                                        : hit & NodeCollides(p, ks, cell[j]);
+      const uint32_t e = entry[j];
+      const bool collides = (e & kDirSearch) ? SearchCollides(p, code[j], cell[j], e)
+                                             : ResolvedCollides(p, e, cell[j]);
       const int r = rc[j] != 0 ? rc[j] : collides ? CTAB_COLLISION : CTAB_FREE;
       results[b + j] = r;
       if (pairs != nullptr) pairs[b + j] = r == CTAB_COLLISION ? 1 : 0;

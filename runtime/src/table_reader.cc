@@ -15,6 +15,7 @@
 #include "common/le_coding.h"
 #include "common/xxhash64.h"
 #include "ctab/ctab.h"
+#include "runtime/src/pair_directory.h"
 #include "runtime/src/table_view.h"
 
 namespace ctab::rt {
@@ -58,7 +59,10 @@ class Parser {
     for (size_t k = 0; k < t_->pairs.size(); ++k) {
       if ((rc = PairSections(k)) != 0) return rc;
       if ((rc = PairContent(k)) != 0) return rc;
-      BuildDirectory(&t_->pairs[k]);
+      // After full verification: the directory trusts sorted, disjoint
+      // codes and in-range slice ids.
+      PairView& p = t_->pairs[k];
+      BuildPairDirectory(&p, DirectoryBitsFor(p.n, p.space.total_bits(), t_->pairs.size()));
       BuildSpread(&t_->pairs[k]);
     }
     return 0;
@@ -498,30 +502,6 @@ class Parser {
       case 2: return LoadU16(p.slice_ids + 2 * i);
       default: return LoadU32(p.slice_ids + 4 * i);
     }
-  }
-
-  // The search directory: about two prefixes per node (so most buckets hold
-  // zero or one node and the search is a probe or two; a key space smaller
-  // than that gets one bucket per key), at most 2^21 prefixes (8 MiB) per pair.
-  static void BuildDirectory(PairView* p) {
-    constexpr int kMaxDirBits = 21;
-    const int total = p->space.total_bits();
-    int bits = p->n == 0 ? 0 : std::bit_width(p->n) + 1;
-    bits = std::min({bits, total, kMaxDirBits});
-    p->dir_shift = total - bits;
-    const uint64_t buckets = uint64_t{1} << bits;
-    p->dir.assign(buckets + 1, p->n);
-    uint64_t node = 0;
-    uint32_t max_len = 0;
-    for (uint64_t b = 0; b < buckets; ++b) {
-      const uint64_t start = b << p->dir_shift;
-      while (node < p->n && p->codes[node] < start) ++node;
-      p->dir[b] = static_cast<uint32_t>(node);
-      if (b > 0) max_len = std::max(max_len, p->dir[b] - p->dir[b - 1]);
-    }
-    p->dir[buckets] = p->n;
-    max_len = std::max(max_len, p->dir[buckets] - p->dir[buckets - 1]);
-    p->search_steps = std::bit_width(max_len);
   }
 
   static void BuildSpread(PairView* p) {

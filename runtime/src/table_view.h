@@ -57,13 +57,15 @@ struct PairView {
   std::array<const uint64_t*, 6> spread{};
   std::vector<uint64_t> spread_store;
 
-  // Search directory over the top dir_bits of the code: the nodes whose
-  // codes start with prefix p are [dir[p], dir[p + 1]). Built at open.
+  // Resolved search directory over the top bits of the code
+  // (pair_directory.h: entry encoding; built at open, in memory only).
   int dir_shift = 0;
   std::vector<uint32_t, HugePageAllocator<uint32_t>> dir;
-  // Probes of the fixed-length branch-free search: 2^search_steps exceeds
-  // the largest bucket, so the search always ends on the answer.
+  // Probes of the fixed-length branch-free search from a search entry's lo:
+  // 2^search_steps exceeds the nodes starting in any search block.
   int search_steps = 0;
+  // Probes of a search over the whole node array: 2^full_steps > n.
+  int full_steps = 0;
 
   // 5D
   const uint32_t* interval_offsets = nullptr;

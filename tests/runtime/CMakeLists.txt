@@ -65,3 +65,7 @@ add_dependencies(ctab_runtime_tool_test ctab)
 ctab_add_test(ctab_runtime_pair_lookup_test
   SOURCES pair_lookup_test.cc
   LIBS ctab_runtime_testlib)
+
+ctab_add_test(ctab_runtime_directory_test
+  SOURCES directory_test.cc
+  LIBS ctab_runtime_testlib)
