@@ -3,7 +3,7 @@
 //
 //   P = 1, no --shards: BuildTable in process (threads only).
 //   P = 1, --shards S:  the S shards one after another in process, merged.
-//   P > 1:              S shards (default 4 P) handed out to P worker
+//   P > 1:              S shards (default P) handed out to P worker
 //                       processes (`ctab-build shard`, process_pool.h).
 //   --mpi:              under mpirun, shards over the ranks (mpi_build.h).
 // Whatever the route, the table has the same bytes.
@@ -36,9 +36,13 @@
 namespace ctab {
 namespace {
 
-// Default shards per process: 4 per worker lets the dynamic hand-out even
-// out shards whose work estimates were off, at a negligible cost per shard.
-constexpr uint32_t kShardsPerWorker = 4;
+// Default shards per worker process or rank: one. More shards would let the
+// dynamic hand-out even out shards whose work estimates were off, but each
+// shard is a ComputeShard call that redoes the whole set-up (every robot
+// cell's swept bodies, the plan): 4.6 s of the 17.5 s CPU of a one-thread
+// two_delta_fine build, so 4 per process cost 3x the CPU of one (ci/bench,
+// 2026-12-14). Raise it once set-up is shared between shards.
+constexpr uint32_t kShardsPerWorker = 1;
 // Attempts per shard: a shard survives two worker deaths; a third means
 // something systematic (out of memory, a bug) that retrying will not fix.
 constexpr int kMaxAttempts = 3;
@@ -69,7 +73,8 @@ void PrintBuildUsage(FILE* out) {
       "  --processes P         worker processes on this machine (default 1: in process)\n"
       "  --threads T           OpenMP threads per process (default: all cores for P = 1,\n"
       "                        else cores / P, at least 1)\n"
-      "  --shards S            shards to cut the build into (default: 4 per process or rank)\n"
+      "  --shards S            shards to cut the build into (default: 1 per process or\n"
+      "                        worker rank)\n"
       "  --mpi                 run under mpirun: rank 0 hands out shards and writes the table\n"
       "%s"
       "  --keep-shards DIR     keep the shard files in DIR (created if missing)\n"
