@@ -36,12 +36,13 @@ int Table::Init(std::string* detail) {
   return ParseTable(bytes_.data(), bytes_.size(), &view_, detail);
 }
 
-int Table::CellsOf(const double* tcp, uint32_t* cells) const noexcept {
-  // Fast path without data-dependent branches: Contains is false for NaN
-  // and inf as well as outside, so one flag covers every bad coordinate;
-  // only then is it worth telling invalid (takes precedence) from outside.
-  const size_t n = view_.axes.size();
-  const AxisGrid* axes = view_.axes.data();
+namespace {
+
+// The cells of n coordinates; true if any is outside or not finite.
+// Inline with a constant n (the two-robot fast paths: 6) so the loop
+// unrolls. No data-dependent branch: Contains is false for NaN and inf as
+// well as outside, so one flag covers every bad coordinate.
+inline bool AxisCells(const AxisGrid* axes, size_t n, const double* tcp, uint32_t* cells) noexcept {
   bool bad = false;
   for (size_t i = 0; i < n; ++i) {
     const double p = tcp[i];
@@ -49,16 +50,37 @@ int Table::CellsOf(const double* tcp, uint32_t* cells) const noexcept {
     bad |= !in;
     cells[i] = in ? axes[i].CellOf(p) : 0;
   }
-  if (!bad) return 0;
+  return bad;
+}
+
+// CTAB_E_INVALID if any coordinate is NaN or inf (takes precedence), else
+// CTAB_E_OUTSIDE. The slow path, once AxisCells flagged a bad coordinate.
+[[gnu::noinline]] int BadCoordinate(const double* tcp, size_t n) noexcept {
   for (size_t i = 0; i < n; ++i) {
     if (!std::isfinite(tcp[i])) return CTAB_E_INVALID;
   }
   return CTAB_E_OUTSIDE;
 }
 
+}  // namespace
+
+int Table::CellsOf(const double* tcp, uint32_t* cells) const noexcept {
+  const size_t n = view_.axes.size();
+  return AxisCells(view_.axes.data(), n, tcp, cells) ? BadCoordinate(tcp, n) : 0;
+}
+
 int Table::Query(const double* tcp, uint64_t* pairs) const noexcept {
   if (pairs != nullptr) *pairs = 0;
   if (tcp == nullptr) return CTAB_E_INVALID;
+  if (view_.robots.size() == 2 && view_.pairs.size() == 1) [[likely]] {
+    // Two robots, one pair: robots 0 and 1 (verified at open), so the 6
+    // cells are the pair's cell as they come.
+    uint32_t c[6];
+    if (AxisCells(view_.axes.data(), 6, tcp, c)) return BadCoordinate(tcp, 6);
+    const bool hit = CellCollides(view_.pairs[0], c);
+    if (pairs != nullptr) *pairs = hit;
+    return hit ? CTAB_COLLISION : CTAB_FREE;
+  }
   uint32_t cells[3 * format::kMaxRobots];
   const int rc = CellsOf(tcp, cells);
   if (rc != 0) return rc;
@@ -94,6 +116,7 @@ int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs
   // search in the last stage, unprefetched.
   constexpr size_t kBlock = 16;  // misses in flight: enough to cover DRAM latency
   const PairView& p = view_.pairs[0];
+  const bool two_robots = view_.robots.size() == 2;
   uint32_t cell[kBlock][6];
   uint64_t code[kBlock];
   uint32_t entry[kBlock];
@@ -101,10 +124,16 @@ int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs
   for (size_t b = 0; b < n; b += kBlock) {
     const size_t m = n - b < kBlock ? n - b : kBlock;
     for (size_t j = 0; j < m; ++j) {
-      uint32_t cells[3 * format::kMaxRobots];
-      rc[j] = CellsOf(tcp + (b + j) * stride, cells);
-      std::memcpy(cell[j], cells + 3 * p.robot_a, 3 * sizeof(uint32_t));
-      std::memcpy(cell[j] + 3, cells + 3 * p.robot_b, 3 * sizeof(uint32_t));
+      const double* q = tcp + (b + j) * stride;
+      if (two_robots) {
+        // The pair is robots 0 and 1: the 6 cells are its cell.
+        rc[j] = AxisCells(view_.axes.data(), 6, q, cell[j]) ? BadCoordinate(q, 6) : 0;
+      } else {
+        uint32_t cells[3 * format::kMaxRobots];
+        rc[j] = CellsOf(q, cells);
+        std::memcpy(cell[j], cells + 3 * p.robot_a, 3 * sizeof(uint32_t));
+        std::memcpy(cell[j] + 3, cells + 3 * p.robot_b, 3 * sizeof(uint32_t));
+      }
       if (rc[j] != 0) std::memset(cell[j], 0, sizeof cell[j]);  // a valid cell; answer discarded
       FoldCell(p, cell[j]);
       code[j] = KeyCode(p, cell[j]);
