@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "builder/model/sat.h"
+#include "builder/build/fast_sat.h"
 
 namespace ctab {
 
@@ -135,11 +135,11 @@ bool BlocksMayCollide(const CullingPyramid& a, int level_a, uint64_t block_a,
   const int nb = b.body_count();
   if (hint != nullptr && *hint >= 0) {
     const int i = *hint / nb, j = *hint % nb;
-    if (aa[i].Overlaps(ab[j]) && ObbOverlap(oa[i], ob[j])) return true;
+    if (aa[i].Overlaps(ab[j]) && FastObbOverlap(oa[i], ob[j])) return true;
   }
   for (int i = 0; i < a.body_count(); ++i) {
     for (int j = 0; j < nb; ++j) {
-      if (aa[i].Overlaps(ab[j]) && ObbOverlap(oa[i], ob[j])) {
+      if (aa[i].Overlaps(ab[j]) && FastObbOverlap(oa[i], ob[j])) {
         if (hint != nullptr) *hint = i * nb + j;
         return true;
       }

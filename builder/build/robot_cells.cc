@@ -2,7 +2,7 @@
 
 #include <omp.h>
 
-#include "builder/model/sat.h"
+#include "builder/build/fast_sat.h"
 
 namespace ctab {
 
@@ -120,12 +120,12 @@ bool CellPairCollides(const RobotCells& a, uint64_t ca, const RobotCells& b, uin
   const int nb = b.body_count();
   if (hint != nullptr && *hint >= 0) {
     const int i = *hint / nb, j = *hint % nb;
-    if (aa[i].Overlaps(ab[j]) && ObbOverlap(oa[i], ob[j])) return true;
+    if (aa[i].Overlaps(ab[j]) && FastObbOverlap(oa[i], ob[j])) return true;
   }
   for (int i = 0; i < na; ++i) {
     if (!aa[i].Overlaps(union_b)) continue;
     for (int j = 0; j < nb; ++j) {
-      if (aa[i].Overlaps(ab[j]) && ObbOverlap(oa[i], ob[j])) {
+      if (aa[i].Overlaps(ab[j]) && FastObbOverlap(oa[i], ob[j])) {
         if (hint != nullptr) *hint = i * nb + j;
         return true;
       }

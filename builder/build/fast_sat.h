@@ -1,0 +1,88 @@
+// The sampler's hot-loop SAT: exactly ObbOverlap (builder/model/sat.cc),
+// only cheaper when the boxes are separated.
+//
+// Why it returns the same boolean for every input: ObbOverlap is the AND of
+// 15 independent axis tests; this function evaluates each test with the
+// same floating-point operations in the same order (the products R(i, j),
+// T[i] and the slack written out left to right, which is the order Eigen
+// evaluates A^T * B, A^T * v and cwiseAbs().sum() for 3x3 fixed sizes: a
+// 3e6-sample bitwise comparison found no difference, while the other
+// association differs in ~30 % of samples), and only changes the ORDER of
+// the tests, which an AND does not see. It computes R's entries only when a
+// test needs them, and tries first the axes that separate most often in the
+// builds (measured on two_delta_fine, 2.1e8 calls: a0 x b0 separates 31 %,
+// the face normals a2, a1, b1 another 25 %; 44 % overlap).
+// fast_sat_test compares it with ObbOverlap on random and near-touching
+// boxes. Arithmetic must stay free of FMA contraction: the build uses no
+// -march flags (x86-64 SSE2), as does sat.cc.
+// Thread safety: pure function.
+#ifndef CTAB_BUILDER_BUILD_FAST_SAT_H_
+#define CTAB_BUILDER_BUILD_FAST_SAT_H_
+
+#include <cmath>
+
+#include "builder/model/obb.h"
+#include "builder/model/sat.h"
+
+namespace ctab {
+
+inline bool FastObbOverlap(const Obb& a, const Obb& b) noexcept {
+  constexpr double eps = kSatEpsilon;
+  const double* A = a.axes.data();  // column-major: A[3 * i + k] = (a_i)_k
+  const double* B = b.axes.data();
+  const double ea[3] = {a.half[0], a.half[1], a.half[2]};
+  const double eb[3] = {b.half[0], b.half[1], b.half[2]};
+  const double d[3] = {b.center[0] - a.center[0], b.center[1] - a.center[1],
+                       b.center[2] - a.center[2]};
+  double T[3];
+  for (int i = 0; i < 3; ++i) T[i] = A[3 * i] * d[0] + A[3 * i + 1] * d[1] + A[3 * i + 2] * d[2];
+  const double slack = eps * (std::abs(T[0]) + std::abs(T[1]) + std::abs(T[2]));
+  double R[3][3], AbsR[3][3];
+  auto set = [&](int i, int j) {
+    R[i][j] = A[3 * i] * B[3 * j] + A[3 * i + 1] * B[3 * j + 1] + A[3 * i + 2] * B[3 * j + 2];
+    AbsR[i][j] = std::abs(R[i][j]) + eps;
+  };
+  auto face_a = [&](int i) {
+    const double rb = eb[0] * AbsR[i][0] + eb[1] * AbsR[i][1] + eb[2] * AbsR[i][2];
+    return std::abs(T[i]) > ea[i] + rb + slack;
+  };
+  auto face_b = [&](int j) {
+    const double s = T[0] * R[0][j] + T[1] * R[1][j] + T[2] * R[2][j];
+    const double ra = ea[0] * AbsR[0][j] + ea[1] * AbsR[1][j] + ea[2] * AbsR[2][j];
+    return std::abs(s) > ra + eb[j] + slack;
+  };
+  auto edge = [&](int i, int j) {
+    const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+    const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+    const double s = T[i2] * R[i1][j] - T[i1] * R[i2][j];
+    const double ra = ea[i1] * AbsR[i2][j] + ea[i2] * AbsR[i1][j];
+    const double rb = eb[j1] * AbsR[i][j2] + eb[j2] * AbsR[i][j1];
+    return std::abs(s) > ra + rb + slack;
+  };
+  // a0 x b0 needs R(1,0), R(2,0), R(0,1), R(0,2).
+  set(1, 0);
+  set(2, 0);
+  set(0, 1);
+  set(0, 2);
+  if (edge(0, 0)) return false;
+  set(2, 1);
+  set(2, 2);
+  if (face_a(2)) return false;
+  set(1, 1);
+  set(1, 2);
+  if (face_a(1)) return false;
+  if (face_b(1)) return false;
+  set(0, 0);
+  if (face_a(0)) return false;
+  if (face_b(0) || face_b(2)) return false;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      if ((i != 0 || j != 0) && edge(i, j)) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace ctab
+
+#endif  // CTAB_BUILDER_BUILD_FAST_SAT_H_
