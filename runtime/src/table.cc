@@ -1,6 +1,9 @@
 #include "runtime/src/table.h"
 
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <new>
 
 #include "ctab/ctab.h"
@@ -53,6 +56,49 @@ inline bool AxisCells(const AxisGrid* axes, size_t n, const double* tcp, uint32_
   return bad;
 }
 
+// AxisCells for the 6 axes of a two-robot table, two axes per SSE2
+// instruction: the same IEEE double operations as AxisGrid::Contains and
+// CellOf ((p - min) * scale, truncated, clamped to cells - 1), so the same
+// cells. Inside the box p - min >= 0, so CellOf's "f <= 0 -> 0" is the
+// truncation's own answer, and f <= cells (+ rounding) fits int32.
+inline bool AxisCells6(const PackedAxes6& a, const double* tcp, uint32_t* cells) noexcept {
+#if defined(__SSE2__)
+  __m128i idx[3];
+  int in = 3 | 3 << 2 | 3 << 4;
+  int got = 0;
+  for (int k = 0; k < 3; ++k) {
+    const __m128d p = _mm_loadu_pd(tcp + 2 * k);
+    const __m128d lo = _mm_load_pd(a.min + 2 * k);
+    const __m128d ok = _mm_and_pd(_mm_cmpge_pd(p, lo), _mm_cmple_pd(p, _mm_load_pd(a.max + 2 * k)));
+    got |= _mm_movemask_pd(ok) << (2 * k);
+    idx[k] = _mm_cvttpd_epi32(_mm_mul_pd(_mm_sub_pd(p, lo), _mm_load_pd(a.scale + 2 * k)));
+  }
+  // Lanes 0..5: axes 0..5 (cvttpd2dq fills the low two int32 of each).
+  __m128i lo4 = _mm_unpacklo_epi64(idx[0], idx[1]);
+  const __m128i last4 = _mm_load_si128(reinterpret_cast<const __m128i*>(a.last));
+  __m128i over = _mm_cmpgt_epi32(lo4, last4);
+  lo4 = _mm_or_si128(_mm_andnot_si128(over, lo4), _mm_and_si128(over, last4));
+  __m128i hi2 = idx[2];
+  const __m128i last2 = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(a.last + 4));
+  over = _mm_cmpgt_epi32(hi2, last2);
+  hi2 = _mm_or_si128(_mm_andnot_si128(over, hi2), _mm_and_si128(over, last2));
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(cells), lo4);
+  _mm_storel_epi64(reinterpret_cast<__m128i*>(cells + 4), hi2);
+  return got != in;
+#else
+  bool bad = false;
+  for (int i = 0; i < 6; ++i) {
+    const double p = tcp[i];
+    const bool ok = p >= a.min[i] && p <= a.max[i];
+    bad |= !ok;
+    const double f = (p - a.min[i]) * a.scale[i];
+    const uint32_t j = ok && f > 0.0 ? static_cast<uint32_t>(f) : 0u;
+    cells[i] = j <= static_cast<uint32_t>(a.last[i]) ? j : static_cast<uint32_t>(a.last[i]);
+  }
+  return bad;
+#endif
+}
+
 // CTAB_E_INVALID if any coordinate is NaN or inf (takes precedence), else
 // CTAB_E_OUTSIDE. The slow path, once AxisCells flagged a bad coordinate.
 [[gnu::noinline]] int BadCoordinate(const double* tcp, size_t n) noexcept {
@@ -76,7 +122,7 @@ int Table::Query(const double* tcp, uint64_t* pairs) const noexcept {
     // Two robots, one pair: robots 0 and 1 (verified at open), so the 6
     // cells are the pair's cell as they come.
     uint32_t c[6];
-    if (AxisCells(view_.axes.data(), 6, tcp, c)) return BadCoordinate(tcp, 6);
+    if (AxisCells6(view_.packed, tcp, c)) return BadCoordinate(tcp, 6);
     const bool hit = CellCollides(view_.pairs[0], c);
     if (pairs != nullptr) *pairs = hit;
     return hit ? CTAB_COLLISION : CTAB_FREE;
@@ -127,7 +173,7 @@ int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs
       const double* q = tcp + (b + j) * stride;
       if (two_robots) {
         // The pair is robots 0 and 1: the 6 cells are its cell.
-        rc[j] = AxisCells(view_.axes.data(), 6, q, cell[j]) ? BadCoordinate(q, 6) : 0;
+        rc[j] = AxisCells6(view_.packed, q, cell[j]) ? BadCoordinate(q, 6) : 0;
       } else {
         uint32_t cells[3 * format::kMaxRobots];
         rc[j] = CellsOf(q, cells);

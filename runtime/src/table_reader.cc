@@ -65,6 +65,14 @@ class Parser {
       BuildPairDirectory(&p, DirectoryBitsFor(p.n, p.space.total_bits(), t_->pairs.size()));
       BuildSpread(&t_->pairs[k]);
     }
+    if (t_->axes.size() == 6) {
+      for (int i = 0; i < 6; ++i) {
+        t_->packed.min[i] = t_->axes[i].min;
+        t_->packed.max[i] = t_->axes[i].max;
+        t_->packed.scale[i] = t_->axes[i].scale;
+        t_->packed.last[i] = static_cast<int32_t>(t_->axes[i].cells) - 1;
+      }
+    }
     return 0;
   }
 

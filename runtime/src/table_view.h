@@ -84,6 +84,16 @@ struct PairView {
   uint64_t cells_added_by_clustering = 0;
 };
 
+// The axes of a two-robot table laid out for the packed (two doubles per
+// instruction) cell mapping of the query fast path: the same numbers as
+// TableView::axes, so the same IEEE operations give the same cells.
+struct alignas(16) PackedAxes6 {
+  double min[6];
+  double max[6];
+  double scale[6];
+  int32_t last[6];  // cells - 1
+};
+
 struct TableView {
   uint32_t format_version = 0;
   uint64_t required_features = 0;
@@ -99,6 +109,7 @@ struct TableView {
   std::vector<RobotView> robots;
   // robots[r].axis[i] at axes[3 * r + i], contiguous for the query path.
   std::vector<AxisGrid> axes;
+  PackedAxes6 packed{};  // two-robot tables only (axes.size() == 6)
   std::vector<PairView> pairs;
   std::vector<SectionInfo> sections;
 };

@@ -265,3 +265,53 @@ TEST(LargeTableTest, FileOpenedThroughHugePageCopyAnswersTheTruth) {
 
 }  // namespace
 }  // namespace ctab::testing
+
+namespace ctab::testing {
+namespace {
+
+// The two-robot fast path maps coordinates with packed SSE2 arithmetic
+// (table.cc AxisCells6); it must give AxisGrid::CellOf's cells and
+// Contains' inside/outside exactly, above all on cell edges and one ulp
+// either side, where rounding decides.
+TEST(CellMappingTest, TwoRobotFastPathMatchesCellOfOnEdgesAndUlps) {
+  SyntheticTable s = MakeSyntheticTable(2, {8, 4, 16}, {{0, 1, Layout::k6D, {2, 5}, false, true}}, 5);
+  Result<std::string> bytes = SerializeTable(s.content);
+  ASSERT_TRUE(bytes.ok());
+  ctab_table* t = nullptr;
+  ASSERT_EQ(ctab_open_memory(bytes->data(), bytes->size(), &t), 0) << ctab_last_error_detail();
+  SplitMix rng(17);
+  double tcp[6];
+  int outside = 0, colliding = 0;
+  for (int i = 0; i < 300000; ++i) {
+    bool in = true;
+    for (int j = 0; j < 6; ++j) {
+      const AxisGrid g = GridOf(s.content, j / 3, j % 3);
+      const uint32_t cell = rng.Below(g.cells + 1);  // cells: the max edge
+      const double edge = cell == g.cells ? g.max : g.lower(cell);
+      switch (rng.Below(4)) {
+        case 0: tcp[j] = edge; break;
+        case 1: tcp[j] = std::nextafter(edge, -1e9); break;
+        case 2: tcp[j] = std::nextafter(edge, 1e9); break;
+        default: tcp[j] = g.min + (g.max - g.min) * rng.Uniform();
+      }
+      in = in && g.Contains(tcp[j]);
+    }
+    uint64_t got = 99;
+    const int rc = ctab_query(t, tcp, &got);
+    if (!in) {
+      ASSERT_EQ(rc, CTAB_E_OUTSIDE) << i;
+      ++outside;
+      continue;
+    }
+    const uint64_t want = ReferenceMask(s, tcp);
+    ASSERT_EQ(got, want) << i;
+    ASSERT_EQ(rc, want ? CTAB_COLLISION : CTAB_FREE) << i;
+    colliding += rc == CTAB_COLLISION;
+  }
+  EXPECT_GT(outside, 0);
+  EXPECT_GT(colliding, 0);
+  ctab_close(t);
+}
+
+}  // namespace
+}  // namespace ctab::testing
