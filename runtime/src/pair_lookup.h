@@ -153,6 +153,30 @@ inline bool CellCollides(const PairView& p, const uint32_t* c_in) noexcept {
   return CodeCollides(p, KeyCode(p, c), c);
 }
 
+// CellCollides for a pair whose layout is known at compile time (dims ==
+// p.dims): the query fast path picks the instance once per query by a
+// predictable switch, so the hot path carries no layout tests.
+template <int kDims>
+inline bool CellCollidesAs(const PairView& p, const uint32_t* c_in) noexcept {
+  if (p.n == 0) return false;
+  uint32_t c[6];
+  for (int i = 0; i < 6; ++i) c[i] = c_in[i];
+  FoldCell(p, c);
+  const uint64_t code = KeyCode(p, c);
+  const uint32_t e = DirEntry(p, code);
+  if (e & kDirSearch) [[unlikely]] return SearchCollides(p, code, c, e);
+  const bool hit = (e & kDirHit) != 0;
+  if constexpr (kDims == 6) {
+    return hit;
+  } else if constexpr (kDims == 4) {
+    const uint64_t bit = SliceBit(p, c);
+    const uint64_t word = p.slices[(e & kDirPayloadMask) + bit / 64];
+    return hit & static_cast<bool>((word >> (bit % 64)) & 1u);
+  } else {
+    return hit && IntervalsHold(p, e & kDirPayloadMask, c[p.split0]);
+  }
+}
+
 // The same through the plain search only (no directory): the reference the
 // directory is tested against.
 inline bool CellCollidesBySearch(const PairView& p, const uint32_t* c_in) noexcept {

@@ -36,7 +36,9 @@ int Table::OpenMemory(const void* data, size_t size, std::unique_ptr<Table>* out
 }
 
 int Table::Init(std::string* detail) {
-  return ParseTable(bytes_.data(), bytes_.size(), &view_, detail);
+  const int rc = ParseTable(bytes_.data(), bytes_.size(), &view_, detail);
+  two_robots_ = rc == 0 && view_.robots.size() == 2 && view_.pairs.size() == 1;
+  return rc;
 }
 
 namespace {
@@ -118,12 +120,18 @@ int Table::CellsOf(const double* tcp, uint32_t* cells) const noexcept {
 int Table::Query(const double* tcp, uint64_t* pairs) const noexcept {
   if (pairs != nullptr) *pairs = 0;
   if (tcp == nullptr) return CTAB_E_INVALID;
-  if (view_.robots.size() == 2 && view_.pairs.size() == 1) [[likely]] {
+  if (two_robots_) [[likely]] {
     // Two robots, one pair: robots 0 and 1 (verified at open), so the 6
     // cells are the pair's cell as they come.
     uint32_t c[6];
     if (AxisCells6(view_.packed, tcp, c)) return BadCoordinate(tcp, 6);
-    const bool hit = CellCollides(view_.pairs[0], c);
+    const PairView& p = view_.pairs[0];
+    bool hit;
+    switch (p.dims) {
+      case 4: hit = CellCollidesAs<4>(p, c); break;
+      case 5: hit = CellCollidesAs<5>(p, c); break;
+      default: hit = CellCollidesAs<6>(p, c); break;
+    }
     if (pairs != nullptr) *pairs = hit;
     return hit ? CTAB_COLLISION : CTAB_FREE;
   }
@@ -162,7 +170,7 @@ int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs
   // search in the last stage, unprefetched.
   constexpr size_t kBlock = 16;  // misses in flight: enough to cover DRAM latency
   const PairView& p = view_.pairs[0];
-  const bool two_robots = view_.robots.size() == 2;
+  const bool two_robots = two_robots_;
   uint32_t cell[kBlock][6];
   uint64_t code[kBlock];
   uint32_t entry[kBlock];

@@ -48,6 +48,8 @@ class Table {
 
   FileBytes bytes_;
   TableView view_;
+  // Two robots and their one pair: the query fast path (set by Init).
+  bool two_robots_ = false;
 };
 
 }  // namespace ctab::rt
