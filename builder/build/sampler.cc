@@ -114,8 +114,11 @@ bool PairSampler::NodeFull6(int level, const uint32_t* idx, int hint) const {
       // linearly across a block, so a point common to the extremes usually
       // lies in every cell's body between them. Verified below on every
       // cell, so the heuristic only decides speed, never the answer.
+      // Iterations: 4 (was 8) measured 2 % less CPU on two_delta_fine
+      // single-thread (11.65 -> 11.4 s) and 2 no better than 4; the output
+      // does not depend on it.
       constexpr double kCore = 0.9;
-      constexpr int kIterations = 8;
+      constexpr int kIterations = 4;
       Eigen::Vector3d p = 0.25 * (ai0.center + ai1.center + bj0.center + bj1.center);
       for (int it = 0; it < kIterations; ++it) {
         p = ClampInto(bj1, kCore, ClampInto(ai1, kCore, ClampInto(bj0, kCore, ClampInto(ai0, kCore, p))));
