@@ -135,6 +135,11 @@ int Table::Query(const double* tcp, uint64_t* pairs) const noexcept {
     if (pairs != nullptr) *pairs = hit;
     return hit ? CTAB_COLLISION : CTAB_FREE;
   }
+  return QueryPairs(tcp, pairs);
+}
+
+// Out of line: keeps the fast path's frame small (no spills, no big array).
+int Table::QueryPairs(const double* tcp, uint64_t* pairs) const noexcept {
   uint32_t cells[3 * format::kMaxRobots];
   const int rc = CellsOf(tcp, cells);
   if (rc != 0) return rc;

@@ -45,6 +45,9 @@ class Table {
  private:
   Table() = default;
   int Init(std::string* detail);
+  // Query for tables other than two robots with one pair. REQUIRES: tcp
+  // not null, *pairs (if not null) already 0.
+  [[gnu::noinline]] int QueryPairs(const double* tcp, uint64_t* pairs) const noexcept;
 
   FileBytes bytes_;
   TableView view_;
