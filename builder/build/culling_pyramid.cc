@@ -133,12 +133,16 @@ bool BlocksMayCollide(const CullingPyramid& a, int level_a, uint64_t block_a,
   const Aabb* aa = a.aabbs(level_a, block_a);
   const Aabb* ab = b.aabbs(level_b, block_b);
   const int nb = b.body_count();
+  // The hint pair, when tried first and found apart, is not tried again.
+  int tried = -1;
   if (hint != nullptr && *hint >= 0) {
     const int i = *hint / nb, j = *hint % nb;
     if (aa[i].Overlaps(ab[j]) && FastObbOverlap(oa[i], ob[j])) return true;
+    tried = *hint;
   }
   for (int i = 0; i < a.body_count(); ++i) {
     for (int j = 0; j < nb; ++j) {
+      if (i * nb + j == tried) continue;
       if (aa[i].Overlaps(ab[j]) && FastObbOverlap(oa[i], ob[j])) {
         if (hint != nullptr) *hint = i * nb + j;
         return true;

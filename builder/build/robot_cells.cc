@@ -118,13 +118,17 @@ bool CellPairCollides(const RobotCells& a, uint64_t ca, const RobotCells& b, uin
   const Obb* ob = b.bodies(cb);
   const int na = a.body_count();
   const int nb = b.body_count();
+  // The hint pair, when tried first and found apart, is not tried again.
+  int tried = -1;
   if (hint != nullptr && *hint >= 0) {
     const int i = *hint / nb, j = *hint % nb;
     if (aa[i].Overlaps(ab[j]) && FastObbOverlap(oa[i], ob[j])) return true;
+    tried = *hint;
   }
   for (int i = 0; i < na; ++i) {
     if (!aa[i].Overlaps(union_b)) continue;
     for (int j = 0; j < nb; ++j) {
+      if (i * nb + j == tried) continue;
       if (aa[i].Overlaps(ab[j]) && FastObbOverlap(oa[i], ob[j])) {
         if (hint != nullptr) *hint = i * nb + j;
         return true;
