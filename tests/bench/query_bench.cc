@@ -20,19 +20,27 @@
 // per axis). The exact check uses CTAB_BENCH_CONFIG (default
 // configs/two_delta.yaml); queries are uniform in each table's workspaces.
 //
-// Measured 2026-12-14 on the shared 2-core VM (load average 7-9, so wall
-// time ~2.5x CPU time; rdtsc latencies are wall clock), tables built by
-// ctab-build (threshold 0, symmetry auto), --benchmark_min_time=0.3,
-// ns per query; exact check in the same run: p50 535, loop 573:
+// Measured 2026-12-14 19:07-19:18 UTC on the shared 2-core VM, both
+// binaries in one session on the same tables (ctab-build, threshold 0,
+// symmetry auto), --benchmark_min_time=0.3, ns per query (loop: CPU time):
+//   before (f4d089a: bucket directory + branch-free search), exact p50 533 loop 532:
 //   table             warm p50/p99/p99.9   cold p50   loop  batch(M/s)  motion short/long
-//   two_delta 6d        192 /  695 / 1109     1979     119    20.8        322 / 3394
-//   two_delta 5d        205 / 1017 / 1479     1554     121    27.2        230 / 2765
-//   two_delta 4d         44 /  348 /  684     1008      40    35.7        100 / 2344
-//   two_delta_fine 6d   320 / 1888 / 3722     4384     481     7.8        693 / 9691
-//   two_delta_fine 5d   239 / 1265 / 1795     3833     307    20.0        523 / 8230
-//   two_delta_fine 4d   179 /  865 / 1355     2985     100    31.0        241 / 5620
-// The targets (p50 50x, loop 100x faster than exact, p99.9 < 1 us,
-// 50 M/s batch on fine 4d) are NOT met here: 12x / 14x on two_delta 4d.
+//   two_delta 4d         44 /  183 /  591      993      39    35.1        103 / 2621
+//   two_delta 5d        100 /  621 / 1083     1282     101    25.5        161 / 2565
+//   two_delta 6d        192 /  668 / 1233     1144     103    26.6        165 / 2693
+//   two_delta_fine 4d    98 /  635 / 1051     1429      99    29.4        197 / 5403
+//   two_delta_fine 5d   209 / 1144 / 1736     1679     146    20.0        313 / 6886
+//   two_delta_fine 6d   223 / 1477 / 1911     2262     252    13.5        543 / 8001
+//   after (resolved directory, two-robot SSE2 fast path per layout), exact p50 533 loop 523:
+//   two_delta 4d         20 /   59 /  300      705     9.6    70.4         81 / 2161
+//   two_delta 5d         51 /  365 /  645      693      31    46.6        113 / 2327
+//   two_delta 6d         58 /  522 /  822      612      47    54.8        113 / 2523
+//   two_delta_fine 4d    61 /  437 /  779      846      20    66.4        140 / 4851
+//   two_delta_fine 5d    79 /  857 / 1362      886      47    29.8        241 / 5852
+//   two_delta_fine 6d    55 / 1327 / 1896     1160      69    26.2        293 / 5560
+// Against the targets: batch >= 50 M/s on fine 4d is met (66);
+// p50 50x and loop 100x are NOT (two_delta 4d: 27x and 55x; fine 4d: 9x
+// and 26x); p99.9 < 1 us holds on 4 of 6 tables (not fine 5d / 6d).
 #include <benchmark/benchmark.h>
 #include <x86intrin.h>
 
