@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <ostream>
 #include <random>
 #include <set>
 
@@ -22,6 +23,9 @@ const SpaceCase kSpaces[] = {
     {"six_unequal", 6, {3, 2, 3, 3, 2, 3}},
     {"one_axis", 1, {7, 0, 0, 0, 0, 0}},
 };
+
+// Names the case in test listings (instead of a byte dump of the struct).
+void PrintTo(const SpaceCase& c, std::ostream* os) { *os << c.name; }
 
 class MortonSpaceTest : public ::testing::TestWithParam<SpaceCase> {};
 
