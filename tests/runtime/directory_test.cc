@@ -3,8 +3,8 @@
 // every directory size from one entry to one entry per key, every 6D cell
 // of small synthetic tables; and 10^6 random cells of real tables
 // (CTAB_DIRECTORY_TEST_TABLES="a.ctab,b.ctab", e.g. ctab-build outputs of
-// configs/two_delta*.yaml; skipped when unset) at the size open chose and
-// at small sizes that force search entries.
+// configs/two_delta*.yaml; the committed golden tables when unset) at the
+// size open chose and at small sizes that force search entries.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -156,7 +156,13 @@ TEST(DirectoryBitsTest, BudgetFloorAndKeySpace) {
 std::vector<std::string> RealTables() {
   std::vector<std::string> out;
   const char* env = std::getenv("CTAB_DIRECTORY_TEST_TABLES");
-  if (env == nullptr) return out;
+  if (env == nullptr) {
+    // Every layout the writer produces, folded and multi-pair included.
+    for (const char* name : {"v1_6d", "v1_5d_folded", "v1_4d", "v1_multi"}) {
+      out.push_back(std::string(CTAB_SOURCE_DIR) + "/tests/runtime/golden/" + name + ".ctab");
+    }
+    return out;
+  }
   std::stringstream ss(env);
   for (std::string item; std::getline(ss, item, ',');) {
     if (!item.empty()) out.push_back(item);
