@@ -128,28 +128,9 @@ CullingPyramid::CullingPyramid(const PairSpace& space, int side, const RobotCell
 
 bool BlocksMayCollide(const CullingPyramid& a, int level_a, uint64_t block_a,
                       const CullingPyramid& b, int level_b, uint64_t block_b, int* hint) {
-  const Obb* oa = a.obbs(level_a, block_a);
-  const Obb* ob = b.obbs(level_b, block_b);
-  const Aabb* aa = a.aabbs(level_a, block_a);
-  const Aabb* ab = b.aabbs(level_b, block_b);
-  const int nb = b.body_count();
-  // The hint pair, when tried first and found apart, is not tried again.
-  int tried = -1;
-  if (hint != nullptr && *hint >= 0) {
-    const int i = *hint / nb, j = *hint % nb;
-    if (aa[i].Overlaps(ab[j]) && FastObbOverlap(oa[i], ob[j])) return true;
-    tried = *hint;
-  }
-  for (int i = 0; i < a.body_count(); ++i) {
-    for (int j = 0; j < nb; ++j) {
-      if (i * nb + j == tried) continue;
-      if (aa[i].Overlaps(ab[j]) && FastObbOverlap(oa[i], ob[j])) {
-        if (hint != nullptr) *hint = i * nb + j;
-        return true;
-      }
-    }
-  }
-  return false;
+  return AnyBodyPairOverlaps(a.obbs(level_a, block_a), a.aabbs(level_a, block_a), a.body_count(),
+                             b.obbs(level_b, block_b), b.aabbs(level_b, block_b), b.body_count(),
+                             nullptr, hint);
 }
 
 }  // namespace ctab

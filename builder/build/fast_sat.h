@@ -83,6 +83,36 @@ inline bool FastObbOverlap(const Obb& a, const Obb& b) noexcept {
   return true;
 }
 
+// True if some body i of one side overlaps some body j of the other: per
+// pair the AABB test, then FastObbOverlap. Shared by the cell test
+// (robot_cells) and the block test (culling_pyramid).
+//   hint: may be null; the pair index i * nb + j to try first, and on a hit
+//     the pair that overlapped (the next call usually hits it again). A hint
+//     found apart is not tried twice.
+//   filter_b: may be null; a box containing all of b's bodies. A body of a
+//     that misses it misses every body of b, so skipping it changes nothing
+//     but the cost.
+inline bool AnyBodyPairOverlaps(const Obb* oa, const Aabb* aa, int na, const Obb* ob,
+                                const Aabb* ab, int nb, const Aabb* filter_b, int* hint) noexcept {
+  int tried = -1;
+  if (hint != nullptr && *hint >= 0) {
+    const int i = *hint / nb, j = *hint % nb;
+    if (aa[i].Overlaps(ab[j]) && FastObbOverlap(oa[i], ob[j])) return true;
+    tried = *hint;
+  }
+  for (int i = 0; i < na; ++i) {
+    if (filter_b != nullptr && !aa[i].Overlaps(*filter_b)) continue;
+    for (int j = 0; j < nb; ++j) {
+      if (i * nb + j == tried) continue;
+      if (aa[i].Overlaps(ab[j]) && FastObbOverlap(oa[i], ob[j])) {
+        if (hint != nullptr) *hint = i * nb + j;
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
 }  // namespace ctab
 
 #endif  // CTAB_BUILDER_BUILD_FAST_SAT_H_

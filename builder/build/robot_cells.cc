@@ -111,31 +111,8 @@ std::vector<RobotCells> RobotCells::ComputeAll(const std::vector<const DeltaRobo
 bool CellPairCollides(const RobotCells& a, uint64_t ca, const RobotCells& b, uint64_t cb,
                       int* hint) {
   if (!a.aabb(ca).Overlaps(b.aabb(cb))) return false;
-  const Aabb& union_b = b.aabb(cb);
-  const Aabb* aa = a.body_aabbs(ca);
-  const Aabb* ab = b.body_aabbs(cb);
-  const Obb* oa = a.bodies(ca);
-  const Obb* ob = b.bodies(cb);
-  const int na = a.body_count();
-  const int nb = b.body_count();
-  // The hint pair, when tried first and found apart, is not tried again.
-  int tried = -1;
-  if (hint != nullptr && *hint >= 0) {
-    const int i = *hint / nb, j = *hint % nb;
-    if (aa[i].Overlaps(ab[j]) && FastObbOverlap(oa[i], ob[j])) return true;
-    tried = *hint;
-  }
-  for (int i = 0; i < na; ++i) {
-    if (!aa[i].Overlaps(union_b)) continue;
-    for (int j = 0; j < nb; ++j) {
-      if (i * nb + j == tried) continue;
-      if (aa[i].Overlaps(ab[j]) && FastObbOverlap(oa[i], ob[j])) {
-        if (hint != nullptr) *hint = i * nb + j;
-        return true;
-      }
-    }
-  }
-  return false;
+  return AnyBodyPairOverlaps(a.bodies(ca), a.body_aabbs(ca), a.body_count(), b.bodies(cb),
+                             b.body_aabbs(cb), b.body_count(), &b.aabb(cb), hint);
 }
 
 }  // namespace ctab
