@@ -19,40 +19,7 @@
 namespace ctab::testing {
 namespace {
 
-struct Case {
-  std::string name;
-  int robots;
-  std::array<uint32_t, 3> grid;
-  std::vector<PairSpec> pairs;
-  int noise = 6;
-};
-void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
-
-std::vector<Case> Cases() {
-  const PairSpec k6{0, 1, Layout::k6D, {2, 5}, false, true};
-  return {
-      {"6d", 2, {8, 4, 8}, {k6}},
-      {"6d_uncondensed", 2, {8, 4, 8}, {{0, 1, Layout::k6D, {2, 5}, false, false}}},
-      {"6d_folded", 2, {8, 4, 8}, {{0, 1, Layout::k6D, {2, 5}, true, true}}},
-      {"6d_uneven_bits", 2, {16, 2, 4}, {k6}},
-      {"5d_split_z", 2, {8, 4, 8}, {{0, 1, Layout::k5D, {5, 0}, false, true}}},
-      {"5d_split_x", 2, {8, 4, 8}, {{0, 1, Layout::k5D, {0, 0}, false, true}}},
-      {"5d_split_ya_folded", 2, {8, 4, 8}, {{0, 1, Layout::k5D, {1, 0}, true, true}}},
-      {"5d_folded", 2, {8, 8, 4}, {{0, 1, Layout::k5D, {5, 0}, true, true}}},
-      {"5d_u16_intervals", 2, {512, 2, 2}, {{0, 1, Layout::k5D, {0, 0}, false, true}}, 40},
-      {"4d_zz", 2, {8, 4, 8}, {{0, 1, Layout::k4D, {2, 5}, false, true}}},
-      {"4d_yy_folded", 2, {8, 4, 8}, {{0, 1, Layout::k4D, {1, 4}, true, true}}},
-      {"4d_folded_y1cell", 2, {16, 2, 4}, {{0, 1, Layout::k4D, {2, 5}, true, true}}},
-      {"4d_u16_slice_ids", 2, {8, 8, 8}, {{0, 1, Layout::k4D, {2, 5}, false, true}}, 3000},
-      {"4d_uncondensed", 2, {8, 4, 8}, {{0, 1, Layout::k4D, {5, 2}, false, false}}},
-      {"three_robots_mixed",
-       3,
-       {8, 4, 4},
-       {{0, 1, Layout::k6D, {2, 5}, false, true},
-        {0, 2, Layout::k5D, {2, 0}, true, true},
-        {1, 2, Layout::k4D, {0, 3}, false, true}}},
-  };
-}
+using Case = SyntheticCase;
 
 class QueryTest : public ::testing::TestWithParam<Case> {
  protected:
@@ -224,7 +191,7 @@ TEST_P(QueryTest, ContentHashExcludesBuildTime) {
   ctab_close(t2);
 }
 
-INSTANTIATE_TEST_SUITE_P(Layouts, QueryTest, ::testing::ValuesIn(Cases()),
+INSTANTIATE_TEST_SUITE_P(Layouts, QueryTest, ::testing::ValuesIn(SyntheticCases()),
                          [](const auto& info) { return info.param.name; });
 
 }  // namespace

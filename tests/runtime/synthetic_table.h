@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cstdint>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -84,6 +85,22 @@ uint64_t ReferenceMask(const SyntheticTable& t, const double* tcp);
 double PointInCell(const AxisGrid& g, uint32_t j, double u);
 
 AxisGrid GridOf(const TableContent& c, int robot, int axis);
+
+// A named synthetic table for layout-parameterised tests (query and
+// directory tests share the list, so every layout and fold the runtime reads
+// is covered by both).
+struct SyntheticCase {
+  std::string name;
+  int robots;
+  std::array<uint32_t, 3> grid;
+  std::vector<PairSpec> pairs;
+  int noise = 6;
+};
+void PrintTo(const SyntheticCase& c, std::ostream* os);
+
+// 6D/5D/4D, folded and not, condensed and not, uneven axis bits, uint16
+// intervals and slice ids, three robots with mixed layouts.
+std::vector<SyntheticCase> SyntheticCases();
 
 }  // namespace ctab::testing
 
