@@ -34,8 +34,9 @@ target_compile_definitions(ctab_builder PRIVATE CTAB_VERSION_STRING="${CTAB_VERS
 add_library(ctab_table_writer STATIC table_writer.cc)
 target_link_libraries(ctab_table_writer PUBLIC ctab_common)
 
-# Distribution (distrib engineer): progress display, worker process pool.
-target_sources(ctab_builder PRIVATE progress.cc process_pool.cc)
+# Distribution (procs engineer): progress display, worker process pool,
+# robot cells shared between shards and processes.
+target_sources(ctab_builder PRIVATE progress.cc process_pool.cc robot_cells_file.cc)
 # MPI builds in their own library, so only ctab-build links MPI.
 if(CTAB_WITH_MPI)
   find_package(MPI COMPONENTS CXX)

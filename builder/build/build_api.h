@@ -48,6 +48,16 @@ class ProgressSink {
 Result<std::string> ComputeShard(const CellConfig& config, const BuildOptions& options,
                                  ShardSpec spec, ProgressSink* progress = nullptr);
 
+// The same from robot cells prepared once for the whole build
+// (robot_cells_file.h: PrepareRobotCells, or read from the file another
+// process wrote), so that S shards do not compute them S times; the bytes
+// are those of the call above. kMismatch when `cells` were prepared for
+// another config, grid or swept options (CheckRobotCellsFor).
+struct PreparedRobotCells;
+Result<std::string> ComputeShard(const CellConfig& config, const BuildOptions& options,
+                                 ShardSpec spec, const PreparedRobotCells& cells,
+                                 ProgressSink* progress = nullptr);
+
 // Merges shard files (their bytes; `names` label them in messages). Refuses
 // a missing, duplicate, foreign (other config or options) or corrupt shard
 // with a clear error.

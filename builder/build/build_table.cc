@@ -1,7 +1,8 @@
 // ComputeShard and BuildTable (build_api.h): the stages in order.
-//   robot_cells -> pair_space (+ symmetry decision) -> sampler per pair ->
-//   shard_plan -> blocks of this shard, OpenMP dynamic over blocks ->
-//   shard_file. BuildTable = every shard of a 1-shard build, then merge.
+//   robot_cells (robot_cells_file.h; prepared once per build by callers
+//   that compute several shards) -> pair_space (+ symmetry decision) ->
+//   sampler per pair -> shard_plan -> blocks of this shard, OpenMP dynamic
+//   over blocks -> shard_file. BuildTable = every shard of a 1-shard build, then merge.
 #include <omp.h>
 
 #include <atomic>
@@ -12,6 +13,7 @@
 #include "builder/build/merge.h"
 #include "builder/build/pair_space.h"
 #include "builder/build/robot_cells.h"
+#include "builder/build/robot_cells_file.h"
 #include "builder/build/sampler.h"
 #include "builder/build/shard_file.h"
 #include "builder/build/shard_plan.h"
@@ -35,10 +37,9 @@ bool ShouldFold(const CellConfig& config, RobotPair pair, const BuildOptions& op
   return DecideFold(config, pair.a, pair.b).fold;
 }
 
-}  // namespace
-
-Result<std::string> ComputeShard(const CellConfig& config, const BuildOptions& options,
-                                 ShardSpec spec, ProgressSink* progress) {
+// Checks that do not need the robot cells, so that a bad request fails
+// before the expensive stage.
+Status CheckShardRequest(const BuildOptions& options, ShardSpec spec) {
   if (spec.count == 0 || spec.index >= spec.count) {
     return Status::InvalidArgument("shard " + std::to_string(spec.index) + "/" +
                                    std::to_string(spec.count) + ": need 0 <= K < S");
@@ -46,6 +47,23 @@ Result<std::string> ComputeShard(const CellConfig& config, const BuildOptions& o
   if (options.swept.subdivisions < 1) {
     return Status::InvalidArgument("swept subdivisions must be >= 1");
   }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Result<std::string> ComputeShard(const CellConfig& config, const BuildOptions& options,
+                                 ShardSpec spec, ProgressSink* progress) {
+  CTAB_RETURN_IF_ERROR(CheckShardRequest(options, spec));
+  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+  const PreparedRobotCells cells = PrepareRobotCells(config, options.swept, threads);
+  return ComputeShard(config, options, spec, cells, progress);
+}
+
+Result<std::string> ComputeShard(const CellConfig& config, const BuildOptions& options,
+                                 ShardSpec spec, const PreparedRobotCells& prepared,
+                                 ProgressSink* progress) {
+  CTAB_RETURN_IF_ERROR(CheckShardRequest(options, spec));
   const Layout layout = options.table.layout;
   Result<std::vector<int>> split = ResolveSplitAxes(layout, options.table.split);
   if (!split.ok()) return split.status();
@@ -55,27 +73,17 @@ Result<std::string> ComputeShard(const CellConfig& config, const BuildOptions& o
   std::vector<DeltaRobot> robots;
   for (const RobotConfig& r : config.robots) robots.emplace_back(r);
   const std::vector<RobotPair> pairs = PlanPairs(config, robots);
-
-  // The robots some pair needs, computed together so that robots equal in
-  // their base frames share the swept-body work (RobotCells::ComputeAll).
-  std::vector<std::unique_ptr<RobotCells>> cells(robots.size());
   {
-    std::vector<bool> needed(robots.size(), false);
-    for (const RobotPair& p : pairs) needed[p.a] = needed[p.b] = true;
-    std::vector<const DeltaRobot*> which;
-    std::vector<size_t> index;
-    for (size_t r = 0; r < robots.size(); ++r) {
-      if (needed[r]) {
-        which.push_back(&robots[r]);
-        index.push_back(r);
-      }
+    std::vector<int> needed, body_counts;
+    for (const RobotPair& p : pairs) {
+      needed.push_back(p.a);
+      needed.push_back(p.b);
     }
-    std::vector<RobotCells> computed =
-        RobotCells::ComputeAll(which, config.grid, options.swept, threads);
-    for (size_t i = 0; i < index.size(); ++i) {
-      cells[index[i]] = std::make_unique<RobotCells>(std::move(computed[i]));
-    }
+    for (const DeltaRobot& r : robots) body_counts.push_back(r.body_count());
+    CTAB_RETURN_IF_ERROR(
+        CheckRobotCellsFor(prepared, config, options.swept, needed, body_counts, "robot cells"));
   }
+  const std::vector<std::shared_ptr<const RobotCells>>& cells = prepared.robots;
 
   ShardFile shard;
   shard.config_hash = ConfigHash(config);

@@ -8,9 +8,12 @@
 #include <deque>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <thread>
+#include <utility>
 
 #include "builder/build/progress.h"
+#include "builder/build/robot_cells_file.h"
 
 namespace ctab {
 namespace {
@@ -228,25 +231,34 @@ int MpiSize() {
   return size;
 }
 
-Result<std::string> MpiBroadcastFile(const std::string& path) {
-  // {status code, size}, then the bytes (or the error message).
+namespace {
+
+// Rank 0's `at_root` (bytes or an error), on every rank. Wire: int64[2]
+// {status code, size}, then the bytes (or the error message) in chunks.
+// Ranks other than 0 wait for the header by polling with sleeps, not in a
+// blocking MPI_Bcast: rank 0 may compute for seconds first (the robot
+// cells), and a blocked receiver spins a core rank 0 needs when ranks share
+// a machine.
+Result<std::string> BroadcastFromRoot(Result<std::string> at_root) {
   int64_t header[2] = {0, 0};
   std::string bytes;
   if (MpiRank() == kRoot) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-      bytes = path + ": cannot open file";
-      header[0] = static_cast<int64_t>(StatusCode::kNotFound);
+    if (at_root.ok()) {
+      bytes = std::move(at_root).value();
     } else {
-      bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-      if (in.bad()) {
-        bytes = path + ": read failed";
-        header[0] = static_cast<int64_t>(StatusCode::kIoError);
-      }
+      bytes = at_root.status().message();
+      header[0] = static_cast<int64_t>(at_root.status().code());
     }
     header[1] = static_cast<int64_t>(bytes.size());
   }
-  CTAB_MPI_CALL("broadcast", MPI_Bcast(header, 2, MPI_INT64_T, kRoot, MPI_COMM_WORLD));
+  MPI_Request request;
+  CTAB_MPI_CALL("broadcast", MPI_Ibcast(header, 2, MPI_INT64_T, kRoot, MPI_COMM_WORLD, &request));
+  for (;;) {
+    int done = 0;
+    CTAB_MPI_CALL("broadcast", MPI_Test(&request, &done, MPI_STATUS_IGNORE));
+    if (done) break;
+    std::this_thread::sleep_for(kPollSleep);
+  }
   bytes.resize(static_cast<size_t>(header[1]));
   for (int64_t off = 0; off < header[1]; off += kMpiChunkBytes) {
     const int n = static_cast<int>(std::min<int64_t>(kMpiChunkBytes, header[1] - off));
@@ -254,6 +266,50 @@ Result<std::string> MpiBroadcastFile(const std::string& path) {
   }
   if (header[0] != 0) return Status(static_cast<StatusCode>(header[0]), bytes);
   return bytes;
+}
+
+// The robot cells for every rank, computed once. Rank 0 computes them (with
+// the build's threads) and broadcasts the file bytes (robot_cells_file.h);
+// the other ranks parse them. Chosen over each rank computing a strided
+// part and MPI_Allgatherv: the cells are then, by construction, the very
+// bits RobotCells::ComputeAll returns (a strided part would need a second
+// implementation of its loop, which could drift from it and break the
+// byte-identity of MPI tables), and the wait is short: the cells are
+// O(grid^3) work against the O(grid^6) sampling (about 1/5 of a
+// two_delta_fine build on one thread, less at finer grids, and rank 0 uses
+// all its cores for them). The broadcast carries 24 MB per robot at 32^3.
+Result<PreparedRobotCells> ShareRobotCells(const CellConfig& config, const BuildOptions& options) {
+  if (MpiSize() == 1) return PrepareRobotCells(config, options.swept, options.threads);
+  std::optional<PreparedRobotCells> mine;
+  Result<std::string> bytes = std::string();
+  if (MpiRank() == kRoot) {
+    mine = PrepareRobotCells(config, options.swept, options.threads);
+    bytes = SerializeRobotCells(*mine);
+  }
+  bytes = BroadcastFromRoot(std::move(bytes));
+  if (!bytes.ok()) return bytes.status();
+  if (mine) return std::move(*mine);
+  return ParseRobotCells(bytes->data(), bytes->size(), "robot cells from rank 0");
+}
+
+}  // namespace
+
+Result<std::string> MpiBroadcastFile(const std::string& path) {
+  Result<std::string> bytes = std::string();
+  if (MpiRank() == kRoot) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+      bytes = Status::NotFound(path + ": cannot open file");
+    } else {
+      std::string text(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>{});
+      if (in.bad()) {
+        bytes = Status::IoError(path + ": read failed");
+      } else {
+        bytes = std::move(text);
+      }
+    }
+  }
+  return BroadcastFromRoot(std::move(bytes));
 }
 
 Result<std::vector<std::string>> RunMpiTasks(uint32_t task_count, const MpiTaskFn& compute,
@@ -275,9 +331,14 @@ Result<std::optional<TableContent>> MpiBuildTable(const CellConfig& config,
   // for every rank); rank 0's sink shows the progress.
   ConsoleProgress worker_sink(ProgressOptions{.quiet = true});
   ProgressSink* sink = MpiRank() == kRoot && progress != nullptr ? progress : &worker_sink;
+  // Collective: every rank takes part (an error is the same on every rank,
+  // since rank 0's status travels with the broadcast; a parse error on one
+  // rank is reported by that rank, and main aborts).
+  Result<PreparedRobotCells> cells = ShareRobotCells(config, options);
+  if (!cells.ok()) return cells.status();
   const MpiTaskFn compute = [&](uint32_t k) {
     // Rank 0 with N = 1 reports per shard through the dispatcher instead.
-    return ComputeShard(config, options, ShardSpec{k, shard_count}, &worker_sink);
+    return ComputeShard(config, options, ShardSpec{k, shard_count}, cells.value(), &worker_sink);
   };
   auto name = [shard_count](uint32_t k) {
     return "shard " + std::to_string(k) + "/" + std::to_string(shard_count);

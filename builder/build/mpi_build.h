@@ -77,8 +77,10 @@ using MpiTaskFn = std::function<Result<std::string>(uint32_t task)>;
 Result<std::vector<std::string>> RunMpiTasks(uint32_t task_count, const MpiTaskFn& compute,
                                              const MpiTaskOptions& options);
 
-// The whole build: every shard of `shard_count` via RunMpiTasks, then
-// MergeShards at rank 0. Rank 0 returns the table (build_time_unix unset);
+// The whole build: the robot cells computed once at rank 0 (with
+// options.threads) and broadcast to every rank (robot_cells_file.h bytes;
+// the waiting ranks poll with sleeps), every shard of `shard_count` via
+// RunMpiTasks from those cells, then MergeShards at rank 0. Rank 0 returns the table (build_time_unix unset);
 // other ranks return nullopt. REQUIRES: config validated, same config,
 // options and shard_count on every rank.
 Result<std::optional<TableContent>> MpiBuildTable(const CellConfig& config,

@@ -16,6 +16,7 @@
 
 #include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "builder/config/cell_config.h"
@@ -60,6 +61,33 @@ class RobotCells {
   static std::vector<RobotCells> ComputeAll(const std::vector<const DeltaRobot*>& robots,
                                             const std::array<uint32_t, 3>& grid,
                                             const SweptOptions& options, int threads);
+
+  // Reassembles cells computed elsewhere from their arrays, in the order the
+  // accessors above read them (cell-major, then body): robot_cells_file.h
+  // reads them back from the file another process wrote, so that workers do
+  // not recompute them. No check beyond the sizes: the caller vouches that
+  // they are what Compute returned (the file carries a checksum and the
+  // config hash, grid and options they were computed for). Returns an empty
+  // RobotCells (cell_count() 0 is impossible for a real grid) when a size
+  // does not fit. NOTE for whoever adds a member to this class: the file
+  // (robot_cells_file.cc) and this factory must carry it too.
+  static RobotCells FromParts(const std::array<uint32_t, 3>& grid, int body_count,
+                              std::vector<Obb> bodies, std::vector<Aabb> body_aabbs,
+                              std::vector<Aabb> cell_aabbs) {
+    RobotCells out;
+    const uint64_t n = uint64_t{grid[0]} * grid[1] * grid[2];
+    if (body_count < 0 || body_count > kMaxBodies ||
+        bodies.size() != n * static_cast<uint64_t>(body_count) ||
+        body_aabbs.size() != bodies.size() || cell_aabbs.size() != n) {
+      return out;
+    }
+    out.grid_ = grid;
+    out.body_count_ = body_count;
+    out.bodies_ = std::move(bodies);
+    out.body_aabbs_ = std::move(body_aabbs);
+    out.cell_aabbs_ = std::move(cell_aabbs);
+    return out;
+  }
 
  private:
   std::array<uint32_t, 3> grid_{};

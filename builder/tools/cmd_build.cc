@@ -3,9 +3,13 @@
 //
 //   P = 1, no --shards: BuildTable in process (threads only).
 //   P = 1, --shards S:  the S shards one after another in process, merged.
-//   P > 1:              S shards (default P) handed out to P worker
-//                       processes (`ctab-build shard`, process_pool.h).
+//   P > 1:              S shards handed out to P worker processes
+//                       (`ctab-build shard`, process_pool.h); the robot
+//                       cells are computed once here, with P * T threads,
+//                       and handed to the workers in a file
+//                       (robot_cells_file.h).
 //   --mpi:              under mpirun, shards over the ranks (mpi_build.h).
+// In-process shards share one computation of the robot cells too.
 // Whatever the route, the table has the same bytes.
 #include <stdlib.h>
 #include <unistd.h>
@@ -21,6 +25,7 @@
 #include "builder/build/build_api.h"
 #include "builder/build/process_pool.h"
 #include "builder/build/progress.h"
+#include "builder/build/robot_cells_file.h"
 #include "builder/build/shard_file.h"
 #include "builder/build/table_writer.h"
 #include "builder/config/cell_config.h"
@@ -46,6 +51,8 @@ constexpr uint32_t kShardsPerWorker = 1;
 // Attempts per shard: a shard survives two worker deaths; a third means
 // something systematic (out of memory, a bug) that retrying will not fix.
 constexpr int kMaxAttempts = 3;
+// The robot cells in the work directory of `build --processes`.
+constexpr char kRobotCellsFileName[] = "robot-cells.ctabcells";
 // Worker processes on one machine: beyond any machine we target.
 constexpr int64_t kMaxProcesses = 1024;
 
@@ -77,7 +84,9 @@ void PrintBuildUsage(FILE* out) {
       "                        worker rank)\n"
       "  --mpi                 run under mpirun: rank 0 hands out shards and writes the table\n"
       "%s"
-      "  --keep-shards DIR     keep the shard files in DIR (created if missing)\n"
+      "  --keep-shards DIR     keep the shard files in DIR (created if missing); with\n"
+      "                        --processes also the robot cells (robot-cells.ctabcells,\n"
+      "                        for `ctab-build shard --robot-cells`)\n"
       "  --quiet               no progress on stderr\n\n"
       "Progress: a bar on a terminal, plain lines otherwise, after the first second.\n"
       "Ctrl-C stops the build (exit 130) and writes no table; a second Ctrl-C quits at once.\n"
@@ -222,10 +231,11 @@ Result<TableContent> BuildInProcessShards(const CellConfig& config, const BuildO
                                           uint32_t shards, const std::string& keep_dir,
                                           ProgressSink* progress) {
   ShardSequenceProgress sequence(progress, shards);
+  const PreparedRobotCells cells = PrepareRobotCells(config, options.swept, options.threads);
   std::vector<std::string> files, names;
   for (uint32_t k = 0; k < shards; ++k) {
     const ShardSpec spec{k, shards};
-    Result<std::string> bytes = ComputeShard(config, options, spec, &sequence);
+    Result<std::string> bytes = ComputeShard(config, options, spec, cells, &sequence);
     if (!bytes.ok()) return bytes.status();
     sequence.NextShard();
     if (!keep_dir.empty()) {
@@ -243,6 +253,17 @@ Result<TableContent> BuildInProcesses(const BuildArgs& args, const CellConfig& c
                                       ProgressSink* progress) {
   WorkDir dir;
   CTAB_RETURN_IF_ERROR(dir.Init(args.keep_shards));
+  // The robot cells, once for every worker: computed here while the workers
+  // are not yet running, so with all P * T cores the build owns (0 = all
+  // cores), written next to the shards and freed before the workers start.
+  const std::string cells_path = dir.path() + "/" + kRobotCellsFileName;
+  {
+    const int threads = options.threads > 0 ? options.threads * args.processes : 0;
+    const std::string bytes =
+        SerializeRobotCells(PrepareRobotCells(config, options.swept, threads));
+    CTAB_RETURN_IF_ERROR(WriteFileAtomically(cells_path, bytes));
+  }
+  if (progress != nullptr && progress->Cancelled()) return Status::Cancelled("build cancelled");
   const uint64_t config_hash = ConfigHash(config);
   std::vector<std::string> worker_flags = TableOptionsToArgs(options.table);
   ProcessPoolOptions pool;
@@ -268,7 +289,9 @@ Result<TableContent> BuildInProcesses(const BuildArgs& args, const CellConfig& c
                                      "--progress-fd",
                                      std::to_string(kWorkerProgressFd),
                                      "--attempt",
-                                     std::to_string(w.attempt)};
+                                     std::to_string(w.attempt),
+                                     "--robot-cells",
+                                     cells_path};
     argv.insert(argv.end(), worker_flags.begin(), worker_flags.end());
     return argv;
   };

@@ -7,11 +7,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <optional>
 #include <string>
+#include <utility>
 
 #include "builder/build/build_api.h"
 #include "builder/build/process_pool.h"
 #include "builder/build/progress.h"
+#include "builder/build/robot_cells_file.h"
 #include "builder/build/table_writer.h"
 #include "builder/config/cell_config.h"
 #include "builder/tools/build_flags.h"
@@ -29,6 +32,11 @@ void PrintShardUsage(FILE* out) {
                "  --shard K/S           which shard, of how many\n"
                "  -o, --output FILE     the shard file to write (atomically)\n"
                "  --threads T           OpenMP threads (default: all cores)\n"
+               "  --robot-cells FILE    read the robot cells (every robot cell's swept bodies)\n"
+               "                        from FILE instead of computing them: the file that\n"
+               "                        `build --processes` writes to its work directory (kept\n"
+               "                        with --keep-shards). Refused if corrupt or computed for\n"
+               "                        another config, grid or swept options. Same shard bytes.\n"
                "%s"
                "  --quiet               no progress on stderr\n\n"
                "Test hook (for fault-injection tests only): CTAB_TEST_KILL_SHARD=K[:N] makes the\n"
@@ -70,7 +78,7 @@ bool TestHookSaysDie(ShardSpec spec, int64_t attempt) {
 }  // namespace
 
 int RunShard(int argc, char** argv) {
-  std::string config_path, output;
+  std::string config_path, output, robot_cells_path;
   std::optional<ShardSpec> spec;
   TableFlags table_flags;
   int threads = 0;
@@ -102,6 +110,8 @@ int RunShard(int argc, char** argv) {
       args.StringInto(&output, &error);
     } else if (flag == "--threads") {
       args.IntInto(0, kMaxThreads, &threads, &error);
+    } else if (flag == "--robot-cells") {
+      args.StringInto(&robot_cells_path, &error);
     } else if (flag == "--quiet" || flag == "-q") {
       quiet = true;
     } else if (flag == "--progress-fd") {
@@ -138,6 +148,17 @@ int RunShard(int argc, char** argv) {
   BuildOptions options;
   options.table = table.value();
   options.threads = threads;
+  // Read (and checked against the config) before anything is computed, so
+  // a bad file fails at once. ComputeShard checks it against the build.
+  std::optional<PreparedRobotCells> cells;
+  if (!robot_cells_path.empty()) {
+    Result<PreparedRobotCells> read = ReadRobotCellsFile(robot_cells_path);
+    if (!read.ok()) {
+      std::fprintf(stderr, "ctab-build shard: %s\n", read.status().ToString().c_str());
+      return 1;
+    }
+    cells = std::move(read).value();
+  }
 
   // A worker of `build --processes` reports on its pipe and stays quiet:
   // the parent announces the interrupt and draws the progress.
@@ -156,7 +177,9 @@ int RunShard(int argc, char** argv) {
     sink = console.get();
   }
 
-  Result<std::string> bytes = ComputeShard(config.value(), options, spec.value(), sink);
+  Result<std::string> bytes =
+      cells ? ComputeShard(config.value(), options, spec.value(), *cells, sink)
+            : ComputeShard(config.value(), options, spec.value(), sink);
   if (pipe) pipe->Flush();
   if (console) console->Finish(bytes.ok());
   if (!bytes.ok()) {
