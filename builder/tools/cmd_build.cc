@@ -41,13 +41,21 @@
 namespace ctab {
 namespace {
 
-// Default shards per worker process or rank: one. More shards would let the
-// dynamic hand-out even out shards whose work estimates were off, but each
-// shard is a ComputeShard call that redoes the whole set-up (every robot
-// cell's swept bodies, the plan): 4.6 s of the 17.5 s CPU of a one-thread
-// two_delta_fine build, so 4 per process cost 3x the CPU of one (ci/bench,
-// 2026-12-14). Raise it once set-up is shared between shards.
-constexpr uint32_t kShardsPerWorker = 1;
+// Default shards per worker process or rank: four. Shards are cut by
+// estimated work (shard_plan.h), but the estimate is rough: on
+// two_delta_fine the second of 2 shards takes 2.1x the CPU of the first
+// (2.79 s vs 5.88 s). With the robot cells shared (robot_cells_file.h) a
+// shard's own set-up is ~0.05 s CPU, so more shards, handed out dynamically,
+// even that out. Measured 2026-12-14, each shard of two_delta_fine alone on
+// one thread (user s; sum; makespan of the dynamic hand-out on 2 workers):
+//   S = 2:  2.79 5.88                         sum 8.67  makespan 5.88
+//   S = 4:  1.40 1.46 3.81 2.15               sum 8.82  makespan 5.21
+//   S = 8:  0.68 0.77 0.76 0.72 2.16 1.67 1.18 1.02  sum 8.96  makespan 4.62
+//   S = 16: sum 9.44 (0.05 s more per shard), makespan 5.08 (a big shard
+//           drew last: beyond 4 per worker the overhead and the luck of the
+//           order outweigh the finer grain).
+// 4 per worker (S = 8 on 2) is within 3 % of the ideal 4.48 s.
+constexpr uint32_t kShardsPerWorker = 4;
 // Attempts per shard: a shard survives two worker deaths; a third means
 // something systematic (out of memory, a bug) that retrying will not fix.
 constexpr int kMaxAttempts = 3;
@@ -80,7 +88,7 @@ void PrintBuildUsage(FILE* out) {
       "  --processes P         worker processes on this machine (default 1: in process)\n"
       "  --threads T           OpenMP threads per process (default: all cores for P = 1,\n"
       "                        else cores / P, at least 1)\n"
-      "  --shards S            shards to cut the build into (default: 1 per process or\n"
+      "  --shards S            shards to cut the build into (default: 4 per process or\n"
       "                        worker rank)\n"
       "  --mpi                 run under mpirun: rank 0 hands out shards and writes the table\n"
       "%s"

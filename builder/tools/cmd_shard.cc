@@ -41,7 +41,9 @@ void PrintShardUsage(FILE* out) {
                "  --quiet               no progress on stderr\n\n"
                "Test hook (for fault-injection tests only): CTAB_TEST_KILL_SHARD=K[:N] makes the\n"
                "process computing shard K kill itself with SIGKILL, before writing its file,\n"
-               "on attempts 1..N (default N = 1; see --attempt). Never set it otherwise.\n",
+               "on attempts 1..N (default N = 1; see --attempt). CTAB_TEST_EXPECT_ROBOT_CELLS=1\n"
+               "makes a shard without --robot-cells fail (tests that workers use the file).\n"
+               "Never set them otherwise.\n",
                kTableFlagsHelp);
 }
 
@@ -148,8 +150,12 @@ int RunShard(int argc, char** argv) {
   BuildOptions options;
   options.table = table.value();
   options.threads = threads;
-  // Read (and checked against the config) before anything is computed, so
-  // a bad file fails at once. ComputeShard checks it against the build.
+  // Read before anything is computed, so a bad file fails at once;
+  // ComputeShard checks it against this build.
+  if (robot_cells_path.empty() && std::getenv("CTAB_TEST_EXPECT_ROBOT_CELLS") != nullptr) {
+    std::fprintf(stderr, "ctab-build shard: CTAB_TEST_EXPECT_ROBOT_CELLS: no --robot-cells\n");
+    return 1;
+  }
   std::optional<PreparedRobotCells> cells;
   if (!robot_cells_path.empty()) {
     Result<PreparedRobotCells> read = ReadRobotCellsFile(robot_cells_path);

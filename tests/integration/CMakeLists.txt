@@ -13,7 +13,7 @@ target_compile_features(ctab_build_test_util PUBLIC cxx_std_20)
 
 # ctab_builder: the progress and process-pool tests exercise the library
 # directly; the others only run the binary.
-foreach(test build_identical_test build_merge_refusal_test build_fault_test
+foreach(test build_identical_test build_merge_refusal_test build_fault_test build_robot_cells_test
         build_progress_test build_process_pool_test build_mpi_test query_parity_test)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${test}.cc)
     ctab_add_test(${test} SOURCES ${test}.cc LIBS ctab_build_test_util ctab_builder

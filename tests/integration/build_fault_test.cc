@@ -74,6 +74,30 @@ TEST_F(BuildFault, KilledWorkersAreRecomputedAndTheTableIsIdentical) {
   EXPECT_TRUE(std::filesystem::is_empty(tmp_)) << "work directory left behind";
 }
 
+// The workers of `build --processes` read the robot cells from the file the
+// parent wrote (CTAB_TEST_EXPECT_ROBOT_CELLS makes a worker without it
+// fail), and a killed worker's recomputation reads it again: the file
+// outlives any worker, and the table keeps its bytes.
+TEST_F(BuildFault, KilledWorkerIsRecoveredWhenTheRobotCellsFileIsUsed) {
+  const std::string keep = dir_.File("kept");
+  const std::string out = dir_.File("with_cells.ctab");
+  const RunResult r =
+      RunCtabBuild({"build", config_, "-o", out, "--processes", "2", "--threads", "1", "--shards",
+                    "4", "--keep-shards", keep, "--quiet"},
+                   dir_.path(), {"CTAB_TEST_KILL_SHARD=1:2", "CTAB_TEST_EXPECT_ROBOT_CELLS=1"});
+  ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
+  EXPECT_EQ(Count(r.err, "killed by signal 9"), 2) << r.err;
+  EXPECT_EQ(Count(r.err, "no --robot-cells"), 0) << r.err;
+  EXPECT_TRUE(ReadFileOrDie(out) == reference_) << "table differs after recomputed shards";
+  EXPECT_TRUE(FileExists(keep + "/robot-cells.ctabcells"));
+  // The hook itself bites: a shard run without the file fails.
+  const RunResult bare = RunCtabBuild({"shard", config_, "--shard", "0/2", "-o",
+                                       dir_.File("bare.shard"), "--threads", "1", "--quiet"},
+                                      dir_.path(), {"CTAB_TEST_EXPECT_ROBOT_CELLS=1"});
+  EXPECT_TRUE(bare.exited && bare.exit_code == 1) << Describe(bare);
+  EXPECT_NE(bare.err.find("no --robot-cells"), std::string::npos) << bare.err;
+}
+
 TEST_F(BuildFault, AWorkerThatAlwaysDiesFailsTheBuildClearly) {
   const std::string out = dir_.File("never.ctab");
   const RunResult r = BuildWithKills("1:1000", out);
