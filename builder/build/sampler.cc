@@ -1,6 +1,7 @@
 #include "builder/build/sampler.h"
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "builder/model/sat.h"
@@ -16,24 +17,23 @@ Eigen::Vector3d ClampInto(const Obb& box, double f, const Eigen::Vector3d& p) {
   return box.center + box.axes * q;
 }
 
-// True if p lies in body k of every cell of the range (corners first, so a
-// failing witness usually fails after a few checks).
-bool InAllCells(const RobotCells& cells, const std::array<uint32_t, 3>& lo,
-                const std::array<uint32_t, 3>& len, int k, const Eigen::Vector3d& p) {
-  for (int corner = 0; corner < 8; ++corner) {
-    const uint32_t x = lo[0] + ((corner & 1) ? len[0] - 1 : 0);
-    const uint32_t y = lo[1] + ((corner & 2) ? len[1] - 1 : 0);
-    const uint32_t z = lo[2] + ((corner & 4) ? len[2] - 1 : 0);
-    if (!cells.body(cells.Index(x, y, z), k).Contains(p, -kWitnessMargin)) return false;
+// If p lies inside `box` by at least kWitnessMargin along every axis,
+// returns true. Otherwise moves p to the nearest point of the box's core
+// (half extents scaled by `core`) and returns false. One projection onto
+// the box's axes serves both (ClampInto and Obb::Contains would each make
+// their own).
+bool InsideOrClamp(const Obb& box, double core, Eigen::Vector3d* p) {
+  const Eigen::Vector3d q = box.axes.transpose() * (*p - box.center);
+  bool inside = true;
+  for (int k = 0; k < 3; ++k) {
+    // Written as !(<=) so that a NaN is never "inside" (as Obb::Contains).
+    inside = inside && (std::abs(q[k]) <= box.half[k] - kWitnessMargin);
   }
-  for (uint32_t x = lo[0]; x < lo[0] + len[0]; ++x) {
-    for (uint32_t y = lo[1]; y < lo[1] + len[1]; ++y) {
-      for (uint32_t z = lo[2]; z < lo[2] + len[2]; ++z) {
-        if (!cells.body(cells.Index(x, y, z), k).Contains(p, -kWitnessMargin)) return false;
-      }
-    }
-  }
-  return true;
+  if (inside) return true;
+  Eigen::Vector3d c;
+  for (int k = 0; k < 3; ++k) c[k] = std::clamp(q[k], -core * box.half[k], core * box.half[k]);
+  *p = box.center + box.axes * c;
+  return false;
 }
 
 }  // namespace
@@ -100,34 +100,69 @@ bool PairSampler::NodeFull6(int level, const uint32_t* idx, int hint) const {
     const int pair = t < 0 ? hint : t;
     if (pair < 0 || (t >= 0 && pair == hint)) continue;
     const int i = pair / nb, j = pair % nb;
-    {
-      const Obb& ai0 = a_.body(a_lo, i);
-      const Obb& ai1 = a_.body(a_hi, i);
-      const Obb& bj0 = b_.body(b_lo, j);
-      const Obb& bj1 = b_.body(b_hi, j);
-      if (!a_.body_aabbs(a_lo)[i].Overlaps(b_.body_aabbs(b_lo)[j]) ||
-          !a_.body_aabbs(a_hi)[i].Overlaps(b_.body_aabbs(b_hi)[j])) {
-        continue;
+    const Obb& ai0 = a_.body(a_lo, i);
+    const Obb& ai1 = a_.body(a_hi, i);
+    const Obb& bj0 = b_.body(b_lo, j);
+    const Obb& bj1 = b_.body(b_hi, j);
+    if (!a_.body_aabbs(a_lo)[i].Overlaps(b_.body_aabbs(b_lo)[j]) ||
+        !a_.body_aabbs(a_hi)[i].Overlaps(b_.body_aabbs(b_hi)[j])) {
+      continue;
+    }
+    // Phase 1: cyclic projections onto the bodies of the two extreme cells
+    // of each robot's block, shrunk slightly (kCore) for depth: bodies move
+    // nearly linearly across a block, so a point common to the extremes
+    // usually lies in most cells' bodies between them.
+    // Iterations: 4 (was 8) measured 2 % less CPU on two_delta_fine
+    // single-thread (11.65 -> 11.4 s) and 2 no better than 4.
+    constexpr double kCore = 0.9;
+    constexpr int kIterations = 4;
+    Eigen::Vector3d p = 0.25 * (ai0.center + ai1.center + bj0.center + bj1.center);
+    for (int it = 0; it < kIterations; ++it) {
+      p = ClampInto(bj1, kCore, ClampInto(ai1, kCore, ClampInto(bj0, kCore, ClampInto(ai0, kCore, p))));
+    }
+    // Gate for phase 2: the point must already be near all four extreme
+    // bodies (outside each by at most kGate of its half extent per axis).
+    // Far from them the node is rarely full, and a failed phase 2 costs
+    // about as much as the cell tests it hoped to save. Measured on
+    // two_delta_fine 4D single-thread (CPU s, at 8 sweeps): no phase 2
+    // 11.46, only when inside all four 10.30, kGate 0.05 10.31, 0.2 9.88,
+    // 0.5 9.46, 1.0 9.68, unbounded 10.78.
+    constexpr double kGate = 0.5;
+    bool near = true;
+    for (const Obb* box : {&ai0, &bj0, &ai1, &bj1}) {
+      const Eigen::Vector3d q = box->axes.transpose() * (p - box->center);
+      for (int k = 0; k < 3; ++k) near = near && std::abs(q[k]) <= (1.0 + kGate) * box->half[k];
+    }
+    if (!near) continue;
+    // Phase 2: sweeps over body i of every robot-a cell and body j of every
+    // robot-b cell of the node (extremes first, as phase 1 left p there),
+    // clamping p into each body that does not hold it deeply. A sweep that
+    // moves p for no body has checked p against every body of the node:
+    // then p lies, by kWitnessMargin, inside body i of every robot-a cell
+    // and body j of every robot-b cell, so every cell pair of the node
+    // overlaps (ObbOverlap reports a true overlap deeper than its 1e-12
+    // epsilon) and the node is full. The sweeps only decide speed; the
+    // answer is that final check. kSweeps = 8: 16 measured no better
+    // (9.58 vs 9.46 s above), and most successes need 2 to 4.
+    constexpr int kSweeps = 8;
+    for (int sweep = 0; sweep < kSweeps; ++sweep) {
+      bool moved = !InsideOrClamp(ai0, kCore, &p);
+      moved = !InsideOrClamp(bj0, kCore, &p) || moved;
+      moved = !InsideOrClamp(ai1, kCore, &p) || moved;
+      moved = !InsideOrClamp(bj1, kCore, &p) || moved;
+      for (int side = 0; side < 2; ++side) {
+        const RobotCells& cells = side == 0 ? a_ : b_;
+        const Range& r = side == 0 ? ra : rb;
+        const int k = side == 0 ? i : j;
+        for (uint32_t x = r.lo[0]; x < r.lo[0] + r.len[0]; ++x) {
+          for (uint32_t y = r.lo[1]; y < r.lo[1] + r.len[1]; ++y) {
+            for (uint32_t z = r.lo[2]; z < r.lo[2] + r.len[2]; ++z) {
+              moved = !InsideOrClamp(cells.body(cells.Index(x, y, z), k), kCore, &p) || moved;
+            }
+          }
+        }
       }
-      // Cyclic projections onto the bodies of the two extreme cells of each
-      // robot's block, shrunk slightly (kCore) for depth: bodies move nearly
-      // linearly across a block, so a point common to the extremes usually
-      // lies in every cell's body between them. Verified below on every
-      // cell, so the heuristic only decides speed, never the answer.
-      // Iterations: 4 (was 8) measured 2 % less CPU on two_delta_fine
-      // single-thread (11.65 -> 11.4 s) and 2 no better than 4; the output
-      // does not depend on it.
-      constexpr double kCore = 0.9;
-      constexpr int kIterations = 4;
-      Eigen::Vector3d p = 0.25 * (ai0.center + ai1.center + bj0.center + bj1.center);
-      for (int it = 0; it < kIterations; ++it) {
-        p = ClampInto(bj1, kCore, ClampInto(ai1, kCore, ClampInto(bj0, kCore, ClampInto(ai0, kCore, p))));
-      }
-      if (ai0.Contains(p, -kWitnessMargin) && bj0.Contains(p, -kWitnessMargin) &&
-          ai1.Contains(p, -kWitnessMargin) && bj1.Contains(p, -kWitnessMargin) &&
-          InAllCells(a_, ra.lo, ra.len, i, p) && InAllCells(b_, rb.lo, rb.len, j, p)) {
-        return true;
-      }
+      if (!moved) return true;
     }
   }
   return false;
