@@ -63,6 +63,10 @@ Result<std::string> ComputeShard(const CellConfig& config, const BuildOptions& o
 // with a clear error.
 Result<TableContent> MergeShards(const std::vector<std::string>& shard_files,
                                  const std::vector<std::string>& names);
+// The same, consuming the files: each file's bytes are freed as soon as it
+// is parsed, so that the merge does not hold the shards twice.
+Result<TableContent> MergeShards(std::vector<std::string>&& shard_files,
+                                 const std::vector<std::string>& names);
 
 // All shards in this process, then merge. Fills header fields (names,
 // workspaces, hash, version); build_time_unix is set by the caller.

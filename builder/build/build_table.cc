@@ -60,9 +60,14 @@ Result<std::string> ComputeShard(const CellConfig& config, const BuildOptions& o
   return ComputeShard(config, options, spec, cells, progress);
 }
 
-Result<std::string> ComputeShard(const CellConfig& config, const BuildOptions& options,
-                                 ShardSpec spec, const PreparedRobotCells& prepared,
-                                 ProgressSink* progress) {
+namespace {
+
+// ComputeShard before serialisation: BuildTable merges the ShardFile
+// directly (ParseShard(SerializeShard(f)) is f, dictionary order included),
+// which saves holding its bytes and a parsed copy at the merge.
+Result<ShardFile> ComputeShardFile(const CellConfig& config, const BuildOptions& options,
+                                   ShardSpec spec, const PreparedRobotCells& prepared,
+                                   ProgressSink* progress) {
   CTAB_RETURN_IF_ERROR(CheckShardRequest(options, spec));
   const Layout layout = options.table.layout;
   Result<std::vector<int>> split = ResolveSplitAxes(layout, options.table.split);
@@ -152,14 +157,33 @@ Result<std::string> ComputeShard(const CellConfig& config, const BuildOptions& o
     shard.pairs[plan.blocks[first + i].pair].nodes.Append(outputs[i]);
     outputs[i] = NodeList(1);
   }
-  return SerializeShard(shard);
+  return shard;
+}
+
+}  // namespace
+
+Result<std::string> ComputeShard(const CellConfig& config, const BuildOptions& options,
+                                 ShardSpec spec, const PreparedRobotCells& prepared,
+                                 ProgressSink* progress) {
+  Result<ShardFile> shard = ComputeShardFile(config, options, spec, prepared, progress);
+  if (!shard.ok()) return shard.status();
+  return SerializeShard(shard.value());
 }
 
 Result<TableContent> BuildTable(const CellConfig& config, const BuildOptions& options,
                                 ProgressSink* progress) {
-  Result<std::string> shard = ComputeShard(config, options, ShardSpec{0, 1}, progress);
+  CTAB_RETURN_IF_ERROR(CheckShardRequest(options, ShardSpec{0, 1}));
+  Result<ShardFile> shard = Status::Internal("unset");
+  {
+    // The robot cells (and the samplers' pyramids) are gone before the merge.
+    const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+    const PreparedRobotCells cells = PrepareRobotCells(config, options.swept, threads);
+    shard = ComputeShardFile(config, options, ShardSpec{0, 1}, cells, progress);
+  }
   if (!shard.ok()) return shard.status();
-  return MergeShards({*shard}, {"in-process shard"});
+  std::vector<ShardFile> shards;
+  shards.push_back(std::move(shard).value());
+  return MergeParsedShards(std::move(shards));
 }
 
 }  // namespace ctab

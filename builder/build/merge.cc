@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <functional>
 #include <string>
+#include <utility>
 
 #include "builder/build/build_api.h"
 #include "builder/build/condense.h"
@@ -56,15 +58,20 @@ Result<TableContent> MergeParsedShards(std::vector<ShardFile> shards) {
   return out;
 }
 
-Result<TableContent> MergeShards(const std::vector<std::string>& shard_files,
-                                 const std::vector<std::string>& names) {
-  if (shard_files.empty()) return Status::InvalidArgument("merge: no shard files given");
+namespace {
+
+// The checks and the merge of MergeShards, for `count` files that
+// `parse(i)` parses (and may free).
+Result<TableContent> CheckAndMerge(size_t file_count,
+                                   const std::function<Result<ShardFile>(size_t)>& parse,
+                                   const std::vector<std::string>& names) {
+  if (file_count == 0) return Status::InvalidArgument("merge: no shard files given");
   auto name_of = [&names](size_t i) {
     return i < names.size() ? names[i] : "shard file #" + std::to_string(i + 1);
   };
   std::vector<ShardFile> parsed;
-  for (size_t i = 0; i < shard_files.size(); ++i) {
-    Result<ShardFile> f = ParseShard(shard_files[i], name_of(i));
+  for (size_t i = 0; i < file_count; ++i) {
+    Result<ShardFile> f = parse(i);
     if (!f.ok()) return f.status();
     parsed.push_back(std::move(f).value());
   }
@@ -123,7 +130,33 @@ Result<TableContent> MergeShards(const std::vector<std::string>& shard_files,
   std::vector<ShardFile> ordered;
   ordered.reserve(parsed.size());
   for (uint32_t k = 0; k < count; ++k) ordered.push_back(std::move(parsed[slot[k]]));
+  parsed.clear();
   return MergeParsedShards(std::move(ordered));
+}
+
+std::string NameOf(const std::vector<std::string>& names, size_t i) {
+  return i < names.size() ? names[i] : "shard file #" + std::to_string(i + 1);
+}
+
+}  // namespace
+
+Result<TableContent> MergeShards(const std::vector<std::string>& shard_files,
+                                 const std::vector<std::string>& names) {
+  return CheckAndMerge(
+      shard_files.size(), [&](size_t i) { return ParseShard(shard_files[i], NameOf(names, i)); },
+      names);
+}
+
+Result<TableContent> MergeShards(std::vector<std::string>&& shard_files,
+                                 const std::vector<std::string>& names) {
+  return CheckAndMerge(
+      shard_files.size(),
+      [&](size_t i) {
+        Result<ShardFile> f = ParseShard(shard_files[i], NameOf(names, i));
+        std::string().swap(shard_files[i]);  // its bytes are parsed: free them now
+        return f;
+      },
+      names);
 }
 
 }  // namespace ctab

@@ -351,7 +351,7 @@ Result<std::optional<TableContent>> MpiBuildTable(const CellConfig& config,
   if (MpiRank() != kRoot) return std::optional<TableContent>();
   std::vector<std::string> names;
   for (uint32_t k = 0; k < shard_count; ++k) names.push_back(name(k) + " (MPI)");
-  Result<TableContent> table = MergeShards(shards.value(), names);
+  Result<TableContent> table = MergeShards(std::move(shards).value(), names);
   if (!table.ok()) return table.status();
   return std::optional<TableContent>(std::move(table).value());
 }

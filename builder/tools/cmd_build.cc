@@ -253,7 +253,7 @@ Result<TableContent> BuildInProcessShards(const CellConfig& config, const BuildO
     files.push_back(std::move(bytes).value());
     names.push_back(ShardName(spec));
   }
-  return MergeShards(files, names);
+  return MergeShards(std::move(files), names);
 }
 
 Result<TableContent> BuildInProcesses(const BuildArgs& args, const CellConfig& config,
@@ -319,7 +319,7 @@ Result<TableContent> BuildInProcesses(const BuildArgs& args, const CellConfig& c
   if (!files.ok()) return files.status();
   std::vector<std::string> names;
   for (uint32_t k = 0; k < shards; ++k) names.push_back(ShardName({k, shards}));
-  return MergeShards(files.value(), names);
+  return MergeShards(std::move(files).value(), names);
 }
 
 // Reports the end of a build and writes the table; returns the exit code.
