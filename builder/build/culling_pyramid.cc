@@ -127,10 +127,19 @@ CullingPyramid::CullingPyramid(const PairSpace& space, int side, const RobotCell
 }
 
 bool BlocksMayCollide(const CullingPyramid& a, int level_a, uint64_t block_a,
-                      const CullingPyramid& b, int level_b, uint64_t block_b, int* hint) {
+                      const CullingPyramid& b, int level_b, uint64_t block_b, int* hint,
+                      uint64_t allowed) {
   return AnyBodyPairOverlaps(a.obbs(level_a, block_a), a.aabbs(level_a, block_a), a.body_count(),
                              b.obbs(level_b, block_b), b.aabbs(level_b, block_b), b.body_count(),
-                             nullptr, hint);
+                             nullptr, hint, allowed);
+}
+
+uint64_t BlockPairsMayCollide(const CullingPyramid& a, int level_a, uint64_t block_a,
+                              const CullingPyramid& b, int level_b, uint64_t block_b,
+                              uint64_t allowed) {
+  return OverlappingPairs(a.obbs(level_a, block_a), a.aabbs(level_a, block_a), a.body_count(),
+                          b.obbs(level_b, block_b), b.aabbs(level_b, block_b), b.body_count(),
+                          allowed);
 }
 
 }  // namespace ctab

@@ -63,9 +63,16 @@ class CullingPyramid {
 // True if some body pair's block boxes overlap (the node may collide).
 // `hint` (optional, per thread, initially -1): the body pair found
 // overlapping last, tried first; it changes the cost, never the answer.
+// `allowed` (fast_sat.h): test only these body pairs.
 bool BlocksMayCollide(const CullingPyramid& a, int level_a, uint64_t block_a,
                       const CullingPyramid& b, int level_b, uint64_t block_b,
-                      int* hint = nullptr);
+                      int* hint = nullptr, uint64_t allowed = ~uint64_t{0});
+
+// Every body pair (of `allowed`) whose block boxes overlap, as a mask
+// (fast_sat.h). REQUIRES: a.body_count() * b.body_count() <= 64.
+uint64_t BlockPairsMayCollide(const CullingPyramid& a, int level_a, uint64_t block_a,
+                              const CullingPyramid& b, int level_b, uint64_t block_b,
+                              uint64_t allowed);
 
 }  // namespace ctab
 

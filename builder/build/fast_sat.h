@@ -83,19 +83,32 @@ inline bool FastObbOverlap(const Obb& a, const Obb& b) noexcept {
   return true;
 }
 
+// Body-pair sets as bit masks: bit i * nb + j stands for body i of one side
+// and body j of the other. They hold every pair only while na * nb <= 64
+// (kMaskPairs); callers with more bodies pass kAllPairs and get no pruning.
+inline constexpr int kMaskPairs = 64;
+inline constexpr uint64_t kAllPairs = ~uint64_t{0};
+inline bool PairAllowed(uint64_t allowed, int pair) {
+  return pair >= kMaskPairs || ((allowed >> pair) & 1u) != 0;
+}
+
 // True if some body i of one side overlaps some body j of the other: per
 // pair the AABB test, then FastObbOverlap. Shared by the cell test
-// (robot_cells) and the block test (culling_pyramid).
+// (robot_cells, sampler) and the block test (culling_pyramid).
 //   hint: may be null; the pair index i * nb + j to try first, and on a hit
 //     the pair that overlapped (the next call usually hits it again). A hint
 //     found apart is not tried twice.
 //   filter_b: may be null; a box containing all of b's bodies. A body of a
 //     that misses it misses every body of b, so skipping it changes nothing
 //     but the cost.
+//   allowed: only the pairs in this mask are tested; the caller passes the
+//     pairs that its bounding volumes have not already proven apart, so the
+//     answer is the same as with kAllPairs.
 inline bool AnyBodyPairOverlaps(const Obb* oa, const Aabb* aa, int na, const Obb* ob,
-                                const Aabb* ab, int nb, const Aabb* filter_b, int* hint) noexcept {
+                                const Aabb* ab, int nb, const Aabb* filter_b, int* hint,
+                                uint64_t allowed = kAllPairs) noexcept {
   int tried = -1;
-  if (hint != nullptr && *hint >= 0) {
+  if (hint != nullptr && *hint >= 0 && PairAllowed(allowed, *hint)) {
     const int i = *hint / nb, j = *hint % nb;
     if (aa[i].Overlaps(ab[j]) && FastObbOverlap(oa[i], ob[j])) return true;
     tried = *hint;
@@ -103,14 +116,32 @@ inline bool AnyBodyPairOverlaps(const Obb* oa, const Aabb* aa, int na, const Obb
   for (int i = 0; i < na; ++i) {
     if (filter_b != nullptr && !aa[i].Overlaps(*filter_b)) continue;
     for (int j = 0; j < nb; ++j) {
-      if (i * nb + j == tried) continue;
+      const int pair = i * nb + j;
+      if (pair == tried || !PairAllowed(allowed, pair)) continue;
       if (aa[i].Overlaps(ab[j]) && FastObbOverlap(oa[i], ob[j])) {
-        if (hint != nullptr) *hint = i * nb + j;
+        if (hint != nullptr) *hint = pair;
         return true;
       }
     }
   }
   return false;
+}
+
+// The pairs of `allowed` whose boxes overlap (AABB test, then
+// FastObbOverlap): the pairs AnyBodyPairOverlaps would find, all of them.
+// REQUIRES: na * nb <= kMaskPairs.
+inline uint64_t OverlappingPairs(const Obb* oa, const Aabb* aa, int na, const Obb* ob,
+                                 const Aabb* ab, int nb, uint64_t allowed) noexcept {
+  uint64_t out = 0;
+  for (int i = 0; i < na; ++i) {
+    for (int j = 0; j < nb; ++j) {
+      const int pair = i * nb + j;
+      if (((allowed >> pair) & 1u) != 0 && aa[i].Overlaps(ab[j]) && FastObbOverlap(oa[i], ob[j])) {
+        out |= uint64_t{1} << pair;
+      }
+    }
+  }
+  return out;
 }
 
 }  // namespace ctab

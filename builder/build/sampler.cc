@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "builder/build/fast_sat.h"
 #include "builder/model/sat.h"
 
 namespace ctab {
@@ -43,7 +44,8 @@ PairSampler::PairSampler(const PairSpace& space, const RobotCells& a, const Robo
       space6_(MakePairSpace(space.robot_a, space.robot_b, Layout::k6D, {}, space.folded,
                             {a.grid()[0], a.grid()[1], a.grid()[2]})),
       a_(a),
-      b_(b) {
+      b_(b),
+      mask_pairs_(a.body_count() * b.body_count() <= kMaskPairs) {
   pyramid_[0] = CullingPyramid(space_, 0, a);
   pyramid_[1] = CullingPyramid(space_, 1, b);
   if (space_.split_count == 0) {
@@ -169,15 +171,30 @@ bool PairSampler::NodeFull6(int level, const uint32_t* idx, int hint) const {
 }
 
 PairSampler::Visit PairSampler::Visit6(int level, uint64_t code, const uint32_t* idx,
-                                       NodeList* out, int* hint) const {
+                                       NodeList* out, int* hint, uint64_t allowed) const {
   const uint64_t kOne = 1;  // the 6D payload: one word, bit 0 = colliding
   if (level == 0) {
-    const bool hit = CellPairCollides(a_, a_.Index(idx[0], idx[1], idx[2]), b_,
-                                      b_.Index(idx[3], idx[4], idx[5]), hint);
+    // CellPairCollides restricted to the pairs the blocks above allow.
+    const uint64_t ca = a_.Index(idx[0], idx[1], idx[2]);
+    const uint64_t cb = b_.Index(idx[3], idx[4], idx[5]);
+    const bool hit = a_.aabb(ca).Overlaps(b_.aabb(cb)) &&
+                     AnyBodyPairOverlaps(a_.bodies(ca), a_.body_aabbs(ca), a_.body_count(),
+                                         b_.bodies(cb), b_.body_aabbs(cb), b_.body_count(),
+                                         &b_.aabb(cb), hint, allowed);
     return {true, hit ? out->dict.Intern(&kOne) : kEmptyPayload};
   }
   if (!Overlaps6(level, idx, &hint[1])) return {true, kEmptyPayload};
   if (NodeFull6(level, idx, hint[0])) return {true, out->dict.Intern(&kOne)};
+  // The node is visited cell by cell below: first narrow the body pairs to
+  // those whose block boxes at this level overlap. A pair whose block boxes
+  // are apart is apart in every cell pair of the node (each cell's body lies
+  // in its block's box), so the cells below need not test it: the same
+  // argument as dropping a node whose every pair is apart.
+  if (mask_pairs_) {
+    allowed = BlockPairsMayCollide(
+        pyramid6_[0], level, pyramid6_[0].Block(level, {idx[0], idx[1], idx[2]}), pyramid6_[1],
+        level, pyramid6_[1].Block(level, {idx[3], idx[4], idx[5]}), allowed);
+  }
 
   const MortonSpace& key = space6_.key;
   const int child_level = level - 1;
@@ -205,9 +222,10 @@ PairSampler::Visit PairSampler::Visit6(int level, uint64_t code, const uint32_t*
       if (seen_block[side][i] == block) return seen_ok[side][i];
     }
     const bool ok = side == 0 ? BlocksMayCollide(pyramid6_[0], child_level, block, pyramid6_[1],
-                                                 level, parent_block[1], &hint[1])
+                                                 level, parent_block[1], &hint[1], allowed)
                               : BlocksMayCollide(pyramid6_[0], level, parent_block[0],
-                                                 pyramid6_[1], child_level, block, &hint[1]);
+                                                 pyramid6_[1], child_level, block, &hint[1],
+                                                 allowed);
     if (seen_count[side] < kMaxChildBlocks) {
       seen_block[side][seen_count[side]] = block;
       seen_ok[side][seen_count[side]++] = ok;
@@ -225,7 +243,7 @@ PairSampler::Visit PairSampler::Visit6(int level, uint64_t code, const uint32_t*
     for (int p = 0; p < m; ++p) child[split_axes[p]] |= ((c >> (m - 1 - p)) & 1u) << child_level;
     const uint64_t child_code = code + (uint64_t{c} << shift);
     const Visit v = side_may_collide(0, child) && side_may_collide(1, child)
-                        ? Visit6(child_level, child_code, child, out, hint)
+                        ? Visit6(child_level, child_code, child, out, hint, allowed)
                         : Visit{true, kEmptyPayload};
     if (v.uniform && v.id != kEmptyPayload) {
       out->Push(child_code, static_cast<uint8_t>(child_level), v.id);
@@ -249,7 +267,7 @@ PairSampler::Visit PairSampler::Visit6(int level, uint64_t code, const uint32_t*
 void PairSampler::Sample6(uint64_t code, int level, NodeList* out, int* hint) const {
   uint32_t idx[kMaxMortonAxes];
   space6_.key.Decode(code, idx);
-  const Visit v = Visit6(level, code, idx, out, hint);
+  const Visit v = Visit6(level, code, idx, out, hint, kAllPairs);
   if (v.uniform && v.id != kEmptyPayload) out->Push(code, static_cast<uint8_t>(level), v.id);
 }
 

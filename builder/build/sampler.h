@@ -67,7 +67,10 @@ class PairSampler {
   };
   // The 6D recursion (space6_, pyramid6_). idx = the node's lower corner.
   // hint[0]: body pair of the last cell hit, hint[1]: of the last block overlap.
-  Visit Visit6(int level, uint64_t code, const uint32_t* idx, NodeList* out, int* hint) const;
+  // allowed: the body pairs (fast_sat.h masks) not yet proven apart by the
+  // block boxes of the node's ancestors.
+  Visit Visit6(int level, uint64_t code, const uint32_t* idx, NodeList* out, int* hint,
+               uint64_t allowed) const;
   bool Overlaps6(int level, const uint32_t* idx, int* hint) const;
   bool NodeFull6(int level, const uint32_t* idx, int hint) const;
   Range SideRange6(int side, int level, const uint32_t* idx) const;
@@ -80,6 +83,7 @@ class PairSampler {
   PairSpace space6_;  // the same pair, all six axes in the key
   const RobotCells& a_;
   const RobotCells& b_;
+  bool mask_pairs_;  // body pairs fit a 64-bit mask: narrow them per node
   CullingPyramid pyramid_[2];   // over space_'s key blocks (estimates)
   CullingPyramid pyramid6_[2];  // over space6_'s key blocks (sampling)
 };

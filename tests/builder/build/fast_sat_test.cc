@@ -11,6 +11,7 @@
 #include <limits>
 #include <random>
 
+#include "builder/model/obb.h"
 #include "builder/model/sat.h"
 
 namespace ctab {
@@ -95,6 +96,45 @@ TEST(FastSatTest, AgreesOnDegenerateBoxes) {
   b.center.x() = std::numeric_limits<double>::quiet_NaN();  // NaN: "overlap", as the SAT
   EXPECT_EQ(FastObbOverlap(a, b), ObbOverlap(a, b));
   EXPECT_TRUE(FastObbOverlap(a, b));
+}
+
+// The body-pair masks: OverlappingPairs holds exactly the pairs whose AABBs
+// and SAT both say overlap, and AnyBodyPairOverlaps restricted to that mask
+// (or to any superset) answers as with every pair, with or without a hint;
+// restricted to a mask without the overlapping pairs it answers false.
+TEST(FastSatTest, PairMasksKeepTheAnswer) {
+  std::mt19937_64 rng(13);
+  int hits = 0, misses = 0;
+  for (int it = 0; it < 20000; ++it) {
+    const int na = 1 + it % 4, nb = 1 + (it / 4) % 4;
+    Obb oa[4], ob[4];
+    Aabb aa[4], ab[4];
+    // Scale 3: bodies of 1 m in a 3 m box, so sets both meet and miss.
+    for (int i = 0; i < na; ++i) aa[i] = BoundsOf(oa[i] = RandomBox(rng, 3.0));
+    for (int j = 0; j < nb; ++j) ab[j] = BoundsOf(ob[j] = RandomBox(rng, 3.0));
+    uint64_t want = 0;
+    for (int i = 0; i < na; ++i) {
+      for (int j = 0; j < nb; ++j) {
+        if (aa[i].Overlaps(ab[j]) && ObbOverlap(oa[i], ob[j])) want |= uint64_t{1} << (i * nb + j);
+      }
+    }
+    const uint64_t mask = OverlappingPairs(oa, aa, na, ob, ab, nb, kAllPairs);
+    ASSERT_EQ(mask, want) << "draw " << it;
+    const bool any = AnyBodyPairOverlaps(oa, aa, na, ob, ab, nb, nullptr, nullptr);
+    ASSERT_EQ(any, want != 0);
+    int hint = static_cast<int>(rng() % (na * nb));
+    ASSERT_EQ(AnyBodyPairOverlaps(oa, aa, na, ob, ab, nb, nullptr, &hint, mask), any);
+    const uint64_t superset = mask | rng();
+    ASSERT_EQ(AnyBodyPairOverlaps(oa, aa, na, ob, ab, nb, nullptr, nullptr, superset), any);
+    hint = static_cast<int>(rng() % (na * nb));
+    ASSERT_FALSE(AnyBodyPairOverlaps(oa, aa, na, ob, ab, nb, nullptr, &hint, ~mask));
+    // A restriction of `allowed` restricts the mask the same way.
+    const uint64_t some = rng();
+    ASSERT_EQ(OverlappingPairs(oa, aa, na, ob, ab, nb, some), mask & some);
+    (any ? hits : misses)++;
+  }
+  EXPECT_GT(hits, 2000);
+  EXPECT_GT(misses, 2000);
 }
 
 }  // namespace
