@@ -47,7 +47,15 @@ Result<TableContent> MergeParsedShards(std::vector<ShardFile> shards) {
                                  std::to_string(p) + " overlaps the shard before it");
         }
       }
-      all.Append(part);
+      if (all.size() == 0 && all.dict.size() == 0) {
+        // Taking the first part whole is what Append into an empty list
+        // gives (its dictionary entries are distinct, so they keep their
+        // ids), without holding the part twice: with one shard, the
+        // merge's peak would otherwise include every node twice.
+        all = std::move(part);
+      } else {
+        all.Append(part);
+      }
       part = NodeList(1);  // free as we go
     }
     CondenseSorted(space.key, &all);
