@@ -4,8 +4,9 @@
 // to whichever worker rank asks next, so uneven shards balance; workers
 // compute a shard in process (with their own OpenMP threads) and send its
 // bytes back; rank 0 merges and the caller writes the table. With N = 1,
-// rank 0 computes every shard itself. With N > 1 rank 0 computes nothing:
-// it sleeps between polls (a blocking MPI receive would spin a core that a
+// rank 0 computes every shard itself. With N > 1 rank 0 computes no shard
+// (only, first, the robot cells every rank needs; see MpiBuildTable): it
+// sleeps between polls (a blocking MPI receive would spin a core that a
 // worker on the same machine needs).
 //
 // Wire protocol (MPI_COMM_WORLD; integers are MPI_INT64_T, shard bytes
