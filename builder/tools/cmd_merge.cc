@@ -3,6 +3,7 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "builder/build/build_api.h"
@@ -112,11 +113,11 @@ int RunMerge(int argc, char** argv) {
     }
     files.push_back(std::move(bytes).value());
   }
-  Result<TableContent> table = MergeShards(files, inputs);
-  if (table.ok()) {
-    Status flags_ok = CheckFlagsMatchShards(table_flags, files.front(), inputs.front());
-    if (!flags_ok.ok()) table = flags_ok;
-  }
+  // Checked before the merge consumes the files (it frees each file's bytes
+  // once parsed), reported after the merge's own errors.
+  const Status flags_ok = CheckFlagsMatchShards(table_flags, files.front(), inputs.front());
+  Result<TableContent> table = MergeShards(std::move(files), inputs);
+  if (table.ok() && !flags_ok.ok()) table = flags_ok;
   if (!table.ok()) {
     std::fprintf(stderr, "ctab-build merge: %s\n", table.status().ToString().c_str());
     return 1;
