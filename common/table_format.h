@@ -5,6 +5,7 @@
 #ifndef CTAB_COMMON_TABLE_FORMAT_H_
 #define CTAB_COMMON_TABLE_FORMAT_H_
 
+#include <bit>
 #include <cstdint>
 
 namespace ctab::format {
@@ -16,7 +17,10 @@ inline constexpr uint64_t kHeaderMagic = 0x1a4c4254'42415443ull;  // bytes "CTAB
 // is not mistaken for complete: bytes "ctabEND\n".
 inline constexpr uint64_t kFooterMagic = 0x0a444e45'62617463ull;
 
-inline constexpr uint32_t kFormatVersion = 1;
+// The version writers write. Readers read kMinReadVersion..kFormatVersion:
+// version 1 is version 2 without row-coded slices (schemas/table_format.md).
+inline constexpr uint32_t kFormatVersion = 2;
+inline constexpr uint32_t kMinReadVersion = 1;
 
 // Every section starts at a multiple of 64 bytes: one cache line, and a
 // multiple of every element size, so arrays are read in place after mmap.
@@ -54,7 +58,7 @@ inline constexpr uint64_t kReqLayout5D = 1ull << 1;     // ... 5D (intervals)
 inline constexpr uint64_t kReqLayout4D = 1ull << 2;     // ... 4D (slices)
 inline constexpr uint64_t kReqSymmetryFold = 1ull << 3;  // some pair is folded in y
 // Reserved for what comes next (schemas/table_format.md "Reserved bits");
-// a v1 writer never sets them and a v1 reader refuses them.
+// writers never set them and readers (versions 1, 2) refuse them.
 inline constexpr uint64_t kReqThreeValued = 1ull << 8;   // free / colliding / boundary cells
 inline constexpr uint64_t kReqRefinedGrid = 1ull << 9;   // multi-resolution refinement
 inline constexpr uint64_t kKnownRequiredFeatures =
@@ -77,6 +81,7 @@ enum SectionKind : uint32_t {
   kSecBuildInfo = 8,        // global, after the hashed content: build time
   kSecSignature = 9,        // reserved (kOptSignature)
   kSecBoundaryCells = 10,   // reserved (kReqThreeValued)
+  kSecRowSlices = 11,       // per pair, 4D, version 2: row-coded slices, RowSliceWords u64
 };
 
 inline constexpr uint32_t kGlobalSection = 0xFFFFFFFFu;  // directory `pair` of global sections
@@ -100,6 +105,52 @@ inline constexpr int SliceIdWidthFor(uint64_t slice_count) {
 // Words per 4D slice: ceil(rows * cols / 64).
 inline constexpr uint64_t SliceWords(uint32_t rows, uint32_t cols) {
   return (uint64_t{rows} * cols + 63) / 64;
+}
+
+// Version 2 row-coded slices (schemas/table_format.md "the row-coded slice
+// store"): one field of 2w bits per row, lo in bits [0, w), hi in [w, 2w).
+// w = bit_width(cols - 1), at least 1 so the empty code (lo 1, hi 0) fits
+// when cols = 1. cols <= 1024, so w <= 10 and a field is at most 20 bits.
+inline constexpr int RowEndBits(uint32_t cols) {
+  const int w = static_cast<int>(std::bit_width(cols - 1u));
+  return w < 1 ? 1 : w;
+}
+inline constexpr int RowFieldBits(uint32_t cols) { return 2 * RowEndBits(cols); }
+inline constexpr uint32_t kRowEmptyLo = 1;  // the one empty-row code: lo = 1, hi = 0
+inline constexpr uint32_t kRowEmptyHi = 0;
+// Field value of row [lo, hi] (or the empty code).
+inline constexpr uint64_t RowField(uint32_t lo, uint32_t hi, uint32_t cols) {
+  return uint64_t{lo} | (uint64_t{hi} << RowEndBits(cols));
+}
+// ceil(count * rows * F / 64) + 1 u64 words: the last one a zero guard so an
+// 8-byte load at the byte of any field's first bit stays in the section.
+inline constexpr uint64_t RowSliceWords(uint64_t count, uint32_t rows, uint32_t cols) {
+  return (count * rows * static_cast<uint64_t>(RowFieldBits(cols)) + 63) / 64 + 1;
+}
+
+// The canonical kind choice: true iff every row of the bitmap slice `words`
+// (rows x cols bits, bit r * cols + c, LSB first) is empty or one run of
+// set bits. Writes each row's (lo, hi) or the empty code to lo[r], hi[r]
+// when those are not null (they then need rows entries).
+inline bool SliceRowsAreIntervals(const uint64_t* words, uint32_t rows, uint32_t cols,
+                                  uint32_t* lo = nullptr, uint32_t* hi = nullptr) {
+  for (uint32_t r = 0; r < rows; ++r) {
+    uint32_t first = 0, last = 0, runs = 0;
+    bool prev = false;
+    for (uint32_t c = 0; c < cols; ++c) {
+      const uint64_t bit = uint64_t{r} * cols + c;
+      const bool on = ((words[bit / 64] >> (bit % 64)) & 1u) != 0;
+      if (on && !prev) {
+        if (++runs > 1) return false;
+        first = c;
+      }
+      if (on) last = c;
+      prev = on;
+    }
+    if (lo != nullptr) lo[r] = runs == 0 ? kRowEmptyLo : first;
+    if (hi != nullptr) hi[r] = runs == 0 ? kRowEmptyHi : last;
+  }
+  return true;
 }
 
 }  // namespace ctab::format

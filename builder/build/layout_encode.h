@@ -6,7 +6,11 @@
 //   4D: the slice store: distinct payloads stored once, slice ids in order
 //       of first occurrence in Morton order (deterministic); with threshold
 //       t > 0 the slices are clustered (builder/build/slice_cluster.h) so a
-//       representative only ever adds cells to its members.
+//       representative only ever adds cells to its members. The slices
+//       stay bitmaps here; the writer (table_writer.h) stores each one
+//       row-coded or as a bitmap by the format's canonical rule, so a
+//       clustered representative that is no longer row-convex simply
+//       stays a bitmap.
 #ifndef CTAB_BUILDER_BUILD_LAYOUT_ENCODE_H_
 #define CTAB_BUILDER_BUILD_LAYOUT_ENCODE_H_
 

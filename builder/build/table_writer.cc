@@ -1,7 +1,12 @@
-// Writes the table file of schemas/table_format.md (version 1):
+// Writes the table file of schemas/table_format.md (version 2):
 //
 //   [header 64][META][pair 0 sections]...[pair P-1 sections][BUILD_INFO]
 //   [directory: 32 bytes per section][footer 64]
+//
+// 4D pairs: the content's bitmap slices are split by the canonical kind
+// choice (fmt::SliceRowsAreIntervals): row-coded slices get the file ids
+// [0, row_slice_count) in content order, bitmap slices the ids after, also
+// in content order; the node slice ids are renumbered accordingly.
 //
 // every part starting at a multiple of 64, zero padded, little-endian. The
 // content hash covers [0, offset of BUILD_INFO) so the build time does not
@@ -59,6 +64,54 @@ class SectionWriter {
 
 bool IsPow2InRange(uint32_t n) { return n >= 2 && n <= 1024 && (n & (n - 1)) == 0; }
 
+// A 4D pair's slice store as the file holds it (version 2).
+struct FileSlices {
+  std::vector<uint32_t> file_id;   // content slice id -> file slice id
+  uint64_t row_count = 0;          // row-coded slices: file ids [0, row_count)
+  std::vector<uint64_t> row_words; // ROW_SLICES: fmt::RowSliceWords words
+  std::vector<uint64_t> bitmaps;   // SLICES: the bitmap slices in file order
+};
+
+// ORs the low `bits` bits of v into the LSB-first stream at bit `pos`
+// (a field may straddle two words).
+void PutStreamBits(std::vector<uint64_t>* w, uint64_t pos, uint64_t v, int bits) {
+  const uint64_t at = pos % 64;
+  (*w)[pos / 64] |= v << at;
+  if (at + static_cast<uint64_t>(bits) > 64) (*w)[pos / 64 + 1] |= v >> (64 - at);
+}
+
+// REQUIRES: p is a 4D pair that passed CheckPair.
+FileSlices EncodeFileSlices(const PairTable& p) {
+  FileSlices out;
+  const uint32_t count = p.slice_count(), rows = p.slice_rows, cols = p.slice_cols;
+  const uint64_t w = fmt::SliceWords(rows, cols);
+  const int field = fmt::RowFieldBits(cols);
+  std::vector<uint8_t> row_coded(count);
+  std::vector<uint32_t> lo(rows), hi(rows);
+  for (uint32_t s = 0; s < count; ++s) {
+    row_coded[s] = fmt::SliceRowsAreIntervals(&p.slice_words[s * w], rows, cols) ? 1 : 0;
+    out.row_count += row_coded[s];
+  }
+  out.file_id.resize(count);
+  out.row_words.assign(fmt::RowSliceWords(out.row_count, rows, cols), 0);
+  uint32_t next_row = 0, next_bitmap = static_cast<uint32_t>(out.row_count);
+  for (uint32_t s = 0; s < count; ++s) {
+    const uint64_t* words = &p.slice_words[s * w];
+    if (row_coded[s]) {
+      fmt::SliceRowsAreIntervals(words, rows, cols, lo.data(), hi.data());
+      for (uint32_t r = 0; r < rows; ++r) {
+        const uint64_t pos = (uint64_t{next_row} * rows + r) * field;
+        PutStreamBits(&out.row_words, pos, fmt::RowField(lo[r], hi[r], cols), field);
+      }
+      out.file_id[s] = next_row++;
+    } else {
+      out.bitmaps.insert(out.bitmaps.end(), words, words + w);
+      out.file_id[s] = next_bitmap++;
+    }
+  }
+  return out;
+}
+
 // The checks a reader would make on the structure, done here so a builder
 // bug surfaces as an error at write time rather than as a table the runtime
 // refuses. (The runtime still checks everything itself.)
@@ -105,6 +158,15 @@ Status CheckPair(const TableContent& c, const PairTable& p, size_t k) {
     }
     const uint64_t w = fmt::SliceWords(p.slice_rows, p.slice_cols);
     if (p.slice_words.size() % w != 0) return Status::InvalidArgument(where + "slice store size");
+    const uint64_t bits = uint64_t{p.slice_rows} * p.slice_cols;
+    if (bits % 64 != 0) {
+      const uint64_t pad = ~((uint64_t{1} << (bits % 64)) - 1);
+      for (size_t s = w - 1; s < p.slice_words.size(); s += w) {
+        if ((p.slice_words[s] & pad) != 0) {
+          return Status::InvalidArgument(where + "slice padding bits set");
+        }
+      }
+    }
     if (p.slice_of_node.size() != n) return Status::InvalidArgument(where + "slice ids size");
     const uint32_t count = p.slice_count();
     for (uint32_t id : p.slice_of_node) {
@@ -120,7 +182,7 @@ void PutStringRef(std::string* out, uint32_t* next, size_t len) {
   *next += static_cast<uint32_t>(len);
 }
 
-void WriteMeta(const TableContent& c, std::string* out) {
+void WriteMeta(const TableContent& c, const std::vector<FileSlices>& slices, std::string* out) {
   const size_t start = out->size();
   PutU32(out, static_cast<uint32_t>(c.robots.size()));
   PutU32(out, static_cast<uint32_t>(c.pairs.size()));
@@ -137,7 +199,8 @@ void WriteMeta(const TableContent& c, std::string* out) {
     for (double v : r.workspace_max) PutF64(out, v);
     PutStringRef(out, &next, r.name.size());
   }
-  for (const PairTable& p : c.pairs) {
+  for (size_t k = 0; k < c.pairs.size(); ++k) {
+    const PairTable& p = c.pairs[k];
     const int dims = p.key_dims();
     PutU32(out, p.robot_a);
     PutU32(out, p.robot_b);
@@ -157,7 +220,7 @@ void WriteMeta(const TableContent& c, std::string* out) {
     PutU64(out, dims == 4 ? p.slice_count() : 0);
     PutU64(out, p.colliding_cells);
     PutU64(out, p.cells_added_by_clustering);
-    PutU64(out, 0);
+    PutU64(out, dims == 4 ? slices[k].row_count : 0);  // row_slice_count (version 2)
   }
   out->append(c.cell);
   out->append(c.builder_version);
@@ -165,7 +228,8 @@ void WriteMeta(const TableContent& c, std::string* out) {
   (void)start;
 }
 
-void WritePair(const PairTable& p, uint32_t k, SectionWriter* sw, std::string* out) {
+void WritePair(const PairTable& p, const FileSlices& slices, uint32_t k, SectionWriter* sw,
+               std::string* out) {
   const int dims = p.key_dims();
   sw->Begin(fmt::kSecCodes, k);
   for (uint64_t code : p.codes) PutU64(out, code);
@@ -193,14 +257,20 @@ void WritePair(const PairTable& p, uint32_t k, SectionWriter* sw, std::string* o
   if (dims == 4) {
     sw->Begin(fmt::kSecSliceIds, k);
     const int width = fmt::SliceIdWidthFor(p.slice_count());
-    for (uint32_t id : p.slice_of_node) {
+    for (uint32_t content_id : p.slice_of_node) {
+      const uint32_t id = slices.file_id[content_id];
       if (width == 1) PutU8(out, static_cast<uint8_t>(id));
       else if (width == 2) PutU16(out, static_cast<uint16_t>(id));
       else PutU32(out, id);
     }
     sw->End();
+    // SLICES (may be empty) before ROW_SLICES (never empty: the guard word),
+    // so an empty section never starts at content_end.
     sw->Begin(fmt::kSecSlices, k);
-    for (uint64_t w : p.slice_words) PutU64(out, w);
+    for (uint64_t w : slices.bitmaps) PutU64(out, w);
+    sw->End();
+    sw->Begin(fmt::kSecRowSlices, k);
+    for (uint64_t w : slices.row_words) PutU64(out, w);
     sw->End();
   }
 }
@@ -234,22 +304,26 @@ Result<std::string> SerializeTable(const TableContent& c) {
     required |= dims == 6 ? fmt::kReqLayout6D : dims == 5 ? fmt::kReqLayout5D : fmt::kReqLayout4D;
     if (c.pairs[k].folded) required |= fmt::kReqSymmetryFold;
   }
+  std::vector<FileSlices> slices(c.pairs.size());
+  for (size_t k = 0; k < c.pairs.size(); ++k) {
+    if (c.pairs[k].key_dims() == 4) slices[k] = EncodeFileSlices(c.pairs[k]);
+  }
 
   std::string out;
   PutU64(&out, fmt::kHeaderMagic);
   PutU32(&out, fmt::kFormatVersion);
   PutU32(&out, static_cast<uint32_t>(fmt::kHeaderSize));
   PutU64(&out, required);
-  PutU64(&out, 0);  // optional features: none in version 1
+  PutU64(&out, 0);  // optional features: none in version 2
   out.append(24, '\0');
   PutU64(&out, Xxh64(out.data(), fmt::kHdrChecksum));
 
   SectionWriter sw(&out);
   sw.Begin(fmt::kSecMeta, fmt::kGlobalSection);
-  WriteMeta(c, &out);
+  WriteMeta(c, slices, &out);
   sw.End();
   for (size_t k = 0; k < c.pairs.size(); ++k) {
-    WritePair(c.pairs[k], static_cast<uint32_t>(k), &sw, &out);
+    WritePair(c.pairs[k], slices[k], static_cast<uint32_t>(k), &sw, &out);
   }
   PadTo(&out, fmt::kAlignment);
   const uint64_t content_end = out.size();

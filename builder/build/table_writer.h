@@ -1,5 +1,8 @@
 // Serializes TableContent into the table file format of
-// schemas/table_format.md (constants in common/table_format.h).
+// schemas/table_format.md (constants in common/table_format.h), version 2:
+// 4D slices whose rows are all intervals are written row-coded, the others
+// as bitmaps (the file's slice ids are renumbered for that; answers are the
+// content's).
 #ifndef CTAB_BUILDER_BUILD_TABLE_WRITER_H_
 #define CTAB_BUILDER_BUILD_TABLE_WRITER_H_
 

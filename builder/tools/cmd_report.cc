@@ -29,6 +29,7 @@
 #include "builder/build/pair_space.h"
 #include "builder/build/table_writer.h"
 #include "builder/config/cell_config.h"
+#include "common/table_format.h"
 #include "builder/tools/build_flags.h"
 #include "builder/tools/commands.h"
 
@@ -203,8 +204,8 @@ struct Row {
   std::string pair_name, layout, split;
   uint32_t threshold = 0;
   bool folded = false;
-  uint64_t codes = 0, intervals = 0, slices = 0, slice_cells = 0;
-  uint64_t file_bytes = 0, pair_bytes = 0, paper_bytes = 0, interval_slice_bytes = 0;
+  uint64_t codes = 0, intervals = 0, slices = 0, slice_cells = 0, row_coded = 0;
+  uint64_t file_bytes = 0, pair_bytes = 0, paper_bytes = 0;
   uint64_t colliding = 0, added_recorded = 0, added_decoded = 0, lost = 0;
   double build_seconds = 0;
 };
@@ -242,32 +243,15 @@ Result<uint64_t> PairBytes(const TableContent& content, size_t k, uint64_t file_
   return file_bytes - bytes.value().size();
 }
 
-// What the pair would take if the slice store coded each slice whose rows
-// each hold at most one interval as (first, last) per row (1 byte each when
-// cols <= 256, else 2; an empty row as first > last), keeping the bitmap for
-// the others, with a 4-byte offset per slice: an estimate for a possible
-// format change, not what is stored. Still answers in place (one row read).
-uint64_t IntervalSliceBytes(const PairTable& p, uint64_t pair_bytes) {
-  const uint64_t w = (uint64_t{p.slice_rows} * p.slice_cols + 63) / 64;
-  const uint64_t idx = p.slice_cols <= 256 ? 1 : 2;
-  uint64_t store = 0;
+// Slices the file stores row-coded (format version 2: every row one
+// interval or empty, schemas/table_format.md), by the writer's own rule.
+uint64_t RowCodedSlices(const PairTable& p) {
+  const uint64_t w = format::SliceWords(p.slice_rows, p.slice_cols);
+  uint64_t n = 0;
   for (uint32_t s = 0; s < p.slice_count(); ++s) {
-    const uint64_t* sw = &p.slice_words[s * w];
-    bool row_convex = true;
-    for (uint32_t r = 0; r < p.slice_rows && row_convex; ++r) {
-      int runs = 0;
-      bool prev = false;
-      for (uint32_t c = 0; c < p.slice_cols; ++c) {
-        const uint64_t bit = uint64_t{r} * p.slice_cols + c;
-        const bool on = (sw[bit / 64] >> (bit % 64)) & 1;
-        runs += on && !prev;
-        prev = on;
-      }
-      row_convex = runs <= 1;
-    }
-    store += 4 + std::min(w * 8, row_convex ? 2 * idx * p.slice_rows : w * 8);
+    n += format::SliceRowsAreIntervals(&p.slice_words[s * w], p.slice_rows, p.slice_cols);
   }
-  return pair_bytes - uint64_t{p.slice_count()} * w * 8 + store;
+  return n;
 }
 
 uint64_t CountAndNot(const PairBitmap& a, const PairBitmap& b) {  // |a \ b|
@@ -403,7 +387,7 @@ int RunReport(int argc, char** argv) {
       Result<uint64_t> pb = PairBytes(content, k, r.file_bytes);
       r.pair_bytes = pb.ok() ? pb.value() : 0;
       r.paper_bytes = PaperBytes(p);
-      if (p.layout == Layout::k4D) r.interval_slice_bytes = IntervalSliceBytes(p, r.pair_bytes);
+      if (p.layout == Layout::k4D) r.row_coded = RowCodedSlices(p);
       r.added_recorded = p.cells_added_by_clustering;
       r.colliding = bm.value().Popcount();
       if (k < reference.size()) {
@@ -454,15 +438,17 @@ int RunReport(int argc, char** argv) {
                 Human(r.added_decoded).c_str(), Human(r.lost).c_str(), r.build_seconds);
   }
   for (const Row& r : rows) {
-    if (r.layout == "4d" && r.threshold == 0) {
-      std::printf("  %s 4d %s t=0: an interval-coded slice store would take ~%s B (%.1f%% of 6D)\n",
-                  r.pair_name.c_str(), r.split.c_str(), Human(r.interval_slice_bytes).c_str(),
-                  Share(r.interval_slice_bytes, six_d_bytes[r.pair]));
+    if (r.layout == "4d") {
+      std::printf("  %s 4d %s t=%u: %s of %s slices row-coded (%.2f%%), %.2f%% of 6D\n",
+                  r.pair_name.c_str(), r.split.c_str(), r.threshold, Human(r.row_coded).c_str(),
+                  Human(r.slices).c_str(), Share(r.row_coded, r.slices),
+                  Share(r.pair_bytes, six_d_bytes[r.pair]));
     }
   }
   std::printf(
       "\n  pair_B: bytes the pair takes in the serialized table; paper_B: Table II\n"
-      "  formulas (6D 8m+64, 5D 12m+16i+64, 4D 8m+s*b^2/8+8b+76); added: cells marked\n"
+      "  formulas (6D 8m+64, 5D 12m+16i+64, 4D 8m+s*b^2/8+8b+76, whatever the\n"
+      "  file's slice coding); added: cells marked\n"
       "  beyond the 6D table (clustering's false positives, decoded); lost: 6D cells\n"
       "  the layout does not mark (must be 0).\n");
   bool ok = true;
@@ -474,14 +460,14 @@ int RunReport(int argc, char** argv) {
   // Monotonicity and the compression yardstick, per pair.
   std::ofstream csv(out_dir + "/report.csv");
   csv << "pair,layout,split,threshold,folded,codes,intervals,slices,slice_cells,file_bytes,"
-         "pair_bytes,paper_bytes,est_interval_slices_bytes,colliding_cells,added_recorded,added_"
+         "pair_bytes,paper_bytes,row_coded_slices,colliding_cells,added_recorded,added_"
          "decoded,lost_cells,"
          "build_seconds\n";
   for (const Row& r : rows) {
     csv << r.pair_name << ',' << r.layout << ',' << r.split << ',' << r.threshold << ','
         << (r.folded ? 1 : 0) << ',' << r.codes << ',' << r.intervals << ',' << r.slices << ','
         << r.slice_cells << ',' << r.file_bytes << ',' << r.pair_bytes << ',' << r.paper_bytes
-        << ',' << r.interval_slice_bytes << ',' << r.colliding << ',' << r.added_recorded << ','
+        << ',' << r.row_coded << ',' << r.colliding << ',' << r.added_recorded << ','
         << r.added_decoded << ',' << r.lost << ',' << r.build_seconds << '\n';
   }
   static const char* kAxis[6] = {"x", "y", "z", "x'", "y'", "z'"};

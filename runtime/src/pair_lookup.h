@@ -93,18 +93,50 @@ inline bool IntervalsHold(const PairView& p, uint64_t k, uint32_t v) noexcept {
   return false;
 }
 
-// Bit index of (folded) cell c in its 4D slice.
+// Bit index of (folded) cell c in its 4D bitmap slice.
 inline uint64_t SliceBit(const PairView& p, const uint32_t* c) noexcept {
   return uint64_t{c[p.split0]} * p.slice_cols + c[p.split1];
+}
+
+// True if row-coded slice `id` (< row_slice_count) holds cell (r, col):
+// one 8-byte load at the byte of the row's field (the section's guard word
+// keeps it inside), lo <= col <= hi. The empty code (1, 0) holds nothing.
+inline bool RowSliceHolds(const PairView& p, uint64_t id, uint32_t r, uint32_t col) noexcept {
+  const uint64_t pos = (id * p.slice_rows + r) * static_cast<uint64_t>(p.row_field_bits);
+  uint64_t v;
+  std::memcpy(&v, p.row_slices + pos / 8, 8);
+  v >>= pos % 8;
+  const uint32_t lo = static_cast<uint32_t>(v) & p.row_end_mask;
+  const uint32_t hi = static_cast<uint32_t>(v >> p.row_end_bits) & p.row_end_mask;
+  return (lo <= col) & (col <= hi);
+}
+
+// True if 4D slice `id` (either kind) holds (folded) cell c. The kind test
+// is well predicted: nearly every slice of a real table is row-coded, and
+// a version 1 table has none.
+inline bool SliceHolds(const PairView& p, uint64_t id, const uint32_t* c) noexcept {
+  if (id < p.row_slice_count) [[likely]] {
+    return RowSliceHolds(p, id, c[p.split0], c[p.split1]);
+  }
+  const uint64_t bit = SliceBit(p, c);
+  const uint64_t word = p.slices[(id - p.row_slice_count) * p.words_per_slice + bit / 64];
+  return (word >> (bit % 64)) & 1u;
+}
+
+// The address SliceHolds(p, id, c) reads, for prefetching (the batch).
+inline const void* SliceReadAddress(const PairView& p, uint64_t id, const uint32_t* c) noexcept {
+  if (id < p.row_slice_count) {
+    return p.row_slices +
+           (id * p.slice_rows + c[p.split0]) * static_cast<uint64_t>(p.row_field_bits) / 8;
+  }
+  return p.slices + (id - p.row_slice_count) * p.words_per_slice + SliceBit(p, c) / 64;
 }
 
 // Payload test of node k for (already folded) cell c.
 inline bool NodeCollides(const PairView& p, int64_t k, const uint32_t* c) noexcept {
   if (p.dims == 6) return true;
   if (p.dims == 5) return IntervalsHold(p, static_cast<uint64_t>(k), c[p.split0]);
-  const uint64_t bit = SliceBit(p, c);
-  const uint64_t word = p.slices[SliceIdOf(p, k) * p.words_per_slice + bit / 64];
-  return (word >> (bit % 64)) & 1u;
+  return SliceHolds(p, SliceIdOf(p, static_cast<uint64_t>(k)), c);
 }
 
 // The answer through the search, for a search entry (pair_directory.h).
@@ -117,17 +149,19 @@ inline bool NodeCollides(const PairView& p, int64_t k, const uint32_t* c) noexce
   return hit && NodeCollides(p, ks, c);
 }
 
+// The slice id of a resolved 4D directory entry (either kind).
+inline uint64_t DirSliceId(const PairView& p, uint32_t entry) noexcept {
+  return (entry & kDirPayloadMask) >> p.dir_slice_shift;
+}
+
 // The answer of a resolved (hit or empty) entry for folded cell c.
-// Branch-free for 6D and 4D: an empty 4D entry has payload 0, a valid word
-// index (slice 0 exists whenever a node does), and its hit bit is 0.
+// Branch-free for 6D; 4D branches only on the slice kind: an empty 4D entry
+// has payload 0, a valid slice id (slice 0 exists whenever a node does),
+// and its hit bit is 0.
 inline bool ResolvedCollides(const PairView& p, uint32_t entry, const uint32_t* c) noexcept {
   const bool hit = (entry & kDirHit) != 0;
   if (p.dims == 6) return hit;
-  if (p.dims == 4) {
-    const uint64_t bit = SliceBit(p, c);
-    const uint64_t word = p.slices[(entry & kDirPayloadMask) + bit / 64];
-    return hit & static_cast<bool>((word >> (bit % 64)) & 1u);
-  }
+  if (p.dims == 4) return hit & SliceHolds(p, DirSliceId(p, entry), c);
   return hit && IntervalsHold(p, entry & kDirPayloadMask, c[p.split0]);
 }
 
@@ -169,9 +203,7 @@ inline bool CellCollidesAs(const PairView& p, const uint32_t* c_in) noexcept {
   if constexpr (kDims == 6) {
     return hit;
   } else if constexpr (kDims == 4) {
-    const uint64_t bit = SliceBit(p, c);
-    const uint64_t word = p.slices[(e & kDirPayloadMask) + bit / 64];
-    return hit & static_cast<bool>((word >> (bit % 64)) & 1u);
+    return hit & SliceHolds(p, DirSliceId(p, e), c);
   } else {
     return hit && IntervalsHold(p, e & kDirPayloadMask, c[p.split0]);
   }

@@ -1,5 +1,5 @@
 // Decodes and verifies what builder/build/table_writer.cc writes
-// (schemas/table_format.md, version 1). Every check happens here, once, in
+// (schemas/table_format.md, versions 1 and 2). Every check happens here, once, in
 // the order of the format document's "What the reader checks"; the query
 // path then reads the arrays in place without checking anything.
 //
@@ -41,6 +41,7 @@ const char* KindName(uint32_t kind) {
     case fmt::kSecSliceIds: return "SLICE_IDS";
     case fmt::kSecSlices: return "SLICES";
     case fmt::kSecBuildInfo: return "BUILD_INFO";
+    case fmt::kSecRowSlices: return "ROW_SLICES";
     default: return "unknown";
   }
 }
@@ -91,9 +92,10 @@ class Parser {
       return Fail(CTAB_E_FORMAT, "bad header magic: not a ctab table");
     }
     t_->format_version = LoadU32(d_ + fmt::kHdrVersion);
-    if (t_->format_version != fmt::kFormatVersion) {
+    if (t_->format_version < fmt::kMinReadVersion || t_->format_version > fmt::kFormatVersion) {
       return Fail(CTAB_E_VERSION, "format version " + std::to_string(t_->format_version) +
-                                      " not supported (this runtime reads version " +
+                                      " not supported (this runtime reads versions " +
+                                      std::to_string(fmt::kMinReadVersion) + " to " +
                                       std::to_string(fmt::kFormatVersion) + ")");
     }
     if (LoadU64(d_ + fmt::kHdrChecksum) != Xxh64(d_, fmt::kHdrChecksum)) {
@@ -207,7 +209,7 @@ class Parser {
           s.offset + s.size > content_end_) {
         return Fail(CTAB_E_CORRUPT, "a section straddles content_end");
       }
-      if (s.offset >= content_end_ && s.kind != fmt::kSecBuildInfo && s.kind <= fmt::kSecSlices) {
+      if (s.offset >= content_end_ && (s.kind == fmt::kSecMeta || IsPairKind(s.kind))) {
         return Fail(CTAB_E_CORRUPT, std::string(KindName(s.kind)) + " lies outside the hashed content");
       }
     }
@@ -300,7 +302,10 @@ class Parser {
     if (p.dims != 4 && p.dims != 5 && p.dims != 6) {
       return Fail(CTAB_E_CORRUPT, where + "layout " + std::to_string(p.dims) + " unknown");
     }
-    if ((flags & ~fmt::kPairFolded) != 0 || LoadU16(rec + 14) != 0 || LoadU64(rec + 88) != 0) {
+    // Version 2 gives bytes 88..96 to row_slice_count (4D); version 1 keeps them zero.
+    const uint64_t nr = LoadU64(rec + 88);
+    if ((flags & ~fmt::kPairFolded) != 0 || LoadU16(rec + 14) != 0 ||
+        (t_->format_version == 1 && nr != 0)) {
       return Fail(CTAB_E_CORRUPT, where + "reserved bits not zero");
     }
     p.folded = (flags & fmt::kPairFolded) != 0;
@@ -361,12 +366,21 @@ class Parser {
         return Fail(CTAB_E_CORRUPT, where + "slice id width is not the narrowest that fits");
       }
       if (n > 0 && ns == 0) return Fail(CTAB_E_CORRUPT, where + "nodes but no slices");
+      if (nr > ns) {
+        return Fail(CTAB_E_CORRUPT, where + "row_slice_count " + std::to_string(nr) +
+                                        " exceeds slice_count " + std::to_string(ns));
+      }
       p.slice_rows = rows;
       p.slice_cols = cols;
       p.slice_id_width = sw;
       p.slice_count = ns;
+      p.row_slice_count = nr;
       p.words_per_slice = fmt::SliceWords(rows, cols);
-    } else if (sw != 0 || ns != 0 || rows != 0 || cols != 0) {
+      p.row_end_bits = fmt::RowEndBits(cols);
+      p.row_field_bits = fmt::RowFieldBits(cols);
+      p.row_end_mask = (uint32_t{1} << p.row_end_bits) - 1;
+      p.dir_slice_shift = static_cast<int>(std::bit_width(p.words_per_slice)) - 1;
+    } else if (sw != 0 || ns != 0 || rows != 0 || cols != 0 || nr != 0) {
       return Fail(CTAB_E_CORRUPT, where + "slice fields set for a non-4D layout");
     }
     t_->pairs.push_back(std::move(p));
@@ -377,10 +391,9 @@ class Parser {
   int PairSections(size_t k) {
     PairView& p = t_->pairs[k];
     const std::string where = "pair " + std::to_string(k) + ": ";
-    const SectionInfo* found[fmt::kSecSlices + 1] = {};
+    const SectionInfo* found[fmt::kSecRowSlices + 1] = {};
     for (const SectionInfo& s : t_->sections) {
-      if (s.kind == fmt::kSecMeta || s.kind == fmt::kSecBuildInfo) continue;
-      if (s.kind < fmt::kSecCodes || s.kind > fmt::kSecSlices) continue;  // unknown: skipped
+      if (!IsPairKind(s.kind)) continue;  // global, or unknown: skipped
       if (s.pair >= t_->pairs.size()) {
         return Fail(CTAB_E_CORRUPT, std::string(KindName(s.kind)) + " section for pair " +
                                         std::to_string(s.pair) + ", which does not exist");
@@ -396,13 +409,22 @@ class Parser {
       bool used;
       uint64_t size;
     };
+    // Counted sizes may wrap for lying counts; the wrap is caught below
+    // (count > section bytes), as the sizes were checked to fit the file.
+    const uint64_t bitmap_count = p.slice_count - p.row_slice_count;
+    const uint64_t row_unit = uint64_t{p.slice_rows} * static_cast<uint64_t>(p.row_field_bits);
+    const bool row_fits = row_unit == 0 || p.row_slice_count <= (~uint64_t{0} - 63) / row_unit;
+    const uint64_t row_words =
+        row_fits ? fmt::RowSliceWords(p.row_slice_count, p.slice_rows, p.slice_cols) : 0;
+    const bool v2 = t_->format_version >= 2;
     const Need needs[] = {
         {fmt::kSecCodes, true, uint64_t{p.n} * 8},
         {fmt::kSecLevels, true, p.n},
         {fmt::kSecIntervalOffsets, p.dims == 5, (uint64_t{p.n} + 1) * 4},
         {fmt::kSecIntervals, p.dims == 5, p.interval_count * 2 * p.interval_width},
         {fmt::kSecSliceIds, p.dims == 4, uint64_t{p.n} * p.slice_id_width},
-        {fmt::kSecSlices, p.dims == 4, p.slice_count * p.words_per_slice * 8},
+        {fmt::kSecSlices, p.dims == 4, bitmap_count * p.words_per_slice * 8},
+        {fmt::kSecRowSlices, p.dims == 4 && v2, row_words * 8},
     };
     for (const Need& nd : needs) {
       const SectionInfo* s = found[nd.kind];
@@ -414,7 +436,8 @@ class Parser {
       // The size fields were checked to fit the file, so a counted size that
       // would not fit (or overflowed) differs from s->size here.
       if (s->size != nd.size || (nd.kind == fmt::kSecIntervals && p.interval_count > s->size) ||
-          (nd.kind == fmt::kSecSlices && p.slice_count > s->size)) {
+          (nd.kind == fmt::kSecSlices && bitmap_count > s->size) ||
+          (nd.kind == fmt::kSecRowSlices && (!row_fits || row_words > s->size))) {
         return Fail(CTAB_E_CORRUPT, where + KindName(nd.kind) + " has " + std::to_string(s->size) +
                                         " bytes, the pair record implies " + std::to_string(nd.size));
       }
@@ -426,6 +449,7 @@ class Parser {
         case fmt::kSecIntervals: p.intervals = base; break;
         case fmt::kSecSliceIds: p.slice_ids = base; break;
         case fmt::kSecSlices: p.slices = reinterpret_cast<const uint64_t*>(base); break;
+        case fmt::kSecRowSlices: p.row_slices = base; break;
       }
     }
     return 0;
@@ -487,17 +511,75 @@ class Parser {
                                           std::to_string(p.slice_count));
         }
       }
+      const uint64_t bitmaps = p.slice_count - p.row_slice_count;
       const uint64_t bits = uint64_t{p.slice_rows} * p.slice_cols;
       if (bits % 64 != 0) {
         const uint64_t pad = ~((uint64_t{1} << (bits % 64)) - 1);
-        for (uint64_t s = 0; s < p.slice_count; ++s) {
+        for (uint64_t s = 0; s < bitmaps; ++s) {
           if ((p.slices[(s + 1) * p.words_per_slice - 1] & pad) != 0) {
-            return Fail(CTAB_E_CORRUPT, where + "slice " + std::to_string(s) + " padding bits set");
+            return Fail(CTAB_E_CORRUPT, where + "slice " + std::to_string(s + p.row_slice_count) +
+                                            " padding bits set");
           }
         }
       }
+      if (t_->format_version >= 2) {
+        // Canonical kinds: a bitmap slice must have a row that is not one run.
+        for (uint64_t s = 0; s < bitmaps; ++s) {
+          if (fmt::SliceRowsAreIntervals(p.slices + s * p.words_per_slice, p.slice_rows,
+                                         p.slice_cols)) {
+            return Fail(CTAB_E_CORRUPT,
+                        where + "bitmap slice " + std::to_string(s + p.row_slice_count) +
+                            " has only interval rows: it must be row-coded (not canonical)");
+          }
+        }
+        int rc;
+        if ((rc = RowFields(p, where)) != 0) return rc;
+      }
     }
     return 0;
+  }
+
+  // Every row field lo <= hi < cols or exactly the empty code; zero past
+  // the last field (guard word included). Reads the stream by aligned words
+  // (not by the query's unaligned load) so this check shares no code with it.
+  int RowFields(const PairView& p, const std::string& where) {
+    const uint64_t fields = p.row_slice_count * p.slice_rows;
+    const uint64_t words = fmt::RowSliceWords(p.row_slice_count, p.slice_rows, p.slice_cols);
+    const uint64_t* w = reinterpret_cast<const uint64_t*>(p.row_slices);  // 64-byte aligned
+    const int wb = p.row_end_bits, fb = p.row_field_bits;
+    const uint64_t field_mask = (uint64_t{1} << fb) - 1;
+    for (uint64_t f = 0; f < fields; ++f) {
+      const uint64_t pos = f * static_cast<uint64_t>(fb), at = pos % 64;
+      uint64_t v = w[pos / 64] >> at;
+      if (at + static_cast<uint64_t>(fb) > 64) v |= w[pos / 64 + 1] << (64 - at);
+      v &= field_mask;
+      const uint32_t lo = static_cast<uint32_t>(v & p.row_end_mask);
+      const uint32_t hi = static_cast<uint32_t>(v >> wb);
+      const bool empty = lo == fmt::kRowEmptyLo && hi == fmt::kRowEmptyHi;
+      if (!empty && !(lo <= hi && hi < p.slice_cols)) {
+        return Fail(CTAB_E_CORRUPT, where + "row-coded slice " +
+                                        std::to_string(f / p.slice_rows) + " row " +
+                                        std::to_string(f % p.slice_rows) + ": field (" +
+                                        std::to_string(lo) + ", " + std::to_string(hi) +
+                                        ") is neither lo <= hi < cols nor the empty code (1, 0)");
+      }
+    }
+    const uint64_t end = fields * static_cast<uint64_t>(fb);  // first bit past the fields
+    for (uint64_t i = end / 64; i < words; ++i) {
+      const uint64_t keep = i == end / 64 ? end % 64 : 0;  // field bits in this word
+      const uint64_t tail = keep == 0 ? w[i] : w[i] >> keep;
+      if (tail != 0) {
+        return Fail(CTAB_E_CORRUPT, where + "ROW_SLICES bits past the last field not zero");
+      }
+    }
+    return 0;
+  }
+
+  // A pair section kind this reader knows (version 1 files: kinds 2..7;
+  // ROW_SLICES is unknown there, so skipped as the version 1 rules say).
+  bool IsPairKind(uint32_t kind) const {
+    if (kind >= fmt::kSecCodes && kind <= fmt::kSecSlices) return true;
+    return kind == fmt::kSecRowSlices && t_->format_version >= 2;
   }
 
   static uint32_t IntervalEnd(const PairView& p, uint64_t j, int which) {

@@ -72,13 +72,28 @@ struct PairView {
   const uint8_t* intervals = nullptr;
   int interval_width = 0;  // bytes per endpoint
   uint64_t interval_count = 0;
-  // 4D
+  // 4D. Slice ids [0, row_slice_count) are row-coded (version 2), the rest
+  // bitmaps: slice id s >= row_slice_count is bitmap s - row_slice_count of
+  // `slices` (version 1 files: row_slice_count = 0, every slice a bitmap).
   const uint8_t* slice_ids = nullptr;
   int slice_id_width = 0;
-  const uint64_t* slices = nullptr;
+  const uint64_t* slices = nullptr;  // bitmap slices, words_per_slice words each
   uint64_t words_per_slice = 0;
   uint32_t slice_rows = 0, slice_cols = 0;
-  uint64_t slice_count = 0;
+  uint64_t slice_count = 0;          // both kinds
+  uint64_t row_slice_count = 0;
+  // ROW_SLICES: the packed row fields (format::RowFieldBits), read by an
+  // 8-byte load at the byte of a field's first bit (the section's guard
+  // word keeps that load inside it). Null in version 1 tables
+  // (row_slice_count = 0: never read).
+  const uint8_t* row_slices = nullptr;
+  int row_end_bits = 0;    // w
+  int row_field_bits = 0;  // 2w
+  uint32_t row_end_mask = 0;  // (1 << w) - 1
+  // A resolved directory entry's 4D payload is slice id * words_per_slice
+  // (pair_directory.h); words_per_slice is a power of two (rows and cols
+  // are), so the slice id is payload >> dir_slice_shift.
+  int dir_slice_shift = 0;
 
   uint64_t colliding_cells = 0;
   uint64_t cells_added_by_clustering = 0;

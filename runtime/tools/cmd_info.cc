@@ -37,6 +37,7 @@ const char* KindName(uint32_t kind) {
     case fmt::kSecSliceIds: return "slice_ids";
     case fmt::kSecSlices: return "slices";
     case fmt::kSecBuildInfo: return "build_info";
+    case fmt::kSecRowSlices: return "row_slices";
     default: return "unknown";
   }
 }
@@ -122,8 +123,10 @@ int RunInfo(int argc, char** argv) {
     std::printf("          nodes %u", p.n);
     if (p.dims == 5) std::printf("  intervals %llu", static_cast<unsigned long long>(p.interval_count));
     if (p.dims == 4) {
-      std::printf("  slices %llu (%u x %u cells)", static_cast<unsigned long long>(p.slice_count),
-                  p.slice_rows, p.slice_cols);
+      std::printf("  slices %llu (%u x %u cells; %llu row-coded, %llu bitmaps)",
+                  static_cast<unsigned long long>(p.slice_count), p.slice_rows, p.slice_cols,
+                  static_cast<unsigned long long>(p.row_slice_count),
+                  static_cast<unsigned long long>(p.slice_count - p.row_slice_count));
     }
     std::printf("  colliding cells %llu", static_cast<unsigned long long>(p.colliding_cells));
     if (p.dims == 4) {

@@ -57,6 +57,7 @@
 #include "builder/build/table_writer.h"
 #include "builder/config/cell_config.h"
 #include "builder/model/exact_check.h"
+#include "common/table_format.h"
 #include "ctab/ctab.h"
 #include "runtime/src/table.h"
 #include "tests/runtime/synthetic_table.h"
@@ -131,7 +132,13 @@ void FlushTable(const ctab::rt::Table& t) {
     if (p.interval_offsets) FlushRange(p.interval_offsets, (p.n + 1ull) * 4);
     if (p.intervals) FlushRange(p.intervals, p.interval_count * 2 * p.interval_width);
     if (p.slice_ids) FlushRange(p.slice_ids, uint64_t{p.n} * p.slice_id_width);
-    if (p.slices) FlushRange(p.slices, p.slice_count * p.words_per_slice * 8);
+    if (p.slices) {
+      FlushRange(p.slices, (p.slice_count - p.row_slice_count) * p.words_per_slice * 8);
+    }
+    if (p.row_slices) {
+      FlushRange(p.row_slices,
+                 ctab::format::RowSliceWords(p.row_slice_count, p.slice_rows, p.slice_cols) * 8);
+    }
     FlushRange(&p, sizeof p);
   }
   FlushRange(v.pairs.data(), v.pairs.size() * sizeof(v.pairs[0]));

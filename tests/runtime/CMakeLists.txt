@@ -69,3 +69,7 @@ ctab_add_test(ctab_runtime_pair_lookup_test
 ctab_add_test(ctab_runtime_directory_test
   SOURCES directory_test.cc
   LIBS ctab_runtime_testlib)
+
+ctab_add_test(ctab_runtime_slice_store_test
+  SOURCES slice_store_test.cc
+  LIBS ctab_runtime_testlib)

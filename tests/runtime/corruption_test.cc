@@ -24,7 +24,8 @@ const std::string& GoodTable() {
     SyntheticTable t = MakeSyntheticTable(3, {8, 4, 4},
                                           {{0, 1, Layout::k6D, {2, 5}, false, true},
                                            {0, 2, Layout::k5D, {2, 0}, true, true},
-                                           {1, 2, Layout::k4D, {2, 5}, false, true}},
+                                           {1, 2, Layout::k4D, {2, 5}, false, true,
+                                            SliceMark::kCombHalf}},
                                           5);
     return *SerializeTable(t.content);
   }();
@@ -48,6 +49,16 @@ int Open(const std::string& b) {
 }
 
 TEST(CorruptionTest, GoodTableOpens) { EXPECT_EQ(Open(GoodTable()), 0); }
+
+// The 4D mutations below need both slice kinds in pair 2 (4 x 4 slices:
+// 2-bit ends, 4-bit row fields, 16 fields per word).
+TEST(CorruptionTest, GoodTableHasBothSliceKinds) {
+  const std::string& b = GoodTable();
+  const size_t r = PairRecordAt(b, 2);
+  const uint64_t slices = LoadU64(b.data() + r + 64), rows = LoadU64(b.data() + r + 88);
+  EXPECT_GT(rows, 0u);
+  EXPECT_LT(rows, slices);
+}
 
 TEST(CorruptionTest, TruncatedAtEverySectionBoundaryAndRandomLengths) {
   const std::string& good = GoodTable();
@@ -123,7 +134,11 @@ std::vector<Mutation> Mutations() {
   return {
       {"wrong_magic", [](std::string* b) { (*b)[0] = 'X'; }, true, CTAB_E_FORMAT},
       {"wrong_footer_magic", [](std::string* b) { (*b)[b->size() - 1] = 'X'; }, false, CTAB_E_FORMAT},
-      {"version_2", [=](std::string* b) { u32(b, fmt::kHdrVersion, 2); }, true, CTAB_E_VERSION},
+      {"version_3", [=](std::string* b) { u32(b, fmt::kHdrVersion, 3); }, true, CTAB_E_VERSION},
+      // A version 2 file relabelled version 1: its row_slice_count bytes
+      // are reserved (zero) in version 1.
+      {"version_1_label_on_v2_slices", [=](std::string* b) { u32(b, fmt::kHdrVersion, 1); }, true,
+       CTAB_E_CORRUPT},
       {"version_0", [=](std::string* b) { u32(b, fmt::kHdrVersion, 0); }, true, CTAB_E_VERSION},
       {"unknown_required_feature_three_valued",
        [=](std::string* b) {
@@ -248,6 +263,85 @@ std::vector<Mutation> Mutations() {
        true, CTAB_E_CORRUPT},
       {"slice_id_out_of_range",
        [=](std::string* b) { (*b)[sec(*b, fmt::kSecSliceIds, 2).offset] = static_cast<char>(0xFF); },
+       true, CTAB_E_CORRUPT},
+      {"row_slice_count_exceeds_slice_count",
+       [=](std::string* b) {
+         const size_t r = PairRecordAt(*b, 2);
+         u64(b, r + 88, LoadU64(b->data() + r + 64) + 1);
+       },
+       true, CTAB_E_CORRUPT},
+      {"row_slice_count_lies_plus_1",
+       [=](std::string* b) {
+         const size_t r = PairRecordAt(*b, 2);
+         u64(b, r + 88, LoadU64(b->data() + r + 88) + 1);
+       },
+       true, CTAB_E_CORRUPT},
+      {"row_slice_count_lies_minus_1",
+       [=](std::string* b) {
+         const size_t r = PairRecordAt(*b, 2);
+         u64(b, r + 88, LoadU64(b->data() + r + 88) - 1);
+       },
+       true, CTAB_E_CORRUPT},
+      {"row_and_slice_count_huge",
+       [=](std::string* b) {
+         // slice_count and row_slice_count both raised by 2^60: the bitmap
+         // count stays right, the row words would overflow (refused first
+         // by the slice id section's size: ids would need 4 bytes).
+         const size_t r = PairRecordAt(*b, 2);
+         u64(b, r + 64, LoadU64(b->data() + r + 64) + (uint64_t{1} << 60));
+         u64(b, r + 88, LoadU64(b->data() + r + 88) + (uint64_t{1} << 60));
+         (*b)[r + 13] = 4;  // the slice id width such a count needs
+       },
+       true, CTAB_E_CORRUPT},
+      {"row_slice_count_on_a_5d_pair",
+       [=](std::string* b) { u64(b, PairRecordAt(*b, 1) + 88, 1); }, true, CTAB_E_CORRUPT},
+      {"row_slices_section_missing",
+       [=](std::string* b) { u32(b, sec(*b, fmt::kSecRowSlices, 2).entry, 77); }, true,
+       CTAB_E_CORRUPT},
+      {"row_slices_section_moved_to_the_6d_pair",
+       [=](std::string* b) { u32(b, sec(*b, fmt::kSecRowSlices, 2).entry + 4, 0); }, true,
+       CTAB_E_CORRUPT},
+      {"row_slices_size_lies_minus_8",
+       [=](std::string* b) {
+         RawSection s = sec(*b, fmt::kSecRowSlices, 2);
+         u64(b, s.entry + 16, s.size - 8);
+       },
+       true, CTAB_E_CORRUPT},
+      {"row_field_reversed",
+       [=](std::string* b) {
+         // Field 0 (bits 0..3: lo in 0..1, hi in 2..3) = lo 3, hi 2.
+         RawSection s = sec(*b, fmt::kSecRowSlices, 2);
+         (*b)[s.offset] = static_cast<char>(((*b)[s.offset] & 0xF0) | 0x3 | (0x2 << 2));
+       },
+       true, CTAB_E_CORRUPT},
+      {"row_field_second_empty_code",
+       [=](std::string* b) {
+         // Field 1 (bits 4..7) = lo 2, hi 0: empty, but not the one code (1, 0).
+         RawSection s = sec(*b, fmt::kSecRowSlices, 2);
+         (*b)[s.offset] = static_cast<char>(((*b)[s.offset] & 0x0F) | (0x2 << 4));
+       },
+       true, CTAB_E_CORRUPT},
+      {"row_slices_guard_word_not_zero",
+       [=](std::string* b) {
+         RawSection s = sec(*b, fmt::kSecRowSlices, 2);
+         (*b)[s.offset + s.size - 1] = 1;
+       },
+       true, CTAB_E_CORRUPT},
+      {"row_slices_bit_past_last_field_set",
+       [=](std::string* b) {
+         // The bit right after the last field (it lies before the guard word).
+         const size_t r = PairRecordAt(*b, 2);
+         const uint64_t end = LoadU64(b->data() + r + 88) * 4 * 4;  // fields * 4 bits
+         RawSection s = sec(*b, fmt::kSecRowSlices, 2);
+         (*b)[s.offset + end / 8] |= static_cast<char>(1 << (end % 8));
+       },
+       true, CTAB_E_CORRUPT},
+      {"bitmap_slice_with_interval_rows_not_canonical",
+       [=](std::string* b) {
+         // Bitmap slice 0 emptied: all its rows are (empty) intervals.
+         RawSection s = sec(*b, fmt::kSecSlices, 2);
+         u64(b, s.offset, 0);
+       },
        true, CTAB_E_CORRUPT},
       {"slice_padding_bits_set",
        [=](std::string* b) {

@@ -62,7 +62,7 @@ class DirectoryTest : public ::testing::TestWithParam<Case> {};
 
 TEST_P(DirectoryTest, EveryDirectorySizeAnswersEveryCellAsSearchAndTruth) {
   const Case& cs = GetParam();
-  SyntheticTable s = MakeSyntheticTable(cs.robots, cs.grid, cs.pairs, 42, 4, cs.noise);
+  SyntheticTable s = MakeSyntheticTable(cs.robots, cs.grid, cs.pairs, 42, cs.blobs, cs.noise);
   const std::string bytes = *SerializeTable(s.content);
   std::unique_ptr<rt::Table> t;
   std::string detail;
@@ -129,7 +129,8 @@ std::vector<std::string> RealTables() {
   const char* env = std::getenv("CTAB_DIRECTORY_TEST_TABLES");
   if (env == nullptr) {
     // Every layout the writer produces, folded and multi-pair included.
-    for (const char* name : {"v1_6d", "v1_5d_folded", "v1_4d", "v1_multi"}) {
+    for (const char* name : {"v1_6d", "v1_5d_folded", "v1_4d", "v1_multi", "v2_6d",
+                             "v2_5d_folded", "v2_4d", "v2_multi", "v2_4d_mixed_kinds"}) {
       out.push_back(std::string(CTAB_SOURCE_DIR) + "/tests/runtime/golden/" + name + ".ctab");
     }
     return out;

@@ -18,7 +18,8 @@ int main(int argc, char** argv) {
   const int per_file = argc > 1 ? std::atoi(argv[1]) : 5000;
   ctab::testing::SplitMix rng(2024);
   long runs = 0;
-  for (const char* name : {"v1_6d", "v1_5d_folded", "v1_4d", "v1_multi"}) {
+  for (const char* name : {"v1_6d", "v1_5d_folded", "v1_4d", "v1_multi", "v2_6d", "v2_5d_folded",
+                           "v2_4d", "v2_multi", "v2_4d_mixed_kinds"}) {
     std::ifstream in(dir + name + ".ctab", std::ios::binary);
     std::stringstream ss;
     ss << in.rdbuf();

@@ -25,7 +25,7 @@ class QueryTest : public ::testing::TestWithParam<Case> {
  protected:
   void SetUp() override {
     const Case& c = GetParam();
-    table_ = MakeSyntheticTable(c.robots, c.grid, c.pairs, 42, 4, c.noise);
+    table_ = MakeSyntheticTable(c.robots, c.grid, c.pairs, 42, c.blobs, c.noise);
     for (const PairTruth& t : table_.truths) {
       ASSERT_GT(t.count(), 0u);
       ASSERT_LT(t.count(), t.size());

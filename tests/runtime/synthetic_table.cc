@@ -240,6 +240,27 @@ PairTable EncodePair(const PairTruth& truth, const std::array<uint32_t, 3>& grid
   return p;
 }
 
+namespace {
+
+void ApplyMark(const PairSpec& spec, const std::array<uint32_t, 3>& grid, PairTruth* truth) {
+  if (spec.mark == SliceMark::kNone) return;
+  const int s0 = spec.split[0], s1 = spec.split[1];
+  const std::array<uint32_t, 6>& n = truth->cells();
+  uint32_t c[6] = {};
+  while (true) {
+    const bool touched = spec.mark == SliceMark::kCombAll || c[0] < grid[0] / 2;
+    if (touched && c[s0] == 0 && c[s1] <= 2) truth->Set(c, c[s1] != 1);
+    int j = 0;
+    for (; j < 6; ++j) {
+      if (++c[j] < n[j]) break;
+      c[j] = 0;
+    }
+    if (j == 6) return;
+  }
+}
+
+}  // namespace
+
 SyntheticTable MakeSyntheticTable(int robots, std::array<uint32_t, 3> grid,
                                   const std::vector<PairSpec>& pairs, uint64_t seed, int blobs,
                                   int noise) {
@@ -262,6 +283,7 @@ SyntheticTable MakeSyntheticTable(int robots, std::array<uint32_t, 3> grid,
   }
   for (size_t k = 0; k < pairs.size(); ++k) {
     t.truths.emplace_back(grid, seed + 1000 * k, blobs, noise, pairs[k].folded);
+    ApplyMark(pairs[k], grid, &t.truths.back());
     c.pairs.push_back(EncodePair(t.truths.back(), grid, pairs[k]));
   }
   return t;
@@ -310,6 +332,25 @@ std::vector<SyntheticCase> SyntheticCases() {
       {"4d_folded_y1cell", 2, {16, 2, 4}, {{0, 1, Layout::k4D, {2, 5}, true, true}}},
       {"4d_u16_slice_ids", 2, {8, 8, 8}, {{0, 1, Layout::k4D, {2, 5}, false, true}}, 3000},
       {"4d_uncondensed", 2, {8, 4, 8}, {{0, 1, Layout::k4D, {5, 2}, false, false}}},
+      // Version 2 slice kinds (query_test checks each case has the kinds
+      // its name says): one blob and no noise gives convex slices only.
+      {"4d_all_row_coded", 2, {8, 4, 8}, {{0, 1, Layout::k4D, {2, 5}, false, true}}, 0, 1},
+      {"4d_all_bitmaps",
+       2,
+       {8, 4, 8},
+       {{0, 1, Layout::k4D, {2, 5}, false, true, SliceMark::kCombAll}}},
+      {"4d_mixed_kinds_folded",
+       2,
+       {8, 4, 8},
+       {{0, 1, Layout::k4D, {2, 5}, true, true, SliceMark::kCombHalf}}},
+      // split1 = a.y folded to one cell: one column, w = 1.
+      {"4d_one_column", 2, {8, 2, 8}, {{0, 1, Layout::k4D, {4, 1}, true, true}}},
+      // 512 x 512 slices: 18-bit row fields straddle word boundaries.
+      {"4d_wide_slices",
+       2,
+       {512, 2, 2},
+       {{0, 1, Layout::k4D, {0, 3}, false, true, SliceMark::kNone}},
+       40},
       {"three_robots_mixed",
        3,
        {8, 4, 4},

@@ -55,12 +55,25 @@ class PairTruth {
   std::vector<bool> bits_;
 };
 
+// A change to the truth before encoding, to get 4D slices of each kind of
+// the version 2 slice store (schemas/table_format.md): in every slice the
+// mark touches, row 0 (split[0] cell 0) gets the cells 0 and 2 of split[1]
+// set and cell 1 cleared, so that row is two runs and the slice must stay
+// a bitmap. Touches no split[0] cell but 0, so it keeps a y-symmetric truth
+// symmetric as long as split[0] is not y. REQUIRES: >= 4 cells on split[1].
+enum class SliceMark : uint8_t {
+  kNone,     // the truth as generated (golden files: frozen)
+  kCombAll,  // every key cell's slice
+  kCombHalf, // the slices of key cells with a.x < grid[0] / 2 (split axes not a.x)
+};
+
 struct PairSpec {
   uint32_t robot_a = 0, robot_b = 1;
   Layout layout = Layout::k6D;
   std::array<uint8_t, 2> split{2, 5};
   bool folded = false;
   bool condense = true;  // false: every key cell is its own level-0 node
+  SliceMark mark = SliceMark::kNone;
 };
 
 // Encodes `truth` as the pair table `spec` asks for.
@@ -95,11 +108,14 @@ struct SyntheticCase {
   std::array<uint32_t, 3> grid;
   std::vector<PairSpec> pairs;
   int noise = 6;
+  int blobs = 4;
 };
 void PrintTo(const SyntheticCase& c, std::ostream* os);
 
 // 6D/5D/4D, folded and not, condensed and not, uneven axis bits, uint16
-// intervals and slice ids, three robots with mixed layouts.
+// intervals and slice ids, three robots with mixed layouts; 4D slices all
+// row-coded, all bitmaps and mixed, one column (w = 1) and 512 columns
+// (row fields straddling words).
 std::vector<SyntheticCase> SyntheticCases();
 
 }  // namespace ctab::testing

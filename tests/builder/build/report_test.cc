@@ -149,6 +149,35 @@ TEST_F(ReportTest, DerivedThresholdsMatchFullRebuilds) {
   EXPECT_EQ(derived, strip(ReadFile(dir_ + "/each/report.csv")));
 }
 
+// Format version 2 codes nearly every slice by rows (the cell is mostly
+// orthogonally convex), and pair_B is exactly the version 2 sections'
+// bytes (schemas/table_format.md): codes, levels, slice ids, bitmap
+// slices, row fields, each padded to 64 bytes, minus the 64 bytes the
+// pair's ROW_SLICES guard word still takes when its nodes are removed.
+TEST_F(ReportTest, MostSlicesAreRowCodedAndPairBytesAreTheV2Sections) {
+  auto pad = [](uint64_t b) { return (b + 63) / 64 * 64; };
+  for (const char* split : {"zz'", "yy'"}) {
+    for (uint32_t t : kT) {
+      const Row* r = Find("4d", split, t);
+      ASSERT_NE(r, nullptr);
+      const uint64_t s = r->U("slices"), rc = r->U("row_coded_slices"), n = r->U("codes");
+      EXPECT_LE(rc, s) << split << " t=" << t;
+      if (std::string(split) != "zz'") continue;
+      // zz' slices are nearly all orthogonally convex (yy' ones much less
+      // so on this coarse grid: about 37 % are row-coded).
+      if (t == 0) {
+        EXPECT_GT(rc * 10, s * 9);  // > 90 % row-coded
+      }
+      // zz' of the 8-cell config: 8 x 8 slices, 1 word a bitmap, 6-bit row fields.
+      ASSERT_EQ(r->U("slice_cells"), 64u);
+      const uint64_t id_width = s <= 256 ? 1 : s <= 65536 ? 2 : 4;
+      const uint64_t want = pad(8 * n) + pad(n) + pad(id_width * n) + pad(8 * (s - rc)) +
+                            pad(8 * ((rc * 8 * 6 + 63) / 64 + 1)) - 64;
+      EXPECT_EQ(r->U("pair_bytes"), want) << split << " t=" << t;
+    }
+  }
+}
+
 TEST_F(ReportTest, WritesPngs) {
   for (const char* f : {"fig5.png", "slices_zz.png", "slices_yy.png"}) {
     const std::string png = ReadFile(dir_ + "/out/" + f);
