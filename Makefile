@@ -3,7 +3,7 @@
 BUILD_DIR ?= build
 export BUILD_DIR
 
-.PHONY: all deps build test demo bench clean
+.PHONY: all deps build test demo bench verify-matrix clean
 
 all: build
 
@@ -21,6 +21,9 @@ demo: build
 
 bench: build
 	ci/bench
+
+verify-matrix: build
+	ci/verify-matrix
 
 clean:
 	rm -rf $(BUILD_DIR)
