@@ -106,8 +106,14 @@ bool PairSampler::NodeFull6(int level, const uint32_t* idx, int hint) const {
     const Obb& ai1 = a_.body(a_hi, i);
     const Obb& bj0 = b_.body(b_lo, j);
     const Obb& bj1 = b_.body(b_hi, j);
+    // A witness lies in all four extreme bodies, so both extreme cell pairs
+    // must overlap through (i, j): their AABBs, then their SATs, reject most
+    // nodes that are not full for the price of two SATs, before the 16
+    // projections below. Measured on two_delta_fine 4D single-thread: the
+    // SATs take 8.81 -> 8.45 s CPU (adding the two crossed pairs: 8.49 s).
     if (!a_.body_aabbs(a_lo)[i].Overlaps(b_.body_aabbs(b_lo)[j]) ||
-        !a_.body_aabbs(a_hi)[i].Overlaps(b_.body_aabbs(b_hi)[j])) {
+        !a_.body_aabbs(a_hi)[i].Overlaps(b_.body_aabbs(b_hi)[j]) ||
+        !FastObbOverlap(ai0, bj0) || !FastObbOverlap(ai1, bj1)) {
       continue;
     }
     // Phase 1: cyclic projections onto the bodies of the two extreme cells

@@ -282,15 +282,34 @@ bool ElbowInterval(const DeltaRobot& robot, int i, const Eigen::Vector3d& lo,
   return true;
 }
 
-// Support of the elbow arc of arm i in direction w (step (3)).
-inline double ArcSupport(const DeltaRobot& robot, int i, const ArmOverBox& arm,
-                         const Eigen::Vector3d& w) {
-  const double l1 = robot.config().geometry.upper_arm;
-  const double alpha = w.dot(robot.e(i)), beta = w.z();
+// What the supports of arm i in one direction w need that does not depend
+// on the sub-box: computed once per cell and direction instead of once per
+// sub-box (the same operations on the same operands, so the same bits).
+struct ArmDirection {
+  Eigen::Vector3d w;
+  double alpha = 0, beta = 0;  // w . e_i, w . z
+  double R = 0;                // |(alpha, beta)|
+  double base = 0;             // w . A_i (A_i = base_radius e_i)
+  double plate = 0;            // plate_radius (w . e_i)
+};
+
+ArmDirection MakeArmDirection(const DeltaRobot& robot, int i, const Eigen::Vector3d& w) {
+  ArmDirection out;
+  out.w = w;
+  out.alpha = w.dot(robot.e(i));
+  out.beta = w.z();
   // sqrt rather than hypot (no overflow at these magnitudes, and several
   // times faster); its rounding is far inside kCellPad.
-  const double R = std::sqrt(alpha * alpha + beta * beta);
-  const double base = w.dot(robot.actuator_point_B(i));
+  out.R = std::sqrt(out.alpha * out.alpha + out.beta * out.beta);
+  out.base = w.dot(robot.actuator_point_B(i));
+  out.plate = robot.config().geometry.plate_radius * w.dot(robot.e(i));
+  return out;
+}
+
+// Support of the elbow arc of arm i in direction w (step (3)).
+inline double ArcSupport(double l1, const ArmOverBox& arm, const ArmDirection& w) {
+  const double alpha = w.alpha, beta = w.beta, R = w.R;
+  const double base = w.base;
   if (arm.full) return base + l1 * R;
   // f(mid) >= R cos(half width) <=> the maximiser lies in the interval;
   // the 1e-12 R tolerance only admits more (R is the largest value anyway).
@@ -302,9 +321,10 @@ inline double ArcSupport(const DeltaRobot& robot, int i, const ArmOverBox& arm,
 }
 
 // Support of the plate-joint box Q + plate_radius e_i in direction w.
-inline double PlateSupport(const DeltaRobot& robot, int i, const Eigen::Vector3d& lo,
-                           const Eigen::Vector3d& hi, const Eigen::Vector3d& w) {
-  double s = robot.config().geometry.plate_radius * w.dot(robot.e(i));
+inline double PlateSupport(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+                           const ArmDirection& d) {
+  const Eigen::Vector3d& w = d.w;
+  double s = d.plate;
   for (int k = 0; k < 3; ++k) s += std::max(w[k] * lo[k], w[k] * hi[k]);
   return s;
 }
@@ -320,18 +340,41 @@ inline Iv DotU(double plate_plus, double plate_minus, double arc_plus, double ar
   return Clip(Iv{dn - 1e-12, up + 1e-12}, -norm - 1e-12, norm + 1e-12);
 }
 
+// The four directions step (4) needs for one swept-box axis d of arm i:
+// +-d and +-(t_i x d), with d . t_i and |t_i x d|.
+struct AxisDirections {
+  ArmDirection plus, minus, txd_plus, txd_minus;
+  double dt = 0;        // d . t_i
+  double txd_norm = 0;  // |t_i x d|
+};
+
+AxisDirections MakeAxisDirections(const DeltaRobot& robot, int i, const Eigen::Vector3d& d) {
+  AxisDirections out;
+  out.plus = MakeArmDirection(robot, i, d);
+  out.minus = MakeArmDirection(robot, i, -d);
+  const Eigen::Vector3d& t = robot.t(i);
+  out.dt = d.dot(t);
+  const Eigen::Vector3d txd = t.cross(d);
+  out.txd_plus = MakeArmDirection(robot, i, txd);
+  out.txd_minus = MakeArmDirection(robot, i, -txd);
+  out.txd_norm = txd.norm();
+  return out;
+}
+
 // Upper bounds over the sub-box of the lower-arm body's support in the unit
 // directions +d and -d (step (4)). The bounds of |d.u|, |d.v|, |d.n| are the
 // same for both signs; only the segment term differs.
-void LowerArmSupportBounds(const DeltaRobot& robot, int i, const ArmOverBox& arm,
+void LowerArmSupportBounds(const DeltaRobot& robot, const ArmOverBox& arm,
                            const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
-                           const Eigen::Vector3d& d, double* plus, double* minus) {
+                           const AxisDirections& dirs, double* plus, double* minus) {
   const DeltaGeometry& g = robot.config().geometry;
   const double half_w = 0.5 * g.lower_arm_width, r = g.rod_radius;
   const double inv_L = 1.0 / g.lower_arm;
-  const double arc_p = ArcSupport(robot, i, arm, d), arc_m = ArcSupport(robot, i, arm, -d);
-  const double plate_p = PlateSupport(robot, i, lo, hi, d);
-  const double plate_m = PlateSupport(robot, i, lo, hi, -d);
+  const double l1 = g.upper_arm;
+  const Eigen::Vector3d& d = dirs.plus.w;
+  const double arc_p = ArcSupport(l1, arm, dirs.plus), arc_m = ArcSupport(l1, arm, dirs.minus);
+  const double plate_p = PlateSupport(lo, hi, dirs.plus);
+  const double plate_m = PlateSupport(lo, hi, dirs.minus);
   // A unit vector's components along the box's frame: each <= 1, up to the
   // rounding of |d| (1 to ~1e-16) and the frame's own deviation from
   // orthonormal (step (7)); kOne covers both (infinite: no clipping).
@@ -339,14 +382,12 @@ void LowerArmSupportBounds(const DeltaRobot& robot, int i, const ArmOverBox& arm
   const Iv du = DotU(plate_p, plate_m, arc_p, arc_m, inv_L, kOne);
   Iv dv{-kOne, kOne}, dn{-kOne, kOne};
   if (arm.s.lo > 0) {
-    const Eigen::Vector3d& t = robot.t(i);
-    const double dt = d.dot(t);
+    const double dt = dirs.dt;
     const Iv num = Sub(Iv{Down(dt), Up(dt)}, Mul(arm.tu, du));
     dv = Clip(Div(num, arm.s), -kOne, kOne);
-    const Eigen::Vector3d txd = t.cross(d);
-    const Iv un = DotU(PlateSupport(robot, i, lo, hi, txd), PlateSupport(robot, i, lo, hi, -txd),
-                       ArcSupport(robot, i, arm, txd), ArcSupport(robot, i, arm, -txd), inv_L,
-                       txd.norm() * kOne);
+    const Iv un = DotU(PlateSupport(lo, hi, dirs.txd_plus), PlateSupport(lo, hi, dirs.txd_minus),
+                       ArcSupport(l1, arm, dirs.txd_plus), ArcSupport(l1, arm, dirs.txd_minus),
+                       inv_L, dirs.txd_norm * kOne);
     dn = Clip(Div(un, arm.s), -kOne, kOne);
   }
   // (d.u)^2 + (d.v)^2 + (d.n)^2 = |d|^2 <= kOne^2 (up to the frame slack).
@@ -429,6 +470,11 @@ void SweptWithAxes(const DeltaRobot& robot, const TcpBox& cell, int k,
   for (int i = 0; i < 3; ++i) {
     for (double& x : h[i]) x = -kInf;
   }
+  // The directions depend on the cell's axes only, not on the sub-box.
+  AxisDirections dirs[3][3];
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) dirs[i][j] = MakeAxisDirections(robot, i, axes[i].col(j));
+  }
 
   // Sub-box edges: index 0 is lo, index k is hi (exactly), shared between
   // neighbours, so the sub-boxes cover the cell.
@@ -454,7 +500,7 @@ void SweptWithAxes(const DeltaRobot& robot, const TcpBox& cell, int k,
           any[i] = true;
           for (int j = 0; j < 3; ++j) {
             double plus, minus;
-            LowerArmSupportBounds(robot, i, arm[i], qlo, qhi, axes[i].col(j), &plus, &minus);
+            LowerArmSupportBounds(robot, arm[i], qlo, qhi, dirs[i][j], &plus, &minus);
             h[i][2 * j] = std::max(h[i][2 * j], plus);
             h[i][2 * j + 1] = std::max(h[i][2 * j + 1], minus);
           }
