@@ -317,6 +317,10 @@ void PairSampler::SampleNode(uint64_t code, int level, NodeList* out) const {
     Sample6(code, level, out, hint);
     return;
   }
+  // The whole block first: its block boxes (split axes in full) contain
+  // every body of its cells, so if no body pair's boxes meet, no cell pair
+  // of the block collides (the argument of every culling test here).
+  if (!NodeMayCollide(code, level)) return;
   // The block's 6D box: key axes as the key node, split axes in full. It
   // is the union of the level-`level` 6D nodes along the split axes.
   uint32_t key_idx[kMaxMortonAxes];
@@ -337,8 +341,39 @@ void PairSampler::SampleNode(uint64_t code, int level, NodeList* out) const {
   const int s0 = space_.split[0];
   const int s1 = space_.split_count == 2 ? space_.split[1] : -1;
   const uint32_t n1 = s1 >= 0 ? space_.axis_cells[s1] : 1;
+  // Split axes on different robots (z and z' by default): each robot's
+  // level-`level` 6D block at each position along its split axis, against
+  // the other robot's whole block (its split axis in full, pyramid_). A
+  // position that misses leaves free every 6D node of its row, so 2 * 16
+  // tests on two_delta_fine replace many of the 256 node tests.
+  const bool cross = s1 >= 0 && s0 / 3 != s1 / 3;
+  uint64_t may[2] = {0, 0};             // bit w / step: may collide
+  bool filtered[2] = {false, false};  // may[t] was computed
+  if (cross) {
+    for (int t = 0; t < 2; ++t) {
+      const int axis = t == 0 ? s0 : s1;
+      const int side = axis / 3, other = 1 - side;
+      const uint64_t whole =
+          pyramid_[other].Block(level, {lo[3 * other], lo[3 * other + 1], lo[3 * other + 2]});
+      // At most 64 positions fit the mask: beyond that, no filtering.
+      if (len[axis] / step[axis] > 64) continue;
+      filtered[t] = true;
+      for (uint32_t w = 0; w < len[axis]; w += step[axis]) {
+        std::array<uint32_t, 3> c{lo[3 * side], lo[3 * side + 1], lo[3 * side + 2]};
+        c[axis - 3 * side] = w;
+        const uint64_t part = pyramid6_[side].Block(level, c);
+        const bool ok = side == 0 ? BlocksMayCollide(pyramid6_[0], level, part, pyramid_[1], level,
+                                                     whole, &hint[1])
+                                  : BlocksMayCollide(pyramid_[0], level, whole, pyramid6_[1], level,
+                                                     part, &hint[1]);
+        if (ok) may[t] |= uint64_t{1} << (w / step[axis]);
+      }
+    }
+  }
   for (uint32_t u = 0; u < len[s0]; u += step[s0]) {
+    if (filtered[0] && ((may[0] >> (u / step[s0])) & 1u) == 0) continue;
     for (uint32_t v = 0; v < (s1 >= 0 ? len[s1] : 1u); v += (s1 >= 0 ? step[s1] : 1u)) {
+      if (filtered[1] && ((may[1] >> (v / step[s1])) & 1u) == 0) continue;
       uint32_t corner[6];
       for (int j = 0; j < 6; ++j) corner[j] = lo[j];
       corner[s0] = u;
