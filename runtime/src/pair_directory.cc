@@ -25,6 +25,11 @@ void BuildPairDirectory(PairView* p, int bits) {
   p->dir.assign(blocks, 0);
   uint64_t node = 0;      // first node with code >= the block start
   uint64_t max_len = 0;   // nodes starting inside one search block
+  // A free 4D entry carries slice 0's payload (never read for the answer,
+  // hit is 0) so the branch-free answer reads a valid address.
+  const uint32_t free_entry =
+      p->dims == 4 && p->n > 0 ? static_cast<uint32_t>(SliceDirPayload(*p, 0)) : 0;
+  p->dir_free_payload = free_entry;
   for (uint64_t b = 0; b < blocks; ++b) {
     const uint64_t start = b << p->dir_shift, last = start + block_last;
     while (node < p->n && p->codes[node] < start) ++node;
@@ -40,18 +45,16 @@ void BuildPairDirectory(PairView* p, int bits) {
     }
     uint32_t entry;
     if (cover < 0 && end == node) {
-      entry = 0;  // no node starts in the block and none reaches into it
+      entry = free_entry;  // no node starts in the block and none reaches into it
     } else if (cover >= 0 &&
                (p->codes[cover] | p->span_mask[p->levels[cover]]) >= last &&
                end - node <= (cover == static_cast<int64_t>(node) ? 1u : 0u)) {
       // One node covers the whole block (so no other node starts in it).
       uint64_t payload = 0;
       if (p->dims == 5) payload = static_cast<uint64_t>(cover);
-      if (p->dims == 4) {
-        const uint64_t id = SliceIdOf(*p, static_cast<uint64_t>(cover));
-        payload = id * p->words_per_slice;
-      }
-      entry = payload <= kDirPayloadMask ? kDirHit | static_cast<uint32_t>(payload) : kDirSearch;
+      if (p->dims == 4) payload = SliceDirPayload(*p, SliceIdOf(*p, static_cast<uint64_t>(cover)));
+      // Below kDirSearch: a hit entry must not carry the search bit.
+      entry = payload < kDirSearch ? kDirHit | static_cast<uint32_t>(payload) : kDirSearch;
       if (entry == kDirSearch) {
         entry |= lo_fits ? static_cast<uint32_t>(node) : 0;
         max_len = std::max<uint64_t>(max_len, end - node);

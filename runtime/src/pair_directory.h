@@ -2,9 +2,12 @@
 // not part of the file format). Over the top `bits` of the key code, entry
 // b describes the key block [b << shift, (b + 1) << shift):
 //   - kDirHit | payload: the whole block lies inside one node; payload is
-//     what the query needs of that node (6D: 0; 5D: the node index; 4D: the
-//     index of the node's slice's first word, slice id * words_per_slice);
-//   - 0: no node covers any key of the block (free);
+//     what the query needs of that node (6D: 0; 5D: the node index; 4D:
+//     where its slice starts, SliceDirPayload in pair_lookup.h: the stream
+//     bit of a row-coded slice's row 0, or kDirBitmap | the first word of a
+//     bitmap slice), always below kDirSearch;
+//   - 0 (4D: slice 0's payload, without kDirHit): no node covers any key of
+//     the block (free);
 //   - kDirSearch | lo: the block holds node boundaries; lo is the first node
 //     whose code is >= the block start (0 when the node count does not fit
 //     30 bits: the search then covers the whole array), and the branch-free

@@ -123,15 +123,6 @@ inline bool SliceHolds(const PairView& p, uint64_t id, const uint32_t* c) noexce
   return (word >> (bit % 64)) & 1u;
 }
 
-// The address SliceHolds(p, id, c) reads, for prefetching (the batch).
-inline const void* SliceReadAddress(const PairView& p, uint64_t id, const uint32_t* c) noexcept {
-  if (id < p.row_slice_count) {
-    return p.row_slices +
-           (id * p.slice_rows + c[p.split0]) * static_cast<uint64_t>(p.row_field_bits) / 8;
-  }
-  return p.slices + (id - p.row_slice_count) * p.words_per_slice + SliceBit(p, c) / 64;
-}
-
 // Payload test of node k for (already folded) cell c.
 inline bool NodeCollides(const PairView& p, int64_t k, const uint32_t* c) noexcept {
   if (p.dims == 6) return true;
@@ -149,19 +140,63 @@ inline bool NodeCollides(const PairView& p, int64_t k, const uint32_t* c) noexce
   return hit && NodeCollides(p, ks, c);
 }
 
-// The slice id of a resolved 4D directory entry (either kind).
-inline uint64_t DirSliceId(const PairView& p, uint32_t entry) noexcept {
-  return (entry & kDirPayloadMask) >> p.dir_slice_shift;
+// A resolved 4D directory payload (pair_directory.h) says where the slice
+// starts, so the query multiplies nothing that depends on the entry:
+//   row-coded: the stream bit of its row 0 field (id * rows * F);
+//   bitmap:    kDirBitmap | its first word in SLICES ((id - row count) * W).
+// Both below kDirBitmap; a slice whose start does not fit gets kNoDirPayload
+// and its blocks become search entries (BuildPairDirectory).
+inline constexpr uint32_t kDirBitmap = uint32_t{1} << 29;
+inline constexpr uint64_t kNoDirPayload = ~uint64_t{0};
+
+inline uint64_t SliceDirPayload(const PairView& p, uint64_t id) noexcept {
+  if (id < p.row_slice_count) {
+    const uint64_t bit = id * p.slice_rows * static_cast<uint64_t>(p.row_field_bits);
+    return bit < kDirBitmap ? bit : kNoDirPayload;
+  }
+  const uint64_t word = (id - p.row_slice_count) * p.words_per_slice;
+  return word < kDirBitmap ? kDirBitmap | word : kNoDirPayload;
+}
+
+// True if the slice at directory payload `payload` holds (folded) cell c.
+inline bool PayloadHolds(const PairView& p, uint32_t payload, const uint32_t* c) noexcept {
+  const uint32_t r = c[p.split0], col = c[p.split1];
+  if ((payload & kDirBitmap) == 0) [[likely]] {
+    const uint64_t pos = payload + uint64_t{r} * static_cast<uint64_t>(p.row_field_bits);
+    uint64_t v;
+    std::memcpy(&v, p.row_slices + pos / 8, 8);
+    v >>= pos % 8;
+    const uint32_t field = static_cast<uint32_t>(v);
+    const auto lo = static_cast<int32_t>(field & p.row_end_mask);
+    const auto hi = static_cast<int32_t>((field >> p.row_end_bits) & p.row_end_mask);
+    // lo <= col <= hi with one sign test (all values < 2^10); the empty
+    // code (1, 0) fails it for every col.
+    const int32_t x = static_cast<int32_t>(col);
+    return ((x - lo) | (hi - x)) >= 0;
+  }
+  const uint64_t bit = uint64_t{r} * p.slice_cols + col;
+  const uint64_t word = p.slices[(payload & (kDirBitmap - 1)) + bit / 64];
+  return (word >> (bit % 64)) & 1u;
+}
+
+// The address PayloadHolds reads, for prefetching (the batch).
+inline const void* PayloadReadAddress(const PairView& p, uint32_t payload,
+                                      const uint32_t* c) noexcept {
+  if ((payload & kDirBitmap) == 0) {
+    return p.row_slices +
+           (payload + uint64_t{c[p.split0]} * static_cast<uint64_t>(p.row_field_bits)) / 8;
+  }
+  return p.slices + (payload & (kDirBitmap - 1)) + SliceBit(p, c) / 64;
 }
 
 // The answer of a resolved (hit or empty) entry for folded cell c.
 // Branch-free for 6D; 4D branches only on the slice kind: an empty 4D entry
-// has payload 0, a valid slice id (slice 0 exists whenever a node does),
-// and its hit bit is 0.
+// carries slice 0's payload (slice 0 exists whenever a node does) and its
+// hit bit is 0.
 inline bool ResolvedCollides(const PairView& p, uint32_t entry, const uint32_t* c) noexcept {
   const bool hit = (entry & kDirHit) != 0;
   if (p.dims == 6) return hit;
-  if (p.dims == 4) return hit & SliceHolds(p, DirSliceId(p, entry), c);
+  if (p.dims == 4) return hit & PayloadHolds(p, entry & kDirPayloadMask, c);
   return hit && IntervalsHold(p, entry & kDirPayloadMask, c[p.split0]);
 }
 
@@ -203,7 +238,7 @@ inline bool CellCollidesAs(const PairView& p, const uint32_t* c_in) noexcept {
   if constexpr (kDims == 6) {
     return hit;
   } else if constexpr (kDims == 4) {
-    return hit & SliceHolds(p, DirSliceId(p, e), c);
+    return hit & PayloadHolds(p, e & kDirPayloadMask, c);
   } else {
     return hit && IntervalsHold(p, e & kDirPayloadMask, c[p.split0]);
   }

@@ -201,10 +201,11 @@ int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs
     if (p.dims == 4) {
       for (size_t j = 0; j < m; ++j) {
         entry[j] = DirEntry(p, code[j]);
-        // A search entry's low bits are a node index, not a slice id:
-        // use slice 0 so the (harmless) prefetch stays inside the slices.
-        const uint64_t id = (entry[j] & kDirSearch) ? 0 : DirSliceId(p, entry[j]);
-        __builtin_prefetch(SliceReadAddress(p, id, cell[j]));
+        // A search entry's low bits are a node index, not a payload: use
+        // slice 0's so the (harmless) prefetch stays inside the slices.
+        const uint32_t payload =
+            (entry[j] & kDirSearch) ? p.dir_free_payload : entry[j] & kDirPayloadMask;
+        __builtin_prefetch(PayloadReadAddress(p, payload, cell[j]));
       }
     } else if (p.dims == 5) {
       for (size_t j = 0; j < m; ++j) {

@@ -379,7 +379,6 @@ class Parser {
       p.row_end_bits = fmt::RowEndBits(cols);
       p.row_field_bits = fmt::RowFieldBits(cols);
       p.row_end_mask = (uint32_t{1} << p.row_end_bits) - 1;
-      p.dir_slice_shift = static_cast<int>(std::bit_width(p.words_per_slice)) - 1;
     } else if (sw != 0 || ns != 0 || rows != 0 || cols != 0 || nr != 0) {
       return Fail(CTAB_E_CORRUPT, where + "slice fields set for a non-4D layout");
     }

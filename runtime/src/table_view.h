@@ -90,10 +90,9 @@ struct PairView {
   int row_end_bits = 0;    // w
   int row_field_bits = 0;  // 2w
   uint32_t row_end_mask = 0;  // (1 << w) - 1
-  // A resolved directory entry's 4D payload is slice id * words_per_slice
-  // (pair_directory.h); words_per_slice is a power of two (rows and cols
-  // are), so the slice id is payload >> dir_slice_shift.
-  int dir_slice_shift = 0;
+  // What a free 4D directory entry carries: slice 0's payload
+  // (pair_directory.h), a valid address for the branch-free answer.
+  uint32_t dir_free_payload = 0;
 
   uint64_t colliding_cells = 0;
   uint64_t cells_added_by_clustering = 0;

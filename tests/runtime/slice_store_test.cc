@@ -12,6 +12,7 @@
 
 #include "builder/build/table_writer.h"
 #include "common/table_format.h"
+#include "runtime/src/pair_directory.h"
 #include "runtime/src/pair_lookup.h"
 #include "runtime/src/table.h"
 #include "tests/runtime/synthetic_table.h"
@@ -139,7 +140,8 @@ TEST_P(SliceStoreTest, StoredSlicesEqualTheContentAndKindsAreCanonical) {
     int64_t last_row = -1, last_bitmap = -1;
     for (uint32_t id = 0; id < cp.slice_count(); ++id) {
       if (file_of[id] < 0) continue;  // no node uses it (the synthetic encoder interns all)
-      int64_t& last = file_of[id] < static_cast<int64_t>(p.row_slice_count) ? last_row : last_bitmap;
+      const bool row_coded = file_of[id] < static_cast<int64_t>(p.row_slice_count);
+      int64_t& last = row_coded ? last_row : last_bitmap;
       EXPECT_GT(file_of[id], last) << "content order not kept within a kind";
       last = file_of[id];
     }
@@ -171,6 +173,29 @@ std::vector<SyntheticCase> Cases4D() {
 
 INSTANTIATE_TEST_SUITE_P(Layouts, SliceStoreTest, ::testing::ValuesIn(Cases4D()),
                          [](const auto& info) { return info.param.name; });
+
+TEST(SliceDirPayloadTest, LocatesEitherKindAndRefusesWhatDoesNotFit) {
+  rt::PairView p;
+  p.slice_rows = 32;
+  p.slice_cols = 32;
+  p.row_field_bits = 10;
+  p.words_per_slice = 16;
+  p.row_slice_count = 1000;
+  p.slice_count = 1500;
+  EXPECT_EQ(rt::SliceDirPayload(p, 0), 0u);
+  EXPECT_EQ(rt::SliceDirPayload(p, 7), 7u * 320);           // row 0 field of slice 7
+  EXPECT_EQ(rt::SliceDirPayload(p, 1000), rt::kDirBitmap);  // first bitmap, word 0
+  EXPECT_EQ(rt::SliceDirPayload(p, 1003), rt::kDirBitmap | 48u);
+  // Starts at or past 2^29 (bit or word) do not fit: the directory then
+  // uses search entries for them (and a hit entry never has kDirSearch).
+  p.row_slice_count = uint64_t{1} << 30;
+  p.slice_count = p.row_slice_count + (uint64_t{1} << 26);
+  const uint64_t last_fitting = (rt::kDirBitmap - 1) / 320;
+  EXPECT_LT(rt::SliceDirPayload(p, last_fitting), uint64_t{rt::kDirBitmap});
+  EXPECT_EQ(rt::SliceDirPayload(p, last_fitting + 1), rt::kNoDirPayload);
+  EXPECT_EQ(rt::SliceDirPayload(p, p.row_slice_count + (uint64_t{1} << 25)), rt::kNoDirPayload);
+  EXPECT_LT(rt::kDirBitmap, rt::kDirSearch);
+}
 
 TEST(SliceStoreWriterTest, SameContentSameBytesWhateverTheContentOrder) {
   // Two contents that differ only in how the slices are numbered give
