@@ -41,6 +41,20 @@
 // Against the targets: batch >= 50 M/s on fine 4d is met (66);
 // p50 50x and loop 100x are NOT (two_delta 4d: 27x and 55x; fine 4d: 9x
 // and 26x); p99.9 < 1 us holds on 4 of 6 tables (not fine 5d / 6d).
+//
+// Format v2 (4D slices row-coded, 40 B instead of 128 per 32x32 slice;
+// two_delta 4d 385,792 -> 273,472 B, two_delta_fine 4d 13,269,312 ->
+// 5,673,280 B), measured 2026-12-14 20:47-20:49 UTC, two alternating runs
+// each (before: 5c718a5 binary on v1 tables; after: 21532e0 on v2 tables
+// of the same content), --benchmark_min_time=0.3, exact p50 532-545:
+//   table             warm p50/p99/p99.9   cold p50   loop  batch(M/s)  motion short/long
+//   before two_delta 4d   20 / 57-59 / 267-287  592-602  9.8-10.0  69.3-70.3  81-82 / 2177-2181
+//   after  two_delta 4d   22 / 35-53 / 282-284  608-622  11.3      62.4-63.0  82 / 2233-2234
+//   before fine 4d        52 / 325-355 / 553-559  856-937  19.0-19.4  69.3-70.0  138 / 4846-4864
+//   after  fine 4d     52-54 / 312-315 / 504-518  695-696  21.1-21.4  64.0-64.3  137-142 / 4854-4954
+// Decoding a row field costs ~1.5-2 ns per query in the loop and ~9 % of
+// batch throughput (still >= 50 M/s on fine 4d); the 2.3x smaller fine
+// table answers cold queries ~20 % faster (p50 856-937 -> 695 ns).
 #include <benchmark/benchmark.h>
 #include <x86intrin.h>
 
