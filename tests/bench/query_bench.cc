@@ -51,7 +51,7 @@
 //   before two_delta 4d   20 / 57-59 / 267-287  592-602  9.8-10.0  69.3-70.3  81-82 / 2177-2181
 //   after  two_delta 4d   22 / 35-53 / 282-284  608-622  11.3      62.4-63.0  82 / 2233-2234
 //   before fine 4d        52 / 325-355 / 553-559  856-937  19.0-19.4  69.3-70.0  138 / 4846-4864
-//   after  fine 4d     52-54 / 312-315 / 504-518  695-696  21.1-21.4  64.0-64.3  137-142 / 4854-4954
+//   after  fine 4d     52-54 / 312-315 / 504-518  695-696  21.1-21.4  64.0-64.3  137-142/4854-4954
 // Decoding a row field costs ~1.5-2 ns per query in the loop and ~9 % of
 // batch throughput (still >= 50 M/s on fine 4d); the 2.3x smaller fine
 // table answers cold queries ~20 % faster (p50 856-937 -> 695 ns).
