@@ -45,8 +45,10 @@ namespace {
 // estimated work (shard_plan.h), but the estimate is rough: on
 // two_delta_fine the second of 2 shards takes 2.1x the CPU of the first
 // (2.79 s vs 5.88 s). With the robot cells shared (robot_cells_file.h) a
-// shard's own set-up is ~0.05 s CPU, so more shards, handed out dynamically,
-// even that out. Measured 2026-12-14, each shard of two_delta_fine alone on
+// shard's own set-up is small (alone: 0.06 s user, 0.16 s in all with the
+// page faults of reading the robot cells; ci/bench: 8 shards on 2 processes
+// cost 12.2 s CPU, 2 shards 11.5 s, one process 11.2 s), so more shards,
+// handed out dynamically, even the estimate's errors out. Measured 2026-12-14, each shard of two_delta_fine alone on
 // one thread (user s; sum; makespan of the dynamic hand-out on 2 workers):
 //   S = 2:  2.79 5.88                         sum 8.67  makespan 5.88
 //   S = 4:  1.40 1.46 3.81 2.15               sum 8.82  makespan 5.21
