@@ -215,7 +215,13 @@ PairSampler::Visit PairSampler::Visit6(int level, uint64_t code, const uint32_t*
   // Mixed-level culling: each robot's child block against the other
   // robot's whole (parent-level) block. A node has at most 8 distinct child
   // blocks per robot, so 16 tests can drop many of its up to 64 children
-  // before their own (both child-level) test.
+  // before their own (both child-level) test. Above single cells only for
+  // robot b: robot a's 8 tests already drop most children, and a cell the
+  // b-side tests would drop costs about what they do. Measured single-thread
+  // CPU on two_delta_fine (both sides always / robot a only at cells):
+  // 4D 8.09 -> 7.70 s, 4D unfolded 13.76 -> 12.72 s, 6D 9.45 -> 8.88 s;
+  // testing neither side at cells, 6D 9.14 s.
+  const bool test_b = child_level > 0;
   const uint64_t parent_block[2] = {pyramid6_[0].Block(level, {idx[0], idx[1], idx[2]}),
                                     pyramid6_[1].Block(level, {idx[3], idx[4], idx[5]})};
   constexpr int kMaxChildBlocks = 8;  // 2^3: a robot has three axes
@@ -248,7 +254,7 @@ PairSampler::Visit PairSampler::Visit6(int level, uint64_t code, const uint32_t*
     for (int j = 0; j < 6; ++j) child[j] = idx[j];
     for (int p = 0; p < m; ++p) child[split_axes[p]] |= ((c >> (m - 1 - p)) & 1u) << child_level;
     const uint64_t child_code = code + (uint64_t{c} << shift);
-    const Visit v = side_may_collide(0, child) && side_may_collide(1, child)
+    const Visit v = side_may_collide(0, child) && (!test_b || side_may_collide(1, child))
                         ? Visit6(child_level, child_code, child, out, hint, allowed)
                         : Visit{true, kEmptyPayload};
     if (v.uniform && v.id != kEmptyPayload) {
