@@ -50,9 +50,12 @@ TEST(SliceRowsAreIntervalsTest, NamedSlices) {
       {"two_runs_in_last_row", {".##.", "#.##"}, false, {}, {}},
       {"two_runs_in_first_row", {"#.#.", "####"}, false, {}, {}},
       {"one_column", {"#", ".", "#"}, true, {0, 1, 0}, {0, 0, 0}},
-      {"eight_columns_across_a_word", {"..######", "#######.", "........", "#......#",
-                                       "########", "........", "........", "...##..."},
-       false, {}, {}},
+      {"eight_columns_across_a_word",
+       {"..######", "#######.", "........", "#......#", "########", "........", "........",
+        "...##..."},
+       false,
+       {},
+       {}},
   };
   for (const Case& c : cases) {
     const uint32_t rows = static_cast<uint32_t>(c.rows.size());
@@ -76,9 +79,9 @@ TEST(RowFieldTest, WidthsAndSizes) {
   EXPECT_EQ(fmt::RowEndBits(1024), 10);
   EXPECT_EQ(fmt::RowFieldBits(32), 10);
   EXPECT_EQ(fmt::RowSliceWords(0, 32, 32), 1u);
-  EXPECT_EQ(fmt::RowSliceWords(1, 32, 32), 5u + 1);   // 320 bits: 40 bytes a 32 x 32 slice
-  EXPECT_EQ(fmt::RowSliceWords(3, 8, 8), 3u + 1);     // 3 * 8 * 6 = 144 bits
-  EXPECT_EQ(fmt::RowField(1, 0, 32), 1u);             // the empty code
+  EXPECT_EQ(fmt::RowSliceWords(1, 32, 32), 5u + 1);  // 320 bits: 40 bytes a 32 x 32 slice
+  EXPECT_EQ(fmt::RowSliceWords(3, 8, 8), 3u + 1);    // 3 * 8 * 6 = 144 bits
+  EXPECT_EQ(fmt::RowField(1, 0, 32), 1u);            // the empty code
   EXPECT_EQ(fmt::RowField(3, 17, 32), 3u | (17u << 5));
 }
 
