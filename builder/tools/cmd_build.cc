@@ -43,20 +43,21 @@ namespace {
 
 // Default shards per worker process or rank: four. Shards are cut by
 // estimated work (shard_plan.h), but the estimate is rough: on
-// two_delta_fine the second of 2 shards takes 2.1x the CPU of the first
-// (2.79 s vs 5.88 s). With the robot cells shared (robot_cells_file.h) a
-// shard's own set-up is small (alone: 0.06 s user, 0.16 s in all with the
-// page faults of reading the robot cells; ci/bench: 8 shards on 2 processes
-// cost 12.2 s CPU, 2 shards 11.5 s, one process 11.2 s), so more shards,
-// handed out dynamically, even the estimate's errors out. Measured 2026-12-14, each shard of two_delta_fine alone on
-// one thread (user s; sum; makespan of the dynamic hand-out on 2 workers):
-//   S = 2:  2.79 5.88                         sum 8.67  makespan 5.88
-//   S = 4:  1.40 1.46 3.81 2.15               sum 8.82  makespan 5.21
-//   S = 8:  0.68 0.77 0.76 0.72 2.16 1.67 1.18 1.02  sum 8.96  makespan 4.62
-//   S = 16: sum 9.44 (0.05 s more per shard), makespan 5.08 (a big shard
-//           drew last: beyond 4 per worker the overhead and the luck of the
-//           order outweigh the finer grain).
-// 4 per worker (S = 8 on 2) is within 3 % of the ideal 4.48 s.
+// two_delta_fine the second of 2 shards takes 1.7x the CPU of the first.
+// With the robot cells shared (robot_cells_file.h) a shard's own set-up is
+// small (alone: 0.08 s CPU, most of it reading the robot cells, against
+// 2.2 s when it computes them), so more shards, handed out dynamically,
+// even the estimate's errors out. Measured 2026-12-14 (HEAD 50f8d62), each
+// shard of two_delta_fine alone on one thread (user+sys s; their sum; the
+// makespan of the pool's in-order dynamic hand-out on 2 workers):
+//   S = 2:  2.03 3.51                                  sum 5.54  makespan 3.51
+//   S = 4:  1.11 1.00 2.28 1.36                        sum 5.75  makespan 3.28
+//   S = 6:  0.71 0.98 0.48 1.68 1.20 0.82              sum 5.87  makespan 3.21
+//   S = 8:  0.56 0.64 0.60 0.49 1.28 1.09 0.71 0.72    sum 6.09  makespan 3.17
+//   S = 16: sum 6.62, makespan 3.56 (a big shard drew late)
+// 4 per worker is the shortest; beyond it the per-shard set-up and the luck
+// of the order outweigh the finer grain. (Before the robot cells were
+// shared, each shard recomputed them and one per worker was best.)
 constexpr uint32_t kShardsPerWorker = 4;
 // Attempts per shard: a shard survives two worker deaths; a third means
 // something systematic (out of memory, a bug) that retrying will not fix.
