@@ -176,18 +176,22 @@ bool PairSampler::NodeFull6(int level, const uint32_t* idx, int hint) const {
   return false;
 }
 
+// CellPairCollides restricted to the pairs the blocks above allow. Inline:
+// Visit6 calls it in its child loop for the cells of a level-1 node, rather
+// than recursing once per cell (two_delta_fine 4D single-thread: 7.7 -> 7.56 s CPU).
+inline bool PairSampler::CellHit(const uint32_t* idx, int* hint, uint64_t allowed) const {
+  const uint64_t ca = a_.Index(idx[0], idx[1], idx[2]);
+  const uint64_t cb = b_.Index(idx[3], idx[4], idx[5]);
+  return a_.aabb(ca).Overlaps(b_.aabb(cb)) &&
+         AnyBodyPairOverlaps(a_.bodies(ca), a_.body_aabbs(ca), a_.body_count(), b_.bodies(cb),
+                             b_.body_aabbs(cb), b_.body_count(), &b_.aabb(cb), hint, allowed);
+}
+
 PairSampler::Visit PairSampler::Visit6(int level, uint64_t code, const uint32_t* idx,
                                        NodeList* out, int* hint, uint64_t allowed) const {
   const uint64_t kOne = 1;  // the 6D payload: one word, bit 0 = colliding
   if (level == 0) {
-    // CellPairCollides restricted to the pairs the blocks above allow.
-    const uint64_t ca = a_.Index(idx[0], idx[1], idx[2]);
-    const uint64_t cb = b_.Index(idx[3], idx[4], idx[5]);
-    const bool hit = a_.aabb(ca).Overlaps(b_.aabb(cb)) &&
-                     AnyBodyPairOverlaps(a_.bodies(ca), a_.body_aabbs(ca), a_.body_count(),
-                                         b_.bodies(cb), b_.body_aabbs(cb), b_.body_count(),
-                                         &b_.aabb(cb), hint, allowed);
-    return {true, hit ? out->dict.Intern(&kOne) : kEmptyPayload};
+    return {true, CellHit(idx, hint, allowed) ? out->dict.Intern(&kOne) : kEmptyPayload};
   }
   if (!Overlaps6(level, idx, &hint[1])) return {true, kEmptyPayload};
   if (NodeFull6(level, idx, hint[0])) return {true, out->dict.Intern(&kOne)};
@@ -246,6 +250,7 @@ PairSampler::Visit PairSampler::Visit6(int level, uint64_t code, const uint32_t*
   };
 
   const uint32_t children = 1u << cb;
+  uint32_t one_id = kEmptyPayload;
   bool uniform = true;
   uint32_t common = 0;
   uint32_t pushed = 0;
@@ -254,9 +259,17 @@ PairSampler::Visit PairSampler::Visit6(int level, uint64_t code, const uint32_t*
     for (int j = 0; j < 6; ++j) child[j] = idx[j];
     for (int p = 0; p < m; ++p) child[split_axes[p]] |= ((c >> (m - 1 - p)) & 1u) << child_level;
     const uint64_t child_code = code + (uint64_t{c} << shift);
-    const Visit v = side_may_collide(0, child) && (!test_b || side_may_collide(1, child))
-                        ? Visit6(child_level, child_code, child, out, hint, allowed)
-                        : Visit{true, kEmptyPayload};
+    Visit v{true, kEmptyPayload};
+    if (side_may_collide(0, child) && (!test_b || side_may_collide(1, child))) {
+      if (child_level > 0) {
+        v = Visit6(child_level, child_code, child, out, hint, allowed);
+      } else if (CellHit(child, hint, allowed)) {
+        // Interning the same payload again returns the same id and changes
+        // nothing, so one call per node serves all its colliding cells.
+        if (one_id == kEmptyPayload) one_id = out->dict.Intern(&kOne);
+        v.id = one_id;
+      }
+    }
     if (v.uniform && v.id != kEmptyPayload) {
       out->Push(child_code, static_cast<uint8_t>(child_level), v.id);
       ++pushed;

@@ -71,6 +71,7 @@ class PairSampler {
   // block boxes of the node's ancestors.
   Visit Visit6(int level, uint64_t code, const uint32_t* idx, NodeList* out, int* hint,
                uint64_t allowed) const;
+  bool CellHit(const uint32_t* idx, int* hint, uint64_t allowed) const;
   bool Overlaps6(int level, const uint32_t* idx, int* hint) const;
   bool NodeFull6(int level, const uint32_t* idx, int hint) const;
   Range SideRange6(int side, int level, const uint32_t* idx) const;
