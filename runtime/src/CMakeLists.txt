@@ -5,6 +5,7 @@ set(CTAB_RUNTIME_SOURCES
   c_api.cc
   file_bytes.cc
   motion.cc
+  pair_bitmap.cc
   pair_directory.cc
   table.cc
   table_reader.cc

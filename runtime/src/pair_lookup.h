@@ -200,6 +200,21 @@ inline bool ResolvedCollides(const PairView& p, uint32_t entry, const uint32_t* 
   return hit && IntervalsHold(p, entry & kDirPayloadMask, c[p.split0]);
 }
 
+// Bit of folded cell c with key code `code` in the pair's resolved bitmap
+// (pair_bitmap.h): the code itself (6D), code * m + c[split0] (5D).
+template <int kDims>
+inline uint64_t BitmapIndexAs(const PairView& p, uint64_t code, const uint32_t* c) noexcept {
+  if constexpr (kDims == 5) {
+    return code * p.bitmap_cells_per_key + c[p.split0];
+  } else {
+    return code;
+  }
+}
+inline uint64_t BitmapIndex(const PairView& p, uint64_t code, const uint32_t* c) noexcept {
+  return p.dims == 5 ? BitmapIndexAs<5>(p, code, c) : BitmapIndexAs<6>(p, code, c);
+}
+inline bool BitmapBit(const uint64_t* w, uint64_t i) noexcept { return (w[i >> 6] >> (i & 63)) & 1u; }
+
 // The directory entry of key code `code`.
 inline uint32_t DirEntry(const PairView& p, uint64_t code) noexcept {
   return p.dir[code >> p.dir_shift];
@@ -207,6 +222,7 @@ inline uint32_t DirEntry(const PairView& p, uint64_t code) noexcept {
 
 // True if folded cell c with key code `code` is colliding. REQUIRES: n > 0.
 inline bool CodeCollides(const PairView& p, uint64_t code, const uint32_t* c) noexcept {
+  if (const uint64_t* w = p.bitmap.data(); w != nullptr) return BitmapBit(w, BitmapIndex(p, code, c));
   const uint32_t e = DirEntry(p, code);
   if (e & kDirSearch) [[unlikely]] return SearchCollides(p, code, c, e);
   return ResolvedCollides(p, e, c);
@@ -232,6 +248,12 @@ inline bool CellCollidesAs(const PairView& p, const uint32_t* c_in) noexcept {
   for (int i = 0; i < 6; ++i) c[i] = c_in[i];
   FoldCell(p, c);
   const uint64_t code = KeyCode(p, c);
+  if constexpr (kDims != 4) {
+    // The table's layout decides: predictable.
+    if (const uint64_t* w = p.bitmap.data(); w != nullptr) {
+      return BitmapBit(w, BitmapIndexAs<kDims>(p, code, c));
+    }
+  }
   const uint32_t e = DirEntry(p, code);
   if (e & kDirSearch) [[unlikely]] return SearchCollides(p, code, c, e);
   const bool hit = (e & kDirHit) != 0;
@@ -242,6 +264,19 @@ inline bool CellCollidesAs(const PairView& p, const uint32_t* c_in) noexcept {
   } else {
     return hit && IntervalsHold(p, e & kDirPayloadMask, c[p.split0]);
   }
+}
+
+// The same through the directory only (no bitmap): the reference the
+// bitmap is tested against besides the plain search.
+inline bool CellCollidesByDirectory(const PairView& p, const uint32_t* c_in) noexcept {
+  if (p.n == 0) return false;
+  uint32_t c[6];
+  for (int i = 0; i < 6; ++i) c[i] = c_in[i];
+  FoldCell(p, c);
+  const uint64_t code = KeyCode(p, c);
+  const uint32_t e = DirEntry(p, code);
+  if (e & kDirSearch) return SearchCollides(p, code, c, e);
+  return ResolvedCollides(p, e, c);
 }
 
 // The same through the plain search only (no directory): the reference the

@@ -175,6 +175,7 @@ int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs
   // search in the last stage, unprefetched.
   constexpr size_t kBlock = 16;  // misses in flight: enough to cover DRAM latency
   const PairView& p = view_.pairs[0];
+  if (p.bitmap.data() != nullptr) return QueryBatchBitmap(n, tcp, results, pairs);
   const bool two_robots = two_robots_;
   uint32_t cell[kBlock][6];
   uint64_t code[kBlock];
@@ -220,6 +221,46 @@ int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs
       const uint32_t e = entry[j];
       const bool collides = (e & kDirSearch) ? SearchCollides(p, code[j], cell[j], e)
                                              : ResolvedCollides(p, e, cell[j]);
+      const int r = rc[j] != 0 ? rc[j] : collides ? CTAB_COLLISION : CTAB_FREE;
+      results[b + j] = r;
+      if (pairs != nullptr) pairs[b + j] = r == CTAB_COLLISION ? 1 : 0;
+    }
+  }
+  return 0;
+}
+
+// QueryBatch of a single pair with a resolved bitmap: two stages, the
+// bitmap word of every query of a block prefetched, then read. REQUIRES:
+// one pair, n > 0 nodes, its bitmap built.
+int Table::QueryBatchBitmap(size_t n, const double* tcp, int* results,
+                            uint64_t* pairs) const noexcept {
+  constexpr size_t kBlock = 16;  // misses in flight: enough to cover DRAM latency
+  const PairView& p = view_.pairs[0];
+  const uint64_t* w = p.bitmap.data();
+  const size_t stride = 3 * view_.robots.size();
+  const bool two_robots = two_robots_;
+  uint64_t bit[kBlock];
+  int rc[kBlock];
+  for (size_t b = 0; b < n; b += kBlock) {
+    const size_t m = n - b < kBlock ? n - b : kBlock;
+    for (size_t j = 0; j < m; ++j) {
+      const double* q = tcp + (b + j) * stride;
+      uint32_t c[6];
+      if (two_robots) {
+        rc[j] = AxisCells6(view_.packed, q, c) ? BadCoordinate(q, 6) : 0;
+      } else {
+        uint32_t cells[3 * format::kMaxRobots];
+        rc[j] = CellsOf(q, cells);
+        std::memcpy(c, cells + 3 * p.robot_a, 3 * sizeof(uint32_t));
+        std::memcpy(c + 3, cells + 3 * p.robot_b, 3 * sizeof(uint32_t));
+      }
+      if (rc[j] != 0) std::memset(c, 0, sizeof c);  // a valid cell; answer discarded
+      FoldCell(p, c);
+      bit[j] = BitmapIndex(p, KeyCode(p, c), c);
+      __builtin_prefetch(w + (bit[j] >> 6));
+    }
+    for (size_t j = 0; j < m; ++j) {
+      const bool collides = BitmapBit(w, bit[j]);
       const int r = rc[j] != 0 ? rc[j] : collides ? CTAB_COLLISION : CTAB_FREE;
       results[b + j] = r;
       if (pairs != nullptr) pairs[b + j] = r == CTAB_COLLISION ? 1 : 0;

@@ -48,6 +48,8 @@ class Table {
   // Query for tables other than two robots with one pair. REQUIRES: tcp
   // not null, *pairs (if not null) already 0.
   [[gnu::noinline]] int QueryPairs(const double* tcp, uint64_t* pairs) const noexcept;
+  // QueryBatch's pipeline when the single pair has a resolved bitmap.
+  int QueryBatchBitmap(size_t n, const double* tcp, int* results, uint64_t* pairs) const noexcept;
 
   FileBytes bytes_;
   TableView view_;

@@ -15,6 +15,7 @@
 #include "common/le_coding.h"
 #include "common/xxhash64.h"
 #include "ctab/ctab.h"
+#include "runtime/src/pair_bitmap.h"
 #include "runtime/src/pair_directory.h"
 #include "runtime/src/table_view.h"
 
@@ -66,6 +67,8 @@ class Parser {
       BuildPairDirectory(&p, DirectoryBitsFor(p.n, p.space.total_bits(), t_->pairs.size()));
       BuildSpread(&t_->pairs[k]);
     }
+    // After every pair is verified: the bitmaps trust the same checks.
+    BuildBitmaps(t_, kBitmapBudgetBytes);
     if (t_->axes.size() == 6) {
       for (int i = 0; i < 6; ++i) {
         t_->packed.min[i] = t_->axes[i].min;

@@ -143,6 +143,7 @@ void FlushTable(const ctab::rt::Table& t) {
     FlushRange(p.codes, p.n * 8ull);
     FlushRange(p.levels, p.n);
     FlushRange(p.dir.data(), p.dir.size() * 4);
+    FlushRange(p.bitmap.data(), p.bitmap.size() * 8);
     if (p.interval_offsets) FlushRange(p.interval_offsets, (p.n + 1ull) * 4);
     if (p.intervals) FlushRange(p.intervals, p.interval_count * 2 * p.interval_width);
     if (p.slice_ids) FlushRange(p.slice_ids, uint64_t{p.n} * p.slice_id_width);

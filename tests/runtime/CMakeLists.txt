@@ -70,6 +70,10 @@ ctab_add_test(ctab_runtime_directory_test
   SOURCES directory_test.cc
   LIBS ctab_runtime_testlib)
 
+ctab_add_test(ctab_runtime_bitmap_test
+  SOURCES bitmap_test.cc
+  LIBS ctab_runtime_testlib)
+
 ctab_add_test(ctab_runtime_slice_store_test
   SOURCES slice_store_test.cc
   LIBS ctab_runtime_testlib)

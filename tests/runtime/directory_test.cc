@@ -4,7 +4,9 @@
 // of small synthetic tables; and 10^6 random cells of real tables
 // (CTAB_DIRECTORY_TEST_TABLES="a.ctab,b.ctab", e.g. ctab-build outputs of
 // configs/two_delta*.yaml; the committed golden tables when unset) at the
-// size open chose and at small sizes that force search entries.
+// size open chose and at small sizes that force search entries. Through
+// CellCollidesByDirectory: a 5D/6D pair's bitmap (bitmap_test.cc) would
+// otherwise answer instead of the directory.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -86,7 +88,7 @@ TEST_P(DirectoryTest, EveryDirectorySizeAnswersEveryCellAsSearchAndTruth) {
       uint64_t cells = 0, colliding = 0;
       ForEachCell(p, t->view().grid[1], [&](const uint32_t* c) {
         const bool want = s.truths[k].At(c);
-        const bool got = rt::CellCollides(p, c);
+        const bool got = rt::CellCollidesByDirectory(p, c);
         ASSERT_EQ(got, want) << "pair " << k << " bits " << bits << " cell " << c[0] << ","
                              << c[1] << "," << c[2] << "," << c[3] << "," << c[4] << "," << c[5];
         ASSERT_EQ(rt::CellCollidesBySearch(p, c), want);
@@ -170,7 +172,7 @@ TEST(RealTableDirectoryTest, MillionRandomCellsAnswerAsThePlainSearch) {
         for (int i = 0; i < kDraws; ++i) {
           uint32_t c[6];
           for (int j = 0; j < 6; ++j) c[j] = rng.Below(n[j]);
-          const bool got = rt::CellCollides(*p, c);
+          const bool got = rt::CellCollidesByDirectory(*p, c);
           ASSERT_EQ(got, rt::CellCollidesBySearch(*p, c)) << path << " pair " << k << " bits " << bits;
           colliding += got;
         }

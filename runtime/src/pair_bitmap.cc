@@ -1,0 +1,105 @@
+#include "runtime/src/pair_bitmap.h"
+
+#include <algorithm>
+#include <new>
+
+#include "runtime/src/pair_lookup.h"
+
+namespace ctab::rt {
+namespace {
+
+uint64_t CellsPerKey(const PairView& p) {
+  if (p.dims == 6) return 1;
+  if (p.dims == 5) return p.axis_cells[p.split0];
+  return 0;
+}
+
+// Sets bits [lo, hi] (inclusive) of w.
+void SetRange(uint64_t* w, uint64_t lo, uint64_t hi) {
+  const uint64_t a = lo >> 6, b = hi >> 6;
+  const uint64_t lo_mask = ~uint64_t{0} << (lo & 63);
+  const uint64_t hi_mask = ~uint64_t{0} >> (63 - (hi & 63));
+  if (a == b) {
+    w[a] |= lo_mask & hi_mask;
+    return;
+  }
+  w[a] |= lo_mask;
+  std::fill(w + a + 1, w + b, ~uint64_t{0});
+  w[b] |= hi_mask;
+}
+
+}  // namespace
+
+uint64_t BitmapBytesFor(const PairView& p) {
+  const uint64_t m = CellsPerKey(p);
+  if (m == 0 || p.n == 0) return 0;
+  const int total = p.space.total_bits();
+  // Beyond 2^40 bits the product could overflow; far over any budget.
+  if (total > 40) return ~uint64_t{0};
+  const uint64_t bits = (uint64_t{1} << total) * m;
+  return (bits + 63) / 64 * 8;
+}
+
+bool BuildPairBitmap(PairView* p) noexcept {
+  const uint64_t bytes = BitmapBytesFor(*p);
+  if (bytes == 0 || bytes == ~uint64_t{0}) return false;
+  const uint64_t m = CellsPerKey(*p);
+  const uint64_t last_key = (uint64_t{1} << p->space.total_bits()) - 1;
+  try {
+    p->bitmap.assign(bytes / 8, 0);
+  } catch (const std::bad_alloc&) {
+    p->bitmap = {};
+    return false;
+  }
+  uint64_t* w = p->bitmap.data();
+  for (uint64_t k = 0; k < p->n; ++k) {
+    // The keys the plain search finds node k for: code - codes[k] <=
+    // span_mask (FindNode); clipped to the key space (verified anyway).
+    const uint64_t first = p->codes[k];
+    const uint64_t last = std::min(first + p->span_mask[p->levels[k]], last_key);
+    if (p->dims == 6) {
+      SetRange(w, first, last);
+      continue;
+    }
+    // 5D: the node's intervals, sorted, disjoint, hi < m (verified), so a
+    // split cell is held iff it lies in one (IntervalsHold).
+    const uint32_t b = p->interval_offsets[k], e = p->interval_offsets[k + 1];
+    if (e == b) continue;
+    if (e == b + 1 && IntervalEnd(*p, b, 0) == 0 && IntervalEnd(*p, b, 1) + 1 == m) {
+      SetRange(w, first * m, (last + 1) * m - 1);  // every split cell of every key
+      continue;
+    }
+    if (m <= 64) {
+      uint64_t pattern = 0;  // bit v: split cell v is held
+      for (uint32_t j = b; j < e; ++j) {
+        const uint32_t lo = IntervalEnd(*p, j, 0), hi = IntervalEnd(*p, j, 1);
+        pattern |= (~uint64_t{0} >> (63 - hi)) & (~uint64_t{0} << lo);
+      }
+      for (uint64_t key = first; key <= last; ++key) {
+        const uint64_t pos = key * m, s = pos & 63;
+        w[pos >> 6] |= pattern << s;
+        if (s + m > 64) w[(pos >> 6) + 1] |= pattern >> (64 - s);
+      }
+      continue;
+    }
+    for (uint64_t key = first; key <= last; ++key) {
+      for (uint32_t j = b; j < e; ++j) {
+        SetRange(w, key * m + IntervalEnd(*p, j, 0), key * m + IntervalEnd(*p, j, 1));
+      }
+    }
+  }
+  p->bitmap_cells_per_key = static_cast<uint32_t>(m);
+  return true;
+}
+
+uint64_t BuildBitmaps(TableView* t, uint64_t budget) noexcept {
+  uint64_t used = 0;
+  for (PairView& p : t->pairs) {
+    const uint64_t bytes = BitmapBytesFor(p);
+    if (bytes == 0 || bytes > budget - used) continue;
+    if (BuildPairBitmap(&p)) used += bytes;
+  }
+  return used;
+}
+
+}  // namespace ctab::rt

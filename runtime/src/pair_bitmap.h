@@ -1,0 +1,56 @@
+// The resolved bitmap of a 5D or 6D pair, built at open after verification
+// (in memory only, not part of the file format): one bit per (folded) cell,
+// so a query is ONE load, where the directory's search entries cost several
+// dependent DRAM misses and a 5D hit two more (interval_offsets ->
+// intervals). Bit index (BitmapIndex in pair_lookup.h):
+//   6D: the key code (KeyCode): node k covers the contiguous bits
+//       [codes[k], codes[k] + span_mask[level]], so building is range fills;
+//   5D: key code * m + c[split0], m = axis_cells[split0] (the split axis's
+//       cell count): exact size for any count (a shift by the split axis's
+//       bits would waste up to half the memory on a count that is not a
+//       power of two, for one 3-cycle multiply saved); a node sets, for
+//       each of its keys, the bits of its intervals.
+// 4D pairs keep the directory + slices: a bitmap of keys x rows x cols
+// (two_delta_fine 4D: 2^19 x 1024 bits = 64 MiB) was not measured to help
+// enough to pay for the memory (query_bench.cc header).
+//
+// Memory: kBitmapBudgetBytes per table, all pairs together (pairs in file
+// order take a bitmap while it fits what is left; the others keep the
+// directory, which is built for every pair anyway: 8 MiB in all). Shipped
+// configs: two_delta_fine 6D (folded) 2^29 bits = 64 MiB, 5D 2^24 keys x
+// 32 = 64 MiB; two_delta 6D and 5D 1 MiB each. The cell
+// controller has a few hundred MB to spare at most: 64 + 8 MiB fits.
+//
+// Equivalence with the plain search (CellCollidesBySearch) is by
+// construction from the sorted, disjoint, verified nodes and sorted,
+// disjoint, in-range intervals, and is tested cell by cell
+// (tests/runtime/bitmap_test.cc, with a negative control).
+#ifndef CTAB_RUNTIME_SRC_PAIR_BITMAP_H_
+#define CTAB_RUNTIME_SRC_PAIR_BITMAP_H_
+
+#include <cstdint>
+
+#include "runtime/src/table_view.h"
+
+namespace ctab::rt {
+
+// 64 MiB = 2^29 bits per table: exactly the two_delta_fine 6D and 5D
+// bitmaps, the biggest of the shipped configs.
+inline constexpr uint64_t kBitmapBudgetBytes = uint64_t{64} << 20;
+
+// Bytes of p's bitmap (whole 64-bit words), or 0 if its layout takes none
+// (4D) or it has no nodes (the query answers free before any lookup).
+uint64_t BitmapBytesFor(const PairView& p);
+
+// Builds p->bitmap and p->bitmap_cells_per_key. Returns false (p->bitmap
+// left empty: the query uses the directory) if the layout takes none or
+// memory is short. REQUIRES: p verified (ParseTable's checks passed).
+bool BuildPairBitmap(PairView* p) noexcept;
+
+// Builds the bitmaps of a table's pairs, in order, while the sizes fit
+// `budget` bytes in total. Returns the bytes used.
+uint64_t BuildBitmaps(TableView* t, uint64_t budget) noexcept;
+
+}  // namespace ctab::rt
+
+#endif  // CTAB_RUNTIME_SRC_PAIR_BITMAP_H_
