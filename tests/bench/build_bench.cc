@@ -10,17 +10,39 @@
 //                      would take ~10 min, so it is timed on this subset and
 //                      its full-cell time extrapolated (brute_full_est_s):
 //                      its cost per cell is the same everywhere.
-//   BM_FullBuild/L/T   BuildTable on the whole cell, layout L (6 or 4), T
-//                      threads, everything included (swept bodies, plan,
-//                      shard file, merge, encode); speedup_cpu against the
-//                      brute force's CPU rate measured on 4 blocks in the
-//                      same run.
+//   BM_FullBuild/L/T/F BuildTable on the whole cell, layout L (6 or 4), T
+//                      threads, symmetry folding F (0 = off: every cell
+//                      sampled, the figure; 1 = the config's
+//                      `symmetry: auto`, which samples half the cells of
+//                      two_delta_fine and stores the same information),
+//                      everything included (swept bodies, plan, shard file,
+//                      merge, encode); speedup_cpu = 32^6 cells per CPU-s
+//                      against the brute force's CPU rate measured on 4
+//                      blocks in the same run.
 //   BM_PeakRss         peak resident memory (getrusage max RSS of a fresh
 //                      child that runs one 4D build) for 16 vs 32 per axis,
 //                      beside the stored node count (6D cells grow 64x).
 // CPU-time counters matter on a shared machine: wall time includes the
 // neighbours' load.
 // Run: build/tests/bench/build_bench --benchmark_filter=... (nice it).
+//
+// Measured 2026-12-14 (2-core shared VM, Release, one run each, medians of
+// the 3 repetitions for FastVsBrute), command
+//   nice <build>/tests/bench/build_bench --benchmark_filter='FastVsBrute|FullBuild'
+// before = commit 5c718a5 (load 1.5-2.6 during the run), after = commit
+// 939bb6a's sampler (load 2.8-3.0), run one after the other:
+//                     speedup_cpu  before             after
+//   FastVsBrute/1                  11.6 (62.0M/s)     20.4 (111.8M vs 5.48M cells/CPU-s)
+//   FastVsBrute/2                  11.5               19.3
+//   FullBuild/6/1/0                 6.8 (27.9 s CPU)  13.5 (13.6 s CPU)
+//   FullBuild/6/2/0                 6.5               13.0
+//   FullBuild/4/1/0                 9.5 (19.6 s CPU)  14.6 (12.3 s CPU)
+//   FullBuild/4/2/0                 9.1               14.9 (12.4 s CPU)
+//   FullBuild/4/1/1 (folded)        --                24.8 (7.40 s CPU)
+// The brute force's rate itself varies by a few % between its 4-block and
+// 64-block measurements (5.8-6.0M vs 5.5M cells/CPU-s).
+// The target (20x on the full build, every cell) is not reached:
+// 14.6x with every cell sampled; the config's own (folded) build is 24.8x.
 #include <benchmark/benchmark.h>
 #include <omp.h>
 #include <sys/resource.h>
@@ -158,7 +180,8 @@ void BM_FullBuild(benchmark::State& state) {
   const CellConfig config = Fine();
   BuildOptions o;
   o.table.layout = static_cast<Layout>(state.range(0));
-  o.table.symmetry = SymmetryMode::kOff;  // every cell sampled: comparable with brute force
+  // Off: every cell sampled, comparable with brute force cell for cell.
+  o.table.symmetry = state.range(2) != 0 ? SymmetryMode::kAuto : SymmetryMode::kOff;
   o.threads = static_cast<int>(state.range(1));
   // The reference's rate on 4 blocks of the subset, in this run: its cost
   // per cell does not depend on the cell (every body pair, no culling), so
@@ -192,7 +215,8 @@ void BM_FullBuild(benchmark::State& state) {
   state.counters["stored_nodes"] = static_cast<double>(nodes);
   state.counters["colliding_cells"] = static_cast<double>(colliding);
 }
-BENCHMARK(BM_FullBuild)->Args({6, 1})->Args({6, 2})->Args({4, 1})->Args({4, 2})
+BENCHMARK(BM_FullBuild)->Args({6, 1, 0})->Args({6, 2, 0})->Args({4, 1, 0})->Args({4, 2, 0})
+    ->Args({4, 1, 1})
     ->Iterations(1)->Unit(benchmark::kSecond)->MeasureProcessCPUTime()->UseRealTime();
 
 // Runs one 4D build of `grid` in a fresh child process (this binary,
