@@ -8,13 +8,21 @@
 //     child block against the other robot's whole block;
 //   - fills a node whose every cell provably collides, by a witness point
 //     strictly inside one body of every robot-a cell and one body of every
-//     robot-b cell of the node (NodeFull), without visiting its cells;
-//   - tests single cells with CellPairCollides (AABBs, then the SAT);
+//     robot-b cell of the node (NodeFull6: projections onto the extreme
+//     cells' bodies, then sweeps over every cell's body), without visiting
+//     its cells;
+//   - before visiting a node's children, narrows the body pairs to those
+//     whose block boxes overlap (a mask passed down), so the cells below
+//     test only those;
+//   - tests single cells as CellPairCollides does (AABBs, then the SAT),
+//     restricted to the mask;
 //   - condenses on the way up: a node whose 2^child_bits children are all
 //     uniform with the same payload is uniform itself, so memory grows with
 //     the nodes stored, not with cells.
 // For 5D and 4D, SampleNode samples the 6D nodes covering one key-space
-// block (its key ranges times the full split ranges), rasterises their
+// block (its key ranges times the full split ranges; first the whole block
+// and, with split axes on both robots, each robot's block per split
+// position against the other's whole block are tested), rasterises their
 // colliding cells into the block's payload bit arrays (pair_space.h order)
 // and condenses those in the layout's key space the same way.
 //
