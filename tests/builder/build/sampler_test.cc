@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
 #include <string>
 #include <vector>
@@ -62,19 +63,48 @@ struct Case {
   Layout layout;
   std::vector<int> split;
   bool folded;
+  // Tools added to every robot (boxes along the lower arms' reach): 5 make
+  // 8 bodies a robot, 64 body pairs, the largest pair mask the sampler
+  // narrows (fast_sat.h kMaskPairs); 6 make 81 pairs, where it narrows
+  // nothing and must still agree.
+  int extra_tools = 0;
 };
+
+// `count` tools per robot: small boxes around the plate, and last a boom
+// pointing at the other robot below the plate, so that in many cells the
+// two booms (the highest body pair index) are the only bodies that meet: a
+// sampler that mishandled the last pairs of the mask would miss them.
+void AddTools(CellConfig* config, int count) {
+  for (size_t r = 0; r < config->robots.size(); ++r) {
+    const double toward = r == 0 ? 1.0 : -1.0;  // robot 1 stands at +x of robot 0
+    for (int k = 0; k < count; ++k) {
+      ToolBox tool;
+      if (k + 1 < count) {
+        const double angle = 2.0 * 3.14159265358979 * k / count;
+        tool.center = {0.1 * std::cos(angle), 0.1 * std::sin(angle), -0.02};
+        tool.half_extents = {0.03, 0.03, 0.02};
+      } else {
+        tool.center = {toward * 0.3, 0.0, -0.1};
+        tool.half_extents = {0.25, 0.02, 0.02};
+      }
+      config->robots[r].tools.push_back(tool);
+    }
+  }
+}
 
 class SamplerVsBruteForce : public ::testing::TestWithParam<Case> {};
 
 TEST_P(SamplerVsBruteForce, IdenticalCellsAndTables) {
   const Case& c = GetParam();
-  const CellConfig config = testing::LoadConfig(c.config, c.grid);
+  CellConfig config = testing::LoadConfig(c.config, c.grid);
+  AddTools(&config, c.extra_tools);
   std::vector<DeltaRobot> robots;
   for (const RobotConfig& r : config.robots) robots.emplace_back(r);
   const std::vector<RobotPair> pairs = PlanPairs(config, robots);
   ASSERT_FALSE(pairs.empty());
   std::vector<RobotCells> cells;
   for (const DeltaRobot& r : robots) cells.push_back(RobotCells::Compute(r, config.grid, {}, 2));
+  for (const RobotCells& rc : cells) ASSERT_GE(rc.body_count(), 3 + c.extra_tools);
   const std::vector<int> split = *ResolveSplitAxes(c.layout, c.split);
   uint64_t total_colliding = 0;
   for (const RobotPair& p : pairs) {
@@ -140,7 +170,9 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"asym_848_6d", "two_delta", {8, 4, 8}, Layout::k6D, {}, false},
         Case{"asym_848_5d", "two_delta", {8, 4, 8}, Layout::k5D, {}, true},
         Case{"asym_848_4d", "two_delta", {8, 4, 8}, Layout::k4D, {}, false},
-        Case{"asym_848_4d_yy2", "two_delta", {8, 4, 8}, Layout::k4D, {1, 4}, false}),
+        Case{"asym_848_4d_yy2", "two_delta", {8, 4, 8}, Layout::k4D, {1, 4}, false},
+        Case{"tools_64_pairs_4d", "two_delta", {8, 8, 8}, Layout::k4D, {}, false, 5},
+        Case{"tools_81_pairs_6d", "two_delta", {8, 8, 8}, Layout::k6D, {}, false, 6}),
     [](const ::testing::TestParamInfo<Case>& i) { return i.param.name; });
 
 TEST(ShardPlan, BlockLevelDependsOnlyOnTheSpace) {
