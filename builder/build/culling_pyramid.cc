@@ -100,8 +100,9 @@ CullingPyramid::CullingPyramid(const PairSpace& space, int side, const RobotCell
       for (uint32_t by = 0; by < cur.blocks[1]; ++by) {
         for (uint32_t bz = 0; bz < cur.blocks[2]; ++bz) {
           const uint64_t block = (uint64_t{bx} * cur.blocks[1] + by) * cur.blocks[2] + bz;
-          const uint64_t first = (uint64_t{bx * shrink[0]} * prev.blocks[1] + by * shrink[1]) *
-                                     prev.blocks[2] + bz * shrink[2];
+          const uint64_t first =
+              (uint64_t{bx * shrink[0]} * prev.blocks[1] + by * shrink[1]) * prev.blocks[2] +
+              bz * shrink[2];
           for (int k = 0; k < nb; ++k) {
             const Eigen::Matrix3d axes = prev.obbs[first * nb + k].axes;
             Eigen::Vector3d lo = kHuge, hi = -kHuge;
@@ -111,7 +112,8 @@ CullingPyramid::CullingPyramid(const PairSpace& space, int side, const RobotCell
                 for (uint32_t dz = 0; dz < shrink[2]; ++dz) {
                   const uint64_t child =
                       (uint64_t{bx * shrink[0] + dx} * prev.blocks[1] + by * shrink[1] + dy) *
-                          prev.blocks[2] + bz * shrink[2] + dz;
+                          prev.blocks[2] +
+                      bz * shrink[2] + dz;
                   Cover(axes, prev.obbs[child * nb + k], &lo, &hi);
                   aabb.Extend(prev.aabbs[child * nb + k]);
                 }

@@ -65,8 +65,8 @@ class CullingPyramid {
 // overlapping last, tried first; it changes the cost, never the answer.
 // `allowed` (fast_sat.h): test only these body pairs.
 bool BlocksMayCollide(const CullingPyramid& a, int level_a, uint64_t block_a,
-                      const CullingPyramid& b, int level_b, uint64_t block_b,
-                      int* hint = nullptr, uint64_t allowed = ~uint64_t{0});
+                      const CullingPyramid& b, int level_b, uint64_t block_b, int* hint = nullptr,
+                      uint64_t allowed = ~uint64_t{0});
 
 // Every body pair (of `allowed`) whose block boxes overlap, as a mask
 // (fast_sat.h). REQUIRES: a.body_count() * b.body_count() <= 64.

@@ -112,8 +112,8 @@ bool PairSampler::NodeFull6(int level, const uint32_t* idx, int hint) const {
     // projections below. Measured on two_delta_fine 4D single-thread: the
     // SATs take 8.81 -> 8.45 s CPU (adding the two crossed pairs: 8.49 s).
     if (!a_.body_aabbs(a_lo)[i].Overlaps(b_.body_aabbs(b_lo)[j]) ||
-        !a_.body_aabbs(a_hi)[i].Overlaps(b_.body_aabbs(b_hi)[j]) ||
-        !FastObbOverlap(ai0, bj0) || !FastObbOverlap(ai1, bj1)) {
+        !a_.body_aabbs(a_hi)[i].Overlaps(b_.body_aabbs(b_hi)[j]) || !FastObbOverlap(ai0, bj0) ||
+        !FastObbOverlap(ai1, bj1)) {
       continue;
     }
     // Phase 1: cyclic projections onto the bodies of the two extreme cells
@@ -126,7 +126,8 @@ bool PairSampler::NodeFull6(int level, const uint32_t* idx, int hint) const {
     constexpr int kIterations = 4;
     Eigen::Vector3d p = 0.25 * (ai0.center + ai1.center + bj0.center + bj1.center);
     for (int it = 0; it < kIterations; ++it) {
-      p = ClampInto(bj1, kCore, ClampInto(ai1, kCore, ClampInto(bj0, kCore, ClampInto(ai0, kCore, p))));
+      p = ClampInto(bj1, kCore,
+                    ClampInto(ai1, kCore, ClampInto(bj0, kCore, ClampInto(ai0, kCore, p))));
     }
     // Gate for phase 2: the point must already be near all four extreme
     // bodies (outside each by at most kGate of its half extent per axis).
@@ -187,8 +188,8 @@ inline bool PairSampler::CellHit(const uint32_t* idx, int* hint, uint64_t allowe
                              b_.body_aabbs(cb), b_.body_count(), &b_.aabb(cb), hint, allowed);
 }
 
-PairSampler::Visit PairSampler::Visit6(int level, uint64_t code, const uint32_t* idx,
-                                       NodeList* out, int* hint, uint64_t allowed) const {
+PairSampler::Visit PairSampler::Visit6(int level, uint64_t code, const uint32_t* idx, NodeList* out,
+                                       int* hint, uint64_t allowed) const {
   const uint64_t kOne = 1;  // the 6D payload: one word, bit 0 = colliding
   if (level == 0) {
     return {true, CellHit(idx, hint, allowed) ? out->dict.Intern(&kOne) : kEmptyPayload};
@@ -233,15 +234,15 @@ PairSampler::Visit PairSampler::Visit6(int level, uint64_t code, const uint32_t*
   bool seen_ok[2][kMaxChildBlocks];
   int seen_count[2] = {0, 0};
   auto side_may_collide = [&](int side, const uint32_t* c) {
-    const uint64_t block = pyramid6_[side].Block(child_level, {c[3 * side], c[3 * side + 1], c[3 * side + 2]});
+    const uint64_t block =
+        pyramid6_[side].Block(child_level, {c[3 * side], c[3 * side + 1], c[3 * side + 2]});
     for (int i = 0; i < seen_count[side]; ++i) {
       if (seen_block[side][i] == block) return seen_ok[side][i];
     }
     const bool ok = side == 0 ? BlocksMayCollide(pyramid6_[0], child_level, block, pyramid6_[1],
                                                  level, parent_block[1], &hint[1], allowed)
-                              : BlocksMayCollide(pyramid6_[0], level, parent_block[0],
-                                                 pyramid6_[1], child_level, block, &hint[1],
-                                                 allowed);
+                              : BlocksMayCollide(pyramid6_[0], level, parent_block[0], pyramid6_[1],
+                                                 child_level, block, &hint[1], allowed);
     if (seen_count[side] < kMaxChildBlocks) {
       seen_block[side][seen_count[side]] = block;
       seen_ok[side][seen_count[side]++] = ok;
@@ -366,7 +367,7 @@ void PairSampler::SampleNode(uint64_t code, int level, NodeList* out) const {
   // position that misses leaves free every 6D node of its row, so 2 * 16
   // tests on two_delta_fine replace many of the 256 node tests.
   const bool cross = s1 >= 0 && s0 / 3 != s1 / 3;
-  uint64_t may[2] = {0, 0};             // bit w / step: may collide
+  uint64_t may[2] = {0, 0};           // bit w / step: may collide
   bool filtered[2] = {false, false};  // may[t] was computed
   if (cross) {
     for (int t = 0; t < 2; ++t) {
@@ -381,10 +382,10 @@ void PairSampler::SampleNode(uint64_t code, int level, NodeList* out) const {
         std::array<uint32_t, 3> c{lo[3 * side], lo[3 * side + 1], lo[3 * side + 2]};
         c[axis - 3 * side] = w;
         const uint64_t part = pyramid6_[side].Block(level, c);
-        const bool ok = side == 0 ? BlocksMayCollide(pyramid6_[0], level, part, pyramid_[1], level,
-                                                     whole, &hint[1])
-                                  : BlocksMayCollide(pyramid_[0], level, whole, pyramid6_[1], level,
-                                                     part, &hint[1]);
+        const bool ok =
+            side == 0
+                ? BlocksMayCollide(pyramid6_[0], level, part, pyramid_[1], level, whole, &hint[1])
+                : BlocksMayCollide(pyramid_[0], level, whole, pyramid6_[1], level, part, &hint[1]);
         if (ok) may[t] |= uint64_t{1} << (w / step[axis]);
       }
     }

@@ -92,7 +92,7 @@ class PairSampler {
   PairSpace space6_;  // the same pair, all six axes in the key
   const RobotCells& a_;
   const RobotCells& b_;
-  bool mask_pairs_;  // body pairs fit a 64-bit mask: narrow them per node
+  bool mask_pairs_;             // body pairs fit a 64-bit mask: narrow them per node
   CullingPyramid pyramid_[2];   // over space_'s key blocks (estimates)
   CullingPyramid pyramid6_[2];  // over space6_'s key blocks (sampling)
 };

@@ -70,7 +70,8 @@ namespace ctab {
 namespace {
 
 CellConfig Fine(uint32_t grid = 32) {
-  Result<CellConfig> c = LoadCellConfig(std::string(CTAB_SOURCE_DIR) + "/configs/two_delta_fine.yaml");
+  Result<CellConfig> c =
+      LoadCellConfig(std::string(CTAB_SOURCE_DIR) + "/configs/two_delta_fine.yaml");
   if (!c.ok()) {
     std::fprintf(stderr, "%s\n", c.status().ToString().c_str());
     std::abort();  // a benchmark main: nothing to recover
@@ -133,7 +134,8 @@ void BM_FastVsBrute(benchmark::State& state) {
   Fixture& f = Fixture::Get();
   const int threads = static_cast<int>(state.range(0));
   const int64_t n = static_cast<int64_t>(f.subset.size());
-  const double cells = static_cast<double>(n) * static_cast<double>(uint64_t{1} << f.space.key.span_bits(f.level));
+  const double cells =
+      static_cast<double>(n) * static_cast<double>(uint64_t{1} << f.space.key.span_bits(f.level));
   double fast_s = 0, brute_s = 0, fast_cpu = 0, brute_cpu = 0;
   uint64_t fast_colliding = 0, brute_colliding = 0;
   for (auto _ : state) {
@@ -143,7 +145,8 @@ void BM_FastVsBrute(benchmark::State& state) {
     for (int64_t i = 0; i < n; ++i) {
       NodeList out(1);
       f.sampler->SampleNode(f.subset[i], f.level, &out);
-      for (size_t k = 0; k < out.size(); ++k) counts[i] += uint64_t{1} << f.space.key.span_bits(out.levels[k]);
+      for (size_t k = 0; k < out.size(); ++k)
+        counts[i] += uint64_t{1} << f.space.key.span_bits(out.levels[k]);
     }
     fast_s = Now() - t0;
     fast_cpu = CpuNow() - c0;
@@ -173,8 +176,14 @@ void BM_FastVsBrute(benchmark::State& state) {
   state.counters["subset_colliding_share"] = static_cast<double>(brute_colliding) / cells;
   state.counters["precompute_s"] = f.precompute_s;
 }
-BENCHMARK(BM_FastVsBrute)->Arg(1)->Arg(2)->UseManualTime()->Iterations(1)->Repetitions(3)
-    ->ReportAggregatesOnly(false)->Unit(benchmark::kSecond);
+BENCHMARK(BM_FastVsBrute)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseManualTime()
+    ->Iterations(1)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly(false)
+    ->Unit(benchmark::kSecond);
 
 void BM_FullBuild(benchmark::State& state) {
   const CellConfig config = Fine();
@@ -190,9 +199,10 @@ void BM_FullBuild(benchmark::State& state) {
   double brute_rate = 0;
   {
     const double c0 = CpuNow();
-    for (int i = 0; i < 4; ++i) (void)BruteForceCountInNode(f.space, *f.a, *f.b, f.subset[i], f.level);
-    brute_rate = 4.0 * static_cast<double>(uint64_t{1} << f.space.key.span_bits(f.level)) /
-                 (CpuNow() - c0);
+    for (int i = 0; i < 4; ++i)
+      (void)BruteForceCountInNode(f.space, *f.a, *f.b, f.subset[i], f.level);
+    brute_rate =
+        4.0 * static_cast<double>(uint64_t{1} << f.space.key.span_bits(f.level)) / (CpuNow() - c0);
   }
   uint64_t nodes = 0, colliding = 0;
   double cpu = 0;
@@ -208,24 +218,32 @@ void BM_FullBuild(benchmark::State& state) {
     colliding = t->pairs[0].colliding_cells;
   }
   const double cells = std::pow(32.0, 6);
-  state.counters["cells_per_s"] = benchmark::Counter(cells, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["cells_per_s"] =
+      benchmark::Counter(cells, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["cells_per_cpu_s"] = cells / cpu;
   state.counters["brute_cells_per_cpu_s"] = brute_rate;
   state.counters["speedup_cpu"] = cells / brute_rate / cpu;
   state.counters["stored_nodes"] = static_cast<double>(nodes);
   state.counters["colliding_cells"] = static_cast<double>(colliding);
 }
-BENCHMARK(BM_FullBuild)->Args({6, 1, 0})->Args({6, 2, 0})->Args({4, 1, 0})->Args({4, 2, 0})
+BENCHMARK(BM_FullBuild)
+    ->Args({6, 1, 0})
+    ->Args({6, 2, 0})
+    ->Args({4, 1, 0})
+    ->Args({4, 2, 0})
     ->Args({4, 1, 1})
-    ->Iterations(1)->Unit(benchmark::kSecond)->MeasureProcessCPUTime()->UseRealTime();
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 // Runs one 4D build of `grid` in a fresh child process (this binary,
 // re-executed with --peak-rss-child=GRID: a forked copy of a process that
 // already ran OpenMP would hang in libgomp) and returns its peak RSS in MB
 // and stored node count, which the child prints on stdout.
 std::pair<double, uint64_t> ChildPeakRss(uint32_t grid) {
-  const std::string cmd = "/proc/" + std::to_string(getpid()) + "/exe --peak-rss-child=" +
-                          std::to_string(grid);
+  const std::string cmd =
+      "/proc/" + std::to_string(getpid()) + "/exe --peak-rss-child=" + std::to_string(grid);
   FILE* p = popen(cmd.c_str(), "r");
   if (p == nullptr) return {-1, 0};
   double mb = -1;
@@ -270,7 +288,8 @@ BENCHMARK(BM_PeakRss)->Iterations(1)->Unit(benchmark::kSecond);
 int main(int argc, char** argv) {
   const std::string flag = "--peak-rss-child=";
   if (argc == 2 && std::string(argv[1]).rfind(flag, 0) == 0) {
-    return ctab::PeakRssChild(static_cast<uint32_t>(std::stoul(std::string(argv[1]).substr(flag.size()))));
+    return ctab::PeakRssChild(
+        static_cast<uint32_t>(std::stoul(std::string(argv[1]).substr(flag.size()))));
   }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

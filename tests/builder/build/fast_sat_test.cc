@@ -57,9 +57,9 @@ TEST(FastSatTest, AgreesAtTheContactDistance) {
     const Obb a = RandomBox(rng, 1.0);
     Obb b = RandomBox(rng, 1.0);
     Eigen::Vector3d dir = RandomRotation(rng).col(0);
-    if (it % 3 == 0) b.axes = a.axes;  // parallel axes: the epsilon's case
+    if (it % 3 == 0) b.axes = a.axes;              // parallel axes: the epsilon's case
     if (it % 5 == 0) b.half[1] = b.half[2] = 0.0;  // a needle
-    double lo = 0.0, hi = 10.0;  // overlapping at lo, separated at hi
+    double lo = 0.0, hi = 10.0;                    // overlapping at lo, separated at hi
     b.center = a.center + hi * dir;
     ASSERT_FALSE(ObbOverlap(a, b));
     for (int s = 0; s < 200; ++s) {
