@@ -41,7 +41,8 @@ Result<TableContent> MergeParsedShards(std::vector<ShardFile> shards) {
     for (ShardFile& s : shards) {
       NodeList& part = s.pairs[p].nodes;
       if (all.size() > 0 && part.size() > 0) {
-        const uint64_t end = all.codes.back() + (uint64_t{1} << space.key.span_bits(all.levels.back()));
+        const uint64_t end =
+            all.codes.back() + (uint64_t{1} << space.key.span_bits(all.levels.back()));
         if (part.codes.front() < end) {
           return Status::Corrupt("shard " + ShardName(s.shard_index, s.shard_count) + ": pair " +
                                  std::to_string(p) + " overlaps the shard before it");
@@ -93,9 +94,11 @@ Result<TableContent> CheckAndMerge(size_t file_count,
                               Hex(ref.config_hash) + ")");
     }
     if (f.options_fingerprint != ref.options_fingerprint) {
-      return Status::Mismatch(name_of(i) + ": foreign shard: built with other options (layout, "
+      return Status::Mismatch(name_of(i) +
+                              ": foreign shard: built with other options (layout, "
                               "split, threshold, symmetry, swept options or builder version) "
-                              "than " + ref_name);
+                              "than " +
+                              ref_name);
     }
     if (f.shard_count != ref.shard_count) {
       return Status::Mismatch(name_of(i) + ": foreign shard: part of a " +
@@ -127,7 +130,8 @@ Result<TableContent> CheckAndMerge(size_t file_count,
   uint32_t missing_count = 0;
   for (uint32_t k = 0; k < ref.shard_count; ++k) {
     if (slot[k] != SIZE_MAX) continue;
-    if (missing_count++ < 10) missing += (missing.empty() ? "" : ", ") + ShardName(k, ref.shard_count);
+    if (missing_count++ < 10)
+      missing += (missing.empty() ? "" : ", ") + ShardName(k, ref.shard_count);
   }
   if (missing_count > 0) {
     return Status::NotFound("missing " + std::to_string(missing_count) + " of " +

@@ -148,8 +148,8 @@ Status CheckRobotCellsFor(const PreparedRobotCells& cells, const CellConfig& con
 
 std::string SerializeRobotCells(const PreparedRobotCells& cells) {
   const uint64_t n = uint64_t{cells.grid[0]} * cells.grid[1] * cells.grid[2];
-  size_t size = kFixedHeaderBytes + cells.builder_version.size() + 8 * cells.robots.size() +
-                kChecksumBytes;
+  size_t size =
+      kFixedHeaderBytes + cells.builder_version.size() + 8 * cells.robots.size() + kChecksumBytes;
   for (const auto& r : cells.robots) {
     if (r) size += RobotBytes(n, static_cast<uint32_t>(r->body_count()));
   }
@@ -202,7 +202,8 @@ Result<PreparedRobotCells> ParseRobotCells(const char* data, size_t size, const 
     if (size < sizeof kRobotCellsMagic) return truncated(kFixedHeaderBytes + kChecksumBytes);
     return corrupt("bad magic (expected \"CTABRCEL\")");
   }
-  if (size < kFixedHeaderBytes + kChecksumBytes) return truncated(kFixedHeaderBytes + kChecksumBytes);
+  if (size < kFixedHeaderBytes + kChecksumBytes)
+    return truncated(kFixedHeaderBytes + kChecksumBytes);
   const uint32_t version = LoadU32(data + 8);
   if (version != kRobotCellsFormatVersion) {
     return Status::Unsupported(name + ": robot-cells format version " + std::to_string(version) +
@@ -220,7 +221,8 @@ Result<PreparedRobotCells> ParseRobotCells(const char* data, size_t size, const 
   }
   if (version_bytes > kMaxVersionBytes) return corrupt("builder version length out of range");
   // Robot counts are bounded by the size itself (8 bytes each).
-  const uint64_t table_end = kFixedHeaderBytes + uint64_t{version_bytes} + 8 * uint64_t{robot_count};
+  const uint64_t table_end =
+      kFixedHeaderBytes + uint64_t{version_bytes} + 8 * uint64_t{robot_count};
   if (table_end + kChecksumBytes > size) return truncated(table_end + kChecksumBytes);
   const uint64_t n = uint64_t{out.grid[0]} * out.grid[1] * out.grid[2];
   uint64_t expected = table_end + kChecksumBytes;

@@ -37,8 +37,8 @@ class BuildRobotCells : public ::testing::Test {
   }
 
   RunResult Shard(int k, const std::string& cells, const std::string& out) {
-    std::vector<std::string> args = {"shard", config_, "--shard", Numbered("", k, "/4"),
-                                     "-o",    out,     "--threads", "1", "--quiet"};
+    std::vector<std::string> args = {
+        "shard", config_, "--shard", Numbered("", k, "/4"), "-o", out, "--threads", "1", "--quiet"};
     if (!cells.empty()) {
       args.push_back("--robot-cells");
       args.push_back(cells);
@@ -61,8 +61,9 @@ TEST_F(BuildRobotCells, ShardsFromTheFileHaveTheBytesOfShardsFromScratch) {
     ASSERT_TRUE(b.exited && b.exit_code == 0) << Describe(b);
     EXPECT_TRUE(ReadFileOrDie(with) == ReadFileOrDie(without)) << "shard " << k << " differs";
     // And both are what the process build itself produced.
-    EXPECT_TRUE(ReadFileOrDie(with) ==
-                ReadFileOrDie(dir_.File("kept") + Numbered("/shard-0000", k, "-of-00004.ctabshard")));
+    EXPECT_TRUE(
+        ReadFileOrDie(with) ==
+        ReadFileOrDie(dir_.File("kept") + Numbered("/shard-0000", k, "-of-00004.ctabshard")));
   }
 }
 
@@ -76,7 +77,8 @@ TEST_F(BuildRobotCells, BadFilesAreRefusedClearly) {
   // Foreign config: same grid, another cell name (config hash).
   const std::string foreign_config = dir_.File("foreign.yaml");
   WriteTwoDeltaConfig(foreign_config, kGrid, "another_cell");
-  const std::string foreign = KeptRobotCells(foreign_config, dir_.File("kept_foreign"), dir_.path());
+  const std::string foreign =
+      KeptRobotCells(foreign_config, dir_.File("kept_foreign"), dir_.path());
   // Wrong grid: the same cell at 4 per axis.
   const std::string coarse_config = dir_.File("coarse.yaml");
   WriteTwoDeltaConfig(coarse_config, 4);

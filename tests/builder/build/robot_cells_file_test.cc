@@ -295,9 +295,8 @@ TEST_F(RobotCellsFileRefusal, MissingRobotOrBodyCount) {
   EXPECT_EQ(s.code(), StatusCode::kMismatch);
   EXPECT_NE(s.message().find("robot 1 is missing"), std::string::npos) << s.ToString();
   CellConfig more_tools = config_;
-  more_tools.robots[0].tools.push_back(more_tools.robots[0].tools.empty()
-                                           ? ToolBox{}
-                                           : more_tools.robots[0].tools.front());
+  more_tools.robots[0].tools.push_back(
+      more_tools.robots[0].tools.empty() ? ToolBox{} : more_tools.robots[0].tools.front());
   // Same hash on purpose: only the body count differs.
   other = cells_;
   other.config_hash = ConfigHash(more_tools);
