@@ -11,8 +11,11 @@
 //       power of two, for one 3-cycle multiply saved); a node sets, for
 //       each of its keys, the bits of its intervals.
 // 4D pairs keep the directory + slices: a bitmap of keys x rows x cols
-// (two_delta_fine 4D: 2^19 x 1024 bits = 64 MiB) was not measured to help
-// enough to pay for the memory (query_bench.cc header).
+// would be 2^19 x 1024 bits = 64 MiB for two_delta_fine 4D, the same single
+// random load into 64 MiB as the fine 5D/6D bitmaps, whose measured warm
+// p50/p99.9 (64-159 / 584-695 ns) are no better than fine 4D's directory +
+// row-coded slices (53-59 / 512-598 ns; query_bench.cc header). A 4D
+// bitmap was not built and measured directly.
 //
 // Memory: kBitmapBudgetBytes per table, all pairs together (pairs in file
 // order take a bitmap while it fits what is left; the others keep the

@@ -55,6 +55,38 @@
 // Decoding a row field costs ~1.5-2 ns per query in the loop and ~9 % of
 // batch throughput (still >= 50 M/s on fine 4d); the 2.3x smaller fine
 // table answers cold queries ~20 % faster (p50 856-937 -> 695 ns).
+//
+// Resolved bitmap for 5D/6D pairs (runtime/src/pair_bitmap.h: one bit per
+// folded cell, one load per query; two_delta_fine 6D and 5D 64 MiB each,
+// two_delta 1 MiB each), measured 2026-12-14 21:06-21:23 UTC, alternating
+// before (a805f75 binary), after (888e85f), before, after, on the same
+// tables (ctab-build build configs/<c>.yaml -o /tmp/tails/<c>_<l>.ctab
+// --layout <l> --quiet), CTAB_BENCH_TABLES=<the six> query_bench
+// --benchmark_min_time=0.3; load average 2.6, 2.0, 1.7, 4.8 at the starts
+// (someone else's build during the last run); exact p50 532-575:
+//   table    run  warm p50/p99/p99.9  cold p50  loop  batch(M/s)  motion short/long
+//   td 4d    bef  22/52/218, 22/32/288    612-635  11.4  62.6-63.0  82-84/2244-2281
+//            aft  22/31/288, 22/142/313   640-643  11.3  61.2-62.6  84/2230-2250
+//   td 5d    bef  53/389/672, 55/400/659  644-649  32-35 46.4-46.7  113/2279-2325
+//            aft  22/164/375, 22/213/412  478-705  12.2  83.0-86.1  84-87/2175-2282
+//   td 6d    bef  54/452/872, 56/452/872  545-618  48-49 53.9-56.4  109-115/2403-2499
+//            aft  20/163/395, 21/195/399  567-1065 11.5  84.3       82-84/2130-2175
+//   fine 4d  bef  55/342/538, 53/305/515  691-699  21-22 62.4-64.0  136-139/4807-4890
+//            aft  53/307/512, 59/428/598  677-1101 22    61.8-62.0  139-154/4981-5633
+//   fine 5d  bef  67/804/1285, 61/796/1295 1115-1123 49  28.3-28.7  219-224/5979-6334
+//            aft  154/419/635, 159/473/695 1459-2523 17.5 82.9-83.6 148-226/6214-6465
+//   fine 6d  bef  62/1312/1878, 63/1311/1951 1416-2019 90-142 22.0-25.3 206-386/5674-6360
+//            aft  64/382/584, 158/419/658 1315-2109 16-17 72.9-86.6 139-143/5556-5817
+// (4D rows: no change in code, so their spread is the machine's noise.)
+// p99.9 < 1 us now holds on all six tables (fine 6D 1878-1951 -> 584-658,
+// fine 5D 1285-1295 -> 635-695); p99 drops 2-3.4x, loop 3-8x, batch
+// 1.8-3.9x on the 5D/6D tables. The warm p50 of the fine tables is noisy
+// (fine 5D 154-159 in both full runs, but 64-68 against 61-126 before in a
+// separate two-table run, CTAB_BENCH_TABLES=fine 5d,fine 6d
+// --benchmark_filter='Latency.*warm', 21:23 UTC): a 64 MiB bitmap is one
+// random line per query, so it depends on what else holds the shared L3.
+// Open (ctab info, wall, 5 alternating runs) of two_delta_fine 6D: before
+// 208-598 (median 218) ms, after 299-564 (median 342) ms: the 64 MiB fill.
 #include <benchmark/benchmark.h>
 #include <x86intrin.h>
 
