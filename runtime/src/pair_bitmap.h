@@ -6,10 +6,12 @@
 //   6D: the key code (KeyCode): node k covers the contiguous bits
 //       [codes[k], codes[k] + span_mask[level]], so building is range fills;
 //   5D: key code * m + c[split0], m = axis_cells[split0] (the split axis's
-//       cell count): exact size for any count (a shift by the split axis's
-//       bits would waste up to half the memory on a count that is not a
-//       power of two, for one 3-cycle multiply saved); a node sets, for
-//       each of its keys, the bits of its intervals.
+//       cell count): a key's m cells are adjacent bits, so a node sets,
+//       for each of its keys, the bits of its intervals (one OR of an m-bit
+//       pattern for m <= 64). The format's grids are powers of two, so the
+//       multiply is code << log2(m) in effect and costs no memory; written
+//       as a multiply so the index stays exact (and the build's
+//       word-straddling branch correct) for any count.
 // 4D pairs keep the directory + slices: a bitmap of keys x rows x cols
 // would be 2^19 x 1024 bits = 64 MiB for two_delta_fine 4D, the same single
 // random load into 64 MiB as the fine 5D/6D bitmaps, whose measured warm
