@@ -12,12 +12,15 @@
 //       multiply is code << log2(m) in effect and costs no memory; written
 //       as a multiply so the index stays exact (and the build's
 //       word-straddling branch correct) for any count.
-// 4D pairs keep the directory + slices: a bitmap of keys x rows x cols
-// would be 2^19 x 1024 bits = 64 MiB for two_delta_fine 4D, the same single
-// random load into 64 MiB as the fine 5D/6D bitmaps, whose measured warm
-// p50/p99.9 (64-159 / 584-695 ns) are no better than fine 4D's directory +
-// row-coded slices (53-59 / 512-598 ns; query_bench.cc header). A 4D
-// bitmap was not built and measured directly.
+// 4D pairs keep the directory + slices: a 4D bitmap (index key code *
+// rows * cols + SliceBit; two_delta_fine 4D 2^19 x 1024 bits = 64 MiB,
+// built in 377 ms; two_delta 4D 1 MiB) was built and measured side by side
+// (an uncommitted experiment, 0 mismatches in 10^6 cells each; query_bench
+// --benchmark_filter='Latency.*warm', 3 alternating runs, 2026-12-14 21:28
+// UTC, load 1.3): warm p50/p99/p99.9 ns, directory vs bitmap,
+//   two_delta 4D       22 / 31-62 / 181-317     21-22 / 160-164 / 375-404
+//   two_delta_fine 4D  55-56 / 237-312 / 455-490  61-64 / 352-362 / 489-556
+// No better, worse at p99, for 64 MiB and 0.4 s of open: not switched.
 //
 // Memory: kBitmapBudgetBytes per table, all pairs together (pairs in file
 // order take a bitmap while it fits what is left; the others keep the
