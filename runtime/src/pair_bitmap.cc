@@ -46,6 +46,9 @@ bool BuildPairBitmap(PairView* p) noexcept {
   const uint64_t m = CellsPerKey(*p);
   const uint64_t last_key = (uint64_t{1} << p->space.total_bits()) - 1;
   try {
+    // At least kHugePageMin of capacity, so even a 1 MiB bitmap (two_delta)
+    // gets a huge page (HugePageAllocator) and a query no TLB miss.
+    p->bitmap.reserve(std::max<uint64_t>(bytes, kHugePageMin) / 8);
     p->bitmap.assign(bytes / 8, 0);
   } catch (const std::bad_alloc&) {
     p->bitmap = {};

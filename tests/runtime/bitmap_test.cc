@@ -7,7 +7,10 @@
 // and requires the same comparison to fail; the budget test checks that a
 // pair over budget keeps the directory and still answers right.
 #include <gtest/gtest.h>
+#include <sys/mman.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cstdlib>
 #include <memory>
 #include <sstream>
@@ -166,6 +169,42 @@ TEST(BitmapBudgetTest, PairsOverBudgetKeepTheDirectory) {
   for (rt::PairView& p : v.pairs) p.bitmap = {};
   EXPECT_EQ(rt::BuildBitmaps(&v, 0), 0u);
   for (const rt::PairView& p : v.pairs) EXPECT_TRUE(p.bitmap.empty());
+}
+
+// The bitmap's memory (huge_pages.h): 2 MiB aligned (so the kernel can
+// back it with huge pages), zero-filled, writable, freed without error; a
+// 1 MiB bitmap still gets a whole huge-page block.
+TEST(HugePagesTest, AlignedZeroedBlocks) {
+  for (const size_t bytes : {rt::kHugePageMin, rt::kHugePageMin + 4096, size_t{5} << 20}) {
+    auto* p = static_cast<uint8_t*>(rt::AllocHuge(bytes));
+    ASSERT_NE(p, nullptr);
+    EXPECT_EQ(reinterpret_cast<uintptr_t>(p) % rt::kHugePageSize, 0u) << bytes;
+    EXPECT_EQ(p[0], 0);
+    EXPECT_EQ(p[bytes - 1], 0);
+    p[0] = p[bytes - 1] = 1;
+    rt::FreeHuge(p, bytes);
+  }
+  // Not a page multiple: the over-mapped tail past the last page must be
+  // unmapped at once (else each block leaks up to 2 MiB): msync of the
+  // page after the block's last page finds nothing mapped (ENOMEM).
+  const size_t page = static_cast<size_t>(::sysconf(_SC_PAGESIZE));
+  for (const size_t bytes : {rt::kHugePageMin + 100, rt::kHugePageMin + page}) {
+    auto* p = static_cast<uint8_t*>(rt::AllocHuge(bytes));
+    ASSERT_NE(p, nullptr);
+    EXPECT_EQ(reinterpret_cast<uintptr_t>(p) % rt::kHugePageSize, 0u);
+    uint8_t* after = p + (bytes + page - 1) / page * page;
+    errno = 0;
+    EXPECT_EQ(::msync(after, page, MS_ASYNC), -1) << bytes;
+    EXPECT_EQ(errno, ENOMEM) << bytes;
+    EXPECT_EQ(::msync(after - page, page, MS_ASYNC), 0) << "the last page is mapped";
+    rt::FreeHuge(p, bytes);
+  }
+  const std::unique_ptr<Opened> o = Open(SyntheticCases()[0]);
+  ASSERT_NE(o->t, nullptr);
+  const rt::PairView& p = o->t->view().pairs[0];
+  ASSERT_FALSE(p.bitmap.empty());
+  EXPECT_GE(p.bitmap.capacity() * 8, rt::kHugePageMin);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(p.bitmap.data()) % rt::kHugePageSize, 0u);
 }
 
 std::vector<std::string> RealTables() {
