@@ -213,7 +213,9 @@ inline uint64_t BitmapIndexAs(const PairView& p, uint64_t code, const uint32_t* 
 inline uint64_t BitmapIndex(const PairView& p, uint64_t code, const uint32_t* c) noexcept {
   return p.dims == 5 ? BitmapIndexAs<5>(p, code, c) : BitmapIndexAs<6>(p, code, c);
 }
-inline bool BitmapBit(const uint64_t* w, uint64_t i) noexcept { return (w[i >> 6] >> (i & 63)) & 1u; }
+inline bool BitmapBit(const uint64_t* w, uint64_t i) noexcept {
+  return (w[i >> 6] >> (i & 63)) & 1u;
+}
 
 // The directory entry of key code `code`.
 inline uint32_t DirEntry(const PairView& p, uint64_t code) noexcept {
@@ -222,7 +224,9 @@ inline uint32_t DirEntry(const PairView& p, uint64_t code) noexcept {
 
 // True if folded cell c with key code `code` is colliding. REQUIRES: n > 0.
 inline bool CodeCollides(const PairView& p, uint64_t code, const uint32_t* c) noexcept {
-  if (const uint64_t* w = p.bitmap.data(); w != nullptr) return BitmapBit(w, BitmapIndex(p, code, c));
+  if (const uint64_t* w = p.bitmap.data(); w != nullptr) {
+    return BitmapBit(w, BitmapIndex(p, code, c));
+  }
   const uint32_t e = DirEntry(p, code);
   if (e & kDirSearch) [[unlikely]] return SearchCollides(p, code, c, e);
   return ResolvedCollides(p, e, c);
