@@ -43,6 +43,11 @@
 // 64-block measurements (5.8-6.0M vs 5.5M cells/CPU-s).
 // The target (20x on the full build, every cell) is not reached:
 // 14.6x with every cell sampled; the config's own (folded) build is 24.8x.
+// Quiet machine (nothing else running, load average 1.3-1.4), 2026-12-14
+// 21:35-21:36 UTC, commit 5eba3ce, the same command: FastVsBrute/1 20.8x
+// (113.0M vs 5.43M cells/CPU-s), FastVsBrute/2 20.3x; FullBuild/6/1/0 13.1x
+// (14.5 s), 6/2/0 12.8x, 4/1/0 15.1x (12.3 s), 4/2/0 14.9x (6.32 s wall),
+// 4/1/1 (folded, the shipped config's default) 25.1x (7.38 s).
 #include <benchmark/benchmark.h>
 #include <omp.h>
 #include <sys/resource.h>

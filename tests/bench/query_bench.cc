@@ -87,6 +87,21 @@
 // random line per query, so it depends on what else holds the shared L3.
 // Open (ctab info, wall, 5 alternating runs) of two_delta_fine 6D: before
 // 208-598 (median 218) ms, after 299-564 (median 342) ms: the 64 MiB fill.
+//
+// Final figures of the session, quiet machine (nothing else running, load
+// average 1.0-1.4), 2026-12-14 21:36-21:40 UTC, commit 5eba3ce, tables built
+// by that commit (ctab-build build configs/<c>.yaml --layout <l> --quiet),
+// CTAB_BENCH_TABLE_DIR=<them> query_bench --benchmark_min_time=0.3; exact
+// check p50 538 ns, loop 528 ns:
+//   table             warm p50/p99/p99.9   cold p50   loop  batch(M/s)  exact/table p50, loop
+//   two_delta 4d         22 /  30 /  170      606    11.3    64.5        24x, 47x
+//   two_delta 5d         22 / 157 /  348      475    11.9    80.7        25x, 45x
+//   two_delta 6d         20 / 161 /  361      499    11.3    81.3        27x, 47x
+//   two_delta_fine 4d    52 / 325 /  526      633    20.9    65.4        10x, 25x
+//   two_delta_fine 5d    61 / 370 /  522      711    16.5    85.4         9x, 32x
+//   two_delta_fine 6d    62 / 383 /  579      725    16.0    87.8         9x, 33x
+// Met: p99.9 < 1 us warm on all six; batch >= 50 M/s on fine 4d (65).
+// NOT met: p50 >= 50x and loop >= 100x against the exact check.
 #include <benchmark/benchmark.h>
 #include <x86intrin.h>
 
