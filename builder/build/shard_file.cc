@@ -203,6 +203,11 @@ Result<ShardFile> ParseShard(const std::string& bytes, const std::string& name) 
   if (split_count != 6 - dims) return corrupt("split count does not match the layout");
   const uint32_t split_raw[2] = {split0, split1};
   for (uint32_t i = 0; i < split_count; ++i) f.split.push_back(static_cast<int>(split_raw[i]));
+  // The writer zeroes the unused slots: anything else is damage, and
+  // accepting it would let two different files stand for one shard.
+  for (uint32_t i = split_count; i < 2; ++i) {
+    if (split_raw[i] != 0) return corrupt("unused split slot is not zero");
+  }
   if (!ResolveSplitAxes(f.layout, f.split).ok()) return corrupt("bad split axes");
   const uint32_t robots = r.U32();
   if (!r.ok() || robots < 2 || robots > kMaxRobots) return corrupt("bad robot count");
