@@ -318,6 +318,43 @@ TEST_F(RobotCellsFileRefusal, UnknownVersionOrFlags) {
   EXPECT_EQ(s.code(), StatusCode::kUnsupported) << s.ToString();
 }
 
+// Damage behind a re-made checksum (what a fuzzer finds first) never
+// crashes the parser: a damaged file is refused, or parsed into cells that
+// serialize back to exactly the damaged bytes (nothing accepted is silently
+// changed). Every byte of the header and robot records, then every 61st
+// byte of the arrays (a prime stride: every field offset of the 15- and
+// 6-double records is hit), each with three masks.
+TEST_F(RobotCellsFileRefusal, DamageBehindAValidChecksumIsRefusedOrKeptExactly) {
+  // Header and robot records: 48 fixed bytes, the builder version, 8 per
+  // robot (robot_cells_file.h).
+  const size_t kHeaderBytes = 48 + RobotCellsBuilderVersion().size() + 8 * config_.robots.size();
+  constexpr size_t kStride = 61;
+  const uint8_t kMasks[] = {0x01, 0x80, 0xff};
+  uint64_t refused = 0, header_refused = 0, header_tried = 0;
+  for (size_t i = 0; i + 8 < bytes_.size(); i += i < kHeaderBytes ? 1 : kStride) {
+    for (uint8_t m : kMasks) {
+      std::string b = bytes_;
+      b[i] = static_cast<char>(b[i] ^ m);
+      Reseal(&b);
+      Result<PreparedRobotCells> parsed = ParseRobotCells(b.data(), b.size(), "cells.bin");
+      if (i < kHeaderBytes) ++header_tried;
+      if (!parsed.ok()) {
+        ++refused;
+        if (i < kHeaderBytes) ++header_refused;
+        continue;
+      }
+      EXPECT_TRUE(SerializeRobotCells(*parsed) == b)
+          << "byte " << i << " ^ " << int{m} << ": accepted but not kept exactly";
+    }
+  }
+  // The header is counts, sizes, hashes and versions: most damage there
+  // must be refused. The exceptions parse and are refused later, for the
+  // build, by CheckRobotCellsFor: the config hash, the swept subdivisions
+  // and the builder version's text (about 22 of the header's bytes).
+  EXPECT_GT(header_refused, header_tried / 2);
+  EXPECT_GT(refused, 0u);
+}
+
 TEST_F(RobotCellsFileRefusal, MissingFile) {
   Result<PreparedRobotCells> r = ReadRobotCellsFile("/nonexistent/dir/cells.ctabcells");
   EXPECT_EQ(r.status().code(), StatusCode::kNotFound) << r.status().ToString();
