@@ -21,29 +21,13 @@
 #include "runtime/src/pair_bitmap.h"
 #include "runtime/src/pair_lookup.h"
 #include "runtime/src/table.h"
+#include "tests/runtime/pair_cells.h"
 #include "tests/runtime/synthetic_table.h"
 
 namespace ctab::testing {
 namespace {
 
 using Case = SyntheticCase;
-
-// Calls f(c) for every 6D cell c of pair p (unfolded index ranges).
-template <typename F>
-void ForEachCell(const rt::PairView& p, uint32_t grid_y, F f) {
-  std::array<uint32_t, 6> n = p.axis_cells;
-  if (p.folded) n[1] = n[4] = grid_y;  // queries cover the full, unfolded y range
-  uint32_t c[6] = {};
-  while (true) {
-    f(c);
-    int j = 0;
-    for (; j < 6; ++j) {
-      if (++c[j] < n[j]) break;
-      c[j] = 0;
-    }
-    if (j == 6) return;
-  }
-}
 
 // Cells of p where the bitmap answer (CellCollides with a bitmap) differs
 // from the plain search.
