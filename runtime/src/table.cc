@@ -158,6 +158,22 @@ int Table::QueryPairs(const double* tcp, uint64_t* pairs) const noexcept {
   return mask != 0 ? CTAB_COLLISION : CTAB_FREE;
 }
 
+inline int Table::FoldedPairCell(const PairView& p, const double* q, uint32_t* c) const noexcept {
+  int rc;
+  if (two_robots_) {
+    // The pair is robots 0 and 1: the 6 cells are its cell.
+    rc = AxisCells6(view_.packed, q, c) ? BadCoordinate(q, 6) : 0;
+  } else {
+    uint32_t cells[3 * format::kMaxRobots];
+    rc = CellsOf(q, cells);
+    std::memcpy(c, cells + 3 * p.robot_a, 3 * sizeof(uint32_t));
+    std::memcpy(c + 3, cells + 3 * p.robot_b, 3 * sizeof(uint32_t));
+  }
+  if (rc != 0) std::memset(c, 0, 6 * sizeof(uint32_t));  // a valid cell; answer discarded
+  FoldCell(p, c);
+  return rc;
+}
+
 int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs) const noexcept {
   if (results == nullptr || (n > 0 && tcp == nullptr)) return CTAB_E_INVALID;
   const size_t stride = 3 * view_.robots.size();
@@ -176,7 +192,6 @@ int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs
   constexpr size_t kBlock = 16;  // misses in flight: enough to cover DRAM latency
   const PairView& p = view_.pairs[0];
   if (p.bitmap.data() != nullptr) return QueryBatchBitmap(n, tcp, results, pairs);
-  const bool two_robots = two_robots_;
   uint32_t cell[kBlock][6];
   uint64_t code[kBlock];
   uint32_t entry[kBlock];
@@ -184,18 +199,7 @@ int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs
   for (size_t b = 0; b < n; b += kBlock) {
     const size_t m = n - b < kBlock ? n - b : kBlock;
     for (size_t j = 0; j < m; ++j) {
-      const double* q = tcp + (b + j) * stride;
-      if (two_robots) {
-        // The pair is robots 0 and 1: the 6 cells are its cell.
-        rc[j] = AxisCells6(view_.packed, q, cell[j]) ? BadCoordinate(q, 6) : 0;
-      } else {
-        uint32_t cells[3 * format::kMaxRobots];
-        rc[j] = CellsOf(q, cells);
-        std::memcpy(cell[j], cells + 3 * p.robot_a, 3 * sizeof(uint32_t));
-        std::memcpy(cell[j] + 3, cells + 3 * p.robot_b, 3 * sizeof(uint32_t));
-      }
-      if (rc[j] != 0) std::memset(cell[j], 0, sizeof cell[j]);  // a valid cell; answer discarded
-      FoldCell(p, cell[j]);
+      rc[j] = FoldedPairCell(p, tcp + (b + j) * stride, cell[j]);
       code[j] = KeyCode(p, cell[j]);
       __builtin_prefetch(&p.dir[code[j] >> p.dir_shift]);
     }
@@ -238,24 +242,13 @@ int Table::QueryBatchBitmap(size_t n, const double* tcp, int* results,
   const PairView& p = view_.pairs[0];
   const uint64_t* w = p.bitmap.data();
   const size_t stride = 3 * view_.robots.size();
-  const bool two_robots = two_robots_;
   uint64_t bit[kBlock];
   int rc[kBlock];
   for (size_t b = 0; b < n; b += kBlock) {
     const size_t m = n - b < kBlock ? n - b : kBlock;
     for (size_t j = 0; j < m; ++j) {
-      const double* q = tcp + (b + j) * stride;
       uint32_t c[6];
-      if (two_robots) {
-        rc[j] = AxisCells6(view_.packed, q, c) ? BadCoordinate(q, 6) : 0;
-      } else {
-        uint32_t cells[3 * format::kMaxRobots];
-        rc[j] = CellsOf(q, cells);
-        std::memcpy(c, cells + 3 * p.robot_a, 3 * sizeof(uint32_t));
-        std::memcpy(c + 3, cells + 3 * p.robot_b, 3 * sizeof(uint32_t));
-      }
-      if (rc[j] != 0) std::memset(c, 0, sizeof c);  // a valid cell; answer discarded
-      FoldCell(p, c);
+      rc[j] = FoldedPairCell(p, tcp + (b + j) * stride, c);
       bit[j] = BitmapIndex(p, KeyCode(p, c), c);
       __builtin_prefetch(w + (bit[j] >> 6));
     }

@@ -50,6 +50,10 @@ class Table {
   [[gnu::noinline]] int QueryPairs(const double* tcp, uint64_t* pairs) const noexcept;
   // QueryBatch's pipeline when the single pair has a resolved bitmap.
   int QueryBatchBitmap(size_t n, const double* tcp, int* results, uint64_t* pairs) const noexcept;
+  // The batch's first stage for one query of single pair p: its folded 6D
+  // cell c and 0, or an error code with c set to a valid cell (the answer
+  // is then discarded).
+  int FoldedPairCell(const PairView& p, const double* q, uint32_t* c) const noexcept;
 
   FileBytes bytes_;
   TableView view_;
