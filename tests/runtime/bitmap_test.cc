@@ -11,9 +11,7 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstdlib>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -21,6 +19,7 @@
 #include "runtime/src/pair_bitmap.h"
 #include "runtime/src/pair_lookup.h"
 #include "runtime/src/table.h"
+#include "tests/runtime/golden_tables.h"
 #include "tests/runtime/pair_cells.h"
 #include "tests/runtime/synthetic_table.h"
 
@@ -191,22 +190,7 @@ TEST(HugePagesTest, AlignedZeroedBlocks) {
   EXPECT_EQ(reinterpret_cast<uintptr_t>(p.bitmap.data()) % rt::kHugePageSize, 0u);
 }
 
-std::vector<std::string> RealTables() {
-  std::vector<std::string> out;
-  const char* env = std::getenv("CTAB_BITMAP_TEST_TABLES");
-  if (env == nullptr) {
-    for (const char* name : {"v1_6d", "v1_5d_folded", "v1_4d", "v1_multi", "v2_6d", "v2_5d_folded",
-                             "v2_4d", "v2_multi", "v2_4d_mixed_kinds"}) {
-      out.push_back(std::string(CTAB_SOURCE_DIR) + "/tests/runtime/golden/" + name + ".ctab");
-    }
-    return out;
-  }
-  std::stringstream ss(env);
-  for (std::string item; std::getline(ss, item, ',');) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
-}
+std::vector<std::string> RealTables() { return TablesFromEnvOrGolden("CTAB_BITMAP_TEST_TABLES"); }
 
 TEST(RealTableBitmapTest, MillionRandomCellsAnswerAsThePlainSearch) {
   int with_bitmap = 0;

@@ -9,9 +9,7 @@
 // otherwise answer instead of the directory.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -19,6 +17,7 @@
 #include "runtime/src/pair_directory.h"
 #include "runtime/src/pair_lookup.h"
 #include "runtime/src/table.h"
+#include "tests/runtime/golden_tables.h"
 #include "tests/runtime/pair_cells.h"
 #include "tests/runtime/synthetic_table.h"
 
@@ -110,23 +109,7 @@ TEST(DirectoryBitsTest, BudgetFloorAndKeySpace) {
   }
 }
 
-std::vector<std::string> RealTables() {
-  std::vector<std::string> out;
-  const char* env = std::getenv("CTAB_DIRECTORY_TEST_TABLES");
-  if (env == nullptr) {
-    // Every layout the writer produces, folded and multi-pair included.
-    for (const char* name : {"v1_6d", "v1_5d_folded", "v1_4d", "v1_multi", "v2_6d",
-                             "v2_5d_folded", "v2_4d", "v2_multi", "v2_4d_mixed_kinds"}) {
-      out.push_back(std::string(CTAB_SOURCE_DIR) + "/tests/runtime/golden/" + name + ".ctab");
-    }
-    return out;
-  }
-  std::stringstream ss(env);
-  for (std::string item; std::getline(ss, item, ',');) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
-}
+std::vector<std::string> RealTables() { return TablesFromEnvOrGolden("CTAB_DIRECTORY_TEST_TABLES"); }
 
 TEST(RealTableDirectoryTest, MillionRandomCellsAnswerAsThePlainSearch) {
   const std::vector<std::string> tables = RealTables();

@@ -8,24 +8,23 @@
 #include <string>
 #include <vector>
 
+#include "tests/runtime/golden_tables.h"
 #include "tests/runtime/synthetic_table.h"
 #include "tests/runtime/table_bytes.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size);
 
 int main(int argc, char** argv) {
-  const std::string dir = std::string(CTAB_SOURCE_DIR) + "/tests/runtime/golden/";
   const int per_file = argc > 1 ? std::atoi(argv[1]) : 5000;
   ctab::testing::SplitMix rng(2024);
   long runs = 0;
-  for (const char* name : {"v1_6d", "v1_5d_folded", "v1_4d", "v1_multi", "v2_6d", "v2_5d_folded",
-                           "v2_4d", "v2_multi", "v2_4d_mixed_kinds"}) {
-    std::ifstream in(dir + name + ".ctab", std::ios::binary);
+  for (const std::string& name : ctab::testing::GoldenTableNames()) {
+    std::ifstream in(ctab::testing::GoldenTablePath(name), std::ios::binary);
     std::stringstream ss;
     ss << in.rdbuf();
     const std::string good = ss.str();
     if (good.empty()) {
-      std::fprintf(stderr, "missing golden file %s\n", name);
+      std::fprintf(stderr, "missing golden file %s\n", name.c_str());
       return 1;
     }
     auto run = [&](const std::string& b) {
