@@ -689,21 +689,24 @@ SimReport Sim::Run() {
                      q[0].status, nq > 1 ? q[1].status : 9, nq > 2 ? q[2].status : 9, rb.retreating,
                      rb.seg_t, rb.seg.duration);
       }
-      if (k > 0 && q[2].status != CTAB_FREE && !rb.retreating) {
-        StartRetreat(rb);
-        Vec3 step = rb.seg.At(rb.seg_t + o_.dt);
+      // Robot k alone takes `step` (the others as in `a`) if that motion is
+      // free: then its next position, and the last query answered free.
+      auto take_if_free = [&](const Vec3& step) {
         std::vector<Vec3> x = a;
         x[k] = step;
         PackBase(x, toX.data());
         MotionQuery qx{curB.data(), toX.data()};
         RunQueries(&qx, 1);
-        if (qx.status == CTAB_FREE) {
-          next[k] = step;
-          moved[k] = 1;
-          last_free = toX;
-          have_free = true;
-          continue;
-        }
+        if (qx.status != CTAB_FREE) return false;
+        next[k] = step;
+        moved[k] = 1;
+        last_free = toX;
+        have_free = true;
+        return true;
+      };
+      if (k > 0 && q[2].status != CTAB_FREE && !rb.retreating) {
+        StartRetreat(rb);
+        if (take_if_free(rb.seg.At(rb.seg_t + o_.dt))) continue;
       }
       // A retreating robot whose straight way home is blocked too (the
       // table is conservative near cell boundaries) escapes sideways: the
@@ -731,16 +734,7 @@ SimReport Sim::Run() {
           Vec3 step = {cur[k][0] + kEscapeStep * d[0], cur[k][1] + kEscapeStep * d[1],
                        cur[k][2] + kEscapeStep * d[2]};
           if (!rb.Contains(step)) continue;
-          std::vector<Vec3> x = a;
-          x[k] = step;
-          PackBase(x, toX.data());
-          MotionQuery qx{curB.data(), toX.data()};
-          RunQueries(&qx, 1);
-          if (qx.status == CTAB_FREE) {
-            next[k] = step;
-            moved[k] = 1;
-            last_free = toX;
-            have_free = true;
+          if (take_if_free(step)) {
             rb.escaped = true;
             rb.escape_dir = d;
             ++rb.stats.escape_steps;
