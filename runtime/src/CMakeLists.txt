@@ -3,6 +3,7 @@
 # readelf (no Eigen, FCL, OpenMP, SuiteSparse, yaml-cpp).
 set(CTAB_RUNTIME_SOURCES
   c_api.cc
+  fast_query.cc
   file_bytes.cc
   motion.cc
   pair_bitmap.cc

@@ -158,9 +158,9 @@ inline uint64_t SliceDirPayload(const PairView& p, uint64_t id) noexcept {
   return word < kDirBitmap ? kDirBitmap | word : kNoDirPayload;
 }
 
-// True if the slice at directory payload `payload` holds (folded) cell c.
-inline bool PayloadHolds(const PairView& p, uint32_t payload, const uint32_t* c) noexcept {
-  const uint32_t r = c[p.split0], col = c[p.split1];
+// True if the slice at directory payload `payload` holds row r, column col
+// (the folded cell's split-axis indices).
+inline bool PayloadHoldsAt(const PairView& p, uint32_t payload, uint32_t r, uint32_t col) noexcept {
   if ((payload & kDirBitmap) == 0) [[likely]] {
     const uint64_t pos = payload + uint64_t{r} * static_cast<uint64_t>(p.row_field_bits);
     uint64_t v;
@@ -177,6 +177,11 @@ inline bool PayloadHolds(const PairView& p, uint32_t payload, const uint32_t* c)
   const uint64_t bit = uint64_t{r} * p.slice_cols + col;
   const uint64_t word = p.slices[(payload & (kDirBitmap - 1)) + bit / 64];
   return (word >> (bit % 64)) & 1u;
+}
+
+// True if the slice at directory payload `payload` holds (folded) cell c.
+inline bool PayloadHolds(const PairView& p, uint32_t payload, const uint32_t* c) noexcept {
+  return PayloadHoldsAt(p, payload, c[p.split0], c[p.split1]);
 }
 
 // The address PayloadHolds reads, for prefetching (the batch).

@@ -38,7 +38,22 @@ int Table::OpenMemory(const void* data, size_t size, std::unique_ptr<Table>* out
 int Table::Init(std::string* detail) {
   const int rc = ParseTable(bytes_.data(), bytes_.size(), &view_, detail);
   two_robots_ = rc == 0 && view_.robots.size() == 2 && view_.pairs.size() == 1;
+  if (rc == 0) {
+    if (const QueryFn fn = SelectFastQuery(view_, &fast_); fn != nullptr) {
+      query_fn_ = fn;
+      query_ctx_ = &fast_;
+    }
+  }
   return rc;
+}
+
+void Table::UsePortableQueryForTesting() {
+  query_fn_ = &PortableThunk;
+  query_ctx_ = this;
+}
+
+int Table::PortableThunk(const void* table, const double* tcp, uint64_t* pairs) noexcept {
+  return static_cast<const Table*>(table)->QueryPortable(tcp, pairs);
 }
 
 namespace {
@@ -117,7 +132,7 @@ int Table::CellsOf(const double* tcp, uint32_t* cells) const noexcept {
   return AxisCells(view_.axes.data(), n, tcp, cells) ? BadCoordinate(tcp, n) : 0;
 }
 
-int Table::Query(const double* tcp, uint64_t* pairs) const noexcept {
+int Table::QueryPortable(const double* tcp, uint64_t* pairs) const noexcept {
   if (pairs != nullptr) *pairs = 0;
   if (tcp == nullptr) return CTAB_E_INVALID;
   if (two_robots_) [[likely]] {

@@ -13,6 +13,7 @@
 #include <memory>
 #include <string>
 
+#include "runtime/src/fast_query.h"
 #include "runtime/src/file_bytes.h"
 #include "runtime/src/table_view.h"
 
@@ -31,8 +32,21 @@ class Table {
   int pair_count() const { return static_cast<int>(view_.pairs.size()); }
 
   // ctab_query: CTAB_FREE, CTAB_COLLISION, CTAB_E_OUTSIDE or CTAB_E_INVALID.
-  // *pairs (if not null) gets the colliding pair mask (0 on errors).
-  int Query(const double* tcp, uint64_t* pairs) const noexcept;
+  // *pairs (if not null) gets the colliding pair mask (0 on errors). Calls
+  // the kernel chosen at open (fast_query.h) or QueryPortable: one indirect
+  // call, always to the same target (predicted).
+  int Query(const double* tcp, uint64_t* pairs) const noexcept {
+    return query_fn_(query_ctx_, tcp, pairs);
+  }
+  // The same answers through the portable path, whatever kernel Query uses
+  // (the reference the kernels are tested against; the fallback on CPUs
+  // without AVX2/BMI2).
+  int QueryPortable(const double* tcp, uint64_t* pairs) const noexcept;
+  // True if Query runs a specialized kernel (fast_query.h).
+  bool fast_query() const { return query_ctx_ == &fast_; }
+  // Test hook: makes Query use the portable path (as on a CPU without the
+  // kernels' instructions). Not thread-safe: call before sharing the table.
+  void UsePortableQueryForTesting();
   // ctab_query_motion (motion.cc).
   int QueryMotion(const double* from, const double* to, uint64_t* pairs) const noexcept;
   // ctab_query_batch.
@@ -55,6 +69,12 @@ class Table {
   // is then discarded).
   int FoldedPairCell(const PairView& p, const double* q, uint32_t* c) const noexcept;
 
+  static int PortableThunk(const void* table, const double* tcp, uint64_t* pairs) noexcept;
+
+  // The query kernel and its argument (this, or &fast_), set by Init.
+  QueryFn query_fn_ = &PortableThunk;
+  const void* query_ctx_ = this;
+  FastPair fast_;
   FileBytes bytes_;
   TableView view_;
   // Two robots and their one pair: the query fast path (set by Init).

@@ -77,3 +77,7 @@ ctab_add_test(ctab_runtime_bitmap_test
 ctab_add_test(ctab_runtime_slice_store_test
   SOURCES slice_store_test.cc
   LIBS ctab_runtime_testlib)
+
+ctab_add_test(ctab_runtime_fast_query_test
+  SOURCES fast_query_test.cc
+  LIBS ctab_runtime_testlib)

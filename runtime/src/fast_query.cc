@@ -1,0 +1,238 @@
+// The kernels of fast_query.h and their selection. Compiled for the
+// baseline ISA; only the kernels and the open-time mask checks carry
+// target attributes, and SelectFastQuery hands them out only on a CPU that
+// runs them (checked once, __builtin_cpu_supports).
+#include "runtime/src/fast_query.h"
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define CTAB_FAST_QUERY_X86 1
+#include <immintrin.h>
+#endif
+
+#include <bit>
+#include <cmath>
+#include <cstring>
+
+#include "ctab/ctab.h"
+#include "runtime/src/pair_directory.h"
+#include "runtime/src/pair_lookup.h"
+
+namespace ctab::rt {
+
+#if defined(CTAB_FAST_QUERY_X86)
+
+bool CpuRunsFastQuery() {
+  static const bool ok = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi2");
+  return ok;
+}
+
+namespace {
+
+#define CTAB_FAST_TARGET [[gnu::target("avx2,bmi2")]]
+
+// CTAB_E_INVALID if any coordinate is NaN or inf (takes precedence), else
+// CTAB_E_OUTSIDE; *pairs = 0. Out of line: the kernels' one rare branch.
+[[gnu::noinline, gnu::cold]] int BadQuery(const double* tcp, uint64_t* pairs) noexcept {
+  if (pairs != nullptr) *pairs = 0;
+  if (tcp == nullptr) return CTAB_E_INVALID;
+  for (int i = 0; i < 6; ++i) {
+    if (!std::isfinite(tcp[i])) return CTAB_E_INVALID;
+  }
+  return CTAB_E_OUTSIDE;
+}
+
+// The six cells of tcp (clamped; meaningless if false is returned), two
+// per word: q[k] = c[2k] | c[2k+1] << 32. True iff every coordinate lies in
+// [min, max] (false for NaN). Per axis the IEEE operations of
+// AxisGrid::CellOf: p - min >= 0 inside the box, so truncation gives
+// CellOf's "f <= 0 -> 0", and f <= cells (+ rounding) fits int32.
+CTAB_FAST_TARGET inline bool MapCells(const FastPair& f, const double* tcp, uint64_t* q,
+                                      __m128i* split = nullptr) noexcept {
+  const __m256d p0 = _mm256_loadu_pd(tcp);
+  const __m128d p1 = _mm_loadu_pd(tcp + 4);
+  const __m256d lo0 = _mm256_load_pd(f.min);
+  const __m128d lo1 = _mm_load_pd(f.min + 4);
+  const __m256d ok0 = _mm256_and_pd(_mm256_cmp_pd(p0, lo0, _CMP_GE_OQ),
+                                    _mm256_cmp_pd(p0, _mm256_load_pd(f.max), _CMP_LE_OQ));
+  const __m128d ok1 = _mm_and_pd(_mm_cmp_pd(p1, lo1, _CMP_GE_OQ),
+                                 _mm_cmp_pd(p1, _mm_load_pd(f.max + 4), _CMP_LE_OQ));
+  const int ok = _mm256_movemask_pd(ok0) | _mm_movemask_pd(ok1) << 4;
+  __m128i i0 = _mm256_cvttpd_epi32(_mm256_mul_pd(_mm256_sub_pd(p0, lo0), _mm256_load_pd(f.scale)));
+  __m128i i1 = _mm_cvttpd_epi32(_mm_mul_pd(_mm_sub_pd(p1, lo1), _mm_load_pd(f.scale + 4)));
+  i0 = _mm_min_epu32(i0, _mm_load_si128(reinterpret_cast<const __m128i*>(f.last)));
+  i1 = _mm_min_epu32(i1, _mm_loadl_epi64(reinterpret_cast<const __m128i*>(f.last + 4)));
+  q[0] = static_cast<uint64_t>(_mm_cvtsi128_si64(i0));
+  q[1] = static_cast<uint64_t>(_mm_extract_epi64(i0, 1));
+  q[2] = static_cast<uint64_t>(_mm_cvtsi128_si64(i1));
+  if (split != nullptr) {
+    // Lanes 0, 1: the cells of axes split0, split1 (4D), picked in
+    // registers: through a stack copy the loads would wait on a failed
+    // store forwarding.
+    const __m256i all = _mm256_inserti128_si256(_mm256_castsi128_si256(i0), i1, 1);
+    *split = _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(
+        all, _mm256_castsi128_si256(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(f.split)))));
+  }
+  return ok == 0x3F;
+}
+
+// Sum of the six deposited cells (fast_query.h). pdep reads only the low
+// popcount(mask) <= 10 bits of its source, so the neighbour lane in the
+// high half of a word drops out.
+CTAB_FAST_TARGET inline uint64_t DepositedIndex(const FastPair& f, const uint64_t* q) noexcept {
+  return _pdep_u64(q[0], f.mask[0]) + _pdep_u64(q[0] >> 32, f.mask[1]) +
+         _pdep_u64(q[1], f.mask[2]) + _pdep_u64(q[1] >> 32, f.mask[3]) +
+         _pdep_u64(q[2], f.mask[4]) + _pdep_u64(q[2] >> 32, f.mask[5]);
+}
+
+// All ones if the fold reflects this query (c1 in the upper half), else 0.
+inline uint64_t FlipMask(const FastPair& f, const uint64_t* q) noexcept {
+  return uint64_t{0} - ((q[0] >> 32 >> f.fold_shift) & 1);
+}
+
+// 5D/6D pair with a resolved bitmap: one load.
+CTAB_FAST_TARGET int QueryBitmap(const void* ctx, const double* tcp, uint64_t* pairs) noexcept {
+  const FastPair& f = *static_cast<const FastPair*>(ctx);
+  uint64_t q[3];
+  if (tcp == nullptr || !MapCells(f, tcp, q)) [[unlikely]] return BadQuery(tcp, pairs);
+  const uint64_t i = DepositedIndex(f, q) ^ (f.fold_xor & FlipMask(f, q));
+  const int hit = static_cast<int>((f.bitmap[i >> 6] >> (i & 63)) & 1);
+  if (pairs != nullptr) *pairs = static_cast<uint64_t>(hit);
+  return hit;
+}
+
+// A 4D search entry (boundary block of a partial directory): the plain
+// path's search on the folded cell. Out of line: never taken on the
+// shipped tables (one entry per key).
+[[gnu::noinline]] bool Search4D(const FastPair& f, uint64_t code, const uint64_t* q,
+                                uint32_t entry) noexcept {
+  uint32_t c[6];
+  std::memcpy(c, q, sizeof c);
+  FoldCell(*f.pair, c);
+  return SearchCollides(*f.pair, code, c, entry);
+}
+
+// 4D pair: the directory entry of the key code, then the slice's row field.
+CTAB_FAST_TARGET int QueryDirectory4D(const void* ctx, const double* tcp, uint64_t* pairs) noexcept {
+  const FastPair& f = *static_cast<const FastPair*>(ctx);
+  uint64_t q[3];
+  __m128i split;
+  if (tcp == nullptr || !MapCells(f, tcp, q, &split)) [[unlikely]] return BadQuery(tcp, pairs);
+  const uint64_t flip = FlipMask(f, q);
+  const uint64_t code = DepositedIndex(f, q) ^ (f.fold_xor & flip);
+  const uint32_t e = f.dir[code >> f.dir_shift];
+  bool hit;
+  if (e & kDirSearch) [[unlikely]] {
+    hit = Search4D(f, code, q, e);
+  } else {
+    const uint64_t rc = static_cast<uint64_t>(_mm_cvtsi128_si64(split));
+    const uint32_t r = static_cast<uint32_t>(rc) ^ (f.flip0 & static_cast<uint32_t>(flip));
+    const uint32_t col = static_cast<uint32_t>(rc >> 32) ^ (f.flip1 & static_cast<uint32_t>(flip));
+    hit = ((e & kDirHit) != 0) & PayloadHoldsAt(*f.pair, e & kDirPayloadMask, r, col);
+  }
+  if (pairs != nullptr) *pairs = hit;
+  return hit ? CTAB_COLLISION : CTAB_FREE;
+}
+
+[[gnu::target("bmi2")]] uint64_t Pdep(uint64_t x, uint64_t m) { return _pdep_u64(x, m); }
+
+// The index term of axis j for its (folded) cell v: what the portable path
+// adds for it (spread table; 5D: times m, the split axis itself; 4D split
+// axes: nothing).
+uint64_t PortableTerm(const PairView& p, int j, uint32_t v) {
+  const bool split = j == p.split0 || j == p.split1;
+  if (p.dims == 5) return split ? v : p.spread[j][v] * p.bitmap_cells_per_key;
+  return split ? 0 : p.spread[j][v];
+}
+
+// Derives f's masks from p's spread tables and checks them cell value by
+// cell value, folded values included (fast_query.h). False if any differs.
+bool DeriveMasks(const TableView& v, const PairView& p, FastPair* f) {
+  const uint32_t grid_y = p.grid_y;
+  if (p.folded) {
+    // The bit test of the fold needs grid_y = 2^b and axis_cells[1] = 2^(b-1).
+    if (grid_y < 2 || (grid_y & (grid_y - 1)) != 0 || p.axis_cells[1] * 2 != grid_y) return false;
+    f->fold_shift = static_cast<uint32_t>(Log2Exact(grid_y) - 1);
+  } else {
+    f->fold_shift = 31;
+  }
+  uint64_t all = 0;
+  for (int j = 0; j < 6; ++j) {
+    const uint32_t n = p.axis_cells[j];
+    if (n == 0 || n > (uint32_t{1} << kMaxAxisBits) || (n & (n - 1)) != 0) return false;
+    // The all-ones cell's term has every bit of the axis (power-of-two count).
+    const uint64_t m = PortableTerm(p, j, n - 1);
+    if (std::popcount(m) > kMaxAxisBits || (m & all) != 0) return false;  // disjoint
+    all |= m;
+    f->mask[j] = m;
+    for (uint32_t c = 0; c < n; ++c) {
+      if (Pdep(c, m) != PortableTerm(p, j, c)) return false;
+    }
+  }
+  f->fold_xor = 0;
+  if (p.folded) {
+    const uint32_t top = grid_y - 1;
+    f->fold_xor = f->mask[1] | f->mask[4];
+    // Every unfolded value of the reflected axes, through the bit test and
+    // the xor, against FoldCell's compare and subtraction.
+    for (uint32_t c = 0; c < grid_y; ++c) {
+      const bool flip = ((c >> f->fold_shift) & 1) != 0;
+      if (flip != (c >= p.axis_cells[1])) return false;
+      if (flip && (Pdep(c, f->mask[1]) ^ f->mask[1]) != PortableTerm(p, 1, top - c)) return false;
+      if ((Pdep(c, f->mask[4]) ^ f->mask[4]) != PortableTerm(p, 4, top - c)) return false;
+      if ((c ^ top) != top - c) return false;  // the 4D row / column reflection
+    }
+  }
+  (void)v;
+  return true;
+}
+
+}  // namespace
+
+QueryFn SelectFastQuery(const TableView& v, FastPair* f, bool force_portable_cpu) {
+  if (force_portable_cpu || !CpuRunsFastQuery()) return nullptr;
+  if (v.robots.size() != 2 || v.pairs.size() != 1 || v.axes.size() != 6) return nullptr;
+  const PairView& p = v.pairs[0];
+  if (p.robot_a != 0 || p.robot_b != 1 || p.n == 0) return nullptr;
+  *f = FastPair{};
+  for (int i = 0; i < 6; ++i) {
+    f->min[i] = v.axes[i].min;
+    f->max[i] = v.axes[i].max;
+    f->scale[i] = v.axes[i].scale;
+    f->last[i] = v.axes[i].cells - 1;
+    // The cell of the unfolded axis must be the pair's (verified at open).
+    if (v.axes[i].cells != (i % 3 == 1 ? p.grid_y : p.axis_cells[i])) return nullptr;
+  }
+  f->pair = &p;
+  if (p.dims == 4) {
+    if (p.dir.empty()) return nullptr;
+    if (!DeriveMasks(v, p, f)) return nullptr;
+    uint64_t all = 0;
+    for (uint64_t m : f->mask) all |= m;
+    if ((all >> p.dir_shift) >= p.dir.size()) return nullptr;
+    f->dir = p.dir.data();
+    f->dir_shift = p.dir_shift;
+    f->split[0] = static_cast<uint32_t>(p.split0);
+    f->split[1] = static_cast<uint32_t>(p.split1);
+    const uint32_t top = p.grid_y - 1;
+    auto reflected = [&](int j) { return p.folded && (j == 1 || j == 4) ? top : 0u; };
+    f->flip0 = reflected(p.split0);
+    f->flip1 = reflected(p.split1);
+    return &QueryDirectory4D;
+  }
+  if (p.bitmap.empty()) return nullptr;
+  if (!DeriveMasks(v, p, f)) return nullptr;
+  uint64_t all = 0;
+  for (uint64_t m : f->mask) all |= m;
+  if ((all >> 6) >= p.bitmap.size()) return nullptr;  // the largest index is all the bits
+  f->bitmap = p.bitmap.data();
+  return &QueryBitmap;
+}
+
+#else  // no x86-64 kernels: every table keeps the portable path
+
+bool CpuRunsFastQuery() { return false; }
+QueryFn SelectFastQuery(const TableView&, FastPair*, bool) { return nullptr; }
+
+#endif
+
+}  // namespace ctab::rt

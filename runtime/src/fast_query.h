@@ -1,0 +1,71 @@
+// The specialized single-query kernels of a two-robot, one-pair table,
+// chosen once at open (SelectFastQuery) so ctab_query runs no layout,
+// robot-count or bitmap test and no generic loop.
+//
+// What a kernel computes is what Table's portable path computes (same cell
+// per axis, same fold, same bit), with fewer instructions:
+//   - cell mapping: the same IEEE operations per axis, (p - min) * scale,
+//     truncated, clamped to cells - 1 (common/grid.h AxisGrid::CellOf, the
+//     builder's mapping), four axes per AVX2 instruction and two per SSE2;
+//     the range test [min, max] (false for NaN) likewise, one branch;
+//   - lookup index: the resolved bitmap's bit (5D/6D) or the 4D key code is
+//     a sum over the six axes of that axis's cell deposited at its bit
+//     positions, pdep(c_j, mask_j) (BMI2), instead of the spread tables'
+//     six dependent loads. The masks are derived from the spread tables and
+//     checked against them for every cell value of every axis at open, so
+//     each term equals the table's term and the sum equals the table's sum;
+//   - fold: with grid_y a power of two 2^b, "c1 >= grid_y / 2" is bit b-1
+//     of c1 and top - c = c ^ (2^b - 1) for c < 2^b, so reflecting c1 and
+//     c4 flips exactly the index bits of their masks: index ^= F (pdep is
+//     bitwise, so it commutes with xor).
+// A table the kernels do not cover (more robots or pairs, a 5D/6D pair
+// without a bitmap, no nodes, a grid that is not a power of two, a CPU
+// without AVX2 and BMI2) keeps the portable path.
+//
+// Thread safety: a FastPair is written once at open, read-only after.
+#ifndef CTAB_RUNTIME_SRC_FAST_QUERY_H_
+#define CTAB_RUNTIME_SRC_FAST_QUERY_H_
+
+#include <cstdint>
+
+#include "runtime/src/table_view.h"
+
+namespace ctab::rt {
+
+// A query function: ctab_query's contract (CTAB_FREE, CTAB_COLLISION,
+// CTAB_E_OUTSIDE, CTAB_E_INVALID; *pairs, if not null, the pair mask, 0 on
+// errors); ctx is what SelectFastQuery or the table set with it.
+using QueryFn = int (*)(const void* ctx, const double* tcp, uint64_t* pairs) noexcept;
+
+// Everything a kernel reads, in three cache lines (the first two: mapping).
+struct alignas(64) FastPair {
+  double min[8]{};    // lanes 0..5: the six axes (robot a x y z, robot b x y z)
+  double max[8]{};
+  double scale[8]{};
+  uint32_t last[8]{};  // cells - 1
+  uint64_t mask[6]{};  // pdep mask of axis j's (unfolded) cell into the index
+  uint64_t fold_xor = 0;  // F: the index bits the fold flips
+  // flip = (c1 >> fold_shift) & 1: b - 1 when folded; 31 when not (cells
+  // are below 2^10, so bit 31 is never set and nothing flips).
+  uint32_t fold_shift = 31;
+  const uint64_t* bitmap = nullptr;  // 5D/6D kernel
+  // 4D kernel.
+  const uint32_t* dir = nullptr;
+  int dir_shift = 0;
+  alignas(8) uint32_t split[2]{};   // 6D axes of the slice row and column
+  uint32_t flip0 = 0, flip1 = 0;    // xor of row / column index on a fold flip
+  const PairView* pair = nullptr;   // slice storage; the search for search entries
+};
+
+// Fills *f and returns the kernel for table v, or nullptr if no kernel
+// covers it (the caller keeps the portable path). force_portable_cpu:
+// behave as on a CPU without AVX2/BMI2 (tests of the fallback).
+// REQUIRES: v verified (ParseTable), its bitmaps and directories built.
+QueryFn SelectFastQuery(const TableView& v, FastPair* f, bool force_portable_cpu = false);
+
+// True if this CPU runs the kernels (AVX2 and BMI2).
+bool CpuRunsFastQuery();
+
+}  // namespace ctab::rt
+
+#endif  // CTAB_RUNTIME_SRC_FAST_QUERY_H_
