@@ -36,7 +36,7 @@ target_link_libraries(ctab_table_writer PUBLIC ctab_common)
 
 # Distribution (procs engineer): progress display, worker process pool,
 # robot cells shared between shards and processes.
-target_sources(ctab_builder PRIVATE progress.cc process_pool.cc robot_cells_file.cc)
+target_sources(ctab_builder PRIVATE progress.cc process_pool.cc robot_cells_file.cc shard_computer.cc)
 # MPI builds in their own library, so only ctab-build links MPI.
 if(CTAB_WITH_MPI)
   find_package(MPI COMPONENTS CXX)

@@ -9,6 +9,7 @@
 #include "builder/build/build_api.h"
 #include "builder/build/condense.h"
 #include "builder/build/layout_encode.h"
+#include "builder/build/progress.h"
 
 namespace ctab {
 
@@ -59,9 +60,12 @@ Result<TableContent> MergeParsedShards(std::vector<ShardFile> shards) {
       }
       part = NodeList(1);  // free as we go
     }
+    TimelineMark("merge: concatenated");
     CondenseSorted(space.key, &all);
+    TimelineMark("merge: condensed");
     PairTable table;
     CTAB_RETURN_IF_ERROR(EncodePairTable(space, all, out.threshold, &table));
+    TimelineMark("merge: encoded");
     out.pairs.push_back(std::move(table));
   }
   return out;
@@ -138,6 +142,7 @@ Result<TableContent> CheckAndMerge(size_t file_count,
                             std::to_string(ref.shard_count) + " shards: " + missing +
                             (missing_count > 10 ? ", ..." : ""));
   }
+  TimelineMark("merge: shards parsed");
   const uint32_t count = ref.shard_count;
   std::vector<ShardFile> ordered;
   ordered.reserve(parsed.size());

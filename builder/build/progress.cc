@@ -1,10 +1,12 @@
 #include "builder/build/progress.h"
 
 #include <signal.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 
 namespace ctab {
@@ -94,6 +96,18 @@ void InstallInterruptHandler(bool announce) {
 bool InterruptRequested() { return g_interrupted.load(); }
 
 void RequestInterrupt() { g_interrupted.store(true); }
+
+void TimelineMark(const std::string& event) {
+  static const bool enabled = [] {
+    const char* env = std::getenv("CTAB_BUILD_TIMELINE");
+    return env != nullptr && std::strcmp(env, "1") == 0;
+  }();
+  if (!enabled) return;
+  timespec now;
+  clock_gettime(CLOCK_REALTIME, &now);
+  std::fprintf(stderr, "timeline %d %lld.%06ld %s\n", static_cast<int>(getpid()),
+               static_cast<long long>(now.tv_sec), now.tv_nsec / 1000, event.c_str());
+}
 
 ConsoleProgress::ConsoleProgress(ProgressOptions options)
     : options_(std::move(options)),

@@ -47,6 +47,13 @@ bool InterruptRequested();
 // Sets the flag as a signal would (for a parent that cancels on its own).
 void RequestInterrupt();
 
+// Build timeline, for measuring where a build's wall time goes: when the
+// environment has CTAB_BUILD_TIMELINE=1, prints "timeline PID T EVENT" on
+// stderr, T the wall clock in seconds (CLOCK_REALTIME, so the lines of a
+// parent and its workers sort into one timeline). Otherwise does nothing
+// (one cached getenv). Thread-safe (one fprintf per line).
+void TimelineMark(const std::string& event);
+
 struct ProgressOptions {
   enum class Mode { kAuto, kTerminal, kPlain };
   bool quiet = false;

@@ -3,8 +3,9 @@
 //
 //   P = 1, no --shards: BuildTable in process (threads only).
 //   P = 1, --shards S:  the S shards one after another in process, merged.
-//   P > 1:              S shards handed out to P worker processes
-//                       (`ctab-build shard`, process_pool.h); the robot
+//   P > 1:              S shards handed out to P persistent worker
+//                       processes (`ctab-build shard --serve`, each set up
+//                       once for all its shards, process_pool.h); the robot
 //                       cells are computed once here, with P * T threads,
 //                       and handed to the workers in a file
 //                       (robot_cells_file.h).
@@ -270,9 +271,13 @@ Result<TableContent> BuildInProcesses(const BuildArgs& args, const CellConfig& c
   const std::string cells_path = dir.path() + "/" + kRobotCellsFileName;
   {
     const int threads = options.threads > 0 ? options.threads * args.processes : 0;
-    const std::string bytes =
-        SerializeRobotCells(PrepareRobotCells(config, options.swept, threads));
+    TimelineMark("parent: robot cells start");
+    const PreparedRobotCells cells = PrepareRobotCells(config, options.swept, threads);
+    TimelineMark("parent: robot cells computed");
+    const std::string bytes = SerializeRobotCells(cells);
+    TimelineMark("parent: robot cells serialized");
     CTAB_RETURN_IF_ERROR(WriteFileAtomically(cells_path, bytes));
+    TimelineMark("parent: robot cells written");
   }
   if (progress != nullptr && progress->Cancelled()) return Status::Cancelled("build cancelled");
   const uint64_t config_hash = ConfigHash(config);
@@ -284,23 +289,21 @@ Result<TableContent> BuildInProcesses(const BuildArgs& args, const CellConfig& c
   pool.progress = progress;
   pool.output_name = [shards](uint32_t k) { return ShardFileName({k, shards}); };
   pool.task_name = [shards](uint32_t k) { return ShardName({k, shards}); };
-  pool.argv = [&](const WorkerLaunch& w) {
+  // Persistent workers (process_pool.h, serve mode): each pays its set-up
+  // (robot cells read, samplers, plan) once for all the shards it computes.
+  pool.serve_argv = [&](int) {
     // /proc/self/exe: this very binary, even if the file was replaced or
     // deleted since it started (a rebuild during a long build).
     std::vector<std::string> argv = {"/proc/self/exe",
                                      "shard",
                                      args.config_path,
-                                     "--shard",
-                                     std::to_string(w.task) + "/" + std::to_string(shards),
-                                     "-o",
-                                     w.output_path,
+                                     "--serve",
+                                     std::to_string(shards),
                                      "--threads",
                                      std::to_string(options.threads),
                                      "--quiet",
                                      "--progress-fd",
                                      std::to_string(kWorkerProgressFd),
-                                     "--attempt",
-                                     std::to_string(w.attempt),
                                      "--robot-cells",
                                      cells_path};
     argv.insert(argv.end(), worker_flags.begin(), worker_flags.end());
@@ -319,10 +322,13 @@ Result<TableContent> BuildInProcesses(const BuildArgs& args, const CellConfig& c
     return Status::Ok();
   };
   Result<std::vector<std::string>> files = RunProcessPool(shards, pool);
+  TimelineMark("parent: pool done");
   if (!files.ok()) return files.status();
   std::vector<std::string> names;
   for (uint32_t k = 0; k < shards; ++k) names.push_back(ShardName({k, shards}));
-  return MergeShards(std::move(files).value(), names);
+  Result<TableContent> merged = MergeShards(std::move(files).value(), names);
+  TimelineMark("parent: merged");
+  return merged;
 }
 
 // Reports the end of a build and writes the table; returns the exit code.
@@ -333,6 +339,7 @@ int FinishBuild(Result<TableContent> table, const std::string& output, ConsolePr
     if (written.ok()) {
       table->build_time_unix = when.value();
       written = WriteTable(table.value(), output);
+      TimelineMark("table written");
     }
     progress->Finish(written.ok());
     if (!written.ok()) {
@@ -366,6 +373,7 @@ Result<BuildOptions> ResolveOptions(const CellConfig& config, const BuildArgs& a
 }
 
 int RunLocalBuild(const BuildArgs& args) {
+  TimelineMark("build start");
   Result<CellConfig> config = LoadCellConfig(args.config_path);
   if (!config.ok()) {
     std::fprintf(stderr, "ctab-build build: %s\n", config.status().message().c_str());

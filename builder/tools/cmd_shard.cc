@@ -15,6 +15,7 @@
 #include "builder/build/process_pool.h"
 #include "builder/build/progress.h"
 #include "builder/build/robot_cells_file.h"
+#include "builder/build/shard_computer.h"
 #include "builder/build/table_writer.h"
 #include "builder/config/cell_config.h"
 #include "builder/tools/build_flags.h"
@@ -24,27 +25,35 @@ namespace ctab {
 namespace {
 
 void PrintShardUsage(FILE* out) {
-  std::fprintf(out,
-               "usage: ctab-build shard CONFIG --shard K/S -o FILE [options]\n\n"
-               "Computes shard K of S (0 <= K < S) of the build of CONFIG into a shard file;\n"
-               "`ctab-build merge` turns a complete set of shard files into the table.\n\n"
-               "options:\n"
-               "  --shard K/S           which shard, of how many\n"
-               "  -o, --output FILE     the shard file to write (atomically)\n"
-               "  --threads T           OpenMP threads (default: all cores)\n"
-               "  --robot-cells FILE    read the robot cells (every robot cell's swept bodies)\n"
-               "                        from FILE instead of computing them: the file that\n"
-               "                        `build --processes` writes to its work directory (kept\n"
-               "                        with --keep-shards). Refused if corrupt or computed for\n"
-               "                        another config, grid or swept options. Same shard bytes.\n"
-               "%s"
-               "  --quiet               no progress on stderr\n\n"
-               "Test hook (for fault-injection tests only): CTAB_TEST_KILL_SHARD=K[:N] makes the\n"
-               "process computing shard K kill itself with SIGKILL, before writing its file,\n"
-               "on attempts 1..N (default N = 1; see --attempt). CTAB_TEST_EXPECT_ROBOT_CELLS=1\n"
-               "makes a shard without --robot-cells fail (tests that workers use the file).\n"
-               "Never set them otherwise.\n",
-               kTableFlagsHelp);
+  std::fprintf(
+      out,
+      "usage: ctab-build shard CONFIG --shard K/S -o FILE [options]\n"
+      "       ctab-build shard CONFIG --serve S [options]   (worker of build --processes)\n\n"
+      "Computes shard K of S (0 <= K < S) of the build of CONFIG into a shard file;\n"
+      "`ctab-build merge` turns a complete set of shard files into the table.\n\n"
+      "options:\n"
+      "  --shard K/S           which shard, of how many\n"
+      "  -o, --output FILE     the shard file to write (atomically)\n"
+      "  --serve S             persistent worker of `build --processes` (needs\n"
+      "                        --progress-fd): sets up once, then computes the shards\n"
+      "                        of S named by the lines \"K ATTEMPT FILE\" on stdin, one\n"
+      "                        after another, reporting each on the progress fd;\n"
+      "                        exits 0 at end of stdin (process_pool.h)\n"
+      "  --threads T           OpenMP threads (default: all cores)\n"
+      "  --robot-cells FILE    read the robot cells (every robot cell's swept bodies)\n"
+      "                        from FILE instead of computing them: the file that\n"
+      "                        `build --processes` writes to its work directory (kept\n"
+      "                        with --keep-shards). Refused if corrupt or computed for\n"
+      "                        another config, grid or swept options. Same shard bytes.\n"
+      "%s"
+      "  --quiet               no progress on stderr\n\n"
+      "Test hook (for fault-injection tests only): CTAB_TEST_KILL_SHARD=K[:N] makes the\n"
+      "process computing shard K kill itself with SIGKILL, before writing its file,\n"
+      "on attempts 1..N (default N = 1; see --attempt). CTAB_TEST_EXIT0_SHARD=K[:N]\n"
+      "makes it exit 0 instead, without writing (or, with --serve, reporting) it.\n"
+      "CTAB_TEST_EXPECT_ROBOT_CELLS=1 makes a shard without --robot-cells fail (tests\n"
+      "that workers use the file). Never set them otherwise.\n",
+      kTableFlagsHelp);
 }
 
 Result<ShardSpec> ParseShardSpec(const std::string& text) {
@@ -59,22 +68,89 @@ Result<ShardSpec> ParseShardSpec(const std::string& text) {
   return ShardSpec{static_cast<uint32_t>(k.value()), static_cast<uint32_t>(s.value())};
 }
 
-// The fault-injection hook documented in the usage: true when this process
-// (shard `spec`, attempt `attempt`) must die.
-bool TestHookSaysDie(ShardSpec spec, int64_t attempt) {
-  const char* env = std::getenv("CTAB_TEST_KILL_SHARD");
+// The fault-injection hooks documented in the usage: true when the process
+// computing shard `spec`, attempt `attempt`, must die (CTAB_TEST_KILL_SHARD)
+// or exit 0 without its file (CTAB_TEST_EXIT0_SHARD), per `variable`.
+bool TestHookBites(const char* variable, ShardSpec spec, int64_t attempt) {
+  const char* env = std::getenv(variable);
   if (env == nullptr || *env == '\0') return false;
   const std::string text = env;
   const size_t colon = text.find(':');
-  Result<int64_t> k = ParseInt(text.substr(0, colon), 0, kMaxShards, "CTAB_TEST_KILL_SHARD");
+  Result<int64_t> k = ParseInt(text.substr(0, colon), 0, kMaxShards, variable);
   Result<int64_t> n = colon == std::string::npos
                           ? Result<int64_t>(1)
-                          : ParseInt(text.substr(colon + 1), 0, 1 << 30, "CTAB_TEST_KILL_SHARD");
+                          : ParseInt(text.substr(colon + 1), 0, 1 << 30, variable);
   if (!k.ok() || !n.ok()) {
-    std::fprintf(stderr, "ctab-build shard: ignoring malformed CTAB_TEST_KILL_SHARD='%s'\n", env);
+    std::fprintf(stderr, "ctab-build shard: ignoring malformed %s='%s'\n", variable, env);
     return false;
   }
   return k.value() == spec.index && attempt <= n.value();
+}
+
+// `--serve S`: the persistent worker of `build --processes` (process_pool.h,
+// serve mode). The set-up (config, robot cells, samplers, plan) is made
+// once; each task line names a shard of S, computed into its file and
+// reported finished. Returns the exit code.
+int Serve(const CellConfig& config, const BuildOptions& options,
+          const std::optional<PreparedRobotCells>& read_cells, uint32_t shard_count,
+          int progress_fd) {
+  signal(SIGPIPE, SIG_IGN);  // a parent gone away is noticed by PDEATHSIG, not here
+  std::unique_ptr<ShardComputer> computer;
+  {
+    // Computed here only when no --robot-cells file was given; freed with
+    // this scope either way (the computer keeps the cells it needs).
+    const PreparedRobotCells computed =
+        read_cells ? PreparedRobotCells()
+                   : PrepareRobotCells(config, options.swept, options.threads);
+    Result<std::unique_ptr<ShardComputer>> made =
+        ShardComputer::Create(config, options, read_cells ? *read_cells : computed);
+    if (!made.ok()) {
+      std::fprintf(stderr, "ctab-build shard --serve: %s\n", made.status().ToString().c_str());
+      return 1;
+    }
+    computer = std::move(made).value();
+  }
+  for (;;) {
+    Result<std::optional<WorkerLaunch>> next = ReadServedTask(kWorkerTaskFd);
+    if (!next.ok()) {
+      std::fprintf(stderr, "ctab-build shard --serve: %s\n", next.status().ToString().c_str());
+      return 1;
+    }
+    if (!next->has_value()) return 0;  // end of stdin: no more tasks
+    const WorkerLaunch& task = **next;
+    if (task.task >= shard_count) {
+      std::fprintf(stderr, "ctab-build shard --serve: task %u of a %u-shard build\n", task.task,
+                   shard_count);
+      return 1;
+    }
+    const ShardSpec spec{task.task, shard_count};
+    const std::string label =
+        "shard " + std::to_string(spec.index) + "/" + std::to_string(spec.count);
+    TimelineMark(label + ": start");
+    if (TestHookBites("CTAB_TEST_EXIT0_SHARD", spec, task.attempt)) return 0;
+    Result<std::string> bytes = Status::Internal("unset");
+    {
+      PipeProgressSink sink(progress_fd);  // this task's counts, from zero
+      bytes = computer->Compute(spec, &sink);
+    }  // flushed: its last "done" precedes "finished"
+    TimelineMark(label + ": computed");
+    if (!bytes.ok()) {
+      if (bytes.status().code() == StatusCode::kCancelled || InterruptRequested()) {
+        return kInterruptedExitCode;
+      }
+      std::fprintf(stderr, "ctab-build shard --serve: %s: %s\n", label.c_str(),
+                   bytes.status().ToString().c_str());
+      return 1;
+    }
+    if (TestHookBites("CTAB_TEST_KILL_SHARD", spec, task.attempt)) raise(SIGKILL);
+    Status written = WriteWorkerOutput(task.output_path, bytes.value());
+    if (!written.ok()) {
+      std::fprintf(stderr, "ctab-build shard --serve: %s\n", written.ToString().c_str());
+      return 1;
+    }
+    ReportTaskFinished(progress_fd, task.task);
+    TimelineMark(label + ": written");
+  }
 }
 
 }  // namespace
@@ -85,8 +161,9 @@ int RunShard(int argc, char** argv) {
   TableFlags table_flags;
   int threads = 0;
   bool quiet = false;
-  int progress_fd = -1;  // internal: the progress pipe of `build --processes`
-  int64_t attempt = 1;   // internal: which attempt of this shard (for the test hook)
+  int progress_fd = -1;      // internal: the progress pipe of `build --processes`
+  int64_t attempt = 1;       // internal: which attempt of this shard (for the test hook)
+  int64_t serve_shards = 0;  // internal: --serve S (0: not a persistent worker)
   FlagCursor args(argc, argv);
   Status error;
   while (!args.Done() && error.ok()) {
@@ -118,6 +195,8 @@ int RunShard(int argc, char** argv) {
       quiet = true;
     } else if (flag == "--progress-fd") {
       args.IntInto(0, 1 << 20, &progress_fd, &error);
+    } else if (flag == "--serve") {
+      args.IntInto(1, kMaxShards, &serve_shards, &error);
     } else if (flag == "--attempt") {
       args.IntInto(1, 1 << 30, &attempt, &error);
     } else if (!flag.empty() && flag[0] == '-') {
@@ -129,14 +208,23 @@ int RunShard(int argc, char** argv) {
     }
   }
   if (error.ok() && config_path.empty()) error = Status::InvalidArgument("missing CONFIG");
-  if (error.ok() && !spec) error = Status::InvalidArgument("missing --shard K/S");
-  if (error.ok() && output.empty()) error = Status::InvalidArgument("missing -o FILE");
+  if (serve_shards > 0) {
+    if (error.ok() && (spec || !output.empty())) {
+      error = Status::InvalidArgument("--serve takes its shards from stdin: no --shard or -o");
+    }
+    if (error.ok() && progress_fd < 0)
+      error = Status::InvalidArgument("--serve needs --progress-fd");
+  } else {
+    if (error.ok() && !spec) error = Status::InvalidArgument("missing --shard K/S");
+    if (error.ok() && output.empty()) error = Status::InvalidArgument("missing -o FILE");
+  }
   if (!error.ok()) {
     std::fprintf(stderr, "ctab-build shard: %s\n\n", error.message().c_str());
     PrintShardUsage(stderr);
     return 2;
   }
 
+  TimelineMark(spec ? "shard " + std::to_string(spec->index) + ": start" : "serve: start");
   Result<CellConfig> config = LoadCellConfig(config_path);
   if (!config.ok()) {
     std::fprintf(stderr, "ctab-build shard: %s\n", config.status().message().c_str());
@@ -164,11 +252,15 @@ int RunShard(int argc, char** argv) {
       return 1;
     }
     cells = std::move(read).value();
+    TimelineMark("robot cells read");
   }
 
   // A worker of `build --processes` reports on its pipe and stays quiet:
   // the parent announces the interrupt and draws the progress.
   InstallInterruptHandler(!quiet && progress_fd < 0);
+  if (serve_shards > 0) {
+    return Serve(config.value(), options, cells, static_cast<uint32_t>(serve_shards), progress_fd);
+  }
   const std::string label =
       "shard " + std::to_string(spec->index) + "/" + std::to_string(spec->count);
   std::unique_ptr<ConsoleProgress> console;
@@ -186,6 +278,7 @@ int RunShard(int argc, char** argv) {
   Result<std::string> bytes =
       cells ? ComputeShard(config.value(), options, spec.value(), *cells, sink)
             : ComputeShard(config.value(), options, spec.value(), sink);
+  TimelineMark("shard " + std::to_string(spec->index) + ": computed");
   if (pipe) pipe->Flush();
   if (console) console->Finish(bytes.ok());
   if (!bytes.ok()) {
@@ -197,12 +290,14 @@ int RunShard(int argc, char** argv) {
                  bytes.status().ToString().c_str());
     return 1;
   }
-  if (TestHookSaysDie(spec.value(), attempt)) raise(SIGKILL);
+  if (TestHookBites("CTAB_TEST_KILL_SHARD", spec.value(), attempt)) raise(SIGKILL);
+  if (TestHookBites("CTAB_TEST_EXIT0_SHARD", spec.value(), attempt)) return 0;
   Status written = WriteFileAtomically(output, bytes.value());
   if (!written.ok()) {
     std::fprintf(stderr, "ctab-build shard: %s\n", written.ToString().c_str());
     return 1;
   }
+  TimelineMark("shard " + std::to_string(spec->index) + ": written");
   return 0;
 }
 
