@@ -39,13 +39,39 @@ bool InsideOrClamp(const Obb& box, double core, Eigen::Vector3d* p) {
 
 }  // namespace
 
-PairSampler::PairSampler(const PairSpace& space, const RobotCells& a, const RobotCells& b)
+PairSampler::PairSampler(const PairSpace& space, const RobotCells& a, const RobotCells& b,
+                         LanesKernel kernel)
     : space_(space),
       space6_(MakePairSpace(space.robot_a, space.robot_b, Layout::k6D, {}, space.folded,
                             {a.grid()[0], a.grid()[1], a.grid()[2]})),
       a_(a),
       b_(b),
-      mask_pairs_(a.body_count() * b.body_count() <= kMaskPairs) {
+      mask_pairs_(a.body_count() * b.body_count() <= kMaskPairs),
+      aabb_lanes_(AabbLanesFor(kernel)),
+      obb_lanes_(ObbLanesFor(kernel)) {
+  bool lanes = true;
+  for (int t = 0; t < 3; ++t) lanes = lanes && a.grid()[t] >= 2 && b.grid()[t] >= 2;
+  if (lanes) {
+    const int nb = b.body_count();
+    for (int t = 0; t < 3; ++t) lane_blocks_[t] = b.grid()[t] / 2;
+    const uint64_t blocks = uint64_t{lane_blocks_[0]} * lane_blocks_[1] * lane_blocks_[2];
+    b_lanes_.resize(blocks * nb);
+    b_cell_lanes_.resize(blocks);
+    for (uint32_t x = 0; x < b.grid()[0]; ++x) {
+      for (uint32_t y = 0; y < b.grid()[1]; ++y) {
+        for (uint32_t z = 0; z < b.grid()[2]; ++z) {
+          const uint64_t block =
+              (uint64_t{x / 2} * lane_blocks_[1] + y / 2) * lane_blocks_[2] + z / 2;
+          const int lane = static_cast<int>(4 * (x % 2) + 2 * (y % 2) + z % 2);
+          const uint64_t c = b.Index(x, y, z);
+          for (int k = 0; k < nb; ++k) {
+            b_lanes_[block * nb + k].Set(lane, b.body(c, k), b.body_aabbs(c)[k]);
+          }
+          b_cell_lanes_[block].Set(lane, b.aabb(c));
+        }
+      }
+    }
+  }
   pyramid_[0] = CullingPyramid(space_, 0, a);
   pyramid_[1] = CullingPyramid(space_, 1, b);
   if (space_.split_count == 0) {
@@ -210,6 +236,9 @@ PairSampler::Visit PairSampler::Visit6(int level, uint64_t code, const uint32_t*
   const MortonSpace& key = space6_.key;
   const int child_level = level - 1;
   const int cb = key.child_bits(child_level);
+  if (child_level == 0 && cb == 6 && !b_lanes_.empty()) {
+    return VisitLeaves(code, idx, out, hint, allowed);
+  }
   const int shift = key.span_bits(child_level);
   // Axes that split at this level, in code order (axis 0 most significant).
   int split_axes[kMaxMortonAxes];
@@ -284,6 +313,78 @@ PairSampler::Visit PairSampler::Visit6(int level, uint64_t code, const uint32_t*
   }
   if (uniform) {
     // Every child was pushed just now (or none was, when all are free).
+    out->Pop(pushed);
+    return {true, common};
+  }
+  return {false, 0};
+}
+
+// At child level 0 with every axis splitting, child c of the node is robot
+// a's cell idx[0..2] + (c >> 5, (c >> 4) & 1, (c >> 3) & 1) against robot
+// b's cell idx[3..5] + (c >> 2 & 1, c >> 1 & 1, c & 1) (axis 0 the most
+// significant code bit): a-cell c >> 3 against lane c & 7 of b's block.
+// The hits of an a-cell are, per lane, CellHit's answer: the cell AABBs,
+// then per allowed body pair the body AABBs and the SAT, ORed (the order of
+// the pairs, the hint and stopping once every lane hit change the cost
+// only). The outputs are pushed as Visit6's loop pushes them. Visit6's
+// child test (robot a's cell against robot b's whole node block) is not
+// made: it only culls, and one lanes call costs about what that scalar test
+// did (two_delta_fine 4D symmetry off, single thread: 8.7-9.0 s user with
+// it, 7.75 s without).
+PairSampler::Visit PairSampler::VisitLeaves(uint64_t code, const uint32_t* idx, NodeList* out,
+                                            int* hint, uint64_t allowed) const {
+  const uint64_t kOne = 1;
+  const int na = a_.body_count(), nb = b_.body_count();
+  const int pairs = na * nb;
+  const uint64_t lane_block =
+      (uint64_t{idx[3] / 2} * lane_blocks_[1] + idx[4] / 2) * lane_blocks_[2] + idx[5] / 2;
+  const ObbLanes* lanes = &b_lanes_[lane_block * nb];
+  const AabbLanes& cell_lanes = b_cell_lanes_[lane_block];
+  constexpr uint32_t kAllLanes = (1u << kLanes) - 1;
+  uint32_t hits[8];
+  for (uint32_t al = 0; al < 8; ++al) {
+    hits[al] = 0;
+    const uint32_t x = idx[0] + (al >> 2), y = idx[1] + ((al >> 1) & 1u), z = idx[2] + (al & 1u);
+    const uint64_t ca = a_.Index(x, y, z);
+    const uint32_t todo = aabb_lanes_(a_.aabb(ca), cell_lanes, kAllLanes);
+    if (todo == 0) continue;
+    const Obb* oa = a_.bodies(ca);
+    const Aabb* aa = a_.body_aabbs(ca);
+    uint32_t hit = 0;
+    const int first = hint[0];
+    if (first >= 0 && first < pairs && PairAllowed(allowed, first)) {
+      hit = obb_lanes_(oa[first / nb], aa[first / nb], lanes[first % nb], todo);
+    }
+    for (int pair = 0; pair < pairs && hit != todo; ++pair) {
+      if (pair == first || !PairAllowed(allowed, pair)) continue;
+      const uint32_t h = obb_lanes_(oa[pair / nb], aa[pair / nb], lanes[pair % nb], todo & ~hit);
+      if (h != 0) {
+        hit |= h;
+        hint[0] = pair;
+      }
+    }
+    hits[al] = hit;
+  }
+  const int shift = space6_.key.span_bits(0);
+  uint32_t one_id = kEmptyPayload;
+  bool uniform = true;
+  uint32_t common = 0;
+  uint32_t pushed = 0;
+  for (uint32_t c = 0; c < 64; ++c) {
+    uint32_t id = kEmptyPayload;
+    if (((hits[c >> 3] >> (c & 7u)) & 1u) != 0) {
+      if (one_id == kEmptyPayload) one_id = out->dict.Intern(&kOne);
+      id = one_id;
+      out->Push(code + (uint64_t{c} << shift), 0, id);
+      ++pushed;
+    }
+    if (c == 0) {
+      common = id;
+    } else if (id != common) {
+      uniform = false;
+    }
+  }
+  if (uniform) {
     out->Pop(pushed);
     return {true, common};
   }

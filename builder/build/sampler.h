@@ -15,7 +15,9 @@
 //     whose block boxes overlap (a mask passed down), so the cells below
 //     test only those;
 //   - tests single cells as CellPairCollides does (AABBs, then the SAT),
-//     restricted to the mask;
+//     restricted to the mask; the 64 cells of a level-1 node as 8 robot-a
+//     cells against the node's 8 robot-b cells at once (fast_sat_lanes.h:
+//     the same bits, eight SATs per instruction with AVX-512);
 //   - condenses on the way up: a node whose 2^child_bits children are all
 //     uniform with the same payload is uniform itself, so memory grows with
 //     the nodes stored, not with cells.
@@ -38,6 +40,7 @@
 #include <vector>
 
 #include "builder/build/culling_pyramid.h"
+#include "builder/build/fast_sat_lanes.h"
 #include "builder/build/node_list.h"
 #include "builder/build/pair_space.h"
 #include "builder/build/robot_cells.h"
@@ -52,7 +55,12 @@ inline constexpr double kWitnessMargin = 1e-9;
 class PairSampler {
  public:
   // Keeps references to `space`, `a` and `b`: they must outlive the sampler.
-  PairSampler(const PairSpace& space, const RobotCells& a, const RobotCells& b);
+  // `kernel`: the leaf kernel (fast_sat_lanes.h); every kernel gives the
+  // same result, tests pick each. REQUIRES: LanesKernelSupported(kernel).
+  // Memory: besides the pyramids, a structure-of-arrays copy of b's bodies
+  // (as large as RobotCells' arrays for b: 18 MB at 32^3 with 3 bodies).
+  PairSampler(const PairSpace& space, const RobotCells& a, const RobotCells& b,
+              LanesKernel kernel = BestLanesKernel());
 
   const PairSpace& space() const { return space_; }
 
@@ -80,6 +88,10 @@ class PairSampler {
   Visit Visit6(int level, uint64_t code, const uint32_t* idx, NodeList* out, int* hint,
                uint64_t allowed) const;
   bool CellHit(const uint32_t* idx, int* hint, uint64_t allowed) const;
+  // Visit6's child loop for a level-1 node with 2 cells on every axis: the
+  // same children, outputs and result, robot b's 8 cells tested in lanes.
+  Visit VisitLeaves(uint64_t code, const uint32_t* idx, NodeList* out, int* hint,
+                    uint64_t allowed) const;
   bool Overlaps6(int level, const uint32_t* idx, int* hint) const;
   bool NodeFull6(int level, const uint32_t* idx, int hint) const;
   Range SideRange6(int side, int level, const uint32_t* idx) const;
@@ -95,6 +107,14 @@ class PairSampler {
   bool mask_pairs_;             // body pairs fit a 64-bit mask: narrow them per node
   CullingPyramid pyramid_[2];   // over space_'s key blocks (estimates)
   CullingPyramid pyramid6_[2];  // over space6_'s key blocks (sampling)
+  // Robot b's cells per 2x2x2 block (block (x/2, y/2, z/2), lane
+  // 4 (x % 2) + 2 (y % 2) + z % 2): bodies [block * nb + k] and cell AABBs
+  // [block]. Empty when a grid axis has fewer than 2 cells (no lanes then).
+  std::array<uint32_t, 3> lane_blocks_{};
+  std::vector<ObbLanes> b_lanes_;
+  std::vector<AabbLanes> b_cell_lanes_;
+  AabbLanesFn aabb_lanes_;
+  ObbLanesFn obb_lanes_;
 };
 
 }  // namespace ctab

@@ -8,9 +8,12 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
+#include <vector>
 
+#include "builder/build/fast_sat_lanes.h"
 #include "builder/model/obb.h"
 #include "builder/model/sat.h"
 
@@ -135,6 +138,157 @@ TEST(FastSatTest, PairMasksKeepTheAnswer) {
   }
   EXPECT_GT(hits, 2000);
   EXPECT_GT(misses, 2000);
+}
+
+// ---- The lanes kernels (fast_sat_lanes.h) -----------------------------------
+
+// Per lane, what every kernel must return: bit l iff active, the AABBs
+// overlap and the model's own SAT (ObbOverlap, not FastObbOverlap) does.
+uint32_t LanesWant(const Obb& a, const Aabb& a_box, const Obb* b, const Aabb* b_box,
+                   uint32_t active) {
+  uint32_t out = 0;
+  for (int l = 0; l < kLanes; ++l) {
+    if (((active >> l) & 1u) != 0 && a_box.Overlaps(b_box[l]) && ObbOverlap(a, b[l])) {
+      out |= 1u << l;
+    }
+  }
+  return out;
+}
+
+// The kernels the tests run: the scalar one always, the others where the
+// CPU has them (a kernel this CPU lacks is reported, not silently passed).
+std::vector<LanesKernel> KernelsHere() {
+  std::vector<LanesKernel> out;
+  for (LanesKernel k : {LanesKernel::kScalar, LanesKernel::kAvx512}) {
+    if (LanesKernelSupported(k)) {
+      out.push_back(k);
+    } else {
+      std::printf("lanes kernel %d not supported by this CPU: not tested\n", static_cast<int>(k));
+    }
+  }
+  return out;
+}
+
+// Random boxes in lanes, with their AABBs either the padded bounds (as
+// RobotCells stores them) or shifted (so the AABB filter decides some
+// lanes on its own), random active masks: every kernel returns the bits
+// LanesWant computes lane by lane, for the OBB and the AABB-only calls.
+TEST(FastSatLanesTest, EveryKernelAgreesOnRandomBoxes) {
+  for (LanesKernel kernel : KernelsHere()) {
+    SCOPED_TRACE("kernel " + std::to_string(static_cast<int>(kernel)));
+    const ObbLanesFn obb = ObbLanesFor(kernel);
+    const AabbLanesFn aabb = AabbLanesFor(kernel);
+    std::mt19937_64 rng(17);
+    std::uniform_real_distribution<double> u(-0.3, 0.3);
+    int hit_lanes = 0, miss_lanes = 0;
+    constexpr int kDraws = 100000;
+    for (int it = 0; it < kDraws; ++it) {
+      const Obb a = RandomBox(rng, 1.0);
+      Aabb a_box = BoundsOf(a);
+      if (it % 7 == 0) a_box.lo.x() += u(rng);
+      Obb b[kLanes];
+      Aabb b_box[kLanes];
+      ObbLanes lanes;
+      for (int l = 0; l < kLanes; ++l) {
+        b[l] = RandomBox(rng, 1.0);
+        b_box[l] = BoundsOf(b[l]);
+        if ((it + l) % 5 == 0) b_box[l].hi[l % 3] += u(rng);
+        lanes.Set(l, b[l], b_box[l]);
+      }
+      const uint32_t active = it % 3 == 0 ? 0xffu : static_cast<uint32_t>(rng() & 0xffu);
+      const uint32_t want = LanesWant(a, a_box, b, b_box, active);
+      ASSERT_EQ(obb(a, a_box, lanes, active), want) << "draw " << it;
+      uint32_t want_aabb = 0;
+      for (int l = 0; l < kLanes; ++l) {
+        if (((active >> l) & 1u) != 0 && a_box.Overlaps(b_box[l])) want_aabb |= 1u << l;
+      }
+      ASSERT_EQ(aabb(a_box, lanes.bounds, active), want_aabb) << "draw " << it;
+      hit_lanes += __builtin_popcount(want);
+      miss_lanes += __builtin_popcount(active & ~want);
+    }
+    // Measured: ~31k overlapping and ~570k separated active lanes.
+    EXPECT_GT(hit_lanes, kDraws / 10);
+    EXPECT_GT(miss_lanes, kDraws);
+  }
+}
+
+// Eight lanes at eight consecutive doubles of the slide distance around the
+// contact found by bisection (as AgreesAtTheContactDistance): a kernel that
+// fused a multiply and an add, or reassociated a sum, flips lanes here.
+// AABBs are unbounded so that only the SAT decides.
+TEST(FastSatLanesTest, EveryKernelAgreesAtTheContactDistance) {
+  Aabb all;
+  all.lo = Eigen::Vector3d::Constant(-1e300);
+  all.hi = Eigen::Vector3d::Constant(1e300);
+  for (LanesKernel kernel : KernelsHere()) {
+    SCOPED_TRACE("kernel " + std::to_string(static_cast<int>(kernel)));
+    const ObbLanesFn obb = ObbLanesFor(kernel);
+    std::mt19937_64 rng(19);
+    int flips = 0;
+    for (int it = 0; it < 3000; ++it) {
+      const Obb a = RandomBox(rng, 1.0);
+      Obb b = RandomBox(rng, 1.0);
+      const Eigen::Vector3d dir = RandomRotation(rng).col(0);
+      if (it % 3 == 0) b.axes = a.axes;
+      if (it % 5 == 0) b.half[1] = b.half[2] = 0.0;
+      double lo = 0.0, hi = 10.0;
+      for (int s = 0; s < 200; ++s) {
+        const double mid = 0.5 * (lo + hi);
+        b.center = a.center + mid * dir;
+        (ObbOverlap(a, b) ? lo : hi) = mid;
+      }
+      double t = lo;
+      for (int s = 0; s < 32; ++s) t = std::nextafter(t, 0.0);
+      for (int group = 0; group < 8; ++group) {
+        ObbLanes lanes;
+        Obb bl[kLanes];
+        Aabb boxes[kLanes];
+        for (int l = 0; l < kLanes; ++l, t = std::nextafter(t, 20.0)) {
+          bl[l] = b;
+          bl[l].center = a.center + t * dir;
+          boxes[l] = all;
+          lanes.Set(l, bl[l], all);
+        }
+        const uint32_t want = LanesWant(a, all, bl, boxes, 0xffu);
+        ASSERT_EQ(obb(a, all, lanes, 0xffu), want) << "case " << it << " group " << group;
+        if (want != 0 && want != 0xffu) ++flips;
+      }
+    }
+    EXPECT_GT(flips, 1000);  // the lanes really straddled the contact
+  }
+}
+
+// Degenerate lanes: a point on a segment's end and just past it, zero
+// extents, and NaN (which the SAT calls an overlap, and the AABB test, as
+// every comparison with NaN is false, a miss).
+TEST(FastSatLanesTest, EveryKernelAgreesOnDegenerateBoxes) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  Obb a;
+  a.half = Eigen::Vector3d(0.5, 0.0, 0.0);
+  Aabb all;
+  all.lo = Eigen::Vector3d::Constant(-1e300);
+  all.hi = Eigen::Vector3d::Constant(1e300);
+  Obb b[kLanes];
+  Aabb boxes[kLanes];
+  const double xs[kLanes] = {0.5, std::nextafter(0.5 + 2e-12, 1.0), 0.6, nan, -0.5, 0.0, 1e-300,
+                             1.0};
+  ObbLanes lanes;
+  for (int l = 0; l < kLanes; ++l) {
+    b[l].half.setZero();
+    b[l].center = Eigen::Vector3d(xs[l], 0.0, 0.0);
+    boxes[l] = l == 7 ? BoundsOf(b[l]) : all;  // lane 7: AABBs apart
+    lanes.Set(l, b[l], boxes[l]);
+  }
+  Aabb nan_box = all;
+  nan_box.lo.y() = nan;
+  for (LanesKernel kernel : KernelsHere()) {
+    SCOPED_TRACE("kernel " + std::to_string(static_cast<int>(kernel)));
+    const uint32_t want = LanesWant(a, BoundsOf(a), b, boxes, 0xffu);
+    EXPECT_EQ(ObbLanesFor(kernel)(a, BoundsOf(a), lanes, 0xffu), want);
+    EXPECT_EQ(want & 0x0fu, 0x09u);  // lanes 0 and 3 (NaN) overlap, 1 and 2 do not
+    EXPECT_EQ(ObbLanesFor(kernel)(a, nan_box, lanes, 0xffu), 0u);
+    EXPECT_EQ(AabbLanesFor(kernel)(nan_box, lanes.bounds, 0xffu), 0u);
+  }
 }
 
 }  // namespace

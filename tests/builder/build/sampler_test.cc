@@ -110,41 +110,49 @@ TEST_P(SamplerVsBruteForce, IdenticalCellsAndTables) {
   for (const RobotPair& p : pairs) {
     SCOPED_TRACE("pair " + std::to_string(p.a) + "-" + std::to_string(p.b));
     const PairSpace s = MakePairSpace(p.a, p.b, c.layout, split, c.folded, config.grid);
-    const PairSampler sampler(s, cells[p.a], cells[p.b]);
-    NodeList fast(s.payload_words());
-    sampler.SampleNode(0, s.key.max_level(), &fast);
-
     const std::vector<uint64_t> brute = BruteForceColliding(s, cells[p.a], cells[p.b], 2);
     total_colliding += brute.size();
-    EXPECT_EQ(CellsOf(s, fast), brute);
+    // Every leaf kernel this CPU has (fast_sat_lanes.h), the portable one
+    // included: each must give the brute force's cells and tables.
+    int kernels_run = 0;
+    for (LanesKernel kernel : {LanesKernel::kScalar, LanesKernel::kAvx512}) {
+      if (!LanesKernelSupported(kernel)) continue;
+      ++kernels_run;
+      SCOPED_TRACE("lanes kernel " + std::to_string(static_cast<int>(kernel)));
+      const PairSampler sampler(s, cells[p.a], cells[p.b], kernel);
+      NodeList fast(s.payload_words());
+      sampler.SampleNode(0, s.key.max_level(), &fast);
+      EXPECT_EQ(CellsOf(s, fast), brute);
 
-    // The whole-space recursion is already canonical ...
-    NodeList again = fast;
-    CondenseSorted(s.key, &again);
-    EXPECT_EQ(again.codes, fast.codes);
-    // ... and equals the brute-force cells condensed independently.
-    const NodeList reference = NodesFromCells(s, brute);
-    PairTable t_fast, t_ref;
-    ASSERT_TRUE(EncodePairTable(s, fast, 0, &t_fast).ok());
-    ASSERT_TRUE(EncodePairTable(s, reference, 0, &t_ref).ok());
-    ExpectSameTable(t_fast, t_ref);
-    EXPECT_EQ(t_fast.colliding_cells, brute.size());
+      // The whole-space recursion is already canonical ...
+      NodeList again = fast;
+      CondenseSorted(s.key, &again);
+      EXPECT_EQ(again.codes, fast.codes);
+      // ... and equals the brute-force cells condensed independently.
+      const NodeList reference = NodesFromCells(s, brute);
+      PairTable t_fast, t_ref;
+      ASSERT_TRUE(EncodePairTable(s, fast, 0, &t_fast).ok());
+      ASSERT_TRUE(EncodePairTable(s, reference, 0, &t_ref).ok());
+      ExpectSameTable(t_fast, t_ref);
+      EXPECT_EQ(t_fast.colliding_cells, brute.size());
 
-    // Blocks at every level, concatenated and condensed, give the same.
-    for (int level = 0; level <= s.key.max_level(); ++level) {
-      NodeList blocks(s.payload_words());
-      const uint64_t n = uint64_t{1} << (s.key.total_bits() - s.key.span_bits(level));
-      for (uint64_t b = 0; b < n; ++b) {
-        NodeList part(s.payload_words());
-        sampler.SampleNode(b << s.key.span_bits(level), level, &part);
-        blocks.Append(part);
+      // Blocks at every level, concatenated and condensed, give the same.
+      for (int level = 0; level <= s.key.max_level(); ++level) {
+        NodeList blocks(s.payload_words());
+        const uint64_t n = uint64_t{1} << (s.key.total_bits() - s.key.span_bits(level));
+        for (uint64_t b = 0; b < n; ++b) {
+          NodeList part(s.payload_words());
+          sampler.SampleNode(b << s.key.span_bits(level), level, &part);
+          blocks.Append(part);
+        }
+        CondenseSorted(s.key, &blocks);
+        PairTable t_blocks;
+        ASSERT_TRUE(EncodePairTable(s, blocks, 0, &t_blocks).ok());
+        SCOPED_TRACE("block level " + std::to_string(level));
+        ExpectSameTable(t_blocks, t_ref);
       }
-      CondenseSorted(s.key, &blocks);
-      PairTable t_blocks;
-      ASSERT_TRUE(EncodePairTable(s, blocks, 0, &t_blocks).ok());
-      SCOPED_TRACE("block level " + std::to_string(level));
-      ExpectSameTable(t_blocks, t_ref);
     }
+    EXPECT_GE(kernels_run, 1);
   }
   // The cases are chosen so the pair does collide somewhere: a test on an
   // empty set would prove nothing.
