@@ -7,7 +7,12 @@
 #include "ctab/ctab.h"
 #include "runtime/src/table.h"
 
+// The query function and a copy of its FastPair sit in the handle itself,
+// so ctab_query computes the kernel's argument (&fast) instead of loading
+// it through impl: two dependent loads fewer on every query's path.
 struct ctab_table {
+  ctab::rt::QueryFn query;
+  ctab::rt::FastPair fast;  // a copy of impl's (its pointers point into impl)
   std::unique_ptr<ctab::rt::Table> impl;
 };
 
@@ -28,7 +33,8 @@ int OpenWith(ctab_table** out, std::string* detail,
     std::unique_ptr<ctab::rt::Table> t;
     int rc = open(a, b, &t, detail);
     if (rc != 0) return rc;
-    ctab_table* h = new ctab_table{std::move(t)};
+    ctab_table* h = new ctab_table{t->query_fn(), t->fast_pair(), nullptr};
+    h->impl = std::move(t);
     *out = h;
     return 0;
   } catch (const std::bad_alloc&) {
@@ -151,7 +157,7 @@ int ctab_query(const ctab_table* t, const double* tcp, uint64_t* pairs) {
     if (pairs != nullptr) *pairs = 0;
     return CTAB_E_INVALID;
   }
-  return t->impl->Query(tcp, pairs);
+  return t->query(&t->fast, tcp, pairs);
 }
 
 int ctab_query_motion(const ctab_table* t, const double* from, const double* to,

@@ -21,10 +21,14 @@ namespace ctab::rt {
 
 #if defined(CTAB_FAST_QUERY_X86)
 
-bool CpuRunsFastQuery() {
-  static const bool ok = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi2");
-  return ok;
+FastIsa BestFastIsa() {
+  static const FastIsa best = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi2")
+                                  ? FastIsa::kAvx2
+                                  : FastIsa::kNone;
+  return best;
 }
+
+bool CpuRunsFastQuery() { return BestFastIsa() != FastIsa::kNone; }
 
 namespace {
 
@@ -78,7 +82,7 @@ CTAB_FAST_TARGET inline bool MapCells(const FastPair& f, const double* tcp, uint
 // Sum of the six deposited cells (fast_query.h). pdep reads only the low
 // popcount(mask) <= 10 bits of its source, so the neighbour lane in the
 // high half of a word drops out.
-CTAB_FAST_TARGET inline uint64_t DepositedIndex(const FastPair& f, const uint64_t* q) noexcept {
+[[gnu::target("bmi2")]] inline uint64_t DepositedIndex(const FastPair& f, const uint64_t* q) noexcept {
   return _pdep_u64(q[0], f.mask[0]) + _pdep_u64(q[0] >> 32, f.mask[1]) +
          _pdep_u64(q[1], f.mask[2]) + _pdep_u64(q[1] >> 32, f.mask[3]) +
          _pdep_u64(q[2], f.mask[4]) + _pdep_u64(q[2] >> 32, f.mask[5]);
@@ -90,15 +94,18 @@ inline uint64_t FlipMask(const FastPair& f, const uint64_t* q) noexcept {
 }
 
 // 5D/6D pair with a resolved bitmap: one load.
-CTAB_FAST_TARGET int QueryBitmap(const void* ctx, const double* tcp, uint64_t* pairs) noexcept {
-  const FastPair& f = *static_cast<const FastPair*>(ctx);
-  uint64_t q[3];
-  if (tcp == nullptr || !MapCells(f, tcp, q)) [[unlikely]] return BadQuery(tcp, pairs);
-  const uint64_t i = DepositedIndex(f, q) ^ (f.fold_xor & FlipMask(f, q));
-  const int hit = static_cast<int>((f.bitmap[i >> 6] >> (i & 63)) & 1);
-  if (pairs != nullptr) *pairs = static_cast<uint64_t>(hit);
+#define CTAB_BITMAP_KERNEL(MAP)                                                          \
+  const FastPair& f = *static_cast<const FastPair*>(ctx);                                \
+  uint64_t q[3];                                                                         \
+  if (tcp == nullptr || !MAP(f, tcp, q)) [[unlikely]] return BadQuery(tcp, pairs);       \
+  const uint64_t i = DepositedIndex(f, q) ^ (f.fold_xor & FlipMask(f, q));               \
+  const int hit = static_cast<int>((f.bitmap[i >> 6] >> (i & 63)) & 1);                  \
+  if (pairs != nullptr) *pairs = static_cast<uint64_t>(hit);                             \
   return hit;
+CTAB_FAST_TARGET int QueryBitmap(const void* ctx, const double* tcp, uint64_t* pairs) noexcept {
+  CTAB_BITMAP_KERNEL(MapCells)
 }
+#undef CTAB_BITMAP_KERNEL
 
 // A 4D search entry (boundary block of a partial directory): the plain
 // path's search on the folded cell. Out of line: never taken on the
@@ -112,26 +119,31 @@ CTAB_FAST_TARGET int QueryBitmap(const void* ctx, const double* tcp, uint64_t* p
 }
 
 // 4D pair: the directory entry of the key code, then the slice's row field.
-CTAB_FAST_TARGET int QueryDirectory4D(const void* ctx, const double* tcp, uint64_t* pairs) noexcept {
-  const FastPair& f = *static_cast<const FastPair*>(ctx);
-  uint64_t q[3];
-  __m128i split;
-  if (tcp == nullptr || !MapCells(f, tcp, q, &split)) [[unlikely]] return BadQuery(tcp, pairs);
-  const uint64_t flip = FlipMask(f, q);
-  const uint64_t code = DepositedIndex(f, q) ^ (f.fold_xor & flip);
-  const uint32_t e = f.dir[code >> f.dir_shift];
-  bool hit;
-  if (e & kDirSearch) [[unlikely]] {
-    hit = Search4D(f, code, q, e);
-  } else {
-    const uint64_t rc = static_cast<uint64_t>(_mm_cvtsi128_si64(split));
-    const uint32_t r = static_cast<uint32_t>(rc) ^ (f.flip0 & static_cast<uint32_t>(flip));
-    const uint32_t col = static_cast<uint32_t>(rc >> 32) ^ (f.flip1 & static_cast<uint32_t>(flip));
-    hit = ((e & kDirHit) != 0) & PayloadHoldsAt(*f.pair, e & kDirPayloadMask, r, col);
-  }
-  if (pairs != nullptr) *pairs = hit;
+#define CTAB_DIR4_KERNEL(MAP)                                                                  \
+  const FastPair& f = *static_cast<const FastPair*>(ctx);                                      \
+  uint64_t q[3];                                                                               \
+  __m128i split;                                                                               \
+  if (tcp == nullptr || !MAP(f, tcp, q, &split)) [[unlikely]] return BadQuery(tcp, pairs);     \
+  const uint64_t flip = FlipMask(f, q);                                                        \
+  const uint64_t code = DepositedIndex(f, q) ^ (f.fold_xor & flip);                            \
+  const uint32_t e = f.dir[code >> f.dir_shift];                                               \
+  bool hit;                                                                                    \
+  if (e & kDirSearch) [[unlikely]] {                                                           \
+    hit = Search4D(f, code, q, e);                                                             \
+  } else {                                                                                     \
+    const uint64_t rc = static_cast<uint64_t>(_mm_cvtsi128_si64(split));                       \
+    const uint32_t r = static_cast<uint32_t>(rc) ^ (f.flip0 & static_cast<uint32_t>(flip));    \
+    const uint32_t col =                                                                       \
+        static_cast<uint32_t>(rc >> 32) ^ (f.flip1 & static_cast<uint32_t>(flip));             \
+    hit = ((e & kDirHit) != 0) & PayloadHoldsAt(*f.pair, e & kDirPayloadMask, r, col);         \
+  }                                                                                            \
+  if (pairs != nullptr) *pairs = hit;                                                          \
   return hit ? CTAB_COLLISION : CTAB_FREE;
+CTAB_FAST_TARGET int QueryDirectory4D(const void* ctx, const double* tcp,
+                                      uint64_t* pairs) noexcept {
+  CTAB_DIR4_KERNEL(MapCells)
 }
+#undef CTAB_DIR4_KERNEL
 
 [[gnu::target("bmi2")]] uint64_t Pdep(uint64_t x, uint64_t m) { return _pdep_u64(x, m); }
 
@@ -188,8 +200,11 @@ bool DeriveMasks(const TableView& v, const PairView& p, FastPair* f) {
 
 }  // namespace
 
-QueryFn SelectFastQuery(const TableView& v, FastPair* f, bool force_portable_cpu) {
-  if (force_portable_cpu || !CpuRunsFastQuery()) return nullptr;
+QueryFn SelectFastQuery(const TableView& v, FastPair* f, FastIsa isa) {
+  if (isa == FastIsa::kBest) isa = BestFastIsa();
+  if (isa == FastIsa::kNone || static_cast<int>(isa) > static_cast<int>(BestFastIsa())) {
+    return nullptr;  // none asked, or more than this CPU runs
+  }
   if (v.robots.size() != 2 || v.pairs.size() != 1 || v.axes.size() != 6) return nullptr;
   const PairView& p = v.pairs[0];
   if (p.robot_a != 0 || p.robot_b != 1 || p.n == 0) return nullptr;
@@ -230,8 +245,9 @@ QueryFn SelectFastQuery(const TableView& v, FastPair* f, bool force_portable_cpu
 
 #else  // no x86-64 kernels: every table keeps the portable path
 
+FastIsa BestFastIsa() { return FastIsa::kNone; }
 bool CpuRunsFastQuery() { return false; }
-QueryFn SelectFastQuery(const TableView&, FastPair*, bool) { return nullptr; }
+QueryFn SelectFastQuery(const TableView&, FastPair*, FastIsa) { return nullptr; }
 
 #endif
 

@@ -34,7 +34,8 @@ namespace ctab::rt {
 
 // A query function: ctab_query's contract (CTAB_FREE, CTAB_COLLISION,
 // CTAB_E_OUTSIDE, CTAB_E_INVALID; *pairs, if not null, the pair mask, 0 on
-// errors); ctx is what SelectFastQuery or the table set with it.
+// errors); ctx is the FastPair SelectFastQuery filled (or, for the portable
+// path, one whose owner is the Table).
 using QueryFn = int (*)(const void* ctx, const double* tcp, uint64_t* pairs) noexcept;
 
 // Everything a kernel reads, in three cache lines (the first two: mapping).
@@ -55,15 +56,31 @@ struct alignas(64) FastPair {
   alignas(8) uint32_t split[2]{};   // 6D axes of the slice row and column
   uint32_t flip0 = 0, flip1 = 0;    // xor of row / column index on a fold flip
   const PairView* pair = nullptr;   // slice storage; the search for search entries
+  // The Table this belongs to: the portable path's argument (its query
+  // function gets this FastPair too, so every path takes one argument that
+  // the caller computes without a load).
+  const void* owner = nullptr;
 };
 
-// Fills *f and returns the kernel for table v, or nullptr if no kernel
-// covers it (the caller keeps the portable path). force_portable_cpu:
-// behave as on a CPU without AVX2/BMI2 (tests of the fallback).
-// REQUIRES: v verified (ParseTable), its bitmaps and directories built.
-QueryFn SelectFastQuery(const TableView& v, FastPair* f, bool force_portable_cpu = false);
+// Instruction sets of the kernels: none (the portable path) or AVX2 +
+// BMI2. An AVX-512 mapping (one masked 512-bit load, compares into mask
+// registers: 52 instructions a query instead of 70) was measured side by
+// side and was no faster (two_delta 6D loop 5.8 vs 5.6 ns with the queries
+// in L2, 9.4 vs 8.4 ns with them beyond it; 4D 10.0-10.5 vs 9.5-9.9 ns;
+// 2026-12-14 22:43 UTC, load 2.8): not kept.
+enum class FastIsa { kNone = 0, kAvx2 = 1, kBest = 2 };
 
-// True if this CPU runs the kernels (AVX2 and BMI2).
+// Fills *f and returns the kernel for table v, or nullptr if no kernel
+// covers it (the caller keeps the portable path). isa: kBest picks the
+// best this CPU runs (BestFastIsa); the others ask for that kernel
+// (nullptr if the CPU does not run it; kNone: as on a CPU without AVX2 or
+// BMI2), for tests of each kernel and of the fallback.
+// REQUIRES: v verified (ParseTable), its bitmaps and directories built.
+QueryFn SelectFastQuery(const TableView& v, FastPair* f, FastIsa isa = FastIsa::kBest);
+
+// The best kernel instruction set this CPU runs (checked once).
+FastIsa BestFastIsa();
+// True if this CPU runs any kernel (BestFastIsa() != kNone).
 bool CpuRunsFastQuery();
 
 }  // namespace ctab::rt

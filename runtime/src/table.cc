@@ -39,21 +39,17 @@ int Table::Init(std::string* detail) {
   const int rc = ParseTable(bytes_.data(), bytes_.size(), &view_, detail);
   two_robots_ = rc == 0 && view_.robots.size() == 2 && view_.pairs.size() == 1;
   if (rc == 0) {
-    if (const QueryFn fn = SelectFastQuery(view_, &fast_); fn != nullptr) {
-      query_fn_ = fn;
-      query_ctx_ = &fast_;
-    }
+    if (const QueryFn fn = SelectFastQuery(view_, &fast_); fn != nullptr) query_fn_ = fn;
   }
+  fast_.owner = this;
   return rc;
 }
 
-void Table::UsePortableQueryForTesting() {
-  query_fn_ = &PortableThunk;
-  query_ctx_ = this;
-}
+void Table::UsePortableQueryForTesting() { query_fn_ = &PortableThunk; }
 
-int Table::PortableThunk(const void* table, const double* tcp, uint64_t* pairs) noexcept {
-  return static_cast<const Table*>(table)->QueryPortable(tcp, pairs);
+int Table::PortableThunk(const void* fast, const double* tcp, uint64_t* pairs) noexcept {
+  return static_cast<const Table*>(static_cast<const FastPair*>(fast)->owner)
+      ->QueryPortable(tcp, pairs);
 }
 
 namespace {

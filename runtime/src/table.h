@@ -36,14 +36,19 @@ class Table {
   // the kernel chosen at open (fast_query.h) or QueryPortable: one indirect
   // call, always to the same target (predicted).
   int Query(const double* tcp, uint64_t* pairs) const noexcept {
-    return query_fn_(query_ctx_, tcp, pairs);
+    return query_fn_(&fast_, tcp, pairs);
   }
+  // What Query calls, for callers that keep their own copy (the C API's
+  // handle: a copy of the FastPair next to the function pointer saves the
+  // query two dependent loads). Valid while this table lives.
+  QueryFn query_fn() const { return query_fn_; }
+  const FastPair& fast_pair() const { return fast_; }
   // The same answers through the portable path, whatever kernel Query uses
   // (the reference the kernels are tested against; the fallback on CPUs
   // without AVX2/BMI2).
   int QueryPortable(const double* tcp, uint64_t* pairs) const noexcept;
   // True if Query runs a specialized kernel (fast_query.h).
-  bool fast_query() const { return query_ctx_ == &fast_; }
+  bool fast_query() const { return query_fn_ != &PortableThunk; }
   // Test hook: makes Query use the portable path (as on a CPU without the
   // kernels' instructions). Not thread-safe: call before sharing the table.
   void UsePortableQueryForTesting();
@@ -71,9 +76,9 @@ class Table {
 
   static int PortableThunk(const void* table, const double* tcp, uint64_t* pairs) noexcept;
 
-  // The query kernel and its argument (this, or &fast_), set by Init.
+  // The query kernel, set by Init; its argument is fast_ (fast_.owner ==
+  // this for the portable path).
   QueryFn query_fn_ = &PortableThunk;
-  const void* query_ctx_ = this;
   FastPair fast_;
   FileBytes bytes_;
   TableView view_;

@@ -10,8 +10,9 @@
 // reflected axes, partial directories with search entries). The kernels
 // must really be used on a CPU that runs them (else the test proves
 // nothing); the portable fallback (as on a CPU without AVX2/BMI2) is
-// checked on the same queries, and a negative control corrupts a kernel's
-// fold mask and requires the comparison to fail.
+// checked on the same queries, each kernel variant the CPU runs is
+// checked alone, and a negative control corrupts a kernel's
+// fold or axis mask and requires the comparison to fail.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -144,22 +145,26 @@ void CheckTable(rt::Table* t, const ctab_table* c_table, const std::string& name
   // The fallback as on a CPU without AVX2/BMI2: no kernel selected, and
   // Query through the portable path answers the same.
   rt::FastPair f;
-  EXPECT_EQ(rt::SelectFastQuery(v, &f, /*force_portable_cpu=*/true), nullptr);
+  EXPECT_EQ(rt::SelectFastQuery(v, &f, rt::FastIsa::kNone), nullptr);
   if (t->fast_query()) {
-    // Negative control: a kernel whose fold mask lost a bit, or whose
-    // mask of axis 0 gained one, must be caught on a table that folds (or
-    // has more than one cell on axis 0).
-    const rt::QueryFn fn = rt::SelectFastQuery(v, &f);
-    ASSERT_NE(fn, nullptr);
-    EXPECT_EQ(Mismatches(*t, fn, &f, q), 0u);
-    rt::FastPair broken = f;
-    if (v.pairs[0].folded && broken.fold_xor != 0) {
-      broken.fold_xor &= broken.fold_xor - 1;  // drops the lowest bit
-    } else {
-      broken.mask[0] = broken.mask[0] & (broken.mask[0] - 1);
-    }
-    if (broken.fold_xor != f.fold_xor || broken.mask[0] != f.mask[0]) {
-      EXPECT_GT(Mismatches(*t, fn, &broken, q), 0u) << "the comparison cannot fail";
+    // Each kernel variant this CPU runs, with a
+    // negative control: a kernel whose fold mask lost a bit, or whose mask
+    // of axis 0 lost one, must be caught.
+    for (rt::FastIsa isa : {rt::FastIsa::kAvx2}) {
+      if (static_cast<int>(isa) > static_cast<int>(rt::BestFastIsa())) continue;
+      SCOPED_TRACE(static_cast<int>(isa));
+      const rt::QueryFn fn = rt::SelectFastQuery(v, &f, isa);
+      ASSERT_NE(fn, nullptr);
+      EXPECT_EQ(Mismatches(*t, fn, &f, q), 0u);
+      rt::FastPair broken = f;
+      if (v.pairs[0].folded && broken.fold_xor != 0) {
+        broken.fold_xor &= broken.fold_xor - 1;  // drops the lowest bit
+      } else {
+        broken.mask[0] = broken.mask[0] & (broken.mask[0] - 1);
+      }
+      if (broken.fold_xor != f.fold_xor || broken.mask[0] != f.mask[0]) {
+        EXPECT_GT(Mismatches(*t, fn, &broken, q), 0u) << "the comparison cannot fail";
+      }
     }
     t->UsePortableQueryForTesting();
     EXPECT_FALSE(t->fast_query());
@@ -223,12 +228,16 @@ TEST(FastQueryTest, FourDKernelWithSearchEntries) {
       bool search = false;
       for (uint32_t e : v.pairs[0].dir) search |= (e & rt::kDirSearch) != 0;
       with_search += search;
-      rt::FastPair f;
-      const rt::QueryFn fn = rt::SelectFastQuery(v, &f);
-      ASSERT_NE(fn, nullptr);
       const std::vector<double> q = Queries(*t, 99 + bits);
-      EXPECT_EQ(Mismatches(*t, fn, &f, q), 0u) << "directory bits " << bits;
-      ++tested;
+      for (rt::FastIsa isa : {rt::FastIsa::kAvx2}) {
+        if (static_cast<int>(isa) > static_cast<int>(rt::BestFastIsa())) continue;
+        rt::FastPair f;
+        const rt::QueryFn fn = rt::SelectFastQuery(v, &f, isa);
+        ASSERT_NE(fn, nullptr);
+        EXPECT_EQ(Mismatches(*t, fn, &f, q), 0u)
+            << "directory bits " << bits << " isa " << static_cast<int>(isa);
+        ++tested;
+      }
     }
   }
   EXPECT_GT(tested, 10);
