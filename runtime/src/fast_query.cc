@@ -93,7 +93,7 @@ inline uint64_t FlipMask(const FastPair& f, const uint64_t* q) noexcept {
   return uint64_t{0} - ((q[0] >> 32 >> f.fold_shift) & 1);
 }
 
-// 5D/6D pair with a resolved bitmap: one load.
+// A pair with a resolved bitmap (6D, 5D, small 4D): one load.
 #define CTAB_BITMAP_KERNEL(MAP)                                                          \
   const FastPair& f = *static_cast<const FastPair*>(ctx);                                \
   uint64_t q[3];                                                                         \
@@ -150,15 +150,18 @@ CTAB_FAST_TARGET int QueryDirectory4D(const void* ctx, const double* tcp,
 // The index term of axis j for its (folded) cell v: what the portable path
 // adds for it (spread table; 5D: times m, the split axis itself; 4D split
 // axes: nothing).
-uint64_t PortableTerm(const PairView& p, int j, uint32_t v) {
+uint64_t PortableTerm(const PairView& p, bool bitmap, int j, uint32_t v) {
   const bool split = j == p.split0 || j == p.split1;
-  if (p.dims == 5) return split ? v : p.spread[j][v] * p.bitmap_cells_per_key;
-  return split ? 0 : p.spread[j][v];
+  if (!bitmap) return split ? 0 : p.spread[j][v];  // 4D directory: the key code
+  if (p.dims == 6) return p.spread[j][v];
+  if (!split) return p.spread[j][v] * p.bitmap_cells_per_key;
+  // BitmapIndexAs: 5D + c[split0]; 4D + c[split0] * cols + c[split1].
+  return p.dims == 4 && j == p.split0 ? uint64_t{v} * p.slice_cols : v;
 }
 
 // Derives f's masks from p's spread tables and checks them cell value by
 // cell value, folded values included (fast_query.h). False if any differs.
-bool DeriveMasks(const TableView& v, const PairView& p, FastPair* f) {
+bool DeriveMasks(const PairView& p, bool bitmap, FastPair* f) {
   const uint32_t grid_y = p.grid_y;
   if (p.folded) {
     // The bit test of the fold needs grid_y = 2^b and axis_cells[1] = 2^(b-1).
@@ -172,12 +175,12 @@ bool DeriveMasks(const TableView& v, const PairView& p, FastPair* f) {
     const uint32_t n = p.axis_cells[j];
     if (n == 0 || n > (uint32_t{1} << kMaxAxisBits) || (n & (n - 1)) != 0) return false;
     // The all-ones cell's term has every bit of the axis (power-of-two count).
-    const uint64_t m = PortableTerm(p, j, n - 1);
+    const uint64_t m = PortableTerm(p, bitmap, j, n - 1);
     if (std::popcount(m) > kMaxAxisBits || (m & all) != 0) return false;  // disjoint
     all |= m;
     f->mask[j] = m;
     for (uint32_t c = 0; c < n; ++c) {
-      if (Pdep(c, m) != PortableTerm(p, j, c)) return false;
+      if (Pdep(c, m) != PortableTerm(p, bitmap, j, c)) return false;
     }
   }
   f->fold_xor = 0;
@@ -189,12 +192,11 @@ bool DeriveMasks(const TableView& v, const PairView& p, FastPair* f) {
     for (uint32_t c = 0; c < grid_y; ++c) {
       const bool flip = ((c >> f->fold_shift) & 1) != 0;
       if (flip != (c >= p.axis_cells[1])) return false;
-      if (flip && (Pdep(c, f->mask[1]) ^ f->mask[1]) != PortableTerm(p, 1, top - c)) return false;
-      if ((Pdep(c, f->mask[4]) ^ f->mask[4]) != PortableTerm(p, 4, top - c)) return false;
+      if (flip && (Pdep(c, f->mask[1]) ^ f->mask[1]) != PortableTerm(p, bitmap, 1, top - c)) return false;
+      if ((Pdep(c, f->mask[4]) ^ f->mask[4]) != PortableTerm(p, bitmap, 4, top - c)) return false;
       if ((c ^ top) != top - c) return false;  // the 4D row / column reflection
     }
   }
-  (void)v;
   return true;
 }
 
@@ -218,29 +220,28 @@ QueryFn SelectFastQuery(const TableView& v, FastPair* f, FastIsa isa) {
     if (v.axes[i].cells != (i % 3 == 1 ? p.grid_y : p.axis_cells[i])) return nullptr;
   }
   f->pair = &p;
-  if (p.dims == 4) {
-    if (p.dir.empty()) return nullptr;
-    if (!DeriveMasks(v, p, f)) return nullptr;
+  if (!p.bitmap.empty()) {
+    if (!DeriveMasks(p, /*bitmap=*/true, f)) return nullptr;
     uint64_t all = 0;
     for (uint64_t m : f->mask) all |= m;
-    if ((all >> p.dir_shift) >= p.dir.size()) return nullptr;
-    f->dir = p.dir.data();
-    f->dir_shift = p.dir_shift;
-    f->split[0] = static_cast<uint32_t>(p.split0);
-    f->split[1] = static_cast<uint32_t>(p.split1);
-    const uint32_t top = p.grid_y - 1;
-    auto reflected = [&](int j) { return p.folded && (j == 1 || j == 4) ? top : 0u; };
-    f->flip0 = reflected(p.split0);
-    f->flip1 = reflected(p.split1);
-    return &QueryDirectory4D;
+    if ((all >> 6) >= p.bitmap.size()) return nullptr;  // the largest index is all the bits
+    f->bitmap = p.bitmap.data();
+    return &QueryBitmap;
   }
-  if (p.bitmap.empty()) return nullptr;
-  if (!DeriveMasks(v, p, f)) return nullptr;
+  if (p.dims != 4 || p.dir.empty()) return nullptr;
+  if (!DeriveMasks(p, /*bitmap=*/false, f)) return nullptr;
   uint64_t all = 0;
   for (uint64_t m : f->mask) all |= m;
-  if ((all >> 6) >= p.bitmap.size()) return nullptr;  // the largest index is all the bits
-  f->bitmap = p.bitmap.data();
-  return &QueryBitmap;
+  if ((all >> p.dir_shift) >= p.dir.size()) return nullptr;
+  f->dir = p.dir.data();
+  f->dir_shift = p.dir_shift;
+  f->split[0] = static_cast<uint32_t>(p.split0);
+  f->split[1] = static_cast<uint32_t>(p.split1);
+  const uint32_t top = p.grid_y - 1;
+  auto reflected = [&](int j) { return p.folded && (j == 1 || j == 4) ? top : 0u; };
+  f->flip0 = reflected(p.split0);
+  f->flip1 = reflected(p.split1);
+  return &QueryDirectory4D;
 }
 
 #else  // no x86-64 kernels: every table keeps the portable path

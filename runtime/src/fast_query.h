@@ -8,7 +8,8 @@
 //     truncated, clamped to cells - 1 (common/grid.h AxisGrid::CellOf, the
 //     builder's mapping), four axes per AVX2 instruction and two per SSE2;
 //     the range test [min, max] (false for NaN) likewise, one branch;
-//   - lookup index: the resolved bitmap's bit (5D/6D) or the 4D key code is
+//   - lookup index: the resolved bitmap's bit (pair_bitmap.h) or the 4D
+//     directory's key code is
 //     a sum over the six axes of that axis's cell deposited at its bit
 //     positions, pdep(c_j, mask_j) (BMI2), instead of the spread tables'
 //     six dependent loads. The masks are derived from the spread tables and
@@ -19,7 +20,7 @@
 //     c4 flips exactly the index bits of their masks: index ^= F (pdep is
 //     bitwise, so it commutes with xor).
 // A table the kernels do not cover (more robots or pairs, a 5D/6D pair
-// without a bitmap, no nodes, a grid that is not a power of two, a CPU
+// without a bitmap (over budget), no nodes, a grid that is not a power of two, a CPU
 // without AVX2 and BMI2) keeps the portable path.
 //
 // Thread safety: a FastPair is written once at open, read-only after.
@@ -49,8 +50,8 @@ struct alignas(64) FastPair {
   // flip = (c1 >> fold_shift) & 1: b - 1 when folded; 31 when not (cells
   // are below 2^10, so bit 31 is never set and nothing flips).
   uint32_t fold_shift = 31;
-  const uint64_t* bitmap = nullptr;  // 5D/6D kernel
-  // 4D kernel.
+  const uint64_t* bitmap = nullptr;  // bitmap kernel
+  // 4D directory kernel (a 4D pair without a bitmap).
   const uint32_t* dir = nullptr;
   int dir_shift = 0;
   alignas(8) uint32_t split[2]{};   // 6D axes of the slice row and column

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <new>
+#include <vector>
 
 #include "runtime/src/pair_lookup.h"
 
@@ -11,7 +12,14 @@ namespace {
 uint64_t CellsPerKey(const PairView& p) {
   if (p.dims == 6) return 1;
   if (p.dims == 5) return p.axis_cells[p.split0];
-  return 0;
+  return uint64_t{p.axis_cells[p.split0]} * p.axis_cells[p.split1];  // 4D: rows * cols
+}
+
+// ORs the m-bit pattern (m <= 64) into w at bit pos.
+void OrPattern(uint64_t* w, uint64_t pos, uint64_t pattern, uint64_t m) {
+  const uint64_t s = pos & 63;
+  w[pos >> 6] |= pattern << s;
+  if (s + m > 64) w[(pos >> 6) + 1] |= pattern >> (64 - s);
 }
 
 // Sets bits [lo, hi] (inclusive) of w.
@@ -33,6 +41,10 @@ void SetRange(uint64_t* w, uint64_t lo, uint64_t hi) {
 uint64_t BitmapBytesFor(const PairView& p) {
   const uint64_t m = CellsPerKey(p);
   if (m == 0 || p.n == 0) return 0;
+  if (p.dims == 4 && p.space.total_bits() > 40) return ~uint64_t{0};
+  if (p.dims == 4 && (uint64_t{1} << p.space.total_bits()) * m > kBitmap4DMaxBytes * 8) {
+    return 0;  // keeps the directory (kBitmap4DMaxBytes)
+  }
   const int total = p.space.total_bits();
   // Beyond 2^40 bits the product could overflow; far over any budget.
   if (total > 40) return ~uint64_t{0};
@@ -55,6 +67,13 @@ bool BuildPairBitmap(PairView* p) noexcept {
     return false;
   }
   uint64_t* w = p->bitmap.data();
+  std::vector<uint64_t> slice;  // 4D: one node's slice pattern
+  try {
+    if (p->dims == 4) slice.assign((m + 63) / 64, 0);
+  } catch (const std::bad_alloc&) {
+    p->bitmap = {};
+    return false;
+  }
   for (uint64_t k = 0; k < p->n; ++k) {
     // The keys the plain search finds node k for: code - codes[k] <=
     // span_mask (FindNode); clipped to the key space (verified anyway).
@@ -62,6 +81,34 @@ bool BuildPairBitmap(PairView* p) noexcept {
     const uint64_t last = std::min(first + p->span_mask[p->levels[k]], last_key);
     if (p->dims == 6) {
       SetRange(w, first, last);
+      continue;
+    }
+    if (p->dims == 4) {
+      // The node's slice as rows * cols bits (SliceHolds, the reference
+      // lookup), then that pattern at key * m for each of its keys.
+      const uint64_t id = SliceIdOf(*p, k);
+      std::fill(slice.begin(), slice.end(), 0);
+      uint32_t c[6] = {};
+      for (uint32_t r = 0; r < p->slice_rows; ++r) {
+        for (uint32_t col = 0; col < p->slice_cols; ++col) {
+          c[p->split0] = r;
+          c[p->split1] = col;
+          const uint64_t b = uint64_t{r} * p->slice_cols + col;
+          if (SliceHolds(*p, id, c)) slice[b >> 6] |= uint64_t{1} << (b & 63);
+        }
+      }
+      for (uint64_t key = first; key <= last; ++key) {
+        if (m % 64 == 0) {
+          uint64_t* dst = w + key * m / 64;
+          for (size_t i = 0; i < slice.size(); ++i) dst[i] |= slice[i];
+        } else if (m < 64) {
+          OrPattern(w, key * m, slice[0], m);
+        } else {
+          for (uint64_t b = 0; b < m; ++b) {
+            if ((slice[b >> 6] >> (b & 63)) & 1) SetRange(w, key * m + b, key * m + b);
+          }
+        }
+      }
       continue;
     }
     // 5D: the node's intervals, sorted, disjoint, hi < m (verified), so a
@@ -78,11 +125,7 @@ bool BuildPairBitmap(PairView* p) noexcept {
         const uint32_t lo = IntervalEnd(*p, j, 0), hi = IntervalEnd(*p, j, 1);
         pattern |= (~uint64_t{0} >> (63 - hi)) & (~uint64_t{0} << lo);
       }
-      for (uint64_t key = first; key <= last; ++key) {
-        const uint64_t pos = key * m, s = pos & 63;
-        w[pos >> 6] |= pattern << s;
-        if (s + m > 64) w[(pos >> 6) + 1] |= pattern >> (64 - s);
-      }
+      for (uint64_t key = first; key <= last; ++key) OrPattern(w, key * m, pattern, m);
       continue;
     }
     for (uint64_t key = first; key <= last; ++key) {

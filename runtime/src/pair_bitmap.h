@@ -1,4 +1,4 @@
-// The resolved bitmap of a 5D or 6D pair, built at open after verification
+// The resolved bitmap of a pair (6D, 5D; 4D up to kBitmap4DMaxBytes), built at open after verification
 // (in memory only, not part of the file format): one bit per (folded) cell,
 // so a query is ONE load, where the directory's search entries cost several
 // dependent DRAM misses and a 5D hit two more (interval_offsets ->
@@ -12,15 +12,19 @@
 //       multiply is code << log2(m) in effect and costs no memory; written
 //       as a multiply so the index stays exact (and the build's
 //       word-straddling branch correct) for any count.
-// 4D pairs keep the directory + slices: a 4D bitmap (index key code *
-// rows * cols + SliceBit; two_delta_fine 4D 2^19 x 1024 bits = 64 MiB,
-// built in 377 ms; two_delta 4D 1 MiB) was built and measured side by side
-// (an uncommitted experiment, 0 mismatches in 10^6 cells each; query_bench
-// --benchmark_filter='Latency.*warm', 3 alternating runs, 2026-12-14 21:28
-// UTC, load 1.3): warm p50/p99/p99.9 ns, directory vs bitmap,
+//   4D: key code * m + SliceBit (row * cols + col), m = rows * cols: a
+//       node's slice, as m bits, ORed in at each of its keys. Only up to
+//       kBitmap4DMaxBytes; bigger 4D pairs keep the directory + slices.
+// A 4D bitmap for every size (two_delta_fine 4D 2^19 x 1024 bits = 64 MiB,
+// built in 377 ms; two_delta 4D 1 MiB) was first measured with the
+// portable query path (an uncommitted experiment, 0 mismatches in 10^6
+// cells each; query_bench --benchmark_filter='Latency.*warm', 3
+// alternating runs, 2026-12-14 21:28 UTC, load 1.3): warm p50/p99/p99.9
+// ns, directory vs bitmap,
 //   two_delta 4D       22 / 31-62 / 181-317     21-22 / 160-164 / 375-404
 //   two_delta_fine 4D  55-56 / 237-312 / 455-490  61-64 / 352-362 / 489-556
-// No better, worse at p99, for 64 MiB and 0.4 s of open: not switched.
+// With the specialized kernels (fast_query.h) the small case changed: see
+// kBitmap4DMaxBytes.
 //
 // Memory: kBitmapBudgetBytes per table, all pairs together (pairs in file
 // order take a bitmap while it fits what is left; the others keep the
@@ -46,12 +50,25 @@ namespace ctab::rt {
 // bitmaps, the biggest of the shipped configs.
 inline constexpr uint64_t kBitmapBudgetBytes = uint64_t{64} << 20;
 
-// Bytes of p's bitmap (whole 64-bit words), or 0 if its layout takes none
-// (4D) or it has no nodes (the query answers free before any lookup).
+// The largest 4D bitmap built: a 4D table is chosen for being small, and
+// its bitmap pays only while it is cache-sized (two_delta 4D: 1 MiB, in L2
+// with room for the queries). The directory kernel makes two dependent
+// loads (entry, then the slice's row field), the bitmap kernel one.
+// Measured two_delta 4D, directory kernel vs bitmap kernel (query_bench
+// --benchmark_min_time=0.3, 2026-12-14 22:46 UTC, load 1.5; before =
+// eb35c18's portable path): warm p50 22.3 -> 17.7 ns, loop 11.9 -> 8.5 ns,
+// but p99 30 -> 168 ns and p99.9 194 -> 366 ns (1 MiB of random lines
+// instead of ~400 KB): p99.9 stays far below the 1 us target, the p50 and
+// loop targets are what the issue asks to approach. two_delta_fine 4D (64
+// MiB, the experiment above: no better) keeps the directory.
+inline constexpr uint64_t kBitmap4DMaxBytes = uint64_t{4} << 20;
+
+// Bytes of p's bitmap (whole 64-bit words), or 0 if it takes none (4D
+// over kBitmap4DMaxBytes) or it has no nodes (the query answers free before any lookup).
 uint64_t BitmapBytesFor(const PairView& p);
 
 // Builds p->bitmap and p->bitmap_cells_per_key. Returns false (p->bitmap
-// left empty: the query uses the directory) if the layout takes none or
+// left empty: the query uses the directory) if the pair takes none or
 // memory is short. REQUIRES: p verified (ParseTable's checks passed).
 bool BuildPairBitmap(PairView* p) noexcept;
 

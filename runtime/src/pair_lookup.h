@@ -211,11 +211,14 @@ template <int kDims>
 inline uint64_t BitmapIndexAs(const PairView& p, uint64_t code, const uint32_t* c) noexcept {
   if constexpr (kDims == 5) {
     return code * p.bitmap_cells_per_key + c[p.split0];
+  } else if constexpr (kDims == 4) {
+    return code * p.bitmap_cells_per_key + SliceBit(p, c);
   } else {
     return code;
   }
 }
 inline uint64_t BitmapIndex(const PairView& p, uint64_t code, const uint32_t* c) noexcept {
+  if (p.dims == 4) return BitmapIndexAs<4>(p, code, c);
   return p.dims == 5 ? BitmapIndexAs<5>(p, code, c) : BitmapIndexAs<6>(p, code, c);
 }
 inline bool BitmapBit(const uint64_t* w, uint64_t i) noexcept {
@@ -257,11 +260,9 @@ inline bool CellCollidesAs(const PairView& p, const uint32_t* c_in) noexcept {
   for (int i = 0; i < 6; ++i) c[i] = c_in[i];
   FoldCell(p, c);
   const uint64_t code = KeyCode(p, c);
-  if constexpr (kDims != 4) {
-    // The table's layout decides: predictable.
-    if (const uint64_t* w = p.bitmap.data(); w != nullptr) {
-      return BitmapBit(w, BitmapIndexAs<kDims>(p, code, c));
-    }
+  // The table decides: predictable.
+  if (const uint64_t* w = p.bitmap.data(); w != nullptr) {
+    return BitmapBit(w, BitmapIndexAs<kDims>(p, code, c));
   }
   const uint32_t e = DirEntry(p, code);
   if (e & kDirSearch) [[unlikely]] return SearchCollides(p, code, c, e);

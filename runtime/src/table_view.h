@@ -67,11 +67,11 @@ struct PairView {
   // Probes of a search over the whole node array: 2^full_steps > n.
   int full_steps = 0;
 
-  // Resolved bitmap of a 5D or 6D pair (pair_bitmap.h: index, budget),
-  // built at open, in memory only; empty when the pair has none (4D, over
-  // budget): the query then uses the directory.
+  // Resolved bitmap of the pair (pair_bitmap.h: index, budget), built at
+  // open, in memory only; empty when the pair has none (a big 4D pair,
+  // over budget): the query then uses the directory.
   std::vector<uint64_t, HugePageAllocator<uint64_t>> bitmap;
-  uint32_t bitmap_cells_per_key = 0;  // 6D: 1; 5D: axis_cells[split0]
+  uint32_t bitmap_cells_per_key = 0;  // 6D: 1; 5D: axis_cells[split0]; 4D: rows * cols
 
   // 5D
   const uint32_t* interval_offsets = nullptr;

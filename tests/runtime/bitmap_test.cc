@@ -60,13 +60,10 @@ TEST_P(BitmapTest, EveryCellAnswersAsSearchDirectoryAndTruth) {
   const rt::TableView& v = o->t->view();
   for (size_t k = 0; k < v.pairs.size(); ++k) {
     const rt::PairView& p = v.pairs[k];
-    // Synthetic tables are far below the budget: every 5D/6D pair has one.
-    if (p.dims == 4) {
-      EXPECT_TRUE(p.bitmap.empty()) << "pair " << k;
-    } else {
-      ASSERT_EQ(p.bitmap.size() * 8, rt::BitmapBytesFor(p)) << "pair " << k;
-      ASSERT_GT(p.bitmap.size(), 0u);
-    }
+    // Synthetic tables are far below the budget and the 4D cap: every pair
+    // has one.
+    ASSERT_EQ(p.bitmap.size() * 8, rt::BitmapBytesFor(p)) << "pair " << k;
+    ASSERT_GT(p.bitmap.size(), 0u);
     uint64_t cells = 0, colliding = 0;
     ForEachCell(p, v.grid[1], [&](const uint32_t* c) {
       const bool want = o->s.truths[k].At(c);
@@ -142,7 +139,7 @@ TEST(BitmapBudgetTest, PairsOverBudgetKeepTheDirectory) {
   EXPECT_EQ(rt::BuildBitmaps(&v, first), first);
   EXPECT_FALSE(v.pairs[0].bitmap.empty());
   EXPECT_TRUE(v.pairs[1].bitmap.empty()) << "over budget: must keep the directory";
-  EXPECT_TRUE(v.pairs[2].bitmap.empty()) << "4D: no bitmap";
+  EXPECT_TRUE(v.pairs[2].bitmap.empty()) << "over budget: must keep the directory";
   for (size_t k = 0; k < v.pairs.size(); ++k) {
     ForEachCell(v.pairs[k], v.grid[1], [&](const uint32_t* c) {
       ASSERT_EQ(rt::CellCollides(v.pairs[k], c), o->s.truths[k].At(c)) << "pair " << k;
