@@ -2,7 +2,8 @@
 // a killed worker's shard is recomputed and the table keeps its bytes; a
 // shard whose worker always dies fails the build with a clear error, no
 // table and no leftover work directory. Deaths are injected with the shard
-// command's test hook CTAB_TEST_KILL_SHARD=K[:N] (SIGKILL on attempts 1..N).
+// command's test hook CTAB_TEST_KILL_SHARD=K[:N] (SIGKILL on attempts 1..N),
+// and exits without output with CTAB_TEST_EXIT0_SHARD=K[:N].
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -29,12 +30,13 @@ class BuildFault : public ::testing::Test {
     reference_ = ReadFileOrDie(dir_.File("ref.ctab"));
   }
 
-  RunResult BuildWithKills(const std::string& hook, const std::string& out) {
+  RunResult BuildWithKills(const std::string& hook, const std::string& out,
+                           const std::string& variable = "CTAB_TEST_KILL_SHARD") {
     // TMPDIR points at a directory of ours so the test can see that the
     // build's work directory is removed.
     return RunCtabBuild({"build", config_, "-o", out, "--processes", "2", "--threads", "1",
                          "--shards", "4", "--quiet"},
-                        dir_.path(), {"CTAB_TEST_KILL_SHARD=" + hook, "TMPDIR=" + tmp_});
+                        dir_.path(), {variable + "=" + hook, "TMPDIR=" + tmp_});
   }
 
   static int Count(const std::string& haystack, const std::string& needle) {
@@ -106,6 +108,44 @@ TEST_F(BuildFault, AWorkerThatAlwaysDiesFailsTheBuildClearly) {
   // Each attempt is listed with what happened to it.
   EXPECT_NE(r.err.find("attempt 3: worker pid"), std::string::npos) << r.err;
   EXPECT_FALSE(FileExists(out));
+  EXPECT_TRUE(std::filesystem::is_empty(tmp_)) << "work directory left behind";
+}
+
+// Workers are persistent (shard --serve): with 2 workers and 4 shards,
+// shards 0 and 1 are the first tasks of the two workers and shards 2 and 3
+// second ones. A worker killed on its second shard loses only that shard:
+// the one it finished before is kept, not recomputed.
+TEST_F(BuildFault, AWorkerKilledOnItsSecondShardKeepsItsFirst) {
+  for (const char* hook : {"2", "3"}) {
+    SCOPED_TRACE(hook);
+    const std::string out = dir_.File(std::string("second_") + hook + ".ctab");
+    const RunResult r = BuildWithKills(hook, out);
+    ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
+    EXPECT_EQ(Count(r.err, "killed by signal 9"), 1) << r.err;
+    EXPECT_EQ(Count(r.err, "shard " + std::string(hook) + "/4: "), 1) << r.err;
+    EXPECT_EQ(Count(r.err, "recomputing it"), 1) << r.err;
+    EXPECT_TRUE(ReadFileOrDie(out) == reference_) << "table differs after a recomputed shard";
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(tmp_)) << "work directory left behind";
+}
+
+// A worker that exits 0 while it holds a shard, without writing or
+// reporting it, has failed that shard: it is recomputed, or, every time,
+// fails the build clearly.
+TEST_F(BuildFault, AWorkerExitingZeroWithoutItsShardIsRecomputed) {
+  const std::string out = dir_.File("exit0.ctab");
+  const RunResult r = BuildWithKills("2", out, "CTAB_TEST_EXIT0_SHARD");
+  ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
+  EXPECT_EQ(Count(r.err, "exited 0 but wrote no output"), 1) << r.err;
+  EXPECT_EQ(Count(r.err, "shard 2/4: "), 1) << r.err;
+  EXPECT_TRUE(ReadFileOrDie(out) == reference_) << "table differs after a recomputed shard";
+
+  const std::string never = dir_.File("exit0_never.ctab");
+  const RunResult always = BuildWithKills("0:1000", never, "CTAB_TEST_EXIT0_SHARD");
+  EXPECT_TRUE(always.exited && always.exit_code == 1) << Describe(always);
+  EXPECT_NE(always.err.find("shard 0/4 failed 3 times, giving up"), std::string::npos)
+      << always.err;
+  EXPECT_FALSE(FileExists(never));
   EXPECT_TRUE(std::filesystem::is_empty(tmp_)) << "work directory left behind";
 }
 
