@@ -18,8 +18,9 @@
 // ulps of contact, where a single fused rounding shows.
 //
 // Kernels: kScalar (portable, the reference) and, on x86-64 with GCC or
-// Clang, kAvx512 (one 512-bit register per quantity, chosen at run time if
-// the CPU has AVX-512F; the build itself uses no -march flag).
+// Clang, kAvx512 (one 512-bit register per quantity) and kAvx2 (two halves
+// of four lanes), chosen at run time by what the CPU has (the build itself
+// uses no -march flag).
 // Thread safety: pure functions.
 #ifndef CTAB_BUILDER_BUILD_FAST_SAT_LANES_H_
 #define CTAB_BUILDER_BUILD_FAST_SAT_LANES_H_
@@ -89,7 +90,7 @@ struct alignas(64) ObbLanes {
   }
 };
 
-enum class LanesKernel { kScalar, kAvx512 };
+enum class LanesKernel { kScalar, kAvx512, kAvx2 };
 
 // Bit l set iff bit l of `active` is set and a_box.Overlaps(b.Get(l)).
 using AabbLanesFn = uint32_t (*)(const Aabb& a_box, const AabbLanes& b, uint32_t active);
@@ -240,6 +241,135 @@ inline uint32_t ObbLanesAvx512(const Obb& a, const Aabb& a_box, const ObbLanes& 
 #pragma GCC pop_options
 #endif  // CTAB_LANES_AVX512
 
+// ---- kAvx2 ------------------------------------------------------------------
+
+#ifdef CTAB_LANES_AVX512
+#pragma GCC push_options
+// AVX2 without FMA (GCC's avx2 does not imply fma): nothing to contract, and
+// fp-contract off all the same.
+#pragma GCC target("avx2")
+#pragma GCC optimize("fp-contract=off")
+#ifdef __clang__
+#pragma clang fp contract(off)
+#endif
+
+inline uint32_t AabbLanesAvx2(const Aabb& a_box, const AabbLanes& b, uint32_t active) {
+  uint32_t out = 0;
+  for (int half = 0; half < 2; ++half) {
+    const int o = 4 * half;
+    __m256d m = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+    for (int k = 0; k < 3; ++k) {
+      m = _mm256_and_pd(
+          m, _mm256_cmp_pd(_mm256_set1_pd(a_box.lo[k]), _mm256_loadu_pd(b.hi[k] + o), _CMP_LE_OQ));
+      m = _mm256_and_pd(
+          m, _mm256_cmp_pd(_mm256_loadu_pd(b.lo[k] + o), _mm256_set1_pd(a_box.hi[k]), _CMP_LE_OQ));
+    }
+    out |= static_cast<uint32_t>(_mm256_movemask_pd(m)) << o;
+  }
+  return out & active;
+}
+
+// The AVX-512 kernel's arithmetic on four lanes at a time (lanes 0-3, then
+// 4-7); a comparison's lanes come out as movemask bits.
+inline uint32_t ObbLanesAvx2(const Obb& a, const Aabb& a_box, const ObbLanes& b, uint32_t active) {
+  const uint32_t all = AabbLanesAvx2(a_box, b.bounds, active);
+  uint32_t out = 0;
+  const double* A = a.axes.data();
+  for (int half = 0; half < 2; ++half) {
+    const int o = 4 * half;
+    uint32_t live = (all >> o) & 0xfu;
+    if (live == 0) continue;
+    const __m256d eps = _mm256_set1_pd(kSatEpsilon);
+    const __m256d sign = _mm256_set1_pd(-0.0);
+    auto abs = [&](__m256d x) { return _mm256_andnot_pd(sign, x); };
+    auto gt = [&](__m256d x, __m256d y) {
+      return static_cast<uint32_t>(_mm256_movemask_pd(_mm256_cmp_pd(x, y, _CMP_GT_OQ)));
+    };
+    __m256d ea[3], eb[3], T[3];
+    for (int k = 0; k < 3; ++k) {
+      ea[k] = _mm256_set1_pd(a.half[k]);
+      eb[k] = _mm256_loadu_pd(b.half[k] + o);
+    }
+    {
+      __m256d d[3];
+      for (int k = 0; k < 3; ++k) {
+        d[k] = _mm256_sub_pd(_mm256_loadu_pd(b.center[k] + o), _mm256_set1_pd(a.center[k]));
+      }
+      for (int i = 0; i < 3; ++i) {
+        T[i] = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_set1_pd(A[3 * i]), d[0]),
+                                           _mm256_mul_pd(_mm256_set1_pd(A[3 * i + 1]), d[1])),
+                             _mm256_mul_pd(_mm256_set1_pd(A[3 * i + 2]), d[2]));
+      }
+    }
+    const __m256d slack =
+        _mm256_mul_pd(eps, _mm256_add_pd(_mm256_add_pd(abs(T[0]), abs(T[1])), abs(T[2])));
+    __m256d R[3][3], AbsR[3][3];
+    auto set = [&](int i, int j) {
+      R[i][j] = _mm256_add_pd(
+          _mm256_add_pd(
+              _mm256_mul_pd(_mm256_set1_pd(A[3 * i]), _mm256_loadu_pd(b.axes[3 * j] + o)),
+              _mm256_mul_pd(_mm256_set1_pd(A[3 * i + 1]), _mm256_loadu_pd(b.axes[3 * j + 1] + o))),
+          _mm256_mul_pd(_mm256_set1_pd(A[3 * i + 2]), _mm256_loadu_pd(b.axes[3 * j + 2] + o)));
+      AbsR[i][j] = _mm256_add_pd(abs(R[i][j]), eps);
+    };
+    auto face_a = [&](int i) {
+      const __m256d rb = _mm256_add_pd(
+          _mm256_add_pd(_mm256_mul_pd(eb[0], AbsR[i][0]), _mm256_mul_pd(eb[1], AbsR[i][1])),
+          _mm256_mul_pd(eb[2], AbsR[i][2]));
+      return gt(abs(T[i]), _mm256_add_pd(_mm256_add_pd(ea[i], rb), slack));
+    };
+    auto face_b = [&](int j) {
+      const __m256d s =
+          _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(T[0], R[0][j]), _mm256_mul_pd(T[1], R[1][j])),
+                        _mm256_mul_pd(T[2], R[2][j]));
+      const __m256d ra = _mm256_add_pd(
+          _mm256_add_pd(_mm256_mul_pd(ea[0], AbsR[0][j]), _mm256_mul_pd(ea[1], AbsR[1][j])),
+          _mm256_mul_pd(ea[2], AbsR[2][j]));
+      return gt(abs(s), _mm256_add_pd(_mm256_add_pd(ra, eb[j]), slack));
+    };
+    auto edge = [&](int i, int j) {
+      const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+      const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+      const __m256d s =
+          _mm256_sub_pd(_mm256_mul_pd(T[i2], R[i1][j]), _mm256_mul_pd(T[i1], R[i2][j]));
+      const __m256d ra =
+          _mm256_add_pd(_mm256_mul_pd(ea[i1], AbsR[i2][j]), _mm256_mul_pd(ea[i2], AbsR[i1][j]));
+      const __m256d rb =
+          _mm256_add_pd(_mm256_mul_pd(eb[j1], AbsR[i][j2]), _mm256_mul_pd(eb[j2], AbsR[i][j1]));
+      return gt(abs(s), _mm256_add_pd(_mm256_add_pd(ra, rb), slack));
+    };
+    set(1, 0);
+    set(2, 0);
+    set(0, 1);
+    set(0, 2);
+    live &= ~edge(0, 0);
+    if (live == 0) continue;
+    set(2, 1);
+    set(2, 2);
+    live &= ~face_a(2);
+    set(1, 1);
+    set(1, 2);
+    live &= ~face_a(1);
+    live &= ~face_b(1);
+    if (live == 0) continue;
+    set(0, 0);
+    live &= ~face_a(0);
+    live &= ~face_b(0);
+    live &= ~face_b(2);
+    if (live == 0) continue;
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) {
+        if (i != 0 || j != 0) live &= ~edge(i, j);
+      }
+    }
+    out |= (live & 0xfu) << o;
+  }
+  return out;
+}
+
+#pragma GCC pop_options
+#endif  // CTAB_LANES_AVX512
+
 // True if this CPU can run `kernel`.
 inline bool LanesKernelSupported(LanesKernel kernel) {
   switch (kernel) {
@@ -251,19 +381,28 @@ inline bool LanesKernelSupported(LanesKernel kernel) {
 #else
       return false;
 #endif
+    case LanesKernel::kAvx2:
+#ifdef CTAB_LANES_AVX512
+      return __builtin_cpu_supports("avx2");
+#else
+      return false;
+#endif
   }
   return false;
 }
 
 // The fastest kernel this CPU supports.
 inline LanesKernel BestLanesKernel() {
-  return LanesKernelSupported(LanesKernel::kAvx512) ? LanesKernel::kAvx512 : LanesKernel::kScalar;
+  if (LanesKernelSupported(LanesKernel::kAvx512)) return LanesKernel::kAvx512;
+  if (LanesKernelSupported(LanesKernel::kAvx2)) return LanesKernel::kAvx2;
+  return LanesKernel::kScalar;
 }
 
 // The functions of `kernel`. REQUIRES: LanesKernelSupported(kernel).
 inline AabbLanesFn AabbLanesFor(LanesKernel kernel) {
 #ifdef CTAB_LANES_AVX512
   if (kernel == LanesKernel::kAvx512) return &AabbLanesAvx512;
+  if (kernel == LanesKernel::kAvx2) return &AabbLanesAvx2;
 #endif
   (void)kernel;
   return &AabbLanesScalar;
@@ -271,6 +410,7 @@ inline AabbLanesFn AabbLanesFor(LanesKernel kernel) {
 inline ObbLanesFn ObbLanesFor(LanesKernel kernel) {
 #ifdef CTAB_LANES_AVX512
   if (kernel == LanesKernel::kAvx512) return &ObbLanesAvx512;
+  if (kernel == LanesKernel::kAvx2) return &ObbLanesAvx2;
 #endif
   (void)kernel;
   return &ObbLanesScalar;

@@ -49,7 +49,10 @@ PairSampler::PairSampler(const PairSpace& space, const RobotCells& a, const Robo
       mask_pairs_(a.body_count() * b.body_count() <= kMaskPairs),
       aabb_lanes_(AabbLanesFor(kernel)),
       obb_lanes_(ObbLanesFor(kernel)) {
-  bool lanes = true;
+  // The scalar kernel tests lane by lane what CellHit tests cell by cell:
+  // without SIMD the cell loop (with its culling of robot a's cells) is
+  // faster, so the lanes are used only with a SIMD kernel.
+  bool lanes = kernel != LanesKernel::kScalar;
   for (int t = 0; t < 3; ++t) lanes = lanes && a.grid()[t] >= 2 && b.grid()[t] >= 2;
   if (lanes) {
     const int nb = b.body_count();
@@ -221,12 +224,15 @@ PairSampler::Visit PairSampler::Visit6(int level, uint64_t code, const uint32_t*
     return {true, CellHit(idx, hint, allowed) ? out->dict.Intern(&kOne) : kEmptyPayload};
   }
   if (!Overlaps6(level, idx, &hint[1])) return {true, kEmptyPayload};
-  // Not at level 1: VisitLeaves tests its 64 cells for about what a
-  // NodeFull6 attempt costs, and it answers every time. Measured on
+  // Not at level 1 with lanes: VisitLeaves tests its 64 cells for about
+  // what a NodeFull6 attempt costs, and it answers every time. Measured on
   // two_delta_fine 4D symmetry off, single thread (user s, twice each):
   // NodeFull6 from level 1 7.86, 8.24; from level 2 7.08, 7.21; from
   // level 3 7.23, 7.84.
-  if (level >= 2 && NodeFull6(level, idx, hint[0])) return {true, out->dict.Intern(&kOne)};
+  const int full_from = b_lanes_.empty() ? 1 : 2;
+  if (level >= full_from && NodeFull6(level, idx, hint[0])) {
+    return {true, out->dict.Intern(&kOne)};
+  }
   // The node is visited cell by cell below: first narrow the body pairs to
   // those whose block boxes at this level overlap. A pair whose block boxes
   // are apart is apart in every cell pair of the node (each cell's body lies

@@ -56,7 +56,8 @@ class PairSampler {
  public:
   // Keeps references to `space`, `a` and `b`: they must outlive the sampler.
   // `kernel`: the leaf kernel (fast_sat_lanes.h); every kernel gives the
-  // same result, tests pick each. REQUIRES: LanesKernelSupported(kernel).
+  // same result, tests pick each. kScalar: no lanes, level-1 nodes cell by
+  // cell (faster without SIMD). REQUIRES: LanesKernelSupported(kernel).
   // Memory: besides the pyramids, a structure-of-arrays copy of b's bodies
   // (as large as RobotCells' arrays for b: 18 MB at 32^3 with 3 bodies).
   PairSampler(const PairSpace& space, const RobotCells& a, const RobotCells& b,
@@ -109,7 +110,8 @@ class PairSampler {
   CullingPyramid pyramid6_[2];  // over space6_'s key blocks (sampling)
   // Robot b's cells per 2x2x2 block (block (x/2, y/2, z/2), lane
   // 4 (x % 2) + 2 (y % 2) + z % 2): bodies [block * nb + k] and cell AABBs
-  // [block]. Empty when a grid axis has fewer than 2 cells (no lanes then).
+  // [block]. Empty (no lanes) with the scalar kernel or when a grid axis
+  // has fewer than 2 cells.
   std::array<uint32_t, 3> lane_blocks_{};
   std::vector<ObbLanes> b_lanes_;
   std::vector<AabbLanes> b_cell_lanes_;

@@ -159,7 +159,7 @@ uint32_t LanesWant(const Obb& a, const Aabb& a_box, const Obb* b, const Aabb* b_
 // CPU has them (a kernel this CPU lacks is reported, not silently passed).
 std::vector<LanesKernel> KernelsHere() {
   std::vector<LanesKernel> out;
-  for (LanesKernel k : {LanesKernel::kScalar, LanesKernel::kAvx512}) {
+  for (LanesKernel k : {LanesKernel::kScalar, LanesKernel::kAvx512, LanesKernel::kAvx2}) {
     if (LanesKernelSupported(k)) {
       out.push_back(k);
     } else {

@@ -115,7 +115,7 @@ TEST_P(SamplerVsBruteForce, IdenticalCellsAndTables) {
     // Every leaf kernel this CPU has (fast_sat_lanes.h), the portable one
     // included: each must give the brute force's cells and tables.
     int kernels_run = 0;
-    for (LanesKernel kernel : {LanesKernel::kScalar, LanesKernel::kAvx512}) {
+    for (LanesKernel kernel : {LanesKernel::kScalar, LanesKernel::kAvx512, LanesKernel::kAvx2}) {
       if (!LanesKernelSupported(kernel)) continue;
       ++kernels_run;
       SCOPED_TRACE("lanes kernel " + std::to_string(static_cast<int>(kernel)));
