@@ -164,6 +164,12 @@ Result<TableContent> MergeShards(const std::vector<std::string>& shard_files,
       names);
 }
 
+Result<TableContent> MergeShardFiles(std::vector<ShardFile>&& shards,
+                                     const std::vector<std::string>& names) {
+  return CheckAndMerge(
+      shards.size(), [&](size_t i) { return Result<ShardFile>(std::move(shards[i])); }, names);
+}
+
 Result<TableContent> MergeShards(std::vector<std::string>&& shard_files,
                                  const std::vector<std::string>& names) {
   return CheckAndMerge(

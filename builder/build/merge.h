@@ -4,6 +4,7 @@
 #ifndef CTAB_BUILDER_BUILD_MERGE_H_
 #define CTAB_BUILDER_BUILD_MERGE_H_
 
+#include <string>
 #include <vector>
 
 #include "builder/build/shard_file.h"
@@ -17,6 +18,13 @@ namespace ctab {
 // and fills the header. REQUIRES: `shards` parsed, mutually consistent and
 // sorted by shard index (MergeShards checks all of this).
 Result<TableContent> MergeParsedShards(std::vector<ShardFile> shards);
+
+// MergeShards (build_api.h) of shard files parsed already (ParseShard), in
+// any order: the same checks (foreign, duplicate, missing) and the same
+// merge. For `build --processes`, which parses each file as it arrives
+// (to recompute a bad one at once) and so need not parse it twice.
+Result<TableContent> MergeShardFiles(std::vector<ShardFile>&& shards,
+                                     const std::vector<std::string>& names);
 
 }  // namespace ctab
 

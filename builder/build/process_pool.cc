@@ -163,12 +163,20 @@ class Pool {
       }
       WaitForActivity();
       if (serve_) {
+        for (Worker& w : running_) JudgeFinished(&w);
+        // The workers that just finished get their next task before their
+        // outputs are read and checked, so they do not wait for that.
         for (Worker& w : running_) {
-          Status s = JudgeFinished(&w);
-          if (!s.ok()) {
-            KillAll();
-            return s;
+          if (!w.busy && w.task_fd >= 0 && !pending_.empty()) {
+            const uint32_t task = pending_.front();
+            pending_.pop_front();
+            CTAB_RETURN_IF_ERROR(Assign(&w, task));
           }
+        }
+        Status s = CollectFinished();
+        if (!s.ok()) {
+          KillAll();
+          return s;
         }
       }
       for (size_t i = 0; i < running_.size();) {
@@ -182,7 +190,8 @@ class Pool {
         // Reaped (or lost: r < 0 means it is not our child any more, which
         // only a foreign reaper can cause; treat it as a failed attempt).
         DrainPipe(&w);  // its last lines
-        Status s = serve_ ? JudgeFinished(&w) : Status::Ok();
+        if (serve_) JudgeFinished(&w);
+        Status s = serve_ ? CollectFinished() : Status::Ok();
         close(w.read_fd);
         if (w.task_fd >= 0) close(w.task_fd);
         Worker ended = std::move(w);
@@ -340,9 +349,9 @@ class Pool {
     for (Worker& w : running_) DrainPipe(&w);
   }
 
-  // Serve mode: judges the tasks `w` reported finished. An error only when
-  // a task is out of attempts.
-  Status JudgeFinished(Worker* w) {
+  // Serve mode: takes the tasks `w` reported finished off it (it is idle
+  // again) into collect_, for CollectFinished.
+  void JudgeFinished(Worker* w) {
     std::vector<uint64_t> reported;
     reported.swap(w->finished);
     for (uint64_t k : reported) {
@@ -352,11 +361,19 @@ class Pool {
         Log("ctab-build: worker pid " + std::to_string(w->pid) + " reported task " +
             std::to_string(k) + " finished, which it was not given; stopping it");
         kill(w->pid, SIGKILL);
-        return Status::Ok();
+        return;
       }
       w->busy = false;
-      CTAB_RETURN_IF_ERROR(Collect(*w));
+      collect_.push_back(*w);  // a snapshot: pid, task, attempt, counts
     }
+  }
+
+  // Serve mode: reads and checks the outputs of the tasks in collect_. An
+  // error only when a task is out of attempts.
+  Status CollectFinished() {
+    std::vector<Worker> finished;
+    finished.swap(collect_);
+    for (const Worker& w : finished) CTAB_RETURN_IF_ERROR(Collect(w));
     return Status::Ok();
   }
 
@@ -374,7 +391,7 @@ class Pool {
       Status check =
           options_.check_output ? options_.check_output(w.task, bytes.value()) : Status::Ok();
       if (check.ok()) {
-        outputs_[w.task] = std::move(bytes).value();
+        if (options_.keep_outputs) outputs_[w.task] = std::move(bytes).value();
         finished_done_[w.task] = std::max(w.done, w.total);
         if (w.total > 0) known_total_[w.task] = w.total;
         ++finished_;
@@ -493,6 +510,7 @@ class Pool {
   const bool serve_;
   std::deque<uint32_t> pending_;
   std::vector<Worker> running_;
+  std::vector<Worker> collect_;  // serve mode: finished attempts to check
   std::vector<int> attempts_;
   std::vector<std::vector<std::string>> failures_;
   std::vector<std::string> outputs_;

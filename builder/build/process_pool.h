@@ -84,6 +84,9 @@ struct ProcessPoolOptions {
   std::function<std::vector<std::string>(int n)> serve_argv;
   // Validates an output; an error counts as a failed attempt. May be empty.
   std::function<Status(uint32_t task, const std::string& bytes)> check_output;
+  // False: the accepted outputs are not kept (the returned strings are
+  // empty), for a caller whose check_output keeps what it needs.
+  bool keep_outputs = true;
   // Names task k in messages, e.g. "shard 3/8". Empty: "task k".
   std::function<std::string(uint32_t task)> task_name;
   ProgressSink* progress = nullptr;  // may be null

@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <bit>
 #include <cstdio>
 #include <cstring>
 
@@ -43,15 +44,6 @@ std::string Hex(uint64_t v) {
 
 std::string GridText(const std::array<uint32_t, 3>& g) {
   return std::to_string(g[0]) + "x" + std::to_string(g[1]) + "x" + std::to_string(g[2]);
-}
-
-void PutVec(std::string* out, const Eigen::Vector3d& v) {
-  for (int i = 0; i < 3; ++i) PutF64(out, v[i]);
-}
-
-void PutAabb(std::string* out, const Aabb& b) {
-  PutVec(out, b.lo);
-  PutVec(out, b.hi);
 }
 
 Eigen::Vector3d LoadVec(const char* p) {
@@ -146,47 +138,121 @@ Status CheckRobotCellsFor(const PreparedRobotCells& cells, const CellConfig& con
   return Status::Ok();
 }
 
-std::string SerializeRobotCells(const PreparedRobotCells& cells) {
+namespace {
+
+// Writes little-endian fields at a cursor into a buffer sized beforehand
+// (RobotCellsFileSize), so that the same code fills a string or a file
+// mapping.
+class Cursor {
+ public:
+  explicit Cursor(char* p) : p_(p) {}
+  template <typename T>
+  void Le(T v) {
+    v = ByteSwapIfBig(v);
+    std::memcpy(p_, &v, sizeof(T));
+    p_ += sizeof(T);
+  }
+  void U32(uint32_t v) { Le(v); }
+  void U64(uint64_t v) { Le(v); }
+  void F64(double v) { Le(std::bit_cast<uint64_t>(v)); }
+  void Vec(const Eigen::Vector3d& v) {
+    for (int i = 0; i < 3; ++i) F64(v[i]);
+  }
+  void Box(const Aabb& b) {
+    Vec(b.lo);
+    Vec(b.hi);
+  }
+  void Bytes(const char* data, size_t n) {
+    std::memcpy(p_, data, n);
+    p_ += n;
+  }
+  char* at() const { return p_; }
+
+ private:
+  char* p_;
+};
+
+size_t RobotCellsFileSize(const PreparedRobotCells& cells) {
   const uint64_t n = uint64_t{cells.grid[0]} * cells.grid[1] * cells.grid[2];
   size_t size =
       kFixedHeaderBytes + cells.builder_version.size() + 8 * cells.robots.size() + kChecksumBytes;
   for (const auto& r : cells.robots) {
     if (r) size += RobotBytes(n, static_cast<uint32_t>(r->body_count()));
   }
-  std::string out;
-  out.reserve(size);
-  out.append(kRobotCellsMagic, sizeof kRobotCellsMagic);
-  PutU32(&out, kRobotCellsFormatVersion);
-  PutU32(&out, 0);
-  PutU64(&out, cells.config_hash);
-  for (uint32_t g : cells.grid) PutU32(&out, g);
-  PutU32(&out, static_cast<uint32_t>(cells.swept.subdivisions));
-  PutU32(&out, static_cast<uint32_t>(cells.robots.size()));
-  PutU32(&out, static_cast<uint32_t>(cells.builder_version.size()));
-  out.append(cells.builder_version);
+  return size;
+}
+
+// Fills the RobotCellsFileSize(cells) bytes at `out`, checksum included.
+void EncodeRobotCells(const PreparedRobotCells& cells, char* out) {
+  const uint64_t n = uint64_t{cells.grid[0]} * cells.grid[1] * cells.grid[2];
+  Cursor c(out);
+  c.Bytes(kRobotCellsMagic, sizeof kRobotCellsMagic);
+  c.U32(kRobotCellsFormatVersion);
+  c.U32(0);
+  c.U64(cells.config_hash);
+  for (uint32_t g : cells.grid) c.U32(g);
+  c.U32(static_cast<uint32_t>(cells.swept.subdivisions));
+  c.U32(static_cast<uint32_t>(cells.robots.size()));
+  c.U32(static_cast<uint32_t>(cells.builder_version.size()));
+  c.Bytes(cells.builder_version.data(), cells.builder_version.size());
   for (const auto& r : cells.robots) {
-    PutU32(&out, r ? 1 : 0);
-    PutU32(&out, r ? static_cast<uint32_t>(r->body_count()) : 0);
+    c.U32(r ? 1 : 0);
+    c.U32(r ? static_cast<uint32_t>(r->body_count()) : 0);
   }
   for (const auto& r : cells.robots) {
     if (!r) continue;
     const int nb = r->body_count();
-    for (uint64_t c = 0; c < n; ++c) {
+    for (uint64_t cell = 0; cell < n; ++cell) {
       for (int k = 0; k < nb; ++k) {
-        const Obb& o = r->body(c, k);
-        PutVec(&out, o.center);
-        for (int i = 0; i < 9; ++i) PutF64(&out, o.axes.data()[i]);  // column-major
-        PutVec(&out, o.half);
+        const Obb& o = r->body(cell, k);
+        c.Vec(o.center);
+        for (int i = 0; i < 9; ++i) c.F64(o.axes.data()[i]);  // column-major
+        c.Vec(o.half);
       }
     }
-    for (uint64_t c = 0; c < n; ++c) {
-      const Aabb* b = r->body_aabbs(c);
-      for (int k = 0; k < nb; ++k) PutAabb(&out, b[k]);
+    for (uint64_t cell = 0; cell < n; ++cell) {
+      const Aabb* b = r->body_aabbs(cell);
+      for (int k = 0; k < nb; ++k) c.Box(b[k]);
     }
-    for (uint64_t c = 0; c < n; ++c) PutAabb(&out, r->aabb(c));
+    for (uint64_t cell = 0; cell < n; ++cell) c.Box(r->aabb(cell));
   }
-  PutU64(&out, Xxh64(out.data(), out.size()));
+  c.U64(Xxh64(out, static_cast<size_t>(c.at() - out)));
+}
+
+}  // namespace
+
+std::string SerializeRobotCells(const PreparedRobotCells& cells) {
+  std::string out(RobotCellsFileSize(cells), '\0');
+  EncodeRobotCells(cells, out.data());
   return out;
+}
+
+Status WriteRobotCellsFile(const PreparedRobotCells& cells, const std::string& path) {
+  const size_t size = RobotCellsFileSize(cells);
+  // Unique per process; renamed over `path` once complete.
+  const std::string tmp = path + ".tmp." + std::to_string(getpid());
+  auto fail = [&](const std::string& what, int e) {
+    unlink(tmp.c_str());
+    return Status::IoError(tmp + ": " + what + ": " + std::strerror(e));
+  };
+  const int fd = open(tmp.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return Status::IoError(tmp + ": cannot create: " + std::strerror(errno));
+  if (ftruncate(fd, static_cast<off_t>(size)) != 0) {
+    const int e = errno;
+    close(fd);
+    return fail("ftruncate", e);
+  }
+  void* map = mmap(nullptr, size, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+  if (map == MAP_FAILED) {
+    const int e = errno;
+    close(fd);
+    return fail("mmap", e);
+  }
+  EncodeRobotCells(cells, static_cast<char*>(map));
+  munmap(map, size);  // the pages stay in the page cache for the readers
+  if (close(fd) != 0) return fail("close", errno);
+  if (rename(tmp.c_str(), path.c_str()) != 0) return fail("rename", errno);
+  return Status::Ok();
 }
 
 Result<PreparedRobotCells> ParseRobotCells(const char* data, size_t size, const std::string& name) {
@@ -301,7 +367,9 @@ Result<PreparedRobotCells> ReadRobotCellsFile(const std::string& path) {
     close(fd);
     return ParseRobotCells("", 0, path);
   }
-  void* map = mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+  // MAP_POPULATE: the file was just written and sits in the page cache;
+  // mapping it whole at once costs less than a fault per page.
+  void* map = mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
   const int map_errno = errno;
   close(fd);  // the mapping keeps the file
   if (map == MAP_FAILED) {

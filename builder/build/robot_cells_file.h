@@ -84,6 +84,13 @@ Status CheckRobotCellsFor(const PreparedRobotCells& cells, const CellConfig& con
 // The file bytes of `cells`.
 std::string SerializeRobotCells(const PreparedRobotCells& cells);
 
+// Writes the file bytes of `cells` to `path`, through a temporary file in
+// the same directory (mapped and filled in place: no copy of the bytes in
+// memory) and rename, without fsync: the file hands the cells to the
+// workers of one build, which read it from the page cache (a file torn by
+// a machine crash is refused by its checksum). kIoError on failure.
+Status WriteRobotCellsFile(const PreparedRobotCells& cells, const std::string& path);
+
 // Parses and validates (size, magic, version, checksum, counts) `size`
 // bytes at `data`. Errors (kCorrupt: truncated, bad magic, checksum;
 // kUnsupported: another format version) name `name`.

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "builder/build/build_api.h"
+#include "builder/build/merge.h"
 #include "builder/build/process_pool.h"
 #include "builder/build/progress.h"
 #include "builder/build/robot_cells_file.h"
@@ -274,9 +275,7 @@ Result<TableContent> BuildInProcesses(const BuildArgs& args, const CellConfig& c
     TimelineMark("parent: robot cells start");
     const PreparedRobotCells cells = PrepareRobotCells(config, options.swept, threads);
     TimelineMark("parent: robot cells computed");
-    const std::string bytes = SerializeRobotCells(cells);
-    TimelineMark("parent: robot cells serialized");
-    CTAB_RETURN_IF_ERROR(WriteFileAtomically(cells_path, bytes));
+    CTAB_RETURN_IF_ERROR(WriteRobotCellsFile(cells, cells_path));
     TimelineMark("parent: robot cells written");
   }
   if (progress != nullptr && progress->Cancelled()) return Status::Cancelled("build cancelled");
@@ -309,6 +308,10 @@ Result<TableContent> BuildInProcesses(const BuildArgs& args, const CellConfig& c
     argv.insert(argv.end(), worker_flags.begin(), worker_flags.end());
     return argv;
   };
+  // Each file is parsed as it arrives (while the other workers compute),
+  // once: the merge takes the parsed files.
+  std::vector<ShardFile> parsed(shards);
+  pool.keep_outputs = false;
   pool.check_output = [&](uint32_t k, const std::string& bytes) -> Status {
     // Cheap identity checks so that a bad file is recomputed now; the
     // merge checks everything else (options, overlaps) across the set.
@@ -319,14 +322,15 @@ Result<TableContent> BuildInProcesses(const BuildArgs& args, const CellConfig& c
       return Status::Mismatch("the file is shard " + std::to_string(shard->shard_index) + "/" +
                               std::to_string(shard->shard_count) + " of another build");
     }
+    parsed[k] = std::move(shard).value();
     return Status::Ok();
   };
   Result<std::vector<std::string>> files = RunProcessPool(shards, pool);
   TimelineMark("parent: pool done");
-  if (!files.ok()) return files.status();
+  if (!files.ok()) return files.status();  // else every file is in `parsed`
   std::vector<std::string> names;
   for (uint32_t k = 0; k < shards; ++k) names.push_back(ShardName({k, shards}));
-  Result<TableContent> merged = MergeShards(std::move(files).value(), names);
+  Result<TableContent> merged = MergeShardFiles(std::move(parsed), names);
   TimelineMark("parent: merged");
   return merged;
 }

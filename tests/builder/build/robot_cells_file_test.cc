@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -85,6 +86,7 @@ class ScratchDir {
     std::filesystem::remove_all(path_, ec);
   }
   std::string File(const std::string& name) const { return path_ + "/" + name; }
+  const std::string& path() const { return path_; }
 
  private:
   std::string path_;
@@ -150,6 +152,17 @@ TEST(RobotCellsFile, RoundTripIsBitIdentical) {
     Result<PreparedRobotCells> read = ReadRobotCellsFile(path);
     ASSERT_TRUE(read.ok()) << read.status().ToString();
     ExpectSameCells(cells, *read);
+    // WriteRobotCellsFile (filled in place through a mapping) writes
+    // exactly these bytes, and leaves no temporary file behind.
+    const std::string written = dir.File(std::string(c.name) + ".written");
+    ASSERT_TRUE(WriteRobotCellsFile(cells, written).ok());
+    std::ifstream in(written, std::ios::binary);
+    const std::string file_bytes((std::istreambuf_iterator<char>(in)),
+                                 std::istreambuf_iterator<char>());
+    EXPECT_TRUE(file_bytes == bytes) << "WriteRobotCellsFile differs from SerializeRobotCells";
+    for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
+      EXPECT_EQ(entry.path().string().find(".tmp."), std::string::npos) << entry.path();
+    }
   }
 }
 
