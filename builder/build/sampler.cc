@@ -223,7 +223,12 @@ PairSampler::Visit PairSampler::Visit6(int level, uint64_t code, const uint32_t*
   if (level == 0) {
     return {true, CellHit(idx, hint, allowed) ? out->dict.Intern(&kOne) : kEmptyPayload};
   }
-  if (!Overlaps6(level, idx, &hint[1])) return {true, kEmptyPayload};
+  // A level-1 node with lanes and pair masks: the mask below (empty iff no
+  // allowed pair's block boxes meet) decides alone, as Overlaps6 false
+  // implies an empty mask and an empty mask leaves VisitLeaves nothing to
+  // test (so the node is free either way).
+  const bool mask_decides = level == 1 && mask_pairs_ && !b_lanes_.empty();
+  if (!mask_decides && !Overlaps6(level, idx, &hint[1])) return {true, kEmptyPayload};
   // Not at level 1 with lanes: VisitLeaves tests its 64 cells for about
   // what a NodeFull6 attempt costs, and it answers every time. Measured on
   // two_delta_fine 4D symmetry off, single thread (user s, twice each):
@@ -242,6 +247,7 @@ PairSampler::Visit PairSampler::Visit6(int level, uint64_t code, const uint32_t*
     allowed = BlockPairsMayCollide(
         pyramid6_[0], level, pyramid6_[0].Block(level, {idx[0], idx[1], idx[2]}), pyramid6_[1],
         level, pyramid6_[1].Block(level, {idx[3], idx[4], idx[5]}), allowed);
+    if (allowed == 0) return {true, kEmptyPayload};
   }
 
   const MortonSpace& key = space6_.key;
@@ -366,38 +372,40 @@ PairSampler::Visit PairSampler::VisitLeaves(uint64_t code, const uint32_t* idx, 
     if (first >= 0 && first < pairs && PairAllowed(allowed, first)) {
       hit = obb_lanes_(oa[first / nb], aa[first / nb], lanes[first % nb], todo);
     }
-    for (int pair = 0; pair < pairs && hit != todo; ++pair) {
-      if (pair == first || !PairAllowed(allowed, pair)) continue;
+    auto test = [&](int pair) {
       const uint32_t h = obb_lanes_(oa[pair / nb], aa[pair / nb], lanes[pair % nb], todo & ~hit);
       if (h != 0) {
         hit |= h;
         hint[0] = pair;
       }
+    };
+    if (mask_pairs_) {
+      // The allowed pairs' bits (pairs <= 64 here), the hint's cleared.
+      uint64_t rest = pairs == kMaskPairs ? allowed : allowed & ((uint64_t{1} << pairs) - 1);
+      if (first >= 0 && first < pairs) rest &= ~(uint64_t{1} << first);
+      for (; rest != 0 && hit != todo; rest &= rest - 1) test(__builtin_ctzll(rest));
+    } else {
+      for (int pair = 0; pair < pairs && hit != todo; ++pair) {
+        if (pair != first && PairAllowed(allowed, pair)) test(pair);
+      }
     }
     hits[al] = hit;
   }
-  const int shift = space6_.key.span_bits(0);
-  uint32_t one_id = kEmptyPayload;
-  bool uniform = true;
-  uint32_t common = 0;
-  uint32_t pushed = 0;
-  for (uint32_t c = 0; c < 64; ++c) {
-    uint32_t id = kEmptyPayload;
-    if (((hits[c >> 3] >> (c & 7u)) & 1u) != 0) {
-      if (one_id == kEmptyPayload) one_id = out->dict.Intern(&kOne);
-      id = one_id;
-      out->Push(code + (uint64_t{c} << shift), 0, id);
-      ++pushed;
-    }
-    if (c == 0) {
-      common = id;
-    } else if (id != common) {
-      uniform = false;
-    }
+  // Visit6's loop would push every colliding child and pop them all again
+  // if the 64 are uniform: the same list, decided first.
+  uint32_t any = 0, all = kAllLanes;
+  for (uint32_t h : hits) {
+    any |= h;
+    all &= h;
   }
-  if (uniform) {
-    out->Pop(pushed);
-    return {true, common};
+  if (any == 0) return {true, kEmptyPayload};
+  const uint32_t one_id = out->dict.Intern(&kOne);
+  if (all == kAllLanes) return {true, one_id};
+  const int shift = space6_.key.span_bits(0);
+  for (uint32_t c = 0; c < 64; ++c) {
+    if (((hits[c >> 3] >> (c & 7u)) & 1u) != 0) {
+      out->Push(code + (uint64_t{c} << shift), 0, one_id);
+    }
   }
   return {false, 0};
 }
