@@ -526,6 +526,15 @@ void PairSampler::SampleNode(uint64_t code, int level, NodeList* out) const {
       for (size_t k = 0; k < cells6.size(); ++k) {
         uint32_t c6[6];
         space6_.key.Decode(cells6.codes[k], c6);
+        if (cells6.levels[k] == 0) {
+          // One cell (most nodes): the odometer below for sizes of 1.
+          uint32_t key[kMaxMortonAxes];
+          for (int j = 0; j < space_.key_count; ++j) key[j] = c6[space_.key_axes[j]];
+          uint64_t* w = &raster[(space_.key.Encode(key) - code) * words];
+          const uint32_t bit = s1 >= 0 ? c6[s0] * n1 + c6[s1] : c6[s0];
+          w[bit >> 6] |= uint64_t{1} << (bit & 63);
+          continue;
+        }
         std::array<uint32_t, 6> size{};
         for (int j = 0; j < 6; ++j) {
           size[j] = std::min<uint32_t>(space6_.axis_cells[j], 1u << cells6.levels[k]);
