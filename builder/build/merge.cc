@@ -27,48 +27,95 @@ std::string ShardName(uint32_t index, uint32_t count) {
 
 }  // namespace
 
-Result<TableContent> MergeParsedShards(std::vector<ShardFile> shards) {
-  const ShardFile& head = shards.front();
-  TableContent out;
-  out.cell = head.cell;
-  out.robots = head.robots;
-  out.grid = head.grid;
-  out.config_hash = head.config_hash;
-  out.builder_version = head.builder_version;
-  out.threshold = head.layout == Layout::k4D ? head.threshold : 0;
-  for (size_t p = 0; p < head.pairs.size(); ++p) {
-    const PairSpace& space = head.pairs[p].space;
-    NodeList all(space.payload_words());
-    for (ShardFile& s : shards) {
-      NodeList& part = s.pairs[p].nodes;
-      if (all.size() > 0 && part.size() > 0) {
-        const uint64_t end =
-            all.codes.back() + (uint64_t{1} << space.key.span_bits(all.levels.back()));
-        if (part.codes.front() < end) {
-          return Status::Corrupt("shard " + ShardName(s.shard_index, s.shard_count) + ": pair " +
-                                 std::to_string(p) + " overlaps the shard before it");
-        }
+ShardConcatenator::ShardConcatenator(const ShardFile& head) {
+  out_.cell = head.cell;
+  out_.robots = head.robots;
+  out_.grid = head.grid;
+  out_.config_hash = head.config_hash;
+  out_.builder_version = head.builder_version;
+  out_.threshold = head.layout == Layout::k4D ? head.threshold : 0;
+  for (const ShardPair& p : head.pairs) {
+    spaces_.push_back(p.space);
+    all_.emplace_back(p.space.payload_words());
+  }
+}
+
+Status ShardConcatenator::Append(ShardFile* s) {
+  for (size_t p = 0; p < spaces_.size(); ++p) {
+    const PairSpace& space = spaces_[p];
+    NodeList& all = all_[p];
+    NodeList& part = s->pairs[p].nodes;
+    if (all.size() > 0 && part.size() > 0) {
+      const uint64_t end =
+          all.codes.back() + (uint64_t{1} << space.key.span_bits(all.levels.back()));
+      if (part.codes.front() < end) {
+        return Status::Corrupt("shard " + ShardName(s->shard_index, s->shard_count) + ": pair " +
+                               std::to_string(p) + " overlaps the shard before it");
       }
-      if (all.size() == 0 && all.dict.size() == 0) {
-        // Taking the first part whole is what Append into an empty list
-        // gives (its dictionary entries are distinct, so they keep their
-        // ids), without holding the part twice: with one shard, the
-        // merge's peak would otherwise include every node twice.
-        all = std::move(part);
-      } else {
-        all.Append(part);
-      }
-      part = NodeList(1);  // free as we go
     }
-    TimelineMark("merge: concatenated");
-    CondenseSorted(space.key, &all);
+    if (all.size() == 0 && all.dict.size() == 0) {
+      // Taking the first part whole is what Append into an empty list
+      // gives (its dictionary entries are distinct, so they keep their
+      // ids), without holding the part twice: with one shard, the
+      // merge's peak would otherwise include every node twice.
+      all = std::move(part);
+    } else {
+      all.Append(part);
+    }
+    part = NodeList(1);  // free as we go
+  }
+  return Status::Ok();
+}
+
+Result<TableContent> ShardConcatenator::Finish() && {
+  TimelineMark("merge: concatenated");
+  for (size_t p = 0; p < spaces_.size(); ++p) {
+    CondenseSorted(spaces_[p].key, &all_[p]);
     TimelineMark("merge: condensed");
     PairTable table;
-    CTAB_RETURN_IF_ERROR(EncodePairTable(space, all, out.threshold, &table));
+    CTAB_RETURN_IF_ERROR(EncodePairTable(spaces_[p], all_[p], out_.threshold, &table));
     TimelineMark("merge: encoded");
-    out.pairs.push_back(std::move(table));
+    all_[p] = NodeList(1);  // free as we go
+    out_.pairs.push_back(std::move(table));
   }
-  return out;
+  return std::move(out_);
+}
+
+Result<TableContent> MergeParsedShards(std::vector<ShardFile> shards) {
+  ShardConcatenator concatenator(shards.front());
+  for (ShardFile& s : shards) CTAB_RETURN_IF_ERROR(concatenator.Append(&s));
+  return std::move(concatenator).Finish();
+}
+
+Status CheckSameBuild(const ShardFile& f, const std::string& f_name, const ShardFile& ref,
+                      const std::string& ref_name) {
+  if (f.config_hash != ref.config_hash) {
+    return Status::Mismatch(f_name + ": foreign shard: built from another config (hash " +
+                            Hex(f.config_hash) + ", " + ref_name + " has " + Hex(ref.config_hash) +
+                            ")");
+  }
+  if (f.options_fingerprint != ref.options_fingerprint) {
+    return Status::Mismatch(f_name +
+                            ": foreign shard: built with other options (layout, "
+                            "split, threshold, symmetry, swept options or builder version) "
+                            "than " +
+                            ref_name);
+  }
+  if (f.shard_count != ref.shard_count) {
+    return Status::Mismatch(f_name + ": foreign shard: part of a " + std::to_string(f.shard_count) +
+                            "-shard build, " + ref_name + " of a " +
+                            std::to_string(ref.shard_count) + "-shard build");
+  }
+  bool same_pairs = f.pairs.size() == ref.pairs.size() && f.robots.size() == ref.robots.size();
+  for (size_t p = 0; same_pairs && p < f.pairs.size(); ++p) {
+    same_pairs = f.pairs[p].space.robot_a == ref.pairs[p].space.robot_a &&
+                 f.pairs[p].space.robot_b == ref.pairs[p].space.robot_b &&
+                 f.pairs[p].space.folded == ref.pairs[p].space.folded;
+  }
+  if (!same_pairs) {
+    return Status::Mismatch(f_name + ": foreign shard: its robot pairs differ from " + ref_name);
+  }
+  return Status::Ok();
 }
 
 namespace {
@@ -91,34 +138,7 @@ Result<TableContent> CheckAndMerge(size_t file_count,
   const ShardFile& ref = parsed.front();
   const std::string ref_name = name_of(0);
   for (size_t i = 1; i < parsed.size(); ++i) {
-    const ShardFile& f = parsed[i];
-    if (f.config_hash != ref.config_hash) {
-      return Status::Mismatch(name_of(i) + ": foreign shard: built from another config (hash " +
-                              Hex(f.config_hash) + ", " + ref_name + " has " +
-                              Hex(ref.config_hash) + ")");
-    }
-    if (f.options_fingerprint != ref.options_fingerprint) {
-      return Status::Mismatch(name_of(i) +
-                              ": foreign shard: built with other options (layout, "
-                              "split, threshold, symmetry, swept options or builder version) "
-                              "than " +
-                              ref_name);
-    }
-    if (f.shard_count != ref.shard_count) {
-      return Status::Mismatch(name_of(i) + ": foreign shard: part of a " +
-                              std::to_string(f.shard_count) + "-shard build, " + ref_name +
-                              " of a " + std::to_string(ref.shard_count) + "-shard build");
-    }
-    bool same_pairs = f.pairs.size() == ref.pairs.size() && f.robots.size() == ref.robots.size();
-    for (size_t p = 0; same_pairs && p < f.pairs.size(); ++p) {
-      same_pairs = f.pairs[p].space.robot_a == ref.pairs[p].space.robot_a &&
-                   f.pairs[p].space.robot_b == ref.pairs[p].space.robot_b &&
-                   f.pairs[p].space.folded == ref.pairs[p].space.folded;
-    }
-    if (!same_pairs) {
-      return Status::Mismatch(name_of(i) + ": foreign shard: its robot pairs differ from " +
-                              ref_name);
-    }
+    CTAB_RETURN_IF_ERROR(CheckSameBuild(parsed[i], name_of(i), ref, ref_name));
   }
   // Every index exactly once.
   std::vector<size_t> slot(ref.shard_count, SIZE_MAX);
@@ -162,12 +182,6 @@ Result<TableContent> MergeShards(const std::vector<std::string>& shard_files,
   return CheckAndMerge(
       shard_files.size(), [&](size_t i) { return ParseShard(shard_files[i], NameOf(names, i)); },
       names);
-}
-
-Result<TableContent> MergeShardFiles(std::vector<ShardFile>&& shards,
-                                     const std::vector<std::string>& names) {
-  return CheckAndMerge(
-      shards.size(), [&](size_t i) { return Result<ShardFile>(std::move(shards[i])); }, names);
 }
 
 Result<TableContent> MergeShards(std::vector<std::string>&& shard_files,

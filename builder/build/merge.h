@@ -19,12 +19,32 @@ namespace ctab {
 // sorted by shard index (MergeShards checks all of this).
 Result<TableContent> MergeParsedShards(std::vector<ShardFile> shards);
 
-// MergeShards (build_api.h) of shard files parsed already (ParseShard), in
-// any order: the same checks (foreign, duplicate, missing) and the same
-// merge. For `build --processes`, which parses each file as it arrives
-// (to recompute a bad one at once) and so need not parse it twice.
-Result<TableContent> MergeShardFiles(std::vector<ShardFile>&& shards,
-                                     const std::vector<std::string>& names);
+// The checks MergeShards makes between two files of one set: `f` (named
+// `f_name`) against `ref`: config hash, options fingerprint, shard count,
+// robot pairs. kMismatch naming both and what differs.
+Status CheckSameBuild(const ShardFile& f, const std::string& f_name, const ShardFile& ref,
+                      const std::string& ref_name);
+
+// MergeParsedShards one shard at a time, so that a caller receiving shards
+// over time (`build --processes`) concatenates them while the last ones are
+// still being computed; the result is MergeParsedShards' of the same set.
+// REQUIRES: shards appended in index order 0, 1, ..., all of one build
+// (CheckSameBuild against the first) and all of them before Finish.
+class ShardConcatenator {
+ public:
+  // Takes the header fields and pair spaces of `head` (any shard of the set).
+  explicit ShardConcatenator(const ShardFile& head);
+  // Moves the shard's nodes into the merge (they are freed in *shard).
+  // kCorrupt if a pair's nodes overlap those of the shard before it.
+  Status Append(ShardFile* shard);
+  // Condenses across shard boundaries, encodes the layout, fills the header.
+  Result<TableContent> Finish() &&;
+
+ private:
+  TableContent out_;
+  std::vector<PairSpace> spaces_;
+  std::vector<NodeList> all_;  // per pair: the nodes so far
+};
 
 }  // namespace ctab
 

@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -308,13 +309,18 @@ Result<TableContent> BuildInProcesses(const BuildArgs& args, const CellConfig& c
     argv.insert(argv.end(), worker_flags.begin(), worker_flags.end());
     return argv;
   };
-  // Each file is parsed as it arrives (while the other workers compute),
-  // once: the merge takes the parsed files.
-  std::vector<ShardFile> parsed(shards);
+  // Each file is parsed as it arrives, once, and the files are concatenated
+  // in shard order as soon as they can be (ShardConcatenator), while the
+  // other workers still compute: the merge after the last one is shorter.
+  std::vector<std::optional<ShardFile>> parsed(shards);
+  std::optional<ShardFile> first;  // header and pair spaces of the first accepted
+  std::optional<ShardConcatenator> concatenator;
+  uint32_t next_to_append = 0;
+  Status append_error;
   pool.keep_outputs = false;
   pool.check_output = [&](uint32_t k, const std::string& bytes) -> Status {
     // Cheap identity checks so that a bad file is recomputed now; the
-    // merge checks everything else (options, overlaps) across the set.
+    // merge's checks across the set follow (CheckSameBuild).
     Result<ShardFile> shard = ParseShard(bytes, ShardName({k, shards}));
     if (!shard.ok()) return shard.status();
     if (shard->shard_index != k || shard->shard_count != shards ||
@@ -322,15 +328,32 @@ Result<TableContent> BuildInProcesses(const BuildArgs& args, const CellConfig& c
       return Status::Mismatch("the file is shard " + std::to_string(shard->shard_index) + "/" +
                               std::to_string(shard->shard_count) + " of another build");
     }
+    if (first) {
+      CTAB_RETURN_IF_ERROR(CheckSameBuild(*shard, ShardName({k, shards}), *first,
+                                          ShardName({first->shard_index, shards})));
+    } else {
+      first = *shard;
+      for (ShardPair& p : first->pairs) p.nodes = NodeList(1);  // the header is enough
+      concatenator.emplace(*first);
+    }
     parsed[k] = std::move(shard).value();
+    // An overlap between shards is the builder's bug, not the worker's: no
+    // retry would help; it fails the build after the pool.
+    while (append_error.ok() && next_to_append < shards && parsed[next_to_append]) {
+      append_error = concatenator->Append(&*parsed[next_to_append]);
+      parsed[next_to_append].reset();
+      ++next_to_append;
+    }
     return Status::Ok();
   };
   Result<std::vector<std::string>> files = RunProcessPool(shards, pool);
   TimelineMark("parent: pool done");
-  if (!files.ok()) return files.status();  // else every file is in `parsed`
-  std::vector<std::string> names;
-  for (uint32_t k = 0; k < shards; ++k) names.push_back(ShardName({k, shards}));
-  Result<TableContent> merged = MergeShardFiles(std::move(parsed), names);
+  if (!files.ok()) return files.status();  // else every shard is appended
+  CTAB_RETURN_IF_ERROR(append_error);
+  if (next_to_append != shards || !concatenator) {
+    return Status::Internal("build: the pool returned before every shard was merged");
+  }
+  Result<TableContent> merged = std::move(*concatenator).Finish();
   TimelineMark("parent: merged");
   return merged;
 }

@@ -9,3 +9,4 @@ ctab_add_test(report_test SOURCES report_test.cc LIBS ctab_builder)
 add_dependencies(report_test ctab-build)  # runs the ctab-build binary
 ctab_add_test(robot_cells_file_test SOURCES robot_cells_file_test.cc LIBS ctab_builder)
 ctab_add_test(shard_file_test SOURCES shard_file_test.cc LIBS ctab_builder)
+ctab_add_test(merge_test SOURCES merge_test.cc LIBS ctab_builder ctab_table_writer)
