@@ -48,6 +48,24 @@
 // (113.0M vs 5.43M cells/CPU-s), FastVsBrute/2 20.3x; FullBuild/6/1/0 13.1x
 // (14.5 s), 6/2/0 12.8x, 4/1/0 15.1x (12.3 s), 4/2/0 14.9x (6.32 s wall),
 // 4/1/1 (folded, the shipped config's default) 25.1x (7.38 s).
+//
+// Measured 2026-12-14 23:04-23:07 UTC (shared machine, load 2.9-3.3 from
+// other builds; CPU-time ratios), the same command, HEAD eb35c18's binary
+// then commit 5d307c9's (level-1 nodes in SIMD lanes, fast_sat_lanes.h,
+// AVX-512 kernel on this CPU), one after the other:
+//                     speedup_cpu  before (eb35c18)    after (5d307c9)
+//   FastVsBrute/1 (median of 3)    20.6 (110.2M/s)     57.8 (312.6M vs 5.39M cells/CPU-s)
+//   FastVsBrute/2 (median of 3)    19.9                55.4
+//   FullBuild/6/1/0                13.2 (14.3 s CPU)   24.8 (7.76 s CPU)
+//   FullBuild/6/2/0                12.6                25.7
+//   FullBuild/4/1/0                15.1 (12.4 s CPU)   33.3 (5.71 s CPU)
+//   FullBuild/4/2/0                15.1                33.4
+//   FullBuild/4/1/1 (folded)       25.2 (7.40 s CPU)   46.3 (4.09 s CPU)
+// The every-cell builds now pass the 20x. What remains of a full
+// build (perf, 4D symmetry off, one thread): swept bodies ~32 % (computed
+// once per build and shared by the two identical robots: ~2.2 s CPU for
+// 32^3 cells, 64 sub-boxes x 3 arms each), the lanes SAT ~23 %, 4D
+// rasterisation ~10 %, block SATs ~7 %, encoding ~4 %.
 #include <benchmark/benchmark.h>
 #include <omp.h>
 #include <sys/resource.h>
