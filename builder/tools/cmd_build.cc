@@ -61,6 +61,12 @@ namespace {
 // 4 per worker is the shortest; beyond it the per-shard set-up and the luck
 // of the order outweigh the finer grain. (Before the robot cells were
 // shared, each shard recomputed them and one per worker was best.)
+// Since the workers are persistent (shard --serve), the set-up is paid once
+// per worker, not per shard; a shard's own cost is its serialisation, file
+// and parse in the parent (about 0.01 s each on two_delta_fine), and the
+// 8 shards of 2 workers ended within 0.04 s of each other (CTAB_BUILD_TIMELINE,
+// 2026-12-14). Finer defaults (16, 24) were tried but the machine was too
+// loaded to rank them: 4 per worker stays until measured on a quiet machine.
 constexpr uint32_t kShardsPerWorker = 4;
 // Attempts per shard: a shard survives two worker deaths; a third means
 // something systematic (out of memory, a bug) that retrying will not fix.
