@@ -68,14 +68,17 @@ struct Case {
   // narrows (fast_sat.h kMaskPairs); 6 make 81 pairs, where it narrows
   // nothing and must still agree.
   int extra_tools = 0;
+  // Only robot 0 gets the tools: body counts differ between the robots (the
+  // pair index i * nb + j with na != nb).
+  bool tools_on_a_only = false;
 };
 
 // `count` tools per robot: small boxes around the plate, and last a boom
 // pointing at the other robot below the plate, so that in many cells the
 // two booms (the highest body pair index) are the only bodies that meet: a
 // sampler that mishandled the last pairs of the mask would miss them.
-void AddTools(CellConfig* config, int count) {
-  for (size_t r = 0; r < config->robots.size(); ++r) {
+void AddTools(CellConfig* config, int count, bool first_only = false) {
+  for (size_t r = 0; r < (first_only ? 1 : config->robots.size()); ++r) {
     const double toward = r == 0 ? 1.0 : -1.0;  // robot 1 stands at +x of robot 0
     for (int k = 0; k < count; ++k) {
       ToolBox tool;
@@ -97,14 +100,14 @@ class SamplerVsBruteForce : public ::testing::TestWithParam<Case> {};
 TEST_P(SamplerVsBruteForce, IdenticalCellsAndTables) {
   const Case& c = GetParam();
   CellConfig config = testing::LoadConfig(c.config, c.grid);
-  AddTools(&config, c.extra_tools);
+  AddTools(&config, c.extra_tools, c.tools_on_a_only);
   std::vector<DeltaRobot> robots;
   for (const RobotConfig& r : config.robots) robots.emplace_back(r);
   const std::vector<RobotPair> pairs = PlanPairs(config, robots);
   ASSERT_FALSE(pairs.empty());
   std::vector<RobotCells> cells;
   for (const DeltaRobot& r : robots) cells.push_back(RobotCells::Compute(r, config.grid, {}, 2));
-  for (const RobotCells& rc : cells) ASSERT_GE(rc.body_count(), 3 + c.extra_tools);
+  ASSERT_GE(cells[0].body_count(), 3 + c.extra_tools);
   const std::vector<int> split = *ResolveSplitAxes(c.layout, c.split);
   uint64_t total_colliding = 0;
   for (const RobotPair& p : pairs) {
@@ -180,7 +183,9 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"asym_848_4d", "two_delta", {8, 4, 8}, Layout::k4D, {}, false},
         Case{"asym_848_4d_yy2", "two_delta", {8, 4, 8}, Layout::k4D, {1, 4}, false},
         Case{"tools_64_pairs_4d", "two_delta", {8, 8, 8}, Layout::k4D, {}, false, 5},
-        Case{"tools_81_pairs_6d", "two_delta", {8, 8, 8}, Layout::k6D, {}, false, 6}),
+        Case{"tools_81_pairs_6d", "two_delta", {8, 8, 8}, Layout::k6D, {}, false, 6},
+        Case{"tools_a_only_6x3_6d", "two_delta", {8, 8, 8}, Layout::k6D, {}, false, 3, true},
+        Case{"tools_a_only_11x3_4d", "two_delta", {8, 8, 8}, Layout::k4D, {}, false, 8, true}),
     [](const ::testing::TestParamInfo<Case>& i) { return i.param.name; });
 
 TEST(ShardPlan, BlockLevelDependsOnlyOnTheSpace) {
