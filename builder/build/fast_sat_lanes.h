@@ -124,13 +124,16 @@ inline uint32_t ObbLanesScalar(const Obb& a, const Aabb& a_box, const ObbLanes& 
 // ---- kAvx512 ----------------------------------------------------------------
 
 #ifdef CTAB_LANES_AVX512
+// The whole region (lambdas included: a target attribute on the functions
+// would not reach them) for AVX-512F, and, see the file comment, no fused
+// multiply-add.
+#ifdef __clang__
+#pragma clang attribute push(__attribute__((target("avx512f"))), apply_to = function)
+#pragma clang fp contract(off)
+#else
 #pragma GCC push_options
-// The whole region (lambdas included: a target attribute would not reach
-// them) for AVX-512F, and, see the file comment, no fused multiply-add.
 #pragma GCC target("avx512f")
 #pragma GCC optimize("fp-contract=off")
-#ifdef __clang__
-#pragma clang fp contract(off)
 #endif
 
 inline uint32_t AabbLanesAvx512(const Aabb& a_box, const AabbLanes& b, uint32_t active) {
@@ -238,19 +241,25 @@ inline uint32_t ObbLanesAvx512(const Obb& a, const Aabb& a_box, const ObbLanes& 
   return live;
 }
 
+#ifdef __clang__
+#pragma clang attribute pop
+#else
 #pragma GCC pop_options
+#endif
 #endif  // CTAB_LANES_AVX512
 
 // ---- kAvx2 ------------------------------------------------------------------
 
 #ifdef CTAB_LANES_AVX512
-#pragma GCC push_options
-// AVX2 without FMA (GCC's avx2 does not imply fma): nothing to contract, and
+// AVX2 without FMA (avx2 does not imply fma): nothing to contract, and
 // fp-contract off all the same.
+#ifdef __clang__
+#pragma clang attribute push(__attribute__((target("avx2"))), apply_to = function)
+#pragma clang fp contract(off)
+#else
+#pragma GCC push_options
 #pragma GCC target("avx2")
 #pragma GCC optimize("fp-contract=off")
-#ifdef __clang__
-#pragma clang fp contract(off)
 #endif
 
 inline uint32_t AabbLanesAvx2(const Aabb& a_box, const AabbLanes& b, uint32_t active) {
@@ -367,7 +376,11 @@ inline uint32_t ObbLanesAvx2(const Obb& a, const Aabb& a_box, const ObbLanes& b,
   return out;
 }
 
+#ifdef __clang__
+#pragma clang attribute pop
+#else
 #pragma GCC pop_options
+#endif
 #endif  // CTAB_LANES_AVX512
 
 // True if this CPU can run `kernel`.
