@@ -146,16 +146,8 @@ class Pool {
         KillAll();
         return Status::Cancelled("build cancelled; workers stopped");
       }
-      if (serve_) {
-        // Idle workers first: they have paid their set-up already.
-        for (Worker& w : running_) {
-          if (!w.busy && w.task_fd >= 0 && !pending_.empty()) {
-            const uint32_t task = pending_.front();
-            pending_.pop_front();
-            CTAB_RETURN_IF_ERROR(Assign(&w, task));
-          }
-        }
-      }
+      // Idle workers first: they have paid their set-up already.
+      if (serve_) CTAB_RETURN_IF_ERROR(AssignIdle());
       while (static_cast<int>(running_.size()) < options_.max_running && !pending_.empty()) {
         const uint32_t task = pending_.front();
         pending_.pop_front();
@@ -163,16 +155,10 @@ class Pool {
       }
       WaitForActivity();
       if (serve_) {
-        for (Worker& w : running_) JudgeFinished(&w);
+        for (Worker& w : running_) JudgeFinished(&w, /*reaped=*/false);
         // The workers that just finished get their next task before their
         // outputs are read and checked, so they do not wait for that.
-        for (Worker& w : running_) {
-          if (!w.busy && w.task_fd >= 0 && !pending_.empty()) {
-            const uint32_t task = pending_.front();
-            pending_.pop_front();
-            CTAB_RETURN_IF_ERROR(Assign(&w, task));
-          }
-        }
+        CTAB_RETURN_IF_ERROR(AssignIdle());
         Status s = CollectFinished();
         if (!s.ok()) {
           KillAll();
@@ -190,7 +176,7 @@ class Pool {
         // Reaped (or lost: r < 0 means it is not our child any more, which
         // only a foreign reaper can cause; treat it as a failed attempt).
         DrainPipe(&w);  // its last lines
-        if (serve_) JudgeFinished(&w);
+        if (serve_) JudgeFinished(&w, /*reaped=*/true);
         Status s = serve_ ? CollectFinished() : Status::Ok();
         close(w.read_fd);
         if (w.task_fd >= 0) close(w.task_fd);
@@ -319,6 +305,19 @@ class Pool {
     return Status::Ok();
   }
 
+  // Serve mode: hands the pending tasks to the idle workers, first in line
+  // first.
+  Status AssignIdle() {
+    for (Worker& w : running_) {
+      if (pending_.empty()) break;
+      if (w.busy || w.task_fd < 0) continue;
+      const uint32_t task = pending_.front();
+      pending_.pop_front();
+      CTAB_RETURN_IF_ERROR(Assign(&w, task));
+    }
+    return Status::Ok();
+  }
+
   // Serve mode: hands `task` to idle worker `w`.
   Status Assign(Worker* w, uint32_t task) {
     const std::string path = OutputPath(task);
@@ -350,8 +349,9 @@ class Pool {
   }
 
   // Serve mode: takes the tasks `w` reported finished off it (it is idle
-  // again) into collect_, for CollectFinished.
-  void JudgeFinished(Worker* w) {
+  // again) into collect_, for CollectFinished. `reaped`: w has exited (and
+  // its pid may be reused: it is not signalled).
+  void JudgeFinished(Worker* w, bool reaped) {
     std::vector<uint64_t> reported;
     reported.swap(w->finished);
     for (uint64_t k : reported) {
@@ -360,7 +360,7 @@ class Pool {
         // (when reaped, the task it holds, if any, fails with this death).
         Log("ctab-build: worker pid " + std::to_string(w->pid) + " reported task " +
             std::to_string(k) + " finished, which it was not given; stopping it");
-        kill(w->pid, SIGKILL);
+        if (!reaped) kill(w->pid, SIGKILL);
         return;
       }
       w->busy = false;
