@@ -8,12 +8,14 @@
 #include <deque>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <optional>
 #include <thread>
 #include <utility>
 
 #include "builder/build/progress.h"
 #include "builder/build/robot_cells_file.h"
+#include "builder/build/shard_computer.h"
 
 namespace ctab {
 namespace {
@@ -336,9 +338,19 @@ Result<std::optional<TableContent>> MpiBuildTable(const CellConfig& config,
   // rank is reported by that rank, and main aborts).
   Result<PreparedRobotCells> cells = ShareRobotCells(config, options);
   if (!cells.ok()) return cells.status();
-  const MpiTaskFn compute = [&](uint32_t k) {
+  // The shard-independent set-up (samplers, plan) once per rank, at its
+  // first shard (a dispatching rank 0 never computes one), for all the
+  // shards the rank computes (shard_computer.h).
+  std::unique_ptr<ShardComputer> computer;
+  const MpiTaskFn compute = [&](uint32_t k) -> Result<std::string> {
+    if (!computer) {
+      Result<std::unique_ptr<ShardComputer>> made =
+          ShardComputer::Create(config, options, cells.value());
+      if (!made.ok()) return made.status();
+      computer = std::move(made).value();
+    }
     // Rank 0 with N = 1 reports per shard through the dispatcher instead.
-    return ComputeShard(config, options, ShardSpec{k, shard_count}, cells.value(), &worker_sink);
+    return computer->Compute(ShardSpec{k, shard_count}, &worker_sink);
   };
   auto name = [shard_count](uint32_t k) {
     return "shard " + std::to_string(k) + "/" + std::to_string(shard_count);
