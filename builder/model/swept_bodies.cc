@@ -115,9 +115,15 @@
 #include "builder/model/swept_bodies.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#include <immintrin.h>
+#endif
 
 #include "common/grid.h"
 
@@ -417,6 +423,217 @@ void LowerArmSupportBounds(const DeltaRobot& robot, const ArmOverBox& arm,
   *minus = std::min(*minus, box_minus + reach);
 }
 
+// ---- The support bounds of step (4), eight sub-boxes at a time -----------
+//
+// LowerArmSupportBounds on 8 sub-boxes (lanes) of one arm and one axis: the
+// same IEEE operations on the same operands in the same order, lane by
+// lane, so the same bits (IEEE +, -, *, /, sqrt are exact functions of
+// their operands at any register width). std::max(a, b) is (a < b) ? b : a
+// and std::min(a, b) is (b < a) ? b : a, written as such (a max instruction
+// would treat NaN and -0 differently); negation flips the sign bit (0 - x
+// differs at x = 0); branches become per-lane selects of both sides. No
+// fused multiply-add (one rounding instead of two): GCC contracts even
+// intrinsics for AVX-512F under its default -ffp-contract=fast, so the
+// region is compiled with fp-contract off. swept_bodies_test compares the
+// bodies of whole grids with both paths bit for bit.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define CTAB_SWEPT_AVX512 1
+
+// The sub-boxes of one lane group: per arm the ArmOverBox fields, per lane.
+struct SubBoxLanes {
+  alignas(64) double lo[3][8], hi[3][8];
+  struct Arm {
+    alignas(64) double cos_lo[8], sin_lo[8], cos_hi[8], sin_hi[8], cos_mid[8], sin_mid[8],
+        cos_half[8], tu_lo[8], tu_hi[8], s_lo[8], s_hi[8], frame_slack[8];
+    uint8_t full = 0;  // bit l: lane l's arc is the whole circle
+  } arm[3];
+  int count = 0;
+
+  void Add(const Eigen::Vector3d& qlo, const Eigen::Vector3d& qhi, const ArmOverBox* arms) {
+    const int l = count++;
+    for (int k = 0; k < 3; ++k) {
+      lo[k][l] = qlo[k];
+      hi[k][l] = qhi[k];
+    }
+    for (int i = 0; i < 3; ++i) {
+      Arm& a = arm[i];
+      const ArmOverBox& b = arms[i];
+      a.cos_lo[l] = b.cos_lo;
+      a.sin_lo[l] = b.sin_lo;
+      a.cos_hi[l] = b.cos_hi;
+      a.sin_hi[l] = b.sin_hi;
+      a.cos_mid[l] = b.cos_mid;
+      a.sin_mid[l] = b.sin_mid;
+      a.cos_half[l] = b.cos_half;
+      a.tu_lo[l] = b.tu.lo;
+      a.tu_hi[l] = b.tu.hi;
+      a.s_lo[l] = b.s.lo;
+      a.s_hi[l] = b.s.hi;
+      a.frame_slack[l] = b.frame_slack;
+      if (b.full) a.full = static_cast<uint8_t>(a.full | (1u << l));
+    }
+  }
+  // Unused lanes repeat lane 0 (finite values; their results are ignored).
+  void Pad() {
+    for (int l = count; l < 8; ++l) {
+      for (int k = 0; k < 3; ++k) {
+        lo[k][l] = lo[k][0];
+        hi[k][l] = hi[k][0];
+      }
+      for (Arm& a : arm) {
+        for (double* f : {a.cos_lo, a.sin_lo, a.cos_hi, a.sin_hi, a.cos_mid, a.sin_mid, a.cos_half,
+                          a.tu_lo, a.tu_hi, a.s_lo, a.s_hi, a.frame_slack}) {
+          f[l] = f[0];
+        }
+      }
+    }
+  }
+};
+
+#pragma GCC push_options
+#pragma GCC target("avx512f")
+#pragma GCC optimize("fp-contract=off")
+
+namespace avx512 {
+
+using V = __m512d;
+inline V Set(double x) { return _mm512_set1_pd(x); }
+inline V Load(const double* p) { return _mm512_load_pd(p); }
+inline V Add(V a, V b) { return _mm512_add_pd(a, b); }
+inline V Sub(V a, V b) { return _mm512_sub_pd(a, b); }
+inline V Mul(V a, V b) { return _mm512_mul_pd(a, b); }
+inline V Neg(V a) {
+  return _mm512_castsi512_pd(
+      _mm512_xor_si512(_mm512_castpd_si512(a), _mm512_set1_epi64(INT64_MIN)));
+}
+inline V Abs(V a) { return _mm512_abs_pd(a); }
+// std::max(a, b) = (a < b) ? b : a; std::min(a, b) = (b < a) ? b : a.
+inline V Max(V a, V b) { return _mm512_mask_blend_pd(_mm512_cmp_pd_mask(a, b, _CMP_LT_OQ), a, b); }
+inline V Min(V a, V b) { return _mm512_mask_blend_pd(_mm512_cmp_pd_mask(b, a, _CMP_LT_OQ), a, b); }
+inline V Down(V y) { return Sub(y, Add(Mul(Abs(y), Set(4.5e-16)), Set(1e-300))); }
+inline V Up(V y) { return Add(y, Add(Mul(Abs(y), Set(4.5e-16)), Set(1e-300))); }
+struct IvV {
+  V lo, hi;
+};
+
+// ArcSupport per lane.
+inline V Arc(double l1, const SubBoxLanes::Arm& arm, const ArmDirection& w) {
+  const V top = Set(w.base + l1 * w.R);
+  const V alpha = Set(w.alpha), beta = Set(w.beta);
+  const V f_mid = Sub(Mul(alpha, Load(arm.cos_mid)), Mul(beta, Load(arm.sin_mid)));
+  const V thr = Sub(Mul(Set(w.R), Load(arm.cos_half)), Set(1e-12 * w.R));
+  const __mmask8 take_top =
+      static_cast<__mmask8>(arm.full | _mm512_cmp_pd_mask(f_mid, thr, _CMP_GE_OQ));
+  const V f_lo = Sub(Mul(alpha, Load(arm.cos_lo)), Mul(beta, Load(arm.sin_lo)));
+  const V f_hi = Sub(Mul(alpha, Load(arm.cos_hi)), Mul(beta, Load(arm.sin_hi)));
+  const V other = Add(Set(w.base), Mul(Set(l1), Max(f_lo, f_hi)));
+  return _mm512_mask_blend_pd(take_top, other, top);
+}
+
+// PlateSupport per lane.
+inline V Plate(const SubBoxLanes& q, const ArmDirection& d) {
+  V s = Set(d.plate);
+  for (int k = 0; k < 3; ++k) {
+    const V w = Set(d.w[k]);
+    s = Add(s, Max(Mul(w, Load(q.lo[k])), Mul(w, Load(q.hi[k]))));
+  }
+  return s;
+}
+
+inline IvV DotU(V plate_plus, V plate_minus, V arc_plus, V arc_minus, double inv_L, V norm) {
+  const V up = Mul(Add(plate_plus, arc_minus), Set(inv_L));
+  const V dn = Mul(Sub(Neg(plate_minus), arc_plus), Set(inv_L));
+  return {Max(Sub(dn, Set(1e-12)), Sub(Neg(norm), Set(1e-12))),
+          Min(Add(up, Set(1e-12)), Add(norm, Set(1e-12)))};
+}
+
+inline IvV MulIv(IvV x, IvV y) {
+  const V p1 = Mul(x.lo, y.lo), p2 = Mul(x.lo, y.hi), p3 = Mul(x.hi, y.lo), p4 = Mul(x.hi, y.hi);
+  return {Down(Min(Min(p1, p2), Min(p3, p4))), Up(Max(Max(p1, p2), Max(p3, p4)))};
+}
+inline IvV DivIv(IvV x, IvV y) {
+  const V q1 = _mm512_div_pd(x.lo, y.lo), q2 = _mm512_div_pd(x.lo, y.hi);
+  const V q3 = _mm512_div_pd(x.hi, y.lo), q4 = _mm512_div_pd(x.hi, y.hi);
+  return {Down(Min(Min(q1, q2), Min(q3, q4))), Up(Max(Max(q1, q2), Max(q3, q4)))};
+}
+inline IvV Clip(IvV x, V lo, V hi) { return {Max(x.lo, lo), Min(x.hi, hi)}; }
+inline V AbsMax(IvV x) { return Max(Abs(x.lo), Abs(x.hi)); }
+// SqrMinDown: Down(lo > 0 ? lo^2 : hi < 0 ? hi^2 : 0).
+inline V SqrMinDown(IvV x) {
+  const V zero = _mm512_setzero_pd();
+  V m = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(x.hi, zero, _CMP_LT_OQ), zero, Mul(x.hi, x.hi));
+  m = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(x.lo, zero, _CMP_GT_OQ), m, Mul(x.lo, x.lo));
+  return Down(m);
+}
+// std::sqrt(std::max(0.0, x)).
+inline V SqrtMax0(V x) {
+  const V zero = _mm512_setzero_pd();
+  // maskz with every lane: the plain sqrt intrinsic trips a false
+  // -Wuninitialized in GCC 12 (its _mm512_undefined_pd).
+  return _mm512_maskz_sqrt_pd(
+      static_cast<__mmask8>(0xff),
+      _mm512_mask_blend_pd(_mm512_cmp_pd_mask(zero, x, _CMP_LT_OQ), zero, x));
+}
+
+// LowerArmSupportBounds for the lanes of `q`, arm i.
+void SupportBounds(const DeltaRobot& robot, const SubBoxLanes& q, int i, const AxisDirections& dirs,
+                   double* plus, double* minus) {
+  const DeltaGeometry& g = robot.config().geometry;
+  const SubBoxLanes::Arm& arm = q.arm[i];
+  const double half_w = 0.5 * g.lower_arm_width, r = g.rod_radius;
+  const double inv_L = 1.0 / g.lower_arm;
+  const double l1 = g.upper_arm;
+  const Eigen::Vector3d& d = dirs.plus.w;
+  const V arc_p = Arc(l1, arm, dirs.plus), arc_m = Arc(l1, arm, dirs.minus);
+  const V plate_p = Plate(q, dirs.plus), plate_m = Plate(q, dirs.minus);
+  const V kOne = Add(Set(1.0 + 1e-12), Load(arm.frame_slack));
+  const IvV du = DotU(plate_p, plate_m, arc_p, arc_m, inv_L, kOne);
+  IvV dv{Neg(kOne), kOne}, dn{Neg(kOne), kOne};
+  {
+    const IvV tu{Load(arm.tu_lo), Load(arm.tu_hi)};
+    const IvV sv{Load(arm.s_lo), Load(arm.s_hi)};
+    const __mmask8 s_pos = _mm512_cmp_pd_mask(sv.lo, _mm512_setzero_pd(), _CMP_GT_OQ);
+    if (s_pos != 0) {
+      const double dt = dirs.dt;
+      const IvV mul = MulIv(tu, du);
+      const IvV num{Down(Sub(Set(ctab::Down(dt)), mul.hi)), Up(Sub(Set(ctab::Up(dt)), mul.lo))};
+      const IvV dv2 = Clip(DivIv(num, sv), Neg(kOne), kOne);
+      const IvV un =
+          DotU(Plate(q, dirs.txd_plus), Plate(q, dirs.txd_minus), Arc(l1, arm, dirs.txd_plus),
+               Arc(l1, arm, dirs.txd_minus), inv_L, Mul(Set(dirs.txd_norm), kOne));
+      const IvV dn2 = Clip(DivIv(un, sv), Neg(kOne), kOne);
+      dv = {_mm512_mask_blend_pd(s_pos, dv.lo, dv2.lo), _mm512_mask_blend_pd(s_pos, dv.hi, dv2.hi)};
+      dn = {_mm512_mask_blend_pd(s_pos, dn.lo, dn2.lo), _mm512_mask_blend_pd(s_pos, dn.hi, dn2.hi)};
+    }
+    const V one2 = Mul(kOne, kOne);
+    const V u2 = SqrMinDown(du), v2 = SqrMinDown(dv), n2 = SqrMinDown(dn);
+    const V mu = Min(AbsMax(du), SqrtMax0(Sub(Sub(one2, v2), n2)));
+    const V mv = Min(AbsMax(dv), SqrtMax0(Sub(Sub(one2, u2), n2)));
+    const V mn = Min(AbsMax(dn), SqrtMax0(Sub(Sub(one2, u2), v2)));
+    const V rect =
+        Mul(Set(half_w), Min(Add(Mul(AbsMax(tu), mu), Mul(sv.hi, mv)), SqrtMax0(Sub(one2, n2))));
+    const V rest = Add(rect, Mul(Set(r), Add(Add(mu, mv), mn)));
+    V p = Add(Max(arc_p, plate_p), rest);
+    V m = Add(Max(arc_m, plate_m), rest);
+    const double reach = 2.0 * (g.plate_radius + g.lower_arm + g.lower_arm_width + 3.0 * r);
+    V box_plus = _mm512_setzero_pd(), box_minus = _mm512_setzero_pd();
+    for (int k = 0; k < 3; ++k) {
+      const V lo = Load(q.lo[k]), hi = Load(q.hi[k]);
+      box_plus = Add(box_plus, Max(Mul(Set(d[k]), lo), Mul(Set(d[k]), hi)));
+      box_minus = Add(box_minus, Max(Mul(Set(-d[k]), lo), Mul(Set(-d[k]), hi)));
+    }
+    p = Min(p, Add(box_plus, Set(reach)));
+    m = Min(m, Add(box_minus, Set(reach)));
+    _mm512_storeu_pd(plus, p);
+    _mm512_storeu_pd(minus, m);
+  }
+}
+
+}  // namespace avx512
+
+#pragma GCC pop_options
+#endif  // __x86_64__ && GCC
+
 // Orthonormal, right-handed axes of the exact lower-arm boxes at a
 // reachable TCP of [lo, hi] (the centre, else a sub-box centre), else B's.
 // Any axes give a valid swept box (step (5)); these make it tight.
@@ -457,6 +674,16 @@ TcpBox GridCellBox(const RobotConfig& robot, const std::array<uint32_t, 3>& grid
 
 namespace {
 
+std::atomic<int> g_swept_kernel{static_cast<int>(SweptKernel::kAuto)};
+
+#ifdef CTAB_SWEPT_AVX512
+bool UseSweptSimd() {
+  static const bool cpu = __builtin_cpu_supports("avx512f");
+  return cpu &&
+         g_swept_kernel.load(std::memory_order_relaxed) == static_cast<int>(SweptKernel::kAuto);
+}
+#endif
+
 // Steps (1)-(5) for given per-arm axes: fills out->body[0..2] with the box
 // of slabs along axes[i] that holds arm i over the cell, then the tool boxes
 // (step (6)); in W if `to_world`, else in B (the same boxes before ToWorld).
@@ -483,6 +710,28 @@ void SweptWithAxes(const DeltaRobot& robot, const TcpBox& cell, int k,
     if (j == k) return hi[axis];
     return lo[axis] + (hi[axis] - lo[axis]) * (static_cast<double>(j) / k);
   };
+#ifdef CTAB_SWEPT_AVX512
+  // Reachable sub-boxes are gathered eight at a time and their bounds
+  // folded into h in sub-box order, as the scalar loop below does.
+  const bool simd = UseSweptSimd();
+  SubBoxLanes group;
+  auto flush = [&]() {
+    if (group.count == 0) return;
+    group.Pad();
+    for (int i = 0; i < 3; ++i) {
+      any[i] = true;
+      for (int j = 0; j < 3; ++j) {
+        alignas(64) double plus[8], minus[8];
+        avx512::SupportBounds(robot, group, i, dirs[i][j], plus, minus);
+        for (int l = 0; l < group.count; ++l) {
+          h[i][2 * j] = std::max(h[i][2 * j], plus[l]);
+          h[i][2 * j + 1] = std::max(h[i][2 * j + 1], minus[l]);
+        }
+      }
+    }
+    group = SubBoxLanes();
+  };
+#endif
   for (int sx = 0; sx < k; ++sx) {
     for (int sy = 0; sy < k; ++sy) {
       for (int sz = 0; sz < k; ++sz) {
@@ -496,6 +745,13 @@ void SweptWithAxes(const DeltaRobot& robot, const TcpBox& cell, int k,
         // A TCP is reachable only if all three arms are: if one arm has no
         // reachable TCP in Q, Q contributes no body.
         if (!reachable) continue;
+#ifdef CTAB_SWEPT_AVX512
+        if (simd) {
+          group.Add(qlo, qhi, arm);
+          if (group.count == 8) flush();
+          continue;
+        }
+#endif
         for (int i = 0; i < 3; ++i) {
           any[i] = true;
           for (int j = 0; j < 3; ++j) {
@@ -508,6 +764,9 @@ void SweptWithAxes(const DeltaRobot& robot, const TcpBox& cell, int k,
       }
     }
   }
+#ifdef CTAB_SWEPT_AVX512
+  if (simd) flush();
+#endif
 
   for (int i = 0; i < 3; ++i) {
     Obb box_B;
@@ -541,6 +800,10 @@ void SweptWithAxes(const DeltaRobot& robot, const TcpBox& cell, int k,
 }
 
 }  // namespace
+
+void SetSweptKernelForTesting(SweptKernel kernel) {
+  g_swept_kernel.store(static_cast<int>(kernel), std::memory_order_relaxed);
+}
 
 void SweptBodies(const DeltaRobot& robot, const TcpBox& cell, const SweptOptions& options,
                  BodySet* out) {

@@ -44,6 +44,13 @@ struct SweptOptions {
   int subdivisions = 4;
 };
 
+// Which code computes the support bounds (swept_bodies.cc step (4)): kAuto
+// uses eight sub-boxes per AVX-512 instruction where the CPU has AVX-512F,
+// kScalar never does. Both give the same bits; tests set kScalar to
+// compare. Process-wide; call it only while no swept bodies are computed.
+enum class SweptKernel { kAuto, kScalar };
+void SetSweptKernelForTesting(SweptKernel kernel);
+
 // Fills `out` (in W) with body_count() boxes: out->body[k] contains body k
 // of `robot` for every reachable TCP in `cell`.
 void SweptBodies(const DeltaRobot& robot, const TcpBox& cell, const SweptOptions& options,

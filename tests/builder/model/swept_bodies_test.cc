@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <random>
 
 #include "builder/model/exact_check.h"
@@ -304,6 +305,82 @@ TEST(SweptBodiesBoundaryTest, UnreachableCellGivesFiniteBoxes) {
     EXPECT_TRUE(swept.body[b].center.allFinite());
     EXPECT_TRUE(swept.body[b].half.allFinite());
   }
+}
+
+// The AVX-512 support bounds (swept_bodies.cc, eight sub-boxes per lane
+// group) against the scalar ones, bit for bit: every body of every cell of
+// every shipped config's robots at their own grids, and near the
+// reachability boundary, for subdivisions whose sub-box counts fill whole
+// groups (2, 4) and leave partial ones (1, 3, 5), in SweptBodies, SweptBodies_B
+// and SweptBounds. Without AVX-512 both runs take the scalar path and the
+// test says so.
+bool SameBits(const Obb& x, const Obb& y) {
+  return std::memcmp(x.center.data(), y.center.data(), sizeof(double) * 3) == 0 &&
+         std::memcmp(x.axes.data(), y.axes.data(), sizeof(double) * 9) == 0 &&
+         std::memcmp(x.half.data(), y.half.data(), sizeof(double) * 3) == 0;
+}
+
+TEST_F(SweptBodiesTest, SimdAndScalarSupportBoundsGiveTheSameBits) {
+  if (!__builtin_cpu_supports("avx512f")) {
+    std::printf("no AVX-512F: the SIMD support bounds are not tested on this CPU\n");
+  }
+  RobotConfig edge;  // the boundary test's workspace, partly unreachable
+  edge.name = "edge";
+  edge.kind = "delta3";
+  edge.geometry = {0.200, 0.350, 0.800, 0.060, 0.100, 0.012};
+  edge.workspace = {{-0.08, -0.08, -1.1416}, {0.08, 0.08, -1.10}};
+  struct Job {
+    const RobotConfig* config;
+    std::array<uint32_t, 3> grid;
+    int subdivisions;
+    int stride;  // every stride-th cell
+  };
+  std::vector<Job> jobs;
+  for (const CellConfig& c : configs_) {
+    for (const RobotConfig& r : c.robots) {
+      jobs.push_back({&r, c.grid, 4, c.grid[0] > 16 ? 31 : 3});
+      for (int k : {1, 2, 3, 5}) jobs.push_back({&r, c.grid, k, 97});
+    }
+  }
+  for (int k : {1, 3, 4}) jobs.push_back({&edge, {8, 8, 16}, k, 1});
+  int64_t bodies = 0, differ = 0;
+  for (const Job& job : jobs) {
+    const DeltaRobot robot(*job.config);
+    SweptOptions options;
+    options.subdivisions = job.subdivisions;
+    const uint64_t n = uint64_t{job.grid[0]} * job.grid[1] * job.grid[2];
+    for (uint64_t c = 0; c < n; c += job.stride) {
+      const std::array<uint32_t, 3> cell = {
+          static_cast<uint32_t>(c / (uint64_t{job.grid[1]} * job.grid[2])),
+          static_cast<uint32_t>((c / job.grid[2]) % job.grid[1]),
+          static_cast<uint32_t>(c % job.grid[2])};
+      const TcpBox box = GridCellBox(*job.config, job.grid, cell);
+      BodySet simd, scalar, simd_b, scalar_b;
+      std::array<Aabb, kMaxBodies> simd_bounds, scalar_bounds;
+      int simd_count = 0, scalar_count = 0;
+      SetSweptKernelForTesting(SweptKernel::kAuto);
+      SweptBodies(robot, box, options, &simd);
+      SweptBodies_B(robot, box, options, &simd_b);
+      SweptBounds(robot, box, options, &simd_bounds, &simd_count);
+      SetSweptKernelForTesting(SweptKernel::kScalar);
+      SweptBodies(robot, box, options, &scalar);
+      SweptBodies_B(robot, box, options, &scalar_b);
+      SweptBounds(robot, box, options, &scalar_bounds, &scalar_count);
+      SetSweptKernelForTesting(SweptKernel::kAuto);
+      ASSERT_EQ(simd.count, scalar.count);
+      ASSERT_EQ(simd_count, scalar_count);
+      for (int b = 0; b < simd.count; ++b) {
+        ++bodies;
+        const bool same =
+            SameBits(simd.body[b], scalar.body[b]) && SameBits(simd_b.body[b], scalar_b.body[b]) &&
+            std::memcmp(simd_bounds[b].lo.data(), scalar_bounds[b].lo.data(), 24) == 0 &&
+            std::memcmp(simd_bounds[b].hi.data(), scalar_bounds[b].hi.data(), 24) == 0;
+        if (!same) ++differ;
+      }
+    }
+  }
+  EXPECT_GT(bodies, 20000);
+  EXPECT_EQ(differ, 0);
 }
 
 TEST_F(SweptBodiesTest, NegativeControlShrunkBoxesAreCaught) {
