@@ -143,6 +143,7 @@ Result<ShardFile> ShardComputer::ComputeFile(ShardSpec spec, ProgressSink* progr
     shard.pairs[plan_.blocks[first + i].pair].nodes.Append(outputs[i]);
     outputs[i] = NodeList(1);
   }
+  TimelineMark("compute: appended");
   return shard;
 }
 

@@ -3,7 +3,10 @@
 
 #include <cmath>
 #include <cstring>
+#include <type_traits>
+#include <vector>
 
+#include "common/le_coding.h"
 #include "common/morton.h"
 #include "common/xxhash64.h"
 
@@ -11,25 +14,30 @@ namespace ctab {
 
 namespace {
 
+// Appends little-endian fields. Arrays go in one append on a little-endian
+// host (their memory already is the file's bytes), so that serialising a
+// shard of megabytes costs a copy, not a call per byte.
 class Writer {
  public:
   void Bytes(const void* p, size_t n) { out_.append(static_cast<const char*>(p), n); }
   void U8(uint8_t v) { out_.push_back(static_cast<char>(v)); }
-  void U32(uint32_t v) {
-    for (int i = 0; i < 4; ++i) U8(static_cast<uint8_t>(v >> (8 * i)));
-  }
-  void U64(uint64_t v) {
-    for (int i = 0; i < 8; ++i) U8(static_cast<uint8_t>(v >> (8 * i)));
-  }
-  void F64(double d) {
-    uint64_t v;
-    std::memcpy(&v, &d, 8);
-    U64(v);
-  }
+  void U32(uint32_t v) { PutU32(&out_, v); }
+  void U64(uint64_t v) { PutU64(&out_, v); }
+  void F64(double d) { PutF64(&out_, d); }
   void Str(const std::string& s) {
     U32(static_cast<uint32_t>(s.size()));
     Bytes(s.data(), s.size());
   }
+  template <typename T>
+  void Array(const std::vector<T>& v) {
+    static_assert(std::is_integral_v<T> && std::is_unsigned_v<T>);
+    if constexpr (kHostIsLittleEndian) {
+      Bytes(v.data(), v.size() * sizeof(T));
+    } else {
+      for (T x : v) PutLe(&out_, x);
+    }
+  }
+  void Reserve(size_t n) { out_.reserve(n); }
   std::string& out() { return out_; }
 
  private:
@@ -75,6 +83,20 @@ class Reader {
     pos_ += n;
     return r;
   }
+  // Fills `v` (already sized) from the next v.size() little-endian values;
+  // one copy on a little-endian host.
+  template <typename T>
+  void Array(std::vector<T>* v) {
+    static_assert(std::is_integral_v<T> && std::is_unsigned_v<T>);
+    const uint64_t n = uint64_t{v->size()} * sizeof(T);
+    if (!Need(n)) return;
+    if constexpr (kHostIsLittleEndian) {
+      std::memcpy(v->data(), s_.data() + pos_, n);
+    } else {
+      for (size_t i = 0; i < v->size(); ++i) (*v)[i] = LoadLe<T>(s_.data() + pos_ + i * sizeof(T));
+    }
+    pos_ += n;
+  }
 
  private:
   const std::string& s_;
@@ -107,6 +129,12 @@ uint64_t OptionsFingerprint(Layout layout, const std::vector<int>& split, uint32
 
 std::string SerializeShard(const ShardFile& f) {
   Writer w;
+  // The arrays are nearly all of it: one allocation (the rest is headers).
+  size_t arrays = 0;
+  for (const ShardPair& p : f.pairs) {
+    arrays += p.nodes.dict.data().size() * 8 + p.nodes.size() * 13;
+  }
+  w.Reserve(arrays + 4096);
   w.Bytes(kShardMagic, 8);
   w.U32(kShardFormatVersion);
   w.U32(0);
@@ -138,11 +166,11 @@ std::string SerializeShard(const ShardFile& f) {
     const PayloadDict& d = p.nodes.dict;
     w.U32(d.words());
     w.U32(d.size());
-    for (uint64_t x : d.data()) w.U64(x);
+    w.Array(d.data());
     w.U64(p.nodes.size());
-    for (uint64_t c : p.nodes.codes) w.U64(c);
-    for (uint8_t l : p.nodes.levels) w.U8(l);
-    for (uint32_t id : p.nodes.ids) w.U32(id);
+    w.Array(p.nodes.codes);
+    w.Array(p.nodes.levels);
+    w.Array(p.nodes.ids);
   }
   const uint64_t sum = Xxh64(w.out().data(), w.out().size());
   w.U64(sum);
@@ -237,7 +265,7 @@ Result<ShardFile> ParseShard(const std::string& bytes, const std::string& name) 
     std::vector<uint64_t> w(words);
     const uint32_t bits = space.payload_bits();
     for (uint32_t i = 0; i < count; ++i) {
-      for (auto& x : w) x = r.U64();
+      r.Array(&w);
       if (bits % 64 != 0 && (w[words - 1] >> (bits % 64)) != 0) {
         return corrupt(where + "payload bits beyond the slice");
       }
@@ -248,9 +276,9 @@ Result<ShardFile> ParseShard(const std::string& bytes, const std::string& name) 
     sp.nodes.codes.resize(n);
     sp.nodes.levels.resize(n);
     sp.nodes.ids.resize(n);
-    for (auto& c : sp.nodes.codes) c = r.U64();
-    for (auto& l : sp.nodes.levels) l = r.U8();
-    for (auto& id : sp.nodes.ids) id = r.U32();
+    r.Array(&sp.nodes.codes);
+    r.Array(&sp.nodes.levels);
+    r.Array(&sp.nodes.ids);
     const MortonSpace& key = space.key;
     uint64_t next_free = 0;  // smallest code not covered by earlier nodes
     for (uint64_t k = 0; k < n; ++k) {
