@@ -202,7 +202,13 @@ int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs
   // search in the last stage, unprefetched.
   constexpr size_t kBlock = 16;  // misses in flight: enough to cover DRAM latency
   const PairView& p = view_.pairs[0];
-  if (p.bitmap.data() != nullptr) return QueryBatchBitmap(n, tcp, results, pairs);
+  if (p.bitmap.data() != nullptr) {
+    switch (p.dims) {
+      case 4: return QueryBatchBitmap<4>(n, tcp, results, pairs);
+      case 5: return QueryBatchBitmap<5>(n, tcp, results, pairs);
+      default: return QueryBatchBitmap<6>(n, tcp, results, pairs);
+    }
+  }
   uint32_t cell[kBlock][6];
   uint64_t code[kBlock];
   uint32_t entry[kBlock];
@@ -247,6 +253,7 @@ int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs
 // QueryBatch of a single pair with a resolved bitmap: two stages, the
 // bitmap word of every query of a block prefetched, then read. REQUIRES:
 // one pair, n > 0 nodes, its bitmap built.
+template <int kDims>
 int Table::QueryBatchBitmap(size_t n, const double* tcp, int* results,
                             uint64_t* pairs) const noexcept {
   constexpr size_t kBlock = 16;  // misses in flight: enough to cover DRAM latency
@@ -260,7 +267,7 @@ int Table::QueryBatchBitmap(size_t n, const double* tcp, int* results,
     for (size_t j = 0; j < m; ++j) {
       uint32_t c[6];
       rc[j] = FoldedPairCell(p, tcp + (b + j) * stride, c);
-      bit[j] = BitmapIndex(p, KeyCode(p, c), c);
+      bit[j] = BitmapIndexAs<kDims>(p, KeyCode(p, c), c);
       __builtin_prefetch(w + (bit[j] >> 6));
     }
     for (size_t j = 0; j < m; ++j) {

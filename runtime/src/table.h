@@ -68,6 +68,9 @@ class Table {
   // not null, *pairs (if not null) already 0.
   [[gnu::noinline]] int QueryPairs(const double* tcp, uint64_t* pairs) const noexcept;
   // QueryBatch's pipeline when the single pair has a resolved bitmap.
+  // Instantiated per layout (kDims == the pair's dims) so the index carries
+  // no layout test per query.
+  template <int kDims>
   int QueryBatchBitmap(size_t n, const double* tcp, int* results, uint64_t* pairs) const noexcept;
   // The batch's first stage for one query of single pair p: its folded 6D
   // cell c and 0, or an error code with c set to a valid cell (the answer
