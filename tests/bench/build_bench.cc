@@ -61,11 +61,27 @@
 //   FullBuild/4/1/0                15.1 (12.4 s CPU)   33.3 (5.71 s CPU)
 //   FullBuild/4/2/0                15.1                33.4
 //   FullBuild/4/1/1 (folded)       25.2 (7.40 s CPU)   46.3 (4.09 s CPU)
-// The every-cell builds now pass the 20x. What remains of a full
-// build (perf, 4D symmetry off, one thread): swept bodies ~32 % (computed
-// once per build and shared by the two identical robots: ~2.2 s CPU for
-// 32^3 cells, 64 sub-boxes x 3 arms each), the lanes SAT ~23 %, 4D
+// Profile then (perf, 4D symmetry off, one thread): swept bodies ~32 %
+// (computed once per build and shared by the two identical robots: ~2.2 s
+// CPU for 32^3 cells, 64 sub-boxes x 3 arms each), the lanes SAT ~23 %, 4D
 // rasterisation ~10 %, block SATs ~7 %, encoding ~4 %.
+// Then commit 2ef585b (swept-body support bounds in AVX-512 lanes too,
+// 2.17 -> 1.70 s CPU per robot), 23:20-23:30 UTC, load 2.2-4.0: three runs
+// of each binary (HEAD eb35c18's from 23:04 on), medians of speedup_cpu
+// (and of CPU s); under this load the brute force's own rate swung
+// 3.0-5.7M cells/CPU-s between rows, so single rows are noisy:
+//                     before (eb35c18)     after (2ef585b)   after, worst of 3
+//   FastVsBrute/1     20.6                 60.0              55.9
+//   FastVsBrute/2     19.2                 55.9              55.2
+//   FullBuild/6/1/0   13.2 (17.4 s)        27.8 (7.39 s)     27.0
+//   FullBuild/6/2/0   12.6 (15.5 s)        23.6 (8.00 s)     22.7
+//   FullBuild/4/1/0   14.4 (14.0 s)        33.1 (6.04 s)     26.7
+//   FullBuild/4/2/0   13.7 (15.0 s)        37.8 (7.07 s)     31.1
+//   FullBuild/4/1/1   25.2 (7.99 s)        53.1 (4.46 s)     43.8
+// Every-cell builds pass the 20x in every run. Profile now (4D
+// symmetry off, one thread): lanes SAT ~25 %, swept bodies ~28 % (of which
+// libm ~8 %, the AVX-512 support bounds ~5 %), 4D rasterisation ~8 %, block
+// SATs ~9 %, encoding ~5 %.
 #include <benchmark/benchmark.h>
 #include <omp.h>
 #include <sys/resource.h>
