@@ -102,6 +102,51 @@
 //   two_delta_fine 6d    62 / 383 /  579      725    16.0    87.8         9x, 33x
 // Met: p99.9 < 1 us warm on all six; batch >= 50 M/s on fine 4d (65).
 // NOT met: p50 >= 50x and loop >= 100x against the exact check.
+//
+// Specialized query kernels (runtime/src/fast_query.h: chosen at open for
+// two robots / one pair; AVX2 mapping with the same IEEE operations, BMI2
+// pdep index, fold as one xor; the C handle holds the kernel and its
+// FastPair; 4D pairs up to 4 MiB get a bitmap), 2026-12-14 22:53-23:45 UTC,
+// five alternating full runs each: before = eb35c18, after = 7c47a0d (runs
+// 1-3) and 6f8e442 (runs 4-5, + per-layout batch), same tables (the 21:36
+// set above), CTAB_BENCH_TABLE_DIR=<them> query_bench
+// --benchmark_min_time=0.3; load average 2.0-3.7 at the starts of runs 1-4
+// (others' builds and build benchmarks), 1.0-1.4 for run 5. Medians of the
+// five; exact check p50 535-538, loop 541-542:
+//   table        warm p50        p99          p99.9       cold p50     loop        batch M/s
+//                before->after   before->after                           before->after
+//   td 4d        22.3 -> 17.7    89 -> 180    360 -> 394  642 -> 281   11.8 -> 8.5  62.7 -> 67.3
+//   td 5d        21.5 -> 17.7   197 -> 161    404 -> 362  652 -> 429   12.2 -> 8.4  80.5 -> 69.5
+//   td 6d        20.8 -> 17.7   207 -> 164    409 -> 370  859 -> 754   11.7 -> 8.8  80.7 -> 72.3
+//   fine 4d      56.9 -> 53.8   400 -> 386    659 -> 607  842 -> 721   21.6 -> 19.7 62.7 -> 59.4
+//   fine 5d      60-165 both    422 -> 419    607 -> 633  2054 -> 1204 16.8 -> 12.0 84.7 -> 66.2
+//   fine 6d      60-165 both    366 -> 412    565 -> 595  1966 -> 3113 17.1 -> 11.7 87.2 -> 71.8
+// (fine 5D/6D warm p50 is bimodal in both binaries, 58-65 or 150-165 per
+// run: the 64 MiB bitmap's lines in the shared L3; cold and p99.9 of the
+// fine tables swing 2x between runs.) Ratios after: two_delta p50 30x,
+// loop 61-64x; fine 4d 10x / 27x; fine 5d/6d loop 45-46x. Met: p99.9 < 1
+// us on all six; batch >= 50 M/s on fine 4d (54-61). NOT met: p50 >= 50x
+// (needs <= 10.8 ns) and loop >= 100x (<= 5.4 ns). Worse: two_delta 4d p99
+// (its 1 MiB bitmap instead of ~400 KB of directory + slices) and batch on
+// the 5D/6D tables (5-20 %; its code is unchanged apart from the index
+// template: not explained; an A/B of the libraries alone on a quiet
+// machine, load 0.5, gave two_delta 5d 64-71 vs 69-78 M/s).
+// Why p50 stops near 17 ns on a 1 MiB bitmap (core clock 3.54 GHz,
+// measured by a dependent imul chain; perf has no hardware counters in
+// this VM): the kernel's dependent chain is tcp load 5 + subpd 4 + mulpd 4
+// + cvttpd2dq 7 + clamp 1 + movq 3 + pdep 3 + add/xor/shift 3 + an L2 hit
+// 16 + bit 2 = ~48 cycles = 13.6 ns, before the call and the lfence/rdtscp
+// around it; 10.8 ns (38 cycles) would need the lookup in L1 (48 KiB): the
+// two_delta bitmaps are 1 MiB with 38-48 % nonzero words and 1.4-10 k
+// distinct words, no dictionary makes them L1-sized. The exact mapping
+// (sub, then mul: no FMA; spec Section 6) fixes the first 20 cycles.
+// Instructions per query (objdump of the executed path, pairs NULL):
+// before 134 (ctab_query 4 + the portable 6D path 130), after 72
+// (ctab_query 6 + bitmap kernel 66). Loop cycles: 8.5 ns = 30 cycles with
+// the default 3 MiB query set; with CTAB_BENCH_QUERIES=8192 (23:46 UTC,
+// load 1.0, after binary) the queries stay in L2 next to the bitmap and
+// loop is 6.1 ns (22 cycles, 87x) on two_delta 4d/5d/6d, p50 16.9 ns (32x)
+// (fine tables then touch only a warm 8192-line subset: not comparable).
 #include <benchmark/benchmark.h>
 #include <x86intrin.h>
 
@@ -133,11 +178,17 @@ struct BenchTable {
   ctab_table* t = nullptr;
   std::unique_ptr<ctab::rt::Table> rt;  // for flushing its memory (cold runs)
   int robots = 0;
-  std::vector<double> queries;  // kQueries x 3 * robots, uniform in the workspaces
+  std::vector<double> queries;  // g_queries x 3 * robots, uniform in the workspaces
   std::vector<double> lo, hi;
 };
 
-constexpr size_t kQueries = 1 << 16;  // 3 MiB of two-robot queries: fits L2 (queries are not what we measure)
+// Queries per table: 2^16 by default, 3 MiB of two-robot queries. That is
+// MORE than a core's 2 MiB L2 (an earlier comment here said it fit), so
+// the query stream competes with the table for L2: part of what Loop and
+// the warm p99 measure (see the figures above). CTAB_BENCH_QUERIES=N (a
+// power of two, at least 1024; others are rounded down) changes it, e.g.
+// 8192 = 384 KiB, which fits L2 next to a 1 MiB two_delta bitmap.
+size_t g_queries = 1 << 16;
 std::vector<std::unique_ptr<BenchTable>> g_tables;
 std::unique_ptr<ctab::ExactChecker> g_exact;
 std::vector<double> g_exact_queries;
@@ -245,7 +296,7 @@ void BM_Latency(benchmark::State& state, BenchTable* bt, bool cold) {
   for (auto _ : state) {
     int acc = 0;
     for (size_t i = 0; i < n; ++i) {
-      const double* q = &bt->queries[(i % kQueries) * stride];
+      const double* q = &bt->queries[(i % g_queries) * stride];
       if (cold) FlushTable(*bt->rt);
       const uint64_t a = TickStart();
       acc += bt->rt->Query(q, nullptr);  // what ctab_query forwards to
@@ -262,19 +313,19 @@ void BM_Loop(benchmark::State& state, BenchTable* bt) {
   size_t i = 0;
   int acc = 0;
   for (auto _ : state) {
-    acc += ctab_query(bt->t, &bt->queries[(i++ & (kQueries - 1)) * stride], nullptr);
+    acc += ctab_query(bt->t, &bt->queries[(i++ & (g_queries - 1)) * stride], nullptr);
   }
   g_sink = acc;
   state.SetItemsProcessed(state.iterations());
 }
 
 void BM_Batch(benchmark::State& state, BenchTable* bt) {
-  std::vector<int> results(kQueries);
+  std::vector<int> results(g_queries);
   for (auto _ : state) {
-    ctab_query_batch(bt->t, kQueries, bt->queries.data(), results.data(), nullptr);
+    ctab_query_batch(bt->t, g_queries, bt->queries.data(), results.data(), nullptr);
     benchmark::DoNotOptimize(results.data());
   }
-  state.SetItemsProcessed(state.iterations() * kQueries);
+  state.SetItemsProcessed(state.iterations() * g_queries);
 }
 
 void BM_Motion(benchmark::State& state, BenchTable* bt, bool shortm) {
@@ -282,10 +333,10 @@ void BM_Motion(benchmark::State& state, BenchTable* bt, bool shortm) {
   // Short: each coordinate moves up to 2 % of its workspace axis (a cell or
   // two at 16-32 cells); long: query i to query i + 1.
   std::vector<double> to(bt->queries.size());
-  for (size_t i = 0; i < kQueries; ++i) {
+  for (size_t i = 0; i < g_queries; ++i) {
     for (size_t j = 0; j < stride; ++j) {
       const double f = bt->queries[i * stride + j];
-      const double other = bt->queries[((i + 1) % kQueries) * stride + j];
+      const double other = bt->queries[((i + 1) % g_queries) * stride + j];
       to[i * stride + j] =
           shortm ? std::clamp(f + 0.02 * (other - f), bt->lo[j], bt->hi[j]) : other;
     }
@@ -293,7 +344,7 @@ void BM_Motion(benchmark::State& state, BenchTable* bt, bool shortm) {
   size_t i = 0;
   int acc = 0;
   for (auto _ : state) {
-    const size_t k = (i++ & (kQueries - 1)) * stride;
+    const size_t k = (i++ & (g_queries - 1)) * stride;
     acc += ctab_query_motion(bt->t, &bt->queries[k], &to[k], nullptr);
   }
   g_sink = acc;
@@ -308,7 +359,7 @@ void BM_ExactLatency(benchmark::State& state) {
     int acc = 0;
     for (size_t i = 0; i < n; ++i) {
       const uint64_t a = TickStart();
-      acc += static_cast<int>(g_exact->Check(&g_exact_queries[(i % kQueries) * stride]).kind);
+      acc += static_cast<int>(g_exact->Check(&g_exact_queries[(i % g_queries) * stride]).kind);
       const uint64_t b = TickEnd();
       ticks[i] = b - a > overhead ? b - a - overhead : 0;
     }
@@ -322,7 +373,7 @@ void BM_ExactLoop(benchmark::State& state) {
   size_t i = 0;
   int acc = 0;
   for (auto _ : state) {
-    acc += static_cast<int>(g_exact->Check(&g_exact_queries[(i++ & (kQueries - 1)) * stride]).kind);
+    acc += static_cast<int>(g_exact->Check(&g_exact_queries[(i++ & (g_queries - 1)) * stride]).kind);
   }
   g_sink = acc;
   state.SetItemsProcessed(state.iterations());
@@ -334,7 +385,7 @@ void FillQueries(BenchTable* bt) {
   bt->hi.resize(3 * bt->robots);
   for (int r = 0; r < bt->robots; ++r) ctab_robot_workspace(bt->t, r, &bt->lo[3 * r], &bt->hi[3 * r]);
   SplitMix rng(12345);
-  bt->queries.resize(kQueries * 3 * bt->robots);
+  bt->queries.resize(g_queries * 3 * bt->robots);
   for (size_t i = 0; i < bt->queries.size(); ++i) {
     const size_t j = i % (3 * bt->robots);
     bt->queries[i] = bt->lo[j] + (bt->hi[j] - bt->lo[j]) * rng.Uniform();
@@ -379,6 +430,10 @@ void AddSynthetic() {
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
+  if (const char* n = std::getenv("CTAB_BENCH_QUERIES")) {
+    const size_t want = std::max<size_t>(std::strtoull(n, nullptr, 10), 1024);
+    g_queries = size_t{1} << (63 - __builtin_clzll(want));  // power of two: the loops mask
+  }
   g_ns_per_tick = CalibrateTsc();
   std::vector<std::string> paths;
   if (const char* list = std::getenv("CTAB_BENCH_TABLES")) {
@@ -409,7 +464,7 @@ int main(int argc, char** argv) {
     g_exact = std::make_unique<ctab::ExactChecker>(*config);
     SplitMix rng(12345);
     const int robots = g_exact->robot_count();
-    g_exact_queries.resize(kQueries * 3 * robots);
+    g_exact_queries.resize(g_queries * 3 * robots);
     for (size_t i = 0; i < g_exact_queries.size(); ++i) {
       const int r = static_cast<int>((i % (3 * robots)) / 3), a = static_cast<int>(i % 3);
       const double lo = config->robots[r].workspace.min[a], hi = config->robots[r].workspace.max[a];
