@@ -82,7 +82,8 @@ CTAB_FAST_TARGET inline bool MapCells(const FastPair& f, const double* tcp, uint
 // Sum of the six deposited cells (fast_query.h). pdep reads only the low
 // popcount(mask) <= 10 bits of its source, so the neighbour lane in the
 // high half of a word drops out.
-[[gnu::target("bmi2")]] inline uint64_t DepositedIndex(const FastPair& f, const uint64_t* q) noexcept {
+[[gnu::target("bmi2")]] inline uint64_t DepositedIndex(const FastPair& f,
+                                                       const uint64_t* q) noexcept {
   return _pdep_u64(q[0], f.mask[0]) + _pdep_u64(q[0] >> 32, f.mask[1]) +
          _pdep_u64(q[1], f.mask[2]) + _pdep_u64(q[1] >> 32, f.mask[3]) +
          _pdep_u64(q[2], f.mask[4]) + _pdep_u64(q[2] >> 32, f.mask[5]);
@@ -94,18 +95,16 @@ inline uint64_t FlipMask(const FastPair& f, const uint64_t* q) noexcept {
 }
 
 // A pair with a resolved bitmap (6D, 5D, small 4D): one load.
-#define CTAB_BITMAP_KERNEL(MAP)                                                          \
-  const FastPair& f = *static_cast<const FastPair*>(ctx);                                \
-  uint64_t q[3];                                                                         \
-  if (tcp == nullptr || !MAP(f, tcp, q)) [[unlikely]] return BadQuery(tcp, pairs);       \
-  const uint64_t i = DepositedIndex(f, q) ^ (f.fold_xor & FlipMask(f, q));               \
-  const int hit = static_cast<int>((f.bitmap[i >> 6] >> (i & 63)) & 1);                  \
-  if (pairs != nullptr) *pairs = static_cast<uint64_t>(hit);                             \
-  return hit;
 CTAB_FAST_TARGET int QueryBitmap(const void* ctx, const double* tcp, uint64_t* pairs) noexcept {
-  CTAB_BITMAP_KERNEL(MapCells)
+  const FastPair& f = *static_cast<const FastPair*>(ctx);
+  uint64_t q[3];
+  if (tcp == nullptr || !MapCells(f, tcp, q)) [[unlikely]]
+    return BadQuery(tcp, pairs);
+  const uint64_t i = DepositedIndex(f, q) ^ (f.fold_xor & FlipMask(f, q));
+  const int hit = static_cast<int>((f.bitmap[i >> 6] >> (i & 63)) & 1);
+  if (pairs != nullptr) *pairs = static_cast<uint64_t>(hit);
+  return hit;
 }
-#undef CTAB_BITMAP_KERNEL
 
 // A 4D search entry (boundary block of a partial directory): the plain
 // path's search on the folded cell. Out of line: never taken on the
@@ -119,37 +118,35 @@ CTAB_FAST_TARGET int QueryBitmap(const void* ctx, const double* tcp, uint64_t* p
 }
 
 // 4D pair: the directory entry of the key code, then the slice's row field.
-#define CTAB_DIR4_KERNEL(MAP)                                                                  \
-  const FastPair& f = *static_cast<const FastPair*>(ctx);                                      \
-  uint64_t q[3];                                                                               \
-  __m128i split;                                                                               \
-  if (tcp == nullptr || !MAP(f, tcp, q, &split)) [[unlikely]] return BadQuery(tcp, pairs);     \
-  const uint64_t flip = FlipMask(f, q);                                                        \
-  const uint64_t code = DepositedIndex(f, q) ^ (f.fold_xor & flip);                            \
-  const uint32_t e = f.dir[code >> f.dir_shift];                                               \
-  bool hit;                                                                                    \
-  if (e & kDirSearch) [[unlikely]] {                                                           \
-    hit = Search4D(f, code, q, e);                                                             \
-  } else {                                                                                     \
-    const uint64_t rc = static_cast<uint64_t>(_mm_cvtsi128_si64(split));                       \
-    const uint32_t r = static_cast<uint32_t>(rc) ^ (f.flip0 & static_cast<uint32_t>(flip));    \
-    const uint32_t col =                                                                       \
-        static_cast<uint32_t>(rc >> 32) ^ (f.flip1 & static_cast<uint32_t>(flip));             \
-    hit = ((e & kDirHit) != 0) & PayloadHoldsAt(*f.pair, e & kDirPayloadMask, r, col);         \
-  }                                                                                            \
-  if (pairs != nullptr) *pairs = hit;                                                          \
-  return hit ? CTAB_COLLISION : CTAB_FREE;
 CTAB_FAST_TARGET int QueryDirectory4D(const void* ctx, const double* tcp,
                                       uint64_t* pairs) noexcept {
-  CTAB_DIR4_KERNEL(MapCells)
+  const FastPair& f = *static_cast<const FastPair*>(ctx);
+  uint64_t q[3];
+  __m128i split;
+  if (tcp == nullptr || !MapCells(f, tcp, q, &split)) [[unlikely]]
+    return BadQuery(tcp, pairs);
+  const uint64_t flip = FlipMask(f, q);
+  const uint64_t code = DepositedIndex(f, q) ^ (f.fold_xor & flip);
+  const uint32_t e = f.dir[code >> f.dir_shift];
+  bool hit;
+  if (e & kDirSearch) [[unlikely]] {
+    hit = Search4D(f, code, q, e);
+  } else {
+    const uint64_t rc = static_cast<uint64_t>(_mm_cvtsi128_si64(split));
+    const uint32_t r = static_cast<uint32_t>(rc) ^ (f.flip0 & static_cast<uint32_t>(flip));
+    const uint32_t col = static_cast<uint32_t>(rc >> 32) ^ (f.flip1 & static_cast<uint32_t>(flip));
+    hit = ((e & kDirHit) != 0) & PayloadHoldsAt(*f.pair, e & kDirPayloadMask, r, col);
+  }
+  if (pairs != nullptr) *pairs = hit;
+  return hit ? CTAB_COLLISION : CTAB_FREE;
 }
-#undef CTAB_DIR4_KERNEL
 
 [[gnu::target("bmi2")]] uint64_t Pdep(uint64_t x, uint64_t m) { return _pdep_u64(x, m); }
 
 // The index term of axis j for its (folded) cell v: what the portable path
-// adds for it (spread table; 5D: times m, the split axis itself; 4D split
-// axes: nothing).
+// adds for it. Directory (4D): the spread table, split axes nothing.
+// Bitmap (BitmapIndexAs): key axes the spread table times m (6D: m = 1);
+// 5D split axis itself; 4D row axis times cols, column axis itself.
 uint64_t PortableTerm(const PairView& p, bool bitmap, int j, uint32_t v) {
   const bool split = j == p.split0 || j == p.split1;
   if (!bitmap) return split ? 0 : p.spread[j][v];  // 4D directory: the key code
@@ -192,7 +189,8 @@ bool DeriveMasks(const PairView& p, bool bitmap, FastPair* f) {
     for (uint32_t c = 0; c < grid_y; ++c) {
       const bool flip = ((c >> f->fold_shift) & 1) != 0;
       if (flip != (c >= p.axis_cells[1])) return false;
-      if (flip && (Pdep(c, f->mask[1]) ^ f->mask[1]) != PortableTerm(p, bitmap, 1, top - c)) return false;
+      if (flip && (Pdep(c, f->mask[1]) ^ f->mask[1]) != PortableTerm(p, bitmap, 1, top - c))
+        return false;
       if ((Pdep(c, f->mask[4]) ^ f->mask[4]) != PortableTerm(p, bitmap, 4, top - c)) return false;
       if ((c ^ top) != top - c) return false;  // the 4D row / column reflection
     }

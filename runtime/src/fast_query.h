@@ -41,11 +41,11 @@ using QueryFn = int (*)(const void* ctx, const double* tcp, uint64_t* pairs) noe
 
 // Everything a kernel reads, in three cache lines (the first two: mapping).
 struct alignas(64) FastPair {
-  double min[8]{};    // lanes 0..5: the six axes (robot a x y z, robot b x y z)
+  double min[8]{};  // lanes 0..5: the six axes (robot a x y z, robot b x y z)
   double max[8]{};
   double scale[8]{};
-  uint32_t last[8]{};  // cells - 1
-  uint64_t mask[6]{};  // pdep mask of axis j's (unfolded) cell into the index
+  uint32_t last[8]{};     // cells - 1
+  uint64_t mask[6]{};     // pdep mask of axis j's (unfolded) cell into the index
   uint64_t fold_xor = 0;  // F: the index bits the fold flips
   // flip = (c1 >> fold_shift) & 1: b - 1 when folded; 31 when not (cells
   // are below 2^10, so bit 31 is never set and nothing flips).
@@ -54,9 +54,9 @@ struct alignas(64) FastPair {
   // 4D directory kernel (a 4D pair without a bitmap).
   const uint32_t* dir = nullptr;
   int dir_shift = 0;
-  alignas(8) uint32_t split[2]{};   // 6D axes of the slice row and column
-  uint32_t flip0 = 0, flip1 = 0;    // xor of row / column index on a fold flip
-  const PairView* pair = nullptr;   // slice storage; the search for search entries
+  alignas(8) uint32_t split[2]{};  // 6D axes of the slice row and column
+  uint32_t flip0 = 0, flip1 = 0;   // xor of row / column index on a fold flip
+  const PairView* pair = nullptr;  // slice storage; the search for search entries
   // The Table this belongs to: the portable path's argument (its query
   // function gets this FastPair too, so every path takes one argument that
   // the caller computes without a load).

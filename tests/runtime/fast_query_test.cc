@@ -13,6 +13,8 @@
 // checked on the same queries, each kernel variant the CPU runs is
 // checked alone, and a negative control corrupts a kernel's
 // fold or axis mask and requires the comparison to fail.
+#include "runtime/src/fast_query.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -24,7 +26,6 @@
 #include "builder/build/table_writer.h"
 #include "common/table_format.h"
 #include "ctab/ctab.h"
-#include "runtime/src/fast_query.h"
 #include "runtime/src/pair_directory.h"
 #include "runtime/src/pair_lookup.h"
 #include "runtime/src/table.h"
@@ -93,8 +94,8 @@ std::vector<double> Queries(const rt::Table& t, uint64_t seed) {
 
 // Queries where fn(ctx, .) differs from the reference (answer or mask);
 // also counts the answers of each kind into *seen (index answer + 2).
-size_t Mismatches(const rt::Table& t, rt::QueryFn fn, const void* ctx,
-                  const std::vector<double>& q, std::array<size_t, 4>* seen = nullptr) {
+size_t Mismatches(const rt::Table& t, rt::QueryFn fn, const void* ctx, const std::vector<double>& q,
+                  std::array<size_t, 4>* seen = nullptr) {
   const size_t d = t.view().axes.size();
   size_t bad = 0;
   for (size_t k = 0; k + d <= q.size(); k += d) {
@@ -103,7 +104,7 @@ size_t Mismatches(const rt::Table& t, rt::QueryFn fn, const void* ctx,
     const int got = fn(ctx, &q[k], &got_mask);
     bad += got != want || got_mask != want_mask;
     uint64_t ignored;
-    bad += fn(ctx, &q[k], nullptr) != want;   // no mask asked
+    bad += fn(ctx, &q[k], nullptr) != want;  // no mask asked
     bad += fn(ctx, nullptr, &ignored) != CTAB_E_INVALID || ignored != 0;
     if (seen != nullptr && want >= -2) ++(*seen)[want + 2];
   }
@@ -198,7 +199,9 @@ TEST_P(FastQuerySyntheticTest, AnswersAsPortableAndSearch) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, FastQuerySyntheticTest, ::testing::ValuesIn(SyntheticCases()),
-                         [](const ::testing::TestParamInfo<SyntheticCase>& i) { return i.param.name; });
+                         [](const ::testing::TestParamInfo<SyntheticCase>& i) {
+                           return i.param.name;
+                         });
 
 // The 4D kernel on partial directories (search entries: blocks holding
 // node boundaries): every directory size from 1 entry to one per key, on
