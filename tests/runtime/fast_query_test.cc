@@ -5,7 +5,8 @@
 // by 10 % per side, so outside answers are asked too) and on boundary
 // queries: every grid line of every axis, 1 ulp below and above it, the
 // box edges and 1 ulp beyond, NaN and +-inf, in each axis with the other
-// coordinates random. Tables: every golden table and every synthetic case
+// coordinates random. Tables: every golden table (or those named in
+// CTAB_FAST_QUERY_TEST_TABLES) and every synthetic case
 // (all layouts, folds along every axis the writer folds, split axes on the
 // reflected axes, partial directories with search entries). The kernels
 // must really be used on a CPU that runs them (else the test proves
@@ -173,9 +174,11 @@ void CheckTable(rt::Table* t, const ctab_table* c_table, const std::string& name
   }
 }
 
+// The golden tables, or the tables in CTAB_FAST_QUERY_TEST_TABLES
+// ("a.ctab,b.ctab", e.g. ctab-build outputs of configs/two_delta*.yaml).
 TEST(FastQueryTest, GoldenTablesAnswerAsPortableAndSearch) {
-  for (const std::string& name : GoldenTableNames()) {
-    const std::string path = GoldenTablePath(name);
+  for (const std::string& path : TablesFromEnvOrGolden("CTAB_FAST_QUERY_TEST_TABLES")) {
+    const std::string name = path.substr(path.find_last_of('/') + 1);
     std::unique_ptr<rt::Table> t;
     std::string detail;
     ASSERT_EQ(rt::Table::OpenFile(path, &t, &detail), 0) << detail;
