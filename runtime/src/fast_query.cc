@@ -11,6 +11,7 @@
 
 #include <bit>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 
 #include "ctab/ctab.h"
@@ -104,6 +105,34 @@ CTAB_FAST_TARGET int QueryBitmap(const void* ctx, const double* tcp, uint64_t* p
   const int hit = static_cast<int>((f.bitmap[i >> 6] >> (i & 63)) & 1);
   if (pairs != nullptr) *pairs = static_cast<uint64_t>(hit);
   return hit;
+}
+
+// The batch of a bitmap table: the kernel's mapping and index for a block
+// of queries, each bitmap word prefetched, then the bits read, so the
+// misses of independent queries overlap (Table::QueryBatch's pipeline with
+// the kernel's instructions).
+CTAB_FAST_TARGET int BatchBitmapImpl(const FastPair& f, size_t n, const double* tcp, int* results,
+                                     uint64_t* pairs) noexcept {
+  constexpr size_t kBlock = 16;  // misses in flight: enough to cover DRAM latency
+  uint64_t bit[kBlock];
+  bool ok[kBlock];
+  for (size_t b = 0; b < n; b += kBlock) {
+    const size_t m = n - b < kBlock ? n - b : kBlock;
+    for (size_t j = 0; j < m; ++j) {
+      uint64_t q[3];
+      ok[j] = MapCells(f, tcp + (b + j) * 6, q);
+      const uint64_t i = DepositedIndex(f, q) ^ (f.fold_xor & FlipMask(f, q));
+      bit[j] = ok[j] ? i : 0;  // a bad query's cells are clamped anyway; 0 is surely valid
+      __builtin_prefetch(f.bitmap + (bit[j] >> 6));
+    }
+    for (size_t j = 0; j < m; ++j) {
+      const int r = ok[j] ? static_cast<int>((f.bitmap[bit[j] >> 6] >> (bit[j] & 63)) & 1)
+                          : BadQuery(tcp + (b + j) * 6, nullptr);
+      results[b + j] = r;
+      if (pairs != nullptr) pairs[b + j] = r == CTAB_COLLISION ? 1 : 0;
+    }
+  }
+  return 0;
 }
 
 // A 4D search entry (boundary block of a partial directory): the plain
@@ -242,11 +271,19 @@ QueryFn SelectFastQuery(const TableView& v, FastPair* f, FastIsa isa) {
   return &QueryDirectory4D;
 }
 
+int FastBatchBitmap(const FastPair& f, size_t n, const double* tcp, int* results,
+                    uint64_t* pairs) noexcept {
+  return BatchBitmapImpl(f, n, tcp, results, pairs);
+}
+
 #else  // no x86-64 kernels: every table keeps the portable path
 
 FastIsa BestFastIsa() { return FastIsa::kNone; }
 bool CpuRunsFastQuery() { return false; }
 QueryFn SelectFastQuery(const TableView&, FastPair*, FastIsa) { return nullptr; }
+int FastBatchBitmap(const FastPair&, size_t, const double*, int*, uint64_t*) noexcept {
+  return CTAB_E_INVALID;  // never called: no kernel is ever selected
+}
 
 #endif
 

@@ -27,6 +27,7 @@
 #ifndef CTAB_RUNTIME_SRC_FAST_QUERY_H_
 #define CTAB_RUNTIME_SRC_FAST_QUERY_H_
 
+#include <cstddef>
 #include <cstdint>
 
 #include "runtime/src/table_view.h"
@@ -78,6 +79,13 @@ enum class FastIsa { kNone = 0, kAvx2 = 1, kBest = 2 };
 // BMI2), for tests of each kernel and of the fallback.
 // REQUIRES: v verified (ParseTable), its bitmaps and directories built.
 QueryFn SelectFastQuery(const TableView& v, FastPair* f, FastIsa isa = FastIsa::kBest);
+
+// ctab_query_batch for a table whose kernel is the bitmap one (f.bitmap
+// set by SelectFastQuery): n queries of 6 doubles, results and pairs (may
+// be null) as n single queries would give. REQUIRES: SelectFastQuery
+// returned a kernel for f, f.bitmap != nullptr, results and tcp not null.
+int FastBatchBitmap(const FastPair& f, size_t n, const double* tcp, int* results,
+                    uint64_t* pairs) noexcept;
 
 // The best kernel instruction set this CPU runs (checked once).
 FastIsa BestFastIsa();

@@ -187,6 +187,9 @@ inline int Table::FoldedPairCell(const PairView& p, const double* q, uint32_t* c
 
 int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs) const noexcept {
   if (results == nullptr || (n > 0 && tcp == nullptr)) return CTAB_E_INVALID;
+  if (fast_query() && fast_.bitmap != nullptr) {
+    return FastBatchBitmap(fast_, n, tcp, results, pairs);  // the kernel's mapping and index
+  }
   const size_t stride = 3 * view_.robots.size();
   if (view_.pairs.size() != 1 || view_.pairs[0].n == 0) {
     for (size_t i = 0; i < n; ++i) {

@@ -140,6 +140,20 @@ void CheckTable(rt::Table* t, const ctab_table* c_table, const std::string& name
   EXPECT_GT(seen[1], 0u) << "outside";
   EXPECT_GT(seen[2] + seen[3], 0u) << "free or collision";
   EXPECT_EQ(Mismatches(*t, &ViaPortable, t, q), 0u);
+  {
+    // The batch (FastBatchBitmap on bitmap kernels) against the reference.
+    const size_t d = v.axes.size(), n = q.size() / d;
+    std::vector<int> results(n);
+    std::vector<uint64_t> masks(n);
+    ASSERT_EQ(t->QueryBatch(n, q.data(), results.data(), masks.data()), 0);
+    size_t bad = 0;
+    for (size_t i = 0; i < n; ++i) {
+      uint64_t want_mask;
+      const int want = ReferenceAnswer(*t, &q[i * d], &want_mask);
+      bad += results[i] != want || masks[i] != want_mask;
+    }
+    EXPECT_EQ(bad, 0u) << "batch";
+  }
   if (c_table != nullptr) {
     EXPECT_EQ(Mismatches(*t, &ViaC, c_table, q), 0u);
   }
