@@ -127,10 +127,19 @@
 // loop 61-64x; fine 4d 10x / 27x; fine 5d/6d loop 45-46x. Met: p99.9 < 1
 // us on all six; batch >= 50 M/s on fine 4d (54-61). NOT met: p50 >= 50x
 // (needs <= 10.8 ns) and loop >= 100x (<= 5.4 ns). Worse: two_delta 4d p99
-// (its 1 MiB bitmap instead of ~400 KB of directory + slices) and batch on
-// the 5D/6D tables (5-20 %; its code is unchanged apart from the index
-// template: not explained; an A/B of the libraries alone on a quiet
-// machine, load 0.5, gave two_delta 5d 64-71 vs 69-78 M/s).
+// (its 1 MiB bitmap instead of ~400 KB of directory + slices), and, in
+// these five runs, batch on the 5D/6D tables (5-20 %), fixed next:
+// ctab_query_batch of a bitmap-kernel table now runs the kernel's mapping
+// and index in its prefetch pipeline (FastBatchBitmap, f800773). Runs 6-7
+// (23:52-00:08 UTC, load 1.0-1.9 at the starts), before eb35c18 vs
+// f800773, same command, before -> after:
+//   td 4d   p50 22.3-24.6 -> 17.7-18.5  loop 11.3-11.8 -> 8.6-8.8  batch 52-65 -> 164-180 M/s
+//   td 5d   p50 21.5 -> 17.7-19.2       loop 12.0-12.4 -> 8.5-8.6  batch 79-81 -> 175-181 M/s
+//   td 6d   p50 20.0 -> 17.7-18.5       loop 11.6 -> 8.4-8.7       batch 78-81 -> 165-174 M/s
+//   fine 4d p50 52-55 -> 51-52          loop 21.5-21.9 -> 18.7-19  batch 62.6-62.8 both
+//   fine 5d p50 61-65 -> 59-64          loop 16.6-16.7 -> 12.1-12.4 batch 86 -> 120-140 M/s
+//   fine 6d p50 59-60 -> 61-154         loop 16.3 -> 11.7-12.4     batch 78-86 -> 129-143 M/s
+// p99.9 warm 277-607 ns on all six in both; exact check p50 534-686.
 // Why p50 stops near 17 ns on a 1 MiB bitmap (core clock 3.54 GHz,
 // measured by a dependent imul chain; perf has no hardware counters in
 // this VM): the kernel's dependent chain is tcp load 5 + subpd 4 + mulpd 4
