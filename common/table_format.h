@@ -128,27 +128,42 @@ inline constexpr uint64_t RowSliceWords(uint64_t count, uint32_t rows, uint32_t 
   return (count * rows * static_cast<uint64_t>(RowFieldBits(cols)) + 63) / 64 + 1;
 }
 
+// Bits [pos, pos + n) of the LSB-first bit array `words`, n in 1..64, as
+// the low n bits of the result. Reads words[pos / 64] and, only if the bits
+// straddle it, the next word.
+inline uint64_t BitsAt(const uint64_t* words, uint64_t pos, uint32_t n) {
+  const uint64_t w = pos / 64;
+  const uint32_t s = static_cast<uint32_t>(pos % 64);
+  uint64_t v = words[w] >> s;
+  if (s + n > 64) v |= words[w + 1] << (64 - s);  // s > 0 here: no shift by 64
+  return n == 64 ? v : v & ((uint64_t{1} << n) - 1);
+}
+
 // The canonical kind choice: true iff every row of the bitmap slice `words`
 // (rows x cols bits, bit r * cols + c, LSB first) is empty or one run of
 // set bits. Writes each row's (lo, hi) or the empty code to lo[r], hi[r]
-// when those are not null (they then need rows entries).
+// when those are not null (they then need rows entries); on false, the
+// rows before the first row that is not one run are written.
+// A row is one run iff its set bits fill [first, last]: popcount equals
+// last - first + 1. Whole 64-bit chunks at a time (ctz, clz, popcount):
+// the writer calls this twice per slice of every 4D table, and the bit by
+// bit loop it replaces was most of a two_delta_fine table write (0.28 s).
 inline bool SliceRowsAreIntervals(const uint64_t* words, uint32_t rows, uint32_t cols,
                                   uint32_t* lo = nullptr, uint32_t* hi = nullptr) {
   for (uint32_t r = 0; r < rows; ++r) {
-    uint32_t first = 0, last = 0, runs = 0;
-    bool prev = false;
-    for (uint32_t c = 0; c < cols; ++c) {
-      const uint64_t bit = uint64_t{r} * cols + c;
-      const bool on = ((words[bit / 64] >> (bit % 64)) & 1u) != 0;
-      if (on && !prev) {
-        if (++runs > 1) return false;
-        first = c;
-      }
-      if (on) last = c;
-      prev = on;
+    const uint64_t base = uint64_t{r} * cols;
+    uint32_t first = 0, last = 0, count = 0;
+    for (uint32_t c = 0; c < cols; c += 64) {
+      const uint32_t n = cols - c < 64 ? cols - c : 64;
+      const uint64_t v = BitsAt(words, base + c, n);
+      if (v == 0) continue;
+      if (count == 0) first = c + static_cast<uint32_t>(std::countr_zero(v));
+      last = c + 63 - static_cast<uint32_t>(std::countl_zero(v));
+      count += static_cast<uint32_t>(std::popcount(v));
     }
-    if (lo != nullptr) lo[r] = runs == 0 ? kRowEmptyLo : first;
-    if (hi != nullptr) hi[r] = runs == 0 ? kRowEmptyHi : last;
+    if (count != 0 && count != last - first + 1) return false;
+    if (lo != nullptr) lo[r] = count == 0 ? kRowEmptyLo : first;
+    if (hi != nullptr) hi[r] = count == 0 ? kRowEmptyHi : last;
   }
   return true;
 }
