@@ -31,6 +31,23 @@ inline CellConfig LoadConfig(const std::string& name, std::array<uint32_t, 3> gr
   return config;
 }
 
+// Small builds (4 per axis keeps a shard file a few kB, so tests can try
+// every byte position): one case per layout, one with clustering, one with
+// three robots (two pairs). Used by the shard file and merge tests.
+struct SmallBuildCase {
+  const char* name;
+  const char* config;  // configs/<config>.yaml
+  Layout layout;
+  uint32_t threshold;
+};
+inline constexpr SmallBuildCase kSmallBuildCases[] = {
+    {"two_delta_4d", "two_delta", Layout::k4D, 0},
+    {"two_delta_5d", "two_delta", Layout::k5D, 0},
+    {"two_delta_6d", "two_delta", Layout::k6D, 0},
+    {"two_delta_4d_t3", "two_delta", Layout::k4D, 3},
+    {"three_delta_line_4d", "three_delta_line", Layout::k4D, 0},
+};
+
 // Independent reading of a PairTable: is 6D cell c6 (full, unfolded grid
 // indices) colliding?
 class TableDecoder {

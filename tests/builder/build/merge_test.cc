@@ -18,22 +18,8 @@ namespace {
 
 using testing::LoadConfig;
 
-struct MergeCase {
-  const char* name;
-  const char* config;
-  Layout layout;
-  uint32_t threshold;
-};
-
-// Small cells (4 per axis): one case per layout, one with clustering, one
-// with three robots (two pairs).
-const MergeCase kCases[] = {
-    {"two_delta_4d", "two_delta", Layout::k4D, 0},
-    {"two_delta_5d", "two_delta", Layout::k5D, 0},
-    {"two_delta_6d", "two_delta", Layout::k6D, 0},
-    {"two_delta_4d_t3", "two_delta", Layout::k4D, 3},
-    {"three_delta_line_4d", "three_delta_line", Layout::k4D, 0},
-};
+using MergeCase = testing::SmallBuildCase;
+constexpr const auto& kCases = testing::kSmallBuildCases;
 
 BuildOptions OptionsOf(const MergeCase& c) {
   BuildOptions options;

@@ -21,23 +21,8 @@ namespace {
 
 using testing::LoadConfig;
 
-struct ShardCase {
-  const char* name;
-  const char* config;
-  Layout layout;
-  uint32_t threshold;
-};
-
-// Small cells (4 per axis) keep each file a few kB, so every byte position
-// can be tried; one case per layout, one with clustering, one with three
-// robots (two pairs).
-const ShardCase kCases[] = {
-    {"two_delta_4d", "two_delta", Layout::k4D, 0},
-    {"two_delta_5d", "two_delta", Layout::k5D, 0},
-    {"two_delta_6d", "two_delta", Layout::k6D, 0},
-    {"two_delta_4d_t3", "two_delta", Layout::k4D, 3},
-    {"three_delta_line_4d", "three_delta_line", Layout::k4D, 0},
-};
+using ShardCase = testing::SmallBuildCase;
+constexpr const auto& kCases = testing::kSmallBuildCases;
 
 std::string ShardBytes(const ShardCase& c, uint32_t index, uint32_t count) {
   const CellConfig config = LoadConfig(c.config, {4, 4, 4});
