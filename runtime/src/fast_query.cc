@@ -102,7 +102,7 @@ CTAB_FAST_TARGET int QueryBitmap(const void* ctx, const double* tcp, uint64_t* p
   if (tcp == nullptr || !MapCells(f, tcp, q)) [[unlikely]]
     return BadQuery(tcp, pairs);
   const uint64_t i = DepositedIndex(f, q) ^ (f.fold_xor & FlipMask(f, q));
-  const int hit = static_cast<int>((f.bitmap[i >> 6] >> (i & 63)) & 1);
+  const int hit = static_cast<int>(BitmapBit(f.bitmap, i));  // CTAB_COLLISION is 1
   if (pairs != nullptr) *pairs = static_cast<uint64_t>(hit);
   return hit;
 }
@@ -113,7 +113,7 @@ CTAB_FAST_TARGET int QueryBitmap(const void* ctx, const double* tcp, uint64_t* p
 // the kernel's instructions).
 CTAB_FAST_TARGET int BatchBitmapImpl(const FastPair& f, size_t n, const double* tcp, int* results,
                                      uint64_t* pairs) noexcept {
-  constexpr size_t kBlock = 16;  // misses in flight: enough to cover DRAM latency
+  constexpr size_t kBlock = kBatchBlock;
   uint64_t bit[kBlock];
   bool ok[kBlock];
   for (size_t b = 0; b < n; b += kBlock) {
@@ -126,7 +126,7 @@ CTAB_FAST_TARGET int BatchBitmapImpl(const FastPair& f, size_t n, const double* 
       __builtin_prefetch(f.bitmap + (bit[j] >> 6));
     }
     for (size_t j = 0; j < m; ++j) {
-      const int r = ok[j] ? static_cast<int>((f.bitmap[bit[j] >> 6] >> (bit[j] & 63)) & 1)
+      const int r = ok[j] ? static_cast<int>(BitmapBit(f.bitmap, bit[j]))
                           : BadQuery(tcp + (b + j) * 6, nullptr);
       results[b + j] = r;
       if (pairs != nullptr) pairs[b + j] = r == CTAB_COLLISION ? 1 : 0;

@@ -5,6 +5,7 @@
 #ifndef CTAB_RUNTIME_SRC_PAIR_LOOKUP_H_
 #define CTAB_RUNTIME_SRC_PAIR_LOOKUP_H_
 
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 
@@ -224,6 +225,10 @@ inline uint64_t BitmapIndex(const PairView& p, uint64_t code, const uint32_t* c)
 inline bool BitmapBit(const uint64_t* w, uint64_t i) noexcept {
   return (w[i >> 6] >> (i & 63)) & 1u;
 }
+
+// Queries a batch call maps (and prefetches for) before it reads any of
+// their table words: enough misses in flight to cover DRAM latency.
+inline constexpr size_t kBatchBlock = 16;
 
 // The directory entry of key code `code`.
 inline uint32_t DirEntry(const PairView& p, uint64_t code) noexcept {

@@ -203,7 +203,7 @@ int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs
   // so the cache misses of independent queries overlap instead of queueing.
   // Search entries (boundary blocks of a partial directory) take the plain
   // search in the last stage, unprefetched.
-  constexpr size_t kBlock = 16;  // misses in flight: enough to cover DRAM latency
+  constexpr size_t kBlock = kBatchBlock;
   const PairView& p = view_.pairs[0];
   if (p.bitmap.data() != nullptr) {
     switch (p.dims) {
@@ -259,7 +259,7 @@ int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs
 template <int kDims>
 int Table::QueryBatchBitmap(size_t n, const double* tcp, int* results,
                             uint64_t* pairs) const noexcept {
-  constexpr size_t kBlock = 16;  // misses in flight: enough to cover DRAM latency
+  constexpr size_t kBlock = kBatchBlock;
   const PairView& p = view_.pairs[0];
   const uint64_t* w = p.bitmap.data();
   const size_t stride = 3 * view_.robots.size();
