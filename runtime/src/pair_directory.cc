@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <vector>
 
 #include "runtime/src/pair_lookup.h"
 
@@ -69,6 +70,21 @@ void BuildPairDirectory(PairView* p, int bits) {
   // (see LastNodeFrom); a search of the whole array when lo does not fit.
   p->search_steps = lo_fits ? std::bit_width(max_len) : std::bit_width(uint64_t{p->n});
   p->full_steps = std::bit_width(uint64_t{p->n});
+}
+
+void BuildDirectories(TableView* t) {
+  for (PairView& p : t->pairs) {
+    if (!p.bitmap.empty()) continue;
+    // No bitmap: release whatever storage a failed or cleared build left
+    // (`bitmap = {}` is the initializer-list assignment, which keeps the
+    // capacity), so bitmap.data() is null: the query paths test data()
+    // (pair_lookup.h CodeCollides, table.cc QueryBatch) and would otherwise
+    // read an empty bitmap instead of this directory.
+    std::vector<uint64_t, HugePageAllocator<uint64_t>>().swap(p.bitmap);
+    if (p.dir.empty()) {
+      BuildPairDirectory(&p, DirectoryBitsFor(p.n, p.space.total_bits(), t->pairs.size()));
+    }
+  }
 }
 
 }  // namespace ctab::rt

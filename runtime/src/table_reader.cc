@@ -61,14 +61,17 @@ class Parser {
     for (size_t k = 0; k < t_->pairs.size(); ++k) {
       if ((rc = PairSections(k)) != 0) return rc;
       if ((rc = PairContent(k)) != 0) return rc;
-      // After full verification: the directory trusts sorted, disjoint
-      // codes and in-range slice ids.
-      PairView& p = t_->pairs[k];
-      BuildPairDirectory(&p, DirectoryBitsFor(p.n, p.space.total_bits(), t_->pairs.size()));
       BuildSpread(&t_->pairs[k]);
+      // The plain search's probe count (FindNode), for every pair: a pair
+      // with a bitmap has no directory to set it.
+      t_->pairs[k].full_steps = std::bit_width(uint64_t{t_->pairs[k].n});
     }
-    // After every pair is verified: the bitmaps trust the same checks.
+    // After every pair is verified: the bitmaps and the directories trust
+    // sorted, disjoint codes and in-range slice ids. The directories only
+    // for the pairs left without a bitmap (over budget, big 4D, memory
+    // short, no nodes): a pair with one never reads its directory.
     BuildBitmaps(t_, kBitmapBudgetBytes);
+    BuildDirectories(t_);
     if (t_->axes.size() == 6) {
       for (int i = 0; i < 6; ++i) {
         t_->packed.min[i] = t_->axes[i].min;

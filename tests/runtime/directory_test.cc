@@ -6,7 +6,11 @@
 // configs/two_delta*.yaml; the committed golden tables when unset) at the
 // size open chose and at small sizes that force search entries. Through
 // CellCollidesByDirectory: a 5D/6D pair's bitmap (bitmap_test.cc) would
-// otherwise answer instead of the directory.
+// otherwise answer instead of the directory. Open builds a directory only
+// for the pairs left without a bitmap (BuildDirectories): the tests here
+// build the directories they inspect, and check that open leaves a pair
+// with a bitmap without one, one without a bitmap with one, and that every
+// query path still answers as the plain search and the truth either way.
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -14,6 +18,8 @@
 #include <vector>
 
 #include "builder/build/table_writer.h"
+#include "ctab/ctab.h"
+#include "runtime/src/pair_bitmap.h"
 #include "runtime/src/pair_directory.h"
 #include "runtime/src/pair_lookup.h"
 #include "runtime/src/table.h"
@@ -55,8 +61,9 @@ TEST_P(DirectoryTest, EveryDirectorySizeAnswersEveryCellAsSearchAndTruth) {
   for (size_t k = 0; k < t->view().pairs.size(); ++k) {
     const rt::PairView& opened = t->view().pairs[k];
     const int total = opened.space.total_bits();
-    // The synthetic tables are far below the budget: one entry per key.
-    ASSERT_EQ(opened.dir.size(), uint64_t{1} << total);
+    // The synthetic tables are far below the budget: one entry per key
+    // (built here: open gives a pair with a bitmap none).
+    ASSERT_EQ(rt::DirectoryBitsFor(opened.n, total, t->view().pairs.size()), total);
     for (int bits = 0; bits <= total; ++bits) {
       rt::PairView p = opened;  // spread pointers stay valid: t outlives p
       rt::BuildPairDirectory(&p, bits);
@@ -87,6 +94,203 @@ TEST_P(DirectoryTest, EveryDirectorySizeAnswersEveryCellAsSearchAndTruth) {
 
 INSTANTIATE_TEST_SUITE_P(Layouts, DirectoryTest, ::testing::ValuesIn(SyntheticCases()),
                          [](const ::testing::TestParamInfo<Case>& i) { return i.param.name; });
+
+// Every cell of pair k of view v answers as the plain search and as the
+// truth through CellCollides (the bitmap if the pair has one, else the
+// directory).
+void ExpectCellsAsSearchAndTruth(const rt::TableView& v, size_t k, const PairTruth& truth) {
+  const rt::PairView& p = v.pairs[k];
+  uint64_t cells = 0, colliding = 0;
+  ForEachCell(p, v.grid[1], [&](const uint32_t* c) {
+    const bool want = truth.At(c);
+    ASSERT_EQ(rt::CellCollides(p, c), want)
+        << "pair " << k << " cell " << c[0] << "," << c[1] << "," << c[2] << "," << c[3] << ","
+        << c[4] << "," << c[5];
+    ASSERT_EQ(rt::CellCollidesBySearch(p, c), want) << "pair " << k;
+    ++cells;
+    colliding += want;
+  });
+  if (::testing::Test::HasFatalFailure()) return;
+  EXPECT_GT(colliding, 0u) << "pair " << k;
+  EXPECT_LT(colliding, cells) << "pair " << k;
+}
+
+// Every table-level path (Query: the kernel or the portable path;
+// QueryPortable; QueryBatch: the bitmap or directory pipeline) against the
+// truth at random points of random cells.
+void ExpectQueriesAsTruth(const rt::Table& t, const SyntheticTable& s) {
+  const rt::TableView& v = t.view();
+  const size_t d = v.axes.size();
+  constexpr size_t kQueries = 20000;  // every cell of the small grids many times over
+  SplitMix rng(5);
+  std::vector<double> q(kQueries * d);
+  for (size_t i = 0; i < kQueries; ++i) {
+    for (size_t a = 0; a < d; ++a) {
+      q[i * d + a] = PointInCell(v.axes[a], rng.Below(v.axes[a].cells), rng.Uniform());
+    }
+  }
+  std::vector<int> results(kQueries);
+  std::vector<uint64_t> masks(kQueries);
+  ASSERT_EQ(t.QueryBatch(kQueries, q.data(), results.data(), masks.data()), 0);
+  size_t bad = 0, colliding = 0;
+  for (size_t i = 0; i < kQueries; ++i) {
+    const uint64_t want_mask = ReferenceMask(s, &q[i * d]);
+    const int want = want_mask != 0 ? CTAB_COLLISION : CTAB_FREE;
+    uint64_t mask = 0, portable_mask = 0;
+    bad += t.Query(&q[i * d], &mask) != want || mask != want_mask;
+    bad += t.QueryPortable(&q[i * d], &portable_mask) != want || portable_mask != want_mask;
+    bad += results[i] != want || masks[i] != want_mask;
+    colliding += want == CTAB_COLLISION;
+  }
+  EXPECT_EQ(bad, 0u);
+  EXPECT_GT(colliding, 0u);
+  EXPECT_LT(colliding, kQueries);
+}
+
+class OpenDirectoryTest : public ::testing::TestWithParam<Case> {};
+
+// Open builds no directory for a pair that gets a bitmap (every pair of the
+// synthetic tables: far below the budget and the 4D cap), and the pair
+// still answers every cell as the plain search and the truth, through every
+// query path.
+TEST_P(OpenDirectoryTest, BitmapPairHasNoDirectoryAndAnswersAsSearch) {
+  const Case& cs = GetParam();
+  SyntheticTable s = MakeSyntheticTable(cs.robots, cs.grid, cs.pairs, 42, cs.blobs, cs.noise);
+  const std::string bytes = *SerializeTable(s.content);
+  std::unique_ptr<rt::Table> t;
+  std::string detail;
+  ASSERT_EQ(rt::Table::OpenMemory(bytes.data(), bytes.size(), &t, &detail), 0) << detail;
+  const rt::TableView& v = t->view();
+  for (size_t k = 0; k < v.pairs.size(); ++k) {
+    const rt::PairView& p = v.pairs[k];
+    ASSERT_GT(p.n, 0u);
+    ASSERT_GT(rt::BitmapBytesFor(p), 0u) << "pair " << k;
+    ASSERT_FALSE(p.bitmap.empty()) << "pair " << k;
+    EXPECT_TRUE(p.dir.empty()) << "pair " << k << ": a pair with a bitmap needs no directory";
+    EXPECT_EQ(p.dir.capacity(), 0u) << "pair " << k << ": no directory memory either";
+    ExpectCellsAsSearchAndTruth(v, k, s.truths[k]);
+    if (HasFatalFailure()) return;
+  }
+  ExpectQueriesAsTruth(*t, s);
+}
+
+// A pair left without a bitmap (budget 0 here; at open: over the budget, a
+// big 4D pair or memory short) gets its directory from BuildDirectories, at
+// the size open chooses, and answers every cell as the plain search and
+// the truth; with a budget for the first pair only, that pair keeps its
+// bitmap and gets no directory while the others get theirs.
+TEST_P(OpenDirectoryTest, PairWithoutBitmapGetsItsDirectory) {
+  const Case& cs = GetParam();
+  SyntheticTable s = MakeSyntheticTable(cs.robots, cs.grid, cs.pairs, 42, cs.blobs, cs.noise);
+  const std::string bytes = *SerializeTable(s.content);
+  std::unique_ptr<rt::Table> t;
+  std::string detail;
+  ASSERT_EQ(rt::Table::OpenMemory(bytes.data(), bytes.size(), &t, &detail), 0) << detail;
+  const uint64_t first = rt::BitmapBytesFor(t->view().pairs[0]);
+  ASSERT_GT(first, 0u);
+  for (const uint64_t budget : {uint64_t{0}, first}) {
+    SCOPED_TRACE(budget == 0 ? "budget 0" : "budget of the first pair");
+    // A copy of the opened view as open leaves it before the bitmaps
+    // (spread pointers into t stay valid: t outlives v).
+    rt::TableView v = t->view();
+    for (rt::PairView& p : v.pairs) {
+      // As a failed BuildPairBitmap leaves it: size 0, but `= {}` keeps
+      // the storage (data() not null), and no cells per key.
+      p.bitmap = {};
+      p.bitmap_cells_per_key = 0;
+      ASSERT_TRUE(p.dir.empty());
+    }
+    const uint64_t used = rt::BuildBitmaps(&v, budget);
+    ASSERT_EQ(used, budget);  // the first pair's bitmap fits its own size exactly
+    rt::BuildDirectories(&v);
+    for (size_t k = 0; k < v.pairs.size(); ++k) {
+      const rt::PairView& p = v.pairs[k];
+      const bool has_bitmap = budget != 0 && k == 0;
+      ASSERT_EQ(!p.bitmap.empty(), has_bitmap) << "pair " << k;
+      if (has_bitmap) {
+        EXPECT_TRUE(p.dir.empty()) << "pair " << k;
+      } else {
+        // What the query paths test: a stale data() would send them to an
+        // empty bitmap instead of the directory.
+        ASSERT_EQ(p.bitmap.data(), nullptr) << "pair " << k;
+        const int bits = rt::DirectoryBitsFor(p.n, p.space.total_bits(), v.pairs.size());
+        ASSERT_EQ(p.dir.size(), uint64_t{1} << bits) << "pair " << k << ": must get its directory";
+        EXPECT_EQ(p.dir_shift, p.space.total_bits() - bits);
+      }
+      ExpectCellsAsSearchAndTruth(v, k, s.truths[k]);
+      if (HasFatalFailure()) return;
+    }
+    // Idempotent: a second call builds nothing new (and breaks nothing).
+    const uint32_t* before = v.pairs.back().dir.data();
+    rt::BuildDirectories(&v);
+    EXPECT_EQ(v.pairs.back().dir.data(), before);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Layouts, OpenDirectoryTest, ::testing::ValuesIn(SyntheticCases()),
+                         [](const ::testing::TestParamInfo<Case>& i) { return i.param.name; });
+
+// At open itself: a 4D pair whose bitmap would exceed kBitmap4DMaxBytes
+// (key 16 bits x 32 x 32 slice cells = 2^26 bits = 8 MiB) gets no bitmap, so
+// open must build its directory; it answers as the plain search and the
+// truth through every query path (the 4D directory kernel included).
+TEST(OpenDirectoryBigTest, FourDPairOverTheBitmapCapGetsItsDirectoryAtOpen) {
+  const std::array<uint32_t, 3> grid = {16, 16, 32};
+  SyntheticTable s =
+      MakeSyntheticTable(2, grid, {{0, 1, Layout::k4D, {2, 5}, false, true}}, 42, 6, 200);
+  const std::string bytes = *SerializeTable(s.content);
+  std::unique_ptr<rt::Table> t;
+  std::string detail;
+  ASSERT_EQ(rt::Table::OpenMemory(bytes.data(), bytes.size(), &t, &detail), 0) << detail;
+  const rt::PairView& p = t->view().pairs[0];
+  ASSERT_EQ(p.dims, 4);
+  ASSERT_EQ(rt::BitmapBytesFor(p), 0u) << "must be over the 4D bitmap cap";
+  ASSERT_TRUE(p.bitmap.empty());
+  const int bits = rt::DirectoryBitsFor(p.n, p.space.total_bits(), 1);
+  ASSERT_EQ(p.dir.size(), uint64_t{1} << bits) << "a pair without a bitmap must get a directory";
+  // Every cell would be 2^26: 10^6 random ones (the directory is one entry
+  // per key here, so each draw reads a resolved entry of a random key).
+  SplitMix rng(11);
+  uint64_t colliding = 0;
+  constexpr int kDraws = 1000000;
+  for (int i = 0; i < kDraws; ++i) {
+    uint32_t c[6];
+    for (int j = 0; j < 6; ++j) c[j] = rng.Below(p.axis_cells[j]);
+    const bool want = s.truths[0].At(c);
+    ASSERT_EQ(rt::CellCollides(p, c), want) << i;
+    ASSERT_EQ(rt::CellCollidesBySearch(p, c), want) << i;
+    colliding += want;
+  }
+  EXPECT_GT(colliding, 0u);
+  EXPECT_LT(colliding, uint64_t{kDraws});
+  ExpectQueriesAsTruth(*t, s);
+}
+
+// A pair with no nodes gets what open gave it before: no bitmap
+// (BitmapBytesFor 0) and the one free entry (DirectoryBitsFor: 0 bits),
+// never read (every path answers free before any lookup). On a copy with
+// n set to 0: a table whose only pair is empty does not open today
+// ("CODES lies outside the hashed content": its empty CODES section sits
+// at content_end).
+TEST(OpenDirectoryEmptyTest, PairWithoutNodesGetsOneFreeEntry) {
+  const Case cs = SyntheticCases()[0];
+  SyntheticTable s = MakeSyntheticTable(cs.robots, cs.grid, cs.pairs, 42, cs.blobs, cs.noise);
+  const std::string bytes = *SerializeTable(s.content);
+  std::unique_ptr<rt::Table> t;
+  std::string detail;
+  ASSERT_EQ(rt::Table::OpenMemory(bytes.data(), bytes.size(), &t, &detail), 0) << detail;
+  rt::TableView v = t->view();
+  rt::PairView& p = v.pairs[0];
+  p.n = 0;
+  p.bitmap = {};
+  ASSERT_EQ(rt::BitmapBytesFor(p), 0u);
+  EXPECT_EQ(rt::BuildBitmaps(&v, rt::kBitmapBudgetBytes), 0u);
+  rt::BuildDirectories(&v);
+  EXPECT_EQ(p.bitmap.data(), nullptr);
+  ASSERT_EQ(p.dir.size(), 1u);
+  EXPECT_EQ(p.dir[0], 0u);
+  ForEachCell(p, v.grid[1], [&](const uint32_t* c) { ASSERT_FALSE(rt::CellCollides(p, c)); });
+}
 
 TEST(DirectoryBitsTest, BudgetFloorAndKeySpace) {
   struct Row {
@@ -121,11 +325,16 @@ TEST(RealTableDirectoryTest, MillionRandomCellsAnswerAsThePlainSearch) {
     for (size_t k = 0; k < t->view().pairs.size(); ++k) {
       const rt::PairView& opened = t->view().pairs[k];
       const int total = opened.space.total_bits();
-      // As opened, and two small sizes whose blocks mostly hold boundaries.
+      // As opened (or, for a pair open gave a bitmap and no directory, the
+      // size open would choose), and two small sizes whose blocks mostly
+      // hold boundaries.
       const int sizes[] = {-1, total / 2, total / 3};
       for (int bits : sizes) {
         rt::PairView copy;
         const rt::PairView* p = &opened;
+        if (bits < 0 && opened.dir.empty()) {
+          bits = rt::DirectoryBitsFor(opened.n, total, t->view().pairs.size());
+        }
         if (bits >= 0) {
           copy = opened;
           rt::BuildPairDirectory(&copy, bits);
