@@ -15,6 +15,7 @@
 #include <cstring>
 
 #include "ctab/ctab.h"
+#include "runtime/src/pair_bitmap.h"
 #include "runtime/src/pair_directory.h"
 #include "runtime/src/pair_lookup.h"
 
@@ -105,6 +106,21 @@ CTAB_FAST_TARGET int QueryBitmap(const void* ctx, const double* tcp, uint64_t* p
   const int hit = static_cast<int>(BitmapBit(f.bitmap, i));  // CTAB_COLLISION is 1
   if (pairs != nullptr) *pairs = static_cast<uint64_t>(hit);
   return hit;
+}
+
+// A bitmap pair with its block summary: the block's state (one load from
+// the small summary), the bitmap only for a mixed block.
+CTAB_FAST_TARGET int QueryBitmapSummary(const void* ctx, const double* tcp,
+                                        uint64_t* pairs) noexcept {
+  const FastPair& f = *static_cast<const FastPair*>(ctx);
+  uint64_t q[3];
+  if (tcp == nullptr || !MapCells(f, tcp, q)) [[unlikely]]
+    return BadQuery(tcp, pairs);
+  const uint64_t i = DepositedIndex(f, q) ^ (f.fold_xor & FlipMask(f, q));
+  uint32_t s = SummaryState(f.summary, i >> f.summary_shift);
+  if (s == kSummaryMixed) s = static_cast<uint32_t>(BitmapBit(f.bitmap, i));
+  if (pairs != nullptr) *pairs = s;
+  return static_cast<int>(s);  // CTAB_COLLISION is kSummaryCollides is 1
 }
 
 // The batch of a bitmap table: the kernel's mapping and index for a block
@@ -229,7 +245,7 @@ bool DeriveMasks(const PairView& p, bool bitmap, FastPair* f) {
 
 }  // namespace
 
-QueryFn SelectFastQuery(const TableView& v, FastPair* f, FastIsa isa) {
+QueryFn SelectFastQuery(const TableView& v, FastPair* f, FastIsa isa, FastSummary summary) {
   if (isa == FastIsa::kBest) isa = BestFastIsa();
   if (isa == FastIsa::kNone || static_cast<int>(isa) > static_cast<int>(BestFastIsa())) {
     return nullptr;  // none asked, or more than this CPU runs
@@ -253,6 +269,18 @@ QueryFn SelectFastQuery(const TableView& v, FastPair* f, FastIsa isa) {
     for (uint64_t m : f->mask) all |= m;
     if ((all >> 6) >= p.bitmap.size()) return nullptr;  // the largest index is all the bits
     f->bitmap = p.bitmap.data();
+    const bool use_summary =
+        summary == FastSummary::kOn ||
+        (summary == FastSummary::kAuto && p.bitmap.size() * 8 > kSummaryMinBitmapBytes);
+    if (use_summary && !p.summary.empty()) {
+      // The summary covers every word (BuildBitmapSummary): block count
+      // = ceil(words / words per block) <= 32 * summary words.
+      const uint64_t block_words = uint64_t{1} << (p.summary_shift - 6);
+      if ((p.bitmap.size() + block_words - 1) / block_words > p.summary.size() * 32) return nullptr;
+      f->summary = p.summary.data();
+      f->summary_shift = static_cast<uint32_t>(p.summary_shift);
+      return &QueryBitmapSummary;
+    }
     return &QueryBitmap;
   }
   if (p.dims != 4 || p.dir.empty()) return nullptr;
@@ -280,7 +308,7 @@ int FastBatchBitmap(const FastPair& f, size_t n, const double* tcp, int* results
 
 FastIsa BestFastIsa() { return FastIsa::kNone; }
 bool CpuRunsFastQuery() { return false; }
-QueryFn SelectFastQuery(const TableView&, FastPair*, FastIsa) { return nullptr; }
+QueryFn SelectFastQuery(const TableView&, FastPair*, FastIsa, FastSummary) { return nullptr; }
 int FastBatchBitmap(const FastPair&, size_t, const double*, int*, uint64_t*) noexcept {
   return CTAB_E_INVALID;  // never called: no kernel is ever selected
 }

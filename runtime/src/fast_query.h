@@ -18,7 +18,9 @@
 //   - fold: with grid_y a power of two 2^b, "c1 >= grid_y / 2" is bit b-1
 //     of c1 and top - c = c ^ (2^b - 1) for c < 2^b, so reflecting c1 and
 //     c4 flips exactly the index bits of their masks: index ^= F (pdep is
-//     bitwise, so it commutes with xor).
+//     bitwise, so it commutes with xor);
+//   - bitmap bigger than L2: the block summary's state first, the bitmap
+//     word only for a mixed block (kSummaryMinBitmapBytes).
 // A table the kernels do not cover (more robots or pairs, a 5D/6D pair
 // without a bitmap (over budget), no nodes, a grid that is not a power of two, a CPU
 // without AVX2 and BMI2) keeps the portable path.
@@ -52,6 +54,10 @@ struct alignas(64) FastPair {
   // are below 2^10, so bit 31 is never set and nothing flips).
   uint32_t fold_shift = 31;
   const uint64_t* bitmap = nullptr;  // bitmap kernel
+  // Bitmap kernel with the block summary (PairView::summary): null if the
+  // kernel reads the bitmap alone.
+  const uint64_t* summary = nullptr;
+  uint32_t summary_shift = 0;
   // 4D directory kernel (a 4D pair without a bitmap).
   const uint32_t* dir = nullptr;
   int dir_shift = 0;
@@ -72,13 +78,38 @@ struct alignas(64) FastPair {
 // 2026-12-14 22:43 UTC, load 2.8): not kept.
 enum class FastIsa { kNone = 0, kAvx2 = 1, kBest = 2 };
 
+// Whether a bitmap kernel reads the block summary (pair_bitmap.h) first.
+// kAuto: for a bitmap bigger than kSummaryMinBitmapBytes. kOn / kOff: for
+// tests of both kernels on every table.
+enum class FastSummary { kAuto = 0, kOff = 1, kOn = 2 };
+
+// A bitmap bigger than a core's L2 (2 MiB here) takes the summary: its
+// random words are L3 or DRAM accesses, the summary's L1 hits (blocks not
+// mixed: 69-79 % of random queries on two_delta_fine 5D, 6D). A bitmap in
+// L2 does not: the summary saves little there and its branch mispredicts
+// on every mixed block. Measured side by side, one binary, the kernel
+// chosen per run (query_bench --benchmark_min_time=0.3, two rounds,
+// 2026-12-15 00:58 UTC, load ~1), warm p50 / loop ns, bitmap alone ->
+// with summary:
+//   two_delta_fine 6D (64 MiB)  57.7-59.2 / 12.0-12.2 -> 15.4 / 12.6-12.9
+//   two_delta_fine 5D (64 MiB)  59.2-60.8 / 12.0-12.2 -> 16.2 / 14.5-14.7
+//   two_delta 6D (1 MiB)        17.7 / 8.8-8.9 -> 15.4-18.5 / 10.3-10.5
+//   two_delta 4D (1 MiB)        17.7 / 8.9 -> 16.2 / 12.0-12.1
+// A branch-free variant (the bit read from the bitmap word or a constant
+// word of the block's value) was slower in both (fine 6D p50 17.7, loop
+// 13.4), and so was the summary in the batch call (fine 6D 127-131 ->
+// 97 M/s: the batch is bound by instructions, not misses): neither kept.
+inline constexpr uint64_t kSummaryMinBitmapBytes = uint64_t{2} << 20;
+
 // Fills *f and returns the kernel for table v, or nullptr if no kernel
 // covers it (the caller keeps the portable path). isa: kBest picks the
 // best this CPU runs (BestFastIsa); the others ask for that kernel
 // (nullptr if the CPU does not run it; kNone: as on a CPU without AVX2 or
-// BMI2), for tests of each kernel and of the fallback.
+// BMI2), for tests of each kernel and of the fallback. summary: see
+// FastSummary (a pair without a summary gets the plain bitmap kernel).
 // REQUIRES: v verified (ParseTable), its bitmaps and directories built.
-QueryFn SelectFastQuery(const TableView& v, FastPair* f, FastIsa isa = FastIsa::kBest);
+QueryFn SelectFastQuery(const TableView& v, FastPair* f, FastIsa isa = FastIsa::kBest,
+                        FastSummary summary = FastSummary::kAuto);
 
 // ctab_query_batch for a table whose kernel is the bitmap one (f.bitmap
 // set by SelectFastQuery): n queries of 6 doubles, results and pairs (may

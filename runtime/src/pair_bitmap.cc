@@ -52,6 +52,13 @@ uint64_t BitmapBytesFor(const PairView& p) {
   return (bits + 63) / 64 * 8;
 }
 
+void ReleaseBitmap(PairView* p) noexcept {
+  std::vector<uint64_t, HugePageAllocator<uint64_t>>().swap(p->bitmap);
+  std::vector<uint64_t>().swap(p->summary);
+  p->summary_shift = 0;
+  p->bitmap_cells_per_key = 0;
+}
+
 bool BuildPairBitmap(PairView* p) noexcept {
   const uint64_t bytes = BitmapBytesFor(*p);
   if (bytes == 0 || bytes == ~uint64_t{0}) return false;
@@ -63,7 +70,7 @@ bool BuildPairBitmap(PairView* p) noexcept {
     p->bitmap.reserve(std::max<uint64_t>(bytes, kHugePageMin) / 8);
     p->bitmap.assign(bytes / 8, 0);
   } catch (const std::bad_alloc&) {
-    p->bitmap = {};
+    ReleaseBitmap(p);
     return false;
   }
   uint64_t* w = p->bitmap.data();
@@ -71,7 +78,7 @@ bool BuildPairBitmap(PairView* p) noexcept {
   try {
     if (p->dims == 4) slice.assign((m + 63) / 64, 0);
   } catch (const std::bad_alloc&) {
-    p->bitmap = {};
+    ReleaseBitmap(p);
     return false;
   }
   for (uint64_t k = 0; k < p->n; ++k) {
@@ -138,12 +145,49 @@ bool BuildPairBitmap(PairView* p) noexcept {
   return true;
 }
 
+bool BuildBitmapSummary(PairView* p) noexcept {
+  std::vector<uint64_t>().swap(p->summary);
+  p->summary_shift = 0;
+  const uint64_t words = p->bitmap.size();
+  if (words == 0) return false;
+  int shift_words = 0;  // log2 of the words per block
+  while (((words + (uint64_t{1} << shift_words) - 1) >> shift_words) > kSummaryMaxBytes * 4) {
+    ++shift_words;
+  }
+  const uint64_t per_block = uint64_t{1} << shift_words;
+  const uint64_t blocks = (words + per_block - 1) / per_block;
+  try {
+    p->summary.assign((blocks + 31) / 32, 0);
+  } catch (const std::bad_alloc&) {
+    std::vector<uint64_t>().swap(p->summary);
+    return false;
+  }
+  const uint64_t* w = p->bitmap.data();
+  for (uint64_t k = 0; k < blocks; ++k) {
+    // The last block may be short: its missing words are beyond every
+    // index the query computes (the bitmap holds every cell's bit).
+    const uint64_t b = k * per_block, e = std::min(b + per_block, words);
+    bool clear = true, set = true;
+    for (uint64_t i = b; i < e; ++i) {
+      clear &= w[i] == 0;
+      set &= w[i] == ~uint64_t{0};
+    }
+    const uint64_t state = clear ? kSummaryFree : set ? kSummaryCollides : kSummaryMixed;
+    p->summary[k >> 5] |= state << ((k & 31) << 1);
+  }
+  p->summary_shift = shift_words + 6;
+  return true;
+}
+
 uint64_t BuildBitmaps(TableView* t, uint64_t budget) noexcept {
   uint64_t used = 0;
   for (PairView& p : t->pairs) {
     const uint64_t bytes = BitmapBytesFor(p);
     if (bytes == 0 || bytes > budget - used) continue;
-    if (BuildPairBitmap(&p)) used += bytes;
+    if (BuildPairBitmap(&p)) {
+      used += bytes;
+      BuildBitmapSummary(&p);  // without it the kernels read the bitmap alone
+    }
   }
   return used;
 }

@@ -27,11 +27,12 @@
 // kBitmap4DMaxBytes.
 //
 // Memory: kBitmapBudgetBytes per table, all pairs together (pairs in file
-// order take a bitmap while it fits what is left; the others keep the
-// directory, which is built for every pair anyway: 8 MiB in all). Shipped
-// configs: two_delta_fine 6D (folded) 2^29 bits = 64 MiB, 5D 2^24 keys x
-// 32 = 64 MiB; two_delta 6D and 5D 1 MiB each. The cell
-// controller has a few hundred MB to spare at most: 64 + 8 MiB fits.
+// order take a bitmap while it fits what is left; only the others get a
+// directory, BuildDirectories: up to 8 MiB in all). Shipped configs:
+// two_delta_fine 6D (folded) 2^29 bits = 64 MiB, 5D 2^24 keys x 32 = 64
+// MiB; two_delta 6D and 5D 1 MiB each; plus each bitmap's summary (at
+// most 32 KiB). The cell controller has a few hundred MB to spare at most:
+// 64 MiB fits.
 //
 // Equivalence with the plain search (CellCollidesBySearch) is by
 // construction from the sorted, disjoint, verified nodes and sorted,
@@ -63,9 +64,42 @@ inline constexpr uint64_t kBitmapBudgetBytes = uint64_t{64} << 20;
 // MiB, the experiment above: no better) keeps the directory.
 inline constexpr uint64_t kBitmap4DMaxBytes = uint64_t{4} << 20;
 
+// The bitmap's block summary (PairView::summary): two bits per block of
+// 2^summary_shift bitmap bits, all clear, all set or mixed. A query whose
+// block is not mixed has its answer in the summary and skips the bitmap:
+// the summary is at most kSummaryMaxBytes, so it stays in L1/L2 where a
+// 64 MiB bitmap (two_delta_fine 5D, 6D) is a DRAM or L3 access. Exact by
+// construction (a block's state is a function of its bits), checked block
+// by block in tests/runtime/bitmap_test.cc.
+// Random queries in uniform blocks, measured on the shipped tables
+// (2026-12-15, a scan of each opened table's bitmap): two_delta_fine 6D
+// 79 % and 5D 69 % at the 32 KiB summary's 4096-bit blocks; two_delta 6D
+// 82 %, 5D 68 %, 4D 72 % at single words.
+inline constexpr uint32_t kSummaryFree = 0;
+inline constexpr uint32_t kSummaryCollides = 1;
+inline constexpr uint32_t kSummaryMixed = 2;
+// 32 KiB: 2^17 blocks, two thirds of a 48 KiB L1D.
+inline constexpr uint64_t kSummaryMaxBytes = uint64_t{32} << 10;
+
+// Builds p->summary and p->summary_shift from p->bitmap: the smallest
+// blocks (at least one word, a power of two of words) whose summary fits
+// kSummaryMaxBytes. Returns false (p->summary left empty) if p has no
+// bitmap or memory is short.
+bool BuildBitmapSummary(PairView* p) noexcept;
+
+// The summary state of bitmap block k (REQUIRES: p.summary not empty,
+// k < the block count).
+inline uint32_t SummaryState(const uint64_t* summary, uint64_t k) noexcept {
+  return static_cast<uint32_t>(summary[k >> 5] >> ((k & 31) << 1)) & 3;
+}
+
 // Bytes of p's bitmap (whole 64-bit words), or 0 if it takes none (4D
 // over kBitmap4DMaxBytes) or it has no nodes (the query answers free before any lookup).
 uint64_t BitmapBytesFor(const PairView& p);
+
+// Frees p's bitmap and summary (capacity too, so data() is null: `bitmap
+// = {}` would keep the memory) and leaves p as a pair without a bitmap.
+void ReleaseBitmap(PairView* p) noexcept;
 
 // Builds p->bitmap and p->bitmap_cells_per_key. Returns false (p->bitmap
 // left empty: the query uses the directory) if the pair takes none or

@@ -4,6 +4,7 @@
 #include <bit>
 #include <vector>
 
+#include "runtime/src/pair_bitmap.h"
 #include "runtime/src/pair_lookup.h"
 
 namespace ctab::rt {
@@ -77,10 +78,9 @@ void BuildDirectories(TableView* t) {
     if (!p.bitmap.empty()) continue;
     // No bitmap: release whatever storage a failed or cleared build left
     // (`bitmap = {}` is the initializer-list assignment, which keeps the
-    // capacity), so bitmap.data() is null: the query paths test data()
-    // (pair_lookup.h CodeCollides, table.cc QueryBatch) and would otherwise
-    // read an empty bitmap instead of this directory.
-    std::vector<uint64_t, HugePageAllocator<uint64_t>>().swap(p.bitmap);
+    // capacity), so no memory stays behind an empty bitmap (the query
+    // paths test empty(), pair_lookup.h CodeCollides, table.cc QueryBatch).
+    ReleaseBitmap(&p);
     if (p.dir.empty()) {
       BuildPairDirectory(&p, DirectoryBitsFor(p.n, p.space.total_bits(), t->pairs.size()));
     }

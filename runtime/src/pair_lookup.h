@@ -237,9 +237,7 @@ inline uint32_t DirEntry(const PairView& p, uint64_t code) noexcept {
 
 // True if folded cell c with key code `code` is colliding. REQUIRES: n > 0.
 inline bool CodeCollides(const PairView& p, uint64_t code, const uint32_t* c) noexcept {
-  if (const uint64_t* w = p.bitmap.data(); w != nullptr) {
-    return BitmapBit(w, BitmapIndex(p, code, c));
-  }
+  if (!p.bitmap.empty()) return BitmapBit(p.bitmap.data(), BitmapIndex(p, code, c));
   const uint32_t e = DirEntry(p, code);
   if (e & kDirSearch) [[unlikely]] return SearchCollides(p, code, c, e);
   return ResolvedCollides(p, e, c);
@@ -266,9 +264,7 @@ inline bool CellCollidesAs(const PairView& p, const uint32_t* c_in) noexcept {
   FoldCell(p, c);
   const uint64_t code = KeyCode(p, c);
   // The table decides: predictable.
-  if (const uint64_t* w = p.bitmap.data(); w != nullptr) {
-    return BitmapBit(w, BitmapIndexAs<kDims>(p, code, c));
-  }
+  if (!p.bitmap.empty()) return BitmapBit(p.bitmap.data(), BitmapIndexAs<kDims>(p, code, c));
   const uint32_t e = DirEntry(p, code);
   if (e & kDirSearch) [[unlikely]] return SearchCollides(p, code, c, e);
   const bool hit = (e & kDirHit) != 0;

@@ -205,7 +205,7 @@ int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs
   // search in the last stage, unprefetched.
   constexpr size_t kBlock = kBatchBlock;
   const PairView& p = view_.pairs[0];
-  if (p.bitmap.data() != nullptr) {
+  if (!p.bitmap.empty()) {
     switch (p.dims) {
       case 4: return QueryBatchBitmap<4>(n, tcp, results, pairs);
       case 5: return QueryBatchBitmap<5>(n, tcp, results, pairs);

@@ -58,7 +58,8 @@ struct PairView {
   std::vector<uint64_t> spread_store;
 
   // Resolved search directory over the top bits of the code
-  // (pair_directory.h: entry encoding; built at open, in memory only).
+  // (pair_directory.h: entry encoding; in memory only, built at open for
+  // a pair without a bitmap: BuildDirectories; empty for the others).
   int dir_shift = 0;
   std::vector<uint32_t, HugePageAllocator<uint32_t>> dir;
   // Probes of the fixed-length branch-free search from a search entry's lo:
@@ -72,6 +73,14 @@ struct PairView {
   // over budget): the query then uses the directory.
   std::vector<uint64_t, HugePageAllocator<uint64_t>> bitmap;
   uint32_t bitmap_cells_per_key = 0;  // 6D: 1; 5D: axis_cells[split0]; 4D: rows * cols
+  // Block summary of the bitmap (pair_bitmap.h: BuildBitmapSummary), built
+  // with it: block k = bitmap bits [k << summary_shift, (k + 1) <<
+  // summary_shift), its state (kSummaryFree, kSummaryCollides,
+  // kSummaryMixed) in bits 2(k mod 32) and up of summary[k / 32]. Empty if
+  // the pair has no bitmap (or memory was short: the kernels then read the
+  // bitmap alone).
+  std::vector<uint64_t> summary;
+  int summary_shift = 0;
 
   // 5D
   const uint32_t* interval_offsets = nullptr;

@@ -5,11 +5,15 @@
 // ctab-build outputs of configs/two_delta*.yaml; the committed golden
 // tables when unset). A negative control flips one bit of a built bitmap
 // and requires the same comparison to fail; the budget test checks that a
-// pair over budget keeps the directory and still answers right.
+// pair over budget keeps the directory and still answers right. The block
+// summary (BuildBitmapSummary) is checked against its bitmap bit by bit on
+// the same tables and on a multi-word-block case.
 #include <gtest/gtest.h>
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cerrno>
 #include <memory>
 #include <string>
@@ -17,6 +21,7 @@
 
 #include "builder/build/table_writer.h"
 #include "runtime/src/pair_bitmap.h"
+#include "runtime/src/pair_directory.h"
 #include "runtime/src/pair_lookup.h"
 #include "runtime/src/table.h"
 #include "tests/runtime/golden_tables.h"
@@ -64,6 +69,11 @@ TEST_P(BitmapTest, EveryCellAnswersAsSearchDirectoryAndTruth) {
     // has one.
     ASSERT_EQ(p.bitmap.size() * 8, rt::BitmapBytesFor(p)) << "pair " << k;
     ASSERT_GT(p.bitmap.size(), 0u);
+    // The directory, built here (open need not build it for a pair with a
+    // bitmap): the third answer compared.
+    rt::PairView with_dir = p;
+    rt::BuildPairDirectory(&with_dir,
+                           rt::DirectoryBitsFor(p.n, p.space.total_bits(), v.pairs.size()));
     uint64_t cells = 0, colliding = 0;
     ForEachCell(p, v.grid[1], [&](const uint32_t* c) {
       const bool want = o->s.truths[k].At(c);
@@ -71,7 +81,7 @@ TEST_P(BitmapTest, EveryCellAnswersAsSearchDirectoryAndTruth) {
           << "pair " << k << " cell " << c[0] << "," << c[1] << "," << c[2] << "," << c[3] << ","
           << c[4] << "," << c[5];
       ASSERT_EQ(rt::CellCollidesBySearch(p, c), want);
-      ASSERT_EQ(rt::CellCollidesByDirectory(p, c), want);
+      ASSERT_EQ(rt::CellCollidesByDirectory(with_dir, c), want);
       ++cells;
       colliding += want;
     });
@@ -120,6 +130,78 @@ TEST_P(BitmapTest, NegativeControlFlippedBitIsCaught) {
 INSTANTIATE_TEST_SUITE_P(Layouts, BitmapTest, ::testing::ValuesIn(SyntheticCases()),
                          [](const ::testing::TestParamInfo<Case>& i) { return i.param.name; });
 
+// The state BuildBitmapSummary must give block k of 2^shift bits of w,
+// bit by bit (the short last block has only the bits w holds).
+uint32_t BlockStateBitByBit(const std::vector<uint64_t, rt::HugePageAllocator<uint64_t>>& w,
+                            int shift, uint64_t k) {
+  const uint64_t bits = w.size() * 64;
+  const uint64_t b = k << shift, e = std::min(bits, (k + 1) << shift);
+  uint64_t set = 0;
+  for (uint64_t i = b; i < e; ++i) set += rt::BitmapBit(w.data(), i);
+  return set == 0 ? rt::kSummaryFree : set == e - b ? rt::kSummaryCollides : rt::kSummaryMixed;
+}
+
+// Checks p's summary against its bitmap: every block's state, the block
+// size (the smallest power of two of words that fits kSummaryMaxBytes)
+// and the count of blocks; returns the states seen.
+std::array<uint64_t, 3> ExpectSummaryOfBitmap(const rt::PairView& p) {
+  std::array<uint64_t, 3> seen{};
+  const uint64_t words = p.bitmap.size();
+  EXPECT_GE(p.summary_shift, 6);
+  const uint64_t block_words = uint64_t{1} << (p.summary_shift - 6);
+  const uint64_t blocks = (words + block_words - 1) / block_words;
+  const uint64_t max_blocks = rt::kSummaryMaxBytes * 4;  // 2 bits each
+  EXPECT_LE(blocks, max_blocks);
+  if (p.summary_shift > 6) {
+    EXPECT_GT((words + block_words / 2 - 1) / (block_words / 2), max_blocks);
+  }
+  EXPECT_EQ(p.summary.size(), (blocks + 31) / 32);
+  for (uint64_t k = 0; k < blocks; ++k) {
+    const uint32_t want = BlockStateBitByBit(p.bitmap, p.summary_shift, k);
+    const uint32_t got = rt::SummaryState(p.summary.data(), k);
+    EXPECT_EQ(got, want) << "block " << k;
+    if (got != want) break;
+    ++seen[want];
+  }
+  return seen;
+}
+
+TEST_P(BitmapTest, SummaryStatesAreTheBitmapsBlocks) {
+  const std::unique_ptr<Opened> o = Open(GetParam());
+  ASSERT_NE(o->t, nullptr);
+  for (const rt::PairView& p : o->t->view().pairs) {
+    ASSERT_FALSE(p.bitmap.empty());
+    ASSERT_FALSE(p.summary.empty()) << "built with the bitmap at open";
+    const std::array<uint64_t, 3> seen = ExpectSummaryOfBitmap(p);
+    EXPECT_GT(seen[rt::kSummaryMixed], 0u) << "a weak case: no mixed block";
+  }
+}
+
+// Blocks of more than one word (a bitmap over 2^17 words) and a short last
+// block: a bitmap of 3 * 2^17 + 5 words, free, colliding and mixed runs.
+TEST(BitmapSummaryTest, MultiWordBlocksAndAShortLastBlock) {
+  rt::PairView p;
+  const uint64_t words = 3 * (uint64_t{1} << 17) + 5;
+  p.bitmap.assign(words, 0);
+  SplitMix rng(5);
+  for (uint64_t i = 0; i < words; i += 8) {
+    const uint64_t kind = rng.Below(3);  // 8 words free, colliding or random
+    for (uint64_t j = i; j < std::min(words, i + 8); ++j) {
+      p.bitmap[j] = kind == 0 ? 0 : kind == 1 ? ~uint64_t{0} : rng.Next();
+    }
+  }
+  p.bitmap.back() = ~uint64_t{0};  // the short last block: colliding
+  ASSERT_TRUE(rt::BuildBitmapSummary(&p));
+  EXPECT_EQ(p.summary_shift, 6 + 2);  // 4 words a block: 2^17 blocks at most
+  const std::array<uint64_t, 3> seen = ExpectSummaryOfBitmap(p);
+  for (uint64_t n : seen) EXPECT_GT(n, 0u);
+  EXPECT_EQ(rt::SummaryState(p.summary.data(), (words - 1) >> 2), rt::kSummaryCollides);
+  // No bitmap: no summary.
+  rt::PairView none;
+  EXPECT_FALSE(rt::BuildBitmapSummary(&none));
+  EXPECT_TRUE(none.summary.empty());
+}
+
 // A budget that holds only the first pair's bitmap: the others keep the
 // directory (no bitmap) and every pair still answers every cell right.
 TEST(BitmapBudgetTest, PairsOverBudgetKeepTheDirectory) {
@@ -135,18 +217,26 @@ TEST(BitmapBudgetTest, PairsOverBudgetKeepTheDirectory) {
   const uint64_t first = rt::BitmapBytesFor(v.pairs[0]);
   ASSERT_GT(first, 0u);
   ASSERT_GT(rt::BitmapBytesFor(v.pairs[1]), 0u);
-  for (rt::PairView& p : v.pairs) p.bitmap = {};
+  for (rt::PairView& p : v.pairs) rt::ReleaseBitmap(&p);
   EXPECT_EQ(rt::BuildBitmaps(&v, first), first);
+  rt::BuildDirectories(&v);  // as open does: the pairs left without a bitmap get one
   EXPECT_FALSE(v.pairs[0].bitmap.empty());
-  EXPECT_TRUE(v.pairs[1].bitmap.empty()) << "over budget: must keep the directory";
-  EXPECT_TRUE(v.pairs[2].bitmap.empty()) << "over budget: must keep the directory";
+  EXPECT_FALSE(v.pairs[0].summary.empty());
+  for (size_t k : {1, 2}) {
+    // Over budget: no bitmap, no memory behind one, and a directory that
+    // the answers below really come from.
+    EXPECT_TRUE(v.pairs[k].bitmap.empty()) << "over budget: pair " << k;
+    EXPECT_EQ(v.pairs[k].bitmap.data(), nullptr) << "pair " << k;
+    EXPECT_TRUE(v.pairs[k].summary.empty()) << "pair " << k;
+    EXPECT_FALSE(v.pairs[k].dir.empty()) << "pair " << k;
+  }
   for (size_t k = 0; k < v.pairs.size(); ++k) {
     ForEachCell(v.pairs[k], v.grid[1], [&](const uint32_t* c) {
       ASSERT_EQ(rt::CellCollides(v.pairs[k], c), o->s.truths[k].At(c)) << "pair " << k;
     });
   }
   // Budget 0: none.
-  for (rt::PairView& p : v.pairs) p.bitmap = {};
+  for (rt::PairView& p : v.pairs) rt::ReleaseBitmap(&p);
   EXPECT_EQ(rt::BuildBitmaps(&v, 0), 0u);
   for (const rt::PairView& p : v.pairs) EXPECT_TRUE(p.bitmap.empty());
 }
@@ -216,8 +306,15 @@ TEST(RealTableBitmapTest, MillionRandomCellsAnswerAsThePlainSearch) {
         colliding += got;
       }
       EXPECT_GT(colliding, 0u) << path;
-      std::printf("%s pair %zu (%dD): bitmap %.1f MiB, %d/%d colliding\n", path.c_str(), k, p.dims,
-                  p.bitmap.size() * 8.0 / (1 << 20), static_cast<int>(colliding), kDraws);
+      // Its block summary, block by block, bit by bit.
+      ASSERT_FALSE(p.summary.empty()) << path;
+      const std::array<uint64_t, 3> seen = ExpectSummaryOfBitmap(p);
+      const double blocks = static_cast<double>(seen[0] + seen[1] + seen[2]);
+      std::printf("%s pair %zu (%dD): bitmap %.1f MiB, %d/%d colliding; summary %.1f KiB, "
+                  "blocks of %d bits free %.3f colliding %.3f mixed %.3f\n",
+                  path.c_str(), k, p.dims, p.bitmap.size() * 8.0 / (1 << 20),
+                  static_cast<int>(colliding), kDraws, p.summary.size() * 8.0 / 1024,
+                  1 << p.summary_shift, seen[0] / blocks, seen[1] / blocks, seen[2] / blocks);
     }
   }
   EXPECT_GT(with_bitmap, 0);

@@ -194,8 +194,9 @@ TEST_P(OpenDirectoryTest, PairWithoutBitmapGetsItsDirectory) {
     // (spread pointers into t stay valid: t outlives v).
     rt::TableView v = t->view();
     for (rt::PairView& p : v.pairs) {
-      // As a failed BuildPairBitmap leaves it: size 0, but `= {}` keeps
-      // the storage (data() not null), and no cells per key.
+      // A cleared bitmap at its worst: size 0, but `= {}` keeps the
+      // storage (data() not null), and no cells per key (a failed
+      // BuildPairBitmap now releases it, ReleaseBitmap).
       p.bitmap = {};
       p.bitmap_cells_per_key = 0;
       ASSERT_TRUE(p.dir.empty());

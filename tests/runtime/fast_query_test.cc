@@ -27,6 +27,7 @@
 #include "builder/build/table_writer.h"
 #include "common/table_format.h"
 #include "ctab/ctab.h"
+#include "runtime/src/pair_bitmap.h"
 #include "runtime/src/pair_directory.h"
 #include "runtime/src/pair_lookup.h"
 #include "runtime/src/table.h"
@@ -166,20 +167,36 @@ void CheckTable(rt::Table* t, const ctab_table* c_table, const std::string& name
     // Each kernel variant this CPU runs, with a
     // negative control: a kernel whose fold mask lost a bit, or whose mask
     // of axis 0 lost one, must be caught.
+    // A bitmap table's kernel with and without the block summary
+    // (whichever the table's size picks at open, both are checked); its
+    // negative control, a summary that calls every block free, must be
+    // caught too.
+    const bool bitmap = !v.pairs[0].bitmap.empty();
     for (rt::FastIsa isa : {rt::FastIsa::kAvx2}) {
       if (static_cast<int>(isa) > static_cast<int>(rt::BestFastIsa())) continue;
-      SCOPED_TRACE(static_cast<int>(isa));
-      const rt::QueryFn fn = rt::SelectFastQuery(v, &f, isa);
-      ASSERT_NE(fn, nullptr);
-      EXPECT_EQ(Mismatches(*t, fn, &f, q), 0u);
-      rt::FastPair broken = f;
-      if (v.pairs[0].folded && broken.fold_xor != 0) {
-        broken.fold_xor &= broken.fold_xor - 1;  // drops the lowest bit
-      } else {
-        broken.mask[0] = broken.mask[0] & (broken.mask[0] - 1);
-      }
-      if (broken.fold_xor != f.fold_xor || broken.mask[0] != f.mask[0]) {
-        EXPECT_GT(Mismatches(*t, fn, &broken, q), 0u) << "the comparison cannot fail";
+      for (rt::FastSummary summary : {rt::FastSummary::kOff, rt::FastSummary::kOn}) {
+        SCOPED_TRACE(std::to_string(static_cast<int>(isa)) + " summary " +
+                     std::to_string(static_cast<int>(summary)));
+        const rt::QueryFn fn = rt::SelectFastQuery(v, &f, isa, summary);
+        ASSERT_NE(fn, nullptr);
+        EXPECT_EQ(f.bitmap != nullptr, bitmap);
+        EXPECT_EQ(f.summary != nullptr, bitmap && summary == rt::FastSummary::kOn);
+        EXPECT_EQ(Mismatches(*t, fn, &f, q), 0u);
+        rt::FastPair broken = f;
+        if (v.pairs[0].folded && broken.fold_xor != 0) {
+          broken.fold_xor &= broken.fold_xor - 1;  // drops the lowest bit
+        } else {
+          broken.mask[0] = broken.mask[0] & (broken.mask[0] - 1);
+        }
+        if (broken.fold_xor != f.fold_xor || broken.mask[0] != f.mask[0]) {
+          EXPECT_GT(Mismatches(*t, fn, &broken, q), 0u) << "the comparison cannot fail";
+        }
+        if (f.summary != nullptr) {
+          const std::vector<uint64_t> all_free(v.pairs[0].summary.size(), 0);
+          broken = f;
+          broken.summary = all_free.data();
+          EXPECT_GT(Mismatches(*t, fn, &broken, q), 0u) << "a lying summary must be caught";
+        }
       }
     }
     t->UsePortableQueryForTesting();
@@ -244,6 +261,9 @@ TEST(FastQueryTest, FourDKernelWithSearchEntries) {
       v.robots = t->view().robots;
       v.axes = t->view().axes;
       v.pairs = {opened};
+      // Without its bitmap (these sizes get one at open), so the kernel
+      // selected is the directory one.
+      rt::ReleaseBitmap(&v.pairs[0]);
       rt::BuildPairDirectory(&v.pairs[0], bits);
       bool search = false;
       for (uint32_t e : v.pairs[0].dir) search |= (e & rt::kDirSearch) != 0;
@@ -254,6 +274,7 @@ TEST(FastQueryTest, FourDKernelWithSearchEntries) {
         rt::FastPair f;
         const rt::QueryFn fn = rt::SelectFastQuery(v, &f, isa);
         ASSERT_NE(fn, nullptr);
+        ASSERT_NE(f.dir, nullptr) << "the directory kernel must be the one tested";
         EXPECT_EQ(Mismatches(*t, fn, &f, q), 0u)
             << "directory bits " << bits << " isa " << static_cast<int>(isa);
         ++tested;
