@@ -1,6 +1,7 @@
 #include "runtime/src/pair_bitmap.h"
 
 #include <algorithm>
+#include <cstring>
 #include <new>
 #include <vector>
 
@@ -36,15 +37,40 @@ void SetRange(uint64_t* w, uint64_t lo, uint64_t hi) {
   w[b] |= hi_mask;
 }
 
+// Fills out ((m + 63) / 64 words, m = rows * cols) with 4D slice id's
+// cells as bits, bit SliceBit = row * cols + col: exactly the cells (r, col),
+// r < rows, col < cols, that SliceHolds (the reference lookup) holds. A
+// row-coded slice is one range per row, [lo, min(hi, cols - 1)] (the
+// empty code (1, 0) and any lo > hi hold nothing); a bitmap slice is its
+// words, cut to m bits. One range per row instead of rows * cols
+// SliceHolds calls: two_delta_fine 4D, 167,960 nodes of 32 x 32 cells.
+void SlicePattern(const PairView& p, uint64_t id, uint64_t m, std::vector<uint64_t>* out) {
+  std::fill(out->begin(), out->end(), 0);
+  uint64_t* w = out->data();
+  if (id < p.row_slice_count) {
+    for (uint32_t r = 0; r < p.slice_rows; ++r) {
+      const uint64_t pos = (id * p.slice_rows + r) * static_cast<uint64_t>(p.row_field_bits);
+      uint64_t v;
+      std::memcpy(&v, p.row_slices + pos / 8, 8);  // as RowSliceHolds (the guard word)
+      v >>= pos % 8;
+      const uint32_t lo = static_cast<uint32_t>(v) & p.row_end_mask;
+      const uint32_t hi = std::min(static_cast<uint32_t>(v >> p.row_end_bits) & p.row_end_mask,
+                                   p.slice_cols - 1);
+      if (lo <= hi) SetRange(w, uint64_t{r} * p.slice_cols + lo, uint64_t{r} * p.slice_cols + hi);
+    }
+    return;
+  }
+  const uint64_t* src = p.slices + (id - p.row_slice_count) * p.words_per_slice;
+  const size_t words = out->size();
+  std::copy(src, src + words, w);
+  if (m % 64 != 0) w[words - 1] &= ~uint64_t{0} >> (64 - m % 64);
+}
+
 }  // namespace
 
 uint64_t BitmapBytesFor(const PairView& p) {
   const uint64_t m = CellsPerKey(p);
   if (m == 0 || p.n == 0) return 0;
-  if (p.dims == 4 && p.space.total_bits() > 40) return ~uint64_t{0};
-  if (p.dims == 4 && (uint64_t{1} << p.space.total_bits()) * m > kBitmap4DMaxBytes * 8) {
-    return 0;  // keeps the directory (kBitmap4DMaxBytes)
-  }
   const int total = p.space.total_bits();
   // Beyond 2^40 bits the product could overflow; far over any budget.
   if (total > 40) return ~uint64_t{0};
@@ -91,19 +117,9 @@ bool BuildPairBitmap(PairView* p) noexcept {
       continue;
     }
     if (p->dims == 4) {
-      // The node's slice as rows * cols bits (SliceHolds, the reference
-      // lookup), then that pattern at key * m for each of its keys.
-      const uint64_t id = SliceIdOf(*p, k);
-      std::fill(slice.begin(), slice.end(), 0);
-      uint32_t c[6] = {};
-      for (uint32_t r = 0; r < p->slice_rows; ++r) {
-        for (uint32_t col = 0; col < p->slice_cols; ++col) {
-          c[p->split0] = r;
-          c[p->split1] = col;
-          const uint64_t b = uint64_t{r} * p->slice_cols + col;
-          if (SliceHolds(*p, id, c)) slice[b >> 6] |= uint64_t{1} << (b & 63);
-        }
-      }
+      // The node's slice as rows * cols bits (SlicePattern), then that
+      // pattern at key * m for each of its keys.
+      SlicePattern(*p, SliceIdOf(*p, k), m, &slice);
       for (uint64_t key = first; key <= last; ++key) {
         if (m % 64 == 0) {
           uint64_t* dst = w + key * m / 64;

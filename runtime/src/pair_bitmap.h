@@ -1,4 +1,4 @@
-// The resolved bitmap of a pair (6D, 5D; 4D up to kBitmap4DMaxBytes), built at open after verification
+// The resolved bitmap of a pair (6D, 5D, 4D), built at open after verification
 // (in memory only, not part of the file format): one bit per (folded) cell,
 // so a query is ONE load, where the directory's search entries cost several
 // dependent DRAM misses and a 5D hit two more (interval_offsets ->
@@ -13,24 +13,25 @@
 //       as a multiply so the index stays exact (and the build's
 //       word-straddling branch correct) for any count.
 //   4D: key code * m + SliceBit (row * cols + col), m = rows * cols: a
-//       node's slice, as m bits, ORed in at each of its keys. Only up to
-//       kBitmap4DMaxBytes; bigger 4D pairs keep the directory + slices.
-// A 4D bitmap for every size (two_delta_fine 4D 2^19 x 1024 bits = 64 MiB,
-// built in 377 ms; two_delta 4D 1 MiB) was first measured with the
-// portable query path (an uncommitted experiment, 0 mismatches in 10^6
-// cells each; query_bench --benchmark_filter='Latency.*warm', 3
-// alternating runs, 2026-12-14 21:28 UTC, load 1.3): warm p50/p99/p99.9
-// ns, directory vs bitmap,
-//   two_delta 4D       22 / 31-62 / 181-317     21-22 / 160-164 / 375-404
-//   two_delta_fine 4D  55-56 / 237-312 / 455-490  61-64 / 352-362 / 489-556
-// With the specialized kernels (fast_query.h) the small case changed: see
-// kBitmap4DMaxBytes.
+//       node's slice, as m bits (one range per row, SlicePattern), ORed in
+//       at each of its keys.
+// 4D pairs take a bitmap like the others, within the budget. Until
+// 2026-12-15 only 4D bitmaps up to 4 MiB were built: two_delta_fine 4D
+// (2^19 keys x 1024 bits = 64 MiB) was no faster through its bitmap than
+// through the directory (warm p50 61-64 vs 55-56 ns, 2026-12-14) while
+// most of its random words were DRAM accesses. With the block summary
+// (below) it is: directory kernel -> bitmap + summary, query_bench
+// --benchmark_min_time=0.3, two rounds, 2026-12-15 01:00 UTC, load ~1,
+// warm p50 50.8 -> 16.2 ns, p99.9 602-612 -> 502-508 ns, loop 18.6 ->
+// 14.4 ns, batch 62 -> 145-146 M/s; the price, measured by ctab_open and
+// /proc/self/status (5 runs each, alternating, 01:35 UTC): resident +62
+// MiB (7.4 -> 69.4 MiB) and open 11-18 -> 54-237 ms (median 87).
 //
 // Memory: kBitmapBudgetBytes per table, all pairs together (pairs in file
 // order take a bitmap while it fits what is left; only the others get a
 // directory, BuildDirectories: up to 8 MiB in all). Shipped configs:
 // two_delta_fine 6D (folded) 2^29 bits = 64 MiB, 5D 2^24 keys x 32 = 64
-// MiB; two_delta 6D and 5D 1 MiB each; plus each bitmap's summary (at
+// MiB, 4D 2^19 keys x 1024 = 64 MiB; two_delta 6D, 5D and 4D 1 MiB each; plus each bitmap's summary (at
 // most 32 KiB). The cell controller has a few hundred MB to spare at most:
 // 64 MiB fits.
 //
@@ -47,22 +48,9 @@
 
 namespace ctab::rt {
 
-// 64 MiB = 2^29 bits per table: exactly the two_delta_fine 6D and 5D
+// 64 MiB = 2^29 bits per table: exactly the two_delta_fine 6D, 5D and 4D
 // bitmaps, the biggest of the shipped configs.
 inline constexpr uint64_t kBitmapBudgetBytes = uint64_t{64} << 20;
-
-// The largest 4D bitmap built: a 4D table is chosen for being small, and
-// its bitmap pays only while it is cache-sized (two_delta 4D: 1 MiB, in L2
-// with room for the queries). The directory kernel makes two dependent
-// loads (entry, then the slice's row field), the bitmap kernel one.
-// Measured two_delta 4D, directory kernel vs bitmap kernel (query_bench
-// --benchmark_min_time=0.3, 2026-12-14 22:46 UTC, load 1.5; before =
-// eb35c18's portable path): warm p50 22.3 -> 17.7 ns, loop 11.9 -> 8.5 ns,
-// but p99 30 -> 168 ns and p99.9 194 -> 366 ns (1 MiB of random lines
-// instead of ~400 KB): p99.9 stays far below the 1 us target, the p50 and
-// loop targets are what the issue asks to approach. two_delta_fine 4D (64
-// MiB, the experiment above: no better) keeps the directory.
-inline constexpr uint64_t kBitmap4DMaxBytes = uint64_t{4} << 20;
 
 // The bitmap's block summary (PairView::summary): two bits per block of
 // 2^summary_shift bitmap bits, all clear, all set or mixed. A query whose
@@ -93,8 +81,9 @@ inline uint32_t SummaryState(const uint64_t* summary, uint64_t k) noexcept {
   return static_cast<uint32_t>(summary[k >> 5] >> ((k & 31) << 1)) & 3;
 }
 
-// Bytes of p's bitmap (whole 64-bit words), or 0 if it takes none (4D
-// over kBitmap4DMaxBytes) or it has no nodes (the query answers free before any lookup).
+// Bytes of p's bitmap (whole 64-bit words); 0 if it has no nodes (the
+// query answers free before any lookup); ~0 if the size would pass 2^40
+// bits (over any budget).
 uint64_t BitmapBytesFor(const PairView& p);
 
 // Frees p's bitmap and summary (capacity too, so data() is null: `bitmap

@@ -7,6 +7,7 @@
 #include <new>
 
 #include "ctab/ctab.h"
+#include "runtime/src/pair_bitmap.h"
 #include "runtime/src/pair_lookup.h"
 
 namespace ctab::rt {
@@ -15,7 +16,7 @@ int Table::OpenFile(const std::string& path, std::unique_ptr<Table>* out, std::s
   std::unique_ptr<Table> t(new (std::nothrow) Table());
   if (t == nullptr) return CTAB_E_NOMEM;
   int rc = t->bytes_.OpenFile(path, detail);
-  if (rc == 0) rc = t->Init(detail);
+  if (rc == 0) rc = t->Init(detail, kBitmapBudgetBytes);
   if (rc != 0) {
     if (rc != CTAB_E_IO && rc != CTAB_E_NOMEM) *detail = path + ": " + *detail;
     return rc;
@@ -26,17 +27,22 @@ int Table::OpenFile(const std::string& path, std::unique_ptr<Table>* out, std::s
 
 int Table::OpenMemory(const void* data, size_t size, std::unique_ptr<Table>* out,
                       std::string* detail) {
+  return OpenMemoryWithBitmapBudget(data, size, kBitmapBudgetBytes, out, detail);
+}
+
+int Table::OpenMemoryWithBitmapBudget(const void* data, size_t size, uint64_t bitmap_budget_bytes,
+                                      std::unique_ptr<Table>* out, std::string* detail) {
   std::unique_ptr<Table> t(new (std::nothrow) Table());
   if (t == nullptr) return CTAB_E_NOMEM;
   int rc = t->bytes_.CopyFrom(data, size, detail);
-  if (rc == 0) rc = t->Init(detail);
+  if (rc == 0) rc = t->Init(detail, bitmap_budget_bytes);
   if (rc != 0) return rc;
   *out = std::move(t);
   return 0;
 }
 
-int Table::Init(std::string* detail) {
-  const int rc = ParseTable(bytes_.data(), bytes_.size(), &view_, detail);
+int Table::Init(std::string* detail, uint64_t bitmap_budget_bytes) {
+  const int rc = ParseTable(bytes_.data(), bytes_.size(), &view_, detail, bitmap_budget_bytes);
   two_robots_ = rc == 0 && view_.robots.size() == 2 && view_.pairs.size() == 1;
   if (rc == 0) {
     if (const QueryFn fn = SelectFastQuery(view_, &fast_); fn != nullptr) query_fn_ = fn;

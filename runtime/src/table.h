@@ -25,6 +25,12 @@ class Table {
   static int OpenFile(const std::string& path, std::unique_ptr<Table>* out, std::string* detail);
   static int OpenMemory(const void* data, size_t size, std::unique_ptr<Table>* out,
                         std::string* detail);
+  // OpenMemory with bitmap_budget_bytes for the resolved bitmaps instead of
+  // kBitmapBudgetBytes (ParseTable): tests of the pairs open leaves
+  // without a bitmap.
+  static int OpenMemoryWithBitmapBudget(const void* data, size_t size,
+                                        uint64_t bitmap_budget_bytes,
+                                        std::unique_ptr<Table>* out, std::string* detail);
 
   const TableView& view() const { return view_; }
   bool mapped() const { return bytes_.mapped(); }
@@ -63,7 +69,7 @@ class Table {
 
  private:
   Table() = default;
-  int Init(std::string* detail);
+  int Init(std::string* detail, uint64_t bitmap_budget_bytes);
   // Query for tables other than two robots with one pair. REQUIRES: tcp
   // not null, *pairs (if not null) already 0.
   [[gnu::noinline]] int QueryPairs(const double* tcp, uint64_t* pairs) const noexcept;

@@ -49,8 +49,9 @@ const char* KindName(uint32_t kind) {
 
 class Parser {
  public:
-  Parser(const uint8_t* data, uint64_t size, TableView* out, std::string* detail)
-      : d_(data), size_(size), t_(out), detail_(detail) {}
+  Parser(const uint8_t* data, uint64_t size, TableView* out, std::string* detail,
+         uint64_t bitmap_budget_bytes)
+      : d_(data), size_(size), t_(out), detail_(detail), bitmap_budget_(bitmap_budget_bytes) {}
 
   int Run() {
     int rc;
@@ -70,7 +71,7 @@ class Parser {
     // sorted, disjoint codes and in-range slice ids. The directories only
     // for the pairs left without a bitmap (over budget, big 4D, memory
     // short, no nodes): a pair with one never reads its directory.
-    BuildBitmaps(t_, kBitmapBudgetBytes);
+    BuildBitmaps(t_, bitmap_budget_);
     BuildDirectories(t_);
     if (t_->axes.size() == 6) {
       for (int i = 0; i < 6; ++i) {
@@ -628,13 +629,19 @@ class Parser {
   uint32_t section_count_ = 0;
   SectionInfo meta_;
   uint64_t strings_begin_ = 0;
+  uint64_t bitmap_budget_ = 0;
 };
 
 }  // namespace
 
 int ParseTable(const uint8_t* data, uint64_t size, TableView* out, std::string* detail) {
+  return ParseTable(data, size, out, detail, kBitmapBudgetBytes);
+}
+
+int ParseTable(const uint8_t* data, uint64_t size, TableView* out, std::string* detail,
+               uint64_t bitmap_budget_bytes) {
   try {
-    return Parser(data, size, out, detail).Run();
+    return Parser(data, size, out, detail, bitmap_budget_bytes).Run();
   } catch (const std::bad_alloc&) {
     *detail = "out of memory while opening the table";
     return CTAB_E_NOMEM;

@@ -148,6 +148,11 @@ struct TableView {
 // checks", and fills *out. Returns 0 or a CTAB_E_* code with *detail set.
 // Never reads outside [data, data + size).
 int ParseTable(const uint8_t* data, uint64_t size, TableView* out, std::string* detail);
+// The same with bitmap_budget_bytes for the pairs' resolved bitmaps
+// (BuildBitmaps) instead of kBitmapBudgetBytes (pair_bitmap.h): the pairs
+// over it get a directory.
+int ParseTable(const uint8_t* data, uint64_t size, TableView* out, std::string* detail,
+               uint64_t bitmap_budget_bytes);
 
 }  // namespace ctab::rt
 

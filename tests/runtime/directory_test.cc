@@ -231,21 +231,25 @@ TEST_P(OpenDirectoryTest, PairWithoutBitmapGetsItsDirectory) {
 INSTANTIATE_TEST_SUITE_P(Layouts, OpenDirectoryTest, ::testing::ValuesIn(SyntheticCases()),
                          [](const ::testing::TestParamInfo<Case>& i) { return i.param.name; });
 
-// At open itself: a 4D pair whose bitmap would exceed kBitmap4DMaxBytes
-// (key 16 bits x 32 x 32 slice cells = 2^26 bits = 8 MiB) gets no bitmap, so
-// open must build its directory; it answers as the plain search and the
-// truth through every query path (the 4D directory kernel included).
-TEST(OpenDirectoryBigTest, FourDPairOverTheBitmapCapGetsItsDirectoryAtOpen) {
+// At open itself: a 4D pair whose bitmap (key 16 bits x 32 x 32 slice
+// cells = 2^26 bits = 8 MiB) is over open's bitmap budget (here 4 MiB:
+// OpenMemoryWithBitmapBudget) gets no bitmap, so open must build its
+// directory; it answers as the plain search and the truth through every
+// query path (the 4D directory kernel included).
+TEST(OpenDirectoryBigTest, FourDPairOverTheBitmapBudgetGetsItsDirectoryAtOpen) {
   const std::array<uint32_t, 3> grid = {16, 16, 32};
   SyntheticTable s =
       MakeSyntheticTable(2, grid, {{0, 1, Layout::k4D, {2, 5}, false, true}}, 42, 6, 200);
   const std::string bytes = *SerializeTable(s.content);
   std::unique_ptr<rt::Table> t;
   std::string detail;
-  ASSERT_EQ(rt::Table::OpenMemory(bytes.data(), bytes.size(), &t, &detail), 0) << detail;
+  constexpr uint64_t kBudget = uint64_t{4} << 20;
+  ASSERT_EQ(rt::Table::OpenMemoryWithBitmapBudget(bytes.data(), bytes.size(), kBudget, &t, &detail),
+            0)
+      << detail;
   const rt::PairView& p = t->view().pairs[0];
   ASSERT_EQ(p.dims, 4);
-  ASSERT_EQ(rt::BitmapBytesFor(p), 0u) << "must be over the 4D bitmap cap";
+  ASSERT_GT(rt::BitmapBytesFor(p), kBudget) << "must be over the budget";
   ASSERT_TRUE(p.bitmap.empty());
   const int bits = rt::DirectoryBitsFor(p.n, p.space.total_bits(), 1);
   ASSERT_EQ(p.dir.size(), uint64_t{1} << bits) << "a pair without a bitmap must get a directory";
