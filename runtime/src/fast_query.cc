@@ -15,6 +15,7 @@
 #include <cstring>
 
 #include "ctab/ctab.h"
+#include "runtime/src/fast_query_ops.h"
 #include "runtime/src/pair_bitmap.h"
 #include "runtime/src/pair_directory.h"
 #include "runtime/src/pair_lookup.h"
@@ -34,8 +35,6 @@ bool CpuRunsFastQuery() { return BestFastIsa() != FastIsa::kNone; }
 
 namespace {
 
-#define CTAB_FAST_TARGET [[gnu::target("avx2,bmi2")]]
-
 // CTAB_E_INVALID if any coordinate is NaN or inf (takes precedence), else
 // CTAB_E_OUTSIDE; *pairs = 0. Out of line: the kernels' one rare branch.
 [[gnu::noinline, gnu::cold]] int BadQuery(const double* tcp, uint64_t* pairs) noexcept {
@@ -47,62 +46,13 @@ namespace {
   return CTAB_E_OUTSIDE;
 }
 
-// The six cells of tcp (clamped; meaningless if false is returned), two
-// per word: q[k] = c[2k] | c[2k+1] << 32. True iff every coordinate lies in
-// [min, max] (false for NaN). Per axis the IEEE operations of
-// AxisGrid::CellOf: p - min >= 0 inside the box, so truncation gives
-// CellOf's "f <= 0 -> 0", and f <= cells (+ rounding) fits int32.
-CTAB_FAST_TARGET inline bool MapCells(const FastPair& f, const double* tcp, uint64_t* q,
-                                      __m128i* split = nullptr) noexcept {
-  const __m256d p0 = _mm256_loadu_pd(tcp);
-  const __m128d p1 = _mm_loadu_pd(tcp + 4);
-  const __m256d lo0 = _mm256_load_pd(f.min);
-  const __m128d lo1 = _mm_load_pd(f.min + 4);
-  const __m256d ok0 = _mm256_and_pd(_mm256_cmp_pd(p0, lo0, _CMP_GE_OQ),
-                                    _mm256_cmp_pd(p0, _mm256_load_pd(f.max), _CMP_LE_OQ));
-  const __m128d ok1 = _mm_and_pd(_mm_cmp_pd(p1, lo1, _CMP_GE_OQ),
-                                 _mm_cmp_pd(p1, _mm_load_pd(f.max + 4), _CMP_LE_OQ));
-  const int ok = _mm256_movemask_pd(ok0) | _mm_movemask_pd(ok1) << 4;
-  __m128i i0 = _mm256_cvttpd_epi32(_mm256_mul_pd(_mm256_sub_pd(p0, lo0), _mm256_load_pd(f.scale)));
-  __m128i i1 = _mm_cvttpd_epi32(_mm_mul_pd(_mm_sub_pd(p1, lo1), _mm_load_pd(f.scale + 4)));
-  i0 = _mm_min_epu32(i0, _mm_load_si128(reinterpret_cast<const __m128i*>(f.last)));
-  i1 = _mm_min_epu32(i1, _mm_loadl_epi64(reinterpret_cast<const __m128i*>(f.last + 4)));
-  q[0] = static_cast<uint64_t>(_mm_cvtsi128_si64(i0));
-  q[1] = static_cast<uint64_t>(_mm_extract_epi64(i0, 1));
-  q[2] = static_cast<uint64_t>(_mm_cvtsi128_si64(i1));
-  if (split != nullptr) {
-    // Lanes 0, 1: the cells of axes split0, split1 (4D), picked in
-    // registers: through a stack copy the loads would wait on a failed
-    // store forwarding.
-    const __m256i all = _mm256_inserti128_si256(_mm256_castsi128_si256(i0), i1, 1);
-    *split = _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(
-        all, _mm256_castsi128_si256(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(f.split)))));
-  }
-  return ok == 0x3F;
-}
-
-// Sum of the six deposited cells (fast_query.h). pdep reads only the low
-// popcount(mask) <= 10 bits of its source, so the neighbour lane in the
-// high half of a word drops out.
-[[gnu::target("bmi2")]] inline uint64_t DepositedIndex(const FastPair& f,
-                                                       const uint64_t* q) noexcept {
-  return _pdep_u64(q[0], f.mask[0]) + _pdep_u64(q[0] >> 32, f.mask[1]) +
-         _pdep_u64(q[1], f.mask[2]) + _pdep_u64(q[1] >> 32, f.mask[3]) +
-         _pdep_u64(q[2], f.mask[4]) + _pdep_u64(q[2] >> 32, f.mask[5]);
-}
-
-// All ones if the fold reflects this query (c1 in the upper half), else 0.
-inline uint64_t FlipMask(const FastPair& f, const uint64_t* q) noexcept {
-  return uint64_t{0} - ((q[0] >> 32 >> f.fold_shift) & 1);
-}
-
 // A pair with a resolved bitmap (6D, 5D, small 4D): one load.
 CTAB_FAST_TARGET int QueryBitmap(const void* ctx, const double* tcp, uint64_t* pairs) noexcept {
   const FastPair& f = *static_cast<const FastPair*>(ctx);
   uint64_t q[3];
   if (tcp == nullptr || !MapCells(f, tcp, q)) [[unlikely]]
     return BadQuery(tcp, pairs);
-  const uint64_t i = DepositedIndex(f, q) ^ (f.fold_xor & FlipMask(f, q));
+  const uint64_t i = FoldedIndex(f, q);
   const int hit = static_cast<int>(BitmapBit(f.bitmap, i));  // CTAB_COLLISION is 1
   if (pairs != nullptr) *pairs = static_cast<uint64_t>(hit);
   return hit;
@@ -116,7 +66,7 @@ CTAB_FAST_TARGET int QueryBitmapSummary(const void* ctx, const double* tcp,
   uint64_t q[3];
   if (tcp == nullptr || !MapCells(f, tcp, q)) [[unlikely]]
     return BadQuery(tcp, pairs);
-  const uint64_t i = DepositedIndex(f, q) ^ (f.fold_xor & FlipMask(f, q));
+  const uint64_t i = FoldedIndex(f, q);
   uint32_t s = SummaryState(f.summary, i >> f.summary_shift);
   if (s == kSummaryMixed) s = static_cast<uint32_t>(BitmapBit(f.bitmap, i));
   if (pairs != nullptr) *pairs = s;
@@ -137,7 +87,7 @@ CTAB_FAST_TARGET int BatchBitmapImpl(const FastPair& f, size_t n, const double* 
     for (size_t j = 0; j < m; ++j) {
       uint64_t q[3];
       ok[j] = MapCells(f, tcp + (b + j) * 6, q);
-      const uint64_t i = DepositedIndex(f, q) ^ (f.fold_xor & FlipMask(f, q));
+      const uint64_t i = FoldedIndex(f, q);
       bit[j] = ok[j] ? i : 0;  // a bad query's cells are clamped anyway; 0 is surely valid
       __builtin_prefetch(f.bitmap + (bit[j] >> 6));
     }

@@ -24,7 +24,7 @@
 // --benchmark_min_time=0.3, two rounds, 2026-12-15 01:00 UTC, load ~1,
 // warm p50 50.8 -> 16.2 ns, p99.9 602-612 -> 502-508 ns, loop 18.6 ->
 // 14.4 ns, batch 62 -> 145-146 M/s; the price, measured by ctab_open and
-// /proc/self/status (5 runs each, alternating, 01:35 UTC): resident +62
+// /proc/self/status (5 runs each, alternating, 01:17 UTC): resident +62
 // MiB (7.4 -> 69.4 MiB) and open 11-18 -> 54-237 ms (median 87).
 //
 // Memory: kBitmapBudgetBytes per table, all pairs together (pairs in file

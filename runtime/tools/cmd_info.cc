@@ -141,6 +141,20 @@ int RunInfo(int argc, char** argv) {
       total += s.size;
     }
     std::printf("  (total %llu)\n", static_cast<unsigned long long>(total));
+    // What open built beside the mapped file (pair_bitmap.h,
+    // pair_directory.h): the memory a controller must budget for.
+    const auto u = [](uint64_t x) { return static_cast<unsigned long long>(x); };
+    std::printf("          in memory:");
+    if (!p.bitmap.empty()) {
+      std::printf(" bitmap %llu", u(p.bitmap.size() * 8));
+      if (!p.summary.empty()) {
+        std::printf("  summary %llu (blocks of %llu cells)", u(p.summary.size() * 8),
+                    u(uint64_t{1} << p.summary_shift));
+      }
+    } else {
+      std::printf(" bitmap none");
+    }
+    std::printf("  directory %llu\n", u(p.dir.size() * sizeof(p.dir[0])));
   }
   std::printf("sections:        %zu\n", v.sections.size());
   for (const rt::SectionInfo& s : v.sections) {

@@ -174,6 +174,9 @@
 #include "builder/model/exact_check.h"
 #include "common/table_format.h"
 #include "ctab/ctab.h"
+#include "runtime/src/fast_query.h"
+#include "runtime/src/fast_query_ops.h"
+#include "runtime/src/pair_bitmap.h"
 #include "runtime/src/table.h"
 #include "tests/runtime/synthetic_table.h"
 
@@ -251,6 +254,7 @@ void FlushTable(const ctab::rt::Table& t) {
     FlushRange(p.levels, p.n);
     FlushRange(p.dir.data(), p.dir.size() * 4);
     FlushRange(p.bitmap.data(), p.bitmap.size() * 8);
+    FlushRange(p.summary.data(), p.summary.size() * 8);
     if (p.interval_offsets) FlushRange(p.interval_offsets, (p.n + 1ull) * 4);
     if (p.intervals) FlushRange(p.intervals, p.interval_count * 2 * p.interval_width);
     if (p.slice_ids) FlushRange(p.slice_ids, uint64_t{p.n} * p.slice_id_width);
@@ -266,6 +270,7 @@ void FlushTable(const ctab::rt::Table& t) {
   FlushRange(v.pairs.data(), v.pairs.size() * sizeof(v.pairs[0]));
   FlushRange(v.robots.data(), v.robots.size() * sizeof(v.robots[0]));
   FlushRange(&v, sizeof v);
+  FlushRange(&t, sizeof t);  // the Table itself: its kernel's FastPair
   _mm_mfence();
 }
 
@@ -315,6 +320,91 @@ void BM_Latency(benchmark::State& state, BenchTable* bt, bool cold) {
     g_sink = acc;
   }
   Report(state, bt->name + (cold ? " cold" : " warm"), Summarize(&ticks));
+}
+
+// Kernels cut short (built from the kernels' own steps, fast_query_ops.h):
+// where a single query's time goes. They answer nothing useful; each
+// returns a value that depends on all its work. Stage 0 reads the query's
+// first coordinate and compares it with the box; 1 maps all six cells and
+// forms the folded bitmap index (no table access); 2 also reads the
+// index's block state from the summary; 3 is the whole kernel.
+CTAB_FAST_TARGET int FloorLoad(const void* ctx, const double* tcp, uint64_t*) noexcept {
+  return tcp[0] >= static_cast<const ctab::rt::FastPair*>(ctx)->min[0];
+}
+CTAB_FAST_TARGET int FloorMap(const void* ctx, const double* tcp, uint64_t*) noexcept {
+  const auto& f = *static_cast<const ctab::rt::FastPair*>(ctx);
+  uint64_t q[3];
+  const bool ok = ctab::rt::MapCells(f, tcp, q);
+  return static_cast<int>(ctab::rt::FoldedIndex(f, q) & 1) + ok;
+}
+CTAB_FAST_TARGET int FloorSummary(const void* ctx, const double* tcp, uint64_t*) noexcept {
+  const auto& f = *static_cast<const ctab::rt::FastPair*>(ctx);
+  uint64_t q[3];
+  const bool ok = ctab::rt::MapCells(f, tcp, q);
+  const uint64_t i = ctab::rt::FoldedIndex(f, q);
+  return static_cast<int>(ctab::rt::SummaryState(f.summary, i >> f.summary_shift)) + ok;
+}
+
+// The kernel of stage (above) for bt's table with its summary, in *f;
+// nullptr if the table has no bitmap kernel with a summary.
+ctab::rt::QueryFn FloorKernel(const BenchTable& bt, int stage, ctab::rt::FastPair* f) {
+  const ctab::rt::QueryFn full = ctab::rt::SelectFastQuery(
+      bt.rt->view(), f, ctab::rt::FastIsa::kBest, ctab::rt::FastSummary::kOn);
+  if (full == nullptr || f->summary == nullptr) return nullptr;
+  static constexpr ctab::rt::QueryFn kStages[] = {&FloorLoad, &FloorMap, &FloorSummary};
+  return stage < 3 ? kStages[stage] : full;
+}
+
+// The latency floor: the same timed region
+// as Latency/warm around the same kind of call (a kernel through a
+// function pointer, ctx a FastPair) that stops after reading the query
+// (load), after the mapping and index (map), after the summary's block
+// state (summary), or is the whole kernel with the summary (kernel).
+// Bitmap tables on a CPU that runs the kernels only.
+void BM_Floor(benchmark::State& state, BenchTable* bt, int stage) {
+  ctab::rt::FastPair f;
+  const ctab::rt::QueryFn fn = FloorKernel(*bt, stage, &f);
+  if (fn == nullptr) {
+    state.SkipWithError("no bitmap kernel with a summary for this table");
+    return;
+  }
+  ctab::rt::QueryFn volatile call = fn;  // an indirect call, as Table::Query's
+  const uint64_t overhead = TimerOverhead();
+  const size_t n = 500000, stride = 3 * bt->robots;
+  std::vector<uint64_t> ticks(n);
+  for (auto _ : state) {
+    int acc = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const double* q = &bt->queries[(i % g_queries) * stride];
+      const ctab::rt::QueryFn k = call;
+      const uint64_t a = TickStart();
+      acc += k(&f, q, nullptr);
+      const uint64_t b = TickEnd();
+      ticks[i] = b - a > overhead ? b - a - overhead : 0;
+    }
+    g_sink = acc;
+  }
+  static const char* const kStage[] = {"load", "map", "summary", "kernel"};
+  Report(state, bt->name + " floor " + kStage[stage], Summarize(&ticks));
+}
+
+// Loop's floor: Loop's independent queries through the same call as
+// BM_Floor, stopping at the same stages.
+void BM_FloorLoop(benchmark::State& state, BenchTable* bt, int stage) {
+  ctab::rt::FastPair f;
+  const ctab::rt::QueryFn fn = FloorKernel(*bt, stage, &f);
+  if (fn == nullptr) {
+    state.SkipWithError("no bitmap kernel with a summary for this table");
+    return;
+  }
+  ctab::rt::QueryFn volatile call = fn;
+  const ctab::rt::QueryFn k = call;
+  const size_t stride = 3 * bt->robots;
+  size_t i = 0;
+  int acc = 0;
+  for (auto _ : state) acc += k(&f, &bt->queries[(i++ & (g_queries - 1)) * stride], nullptr);
+  g_sink = acc;
+  state.SetItemsProcessed(state.iterations());
 }
 
 void BM_Loop(benchmark::State& state, BenchTable* bt) {
@@ -490,6 +580,17 @@ int main(int argc, char** argv) {
         ->Iterations(1)->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("Latency/" + bt->name + "/cold").c_str(), BM_Latency, bt, true)
         ->Iterations(1)->Unit(benchmark::kMillisecond);
+    if (ctab::rt::CpuRunsFastQuery() && !bt->rt->view().pairs.empty() &&
+        !bt->rt->view().pairs[0].summary.empty()) {
+      for (int stage = 0; stage < 4; ++stage) {
+        static const char* const kStage[] = {"load", "map", "summary", "kernel"};
+        benchmark::RegisterBenchmark(("Floor/" + bt->name + "/" + kStage[stage]).c_str(), BM_Floor,
+                                     bt, stage)
+            ->Iterations(1)->Unit(benchmark::kMillisecond);
+        benchmark::RegisterBenchmark(("FloorLoop/" + bt->name + "/" + kStage[stage]).c_str(),
+                                     BM_FloorLoop, bt, stage);
+      }
+    }
     benchmark::RegisterBenchmark(("Loop/" + bt->name).c_str(), BM_Loop, bt);
     benchmark::RegisterBenchmark(("Batch/" + bt->name).c_str(), BM_Batch, bt);
     benchmark::RegisterBenchmark(("MotionShort/" + bt->name).c_str(), BM_Motion, bt, true);
@@ -502,6 +603,7 @@ int main(int argc, char** argv) {
       for (const Run& r : runs) {
         const std::string n = r.benchmark_name();
         if (r.iterations > 0 && (n.rfind("Loop", 0) == 0 || n.rfind("ExactLoop", 0) == 0 ||
+                                 n.rfind("FloorLoop", 0) == 0 ||
                                  n.rfind("Batch", 0) == 0 || n.rfind("Motion", 0) == 0)) {
           auto it = r.counters.find("items_per_second");
           if (it != r.counters.end() && it->second.value > 0) g_summary[n + " ns"] = 1e9 / it->second.value;
@@ -533,6 +635,18 @@ int main(int argc, char** argv) {
       std::printf(" | exact/table: p50 %.0fx loop %.0fx", ex50 / w50, exloop / loop);
     }
     std::printf("\n");
+    if (g_summary.count(n + " floor load p50")) {
+      std::printf("  %-22s floor p50: load %.1f  map %.1f  summary %.1f  kernel %.1f"
+                  " (p50 %.0fx needs %.1f)\n",
+                  "", g_summary[n + " floor load p50"], g_summary[n + " floor map p50"],
+                  g_summary[n + " floor summary p50"], g_summary[n + " floor kernel p50"],
+                  50.0, ex50 / 50);
+      const std::string fl = "FloorLoop/" + n + "/";
+      std::printf("  %-22s floor loop: load %.1f  map %.1f  summary %.1f  kernel %.1f"
+                  " (loop 100x needs %.1f)\n",
+                  "", g_summary[fl + "load ns"], g_summary[fl + "map ns"],
+                  g_summary[fl + "summary ns"], g_summary[fl + "kernel ns"], exloop / 100);
+    }
   }
   for (auto& t : g_tables) ctab_close(t->t);
   return 0;

@@ -88,7 +88,8 @@ TEST(CtabToolTest, InfoAndUsage) {
   ASSERT_EQ(RunShell(kCtab + " info " + kGolden + "v1_5d_folded.ctab", &out), 0);
   for (const char* s : {"format version:  1", "content hash:", "cell:            synthetic",
                         "layout 5d", "split z'", "fold y", "build time:", "builder version: ctab-test 1",
-                        "interval_offsets"}) {
+                        "interval_offsets", "in memory: bitmap ", "  summary ",
+                        "directory 0\n"}) {
     EXPECT_NE(out.find(s), std::string::npos) << s << "\n" << out;
   }
   EXPECT_EQ(RunShell(kCtab + " --help", &out), 0);
