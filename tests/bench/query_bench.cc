@@ -3,8 +3,13 @@
 //   Latency/<table>/warm   every query timed alone (rdtsc), random queries
 //                          back to back; p50 / p99 / p99.9 in ns;
 //   Latency/<table>/cold   the same, with every cache line of the table
-//                          (file sections, search directory, view) flushed
-//                          (clflush) before each query: a table in DRAM;
+//                          (file sections, directory, bitmap, summary,
+//                          view, the Table object) flushed (clflush)
+//                          before each query: a table in DRAM;
+//   Floor/<table>/<stage>  the warm latency of the kernel cut short after
+//                          the query load, the mapping and index, the
+//                          summary (BM_Floor): where the time goes;
+//   FloorLoop/...          the same stages as a Loop;
 //   Loop/<table>           a loop of independent ctab_query calls (ns each);
 //   Batch/<table>          ctab_query_batch, queries per second on one core;
 //   Motion{Short,Long}     ctab_query_motion over short (a few cells) and
@@ -345,6 +350,8 @@ CTAB_FAST_TARGET int FloorSummary(const void* ctx, const double* tcp, uint64_t*)
   return static_cast<int>(ctab::rt::SummaryState(f.summary, i >> f.summary_shift)) + ok;
 }
 
+constexpr const char* kFloorStage[] = {"load", "map", "summary", "kernel"};
+
 // The kernel of stage (above) for bt's table with its summary, in *f;
 // nullptr if the table has no bitmap kernel with a summary.
 ctab::rt::QueryFn FloorKernel(const BenchTable& bt, int stage, ctab::rt::FastPair* f) {
@@ -384,8 +391,7 @@ void BM_Floor(benchmark::State& state, BenchTable* bt, int stage) {
     }
     g_sink = acc;
   }
-  static const char* const kStage[] = {"load", "map", "summary", "kernel"};
-  Report(state, bt->name + " floor " + kStage[stage], Summarize(&ticks));
+  Report(state, bt->name + " floor " + kFloorStage[stage], Summarize(&ticks));
 }
 
 // Loop's floor: Loop's independent queries through the same call as
@@ -583,11 +589,10 @@ int main(int argc, char** argv) {
     if (ctab::rt::CpuRunsFastQuery() && !bt->rt->view().pairs.empty() &&
         !bt->rt->view().pairs[0].summary.empty()) {
       for (int stage = 0; stage < 4; ++stage) {
-        static const char* const kStage[] = {"load", "map", "summary", "kernel"};
-        benchmark::RegisterBenchmark(("Floor/" + bt->name + "/" + kStage[stage]).c_str(), BM_Floor,
+        benchmark::RegisterBenchmark(("Floor/" + bt->name + "/" + kFloorStage[stage]).c_str(), BM_Floor,
                                      bt, stage)
             ->Iterations(1)->Unit(benchmark::kMillisecond);
-        benchmark::RegisterBenchmark(("FloorLoop/" + bt->name + "/" + kStage[stage]).c_str(),
+        benchmark::RegisterBenchmark(("FloorLoop/" + bt->name + "/" + kFloorStage[stage]).c_str(),
                                      BM_FloorLoop, bt, stage);
       }
     }
