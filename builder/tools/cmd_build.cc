@@ -32,6 +32,7 @@
 #include "builder/build/shard_file.h"
 #include "builder/build/table_writer.h"
 #include "builder/config/cell_config.h"
+#include "builder/model/exact_check.h"
 #include "builder/tools/build_flags.h"
 #include "builder/tools/commands.h"
 
@@ -393,6 +394,14 @@ int FinishBuild(Result<TableContent> table, const std::string& output, ConsolePr
 Result<BuildOptions> ResolveOptions(const CellConfig& config, const BuildArgs& args, int workers) {
   Result<TableOptions> table = ApplyTableFlags(config.table, args.table_flags);
   if (!table.ok()) return table.status();
+  if (config.pairs_auto && ExactChecker(config).pairs().empty()) {
+    // A table holds 1..64 pairs (schemas/table_format.md): say why there
+    // is none rather than fail in the writer.
+    return Status::InvalidArgument(
+        "cell '" + config.cell + "': no two robots can ever collide (pairs: auto found no pair "
+        "whose reach envelopes meet), so there is nothing to store; list a pair under "
+        "'pairs:' to build a table that answers free inside the workspaces");
+  }
   BuildOptions options;
   options.table = table.value();
   if (args.threads >= 0) {

@@ -216,7 +216,11 @@ class Parser {
           s.offset + s.size > content_end_) {
         return Fail(CTAB_E_CORRUPT, "a section straddles content_end");
       }
-      if (s.offset >= content_end_ && (s.kind == fmt::kSecMeta || IsPairKind(s.kind))) {
+      // An empty section may start at content_end (the CODES, LEVELS or
+      // INTERVALS of a pair with no colliding cell, when nothing follows
+      // them): it holds no byte, so nothing unhashed is read.
+      const bool outside = s.offset > content_end_ || (s.offset == content_end_ && s.size > 0);
+      if (outside && (s.kind == fmt::kSecMeta || IsPairKind(s.kind))) {
         return Fail(CTAB_E_CORRUPT, std::string(KindName(s.kind)) + " lies outside the hashed content");
       }
     }

@@ -25,6 +25,14 @@ foreach(test build_identical_test build_merge_refusal_test build_fault_test buil
   endif()
 endforeach()
 
+# A cell whose robots never meet: the build's refusal, and the table of a
+# listed pair opened through the C API.
+if(TARGET ctab_runtime)
+  ctab_add_test(build_unmet_pairs_test SOURCES build_unmet_pairs_test.cc
+                LIBS ctab_build_test_util ctab_runtime LABELS integration)
+  add_dependencies(build_unmet_pairs_test ctab-build)
+endif()
+
 # The MPI dispatcher with trivial tasks: its own main (MPI_Init), launched by
 # mpirun with 1 rank (rank 0 computes everything) and 3 ranks (dispatcher
 # plus two workers), shared memory transports only.

@@ -13,6 +13,7 @@
 // query path still answers as the plain search and the truth either way.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -271,12 +272,66 @@ TEST(OpenDirectoryBigTest, FourDPairOverTheBitmapBudgetGetsItsDirectoryAtOpen) {
   ExpectQueriesAsTruth(*t, s);
 }
 
-// A pair with no nodes gets what open gave it before: no bitmap
-// (BitmapBytesFor 0) and the one free entry (DirectoryBitsFor: 0 bits),
-// never read (every path answers free before any lookup). On a copy with
-// n set to 0: a table whose only pair is empty does not open today
-// ("CODES lies outside the hashed content": its empty CODES section sits
-// at content_end).
+// A table whose only pair has no colliding cell (two robots that never
+// meet, pairs listed explicitly) opens, in every layout, folded or not:
+// its empty CODES / LEVELS / INTERVALS sections sit at content_end, which
+// the reader refused until 2026-12-15 ("CODES lies outside the hashed
+// content": the builder's own 6D and 5D output did not open). The pair
+// gets no bitmap and the one free directory entry; every query path
+// answers free inside the workspaces and outside beyond them.
+TEST(OpenDirectoryEmptyTest, TableWithNoCollidingCellOpensAndAnswersFree) {
+  for (const Layout layout : {Layout::k6D, Layout::k5D, Layout::k4D}) {
+    for (const bool folded : {false, true}) {
+      SCOPED_TRACE(std::to_string(static_cast<int>(layout)) + (folded ? " folded" : ""));
+      const std::array<uint8_t, 2> split =
+          layout == Layout::k5D ? std::array<uint8_t, 2>{5, 0} : std::array<uint8_t, 2>{2, 5};
+      SyntheticTable s =
+          MakeSyntheticTable(2, {8, 4, 8}, {{0, 1, layout, split, folded, true}}, 42, 0, 0);
+      ASSERT_EQ(s.truths[0].count(), 0u);
+      const std::string bytes = *SerializeTable(s.content);
+      std::unique_ptr<rt::Table> t;
+      std::string detail;
+      ASSERT_EQ(rt::Table::OpenMemory(bytes.data(), bytes.size(), &t, &detail), 0) << detail;
+      const rt::PairView& p = t->view().pairs[0];
+      EXPECT_EQ(p.n, 0u);
+      EXPECT_TRUE(p.bitmap.empty());
+      ASSERT_EQ(p.dir.size(), 1u);
+      EXPECT_EQ(p.dir[0], 0u);
+      ctab_table* c = nullptr;
+      ASSERT_EQ(ctab_open_memory(bytes.data(), bytes.size(), &c), 0);
+      const rt::TableView& v = t->view();
+      SplitMix rng(3);
+      constexpr size_t kQueries = 2000;
+      std::vector<double> q(kQueries * 6);
+      for (size_t i = 0; i < q.size(); ++i) {
+        const AxisGrid& a = v.axes[i % 6];
+        q[i] = PointInCell(a, rng.Below(a.cells), rng.Uniform());
+      }
+      std::vector<int> results(kQueries);
+      ASSERT_EQ(t->QueryBatch(kQueries, q.data(), results.data(), nullptr), 0);
+      size_t bad = 0;
+      for (size_t i = 0; i < kQueries; ++i) {
+        const double* x = &q[i * 6];
+        uint64_t mask = 1;
+        bad += results[i] != CTAB_FREE;
+        bad += t->Query(x, &mask) != CTAB_FREE || mask != 0;
+        bad += t->QueryPortable(x, nullptr) != CTAB_FREE;
+        bad += ctab_query(c, x, nullptr) != CTAB_FREE;
+        if (i > 0) bad += ctab_query_motion(c, x - 6, x, nullptr) != CTAB_FREE;
+      }
+      EXPECT_EQ(bad, 0u);
+      double outside[6] = {q[0], q[1], q[2], q[3], q[4], v.axes[5].max + 1};
+      EXPECT_EQ(t->Query(outside, nullptr), CTAB_E_OUTSIDE);
+      EXPECT_EQ(ctab_query(c, outside, nullptr), CTAB_E_OUTSIDE);
+      ctab_close(c);
+    }
+  }
+}
+
+// A pair with no nodes gets no bitmap (BitmapBytesFor 0) and the one free
+// entry (DirectoryBitsFor: 0 bits), never read (every path answers free
+// before any lookup), also when BuildBitmaps and BuildDirectories run on
+// a view whose pair lost its nodes and kept a cleared bitmap's storage.
 TEST(OpenDirectoryEmptyTest, PairWithoutNodesGetsOneFreeEntry) {
   const Case cs = SyntheticCases()[0];
   SyntheticTable s = MakeSyntheticTable(cs.robots, cs.grid, cs.pairs, 42, cs.blobs, cs.noise);
