@@ -161,6 +161,28 @@
 // load 1.0, after binary) the queries stay in L2 next to the bitmap and
 // loop is 6.1 ns (22 cycles, 87x) on two_delta 4d/5d/6d, p50 16.9 ns (32x)
 // (fine tables then touch only a warm 8192-line subset: not comparable).
+//
+// Block summary of bitmaps over 2 MiB and 4D bitmaps up to the 64 MiB
+// budget (pair_bitmap.h), 2026-12-15 01:56-02:01 UTC on 0be9ad4, load 1.0,
+// the six tables above, CTAB_BENCH_TABLE_DIR=<them> query_bench
+// --benchmark_min_time=0.3; exact check p50 535, loop 565:
+//   table      warm p50/p99/p99.9    cold p50  loop  batch M/s  floor p50 map/summary  loop map
+//   td 4d      17.7 / 176 / 375      449       9.5   182        10.8 / 15.4            6.5
+//   td 5d      17.7 / 161 / 362      489       8.5   178        10.8 / 13.8            6.2
+//   td 6d      18.5 / 265 / 422      613       9.1   171        10.8 / 14.6            6.5
+//   fine 4d    16.2 / 281 / 525      806       15.0  138        10.8 / 13.8            6.3
+//   fine 5d    16.2 / 245 / 508      826       14.5  139        10.8 / 14.6            6.6
+//   fine 6d    16.2 / 216 / 501      1142      13.2  136        10.8 / 14.6            6.6
+// (fine 4d was 53.8 / 571 p50 / p99.9, loop 20.3, batch 61 through its
+// directory; fine 5d/6d p50 57-62.) The floor: the query load and call 2.3
+// ns, the exact mapping and index 10.8 ns, before any table access; 50x
+// needs <= 10.7. In a loop the mapping alone is 6.2-6.6 ns; 100x needs
+// <= 5.7 here. Cold runs now also flush the Table object and the summary
+// (one more DRAM line per query than the figures above it). A run with
+// CTAB_BENCH_QUERIES=8192 right after gave loops of 6.0-6.5 ns on
+// two_delta, 8.8-10.3 on the fine tables, but its exact check was slow
+// (p50 694, loop 772: the exact check swings 535-693 between runs of the
+// same binary), so its ratios (up to 128x) are not claimed.
 #include <benchmark/benchmark.h>
 #include <x86intrin.h>
 
