@@ -46,7 +46,7 @@ namespace {
   return CTAB_E_OUTSIDE;
 }
 
-// A pair with a resolved bitmap (6D, 5D, small 4D): one load.
+// A pair with a resolved bitmap (6D, 5D, 4D): one load.
 CTAB_FAST_TARGET int QueryBitmap(const void* ctx, const double* tcp, uint64_t* pairs) noexcept {
   const FastPair& f = *static_cast<const FastPair*>(ctx);
   uint64_t q[3];

@@ -31,9 +31,9 @@
 // order take a bitmap while it fits what is left; only the others get a
 // directory, BuildDirectories: up to 8 MiB in all). Shipped configs:
 // two_delta_fine 6D (folded) 2^29 bits = 64 MiB, 5D 2^24 keys x 32 = 64
-// MiB, 4D 2^19 keys x 1024 = 64 MiB; two_delta 6D, 5D and 4D 1 MiB each; plus each bitmap's summary (at
-// most 32 KiB). The cell controller has a few hundred MB to spare at most:
-// 64 MiB fits.
+// MiB, 4D 2^19 keys x 1024 = 64 MiB; two_delta 6D, 5D and 4D 1 MiB each;
+// plus each bitmap's summary (at most 32 KiB). The cell controller has a
+// few hundred MB to spare at most: 64 MiB fits.
 //
 // Equivalence with the plain search (CellCollidesBySearch) is by
 // construction from the sorted, disjoint, verified nodes and sorted,
@@ -56,13 +56,14 @@ inline constexpr uint64_t kBitmapBudgetBytes = uint64_t{64} << 20;
 // 2^summary_shift bitmap bits, all clear, all set or mixed. A query whose
 // block is not mixed has its answer in the summary and skips the bitmap:
 // the summary is at most kSummaryMaxBytes, so it stays in L1/L2 where a
-// 64 MiB bitmap (two_delta_fine 5D, 6D) is a DRAM or L3 access. Exact by
-// construction (a block's state is a function of its bits), checked block
-// by block in tests/runtime/bitmap_test.cc.
+// 64 MiB bitmap (two_delta_fine, every layout) is a DRAM or L3 access.
+// Exact by construction (a block's state is a function of its bits),
+// checked block by block in tests/runtime/bitmap_test.cc.
 // Random queries in uniform blocks, measured on the shipped tables
 // (2026-12-15, a scan of each opened table's bitmap): two_delta_fine 6D
-// 79 % and 5D 69 % at the 32 KiB summary's 4096-bit blocks; two_delta 6D
-// 82 %, 5D 68 %, 4D 72 % at single words.
+// 79 %, 5D 69 % and 4D 67 % at the 32 KiB summary's 4096-bit blocks
+// (RealTableBitmapTest prints them); two_delta 6D 82 %, 5D 68 %, 4D 72 %
+// at single words.
 inline constexpr uint32_t kSummaryFree = 0;
 inline constexpr uint32_t kSummaryCollides = 1;
 inline constexpr uint32_t kSummaryMixed = 2;

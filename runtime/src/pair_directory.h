@@ -59,17 +59,17 @@ int DirectoryBitsFor(uint64_t n, int total_bits, size_t pair_count);
 void BuildPairDirectory(PairView* p, int bits);
 
 // Builds, at DirectoryBitsFor's size, the directory of every pair of t that
-// has no resolved bitmap (p.bitmap empty: over the bitmap budget, a big 4D
-// pair, a bitmap allocation that failed, or no nodes: one free entry, as
-// before) and no directory yet. A pair with a bitmap gets none: every query
+// has no resolved bitmap (p.bitmap empty: over the bitmap budget, a bitmap
+// allocation that failed, or no nodes: one free entry, as before) and no
+// directory yet. A pair with a bitmap gets none: every query
 // path reads the bitmap first (CodeCollides, CellCollidesAs, QueryBatch,
 // SelectFastQuery), and it would cost up to kDirectoryBudgetBytes of memory
 // and its build time for nothing (two_delta_fine 6D: 8 MiB). So every pair
 // has a bitmap or a directory. The budget's share stays per pair of the
 // table (pair_count = all pairs): a directory built is the one open built
 // when every pair got one. A pair without a bitmap also gets its bitmap
-// storage released (bitmap.data() null, what the query paths test),
-// whatever a failed BuildPairBitmap or a `bitmap = {}` left in it.
+// storage released (ReleaseBitmap: bitmap.data() null), whatever a
+// `bitmap = {}` left in it (the query paths test bitmap.empty()).
 // REQUIRES: t's pairs verified (as BuildPairDirectory); call after the
 // bitmaps are built. Throws std::bad_alloc if memory is short (ParseTable
 // turns that into CTAB_E_NOMEM: open fails rather than leave a pair with

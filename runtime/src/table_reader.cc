@@ -69,8 +69,8 @@ class Parser {
     }
     // After every pair is verified: the bitmaps and the directories trust
     // sorted, disjoint codes and in-range slice ids. The directories only
-    // for the pairs left without a bitmap (over budget, big 4D, memory
-    // short, no nodes): a pair with one never reads its directory.
+    // for the pairs left without a bitmap (over budget, memory short, no
+    // nodes): a pair with one never reads its directory.
     BuildBitmaps(t_, bitmap_budget_);
     BuildDirectories(t_);
     if (t_->axes.size() == 6) {
