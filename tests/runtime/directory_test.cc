@@ -151,7 +151,7 @@ void ExpectQueriesAsTruth(const rt::Table& t, const SyntheticTable& s) {
 class OpenDirectoryTest : public ::testing::TestWithParam<Case> {};
 
 // Open builds no directory for a pair that gets a bitmap (every pair of the
-// synthetic tables: far below the budget and the 4D cap), and the pair
+// synthetic tables: far below the budget), and the pair
 // still answers every cell as the plain search and the truth, through every
 // query path.
 TEST_P(OpenDirectoryTest, BitmapPairHasNoDirectoryAndAnswersAsSearch) {
@@ -175,8 +175,8 @@ TEST_P(OpenDirectoryTest, BitmapPairHasNoDirectoryAndAnswersAsSearch) {
   ExpectQueriesAsTruth(*t, s);
 }
 
-// A pair left without a bitmap (budget 0 here; at open: over the budget, a
-// big 4D pair or memory short) gets its directory from BuildDirectories, at
+// A pair left without a bitmap (budget 0 here; at open: over the budget or
+// memory short) gets its directory from BuildDirectories, at
 // the size open chooses, and answers every cell as the plain search and
 // the truth; with a budget for the first pair only, that pair keeps its
 // bitmap and gets no directory while the others get theirs.
