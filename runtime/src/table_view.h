@@ -69,8 +69,8 @@ struct PairView {
   int full_steps = 0;
 
   // Resolved bitmap of the pair (pair_bitmap.h: index, budget), built at
-  // open, in memory only; empty when the pair has none (a big 4D pair,
-  // over budget): the query then uses the directory.
+  // open, in memory only; empty when the pair has none (over budget,
+  // memory short, no nodes): the query then uses the directory.
   std::vector<uint64_t, HugePageAllocator<uint64_t>> bitmap;
   uint32_t bitmap_cells_per_key = 0;  // 6D: 1; 5D: axis_cells[split0]; 4D: rows * cols
   // Block summary of the bitmap (pair_bitmap.h: BuildBitmapSummary), built

@@ -65,7 +65,7 @@ TEST_P(BitmapTest, EveryCellAnswersAsSearchDirectoryAndTruth) {
   const rt::TableView& v = o->t->view();
   for (size_t k = 0; k < v.pairs.size(); ++k) {
     const rt::PairView& p = v.pairs[k];
-    // Synthetic tables are far below the budget and the 4D cap: every pair
+    // Synthetic tables are far below the budget: every pair
     // has one.
     ASSERT_EQ(p.bitmap.size() * 8, rt::BitmapBytesFor(p)) << "pair " << k;
     ASSERT_GT(p.bitmap.size(), 0u);
