@@ -99,6 +99,9 @@ enum class FastSummary { kAuto = 0, kOff = 1, kOn = 2 };
 // word of the block's value) was slower in both (fine 6D p50 17.7, loop
 // 13.4), and so was the summary in the batch call (fine 6D 127-131 ->
 // 97 M/s: the batch is bound by instructions, not misses): neither kept.
+// Nor a prefetch of the bitmap word beside the summary read (fine 4D, 5D,
+// 6D warm p50 15.4-16.9 -> 24.6 ns, two rounds, 02:08 UTC: the timed
+// region waits for the prefetch too).
 inline constexpr uint64_t kSummaryMinBitmapBytes = uint64_t{2} << 20;
 
 // Fills *f and returns the kernel for table v, or nullptr if no kernel
