@@ -35,15 +35,19 @@ bool CpuRunsFastQuery() { return BestFastIsa() != FastIsa::kNone; }
 
 namespace {
 
-// CTAB_E_INVALID if any coordinate is NaN or inf (takes precedence), else
-// CTAB_E_OUTSIDE; *pairs = 0. Out of line: the kernels' one rare branch.
-[[gnu::noinline, gnu::cold]] int BadQuery(const double* tcp, uint64_t* pairs) noexcept {
+// CTAB_E_INVALID if any of the n coordinates is NaN or inf (takes
+// precedence), else CTAB_E_OUTSIDE; *pairs = 0. Out of line: the kernels'
+// one rare branch.
+[[gnu::noinline, gnu::cold]] int BadQueryN(const double* tcp, int n, uint64_t* pairs) noexcept {
   if (pairs != nullptr) *pairs = 0;
   if (tcp == nullptr) return CTAB_E_INVALID;
-  for (int i = 0; i < 6; ++i) {
+  for (int i = 0; i < n; ++i) {
     if (!std::isfinite(tcp[i])) return CTAB_E_INVALID;
   }
   return CTAB_E_OUTSIDE;
+}
+inline int BadQuery(const double* tcp, uint64_t* pairs) noexcept {
+  return BadQueryN(tcp, 6, pairs);
 }
 
 // A pair with a resolved bitmap (6D, 5D, 4D): one load.
@@ -195,12 +199,103 @@ bool DeriveMasks(const PairView& p, bool bitmap, FastPair* f) {
 
 }  // namespace
 
-QueryFn SelectFastQuery(const TableView& v, FastPair* f, FastIsa isa, FastSummary summary) {
+namespace {
+
+// The multi-pair kernel: FastMulti's mapping, then each pair's index and
+// bit (fast_query.h).
+CTAB_FAST_TARGET int QueryMultiBitmap(const void* ctx, const double* tcp,
+                                      uint64_t* pairs) noexcept {
+  const FastMulti& m = *static_cast<const FastPair*>(ctx)->multi;
+  if (tcp == nullptr) [[unlikely]]
+    return BadQueryN(tcp, m.axes, pairs);
+  alignas(16) uint32_t cells[4 * kFastMultiMaxRobots];
+  int ok = 0;
+  for (int g = 0; g < 4 * kFastMultiMaxRobots; g += 4) {
+    if (g >= m.axes) break;
+    // Lanes g.. g+3 that hold query coordinates (the rest load 0.0).
+    const __m256i lane = _mm256_setr_epi64x(g, g + 1, g + 2, g + 3);
+    const __m256i load = _mm256_cmpgt_epi64(_mm256_set1_epi64x(m.axes), lane);
+    const __m256d p = _mm256_maskload_pd(tcp + g, load);
+    const __m256d lo = _mm256_load_pd(m.min + g);
+    const __m256d in = _mm256_and_pd(_mm256_cmp_pd(p, lo, _CMP_GE_OQ),
+                                     _mm256_cmp_pd(p, _mm256_load_pd(m.max + g), _CMP_LE_OQ));
+    ok |= _mm256_movemask_pd(in) << g;
+    __m128i c = _mm256_cvttpd_epi32(_mm256_mul_pd(_mm256_sub_pd(p, lo), _mm256_load_pd(m.scale + g)));
+    c = _mm_min_epu32(c, _mm_load_si128(reinterpret_cast<const __m128i*>(m.last + g)));
+    _mm_store_si128(reinterpret_cast<__m128i*>(cells + g), c);
+  }
+  if (ok != (1 << ((m.axes + 3) / 4 * 4)) - 1) [[unlikely]]
+    return BadQueryN(tcp, m.axes, pairs);
+  uint64_t hits = 0;
+  for (int k = 0; k < m.pairs; ++k) {
+    const FastMulti::Pair& pr = m.pair[k];
+    const uint32_t* ca = cells + 3 * pr.a;
+    const uint32_t* cb = cells + 3 * pr.b;
+    uint64_t i = _pdep_u64(ca[0], pr.mask[0]) + _pdep_u64(ca[1], pr.mask[1]) +
+                 _pdep_u64(ca[2], pr.mask[2]) + _pdep_u64(cb[0], pr.mask[3]) +
+                 _pdep_u64(cb[1], pr.mask[4]) + _pdep_u64(cb[2], pr.mask[5]);
+    i ^= pr.fold_xor & (uint64_t{0} - ((ca[1] >> pr.fold_shift) & 1));
+    hits |= uint64_t{BitmapBit(pr.bitmap, i)} << k;
+  }
+  if (pairs != nullptr) *pairs = hits;
+  return hits != 0 ? CTAB_COLLISION : CTAB_FREE;
+}
+
+// Fills *m for v (3..kFastMultiMaxRobots robots, 1..kFastMultiMaxPairs
+// pairs, each with a bitmap whose masks check out), false otherwise.
+bool FillMulti(const TableView& v, FastMulti* m) {
+  const size_t robots = v.robots.size();
+  if (robots < 3 || robots > static_cast<size_t>(kFastMultiMaxRobots)) return false;
+  if (v.pairs.empty() || v.pairs.size() > static_cast<size_t>(kFastMultiMaxPairs)) return false;
+  if (v.axes.size() != 3 * robots) return false;
+  *m = FastMulti{};
+  m->axes = static_cast<int>(3 * robots);
+  for (int i = 0; i < m->axes; ++i) {
+    m->min[i] = v.axes[i].min;
+    m->max[i] = v.axes[i].max;
+    m->scale[i] = v.axes[i].scale;
+    m->last[i] = v.axes[i].cells - 1;
+  }
+  m->pairs = static_cast<int>(v.pairs.size());
+  for (size_t k = 0; k < v.pairs.size(); ++k) {
+    const PairView& p = v.pairs[k];
+    if (p.n == 0 || p.bitmap.empty() || p.robot_a >= robots || p.robot_b >= robots) return false;
+    for (int i = 0; i < 6; ++i) {
+      const uint32_t r = i < 3 ? p.robot_a : p.robot_b;
+      // The unfolded cell count of each axis must be the pair's (verified at open).
+      if (v.axes[3 * r + i % 3].cells != (i % 3 == 1 ? p.grid_y : p.axis_cells[i])) return false;
+    }
+    FastPair one;
+    if (!DeriveMasks(p, /*bitmap=*/true, &one)) return false;
+    uint64_t all = 0;
+    for (uint64_t mk : one.mask) all |= mk;
+    if ((all >> 6) >= p.bitmap.size()) return false;  // the largest index is all the bits
+    FastMulti::Pair& pr = m->pair[k];
+    std::memcpy(pr.mask, one.mask, sizeof pr.mask);
+    pr.fold_xor = one.fold_xor;
+    pr.fold_shift = one.fold_shift;
+    pr.a = p.robot_a;
+    pr.b = p.robot_b;
+    pr.bitmap = p.bitmap.data();
+  }
+  return true;
+}
+
+}  // namespace
+
+QueryFn SelectFastQuery(const TableView& v, FastPair* f, FastIsa isa, FastSummary summary,
+                        FastMulti* multi) {
   if (isa == FastIsa::kBest) isa = BestFastIsa();
   if (isa == FastIsa::kNone || static_cast<int>(isa) > static_cast<int>(BestFastIsa())) {
     return nullptr;  // none asked, or more than this CPU runs
   }
-  if (v.robots.size() != 2 || v.pairs.size() != 1 || v.axes.size() != 6) return nullptr;
+  if (v.robots.size() != 2) {
+    if (multi == nullptr || !FillMulti(v, multi)) return nullptr;
+    *f = FastPair{};
+    f->multi = multi;
+    return &QueryMultiBitmap;
+  }
+  if (v.pairs.size() != 1 || v.axes.size() != 6) return nullptr;
   const PairView& p = v.pairs[0];
   if (p.robot_a != 0 || p.robot_b != 1 || p.n == 0) return nullptr;
   *f = FastPair{};
@@ -258,7 +353,9 @@ int FastBatchBitmap(const FastPair& f, size_t n, const double* tcp, int* results
 
 FastIsa BestFastIsa() { return FastIsa::kNone; }
 bool CpuRunsFastQuery() { return false; }
-QueryFn SelectFastQuery(const TableView&, FastPair*, FastIsa, FastSummary) { return nullptr; }
+QueryFn SelectFastQuery(const TableView&, FastPair*, FastIsa, FastSummary, FastMulti*) {
+  return nullptr;
+}
 int FastBatchBitmap(const FastPair&, size_t, const double*, int*, uint64_t*) noexcept {
   return CTAB_E_INVALID;  // never called: no kernel is ever selected
 }

@@ -1,4 +1,5 @@
-// The specialized single-query kernels of a two-robot, one-pair table,
+// The specialized single-query kernels of a two-robot, one-pair table
+// (and one for 3-4 robots whose pairs all have bitmaps, FastMulti),
 // chosen once at open (SelectFastQuery) so ctab_query runs no layout,
 // robot-count or bitmap test and no generic loop.
 //
@@ -21,9 +22,11 @@
 //     bitwise, so it commutes with xor);
 //   - bitmap bigger than L2: the block summary's state first, the bitmap
 //     word only for a mixed block (kSummaryMinBitmapBytes).
-// A table the kernels do not cover (more robots or pairs, a 5D/6D pair
-// without a bitmap (over budget), no nodes, a grid that is not a power of two, a CPU
-// without AVX2 and BMI2) keeps the portable path.
+// A table the kernels do not cover (two robots with more than one pair,
+// more than 4 robots or 6 pairs, a pair without a bitmap (over budget;
+// with two robots, a 4D pair without one takes the directory kernel), no
+// nodes, a grid that is not a power of two, a CPU without AVX2 and BMI2)
+// keeps the portable path.
 //
 // Thread safety: a FastPair is written once at open, read-only after.
 #ifndef CTAB_RUNTIME_SRC_FAST_QUERY_H_
@@ -41,6 +44,8 @@ namespace ctab::rt {
 // errors); ctx is the FastPair SelectFastQuery filled (or, for the portable
 // path, one whose owner is the Table).
 using QueryFn = int (*)(const void* ctx, const double* tcp, uint64_t* pairs) noexcept;
+
+struct FastMulti;
 
 // Everything a kernel reads, in three cache lines (the first two: mapping).
 struct alignas(64) FastPair {
@@ -68,6 +73,38 @@ struct alignas(64) FastPair {
   // function gets this FastPair too, so every path takes one argument that
   // the caller computes without a load).
   const void* owner = nullptr;
+  // The multi-pair kernel's data (FastMulti; owned by the Table), null for
+  // the one-pair kernels.
+  const FastMulti* multi = nullptr;
+};
+
+// The multi-pair kernel (3 or 4 robots, every pair with a resolved
+// bitmap): every robot's cells mapped once, with the one-pair kernels'
+// operations (four axes per AVX2 instruction; lanes beyond the robots'
+// axes are masked off the query load and map to cell 0 of a [0, 0] box),
+// then per pair its bitmap index (pdep masks and fold of that pair,
+// derived and checked as for one pair) and bit. Pairs in table order, bit
+// k of the mask for pair k, every pair answered. three_delta_line (3
+// robots, 2 pairs of 1 MiB bitmaps), portable path -> this kernel,
+// query_bench --benchmark_min_time=0.3, 02:16 UTC, load ~1, 4D and 6D
+// tables: warm p50 69-72 -> 55 ns, p99.9 430-490 -> 416-421 ns, loop
+// 54-58 -> 23 ns, batch 17-19 -> 46 M/s (exact check 1134 ns).
+inline constexpr int kFastMultiMaxRobots = 4;
+inline constexpr int kFastMultiMaxPairs = 6;  // every pair of 4 robots
+struct alignas(64) FastMulti {
+  double min[4 * kFastMultiMaxRobots]{};  // lane 3r + i: robot r's axis i; padding [0, 0]
+  double max[4 * kFastMultiMaxRobots]{};
+  double scale[4 * kFastMultiMaxRobots]{};
+  uint32_t last[4 * kFastMultiMaxRobots]{};
+  int axes = 0;  // 3 * robots
+  int pairs = 0;
+  struct Pair {
+    uint64_t mask[6]{};  // as FastPair::mask, for the pair's 6D cell (a's 3 axes, b's 3)
+    uint64_t fold_xor = 0;
+    uint32_t fold_shift = 31;
+    uint32_t a = 0, b = 1;  // robot indices
+    const uint64_t* bitmap = nullptr;
+  } pair[kFastMultiMaxPairs];
 };
 
 // Instruction sets of the kernels: none (the portable path) or AVX2 +
@@ -111,8 +148,10 @@ inline constexpr uint64_t kSummaryMinBitmapBytes = uint64_t{2} << 20;
 // BMI2), for tests of each kernel and of the fallback. summary: see
 // FastSummary (a pair without a summary gets the plain bitmap kernel).
 // REQUIRES: v verified (ParseTable), its bitmaps and directories built.
+// multi: where the multi-pair kernel's data goes (f->multi points to it);
+// null: no multi-pair kernel.
 QueryFn SelectFastQuery(const TableView& v, FastPair* f, FastIsa isa = FastIsa::kBest,
-                        FastSummary summary = FastSummary::kAuto);
+                        FastSummary summary = FastSummary::kAuto, FastMulti* multi = nullptr);
 
 // ctab_query_batch for a table whose kernel is the bitmap one (f.bitmap
 // set by SelectFastQuery): n queries of 6 doubles, results and pairs (may

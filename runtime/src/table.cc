@@ -45,7 +45,9 @@ int Table::Init(std::string* detail, uint64_t bitmap_budget_bytes) {
   const int rc = ParseTable(bytes_.data(), bytes_.size(), &view_, detail, bitmap_budget_bytes);
   two_robots_ = rc == 0 && view_.robots.size() == 2 && view_.pairs.size() == 1;
   if (rc == 0) {
-    if (const QueryFn fn = SelectFastQuery(view_, &fast_); fn != nullptr) query_fn_ = fn;
+    const QueryFn fn =
+        SelectFastQuery(view_, &fast_, FastIsa::kBest, FastSummary::kAuto, &multi_);
+    if (fn != nullptr) query_fn_ = fn;
   }
   fast_.owner = this;
   return rc;

@@ -89,6 +89,7 @@ class Table {
   // this for the portable path).
   QueryFn query_fn_ = &PortableThunk;
   FastPair fast_;
+  FastMulti multi_;  // the multi-pair kernel's data (fast_.multi points here)
   FileBytes bytes_;
   TableView view_;
   // Two robots and their one pair: the query fast path (set by Init).

@@ -128,10 +128,17 @@ void CheckTable(rt::Table* t, const ctab_table* c_table, const std::string& name
   SCOPED_TRACE(name);
   const rt::TableView& v = t->view();
   const bool two_robot_one_pair = v.robots.size() == 2 && v.pairs.size() == 1 && v.pairs[0].n > 0;
+  const bool multi_table = v.robots.size() != 2;
+  bool every_pair_bitmap = true;
+  for (const rt::PairView& p : v.pairs) every_pair_bitmap &= p.n > 0 && !p.bitmap.empty();
   if (rt::CpuRunsFastQuery() && two_robot_one_pair) {
     // Every shipped layout of a two-robot table gets a kernel: 4D through
     // the directory, 5D/6D through the bitmap (built for these sizes).
     EXPECT_TRUE(t->fast_query());
+  }
+  if (rt::CpuRunsFastQuery() && multi_table && v.robots.size() <= rt::kFastMultiMaxRobots &&
+      every_pair_bitmap) {
+    EXPECT_TRUE(t->fast_query()) << "3-4 robots, every pair with a bitmap: the multi-pair kernel";
   }
   const std::vector<double> q = Queries(*t, 7 + name.size());
   std::array<size_t, 4> seen{};
@@ -172,13 +179,34 @@ void CheckTable(rt::Table* t, const ctab_table* c_table, const std::string& name
     // negative control, a summary that calls every block free, must be
     // caught too.
     const bool bitmap = !v.pairs[0].bitmap.empty();
+    rt::FastMulti multi;
     for (rt::FastIsa isa : {rt::FastIsa::kAvx2}) {
       if (static_cast<int>(isa) > static_cast<int>(rt::BestFastIsa())) continue;
       for (rt::FastSummary summary : {rt::FastSummary::kOff, rt::FastSummary::kOn}) {
         SCOPED_TRACE(std::to_string(static_cast<int>(isa)) + " summary " +
                      std::to_string(static_cast<int>(summary)));
-        const rt::QueryFn fn = rt::SelectFastQuery(v, &f, isa, summary);
+        const rt::QueryFn fn = rt::SelectFastQuery(v, &f, isa, summary, &multi);
         ASSERT_NE(fn, nullptr);
+        if (multi_table) {
+          // The multi-pair kernel, and its negative control: any one pair
+          // whose fold or axis-0 mask lost a bit must be caught.
+          ASSERT_EQ(f.multi, &multi);
+          EXPECT_EQ(f.bitmap, nullptr);
+          EXPECT_EQ(Mismatches(*t, fn, &f, q), 0u);
+          for (int k = 0; k < multi.pairs; ++k) {
+            rt::FastMulti broken = multi;
+            rt::FastMulti::Pair& pr = broken.pair[k];
+            if (pr.fold_xor != 0) {
+              pr.fold_xor &= pr.fold_xor - 1;
+            } else {
+              pr.mask[0] &= pr.mask[0] - 1;
+            }
+            rt::FastPair with_broken = f;
+            with_broken.multi = &broken;
+            EXPECT_GT(Mismatches(*t, fn, &with_broken, q), 0u) << "pair " << k;
+          }
+          continue;
+        }
         EXPECT_EQ(f.bitmap != nullptr, bitmap);
         EXPECT_EQ(f.summary != nullptr, bitmap && summary == rt::FastSummary::kOn);
         EXPECT_EQ(Mismatches(*t, fn, &f, q), 0u);
