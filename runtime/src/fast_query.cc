@@ -235,15 +235,20 @@ CTAB_FAST_TARGET int QueryMultiBitmap(const void* ctx, const double* tcp,
                  _pdep_u64(ca[2], pr.mask[2]) + _pdep_u64(cb[0], pr.mask[3]) +
                  _pdep_u64(cb[1], pr.mask[4]) + _pdep_u64(cb[2], pr.mask[5]);
     i ^= pr.fold_xor & (uint64_t{0} - ((ca[1] >> pr.fold_shift) & 1));
-    hits |= uint64_t{BitmapBit(pr.bitmap, i)} << k;
+    // The table decides whether the pairs have summaries: predictable.
+    uint32_t s = kSummaryMixed;
+    if (pr.summary != nullptr) s = SummaryState(pr.summary, i >> pr.summary_shift);
+    if (s == kSummaryMixed) s = static_cast<uint32_t>(BitmapBit(pr.bitmap, i));
+    hits |= uint64_t{s} << k;
   }
   if (pairs != nullptr) *pairs = hits;
   return hits != 0 ? CTAB_COLLISION : CTAB_FREE;
 }
 
 // Fills *m for v (3..kFastMultiMaxRobots robots, 1..kFastMultiMaxPairs
-// pairs, each with a bitmap whose masks check out), false otherwise.
-bool FillMulti(const TableView& v, FastMulti* m) {
+// pairs, each with a bitmap whose masks check out), false otherwise; the
+// pairs' summaries as `summary` says (fast_query.h).
+bool FillMulti(const TableView& v, FastSummary summary, FastMulti* m) {
   const size_t robots = v.robots.size();
   if (robots < 3 || robots > static_cast<size_t>(kFastMultiMaxRobots)) return false;
   if (v.pairs.empty() || v.pairs.size() > static_cast<size_t>(kFastMultiMaxPairs)) return false;
@@ -257,6 +262,10 @@ bool FillMulti(const TableView& v, FastMulti* m) {
     m->last[i] = v.axes[i].cells - 1;
   }
   m->pairs = static_cast<int>(v.pairs.size());
+  uint64_t bitmap_bytes = 0;
+  for (const PairView& p : v.pairs) bitmap_bytes += p.bitmap.size() * 8;
+  const bool use_summary = summary == FastSummary::kOn ||
+                           (summary == FastSummary::kAuto && bitmap_bytes >= kSummaryMinBitmapBytes);
   for (size_t k = 0; k < v.pairs.size(); ++k) {
     const PairView& p = v.pairs[k];
     if (p.n == 0 || p.bitmap.empty() || p.robot_a >= robots || p.robot_b >= robots) return false;
@@ -277,6 +286,10 @@ bool FillMulti(const TableView& v, FastMulti* m) {
     pr.a = p.robot_a;
     pr.b = p.robot_b;
     pr.bitmap = p.bitmap.data();
+    if (use_summary && !p.summary.empty()) {
+      pr.summary = p.summary.data();
+      pr.summary_shift = static_cast<uint32_t>(p.summary_shift);
+    }
   }
   return true;
 }
@@ -290,7 +303,7 @@ QueryFn SelectFastQuery(const TableView& v, FastPair* f, FastIsa isa, FastSummar
     return nullptr;  // none asked, or more than this CPU runs
   }
   if (v.robots.size() != 2) {
-    if (multi == nullptr || !FillMulti(v, multi)) return nullptr;
+    if (multi == nullptr || !FillMulti(v, summary, multi)) return nullptr;
     *f = FastPair{};
     f->multi = multi;
     return &QueryMultiBitmap;

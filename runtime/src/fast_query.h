@@ -88,7 +88,10 @@ struct alignas(64) FastPair {
 // robots, 2 pairs of 1 MiB bitmaps), portable path -> this kernel,
 // query_bench --benchmark_min_time=0.3, 02:16 UTC, load ~1, 4D and 6D
 // tables: warm p50 69-72 -> 55 ns, p99.9 430-490 -> 416-421 ns, loop
-// 54-58 -> 23 ns, batch 17-19 -> 46 M/s (exact check 1134 ns).
+// 54-58 -> 23 ns, batch 17-19 -> 46 M/s (exact check 1134 ns). With the
+// pairs' summaries (the two bitmaps fill L2), two alternating rounds, 02:25
+// UTC: warm p50 53-57 -> 27-28 ns, p99.9 406-412 -> 379-399, loop 4D
+// 20.7-22.0 -> 25.5, 6D 20.7-22.3 -> 22.0-22.3 ns: the summaries are taken.
 inline constexpr int kFastMultiMaxRobots = 4;
 inline constexpr int kFastMultiMaxPairs = 6;  // every pair of 4 robots
 struct alignas(64) FastMulti {
@@ -104,6 +107,11 @@ struct alignas(64) FastMulti {
     uint32_t fold_shift = 31;
     uint32_t a = 0, b = 1;  // robot indices
     const uint64_t* bitmap = nullptr;
+    // The pair's block summary (PairView::summary), or null: the bitmap
+    // alone (FastSummary: kAuto takes it when the table's bitmaps
+    // together reach kSummaryMinBitmapBytes).
+    const uint64_t* summary = nullptr;
+    uint32_t summary_shift = 0;
   } pair[kFastMultiMaxPairs];
 };
 
@@ -120,7 +128,8 @@ enum class FastIsa { kNone = 0, kAvx2 = 1, kBest = 2 };
 // tests of both kernels on every table.
 enum class FastSummary { kAuto = 0, kOff = 1, kOn = 2 };
 
-// A bitmap bigger than a core's L2 (2 MiB here) takes the summary: its
+// A bitmap bigger than a core's L2 (2 MiB here) takes the summary (the
+// multi-pair kernel: the table's bitmaps together, 2 MiB or more): its
 // random words are L3 or DRAM accesses, the summary's L1 hits (blocks not
 // mixed: 69-79 % of random queries on two_delta_fine 5D, 6D). A bitmap in
 // L2 does not: the summary saves little there and its branch mispredicts

@@ -188,12 +188,24 @@ void CheckTable(rt::Table* t, const ctab_table* c_table, const std::string& name
         const rt::QueryFn fn = rt::SelectFastQuery(v, &f, isa, summary, &multi);
         ASSERT_NE(fn, nullptr);
         if (multi_table) {
-          // The multi-pair kernel, and its negative control: any one pair
-          // whose fold or axis-0 mask lost a bit must be caught.
+          // The multi-pair kernel (with the pairs' summaries under kOn,
+          // without under kOff), and its negative controls: any one pair
+          // whose fold or axis-0 mask lost a bit, or whose summary calls
+          // every block free, must be caught.
           ASSERT_EQ(f.multi, &multi);
           EXPECT_EQ(f.bitmap, nullptr);
           EXPECT_EQ(Mismatches(*t, fn, &f, q), 0u);
+          const std::vector<uint64_t> all_free(1 << 16, 0);  // more than any summary here
           for (int k = 0; k < multi.pairs; ++k) {
+            EXPECT_EQ(multi.pair[k].summary != nullptr, summary == rt::FastSummary::kOn);
+            if (multi.pair[k].summary != nullptr) {
+              ASSERT_LE(v.pairs[k].summary.size(), all_free.size());
+              rt::FastMulti lying = multi;
+              lying.pair[k].summary = all_free.data();
+              rt::FastPair with_lying = f;
+              with_lying.multi = &lying;
+              EXPECT_GT(Mismatches(*t, fn, &with_lying, q), 0u) << "a lying summary, pair " << k;
+            }
             rt::FastMulti broken = multi;
             rt::FastMulti::Pair& pr = broken.pair[k];
             if (pr.fold_xor != 0) {
