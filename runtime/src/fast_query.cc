@@ -220,7 +220,8 @@ CTAB_FAST_TARGET int QueryMultiBitmap(const void* ctx, const double* tcp,
     const __m256d in = _mm256_and_pd(_mm256_cmp_pd(p, lo, _CMP_GE_OQ),
                                      _mm256_cmp_pd(p, _mm256_load_pd(m.max + g), _CMP_LE_OQ));
     ok |= _mm256_movemask_pd(in) << g;
-    __m128i c = _mm256_cvttpd_epi32(_mm256_mul_pd(_mm256_sub_pd(p, lo), _mm256_load_pd(m.scale + g)));
+    __m128i c =
+        _mm256_cvttpd_epi32(_mm256_mul_pd(_mm256_sub_pd(p, lo), _mm256_load_pd(m.scale + g)));
     c = _mm_min_epu32(c, _mm_load_si128(reinterpret_cast<const __m128i*>(m.last + g)));
     _mm_store_si128(reinterpret_cast<__m128i*>(cells + g), c);
   }
@@ -264,8 +265,8 @@ bool FillMulti(const TableView& v, FastSummary summary, FastMulti* m) {
   m->pairs = static_cast<int>(v.pairs.size());
   uint64_t bitmap_bytes = 0;
   for (const PairView& p : v.pairs) bitmap_bytes += p.bitmap.size() * 8;
-  const bool use_summary = summary == FastSummary::kOn ||
-                           (summary == FastSummary::kAuto && bitmap_bytes >= kSummaryMinBitmapBytes);
+  const bool use_summary = summary == FastSummary::kOn || (summary == FastSummary::kAuto &&
+                                                           bitmap_bytes >= kSummaryMinBitmapBytes);
   for (size_t k = 0; k < v.pairs.size(); ++k) {
     const PairView& p = v.pairs[k];
     if (p.n == 0 || p.bitmap.empty() || p.robot_a >= robots || p.robot_b >= robots) return false;

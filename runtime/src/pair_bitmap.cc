@@ -54,8 +54,8 @@ void SlicePattern(const PairView& p, uint64_t id, uint64_t m, std::vector<uint64
       std::memcpy(&v, p.row_slices + pos / 8, 8);  // as RowSliceHolds (the guard word)
       v >>= pos % 8;
       const uint32_t lo = static_cast<uint32_t>(v) & p.row_end_mask;
-      const uint32_t hi = std::min(static_cast<uint32_t>(v >> p.row_end_bits) & p.row_end_mask,
-                                   p.slice_cols - 1);
+      const uint32_t hi =
+          std::min(static_cast<uint32_t>(v >> p.row_end_bits) & p.row_end_mask, p.slice_cols - 1);
       if (lo <= hi) SetRange(w, uint64_t{r} * p.slice_cols + lo, uint64_t{r} * p.slice_cols + hi);
     }
     return;

@@ -310,11 +310,12 @@ TEST(RealTableBitmapTest, MillionRandomCellsAnswerAsThePlainSearch) {
       ASSERT_FALSE(p.summary.empty()) << path;
       const std::array<uint64_t, 3> seen = ExpectSummaryOfBitmap(p);
       const double blocks = static_cast<double>(seen[0] + seen[1] + seen[2]);
-      std::printf("%s pair %zu (%dD): bitmap %.1f MiB, %d/%d colliding; summary %.1f KiB, "
-                  "blocks of %d bits free %.3f colliding %.3f mixed %.3f\n",
-                  path.c_str(), k, p.dims, p.bitmap.size() * 8.0 / (1 << 20),
-                  static_cast<int>(colliding), kDraws, p.summary.size() * 8.0 / 1024,
-                  1 << p.summary_shift, seen[0] / blocks, seen[1] / blocks, seen[2] / blocks);
+      std::printf(
+          "%s pair %zu (%dD): bitmap %.1f MiB, %d/%d colliding; summary %.1f KiB, "
+          "blocks of %d bits free %.3f colliding %.3f mixed %.3f\n",
+          path.c_str(), k, p.dims, p.bitmap.size() * 8.0 / (1 << 20), static_cast<int>(colliding),
+          kDraws, p.summary.size() * 8.0 / 1024, 1 << p.summary_shift, seen[0] / blocks,
+          seen[1] / blocks, seen[2] / blocks);
     }
   }
   EXPECT_GT(with_bitmap, 0);
