@@ -215,14 +215,10 @@ CTAB_FAST_TARGET int QueryMultiBitmap(const void* ctx, const double* tcp,
     // Lanes g.. g+3 that hold query coordinates (the rest load 0.0).
     const __m256i lane = _mm256_setr_epi64x(g, g + 1, g + 2, g + 3);
     const __m256i load = _mm256_cmpgt_epi64(_mm256_set1_epi64x(m.axes), lane);
-    const __m256d p = _mm256_maskload_pd(tcp + g, load);
-    const __m256d lo = _mm256_load_pd(m.min + g);
-    const __m256d in = _mm256_and_pd(_mm256_cmp_pd(p, lo, _CMP_GE_OQ),
-                                     _mm256_cmp_pd(p, _mm256_load_pd(m.max + g), _CMP_LE_OQ));
-    ok |= _mm256_movemask_pd(in) << g;
-    __m128i c =
-        _mm256_cvttpd_epi32(_mm256_mul_pd(_mm256_sub_pd(p, lo), _mm256_load_pd(m.scale + g)));
-    c = _mm_min_epu32(c, _mm_load_si128(reinterpret_cast<const __m128i*>(m.last + g)));
+    int in;
+    const __m128i c = MapFour(_mm256_maskload_pd(tcp + g, load), m.min + g, m.max + g,
+                              m.scale + g, m.last + g, &in);
+    ok |= in << g;
     _mm_store_si128(reinterpret_cast<__m128i*>(cells + g), c);
   }
   if (ok != (1 << ((m.axes + 3) / 4 * 4)) - 1) [[unlikely]]

@@ -18,6 +18,22 @@
 
 namespace ctab::rt {
 
+// The cells of four coordinates p on axes with lanes min, max, scale, last
+// (32-byte aligned; last 16-byte aligned): per lane the IEEE operations of
+// AxisGrid::CellOf, (p - min) * scale truncated, then clamped to last.
+// *in: the movemask of p in [min, max] (false for NaN). The one 4-lane
+// form of the mapping, for MapCells and the multi-pair kernel.
+CTAB_FAST_TARGET inline __m128i MapFour(__m256d p, const double* min, const double* max,
+                                        const double* scale, const uint32_t* last,
+                                        int* in) noexcept {
+  const __m256d lo = _mm256_load_pd(min);
+  *in = _mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(p, lo, _CMP_GE_OQ),
+                                         _mm256_cmp_pd(p, _mm256_load_pd(max), _CMP_LE_OQ)));
+  const __m128i c =
+      _mm256_cvttpd_epi32(_mm256_mul_pd(_mm256_sub_pd(p, lo), _mm256_load_pd(scale)));
+  return _mm_min_epu32(c, _mm_load_si128(reinterpret_cast<const __m128i*>(last)));
+}
+
 // The six cells of tcp (clamped; meaningless if false is returned), two
 // per word: q[k] = c[2k] | c[2k+1] << 32. True iff every coordinate lies in
 // [min, max] (false for NaN). Per axis the IEEE operations of
@@ -25,18 +41,15 @@ namespace ctab::rt {
 // CellOf's "f <= 0 -> 0", and f <= cells (+ rounding) fits int32.
 CTAB_FAST_TARGET inline bool MapCells(const FastPair& f, const double* tcp, uint64_t* q,
                                       __m128i* split = nullptr) noexcept {
-  const __m256d p0 = _mm256_loadu_pd(tcp);
+  int ok0;
+  const __m128i i0 = MapFour(_mm256_loadu_pd(tcp), f.min, f.max, f.scale, f.last, &ok0);
+  // Axes 4 and 5: the same operations two lanes wide.
   const __m128d p1 = _mm_loadu_pd(tcp + 4);
-  const __m256d lo0 = _mm256_load_pd(f.min);
   const __m128d lo1 = _mm_load_pd(f.min + 4);
-  const __m256d ok0 = _mm256_and_pd(_mm256_cmp_pd(p0, lo0, _CMP_GE_OQ),
-                                    _mm256_cmp_pd(p0, _mm256_load_pd(f.max), _CMP_LE_OQ));
   const __m128d ok1 = _mm_and_pd(_mm_cmp_pd(p1, lo1, _CMP_GE_OQ),
                                  _mm_cmp_pd(p1, _mm_load_pd(f.max + 4), _CMP_LE_OQ));
-  const int ok = _mm256_movemask_pd(ok0) | _mm_movemask_pd(ok1) << 4;
-  __m128i i0 = _mm256_cvttpd_epi32(_mm256_mul_pd(_mm256_sub_pd(p0, lo0), _mm256_load_pd(f.scale)));
+  const int ok = ok0 | _mm_movemask_pd(ok1) << 4;
   __m128i i1 = _mm_cvttpd_epi32(_mm_mul_pd(_mm_sub_pd(p1, lo1), _mm_load_pd(f.scale + 4)));
-  i0 = _mm_min_epu32(i0, _mm_load_si128(reinterpret_cast<const __m128i*>(f.last)));
   i1 = _mm_min_epu32(i1, _mm_loadl_epi64(reinterpret_cast<const __m128i*>(f.last + 4)));
   q[0] = static_cast<uint64_t>(_mm_cvtsi128_si64(i0));
   q[1] = static_cast<uint64_t>(_mm_extract_epi64(i0, 1));
