@@ -43,25 +43,11 @@ uint64_t Mismatches(const rt::PairView& p, uint32_t grid_y) {
   return bad;
 }
 
-struct Opened {
-  SyntheticTable s;
-  std::string bytes;
-  std::unique_ptr<rt::Table> t;
-};
-std::unique_ptr<Opened> Open(const Case& cs) {
-  auto o = std::make_unique<Opened>();
-  o->s = MakeSyntheticTable(cs.robots, cs.grid, cs.pairs, 42, cs.blobs, cs.noise);
-  o->bytes = *SerializeTable(o->s.content);
-  std::string detail;
-  EXPECT_EQ(rt::Table::OpenMemory(o->bytes.data(), o->bytes.size(), &o->t, &detail), 0) << detail;
-  return o;
-}
-
 class BitmapTest : public ::testing::TestWithParam<Case> {};
 
 TEST_P(BitmapTest, EveryCellAnswersAsSearchDirectoryAndTruth) {
-  const std::unique_ptr<Opened> o = Open(GetParam());
-  ASSERT_NE(o->t, nullptr);
+  const std::unique_ptr<OpenedSyntheticCase> o = OpenSyntheticCase(GetParam());
+  ASSERT_EQ(o->rc, 0) << o->detail;
   const rt::TableView& v = o->t->view();
   for (size_t k = 0; k < v.pairs.size(); ++k) {
     const rt::PairView& p = v.pairs[k];
@@ -94,8 +80,8 @@ TEST_P(BitmapTest, EveryCellAnswersAsSearchDirectoryAndTruth) {
 // The comparison above can fail: one flipped bit at a colliding cell and
 // one at a free cell are each found.
 TEST_P(BitmapTest, NegativeControlFlippedBitIsCaught) {
-  const std::unique_ptr<Opened> o = Open(GetParam());
-  ASSERT_NE(o->t, nullptr);
+  const std::unique_ptr<OpenedSyntheticCase> o = OpenSyntheticCase(GetParam());
+  ASSERT_EQ(o->rc, 0) << o->detail;
   const rt::TableView& v = o->t->view();
   int checked = 0;
   for (size_t k = 0; k < v.pairs.size(); ++k) {
@@ -167,8 +153,8 @@ std::array<uint64_t, 3> ExpectSummaryOfBitmap(const rt::PairView& p) {
 }
 
 TEST_P(BitmapTest, SummaryStatesAreTheBitmapsBlocks) {
-  const std::unique_ptr<Opened> o = Open(GetParam());
-  ASSERT_NE(o->t, nullptr);
+  const std::unique_ptr<OpenedSyntheticCase> o = OpenSyntheticCase(GetParam());
+  ASSERT_EQ(o->rc, 0) << o->detail;
   for (const rt::PairView& p : o->t->view().pairs) {
     ASSERT_FALSE(p.bitmap.empty());
     ASSERT_FALSE(p.summary.empty()) << "built with the bitmap at open";
@@ -209,8 +195,8 @@ TEST(BitmapBudgetTest, PairsOverBudgetKeepTheDirectory) {
   const auto it = std::find_if(cases.begin(), cases.end(),
                                [](const Case& c) { return c.name == "three_robots_mixed"; });
   ASSERT_NE(it, cases.end());
-  const std::unique_ptr<Opened> o = Open(*it);
-  ASSERT_NE(o->t, nullptr);
+  const std::unique_ptr<OpenedSyntheticCase> o = OpenSyntheticCase(*it);
+  ASSERT_EQ(o->rc, 0) << o->detail;
   rt::TableView v = o->t->view();  // a copy to rebuild (spread pointers into o->t stay valid)
   ASSERT_EQ(v.pairs[0].dims, 6);
   ASSERT_EQ(v.pairs[1].dims, 5);
@@ -269,8 +255,8 @@ TEST(HugePagesTest, AlignedZeroedBlocks) {
     EXPECT_EQ(::msync(after - page, page, MS_ASYNC), 0) << "the last page is mapped";
     rt::FreeHuge(p, bytes);
   }
-  const std::unique_ptr<Opened> o = Open(SyntheticCases()[0]);
-  ASSERT_NE(o->t, nullptr);
+  const std::unique_ptr<OpenedSyntheticCase> o = OpenSyntheticCase(SyntheticCases()[0]);
+  ASSERT_EQ(o->rc, 0) << o->detail;
   const rt::PairView& p = o->t->view().pairs[0];
   ASSERT_FALSE(p.bitmap.empty());
   EXPECT_GE(p.bitmap.capacity() * 8, rt::kHugePageMin);

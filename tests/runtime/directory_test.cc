@@ -54,11 +54,10 @@ class DirectoryTest : public ::testing::TestWithParam<Case> {};
 
 TEST_P(DirectoryTest, EveryDirectorySizeAnswersEveryCellAsSearchAndTruth) {
   const Case& cs = GetParam();
-  SyntheticTable s = MakeSyntheticTable(cs.robots, cs.grid, cs.pairs, 42, cs.blobs, cs.noise);
-  const std::string bytes = *SerializeTable(s.content);
-  std::unique_ptr<rt::Table> t;
-  std::string detail;
-  ASSERT_EQ(rt::Table::OpenMemory(bytes.data(), bytes.size(), &t, &detail), 0) << detail;
+  const std::unique_ptr<OpenedSyntheticCase> o = OpenSyntheticCase(cs);
+  ASSERT_EQ(o->rc, 0) << o->detail;
+  const SyntheticTable& s = o->s;
+  const std::unique_ptr<rt::Table>& t = o->t;
   for (size_t k = 0; k < t->view().pairs.size(); ++k) {
     const rt::PairView& opened = t->view().pairs[k];
     const int total = opened.space.total_bits();
@@ -156,11 +155,10 @@ class OpenDirectoryTest : public ::testing::TestWithParam<Case> {};
 // query path.
 TEST_P(OpenDirectoryTest, BitmapPairHasNoDirectoryAndAnswersAsSearch) {
   const Case& cs = GetParam();
-  SyntheticTable s = MakeSyntheticTable(cs.robots, cs.grid, cs.pairs, 42, cs.blobs, cs.noise);
-  const std::string bytes = *SerializeTable(s.content);
-  std::unique_ptr<rt::Table> t;
-  std::string detail;
-  ASSERT_EQ(rt::Table::OpenMemory(bytes.data(), bytes.size(), &t, &detail), 0) << detail;
+  const std::unique_ptr<OpenedSyntheticCase> o = OpenSyntheticCase(cs);
+  ASSERT_EQ(o->rc, 0) << o->detail;
+  const SyntheticTable& s = o->s;
+  const std::unique_ptr<rt::Table>& t = o->t;
   const rt::TableView& v = t->view();
   for (size_t k = 0; k < v.pairs.size(); ++k) {
     const rt::PairView& p = v.pairs[k];
@@ -182,11 +180,10 @@ TEST_P(OpenDirectoryTest, BitmapPairHasNoDirectoryAndAnswersAsSearch) {
 // bitmap and gets no directory while the others get theirs.
 TEST_P(OpenDirectoryTest, PairWithoutBitmapGetsItsDirectory) {
   const Case& cs = GetParam();
-  SyntheticTable s = MakeSyntheticTable(cs.robots, cs.grid, cs.pairs, 42, cs.blobs, cs.noise);
-  const std::string bytes = *SerializeTable(s.content);
-  std::unique_ptr<rt::Table> t;
-  std::string detail;
-  ASSERT_EQ(rt::Table::OpenMemory(bytes.data(), bytes.size(), &t, &detail), 0) << detail;
+  const std::unique_ptr<OpenedSyntheticCase> o = OpenSyntheticCase(cs);
+  ASSERT_EQ(o->rc, 0) << o->detail;
+  const SyntheticTable& s = o->s;
+  const std::unique_ptr<rt::Table>& t = o->t;
   const uint64_t first = rt::BitmapBytesFor(t->view().pairs[0]);
   ASSERT_GT(first, 0u);
   for (const uint64_t budget : {uint64_t{0}, first}) {
@@ -333,13 +330,9 @@ TEST(OpenDirectoryEmptyTest, TableWithNoCollidingCellOpensAndAnswersFree) {
 // before any lookup), also when BuildBitmaps and BuildDirectories run on
 // a view whose pair lost its nodes and kept a cleared bitmap's storage.
 TEST(OpenDirectoryEmptyTest, PairWithoutNodesGetsOneFreeEntry) {
-  const Case cs = SyntheticCases()[0];
-  SyntheticTable s = MakeSyntheticTable(cs.robots, cs.grid, cs.pairs, 42, cs.blobs, cs.noise);
-  const std::string bytes = *SerializeTable(s.content);
-  std::unique_ptr<rt::Table> t;
-  std::string detail;
-  ASSERT_EQ(rt::Table::OpenMemory(bytes.data(), bytes.size(), &t, &detail), 0) << detail;
-  rt::TableView v = t->view();
+  const std::unique_ptr<OpenedSyntheticCase> o = OpenSyntheticCase(SyntheticCases()[0]);
+  ASSERT_EQ(o->rc, 0) << o->detail;
+  rt::TableView v = o->t->view();
   rt::PairView& p = v.pairs[0];
   p.n = 0;
   p.bitmap = {};

@@ -264,12 +264,9 @@ class FastQuerySyntheticTest : public ::testing::TestWithParam<SyntheticCase> {}
 
 TEST_P(FastQuerySyntheticTest, AnswersAsPortableAndSearch) {
   const SyntheticCase& cs = GetParam();
-  const SyntheticTable s = MakeSyntheticTable(cs.robots, cs.grid, cs.pairs, 42, cs.blobs, cs.noise);
-  const std::string bytes = *SerializeTable(s.content);
-  std::unique_ptr<rt::Table> t;
-  std::string detail;
-  ASSERT_EQ(rt::Table::OpenMemory(bytes.data(), bytes.size(), &t, &detail), 0) << detail;
-  CheckTable(t.get(), nullptr, cs.name);
+  const std::unique_ptr<OpenedSyntheticCase> o = OpenSyntheticCase(cs);
+  ASSERT_EQ(o->rc, 0) << o->detail;
+  CheckTable(o->t.get(), nullptr, cs.name);
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, FastQuerySyntheticTest, ::testing::ValuesIn(SyntheticCases()),
@@ -286,12 +283,9 @@ TEST(FastQueryTest, FourDKernelWithSearchEntries) {
   for (const SyntheticCase& cs : SyntheticCases()) {
     if (cs.robots != 2 || cs.pairs.size() != 1 || cs.pairs[0].layout != Layout::k4D) continue;
     SCOPED_TRACE(cs.name);
-    const SyntheticTable s =
-        MakeSyntheticTable(cs.robots, cs.grid, cs.pairs, 42, cs.blobs, cs.noise);
-    const std::string bytes = *SerializeTable(s.content);
-    std::unique_ptr<rt::Table> t;
-    std::string detail;
-    ASSERT_EQ(rt::Table::OpenMemory(bytes.data(), bytes.size(), &t, &detail), 0) << detail;
+    const std::unique_ptr<OpenedSyntheticCase> o = OpenSyntheticCase(cs);
+    ASSERT_EQ(o->rc, 0) << o->detail;
+    const std::unique_ptr<rt::Table>& t = o->t;
     const rt::PairView& opened = t->view().pairs[0];
     if (opened.n == 0) continue;
     for (int bits = 0; bits <= opened.space.total_bits(); bits += 3) {

@@ -5,6 +5,8 @@
 #include <map>
 #include <utility>
 
+#include "builder/build/table_writer.h"
+
 namespace ctab::testing {
 
 PairTruth::PairTruth(std::array<uint32_t, 3> grid, uint64_t seed, int blobs, int noise,
@@ -358,6 +360,14 @@ std::vector<SyntheticCase> SyntheticCases() {
         {0, 2, Layout::k5D, {2, 0}, true, true},
         {1, 2, Layout::k4D, {0, 3}, false, true}}},
   };
+}
+
+std::unique_ptr<OpenedSyntheticCase> OpenSyntheticCase(const SyntheticCase& cs) {
+  auto o = std::make_unique<OpenedSyntheticCase>();
+  o->s = MakeSyntheticTable(cs.robots, cs.grid, cs.pairs, 42, cs.blobs, cs.noise);
+  const std::string bytes = *SerializeTable(o->s.content);
+  o->rc = rt::Table::OpenMemory(bytes.data(), bytes.size(), &o->t, &o->detail);
+  return o;
 }
 
 }  // namespace ctab::testing

@@ -9,12 +9,14 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <ostream>
 #include <string>
 #include <vector>
 
 #include "common/grid.h"
 #include "common/table_content.h"
+#include "runtime/src/table.h"
 
 namespace ctab::testing {
 
@@ -117,6 +119,17 @@ void PrintTo(const SyntheticCase& c, std::ostream* os);
 // row-coded, all bitmaps and mixed, one column (w = 1) and 512 columns
 // (row fields straddling words).
 std::vector<SyntheticCase> SyntheticCases();
+
+// Case cs built (MakeSyntheticTable, seed 42, the case's blobs and noise),
+// serialized and opened with rt::Table::OpenMemory (which copies the
+// bytes): rc 0 and t set, or rc the open error and detail its message.
+struct OpenedSyntheticCase {
+  SyntheticTable s;
+  std::unique_ptr<rt::Table> t;
+  int rc = 0;
+  std::string detail;
+};
+std::unique_ptr<OpenedSyntheticCase> OpenSyntheticCase(const SyntheticCase& cs);
 
 }  // namespace ctab::testing
 
