@@ -228,10 +228,8 @@ CTAB_FAST_TARGET int QueryMultiBitmap(const void* ctx, const double* tcp,
     const FastMulti::Pair& pr = m.pair[k];
     const uint32_t* ca = cells + 3 * pr.a;
     const uint32_t* cb = cells + 3 * pr.b;
-    uint64_t i = _pdep_u64(ca[0], pr.mask[0]) + _pdep_u64(ca[1], pr.mask[1]) +
-                 _pdep_u64(ca[2], pr.mask[2]) + _pdep_u64(cb[0], pr.mask[3]) +
-                 _pdep_u64(cb[1], pr.mask[4]) + _pdep_u64(cb[2], pr.mask[5]);
-    i ^= pr.fold_xor & (uint64_t{0} - ((ca[1] >> pr.fold_shift) & 1));
+    const uint64_t i = DepositSix(pr.mask, ca[0], ca[1], ca[2], cb[0], cb[1], cb[2]) ^
+                       (pr.fold_xor & FlipOf(pr.fold_shift, ca[1]));
     // The table decides whether the pairs have summaries: predictable.
     uint32_t s = kSummaryMixed;
     if (pr.summary != nullptr) s = SummaryState(pr.summary, i >> pr.summary_shift);

@@ -65,19 +65,29 @@ CTAB_FAST_TARGET inline bool MapCells(const FastPair& f, const double* tcp, uint
   return ok == 0x3F;
 }
 
-// Sum of the six deposited cells (fast_query.h). pdep reads only the low
-// popcount(mask) <= 10 bits of its source, so the neighbour lane in the
-// high half of a word drops out.
-[[gnu::target("bmi2")]] inline uint64_t DepositedIndex(const FastPair& f,
-                                                       const uint64_t* q) noexcept {
-  return _pdep_u64(q[0], f.mask[0]) + _pdep_u64(q[0] >> 32, f.mask[1]) +
-         _pdep_u64(q[1], f.mask[2]) + _pdep_u64(q[1] >> 32, f.mask[3]) +
-         _pdep_u64(q[2], f.mask[4]) + _pdep_u64(q[2] >> 32, f.mask[5]);
+// Sum of the six cells c0..c5 of a pair's 6D cell deposited at their
+// masks (fast_query.h). pdep reads only the low popcount(mask) <= 10 bits
+// of its source, so bits above a cell's (a neighbour lane) drop out.
+[[gnu::target("bmi2")]] inline uint64_t DepositSix(const uint64_t* mask, uint64_t c0, uint64_t c1,
+                                                   uint64_t c2, uint64_t c3, uint64_t c4,
+                                                   uint64_t c5) noexcept {
+  return _pdep_u64(c0, mask[0]) + _pdep_u64(c1, mask[1]) + _pdep_u64(c2, mask[2]) +
+         _pdep_u64(c3, mask[3]) + _pdep_u64(c4, mask[4]) + _pdep_u64(c5, mask[5]);
 }
 
-// All ones if the fold reflects this query (c1 in the upper half), else 0.
+// All ones if the fold reflects the cell (c1, robot a's y cell, in the
+// upper half: bit fold_shift), else 0.
+inline uint64_t FlipOf(uint32_t fold_shift, uint64_t c1) noexcept {
+  return uint64_t{0} - ((c1 >> fold_shift) & 1);
+}
+
+// DepositSix and FlipOf for MapCells' packed cells q.
+[[gnu::target("bmi2")]] inline uint64_t DepositedIndex(const FastPair& f,
+                                                       const uint64_t* q) noexcept {
+  return DepositSix(f.mask, q[0], q[0] >> 32, q[1], q[1] >> 32, q[2], q[2] >> 32);
+}
 inline uint64_t FlipMask(const FastPair& f, const uint64_t* q) noexcept {
-  return uint64_t{0} - ((q[0] >> 32 >> f.fold_shift) & 1);
+  return FlipOf(f.fold_shift, q[0] >> 32);
 }
 
 // The folded bitmap index (or 4D key code) of mapped cells q.
