@@ -2,9 +2,12 @@ cmake_minimum_required(VERSION 3.25)
 project(ctab VERSION 0.1.0 LANGUAGES C CXX)
 
 # ctab: collision tables for packaging robots.
-#   common/   standard library only; shared by builder and runtime
-#   builder/  config, robot model, sampling, layouts, table writer, ctab-build
-#   runtime/  table reader, query engine, C API, ctab, DDS service
+#   common/   shared by builder and runtime: primitives, the table format
+#             (format/) and the exact model (model/)
+#   builder/  one folder per stage: config, swept, sample, encode, shard,
+#             distribute, report; tools/ is ctab-build
+#   runtime/  libctab (src/), ctab (tools/), the DDS service (dds/) and the
+#             simulated cell (sim/)
 #   tests/    unit, property, integration tests and benchmarks
 
 set(CMAKE_CXX_STANDARD 20)
@@ -28,6 +31,8 @@ set(CTAB_VERSION_STRING "${PROJECT_VERSION}")
 add_subdirectory(common)
 add_subdirectory(runtime)
 add_subdirectory(builder)
+# ctab-sim loads YAML configs with the builder's loader: after the builder.
+add_subdirectory(runtime/sim)
 if(CTAB_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

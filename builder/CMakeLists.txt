@@ -1,7 +1,7 @@
-# The builder: config, robot model, sampling, layouts, table writer, ctab-build.
-# Each stage is its own library so tests link only what they exercise.
-foreach(part config model build tools sim)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
-    add_subdirectory(${part})
-  endif()
+# The builder, one library per stage in pipeline order:
+#   config -> swept -> sample -> encode -> shard -> distribute, and report.
+# tools/ holds ctab-build (commands, console progress, flag parsing).
+find_package(OpenMP REQUIRED)
+foreach(stage config swept sample encode shard distribute report tools)
+  add_subdirectory(${stage})
 endforeach()

@@ -1,7 +1,7 @@
 // The grid mapping of spec Section 6, shared by the builder (which decides
 // what each cell promises) and the runtime (which picks the cell of a query).
 // Both sides must call exactly this function: the builder's cell-swept bodies
-// are padded to cover any rounding in it (see builder/model/swept_bodies.h).
+// are padded to cover any rounding in it (see builder/swept/swept_bodies.h).
 #ifndef CTAB_COMMON_GRID_H_
 #define CTAB_COMMON_GRID_H_
 

@@ -13,7 +13,7 @@ Result<Layout> ParseLayout(const std::string& text) {
   return Status::InvalidArgument("layout must be 6d, 5d or 4d, got '" + text + "'");
 }
 
-// Axis names of a pair's 6D space (common/table_content.h): x y z = robot a
+// Axis names of a pair's 6D space (common/format/table_content.h): x y z = robot a
 // (0..2), x' y' z' = robot b (3..5). Tokens may be separated by commas and/or
 // spaces or written together ("zz'").
 Result<std::vector<int>> ParseSplitAxes(const std::string& text) {

@@ -1,7 +1,14 @@
-# ctab-build. Each command is a cmd_<name>.cc; add yours to this list.
+# ctab_tools: what the commands share: the console's progress display and
+# build timeline, and the table flags. ctab-build: the builder's commands,
+# one cmd_<name>.cc each.
+add_library(ctab_tools STATIC
+  build_flags.cc
+  progress.cc
+)
+target_link_libraries(ctab_tools PUBLIC ctab_distribute ctab_shard ctab_config ctab_common)
+
 add_executable(ctab-build
   ctab_build_main.cc
-  build_flags.cc
   cmd_build.cc
   cmd_merge.cc
   cmd_shard.cc
@@ -10,18 +17,10 @@ add_executable(ctab-build
   cmd_exact.cc
 )
 target_compile_definitions(ctab-build PRIVATE CTAB_VERSION_STRING="${CTAB_VERSION_STRING}")
-target_link_libraries(ctab-build PRIVATE ctab_common)
-target_link_libraries(ctab-build PRIVATE ctab_builder ctab_table_writer)
-# exact (cmd_exact.cc): the exact collision check.
-target_link_libraries(ctab-build PRIVATE ctab_model)
-# verify (cmd_verify.cc): queries through the runtime C API, checks with ctab_model.
-target_link_libraries(ctab-build PRIVATE ctab_runtime ctab_model)
-# --mpi (cmd_build.cc): only when ctab_mpi_build exists (CTAB_WITH_MPI and MPI found).
-if(TARGET ctab_mpi_build)
-  target_link_libraries(ctab-build PRIVATE ctab_mpi_build)
-  target_compile_definitions(ctab-build PRIVATE CTAB_WITH_MPI=1)
-endif()
-# publish (cmd_publish.cc): only with the DDS service (runtime/dds, ctab_dds).
+# verify queries through the runtime's C API and checks with the exact model.
+target_link_libraries(ctab-build PRIVATE ctab_tools ctab_distribute ctab_shard ctab_report ctab_swept
+  ctab_config ctab_format ctab_model ctab_runtime ctab_common)
+# publish: only with the DDS service (runtime/dds, ctab_dds).
 if(TARGET ctab_dds)
   target_sources(ctab-build PRIVATE cmd_publish.cc)
   target_link_libraries(ctab-build PRIVATE ctab_dds)

@@ -24,56 +24,25 @@
 #include <thread>
 #include <vector>
 
-#include "builder/build/build_api.h"
-#include "builder/build/merge.h"
-#include "builder/build/process_pool.h"
-#include "builder/build/progress.h"
-#include "builder/build/robot_cells_file.h"
-#include "builder/build/shard_file.h"
-#include "builder/build/table_writer.h"
+#include "builder/shard/build_api.h"
+#include "builder/distribute/local_build.h"
+#include "builder/tools/progress.h"
+#include "common/format/table_writer.h"
 #include "builder/config/cell_config.h"
-#include "builder/model/exact_check.h"
+#include "common/model/exact_check.h"
+#include "builder/swept/pair_plan.h"
 #include "builder/tools/build_flags.h"
 #include "builder/tools/commands.h"
 
 #ifdef CTAB_WITH_MPI
 #include <mpi.h>
 
-#include "builder/build/mpi_build.h"
+#include "builder/distribute/mpi_build.h"
 #endif
 
 namespace ctab {
 namespace {
 
-// Default shards per worker process or rank: four. Shards are cut by
-// estimated work (shard_plan.h), but the estimate is rough: on
-// two_delta_fine the second of 2 shards takes 1.7x the CPU of the first.
-// With the robot cells shared (robot_cells_file.h) a shard's own set-up is
-// small (alone: 0.08 s CPU, most of it reading the robot cells, against
-// 2.2 s when it computes them), so more shards, handed out dynamically,
-// even the estimate's errors out. Measured 2026-12-14 (HEAD 50f8d62), each
-// shard of two_delta_fine alone on one thread (user+sys s; their sum; the
-// makespan of the pool's in-order dynamic hand-out on 2 workers):
-//   S = 2:  2.03 3.51                                  sum 5.54  makespan 3.51
-//   S = 4:  1.11 1.00 2.28 1.36                        sum 5.75  makespan 3.28
-//   S = 6:  0.71 0.98 0.48 1.68 1.20 0.82              sum 5.87  makespan 3.21
-//   S = 8:  0.56 0.64 0.60 0.49 1.28 1.09 0.71 0.72    sum 6.09  makespan 3.17
-//   S = 16: sum 6.62, makespan 3.56 (a big shard drew late)
-// 4 per worker is the shortest; beyond it the per-shard set-up and the luck
-// of the order outweigh the finer grain. (Before the robot cells were
-// shared, each shard recomputed them and one per worker was best.)
-// Since the workers are persistent (shard --serve), the set-up is paid once
-// per worker, not per shard; a shard's own cost is its serialisation, file
-// and parse in the parent (about 0.01 s each on two_delta_fine), and the
-// 8 shards of 2 workers ended within 0.04 s of each other (CTAB_BUILD_TIMELINE,
-// 2026-12-14). Finer defaults (16, 24) were tried but the machine was too
-// loaded to rank them: 4 per worker stays until measured on a quiet machine.
-constexpr uint32_t kShardsPerWorker = 4;
-// Attempts per shard: a shard survives two worker deaths; a third means
-// something systematic (out of memory, a bug) that retrying will not fix.
-constexpr int kMaxAttempts = 3;
-// The robot cells in the work directory of `build --processes`.
-constexpr char kRobotCellsFileName[] = "robot-cells.ctabcells";
 // Worker processes on one machine: beyond any machine we target.
 constexpr int64_t kMaxProcesses = 1024;
 
@@ -178,193 +147,6 @@ double CellsOfBuild(const CellConfig& config) {
   return pairs * per_robot * per_robot;
 }
 
-std::string ShardName(ShardSpec s) {
-  return "shard " + std::to_string(s.index) + "/" + std::to_string(s.count);
-}
-
-std::string ShardFileName(ShardSpec s) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "shard-%05u-of-%05u.ctabshard", s.index, s.count);
-  return buf;
-}
-
-// Shard-level progress of a sequence of shards in one process, mapped onto
-// the whole build (shards are balanced by work, so each unseen shard is
-// estimated at the size of the current one).
-class ShardSequenceProgress final : public ProgressSink {
- public:
-  ShardSequenceProgress(ProgressSink* outer, uint32_t count) : outer_(outer), count_(count) {}
-  void SetTotal(uint64_t units) override {
-    current_ = units;
-    outer_->SetTotal(finished_ + units * (count_ - index_));
-  }
-  void Add(uint64_t units) override { outer_->Add(units); }
-  bool Cancelled() const override { return outer_->Cancelled(); }
-  void NextShard() {
-    finished_ += current_;
-    current_ = 0;
-    ++index_;
-  }
-
- private:
-  ProgressSink* const outer_;
-  const uint32_t count_;
-  uint32_t index_ = 0;
-  uint64_t finished_ = 0;
-  uint64_t current_ = 0;
-};
-
-// The work directory of a multi-process build: --keep-shards DIR, or a
-// fresh temporary directory removed when this goes out of scope.
-class WorkDir {
- public:
-  ~WorkDir() {
-    if (!temporary_ || path_.empty()) return;
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  Status Init(const std::string& keep) {
-    std::error_code ec;
-    if (!keep.empty()) {
-      std::filesystem::create_directories(keep, ec);
-      if (ec) return Status::IoError(keep + ": cannot create directory: " + ec.message());
-      path_ = keep;
-      return Status::Ok();
-    }
-    const char* tmp = std::getenv("TMPDIR");
-    std::string pattern =
-        std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") + "/ctab-build-XXXXXX";
-    if (mkdtemp(pattern.data()) == nullptr) {
-      return Status::IoError(pattern + ": cannot create temporary directory");
-    }
-    path_ = pattern;
-    temporary_ = true;
-    return Status::Ok();
-  }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-  bool temporary_ = false;
-};
-
-Result<TableContent> BuildInProcessShards(const CellConfig& config, const BuildOptions& options,
-                                          uint32_t shards, const std::string& keep_dir,
-                                          ProgressSink* progress) {
-  ShardSequenceProgress sequence(progress, shards);
-  const PreparedRobotCells cells = PrepareRobotCells(config, options.swept, options.threads);
-  std::vector<std::string> files, names;
-  for (uint32_t k = 0; k < shards; ++k) {
-    const ShardSpec spec{k, shards};
-    Result<std::string> bytes = ComputeShard(config, options, spec, cells, &sequence);
-    if (!bytes.ok()) return bytes.status();
-    sequence.NextShard();
-    if (!keep_dir.empty()) {
-      CTAB_RETURN_IF_ERROR(
-          WriteFileAtomically(keep_dir + "/" + ShardFileName(spec), bytes.value()));
-    }
-    files.push_back(std::move(bytes).value());
-    names.push_back(ShardName(spec));
-  }
-  return MergeShards(std::move(files), names);
-}
-
-Result<TableContent> BuildInProcesses(const BuildArgs& args, const CellConfig& config,
-                                      const BuildOptions& options, uint32_t shards,
-                                      ProgressSink* progress) {
-  WorkDir dir;
-  CTAB_RETURN_IF_ERROR(dir.Init(args.keep_shards));
-  // The robot cells, once for every worker: computed here while the workers
-  // are not yet running, so with all P * T cores the build owns (0 = all
-  // cores), written next to the shards and freed before the workers start.
-  const std::string cells_path = dir.path() + "/" + kRobotCellsFileName;
-  {
-    const int threads = options.threads > 0 ? options.threads * args.processes : 0;
-    TimelineMark("parent: robot cells start");
-    const PreparedRobotCells cells = PrepareRobotCells(config, options.swept, threads);
-    TimelineMark("parent: robot cells computed");
-    CTAB_RETURN_IF_ERROR(WriteRobotCellsFile(cells, cells_path));
-    TimelineMark("parent: robot cells written");
-  }
-  if (progress != nullptr && progress->Cancelled()) return Status::Cancelled("build cancelled");
-  const uint64_t config_hash = ConfigHash(config);
-  std::vector<std::string> worker_flags = TableOptionsToArgs(options.table);
-  ProcessPoolOptions pool;
-  pool.max_running = args.processes;
-  pool.max_attempts = kMaxAttempts;
-  pool.work_dir = dir.path();
-  pool.progress = progress;
-  pool.output_name = [shards](uint32_t k) { return ShardFileName({k, shards}); };
-  pool.task_name = [shards](uint32_t k) { return ShardName({k, shards}); };
-  // Persistent workers (process_pool.h, serve mode): each pays its set-up
-  // (robot cells read, samplers, plan) once for all the shards it computes.
-  pool.serve_argv = [&](int) {
-    // /proc/self/exe: this very binary, even if the file was replaced or
-    // deleted since it started (a rebuild during a long build).
-    std::vector<std::string> argv = {"/proc/self/exe",
-                                     "shard",
-                                     args.config_path,
-                                     "--serve",
-                                     std::to_string(shards),
-                                     "--threads",
-                                     std::to_string(options.threads),
-                                     "--quiet",
-                                     "--progress-fd",
-                                     std::to_string(kWorkerProgressFd),
-                                     "--robot-cells",
-                                     cells_path};
-    argv.insert(argv.end(), worker_flags.begin(), worker_flags.end());
-    return argv;
-  };
-  // Each file is parsed as it arrives, once, and the files are concatenated
-  // in shard order as soon as they can be (ShardConcatenator), while the
-  // other workers still compute: the merge after the last one is shorter.
-  std::vector<std::optional<ShardFile>> parsed(shards);
-  std::optional<ShardFile> first;  // header and pair spaces of the first accepted
-  std::optional<ShardConcatenator> concatenator;
-  uint32_t next_to_append = 0;
-  Status append_error;
-  pool.keep_outputs = false;
-  pool.check_output = [&](uint32_t k, const std::string& bytes) -> Status {
-    // Cheap identity checks so that a bad file is recomputed now; the
-    // merge's checks across the set follow (CheckSameBuild).
-    Result<ShardFile> shard = ParseShard(bytes, ShardName({k, shards}));
-    if (!shard.ok()) return shard.status();
-    if (shard->shard_index != k || shard->shard_count != shards ||
-        shard->config_hash != config_hash) {
-      return Status::Mismatch("the file is shard " + std::to_string(shard->shard_index) + "/" +
-                              std::to_string(shard->shard_count) + " of another build");
-    }
-    if (first) {
-      CTAB_RETURN_IF_ERROR(CheckSameBuild(*shard, ShardName({k, shards}), *first,
-                                          ShardName({first->shard_index, shards})));
-    } else {
-      first = *shard;
-      for (ShardPair& p : first->pairs) p.nodes = NodeList(1);  // the header is enough
-      concatenator.emplace(*first);
-    }
-    parsed[k] = std::move(shard).value();
-    // An overlap between shards is the builder's bug, not the worker's: no
-    // retry would help; it fails the build after the pool.
-    while (append_error.ok() && next_to_append < shards && parsed[next_to_append]) {
-      append_error = concatenator->Append(&*parsed[next_to_append]);
-      parsed[next_to_append].reset();
-      ++next_to_append;
-    }
-    return Status::Ok();
-  };
-  Result<std::vector<std::string>> files = RunProcessPool(shards, pool);
-  TimelineMark("parent: pool done");
-  if (!files.ok()) return files.status();  // else every shard is appended
-  CTAB_RETURN_IF_ERROR(append_error);
-  if (next_to_append != shards || !concatenator) {
-    return Status::Internal("build: the pool returned before every shard was merged");
-  }
-  Result<TableContent> merged = std::move(*concatenator).Finish();
-  TimelineMark("parent: merged");
-  return merged;
-}
-
 // Reports the end of a build and writes the table; returns the exit code.
 int FinishBuild(Result<TableContent> table, const std::string& output, ConsoleProgress* progress) {
   if (table.ok()) {
@@ -373,7 +155,7 @@ int FinishBuild(Result<TableContent> table, const std::string& output, ConsolePr
     if (written.ok()) {
       table->build_time_unix = when.value();
       written = WriteTable(table.value(), output);
-      TimelineMark("table written");
+      progress->Mark("table written");
     }
     progress->Finish(written.ok());
     if (!written.ok()) {
@@ -394,7 +176,7 @@ int FinishBuild(Result<TableContent> table, const std::string& output, ConsolePr
 Result<BuildOptions> ResolveOptions(const CellConfig& config, const BuildArgs& args, int workers) {
   Result<TableOptions> table = ApplyTableFlags(config.table, args.table_flags);
   if (!table.ok()) return table.status();
-  if (config.pairs_auto && ExactChecker(config).pairs().empty()) {
+  if (config.pairs_auto && MakeExactChecker(config).pairs().empty()) {
     // A table holds 1..64 pairs (schemas/table_format.md): say why there
     // is none rather than fail in the writer.
     return Status::InvalidArgument(
@@ -431,7 +213,13 @@ int RunLocalBuild(const BuildArgs& args) {
       .quiet = args.quiet, .label = "build", .cells_total = CellsOfBuild(config.value())});
   if (args.processes > 1) {
     const uint32_t shards = args.shards > 0 ? args.shards : kShardsPerWorker * args.processes;
-    return FinishBuild(BuildInProcesses(args, config.value(), options.value(), shards, &progress),
+    ProcessBuildOptions processes;
+    processes.config_path = args.config_path;
+    processes.processes = args.processes;
+    processes.shards = shards;
+    processes.keep_dir = args.keep_shards;
+    processes.worker_flags = TableOptionsToArgs(options.value().table);
+    return FinishBuild(BuildInProcesses(config.value(), options.value(), processes, &progress),
                        args.output, &progress);
   }
   if (args.shards > 0 || !args.keep_shards.empty()) {

@@ -13,7 +13,8 @@
 #include <string>
 
 #include "builder/config/cell_config.h"
-#include "builder/model/exact_check.h"
+#include "common/model/exact_check.h"
+#include "builder/swept/pair_plan.h"
 #include "builder/tools/commands.h"
 #include "common/query_text.h"
 
@@ -86,7 +87,7 @@ int RunExact(int argc, char** argv) {
     std::fprintf(stderr, "ctab-build exact: %s\n", config.status().ToString().c_str());
     return 1;
   }
-  const ExactChecker checker(*config);
+  const ExactChecker checker = MakeExactChecker(*config);
   if (input_path.empty() || input_path == "-") {
     std::ios::sync_with_stdio(false);
     return Serve(checker, std::cin, /*flush_each=*/true);

@@ -6,9 +6,9 @@
 #include <utility>
 #include <vector>
 
-#include "builder/build/build_api.h"
-#include "builder/build/shard_file.h"
-#include "builder/build/table_writer.h"
+#include "builder/shard/build_api.h"
+#include "builder/shard/shard_file.h"
+#include "common/format/table_writer.h"
 #include "builder/tools/build_flags.h"
 #include "builder/tools/commands.h"
 

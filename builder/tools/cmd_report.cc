@@ -22,14 +22,14 @@
 #include <string>
 #include <vector>
 
-#include "builder/build/build_api.h"
-#include "builder/build/layout_encode.h"
-#include "builder/build/monotonicity.h"
-#include "builder/build/node_list.h"
-#include "builder/build/pair_space.h"
-#include "builder/build/table_writer.h"
+#include "builder/shard/build_api.h"
+#include "builder/encode/layout_encode.h"
+#include "builder/report/monotonicity.h"
+#include "builder/sample/node_list.h"
+#include "builder/sample/pair_space.h"
+#include "common/format/table_writer.h"
 #include "builder/config/cell_config.h"
-#include "common/table_format.h"
+#include "common/format/table_format.h"
 #include "builder/tools/build_flags.h"
 #include "builder/tools/commands.h"
 

@@ -11,12 +11,12 @@
 #include <string>
 #include <utility>
 
-#include "builder/build/build_api.h"
-#include "builder/build/process_pool.h"
-#include "builder/build/progress.h"
-#include "builder/build/robot_cells_file.h"
-#include "builder/build/shard_computer.h"
-#include "builder/build/table_writer.h"
+#include "builder/shard/build_api.h"
+#include "builder/distribute/process_pool.h"
+#include "builder/tools/progress.h"
+#include "builder/sample/robot_cells_file.h"
+#include "builder/shard/shard_computer.h"
+#include "common/format/table_writer.h"
 #include "builder/config/cell_config.h"
 #include "builder/tools/build_flags.h"
 #include "builder/tools/commands.h"
@@ -102,8 +102,9 @@ int Serve(const CellConfig& config, const BuildOptions& options,
     const PreparedRobotCells computed =
         read_cells ? PreparedRobotCells()
                    : PrepareRobotCells(config, options.swept, options.threads);
+    TimelineSink marks;
     Result<std::unique_ptr<ShardComputer>> made =
-        ShardComputer::Create(config, options, read_cells ? *read_cells : computed);
+        ShardComputer::Create(config, options, read_cells ? *read_cells : computed, &marks);
     if (!made.ok()) {
       std::fprintf(stderr, "ctab-build shard --serve: %s\n", made.status().ToString().c_str());
       return 1;
@@ -130,7 +131,7 @@ int Serve(const CellConfig& config, const BuildOptions& options,
     if (TestHookBites("CTAB_TEST_EXIT0_SHARD", spec, task.attempt)) return 0;
     Result<std::string> bytes = Status::Internal("unset");
     {
-      PipeProgressSink sink(progress_fd);  // this task's counts, from zero
+      PipeProgressSink sink(progress_fd, TimelineMark);  // this task's counts, from zero
       bytes = computer->Compute(spec, &sink);
     }  // flushed: its last "done" precedes "finished"
     TimelineMark(label + ": computed");
@@ -268,7 +269,7 @@ int RunShard(int argc, char** argv) {
   ProgressSink* sink;
   if (progress_fd >= 0) {
     signal(SIGPIPE, SIG_IGN);  // a parent gone away is noticed by PDEATHSIG, not here
-    pipe = std::make_unique<PipeProgressSink>(progress_fd);
+    pipe = std::make_unique<PipeProgressSink>(progress_fd, TimelineMark);
     sink = pipe.get();
   } else {
     console = std::make_unique<ConsoleProgress>(ProgressOptions{.quiet = quiet, .label = label});

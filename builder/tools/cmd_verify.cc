@@ -1,7 +1,7 @@
 // ctab-build verify CONFIG TABLE [--samples N] [--seed S] [--boundary M]
 //                  [--motions K] [--steps T]
 //
-// Measures a table against the exact model (builder/model/exact_check.h)
+// Measures a table against the exact model (common/model/exact_check.h)
 // through the runtime's C API, exactly as a controller would query it:
 //   - N uniform random queries inside the workspaces: TP, TN, FP, FN and the
 //     false-alarm rate FP / (FP + TN) (FP among the exactly free queries);
@@ -23,7 +23,8 @@
 #include <vector>
 
 #include "builder/config/cell_config.h"
-#include "builder/model/exact_check.h"
+#include "common/model/exact_check.h"
+#include "builder/swept/pair_plan.h"
 #include "builder/tools/commands.h"
 #include "ctab/ctab.h"
 
@@ -142,7 +143,7 @@ int RunVerify(int argc, char** argv) {
                  static_cast<unsigned long long>(ctab_config_hash(t)));
     return 1;
   }
-  const ExactChecker checker(*config);
+  const ExactChecker checker = MakeExactChecker(*config);
   const int robots = checker.robot_count();
   if (ctab_robot_count(t) != robots) {
     std::fprintf(stderr, "ctab-build verify: robot count differs between config and table\n");

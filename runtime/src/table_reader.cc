@@ -1,4 +1,4 @@
-// Decodes and verifies what builder/build/table_writer.cc writes
+// Decodes and verifies what common/format/table_writer.cc writes
 // (schemas/table_format.md, versions 1 and 2). Every check happens here, once, in
 // the order of the format document's "What the reader checks"; the query
 // path then reads the arrays in place without checking anything.

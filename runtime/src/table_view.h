@@ -12,7 +12,7 @@
 
 #include "common/grid.h"
 #include "common/morton.h"
-#include "common/table_format.h"
+#include "common/format/table_format.h"
 #include "runtime/src/huge_pages.h"
 
 namespace ctab::rt {

@@ -8,7 +8,7 @@
 #include <memory>
 #include <string>
 
-#include "common/table_format.h"
+#include "common/format/table_format.h"
 #include "ctab/ctab.h"
 #include "runtime/src/table.h"
 #include "runtime/tools/commands.h"

@@ -2,13 +2,13 @@
 find_package(benchmark REQUIRED)
 
 add_executable(cluster_bench cluster_bench.cc)
-target_link_libraries(cluster_bench PRIVATE ctab_builder benchmark::benchmark)
+target_link_libraries(cluster_bench PRIVATE ctab_shard benchmark::benchmark)
 target_compile_definitions(cluster_bench PRIVATE CTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Runtime query latency / throughput / motion, with the exact check in the
 # same run (tests/bench/query_bench.cc says how to point it at tables).
 add_executable(query_bench query_bench.cc)
-target_link_libraries(query_bench PRIVATE ctab_runtime ctab_runtime_testlib ctab_model ctab_config
+target_link_libraries(query_bench PRIVATE ctab_runtime ctab_runtime_testlib ctab_swept ctab_model ctab_config
   benchmark::benchmark)
 target_compile_definitions(query_bench PRIVATE CTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   CTAB_BINARY_DIR="${PROJECT_BINARY_DIR}")
@@ -16,7 +16,7 @@ target_compile_definitions(query_bench PRIVATE CTAB_SOURCE_DIR="${PROJECT_SOURCE
 # The exact check, ours vs FCL, and SAT alone vs fcl::OBB (tests/bench/exact_bench.cc).
 find_package(fcl REQUIRED)
 add_executable(exact_bench exact_bench.cc)
-target_link_libraries(exact_bench PRIVATE ctab_model fcl benchmark::benchmark)
+target_link_libraries(exact_bench PRIVATE ctab_swept ctab_config ctab_model fcl benchmark::benchmark)
 target_compile_definitions(exact_bench PRIVATE CTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # DDS round trip vs ddsperf, version delivery, hot swap under load
@@ -32,5 +32,5 @@ endif()
 # Sampler build throughput vs the brute-force reference, thread scaling and
 # peak memory (tests/bench/build_bench.cc).
 add_executable(build_bench build_bench.cc)
-target_link_libraries(build_bench PRIVATE ctab_builder benchmark::benchmark)
+target_link_libraries(build_bench PRIVATE ctab_shard benchmark::benchmark)
 target_compile_definitions(build_bench PRIVATE CTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,87 +1,16 @@
-// Build throughput of the sampler (issue 3, item 6) on two_delta_fine (32
-// cells per robot axis, 1.07e9 6D cells per pair), side by side with the
-// brute-force reference in the same run.
-//
-//   BM_FastVsBrute/T   both on the same fixed subset of blocks (64 of the
-//                      plan's 4096 6D blocks, fixed random draw, 1/64 of the
-//                      pair's cells), T threads each, swept bodies precomputed
-//                      once outside the timing; cells/s of both (wall and
-//                      CPU) and their ratio. The brute force on the whole cell
-//                      would take ~10 min, so it is timed on this subset and
-//                      its full-cell time extrapolated (brute_full_est_s):
-//                      its cost per cell is the same everywhere.
-//   BM_FullBuild/L/T/F BuildTable on the whole cell, layout L (6 or 4), T
-//                      threads, symmetry folding F (0 = off: every cell
-//                      sampled, the issue's figure; 1 = the config's
-//                      `symmetry: auto`, which samples half the cells of
-//                      two_delta_fine and stores the same information),
-//                      everything included (swept bodies, plan, shard file,
-//                      merge, encode); speedup_cpu = 32^6 cells per CPU-s
-//                      against the brute force's CPU rate measured on 4
-//                      blocks in the same run.
-//   BM_PeakRss         peak resident memory (getrusage max RSS of a fresh
-//                      child that runs one 4D build) for 16 vs 32 per axis,
-//                      beside the stored node count (6D cells grow 64x).
-// CPU-time counters matter on a shared machine: wall time includes the
-// neighbours' load.
-// Run: build/tests/bench/build_bench --benchmark_filter=... (nice it).
-//
-// Measured 2026-12-14 (2-core shared VM, Release, one run each, medians of
-// the 3 repetitions for FastVsBrute), command
-//   nice <build>/tests/bench/build_bench --benchmark_filter='FastVsBrute|FullBuild'
-// before = commit 5c718a5 (load 1.5-2.6 during the run), after = commit
-// 939bb6a's sampler (load 2.8-3.0), run one after the other:
-//                     speedup_cpu  before             after
-//   FastVsBrute/1                  11.6 (62.0M/s)     20.4 (111.8M vs 5.48M cells/CPU-s)
-//   FastVsBrute/2                  11.5               19.3
-//   FullBuild/6/1/0                 6.8 (27.9 s CPU)  13.5 (13.6 s CPU)
-//   FullBuild/6/2/0                 6.5               13.0
-//   FullBuild/4/1/0                 9.5 (19.6 s CPU)  14.6 (12.3 s CPU)
-//   FullBuild/4/2/0                 9.1               14.9 (12.4 s CPU)
-//   FullBuild/4/1/1 (folded)        --                24.8 (7.40 s CPU)
-// The brute force's rate itself varies by a few % between its 4-block and
-// 64-block measurements (5.8-6.0M vs 5.5M cells/CPU-s).
-// The issue's target (20x on the full build, every cell) is not reached:
-// 14.6x with every cell sampled; the config's own (folded) build is 24.8x.
-// Quiet machine (nothing else running, load average 1.3-1.4), 2026-12-14
-// 21:35-21:36 UTC, commit 5eba3ce, the same command: FastVsBrute/1 20.8x
-// (113.0M vs 5.43M cells/CPU-s), FastVsBrute/2 20.3x; FullBuild/6/1/0 13.1x
-// (14.5 s), 6/2/0 12.8x, 4/1/0 15.1x (12.3 s), 4/2/0 14.9x (6.32 s wall),
-// 4/1/1 (folded, the shipped config's default) 25.1x (7.38 s).
-//
-// Measured 2026-12-14 23:04-23:07 UTC (shared machine, load 2.9-3.3 from
-// other builds; CPU-time ratios), the same command, HEAD eb35c18's binary
-// then commit 5d307c9's (level-1 nodes in SIMD lanes, fast_sat_lanes.h,
-// AVX-512 kernel on this CPU), one after the other:
-//                     speedup_cpu  before (eb35c18)    after (5d307c9)
-//   FastVsBrute/1 (median of 3)    20.6 (110.2M/s)     57.8 (312.6M vs 5.39M cells/CPU-s)
-//   FastVsBrute/2 (median of 3)    19.9                55.4
-//   FullBuild/6/1/0                13.2 (14.3 s CPU)   24.8 (7.76 s CPU)
-//   FullBuild/6/2/0                12.6                25.7
-//   FullBuild/4/1/0                15.1 (12.4 s CPU)   33.3 (5.71 s CPU)
-//   FullBuild/4/2/0                15.1                33.4
-//   FullBuild/4/1/1 (folded)       25.2 (7.40 s CPU)   46.3 (4.09 s CPU)
-// Profile then (perf, 4D symmetry off, one thread): swept bodies ~32 %
-// (computed once per build and shared by the two identical robots: ~2.2 s
-// CPU for 32^3 cells, 64 sub-boxes x 3 arms each), the lanes SAT ~23 %, 4D
-// rasterisation ~10 %, block SATs ~7 %, encoding ~4 %.
-// Then commit 2ef585b (swept-body support bounds in AVX-512 lanes too,
-// 2.17 -> 1.70 s CPU per robot), 23:20-23:30 UTC, load 2.2-4.0: three runs
-// of each binary (HEAD eb35c18's from 23:04 on), medians of speedup_cpu
-// (and of CPU s); under this load the brute force's own rate swung
-// 3.0-5.7M cells/CPU-s between rows, so single rows are noisy:
-//                     before (eb35c18)     after (2ef585b)   after, worst of 3
-//   FastVsBrute/1     20.6                 60.0              55.9
-//   FastVsBrute/2     19.2                 55.9              55.2
-//   FullBuild/6/1/0   13.2 (17.4 s)        27.8 (7.39 s)     27.0
-//   FullBuild/6/2/0   12.6 (15.5 s)        23.6 (8.00 s)     22.7
-//   FullBuild/4/1/0   14.4 (14.0 s)        33.1 (6.04 s)     26.7
-//   FullBuild/4/2/0   13.7 (15.0 s)        37.8 (7.07 s)     31.1
-//   FullBuild/4/1/1   25.2 (7.99 s)        53.1 (4.46 s)     43.8
-// Every-cell builds pass the issue's 20x in every run. Profile now (4D
-// symmetry off, one thread): lanes SAT ~25 %, swept bodies ~28 % (of which
-// libm ~8 %, the AVX-512 support bounds ~5 %), 4D rasterisation ~8 %, block
-// SATs ~9 %, encoding ~5 %.
+// Build throughput of the sampler on two_delta_fine (32 cells per robot
+// axis, 1.07e9 6D cells per pair) against the brute-force reference in the
+// same run: BM_FastVsBrute/T (both on a fixed 1/64 subset of the blocks, T
+// threads), BM_FullBuild/L/T/F (the whole build: layout L, T threads,
+// symmetry folding F) and BM_PeakRss (a 4D build's peak RSS, 16 vs 32 per
+// axis, in a child process).
+// Run: make bench (ci/bench), or nice build/tests/bench/build_bench
+// --benchmark_filter='FastVsBrute|FullBuild'. Read the CPU-time counters
+// (speedup_cpu): the machine is shared and wall time includes its load.
+// Invariant: the fast sampler and the brute force must count the same
+// colliding cells on the subset (the benchmark fails otherwise), and every
+// speedup is against the brute force's rate measured in the same run.
+// History and figures: docs/benchmarks.md.
 #include <benchmark/benchmark.h>
 #include <omp.h>
 #include <sys/resource.h>
@@ -98,12 +27,12 @@
 #include <string>
 #include <vector>
 
-#include "builder/build/brute_force.h"
-#include "builder/build/build_api.h"
-#include "builder/build/robot_cells.h"
-#include "builder/build/sampler.h"
-#include "builder/build/shard_plan.h"
-#include "builder/model/exact_check.h"
+#include "builder/sample/brute_force.h"
+#include "builder/shard/build_api.h"
+#include "builder/sample/robot_cells.h"
+#include "builder/sample/sampler.h"
+#include "builder/shard/shard_plan.h"
+#include "common/model/exact_check.h"
 
 namespace ctab {
 namespace {

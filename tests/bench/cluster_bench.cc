@@ -1,26 +1,14 @@
 // Benchmarks of the layout stage: candidate pairs by CXSparse S * S^T vs
-// all-pairs popcount, and the whole ClusterSlices, on real slice sets.
-//
-// The slice sets are the distinct t = 0 slices of a 4D build (zz' and yy')
-// of CTAB_BENCH_CONFIG (default configs/two_delta_fine.yaml), built once
-// through BuildTable and cached in $TMPDIR/ctab_cluster_bench_<cell>_<split>.bin
-// so reruns skip the build. Run:
-//   build/tests/bench/cluster_bench --benchmark_filter=...
-//
-// Measured 2026-12-14 (2 shared cores, load ~8; CPU time, one iteration):
-// two_delta_fine zz' (86,602 slices of 32x32) and yy' (180,927 of 16x32,
-// folded), CandidatePairs sparse vs all-pairs:
-//   zz' t=5 12.6 s vs 2.0 s, t=10 23.8 s vs 4.1 s;
-//   yy' t=5 58.0 s vs 7.7 s, t=10 129 s vs 19.2 s   (sparse 6-7x slower);
-// synthetic 5,000 slices of 256x256 with 9-80 cells each:
-//   t=5 36 ms vs 4,281 ms, t=25 59 ms vs 20,492 ms (sparse 120-350x faster).
-// Real slices are dense (hundreds of cells in 512-1024), so S * S^T is
-// nearly full; kAuto picks all-pairs there and sparse on the synthetic set.
-// ClusterSlices (kAuto) on two_delta_fine: zz' 0.43 s at t=5 to 0.21 s at
-// t=150; yy' 1.35 s to 0.19 s (per-seed scan: cost falls as clusters grow).
-// ClusterSlices forced sparse vs all-pairs (same clusters, same added cells):
-//   fine zz' t=5 12.65 s vs 0.41 s; yy' t=5 57.6 s vs 1.34 s;
-//   synthetic t=5 88 ms vs 728 ms, t=25 516 ms vs 2,822 ms.
+// all-pairs popcount, and the whole ClusterSlices (kAuto, sparse,
+// all-pairs), on the real t = 0 slice sets (zz' and yy') of a 4D build of
+// CTAB_BENCH_CONFIG (default configs/two_delta_fine.yaml) and on a
+// synthetic sparse set.
+// Run: make bench (ci/bench), or build/tests/bench/cluster_bench
+// --benchmark_filter=...
+// Invariant: fixed inputs (the real sets are built once and cached in
+// $TMPDIR/ctab_cluster_bench_<cell>_<split>.bin, the synthetic set comes
+// from a fixed seed), so every method and rerun times the same slices.
+// History and figures: docs/benchmarks.md.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -29,8 +17,8 @@
 #include <map>
 #include <string>
 
-#include "builder/build/build_api.h"
-#include "builder/build/slice_cluster.h"
+#include "builder/shard/build_api.h"
+#include "builder/encode/slice_cluster.h"
 #include "builder/config/cell_config.h"
 
 namespace ctab {

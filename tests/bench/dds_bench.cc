@@ -1,26 +1,18 @@
-// DDS service benchmarks, side by side in one run on configs/dds-loopback.xml:
-//
-//   RoundTrip/ours/{back_to_back,1kHz}: our Client against a ctab-serve
-//     child process (one query in flight), round-trip p50 / p99 / p99.9.
-//   RoundTrip/ddsperf/{back_to_back,1kHz}: `ddsperf ping` / `ddsperf pong`
-//     child processes (waitset mode, KS topic, payload = our query's size)
-//     on the same config. ddsperf prints half the round trip per second
-//     (it records (t_now - t_sent) / 2); we double it and report the median
-//     of its per-second percentiles (it has no p99.9). Ours is reported the
-//     same way (p50_us, p99_us: median over seconds of per-second
-//     percentiles) and over all samples (all_p50/p99/p999_us).
-//   Integrity: 1e5 queries from two pipelining clients; every reply is
-//     compared with ctab_query in process; lost / misrouted / wrong counts.
-//   VersionDelivery/{1,16,64} MiB: a table version published before a
-//     ctab-serve child starts; time from spawn until the server reports the
-//     version live on the status topic (includes process start and DDS
-//     discovery; the "spawn" line gives that baseline with a tiny table).
-//   HotSwapUnderLoad: two clients query back to back (pipelined) while a new
-//     version is published every second for 10 s; failed queries counted.
-//
-// Targets (issue 6): our p50 within 1.3x of ddsperf's, p99 within 2x; zero
-// lost or misrouted replies over 1e5 queries; zero failed queries across
-// hot swaps. Run: build/tests/bench/dds_bench (needs ddsperf on PATH).
+// DDS service benchmarks on configs/dds-loopback.xml, ours and ddsperf side
+// by side in one run: RoundTrip/{ours,ddsperf}/{back_to_back,1kHz} (a
+// ctab-serve child vs `ddsperf ping` / `pong` with our query's size, both as
+// the median over seconds of per-second percentiles; ours also over all
+// samples), Integrity (1e5 queries from two pipelining clients),
+// VersionDelivery/MiB (spawn of a late-joining ctab-serve until the status
+// topic reports the version live) and HotSwapUnderLoad (a new version every
+// second for 10 s under two clients).
+// Run: make bench (ci/bench), or build/tests/bench/dds_bench (needs ddsperf
+// on PATH); CTAB_BENCH_KEEP=1 keeps the logs.
+// Invariant: its own domain and discovery tag, one config for both sides,
+// every Integrity reply compared with ctab_query in process. Targets: p50
+// within 1.3x of ddsperf's, p99 within 2x, no lost or misrouted reply, no
+// failed query across hot swaps.
+// History and figures: docs/benchmarks.md.
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
 #include <signal.h>

@@ -2,11 +2,12 @@
 // an FCL-based check (fcl::collide on the same boxes, same early exits),
 // and the box test alone: our SAT against fcl::OBB<double>::overlap. Also
 // the cost of one cell's swept bodies for each subdivision count.
-//
 // Run (Release): exact_bench --benchmark_repetitions=5
-//   --benchmark_report_aggregates_only=true
+//   --benchmark_report_aggregates_only=true (or make bench, ci/bench).
 // items_per_second is queries (or box pairs) per second; ns per item is
-// 1e9 / that.
+// 1e9 / that. Invariant: ours and FCL get the same seeded queries and box
+// pairs, so both see the same collision rate (a counter of each).
+// History and figures: docs/benchmarks.md.
 #include <benchmark/benchmark.h>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/math/bv/OBB.h>
@@ -20,9 +21,10 @@
 #include <vector>
 
 #include "builder/config/cell_config.h"
-#include "builder/model/exact_check.h"
-#include "builder/model/sat.h"
-#include "builder/model/swept_bodies.h"
+#include "common/model/exact_check.h"
+#include "builder/swept/pair_plan.h"
+#include "common/model/sat.h"
+#include "builder/swept/swept_bodies.h"
 
 namespace ctab {
 namespace {
@@ -63,7 +65,7 @@ std::vector<double> Queries(const CellConfig& config) {
 
 void BM_ExactCheckOurs(benchmark::State& state) {
   const CellConfig& config = Config(static_cast<int>(state.range(0)));
-  const ExactChecker checker(config);
+  const ExactChecker checker = MakeExactChecker(config);
   const std::vector<double> q = Queries(config);
   const size_t stride = 3 * config.robots.size(), n = q.size() / stride;
   size_t i = 0;
@@ -84,7 +86,7 @@ void BM_ExactCheckOurs(benchmark::State& state) {
 // first colliding body pair of a robot pair (as ExactChecker does).
 class FclCheck {
  public:
-  explicit FclCheck(const CellConfig& config) : checker_(config) {
+  explicit FclCheck(const CellConfig& config) : checker_(MakeExactChecker(config)) {
     for (const DeltaRobot& robot : checker_.robots()) {
       std::vector<Body> bodies;
       for (int b = 0; b < robot.body_count(); ++b) {

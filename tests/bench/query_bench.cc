@@ -1,188 +1,18 @@
-// Query benchmarks of the runtime, with the exact check in the same run for
-// the ratio (issue 5, "Benchmarks"):
-//   Latency/<table>/warm   every query timed alone (rdtsc), random queries
-//                          back to back; p50 / p99 / p99.9 in ns;
-//   Latency/<table>/cold   the same, with every cache line of the table
-//                          (file sections, directory, bitmap, summary,
-//                          view, the Table object) flushed (clflush)
-//                          before each query: a table in DRAM;
-//   Floor/<table>/<stage>  the warm latency of the kernel cut short after
-//                          the query load, the mapping and index, the
-//                          summary (BM_Floor): where the time goes;
-//   FloorLoop/...          the same stages as a Loop;
-//   Loop/<table>           a loop of independent ctab_query calls (ns each);
-//   Batch/<table>          ctab_query_batch, queries per second on one core;
-//   Motion{Short,Long}     ctab_query_motion over short (a few cells) and
-//                          workspace-long segments;
-//   Exact{Latency,Loop}    ExactChecker::Check on the same queries.
-// A summary with the ratios follows the Google Benchmark output.
-//
-// Tables: CTAB_BENCH_TABLES="a.ctab,b.ctab" (default: every *.ctab in
-// $CTAB_BENCH_TABLE_DIR, else <build>/bench-tables), e.g.
-//   for l in 6d 5d 4d; do build/builder/tools/ctab-build build configs/two_delta.yaml
-//     -o build/bench-tables/two_delta_$l.ctab --layout $l --quiet; done   (one line)
-// Without tables it benchmarks synthetic tables of realistic size (16 cells
-// per axis). The exact check uses CTAB_BENCH_CONFIG (default
-// configs/two_delta.yaml); queries are uniform in each table's workspaces.
-//
-// Measured 2026-12-14 19:07-19:18 UTC on the shared 2-core VM, both
-// binaries in one session on the same tables (ctab-build, threshold 0,
-// symmetry auto), --benchmark_min_time=0.3, ns per query (loop: CPU time):
-//   before (f4d089a: bucket directory + branch-free search), exact p50 533 loop 532:
-//   table             warm p50/p99/p99.9   cold p50   loop  batch(M/s)  motion short/long
-//   two_delta 4d         44 /  183 /  591      993      39    35.1        103 / 2621
-//   two_delta 5d        100 /  621 / 1083     1282     101    25.5        161 / 2565
-//   two_delta 6d        192 /  668 / 1233     1144     103    26.6        165 / 2693
-//   two_delta_fine 4d    98 /  635 / 1051     1429      99    29.4        197 / 5403
-//   two_delta_fine 5d   209 / 1144 / 1736     1679     146    20.0        313 / 6886
-//   two_delta_fine 6d   223 / 1477 / 1911     2262     252    13.5        543 / 8001
-//   after (resolved directory, two-robot SSE2 fast path per layout), exact p50 533 loop 523:
-//   two_delta 4d         20 /   59 /  300      705     9.6    70.4         81 / 2161
-//   two_delta 5d         51 /  365 /  645      693      31    46.6        113 / 2327
-//   two_delta 6d         58 /  522 /  822      612      47    54.8        113 / 2523
-//   two_delta_fine 4d    61 /  437 /  779      846      20    66.4        140 / 4851
-//   two_delta_fine 5d    79 /  857 / 1362      886      47    29.8        241 / 5852
-//   two_delta_fine 6d    55 / 1327 / 1896     1160      69    26.2        293 / 5560
-// Against the issue's targets: batch >= 50 M/s on fine 4d is met (66);
-// p50 50x and loop 100x are NOT (two_delta 4d: 27x and 55x; fine 4d: 9x
-// and 26x); p99.9 < 1 us holds on 4 of 6 tables (not fine 5d / 6d).
-//
-// Format v2 (4D slices row-coded, 40 B instead of 128 per 32x32 slice;
-// two_delta 4d 385,792 -> 273,472 B, two_delta_fine 4d 13,269,312 ->
-// 5,673,280 B), measured 2026-12-14 20:47-20:49 UTC, two alternating runs
-// each (before: 5c718a5 binary on v1 tables; after: 21532e0 on v2 tables
-// of the same content), --benchmark_min_time=0.3, exact p50 532-545:
-//   table             warm p50/p99/p99.9   cold p50   loop  batch(M/s)  motion short/long
-//   before two_delta 4d   20 / 57-59 / 267-287  592-602  9.8-10.0  69.3-70.3  81-82 / 2177-2181
-//   after  two_delta 4d   22 / 35-53 / 282-284  608-622  11.3      62.4-63.0  82 / 2233-2234
-//   before fine 4d        52 / 325-355 / 553-559  856-937  19.0-19.4  69.3-70.0  138 / 4846-4864
-//   after  fine 4d     52-54 / 312-315 / 504-518  695-696  21.1-21.4  64.0-64.3  137-142/4854-4954
-// Decoding a row field costs ~1.5-2 ns per query in the loop and ~9 % of
-// batch throughput (still >= 50 M/s on fine 4d); the 2.3x smaller fine
-// table answers cold queries ~20 % faster (p50 856-937 -> 695 ns).
-//
-// Resolved bitmap for 5D/6D pairs (runtime/src/pair_bitmap.h: one bit per
-// folded cell, one load per query; two_delta_fine 6D and 5D 64 MiB each,
-// two_delta 1 MiB each), measured 2026-12-14 21:06-21:23 UTC, alternating
-// before (a805f75 binary), after (888e85f), before, after, on the same
-// tables (ctab-build build configs/<c>.yaml -o /tmp/tails/<c>_<l>.ctab
-// --layout <l> --quiet), CTAB_BENCH_TABLES=<the six> query_bench
-// --benchmark_min_time=0.3; load average 2.6, 2.0, 1.7, 4.8 at the starts
-// (someone else's build during the last run); exact p50 532-575:
-//   table    run  warm p50/p99/p99.9  cold p50  loop  batch(M/s)  motion short/long
-//   td 4d    bef  22/52/218, 22/32/288    612-635  11.4  62.6-63.0  82-84/2244-2281
-//            aft  22/31/288, 22/142/313   640-643  11.3  61.2-62.6  84/2230-2250
-//   td 5d    bef  53/389/672, 55/400/659  644-649  32-35 46.4-46.7  113/2279-2325
-//            aft  22/164/375, 22/213/412  478-705  12.2  83.0-86.1  84-87/2175-2282
-//   td 6d    bef  54/452/872, 56/452/872  545-618  48-49 53.9-56.4  109-115/2403-2499
-//            aft  20/163/395, 21/195/399  567-1065 11.5  84.3       82-84/2130-2175
-//   fine 4d  bef  55/342/538, 53/305/515  691-699  21-22 62.4-64.0  136-139/4807-4890
-//            aft  53/307/512, 59/428/598  677-1101 22    61.8-62.0  139-154/4981-5633
-//   fine 5d  bef  67/804/1285, 61/796/1295 1115-1123 49  28.3-28.7  219-224/5979-6334
-//            aft  154/419/635, 159/473/695 1459-2523 17.5 82.9-83.6 148-226/6214-6465
-//   fine 6d  bef  62/1312/1878, 63/1311/1951 1416-2019 90-142 22.0-25.3 206-386/5674-6360
-//            aft  64/382/584, 158/419/658 1315-2109 16-17 72.9-86.6 139-143/5556-5817
-// (4D rows: no change in code, so their spread is the machine's noise.)
-// p99.9 < 1 us now holds on all six tables (fine 6D 1878-1951 -> 584-658,
-// fine 5D 1285-1295 -> 635-695); p99 drops 2-3.4x, loop 3-8x, batch
-// 1.8-3.9x on the 5D/6D tables. The warm p50 of the fine tables is noisy
-// (fine 5D 154-159 in both full runs, but 64-68 against 61-126 before in a
-// separate two-table run, CTAB_BENCH_TABLES=fine 5d,fine 6d
-// --benchmark_filter='Latency.*warm', 21:23 UTC): a 64 MiB bitmap is one
-// random line per query, so it depends on what else holds the shared L3.
-// Open (ctab info, wall, 5 alternating runs) of two_delta_fine 6D: before
-// 208-598 (median 218) ms, after 299-564 (median 342) ms: the 64 MiB fill.
-//
-// Final figures of the session, quiet machine (nothing else running, load
-// average 1.0-1.4), 2026-12-14 21:36-21:40 UTC, commit 5eba3ce, tables built
-// by that commit (ctab-build build configs/<c>.yaml --layout <l> --quiet),
-// CTAB_BENCH_TABLE_DIR=<them> query_bench --benchmark_min_time=0.3; exact
-// check p50 538 ns, loop 528 ns:
-//   table             warm p50/p99/p99.9   cold p50   loop  batch(M/s)  exact/table p50, loop
-//   two_delta 4d         22 /  30 /  170      606    11.3    64.5        24x, 47x
-//   two_delta 5d         22 / 157 /  348      475    11.9    80.7        25x, 45x
-//   two_delta 6d         20 / 161 /  361      499    11.3    81.3        27x, 47x
-//   two_delta_fine 4d    52 / 325 /  526      633    20.9    65.4        10x, 25x
-//   two_delta_fine 5d    61 / 370 /  522      711    16.5    85.4         9x, 32x
-//   two_delta_fine 6d    62 / 383 /  579      725    16.0    87.8         9x, 33x
-// Met: p99.9 < 1 us warm on all six; batch >= 50 M/s on fine 4d (65).
-// NOT met: p50 >= 50x and loop >= 100x against the exact check.
-//
-// Specialized query kernels (runtime/src/fast_query.h: chosen at open for
-// two robots / one pair; AVX2 mapping with the same IEEE operations, BMI2
-// pdep index, fold as one xor; the C handle holds the kernel and its
-// FastPair; 4D pairs up to 4 MiB get a bitmap), 2026-12-14 22:53-23:45 UTC,
-// five alternating full runs each: before = eb35c18, after = 7c47a0d (runs
-// 1-3) and 6f8e442 (runs 4-5, + per-layout batch), same tables (the 21:36
-// set above), CTAB_BENCH_TABLE_DIR=<them> query_bench
-// --benchmark_min_time=0.3; load average 2.0-3.7 at the starts of runs 1-4
-// (others' builds and build benchmarks), 1.0-1.4 for run 5. Medians of the
-// five; exact check p50 535-538, loop 541-542:
-//   table        warm p50        p99          p99.9       cold p50     loop        batch M/s
-//                before->after   before->after                           before->after
-//   td 4d        22.3 -> 17.7    89 -> 180    360 -> 394  642 -> 281   11.8 -> 8.5  62.7 -> 67.3
-//   td 5d        21.5 -> 17.7   197 -> 161    404 -> 362  652 -> 429   12.2 -> 8.4  80.5 -> 69.5
-//   td 6d        20.8 -> 17.7   207 -> 164    409 -> 370  859 -> 754   11.7 -> 8.8  80.7 -> 72.3
-//   fine 4d      56.9 -> 53.8   400 -> 386    659 -> 607  842 -> 721   21.6 -> 19.7 62.7 -> 59.4
-//   fine 5d      60-165 both    422 -> 419    607 -> 633  2054 -> 1204 16.8 -> 12.0 84.7 -> 66.2
-//   fine 6d      60-165 both    366 -> 412    565 -> 595  1966 -> 3113 17.1 -> 11.7 87.2 -> 71.8
-// (fine 5D/6D warm p50 is bimodal in both binaries, 58-65 or 150-165 per
-// run: the 64 MiB bitmap's lines in the shared L3; cold and p99.9 of the
-// fine tables swing 2x between runs.) Ratios after: two_delta p50 30x,
-// loop 61-64x; fine 4d 10x / 27x; fine 5d/6d loop 45-46x. Met: p99.9 < 1
-// us on all six; batch >= 50 M/s on fine 4d (54-61). NOT met: p50 >= 50x
-// (needs <= 10.8 ns) and loop >= 100x (<= 5.4 ns). Worse: two_delta 4d p99
-// (its 1 MiB bitmap instead of ~400 KB of directory + slices), and, in
-// these five runs, batch on the 5D/6D tables (5-20 %), fixed next:
-// ctab_query_batch of a bitmap-kernel table now runs the kernel's mapping
-// and index in its prefetch pipeline (FastBatchBitmap, f800773). Runs 6-7
-// (23:52-00:08 UTC, load 1.0-1.9 at the starts), before eb35c18 vs
-// f800773, same command, before -> after:
-//   td 4d   p50 22.3-24.6 -> 17.7-18.5  loop 11.3-11.8 -> 8.6-8.8  batch 52-65 -> 164-180 M/s
-//   td 5d   p50 21.5 -> 17.7-19.2       loop 12.0-12.4 -> 8.5-8.6  batch 79-81 -> 175-181 M/s
-//   td 6d   p50 20.0 -> 17.7-18.5       loop 11.6 -> 8.4-8.7       batch 78-81 -> 165-174 M/s
-//   fine 4d p50 52-55 -> 51-52          loop 21.5-21.9 -> 18.7-19  batch 62.6-62.8 both
-//   fine 5d p50 61-65 -> 59-64          loop 16.6-16.7 -> 12.1-12.4 batch 86 -> 120-140 M/s
-//   fine 6d p50 59-60 -> 61-154         loop 16.3 -> 11.7-12.4     batch 78-86 -> 129-143 M/s
-// p99.9 warm 277-607 ns on all six in both; exact check p50 534-686.
-// Why p50 stops near 17 ns on a 1 MiB bitmap (core clock 3.54 GHz,
-// measured by a dependent imul chain; perf has no hardware counters in
-// this VM): the kernel's dependent chain is tcp load 5 + subpd 4 + mulpd 4
-// + cvttpd2dq 7 + clamp 1 + movq 3 + pdep 3 + add/xor/shift 3 + an L2 hit
-// 16 + bit 2 = ~48 cycles = 13.6 ns, before the call and the lfence/rdtscp
-// around it; 10.8 ns (38 cycles) would need the lookup in L1 (48 KiB): the
-// two_delta bitmaps are 1 MiB with 38-48 % nonzero words and 1.4-10 k
-// distinct words, no dictionary makes them L1-sized. The exact mapping
-// (sub, then mul: no FMA; spec Section 6) fixes the first 20 cycles.
-// Instructions per query (objdump of the executed path, pairs NULL):
-// before 134 (ctab_query 4 + the portable 6D path 130), after 72
-// (ctab_query 6 + bitmap kernel 66). Loop cycles: 8.5 ns = 30 cycles with
-// the default 3 MiB query set; with CTAB_BENCH_QUERIES=8192 (23:46 UTC,
-// load 1.0, after binary) the queries stay in L2 next to the bitmap and
-// loop is 6.1 ns (22 cycles, 87x) on two_delta 4d/5d/6d, p50 16.9 ns (32x)
-// (fine tables then touch only a warm 8192-line subset: not comparable).
-//
-// Block summary of bitmaps over 2 MiB and 4D bitmaps up to the 64 MiB
-// budget (pair_bitmap.h), 2026-12-15 01:56-02:01 UTC on 0be9ad4, load 1.0,
-// the six tables above, CTAB_BENCH_TABLE_DIR=<them> query_bench
-// --benchmark_min_time=0.3; exact check p50 535, loop 565:
-//   table      warm p50/p99/p99.9    cold p50  loop  batch M/s  floor p50 map/summary  loop map
-//   td 4d      17.7 / 176 / 375      449       9.5   182        10.8 / 15.4            6.5
-//   td 5d      17.7 / 161 / 362      489       8.5   178        10.8 / 13.8            6.2
-//   td 6d      18.5 / 265 / 422      613       9.1   171        10.8 / 14.6            6.5
-//   fine 4d    16.2 / 281 / 525      806       15.0  138        10.8 / 13.8            6.3
-//   fine 5d    16.2 / 245 / 508      826       14.5  139        10.8 / 14.6            6.6
-//   fine 6d    16.2 / 216 / 501      1142      13.2  136        10.8 / 14.6            6.6
-// (fine 4d was 53.8 / 571 p50 / p99.9, loop 20.3, batch 61 through its
-// directory; fine 5d/6d p50 57-62.) The floor: the query load and call 2.3
-// ns, the exact mapping and index 10.8 ns, before any table access; 50x
-// needs <= 10.7. In a loop the mapping alone is 6.2-6.6 ns; 100x needs
-// <= 5.7 here. Cold runs now also flush the Table object and the summary
-// (one more DRAM line per query than the figures above it). A run with
-// CTAB_BENCH_QUERIES=8192 right after gave loops of 6.0-6.5 ns on
-// two_delta, 8.8-10.3 on the fine tables, but its exact check was slow
-// (p50 694, loop 772: the exact check swings 535-693 between runs of the
-// same binary), so its ratios (up to 128x) are not claimed.
+// Query latency and throughput of the runtime (ctab_query, ctab_query_batch,
+// ctab_query_motion) on real or synthetic tables, with the exact check
+// (ExactChecker) timed in the same run for the ratios: Latency/<table>/
+// {warm,cold} (rdtsc per query; cold flushes the table's cache lines
+// first), Floor and FloorLoop (the kernel cut short by stage), Loop, Batch,
+// Motion{Short,Long}, Exact{Latency,Loop}; a summary with the ratios follows.
+// Run: make bench (ci/bench), or query_bench --benchmark_min_time=0.3 with
+// CTAB_BENCH_TABLES="a.ctab,b.ctab" or CTAB_BENCH_TABLE_DIR (default
+// <build>/bench-tables; without tables: synthetic 16^3 tables),
+// CTAB_BENCH_CONFIG (the exact check's config, default
+// configs/two_delta.yaml) and CTAB_BENCH_QUERIES (queries per table).
+// Invariant: every table and the exact check get the same seeded queries,
+// uniform in the workspaces, and each ratio is taken against the exact
+// check of the same run.
+// History and figures: docs/benchmarks.md.
 #include <benchmark/benchmark.h>
 #include <x86intrin.h>
 
@@ -196,10 +26,11 @@
 #include <string>
 #include <vector>
 
-#include "builder/build/table_writer.h"
+#include "common/format/table_writer.h"
 #include "builder/config/cell_config.h"
-#include "builder/model/exact_check.h"
-#include "common/table_format.h"
+#include "builder/swept/pair_plan.h"
+#include "common/model/exact_check.h"
+#include "common/format/table_format.h"
 #include "ctab/ctab.h"
 #include "runtime/src/fast_query.h"
 #include "runtime/src/fast_query_ops.h"
@@ -224,7 +55,7 @@ struct BenchTable {
 // Queries per table: 2^16 by default, 3 MiB of two-robot queries. That is
 // MORE than a core's 2 MiB L2 (an earlier comment here said it fit), so
 // the query stream competes with the table for L2: part of what Loop and
-// the warm p99 measure (see the figures above). CTAB_BENCH_QUERIES=N (a
+// the warm p99 measure (docs/benchmarks.md). CTAB_BENCH_QUERIES=N (a
 // power of two, at least 1024; others are rounded down) changes it, e.g.
 // 8192 = 384 KiB, which fits L2 next to a 1 MiB two_delta bitmap.
 size_t g_queries = 1 << 16;
@@ -588,7 +419,7 @@ int main(int argc, char** argv) {
   const std::string config_path = cfg ? cfg : std::string(CTAB_SOURCE_DIR) + "/configs/two_delta.yaml";
   ctab::Result<ctab::CellConfig> config = ctab::LoadCellConfig(config_path);
   if (config.ok()) {
-    g_exact = std::make_unique<ctab::ExactChecker>(*config);
+    g_exact = std::make_unique<ctab::ExactChecker>(ctab::MakeExactChecker(*config));
     SplitMix rng(12345);
     const int robots = g_exact->robot_count();
     g_exact_queries.resize(g_queries * 3 * robots);

@@ -1,5 +1,3 @@
-foreach(part config model build tools)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
-    add_subdirectory(${part})
-  endif()
+foreach(stage config swept sample encode shard report tools)
+  add_subdirectory(${stage})
 endforeach()

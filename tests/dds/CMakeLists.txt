@@ -3,7 +3,7 @@ if(NOT TARGET ctab_dds)
   return()
 endif()
 add_library(ctab_dds_test_tables STATIC test_tables.cc)
-target_link_libraries(ctab_dds_test_tables PUBLIC ctab_table_writer ctab_common GTest::gtest)
+target_link_libraries(ctab_dds_test_tables PUBLIC ctab_format ctab_common GTest::gtest)
 target_compile_definitions(ctab_dds_test_tables PRIVATE CTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 ctab_add_test(dds_live_table_test SOURCES live_table_test.cc
@@ -16,9 +16,9 @@ ctab_add_test(dds_service_test SOURCES service_test.cc
   LIBS ctab_dds ctab_dds_test_tables LABELS dds)
 
 # The simulated cell: needs ctab-sim's library and the sampler for a real table.
-if(TARGET ctab_sim AND TARGET ctab_builder)
+if(TARGET ctab_sim)
   ctab_add_test(dds_sim_test SOURCES sim_test.cc
-    LIBS ctab_sim ctab_builder ctab_table_writer ctab_dds_test_tables LABELS dds)
+    LIBS ctab_sim ctab_shard ctab_format ctab_dds_test_tables LABELS dds)
 endif()
 
 # The tools as processes (ctab serve, ctab-build publish).

@@ -1,4 +1,4 @@
-// The simulated cell (builder/sim) on a real table of the default cell,
+// The simulated cell (runtime/sim) on a real table of the default cell,
 // built here by the sampler: robots do their work, never actually collide
 // (exact model), and without the table they would.
 #include <gtest/gtest.h>
@@ -7,11 +7,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "builder/build/build_api.h"
-#include "builder/build/table_writer.h"
+#include "builder/shard/build_api.h"
+#include "common/format/table_writer.h"
 #include "builder/config/cell_config.h"
-#include "builder/sim/cell_sim.h"
-#include "builder/sim/query_backend.h"
+#include "runtime/sim/cell_sim.h"
+#include "runtime/sim/query_backend.h"
 #include "ctab/ctab.h"
 #include "runtime/dds/server.h"
 #include "tests/dds/test_tables.h"

@@ -6,9 +6,9 @@
 
 #include <algorithm>
 
-#include "builder/build/table_writer.h"
+#include "common/format/table_writer.h"
 #include "common/morton.h"
-#include "common/table_content.h"
+#include "common/format/table_content.h"
 
 namespace ctab::dds::testing {
 

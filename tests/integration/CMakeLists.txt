@@ -11,12 +11,12 @@ target_compile_definitions(ctab_build_test_util PRIVATE
   CTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CTAB_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_compile_features(ctab_build_test_util PUBLIC cxx_std_20)
 
-# ctab_builder: the progress and process-pool tests exercise the library
+# ctab_tools: the progress and process-pool tests exercise the library
 # directly; the others only run the binary.
 foreach(test build_identical_test build_merge_refusal_test build_fault_test build_robot_cells_test
         build_progress_test build_process_pool_test build_mpi_test query_parity_test)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${test}.cc)
-    ctab_add_test(${test} SOURCES ${test}.cc LIBS ctab_build_test_util ctab_builder
+    ctab_add_test(${test} SOURCES ${test}.cc LIBS ctab_build_test_util ctab_tools
                   LABELS integration)
     add_dependencies(${test} ctab-build)
     if(TARGET ctab)
@@ -36,9 +36,9 @@ endif()
 # The MPI dispatcher with trivial tasks: its own main (MPI_Init), launched by
 # mpirun with 1 rank (rank 0 computes everything) and 3 ranks (dispatcher
 # plus two workers), shared memory transports only.
-if(TARGET ctab_mpi_build AND MPIEXEC_EXECUTABLE)
+if(CTAB_HAVE_MPI AND MPIEXEC_EXECUTABLE)
   add_executable(build_mpi_tasks_test build_mpi_tasks_test.cc)
-  target_link_libraries(build_mpi_tasks_test PRIVATE ctab_mpi_build GTest::gtest)
+  target_link_libraries(build_mpi_tasks_test PRIVATE ctab_distribute GTest::gtest)
   foreach(ranks 1 3)
     add_test(NAME build_mpi_tasks_test_np${ranks}
       COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe --allow-run-as-root -np ${ranks}

@@ -1,4 +1,4 @@
-// The MPI dispatcher (builder/build/mpi_build.h) on its own, with trivial
+// The MPI dispatcher (builder/distribute/mpi_build.h) on its own, with trivial
 // tasks whose outputs and failures the test controls: outputs arrive by
 // task across many chunks, a failed task is reassigned, a task that always
 // fails ends the run on every rank without a hang, and the config broadcast.
@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "builder/build/mpi_build.h"
+#include "builder/distribute/mpi_build.h"
 
 namespace ctab {
 namespace {

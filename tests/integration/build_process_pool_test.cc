@@ -1,4 +1,4 @@
-// The worker process pool (builder/build/process_pool.h) on its own, with
+// The worker process pool (builder/distribute/process_pool.h) on its own, with
 // /bin/sh one-liners as workers, so each failure mode is produced exactly:
 // a signal, a non-zero exit, no output, an output check_output refuses, a
 // worker that fails once, and cancellation while workers run; the same for
@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "builder/build/process_pool.h"
+#include "builder/distribute/process_pool.h"
 #include "tests/integration/build_test_util.h"
 
 namespace ctab::testing {

@@ -14,7 +14,7 @@
 #include <thread>
 #include <vector>
 
-#include "builder/build/progress.h"
+#include "builder/tools/progress.h"
 #include "tests/integration/build_test_util.h"
 
 namespace ctab::testing {

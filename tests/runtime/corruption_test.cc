@@ -9,7 +9,7 @@
 #include <functional>
 #include <string>
 
-#include "builder/build/table_writer.h"
+#include "common/format/table_writer.h"
 #include "ctab/ctab.h"
 #include "tests/runtime/synthetic_table.h"
 #include "tests/runtime/table_bytes.h"

@@ -6,7 +6,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "builder/build/table_writer.h"
+#include "common/format/table_writer.h"
 #include "tests/runtime/synthetic_table.h"
 
 namespace ctab::testing {

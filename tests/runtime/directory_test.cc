@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "builder/build/table_writer.h"
+#include "common/format/table_writer.h"
 #include "ctab/ctab.h"
 #include "runtime/src/pair_bitmap.h"
 #include "runtime/src/pair_directory.h"

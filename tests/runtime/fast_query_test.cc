@@ -24,8 +24,8 @@
 #include <string>
 #include <vector>
 
-#include "builder/build/table_writer.h"
-#include "common/table_format.h"
+#include "common/format/table_writer.h"
+#include "common/format/table_format.h"
 #include "ctab/ctab.h"
 #include "runtime/src/pair_bitmap.h"
 #include "runtime/src/pair_directory.h"

@@ -22,8 +22,8 @@
 #include <sstream>
 #include <string>
 
-#include "builder/build/table_writer.h"
-#include "common/table_format.h"
+#include "common/format/table_writer.h"
+#include "common/format/table_format.h"
 #include "ctab/ctab.h"
 #include "runtime/src/pair_lookup.h"
 #include "runtime/src/table.h"

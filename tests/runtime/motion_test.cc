@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "builder/build/table_writer.h"
+#include "common/format/table_writer.h"
 #include "ctab/ctab.h"
 #include "tests/runtime/synthetic_table.h"
 

@@ -8,7 +8,7 @@
 #include <algorithm>
 #include <memory>
 
-#include "builder/build/table_writer.h"
+#include "common/format/table_writer.h"
 #include "runtime/src/table.h"
 #include "tests/runtime/synthetic_table.h"
 

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "builder/build/table_writer.h"
-#include "common/table_format.h"
+#include "common/format/table_writer.h"
+#include "common/format/table_format.h"
 #include "runtime/src/pair_directory.h"
 #include "runtime/src/pair_lookup.h"
 #include "runtime/src/table.h"

@@ -5,7 +5,7 @@
 #include <map>
 #include <utility>
 
-#include "builder/build/table_writer.h"
+#include "common/format/table_writer.h"
 
 namespace ctab::testing {
 

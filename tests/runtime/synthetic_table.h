@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "common/grid.h"
-#include "common/table_content.h"
+#include "common/format/table_content.h"
 #include "runtime/src/table.h"
 
 namespace ctab::testing {

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "common/le_coding.h"
-#include "common/table_format.h"
+#include "common/format/table_format.h"
 #include "common/xxhash64.h"
 
 namespace ctab::testing {

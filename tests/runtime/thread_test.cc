@@ -7,7 +7,7 @@
 #include <thread>
 #include <vector>
 
-#include "builder/build/table_writer.h"
+#include "common/format/table_writer.h"
 #include "ctab/ctab.h"
 #include "tests/runtime/synthetic_table.h"
 

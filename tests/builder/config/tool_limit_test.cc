@@ -6,13 +6,13 @@
 #include <string>
 
 #include "builder/config/cell_config.h"
-#include "builder/model/obb.h"
+#include "common/model/obb.h"
 
 namespace ctab {
 namespace {
 
 static_assert(kMaxConfigTools == kMaxTools,
-              "builder/config kMaxConfigTools must equal builder/model kMaxTools");
+              "kMaxConfigTools (common/model/cell.h) must equal kMaxTools (common/model/obb.h)");
 static_assert(3 + kMaxConfigTools <= kMaxBodies, "3 lower arms + every tool must fit a BodySet");
 
 std::string CellWithTools(int n) {

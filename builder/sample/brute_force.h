@@ -1,0 +1,39 @@
+// The reference sampler: every 6D cell of a pair, every body pair, the SAT,
+// no culling at all. Kept in the code so tests (and the benchmark) can show
+// the fast sampler (sampler.h) marks exactly the same cells.
+#ifndef CTAB_BUILDER_SAMPLE_BRUTE_FORCE_H_
+#define CTAB_BUILDER_SAMPLE_BRUTE_FORCE_H_
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "builder/sample/node_list.h"
+#include "builder/sample/pair_space.h"
+#include "builder/sample/robot_cells.h"
+
+namespace ctab {
+
+// Linear index of a 6D cell over the stored axis_cells (axis 0 slowest).
+uint64_t Linear6(const PairSpace& space, const uint32_t* c6);
+void Unlinear6(const PairSpace& space, uint64_t linear, uint32_t* c6);
+
+// True if cells c6 (a's x,y,z then b's) collide: every body pair, SAT only.
+bool BruteForceCellCollides(const RobotCells& a, const RobotCells& b, const uint32_t* c6);
+
+// The colliding 6D cells of the pair's stored space, as sorted Linear6
+// indices. `a_first`/`a_count` restrict robot a's x index (for timing a
+// subset); the default covers everything. OpenMP over a's cells.
+std::vector<uint64_t> BruteForceColliding(const PairSpace& space, const RobotCells& a,
+                                          const RobotCells& b, int threads,
+                                          uint32_t a_first = 0, uint32_t a_count = ~0u);
+
+// The number of colliding 6D cells inside the key-space node (code, level)
+// (all its key cells times every split cell), brute force. For timing the
+// reference on a subset of a large space. Single-threaded.
+uint64_t BruteForceCountInNode(const PairSpace& space, const RobotCells& a, const RobotCells& b,
+                               uint64_t code, int level);
+
+}  // namespace ctab
+
+#endif  // CTAB_BUILDER_SAMPLE_BRUTE_FORCE_H_

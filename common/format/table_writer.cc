@@ -1,0 +1,404 @@
+// Writes the table file of schemas/table_format.md (version 2):
+//
+//   [header 64][META][pair 0 sections]...[pair P-1 sections][BUILD_INFO]
+//   [directory: 32 bytes per section][footer 64]
+//
+// 4D pairs: the content's bitmap slices are split by the canonical kind
+// choice (fmt::SliceRowsAreIntervals): row-coded slices get the file ids
+// [0, row_slice_count) in content order, bitmap slices the ids after, also
+// in content order; the node slice ids are renumbered accordingly.
+//
+// every part starting at a multiple of 64, zero padded, little-endian. The
+// content hash covers [0, offset of BUILD_INFO) so the build time does not
+// change it. The reader (runtime/src/table_reader.cc) decodes what this writes.
+#include "common/format/table_writer.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <string_view>
+
+#include "common/le_coding.h"
+#include "common/morton.h"
+#include "common/format/table_format.h"
+#include "common/xxhash64.h"
+
+namespace ctab {
+namespace {
+
+namespace fmt = format;
+
+struct DirEntry {
+  uint32_t kind;
+  uint32_t pair;
+  uint64_t offset;
+  uint64_t size;
+  uint64_t checksum;
+};
+
+class SectionWriter {
+ public:
+  explicit SectionWriter(std::string* out) : out_(out) {}
+  // Starts a section at the next 64-byte boundary.
+  void Begin(uint32_t kind, uint32_t pair) {
+    PadTo(out_, fmt::kAlignment);
+    current_ = {kind, pair, out_->size(), 0, 0};
+  }
+  void End() {
+    current_.size = out_->size() - current_.offset;
+    current_.checksum = Xxh64(out_->data() + current_.offset, current_.size);
+    dir_.push_back(current_);
+  }
+  const std::vector<DirEntry>& dir() const { return dir_; }
+
+ private:
+  std::string* out_;
+  DirEntry current_{};
+  std::vector<DirEntry> dir_;
+};
+
+bool IsPow2InRange(uint32_t n) { return n >= 2 && n <= 1024 && (n & (n - 1)) == 0; }
+
+// A 4D pair's slice store as the file holds it (version 2).
+struct FileSlices {
+  std::vector<uint32_t> file_id;   // content slice id -> file slice id
+  uint64_t row_count = 0;          // row-coded slices: file ids [0, row_count)
+  std::vector<uint64_t> row_words; // ROW_SLICES: fmt::RowSliceWords words
+  std::vector<uint64_t> bitmaps;   // SLICES: the bitmap slices in file order
+};
+
+// ORs the low `bits` bits of v into the LSB-first stream at bit `pos`
+// (a field may straddle two words).
+void PutStreamBits(std::vector<uint64_t>* w, uint64_t pos, uint64_t v, int bits) {
+  const uint64_t at = pos % 64;
+  (*w)[pos / 64] |= v << at;
+  if (at + static_cast<uint64_t>(bits) > 64) (*w)[pos / 64 + 1] |= v >> (64 - at);
+}
+
+// REQUIRES: p is a 4D pair that passed CheckPair.
+FileSlices EncodeFileSlices(const PairTable& p) {
+  FileSlices out;
+  const uint32_t count = p.slice_count(), rows = p.slice_rows, cols = p.slice_cols;
+  const uint64_t w = fmt::SliceWords(rows, cols);
+  const int field = fmt::RowFieldBits(cols);
+  std::vector<uint8_t> row_coded(count);
+  std::vector<uint32_t> lo(rows), hi(rows);
+  for (uint32_t s = 0; s < count; ++s) {
+    row_coded[s] = fmt::SliceRowsAreIntervals(&p.slice_words[s * w], rows, cols) ? 1 : 0;
+    out.row_count += row_coded[s];
+  }
+  out.file_id.resize(count);
+  out.row_words.assign(fmt::RowSliceWords(out.row_count, rows, cols), 0);
+  uint32_t next_row = 0, next_bitmap = static_cast<uint32_t>(out.row_count);
+  for (uint32_t s = 0; s < count; ++s) {
+    const uint64_t* words = &p.slice_words[s * w];
+    if (row_coded[s]) {
+      fmt::SliceRowsAreIntervals(words, rows, cols, lo.data(), hi.data());
+      for (uint32_t r = 0; r < rows; ++r) {
+        const uint64_t pos = (uint64_t{next_row} * rows + r) * field;
+        PutStreamBits(&out.row_words, pos, fmt::RowField(lo[r], hi[r], cols), field);
+      }
+      out.file_id[s] = next_row++;
+    } else {
+      out.bitmaps.insert(out.bitmaps.end(), words, words + w);
+      out.file_id[s] = next_bitmap++;
+    }
+  }
+  return out;
+}
+
+// The checks a reader would make on the structure, done here so a builder
+// bug surfaces as an error at write time rather than as a table the runtime
+// refuses. (The runtime still checks everything itself.)
+Status CheckPair(const TableContent& c, const PairTable& p, size_t k) {
+  const std::string where = "pair " + std::to_string(k) + ": ";
+  if (p.robot_a >= p.robot_b || p.robot_b >= c.robots.size()) {
+    return Status::InvalidArgument(where + "robot indices out of range or unordered");
+  }
+  const int dims = p.key_dims();
+  if (dims != 4 && dims != 5 && dims != 6) return Status::InvalidArgument(where + "bad layout");
+  for (int j = 0; j < 6; ++j) {
+    uint32_t expect = c.grid[j % 3];
+    if (j == 1 && p.folded) expect /= 2;
+    if (p.axis_cells[j] != expect) {
+      return Status::InvalidArgument(where + "axis_cells[" + std::to_string(j) +
+                                     "] does not match grid and fold");
+    }
+  }
+  if (dims <= 5 && p.split[0] > 5) return Status::InvalidArgument(where + "bad split axis");
+  if (dims == 4 && (p.split[1] > 5 || p.split[1] == p.split[0])) {
+    return Status::InvalidArgument(where + "bad second split axis");
+  }
+  const size_t n = p.codes.size();
+  if (p.levels.size() != n) return Status::InvalidArgument(where + "levels/codes size mismatch");
+  if (n > fmt::kMaxNodes) return Status::InvalidArgument(where + "too many nodes");
+  for (size_t i = 1; i < n; ++i) {
+    if (p.codes[i] <= p.codes[i - 1]) return Status::InvalidArgument(where + "codes not sorted");
+  }
+  if (dims == 5) {
+    if (p.interval_offsets.size() != n + 1 || p.interval_offsets[0] != 0 ||
+        p.interval_offsets[n] != p.intervals.size()) {
+      return Status::InvalidArgument(where + "interval offsets inconsistent");
+    }
+    const uint32_t cells = p.axis_cells[p.split[0]];
+    for (const CellInterval& iv : p.intervals) {
+      if (iv.first > iv.last || iv.last >= cells) {
+        return Status::InvalidArgument(where + "interval out of range");
+      }
+    }
+  }
+  if (dims == 4) {
+    if (p.slice_rows != p.axis_cells[p.split[0]] || p.slice_cols != p.axis_cells[p.split[1]]) {
+      return Status::InvalidArgument(where + "slice shape does not match split axes");
+    }
+    const uint64_t w = fmt::SliceWords(p.slice_rows, p.slice_cols);
+    if (p.slice_words.size() % w != 0) return Status::InvalidArgument(where + "slice store size");
+    const uint64_t bits = uint64_t{p.slice_rows} * p.slice_cols;
+    if (bits % 64 != 0) {
+      const uint64_t pad = ~((uint64_t{1} << (bits % 64)) - 1);
+      for (size_t s = w - 1; s < p.slice_words.size(); s += w) {
+        if ((p.slice_words[s] & pad) != 0) {
+          return Status::InvalidArgument(where + "slice padding bits set");
+        }
+      }
+    }
+    if (p.slice_of_node.size() != n) return Status::InvalidArgument(where + "slice ids size");
+    const uint32_t count = p.slice_count();
+    for (uint32_t id : p.slice_of_node) {
+      if (id >= count) return Status::InvalidArgument(where + "slice id out of range");
+    }
+  }
+  return Status::Ok();
+}
+
+void PutStringRef(std::string* out, uint32_t* next, size_t len) {
+  PutU32(out, *next);
+  PutU32(out, static_cast<uint32_t>(len));
+  *next += static_cast<uint32_t>(len);
+}
+
+void WriteMeta(const TableContent& c, const std::vector<FileSlices>& slices, std::string* out) {
+  const size_t start = out->size();
+  PutU32(out, static_cast<uint32_t>(c.robots.size()));
+  PutU32(out, static_cast<uint32_t>(c.pairs.size()));
+  for (uint32_t g : c.grid) PutU32(out, g);
+  PutU32(out, c.threshold);
+  PutU64(out, c.config_hash);
+  const size_t fixed = fmt::kMetaFixedSize + fmt::kRobotRecordSize * c.robots.size() +
+                       fmt::kPairRecordSize * c.pairs.size();
+  uint32_t next = static_cast<uint32_t>(fixed);
+  PutStringRef(out, &next, c.cell.size());
+  PutStringRef(out, &next, c.builder_version.size());
+  for (const RobotInfo& r : c.robots) {
+    for (double v : r.workspace_min) PutF64(out, v);
+    for (double v : r.workspace_max) PutF64(out, v);
+    PutStringRef(out, &next, r.name.size());
+  }
+  for (size_t k = 0; k < c.pairs.size(); ++k) {
+    const PairTable& p = c.pairs[k];
+    const int dims = p.key_dims();
+    PutU32(out, p.robot_a);
+    PutU32(out, p.robot_b);
+    PutU8(out, static_cast<uint8_t>(dims));
+    PutU8(out, dims <= 5 ? p.split[0] : 0xFF);
+    PutU8(out, dims == 4 ? p.split[1] : 0xFF);
+    PutU8(out, p.folded ? fmt::kPairFolded : 0);
+    PutU8(out, dims == 5 ? static_cast<uint8_t>(fmt::IntervalWidthFor(p.axis_cells[p.split[0]]))
+                         : 0);
+    PutU8(out, dims == 4 ? static_cast<uint8_t>(fmt::SliceIdWidthFor(p.slice_count())) : 0);
+    PutU16(out, 0);
+    for (uint32_t a : p.axis_cells) PutU32(out, a);
+    PutU32(out, dims == 4 ? p.slice_rows : 0);
+    PutU32(out, dims == 4 ? p.slice_cols : 0);
+    PutU64(out, p.codes.size());
+    PutU64(out, dims == 5 ? p.intervals.size() : 0);
+    PutU64(out, dims == 4 ? p.slice_count() : 0);
+    PutU64(out, p.colliding_cells);
+    PutU64(out, p.cells_added_by_clustering);
+    PutU64(out, dims == 4 ? slices[k].row_count : 0);  // row_slice_count (version 2)
+  }
+  out->append(c.cell);
+  out->append(c.builder_version);
+  for (const RobotInfo& r : c.robots) out->append(r.name);
+  (void)start;
+}
+
+void WritePair(const PairTable& p, const FileSlices& slices, uint32_t k, SectionWriter* sw,
+               std::string* out) {
+  const int dims = p.key_dims();
+  sw->Begin(fmt::kSecCodes, k);
+  for (uint64_t code : p.codes) PutU64(out, code);
+  sw->End();
+  sw->Begin(fmt::kSecLevels, k);
+  for (uint8_t l : p.levels) PutU8(out, l);
+  sw->End();
+  if (dims == 5) {
+    sw->Begin(fmt::kSecIntervalOffsets, k);
+    for (uint32_t o : p.interval_offsets) PutU32(out, o);
+    sw->End();
+    sw->Begin(fmt::kSecIntervals, k);
+    const int width = fmt::IntervalWidthFor(p.axis_cells[p.split[0]]);
+    for (const CellInterval& iv : p.intervals) {
+      if (width == 1) {
+        PutU8(out, static_cast<uint8_t>(iv.first));
+        PutU8(out, static_cast<uint8_t>(iv.last));
+      } else {
+        PutU16(out, iv.first);
+        PutU16(out, iv.last);
+      }
+    }
+    sw->End();
+  }
+  if (dims == 4) {
+    sw->Begin(fmt::kSecSliceIds, k);
+    const int width = fmt::SliceIdWidthFor(p.slice_count());
+    for (uint32_t content_id : p.slice_of_node) {
+      const uint32_t id = slices.file_id[content_id];
+      if (width == 1) PutU8(out, static_cast<uint8_t>(id));
+      else if (width == 2) PutU16(out, static_cast<uint16_t>(id));
+      else PutU32(out, id);
+    }
+    sw->End();
+    // SLICES (may be empty) before ROW_SLICES (never empty: the guard word),
+    // so an empty section never starts at content_end.
+    sw->Begin(fmt::kSecSlices, k);
+    for (uint64_t w : slices.bitmaps) PutU64(out, w);
+    sw->End();
+    sw->Begin(fmt::kSecRowSlices, k);
+    for (uint64_t w : slices.row_words) PutU64(out, w);
+    sw->End();
+  }
+}
+
+}  // namespace
+
+Result<std::string> SerializeTable(const TableContent& c) {
+  if (c.robots.size() < 2 || c.robots.size() > fmt::kMaxRobots) {
+    return Status::InvalidArgument("table: robot count must be 2.." +
+                                   std::to_string(fmt::kMaxRobots));
+  }
+  if (c.pairs.empty() || c.pairs.size() > fmt::kMaxPairs) {
+    return Status::InvalidArgument("table: pair count must be 1.." +
+                                   std::to_string(fmt::kMaxPairs));
+  }
+  for (uint32_t g : c.grid) {
+    if (!IsPow2InRange(g)) return Status::InvalidArgument("table: grid counts must be 2^k, 2..1024");
+  }
+  for (const RobotInfo& r : c.robots) {
+    for (int i = 0; i < 3; ++i) {
+      if (!(std::isfinite(r.workspace_min[i]) && std::isfinite(r.workspace_max[i]) &&
+            r.workspace_min[i] < r.workspace_max[i])) {
+        return Status::InvalidArgument("table: robot " + r.name + ": bad workspace");
+      }
+    }
+  }
+  uint64_t required = 0;
+  for (size_t k = 0; k < c.pairs.size(); ++k) {
+    CTAB_RETURN_IF_ERROR(CheckPair(c, c.pairs[k], k));
+    const int dims = c.pairs[k].key_dims();
+    required |= dims == 6 ? fmt::kReqLayout6D : dims == 5 ? fmt::kReqLayout5D : fmt::kReqLayout4D;
+    if (c.pairs[k].folded) required |= fmt::kReqSymmetryFold;
+  }
+  std::vector<FileSlices> slices(c.pairs.size());
+  for (size_t k = 0; k < c.pairs.size(); ++k) {
+    if (c.pairs[k].key_dims() == 4) slices[k] = EncodeFileSlices(c.pairs[k]);
+  }
+
+  std::string out;
+  PutU64(&out, fmt::kHeaderMagic);
+  PutU32(&out, fmt::kFormatVersion);
+  PutU32(&out, static_cast<uint32_t>(fmt::kHeaderSize));
+  PutU64(&out, required);
+  PutU64(&out, 0);  // optional features: none in version 2
+  out.append(24, '\0');
+  PutU64(&out, Xxh64(out.data(), fmt::kHdrChecksum));
+
+  SectionWriter sw(&out);
+  sw.Begin(fmt::kSecMeta, fmt::kGlobalSection);
+  WriteMeta(c, slices, &out);
+  sw.End();
+  for (size_t k = 0; k < c.pairs.size(); ++k) {
+    WritePair(c.pairs[k], slices[k], static_cast<uint32_t>(k), &sw, &out);
+  }
+  PadTo(&out, fmt::kAlignment);
+  const uint64_t content_end = out.size();
+  const uint64_t content_hash = Xxh64(out.data(), content_end);
+  sw.Begin(fmt::kSecBuildInfo, fmt::kGlobalSection);
+  PutI64(&out, c.build_time_unix);
+  out.append(fmt::kBuildInfoSize - 8, '\0');
+  sw.End();
+
+  PadTo(&out, fmt::kAlignment);
+  const uint64_t dir_offset = out.size();
+  for (const DirEntry& e : sw.dir()) {
+    PutU32(&out, e.kind);
+    PutU32(&out, e.pair);
+    PutU64(&out, e.offset);
+    PutU64(&out, e.size);
+    PutU64(&out, e.checksum);
+  }
+  const uint64_t dir_checksum = Xxh64(out.data() + dir_offset, out.size() - dir_offset);
+  PadTo(&out, fmt::kAlignment);
+  const size_t footer = out.size();
+  PutU64(&out, dir_offset);
+  PutU32(&out, static_cast<uint32_t>(sw.dir().size()));
+  PutU32(&out, 0);
+  PutU64(&out, dir_checksum);
+  PutU64(&out, content_end);
+  PutU64(&out, content_hash);
+  PutU64(&out, footer + fmt::kFooterSize);
+  PutU64(&out, Xxh64(out.data() + footer, fmt::kFtrChecksum));
+  PutU64(&out, fmt::kFooterMagic);
+  return out;
+}
+
+Status WriteTable(const TableContent& content, const std::string& path) {
+  Result<std::string> bytes = SerializeTable(content);
+  if (!bytes.ok()) return bytes.status();
+  return WriteFileAtomically(path, *bytes);
+}
+
+Status WriteFileAtomically(const std::string& path, const std::string& bytes) {
+  const size_t slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+  // Temp name in the same directory (rename is atomic only within one file
+  // system), unique per process so concurrent writers do not collide.
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  auto fail = [&](const char* what) {
+    Status s = Status::IoError(path + ": " + what + ": " + std::strerror(errno));
+    ::unlink(tmp.c_str());
+    return s;
+  };
+  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return Status::IoError(tmp + ": cannot create: " + std::strerror(errno));
+  size_t done = 0;
+  while (done < bytes.size()) {
+    ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      ::close(fd);
+      return fail("write");
+    }
+    done += static_cast<size_t>(w);
+  }
+  if (::fsync(fd) != 0) {
+    ::close(fd);
+    return fail("fsync");
+  }
+  if (::close(fd) != 0) return fail("close");
+  if (::rename(tmp.c_str(), path.c_str()) != 0) return fail("rename");
+  // fsync the directory so the rename itself survives a power cut.
+  int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+  return Status::Ok();
+}
+
+}  // namespace ctab

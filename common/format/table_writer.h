@@ -1,0 +1,29 @@
+// Serializes TableContent into the table file format of
+// schemas/table_format.md (constants in common/format/table_format.h), version 2:
+// 4D slices whose rows are all intervals are written row-coded, the others
+// as bitmaps (the file's slice ids are renumbered for that; answers are the
+// content's).
+#ifndef CTAB_COMMON_FORMAT_TABLE_WRITER_H_
+#define CTAB_COMMON_FORMAT_TABLE_WRITER_H_
+
+#include <string>
+
+#include "common/status.h"
+#include "common/format/table_content.h"
+
+namespace ctab {
+
+// The file's bytes. Deterministic: the same content gives the same bytes.
+// REQUIRES: content internally consistent (sorted codes, ids in range).
+Result<std::string> SerializeTable(const TableContent& content);
+
+// Writes to `path` through a temporary file in the same directory, fsync,
+// then rename, so an interrupted write never leaves a partial table.
+Status WriteTable(const TableContent& content, const std::string& path);
+
+// Writes bytes atomically the same way (also used for shard files).
+Status WriteFileAtomically(const std::string& path, const std::string& bytes);
+
+}  // namespace ctab
+
+#endif  // CTAB_COMMON_FORMAT_TABLE_WRITER_H_

@@ -1,0 +1,12 @@
+# ctab_model: the exact model of docs/cell-model.md: the cell as plain values,
+# its hash, Delta3 inverse kinematics and bodies, the separating axis test
+# and the exact check of a configuration. Eigen is header-only.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+add_library(ctab_model STATIC
+  config_hash.cc
+  obb.cc
+  sat.cc
+  delta_robot.cc
+  exact_check.cc
+)
+target_link_libraries(ctab_model PUBLIC ctab_common Eigen3::Eigen)

@@ -1,0 +1,127 @@
+#include "common/model/delta_robot.h"
+
+#include <cmath>
+#include <numbers>
+
+namespace ctab {
+
+DeltaRobot::DeltaRobot(const RobotConfig& config) : config_(config) {
+  for (int i = 0; i < 3; ++i) {
+    const double phi = i * (2.0 * std::numbers::pi / 3.0);  // 120 degrees apart
+    e_[i] = Eigen::Vector3d(std::cos(phi), std::sin(phi), 0.0);
+    t_[i] = Eigen::Vector3d(-std::sin(phi), std::cos(phi), 0.0);
+  }
+  X_WB_ = Eigen::Isometry3d::Identity();
+  X_WB_.translation() = Eigen::Vector3d(config_.mount.position[0], config_.mount.position[1],
+                                        config_.mount.position[2]);
+  X_WB_.linear() =
+      Eigen::AngleAxisd(config_.mount.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
+
+bool DeltaRobot::InverseKinematics(const Eigen::Vector3d& p_B, Eigen::Vector3d* theta) const {
+  const DeltaGeometry& g = config_.geometry;
+  for (int i = 0; i < 3; ++i) {
+    // d = P_i - A_i = p + (plate_radius - base_radius) e_i.
+    const Eigen::Vector3d d = p_B + (g.plate_radius - g.base_radius) * e_[i];
+    const double a = d.dot(e_[i]);
+    const double b = d.z();
+    // sqrt rather than hypot: no overflow at these magnitudes, and the
+    // same expression as Bodies_B, so both agree on reachability.
+    const double rho = std::sqrt(a * a + b * b);
+    const double K = (d.squaredNorm() + g.upper_arm * g.upper_arm - g.lower_arm * g.lower_arm) /
+                     (2.0 * g.upper_arm);
+    // Written as !(<=) so that NaN input is unreachable.
+    if (!(std::abs(K) <= rho)) return false;
+    // rho == 0 (then K == 0): every elbow angle closes the loop; take
+    // acos(0). Otherwise |K| <= rho makes |K / rho| <= 1 exactly (IEEE
+    // division is monotone), so acos never sees a value outside [-1, 1].
+    const double ratio = rho > 0.0 ? K / rho : 0.0;
+    (*theta)[i] = -std::atan2(b, a) - std::acos(ratio);  // elbow-out branch
+  }
+  return true;
+}
+
+Eigen::Vector3d DeltaRobot::Elbow_B(int i, double theta) const {
+  return actuator_point_B(i) +
+         config_.geometry.upper_arm *
+             (std::cos(theta) * e_[i] - std::sin(theta) * Eigen::Vector3d::UnitZ());
+}
+
+bool DeltaRobot::Bodies_B(const Eigen::Vector3d& p_B, BodySet* out) const {
+  const DeltaGeometry& g = config_.geometry;
+  const double L = g.lower_arm, w = g.lower_arm_width, r = g.rod_radius;
+  for (int i = 0; i < 3; ++i) {
+    // The elbow of Section 2 without a transcendental call: with
+    // psi = atan2(b, a) and alpha = acos(K / rho), th = -(psi + alpha), so
+    // cos th = cos psi cos alpha - sin psi sin alpha and
+    // -sin th = sin psi cos alpha + cos psi sin alpha, where cos psi = a/rho,
+    // sin psi = b/rho, cos alpha = K/rho, sin alpha = sqrt(1 - (K/rho)^2) >= 0
+    // (acos lies in [0, pi]). The same point as Elbow_B(i, th) up to
+    // rounding (delta_robot_test checks 1e-12), about 5x faster.
+    const Eigen::Vector3d d = p_B + (g.plate_radius - g.base_radius) * e_[i];
+    const double a = d.dot(e_[i]), b = d.z();
+    const double rho = std::sqrt(a * a + b * b);
+    const double K = (d.squaredNorm() + g.upper_arm * g.upper_arm - L * L) / (2.0 * g.upper_arm);
+    if (!(std::abs(K) <= rho)) return false;
+    double c_psi = 1.0, s_psi = 0.0, c_alpha = 0.0;
+    if (rho > 0.0) {
+      c_psi = a / rho;
+      s_psi = b / rho;
+      c_alpha = K / rho;
+    }
+    const double s_alpha = std::sqrt(std::max(0.0, 1.0 - c_alpha * c_alpha));
+    const double cos_th = c_psi * c_alpha - s_psi * s_alpha;
+    const double minus_sin_th = s_psi * c_alpha + c_psi * s_alpha;
+    const Eigen::Vector3d E =
+        actuator_point_B(i) +
+        g.upper_arm * (cos_th * e_[i] + minus_sin_th * Eigen::Vector3d::UnitZ());
+    const Eigen::Vector3d P = p_B + g.plate_radius * e_[i];
+    // Spec Section 3, literally: u = (P - E) / L (|P - E| = L by the IK).
+    const Eigen::Vector3d u = (P - E) / L;
+    const double tu = t_[i].dot(u);
+    Eigen::Vector3d v = t_[i] - tu * u;
+    const double v_norm = v.norm();
+    // |tu| < 1 on every reachable workspace (tu = (t_i . p) / L and the
+    // workspace is far smaller than the arm); the fallback only keeps the
+    // axes orthonormal if a caller goes beyond it.
+    if (v_norm > 1e-12) {
+      v /= v_norm;
+    } else {
+      v = u.unitOrthogonal();
+    }
+    const Eigen::Vector3d n = u.cross(v);
+    Obb& box = out->body[i];
+    box.center = 0.5 * (E + P);
+    box.axes.col(0) = u;
+    box.axes.col(1) = v;
+    box.axes.col(2) = n;
+    const double s = std::sqrt(std::max(0.0, 1.0 - tu * tu));
+    box.half = Eigen::Vector3d(0.5 * L + 0.5 * w * std::abs(tu) + r, 0.5 * w * s + r, r);
+  }
+  int k = 3;
+  for (const ToolBox& tool : config_.tools) {
+    if (k >= kMaxBodies) break;  // REQUIRES tools.size() <= kMaxTools
+    Obb& box = out->body[k++];
+    box.center = p_B + Eigen::Vector3d(tool.center[0], tool.center[1], tool.center[2]);
+    box.axes.setIdentity();
+    box.half = Eigen::Vector3d(tool.half_extents[0], tool.half_extents[1], tool.half_extents[2]);
+  }
+  out->count = k;
+  return true;
+}
+
+bool DeltaRobot::Bodies(const Eigen::Vector3d& p_B, BodySet* out) const {
+  if (!Bodies_B(p_B, out)) return false;
+  for (int k = 0; k < out->count; ++k) out->body[k] = ToWorld(out->body[k]);
+  return true;
+}
+
+Obb DeltaRobot::ToWorld(const Obb& box_B) const {
+  Obb box_W;
+  box_W.center = X_WB_ * box_B.center;
+  box_W.axes = X_WB_.linear() * box_B.axes;
+  box_W.half = box_B.half;
+  return box_W;
+}
+
+}  // namespace ctab

@@ -1,0 +1,56 @@
+// A Delta3 robot of spec Sections 2 and 3: inverse kinematics (elbow-out
+// branch) and its bodies (three lower-arm boxes, then the tool boxes), all
+// mapped to the world frame W by X_WB = (mount.position, Rz(yaw)).
+//
+// Thread safety: const methods are safe to call concurrently.
+#ifndef CTAB_COMMON_MODEL_DELTA_ROBOT_H_
+#define CTAB_COMMON_MODEL_DELTA_ROBOT_H_
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+
+#include "common/model/cell.h"
+#include "common/model/obb.h"
+
+namespace ctab {
+
+class DeltaRobot {
+ public:
+  // REQUIRES: config validated (LoadCellConfig), tools.size() <= kMaxTools.
+  explicit DeltaRobot(const RobotConfig& config);
+
+  const RobotConfig& config() const { return config_; }
+  const std::string& name() const { return config_.name; }
+  int body_count() const { return 3 + static_cast<int>(config_.tools.size()); }
+  const Eigen::Isometry3d& X_WB() const { return X_WB_; }
+
+  // Arm i's frame vectors in B (spec Section 2).
+  const Eigen::Vector3d& e(int i) const { return e_[i]; }
+  const Eigen::Vector3d& t(int i) const { return t_[i]; }
+  Eigen::Vector3d actuator_point_B(int i) const { return config_.geometry.base_radius * e_[i]; }
+
+  // Elbow angles th_i for TCP p_B; false if p_B is not reachable
+  // (|K| > rho for some arm).
+  bool InverseKinematics(const Eigen::Vector3d& p_B, Eigen::Vector3d* theta) const;
+  // Elbow E_i in B for angle th.
+  Eigen::Vector3d Elbow_B(int i, double theta) const;
+
+  // Bodies in W at TCP p_B: body 0..2 lower arms, 3.. tools. False if
+  // p_B is unreachable (out is then unspecified).
+  bool Bodies(const Eigen::Vector3d& p_B, BodySet* out) const;
+  // The same in B (no mount transform), for tests and swept bodies.
+  bool Bodies_B(const Eigen::Vector3d& p_B, BodySet* out) const;
+
+  // Maps a box from B to W.
+  Obb ToWorld(const Obb& box_B) const;
+
+ private:
+  RobotConfig config_;
+  Eigen::Isometry3d X_WB_;
+  Eigen::Vector3d e_[3], t_[3];
+};
+
+}  // namespace ctab
+
+#endif  // CTAB_COMMON_MODEL_DELTA_ROBOT_H_

@@ -1,0 +1,169 @@
+#include "common/model/exact_check.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <new>
+#include <type_traits>
+#include <utility>
+
+#include "common/model/sat.h"
+#include "common/grid.h"
+
+namespace ctab {
+namespace {
+
+// Sets bit i of *mask, or *truncated if i does not fit in 64 bits.
+void SetBit(uint64_t* mask, int i, bool* truncated) {
+  if (i < 64) {
+    *mask |= uint64_t{1} << i;
+  } else {
+    *truncated = true;
+  }
+}
+
+bool Collides(const BodySet& a, const BodySet& b) {
+  for (int i = 0; i < a.count; ++i) {
+    for (int j = 0; j < b.count; ++j) {
+      if (ObbOverlap(a.body[i], b.body[j])) return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+ExactChecker::ExactChecker(const CellConfig& config, std::vector<RobotPair> pairs)
+    : config_(config), pairs_(std::move(pairs)) {
+  robots_.reserve(config_.robots.size());
+  for (const RobotConfig& r : config_.robots) robots_.emplace_back(r);
+}
+
+bool ExactChecker::PairCollides(int k, const double* tcp) const noexcept {
+  const RobotPair& pair = pairs_[k];
+  BodySet a, b;
+  if (!robots_[pair.a].Bodies(
+          Eigen::Vector3d(tcp[3 * pair.a], tcp[3 * pair.a + 1], tcp[3 * pair.a + 2]), &a)) {
+    return false;
+  }
+  if (!robots_[pair.b].Bodies(
+          Eigen::Vector3d(tcp[3 * pair.b], tcp[3 * pair.b + 1], tcp[3 * pair.b + 2]), &b)) {
+    return false;
+  }
+  return Collides(a, b);
+}
+
+ExactAnswer ExactChecker::Check(const double* tcp) const noexcept {
+  ExactAnswer answer;
+  const int n = robot_count();
+  for (int i = 0; i < 3 * n; ++i) {
+    if (!std::isfinite(tcp[i])) {
+      answer.kind = AnswerKind::kInvalid;
+      return answer;
+    }
+  }
+  // Kinds are decided on every robot and pair; the masks name the first 64
+  // (Format marks the rest), so a big cell never loses a collision.
+  bool outside = false;
+  for (int r = 0; r < n; ++r) {
+    const WorkspaceBox& ws = robots_[r].config().workspace;
+    for (int k = 0; k < 3; ++k) {
+      // AxisGrid::Contains is the closed-box test the tables use.
+      const AxisGrid axis(ws.min[k], ws.max[k], config_.grid[k]);
+      if (!axis.Contains(tcp[3 * r + k])) {
+        outside = true;
+        SetBit(&answer.outside_mask, r, &answer.truncated);
+      }
+    }
+  }
+  if (outside) {
+    answer.kind = AnswerKind::kOutside;
+    return answer;
+  }
+  bool unreachable = false, collision = false;
+  if (n <= kMaxCachedRobots) {
+    // Constructs only the n sets used: a std::array of kMaxCachedRobots
+    // would initialise ~16 KB of boxes per query (most of its cost).
+    union Storage {
+      Storage() {}
+      ~Storage() {}
+      BodySet sets[kMaxCachedRobots];
+    } storage;
+    static_assert(std::is_trivially_destructible_v<BodySet>);
+    BodySet* bodies = storage.sets;
+    for (int r = 0; r < n; ++r) new (&bodies[r]) BodySet;
+    for (int r = 0; r < n; ++r) {
+      if (!robots_[r].Bodies(Eigen::Vector3d(tcp[3 * r], tcp[3 * r + 1], tcp[3 * r + 2]),
+                             &bodies[r])) {
+        unreachable = true;
+        SetBit(&answer.unreachable_mask, r, &answer.truncated);
+      }
+    }
+    if (!unreachable) {
+      for (size_t k = 0; k < pairs_.size(); ++k) {
+        if (Collides(bodies[pairs_[k].a], bodies[pairs_[k].b])) {
+          collision = true;
+          SetBit(&answer.pair_mask, static_cast<int>(k), &answer.truncated);
+        }
+      }
+    }
+  } else {
+    Eigen::Vector3d theta;
+    for (int r = 0; r < n; ++r) {
+      if (!robots_[r].InverseKinematics(Eigen::Vector3d(tcp[3 * r], tcp[3 * r + 1], tcp[3 * r + 2]),
+                                        &theta)) {
+        unreachable = true;
+        SetBit(&answer.unreachable_mask, r, &answer.truncated);
+      }
+    }
+    if (!unreachable) {
+      for (size_t k = 0; k < pairs_.size(); ++k) {
+        if (PairCollides(static_cast<int>(k), tcp)) {
+          collision = true;
+          SetBit(&answer.pair_mask, static_cast<int>(k), &answer.truncated);
+        }
+      }
+    }
+  }
+  if (unreachable) {
+    answer.kind = AnswerKind::kInvalid;
+    answer.pair_mask = 0;
+  } else {
+    answer.kind = collision ? AnswerKind::kCollision : AnswerKind::kFree;
+  }
+  return answer;
+}
+
+std::string ExactChecker::Format(const ExactAnswer& answer) const {
+  std::vector<std::string> names;
+  switch (answer.kind) {
+    case AnswerKind::kFree:
+      return FormatAnswer(AnswerKind::kFree, names);
+    case AnswerKind::kCollision:
+      for (size_t k = 0; k < pairs_.size() && k < 64; ++k) {
+        if (answer.pair_mask >> k & 1) {
+          names.push_back(robots_[pairs_[k].a].name() + "-" + robots_[pairs_[k].b].name());
+        }
+      }
+      if (answer.truncated) names.push_back("...");  // pairs beyond the 64 the mask names
+      return FormatAnswer(AnswerKind::kCollision, names);
+    case AnswerKind::kOutside:
+      for (int r = 0; r < robot_count() && r < 64; ++r) {
+        if (answer.outside_mask >> r & 1) names.push_back(robots_[r].name());
+      }
+      if (answer.truncated) names.push_back("...");
+      return FormatAnswer(AnswerKind::kOutside, names);
+    case AnswerKind::kInvalid:
+      break;
+  }
+  if (answer.unreachable_mask == 0)
+    return FormatAnswer(AnswerKind::kInvalid, names, "non-finite TCP");
+  std::string reason = "unreachable";
+  for (int r = 0; r < robot_count() && r < 64; ++r) {
+    if (answer.unreachable_mask >> r & 1) reason += " " + robots_[r].name();
+  }
+  if (answer.truncated) reason += " ...";
+  return FormatAnswer(AnswerKind::kInvalid, names, reason);
+}
+
+}  // namespace ctab

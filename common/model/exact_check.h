@@ -1,0 +1,74 @@
+// The exact collision check of spec Section 4 on one configuration: inverse
+// kinematics, bodies, and the SAT between every body pair of every pair of
+// robots the cell checks. The reference every table is measured against.
+#ifndef CTAB_COMMON_MODEL_EXACT_CHECK_H_
+#define CTAB_COMMON_MODEL_EXACT_CHECK_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/model/cell.h"
+#include "common/model/delta_robot.h"
+#include "common/query_text.h"
+#include "common/status.h"
+
+namespace ctab {
+
+// Robots whose bodies Check() keeps on the stack (bigger cells recompute
+// bodies per pair). Masks are 64 bits: they name the first 64 robots or
+// pairs; the answer's kind always accounts for all of them.
+inline constexpr int kMaxCachedRobots = 12;
+
+struct RobotPair {
+  int a = 0;  // robot indices, a < b
+  int b = 1;
+};
+
+struct ExactAnswer {
+  AnswerKind kind = AnswerKind::kFree;
+  uint64_t pair_mask = 0;     // bit k: pair k of pairs() collides
+  uint64_t outside_mask = 0;  // bit r: robot r's TCP is outside its workspace
+  // kInvalid answers only: bit r: robot r's TCP is inside its workspace but
+  // not reachable (the loader checks corners and grid corners, not every
+  // point). kInvalid with no bit set: a non-finite coordinate.
+  uint64_t unreachable_mask = 0;
+  // Some robot or pair beyond index 63 is set (not representable in the
+  // masks; Format prints "..." for it).
+  bool truncated = false;
+};
+
+class ExactChecker {
+ public:
+  // Checks `pairs` (robot indices into config.robots, a < b; the builder
+  // plans them with PlanPairs, a table stores them). REQUIRES: config
+  // validated, pairs valid for it.
+  ExactChecker(const CellConfig& config, std::vector<RobotPair> pairs);
+
+  const std::vector<DeltaRobot>& robots() const { return robots_; }
+  const std::vector<RobotPair>& pairs() const { return pairs_; }
+  int robot_count() const { return static_cast<int>(robots_.size()); }
+
+  // tcp: 3 doubles per robot, config order, base frames. Never throws.
+  // Precedence: a non-finite coordinate (kInvalid), then any TCP outside its
+  // closed workspace box (kOutside, every such robot listed), then an
+  // unreachable TCP (kInvalid), then kCollision / kFree.
+  // Allocates nothing for up to kMaxCachedRobots robots.
+  ExactAnswer Check(const double* tcp) const noexcept;
+  // True if pair k collides at these TCPs (no workspace check; false if
+  // either TCP is unreachable: no bodies).
+  bool PairCollides(int k, const double* tcp) const noexcept;
+
+  // "free", "collision left-right", "outside left", "invalid <reason>", as
+  // spec Section 5.
+  std::string Format(const ExactAnswer& answer) const;
+
+ private:
+  CellConfig config_;
+  std::vector<DeltaRobot> robots_;
+  std::vector<RobotPair> pairs_;
+};
+
+}  // namespace ctab
+
+#endif  // CTAB_COMMON_MODEL_EXACT_CHECK_H_

@@ -1,0 +1,1 @@
+ctab_add_test(monotonicity_test SOURCES monotonicity_test.cc LIBS ctab_report ctab_shard)

@@ -1,0 +1,3 @@
+ctab_add_test(sampler_test SOURCES sampler_test.cc LIBS ctab_shard ctab_encode ctab_sample)
+ctab_add_test(fast_sat_test SOURCES fast_sat_test.cc LIBS ctab_sample)
+ctab_add_test(robot_cells_file_test SOURCES robot_cells_file_test.cc LIBS ctab_shard ctab_sample)

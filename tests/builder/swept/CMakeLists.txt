@@ -1,0 +1,1 @@
+ctab_add_test(swept_bodies_test SOURCES swept_bodies_test.cc LIBS ctab_swept ctab_config)

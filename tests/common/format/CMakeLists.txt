@@ -1,0 +1,1 @@
+ctab_add_test(table_format_test SOURCES table_format_test.cc LIBS ctab_format)

@@ -1,0 +1,5 @@
+# Tests of the exact model. FCL is the independent reference for box overlap.
+find_package(fcl REQUIRED)
+ctab_add_test(obb_sat_test SOURCES obb_test.cc sat_fcl_test.cc LIBS ctab_model fcl)
+ctab_add_test(delta_robot_test SOURCES delta_robot_test.cc LIBS ctab_model ctab_config)
+ctab_add_test(exact_check_test SOURCES exact_check_test.cc LIBS ctab_swept ctab_config ctab_model fcl)
