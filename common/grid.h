@@ -1,4 +1,4 @@
-// The grid mapping of spec Section 6, shared by the builder (which decides
+// The grid mapping of docs/cell-model.md Section 6, shared by the builder (which decides
 // what each cell promises) and the runtime (which picks the cell of a query).
 // Both sides must call exactly this function: the builder's cell-swept bodies
 // are padded to cover any rounding in it (see builder/swept/swept_bodies.h).

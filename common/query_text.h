@@ -1,4 +1,4 @@
-// The text form of queries and answers (spec Section 5), shared by
+// The text form of queries and answers (docs/cell-model.md Section 5), shared by
 // `ctab-build exact` and `ctab query` so both print the same bytes.
 //
 // A query line holds 3 numbers per robot (TCP x y z in that robot's base
@@ -26,7 +26,7 @@ struct ParsedLine {
 // (wrong count, not a number, NaN, inf, empty field) is kInvalid with a reason.
 ParsedLine ParseQueryLine(std::string_view line, int robots);
 
-// The answer tokens of spec Section 5.
+// The answer tokens of docs/cell-model.md Section 5.
 enum class AnswerKind { kFree, kCollision, kOutside, kInvalid };
 
 // "free" | "collision a-b [c-d ...]" | "outside name [name ...]" | "invalid reason".

@@ -1,4 +1,4 @@
-# two_delta: the default ctab cell (spec Section 1 describes every key;
+# two_delta: the default ctab cell (docs/cell-model.md Section 1 describes every key;
 # schemas/cell.schema.json is the machine-readable form).
 #
 # Two identical Delta3 robots hang side by side over a conveyor, 0.70 m apart

@@ -1,4 +1,4 @@
-// Loads and validates the cell config of spec Section 1.
+// Loads and validates the cell config of docs/cell-model.md Section 1.
 //
 // The YAML is parsed by yaml-cpp into a node tree, which this file walks by
 // hand: every mapping is checked against a key table (unknown and duplicate

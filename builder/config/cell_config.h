@@ -1,4 +1,4 @@
-// The cell config of spec Section 1, parsed and validated.
+// The cell config of docs/cell-model.md Section 1, parsed and validated.
 //
 // LoadCellConfig() reads a YAML file, rejects unknown keys, checks every rule
 // of the spec and reports the first problem as

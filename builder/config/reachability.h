@@ -1,4 +1,4 @@
-// Delta3 reachability (spec Section 2) with plain doubles, so the config
+// Delta3 reachability (docs/cell-model.md Section 2) with plain doubles, so the config
 // loader can validate workspaces without the model (and without Eigen).
 //
 // For arm i at phi_i = i * 120 degrees, with e_i = (cos phi_i, sin phi_i, 0),

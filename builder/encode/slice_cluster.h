@@ -1,4 +1,4 @@
-// 4D slice clustering (issue 4, item 3; paper Section IV-E, done losslessly).
+// 4D slice clustering (paper Section IV-E, done losslessly).
 //
 // The 4D layout stores one 2D slice (a rows x cols bit array) per 4D
 // location code. At threshold t = 0 identical slices are stored once (the

@@ -1,4 +1,4 @@
-// Symmetry folding of a pair's table (issue 4, item 4; spec Section 6).
+// Symmetry folding of a pair's table (docs/cell-model.md Section 6).
 //
 // A pair may be stored folded (common/format/table_content.h, PairTable::folded:
 // only cells with a.y index < n_y / 2 are stored, queries in the other half

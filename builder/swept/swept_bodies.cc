@@ -1,6 +1,6 @@
 // Cell-swept bodies: the argument.
 //
-// Notation as in spec Sections 2 and 3, everything in the base frame B; the
+// Notation as in docs/cell-model.md Sections 2 and 3, everything in the base frame B; the
 // finished boxes are mapped to W by the rigid X_WB, which preserves
 // containment. Let C be the TCP box (a grid cell grown by kCellPad) and p any
 // REACHABLE TCP in C. We build, per body, a box that contains the body at p.
@@ -52,7 +52,7 @@
 //     - Plate joint: P_i(p) = p + plate_radius e_i ranges over the box
 //       Q + plate_radius e_i, whose support is the box support.
 //
-// (4) The lower-arm box at p (spec Section 3) is the Minkowski sum of the
+// (4) The lower-arm box at p (docs/cell-model.md Section 3) is the Minkowski sum of the
 //     segment [E, P] (centre (E+P)/2, half length L/2 along u), the rectangle
 //     {alpha u + beta v : |alpha| <= (w/2)|tu|, |beta| <= (w/2) sqrt(1-tu^2)}
 //     and the cube of half size r in the frame (u, v, n). Its support in a

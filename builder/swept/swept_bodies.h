@@ -1,4 +1,4 @@
-// Cell-swept bodies (spec Section 6): for a box of TCPs, one box per body
+// Cell-swept bodies (docs/cell-model.md Section 6): for a box of TCPs, one box per body
 // that provably contains that body for every reachable TCP in the box. The
 // argument that makes this a proof is written in swept_bodies.cc.
 #ifndef CTAB_BUILDER_SWEPT_SWEPT_BODIES_H_

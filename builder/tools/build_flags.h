@@ -1,5 +1,5 @@
 // Command-line parsing shared by the build commands (build, shard, and any
-// command that builds a table): the table-layout overrides of issue 4
+// command that builds a table): the table-layout overrides
 // (--layout, --split, --threshold, --symmetry) and checked integer values.
 #ifndef CTAB_BUILDER_TOOLS_BUILD_FLAGS_H_
 #define CTAB_BUILDER_TOOLS_BUILD_FLAGS_H_

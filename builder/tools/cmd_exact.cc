@@ -1,7 +1,7 @@
 // ctab-build exact CONFIG [--input FILE]
 //
-// The exact collision check (spec Section 4) on queries in the text form of
-// spec Section 5: one answer line per query line, read from FILE or stdin.
+// The exact collision check (docs/cell-model.md Section 4) on queries in the text form of
+// docs/cell-model.md Section 5: one answer line per query line, read from FILE or stdin.
 // Comment and blank lines get no answer; a bad line gets "invalid <reason>"
 // and the stream goes on. A config that does not load exits 1 with the
 // loader's message; usage errors exit 2.

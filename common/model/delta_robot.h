@@ -1,4 +1,4 @@
-// A Delta3 robot of spec Sections 2 and 3: inverse kinematics (elbow-out
+// A Delta3 robot of docs/cell-model.md Sections 2 and 3: inverse kinematics (elbow-out
 // branch) and its bodies (three lower-arm boxes, then the tool boxes), all
 // mapped to the world frame W by X_WB = (mount.position, Rz(yaw)).
 //
@@ -25,7 +25,7 @@ class DeltaRobot {
   int body_count() const { return 3 + static_cast<int>(config_.tools.size()); }
   const Eigen::Isometry3d& X_WB() const { return X_WB_; }
 
-  // Arm i's frame vectors in B (spec Section 2).
+  // Arm i's frame vectors in B (docs/cell-model.md Section 2).
   const Eigen::Vector3d& e(int i) const { return e_[i]; }
   const Eigen::Vector3d& t(int i) const { return t_[i]; }
   Eigen::Vector3d actuator_point_B(int i) const { return config_.geometry.base_radius * e_[i]; }

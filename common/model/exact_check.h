@@ -1,4 +1,4 @@
-// The exact collision check of spec Section 4 on one configuration: inverse
+// The exact collision check of docs/cell-model.md Section 4 on one configuration: inverse
 // kinematics, bodies, and the SAT between every body pair of every pair of
 // robots the cell checks. The reference every table is measured against.
 #ifndef CTAB_COMMON_MODEL_EXACT_CHECK_H_
@@ -60,7 +60,7 @@ class ExactChecker {
   bool PairCollides(int k, const double* tcp) const noexcept;
 
   // "free", "collision left-right", "outside left", "invalid <reason>", as
-  // spec Section 5.
+  // docs/cell-model.md Section 5.
   std::string Format(const ExactAnswer& answer) const;
 
  private:

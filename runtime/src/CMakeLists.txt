@@ -13,25 +13,29 @@ set(CTAB_RUNTIME_SOURCES
 )
 
 # One object library compiled once (PIC) for both the static and the shared
-# library; ctab_common's objects are folded into both so libctab.so is
-# self-contained.
+# library. ctab_common's objects are folded into both, so each is
+# self-contained: a controller links libctab.a or libctab.so and the C++
+# standard library, nothing else. In-tree targets that also link ctab_common
+# get the same objects twice in two archives; the linker takes each once.
 add_library(ctab_runtime_objects OBJECT ${CTAB_RUNTIME_SOURCES})
 target_include_directories(ctab_runtime_objects PUBLIC
   ${PROJECT_SOURCE_DIR}/runtime/include ${PROJECT_SOURCE_DIR})
 target_compile_features(ctab_runtime_objects PUBLIC cxx_std_20)
 
-add_library(ctab_runtime STATIC $<TARGET_OBJECTS:ctab_runtime_objects>)
-set_target_properties(ctab_runtime PROPERTIES OUTPUT_NAME ctab)
-target_include_directories(ctab_runtime PUBLIC
-  ${PROJECT_SOURCE_DIR}/runtime/include ${PROJECT_SOURCE_DIR})
-target_link_libraries(ctab_runtime PUBLIC ctab_common)
+set(CTAB_LIBRARY_OBJECTS
+  $<TARGET_OBJECTS:ctab_runtime_objects> $<TARGET_OBJECTS:ctab_common>)
+# In the tree the common headers come from the source root; installed, only
+# the public headers (ctab/ctab.h, ctab/ctab.hpp) are there.
+set(CTAB_LIBRARY_INCLUDES
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/runtime/include>
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
-add_library(ctab_runtime_shared SHARED $<TARGET_OBJECTS:ctab_runtime_objects>)
-set_target_properties(ctab_runtime_shared PROPERTIES OUTPUT_NAME ctab
+add_library(ctab_runtime STATIC ${CTAB_LIBRARY_OBJECTS})
+set_target_properties(ctab_runtime PROPERTIES OUTPUT_NAME ctab EXPORT_NAME ctab_static)
+target_include_directories(ctab_runtime PUBLIC ${CTAB_LIBRARY_INCLUDES})
+
+add_library(ctab_runtime_shared SHARED ${CTAB_LIBRARY_OBJECTS})
+set_target_properties(ctab_runtime_shared PROPERTIES OUTPUT_NAME ctab EXPORT_NAME ctab
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
-target_include_directories(ctab_runtime_shared PUBLIC
-  ${PROJECT_SOURCE_DIR}/runtime/include ${PROJECT_SOURCE_DIR})
-# ctab_common is static and PIC (CMAKE_POSITION_INDEPENDENT_CODE); link it
-# whole so the shared library carries Morton, XXH64 and Status itself.
-target_link_libraries(ctab_runtime_shared PRIVATE
-  "$<LINK_LIBRARY:WHOLE_ARCHIVE,ctab_common>")
+target_include_directories(ctab_runtime_shared PUBLIC ${CTAB_LIBRARY_INCLUDES})

@@ -14,7 +14,7 @@
 // whole box of cells between the cell before and the cell after the group,
 // is looked up. Every cell that contains a point of the real segment is
 // therefore looked up, and since the builder marks a cell colliding if any
-// configuration in the closed cell collides (spec Section 6), the walk says
+// configuration in the closed cell collides (docs/cell-model.md Section 6), the walk says
 // free only if no configuration on the segment can collide. Crossings that
 // coincide exactly (corners) always form a group, so a segment that only
 // touches a colliding cell at its corner reports the collision.

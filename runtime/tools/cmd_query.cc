@@ -1,4 +1,4 @@
-// ctab query TABLE [--input FILE]: reads queries (spec Section 5, one per
+// ctab query TABLE [--input FILE]: reads queries (docs/cell-model.md Section 5, one per
 // line) from FILE or standard input and prints one answer line per query,
 // with the tokens and formatting `ctab-build exact` uses (common/query_text.h).
 #include <cerrno>

@@ -8,7 +8,7 @@ namespace ctab::cli {
 namespace {
 
 const Command kCommands[] = {
-    {"query", "answer text queries (spec Section 5) from a table", RunQuery},
+    {"query", "answer text queries (docs/cell-model.md Section 5) from a table", RunQuery},
     {"info", "describe a table: cell, robots, grid, layouts, sections, hashes", RunInfo},
 #ifdef CTAB_WITH_DDS_SERVE
     {"serve", "answer collision queries for a cell over DDS (live table versions)", RunServe},

@@ -1,4 +1,4 @@
-// Worker death during `ctab-build build --processes P` (issue 3, item 3):
+// Worker death during `ctab-build build --processes P`:
 // a killed worker's shard is recomputed and the table keeps its bytes; a
 // shard whose worker always dies fails the build with a clear error, no
 // table and no leftover work directory. Deaths are injected with the shard

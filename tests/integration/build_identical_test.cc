@@ -1,5 +1,5 @@
 // Tables are byte-identical whatever processes, threads, shards or order
-// built them (issue 3, item 3): every route through `ctab-build build` and
+// built them: every route through `ctab-build build` and
 // `shard` + `merge` must reproduce the in-process reference byte for byte.
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // `ctab-build merge` refuses an incomplete or inconsistent set of shard
 // files with a clear error naming the problem and the file, and writes no
-// table (issue 3, item 3).
+// table.
 #include <gtest/gtest.h>
 
 #include <functional>

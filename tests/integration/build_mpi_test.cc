@@ -1,5 +1,5 @@
 // `mpirun -np N ctab-build build --mpi` gives the same bytes as an
-// in-process build, with 1, 2 and 3 ranks (issue 3, item 3). Runs on this
+// in-process build, with 1, 2 and 3 ranks. Runs on this
 // machine only: shared memory and loopback transports, no network.
 #include <gtest/gtest.h>
 

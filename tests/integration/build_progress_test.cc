@@ -1,4 +1,4 @@
-// Progress and interruption (issue 3, item 5): the progress display
+// Progress and interruption: the progress display
 // (ConsoleProgress) on its own, then the real command: plain lines when
 // stderr is not a terminal, nothing with --quiet, and Ctrl-C (SIGINT) that
 // stops a long build with exit 130, no table and no leftovers.

@@ -1,5 +1,5 @@
 // `ctab query` (from a table) and `ctab-build exact` (the exact model) speak
-// the same text protocol (spec Section 5): on the same input they print the
+// the same text protocol (docs/cell-model.md Section 5): on the same input they print the
 // same number of lines, byte-identical `invalid` and `outside` answers, the
 // same pairs wherever the exact model collides (a table never says free
 // there), and only `free` or a collision where the exact model is free.

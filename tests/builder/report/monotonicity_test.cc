@@ -221,7 +221,7 @@ TEST(CompressedSize, XzShrinksZerosAndKeepsNoise) {
   EXPECT_FALSE(CompressedSize(zeros, "gzip-not-supported").ok());
 }
 
-// Item 5 of issue 4 on real builds: every layout, folded or not, marks
+// On real builds: every layout, folded or not, marks
 // exactly the same cells at t = 0 (two_delta at 8 cells per axis).
 TEST(DecodePairBitmap, AllLayoutsAndFoldingMarkTheSameCellsOnABuild) {
   std::ifstream f(std::string(CTAB_SOURCE_DIR) + "/configs/two_delta.yaml");
