@@ -25,6 +25,8 @@ option(CTAB_WITH_DDS "Build the Cyclone DDS service" ON)
 option(CTAB_WITH_MPI "Build MPI support into ctab-build" ON)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Install layout (lib, include, bin); also the libraries' install interface.
+include(GNUInstallDirs)
 
 set(CTAB_VERSION_STRING "${PROJECT_VERSION}")
 
@@ -33,7 +35,11 @@ add_subdirectory(runtime)
 add_subdirectory(builder)
 # ctab-sim loads YAML configs with the builder's loader: after the builder.
 add_subdirectory(runtime/sim)
+# cmake --install: libctab, headers, tools, the CMake package, ctab.pc; CPack.
+add_subdirectory(package)
 if(CTAB_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  # Installs this tree and builds examples/controller against it.
+  add_subdirectory(tests/package)
 endif()

@@ -34,6 +34,9 @@ set(CTAB_LIBRARY_INCLUDES
 add_library(ctab_runtime STATIC ${CTAB_LIBRARY_OBJECTS})
 set_target_properties(ctab_runtime PROPERTIES OUTPUT_NAME ctab EXPORT_NAME ctab_static)
 target_include_directories(ctab_runtime PUBLIC ${CTAB_LIBRARY_INCLUDES})
+# libctab.a is C++: a project with the C++ compiler enabled links with it; a
+# C-only project links with the C compiler, so name the C++ runtime for it.
+target_link_libraries(ctab_runtime INTERFACE "$<$<LINK_LANGUAGE:C>:stdc++;m>")
 
 add_library(ctab_runtime_shared SHARED ${CTAB_LIBRARY_OBJECTS})
 set_target_properties(ctab_runtime_shared PROPERTIES OUTPUT_NAME ctab EXPORT_NAME ctab
