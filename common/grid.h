@@ -37,6 +37,33 @@ struct AxisGrid {
   }
 };
 
+// The largest (|min| + |max|) * scale of an axis, in cells: the motion
+// walk's rounding bound (runtime/src/motion.cc) grows with it, and 2^24
+// keeps a crossing's time window below 1e-7 while admitting a 1 mm cell
+// 16 km from the base (shipped cells: about 2^5).
+inline constexpr double kMaxAxisCellsFromOrigin = 16777216.0;
+
+// Why AxisGrid(lo, hi, n) cannot be trusted to map every p in [lo, hi] to
+// a cell, or nullptr if it can. CellOf and the query kernels truncate
+// (p - min) * scale to 32 bits: that is exact only when max - min and
+// scale are finite and positive (a subnormal width makes scale infinite,
+// the truncation then gives 2^31; an overflowing width makes scale 0 and
+// every p cell 0).
+inline const char* AxisGridFlaw(double lo, double hi, uint32_t n) {
+  if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi)) return "bounds not finite with min < max";
+  if (n < 1) return "no cells";
+  const double width = hi - lo;
+  if (!(std::isfinite(width) && width > 0.0)) return "width max - min not finite and positive";
+  const double scale = n / width;
+  if (!(std::isfinite(scale) && scale > 0.0)) {
+    return "cell scale cells / (max - min) not finite and positive";
+  }
+  if (!((std::fabs(lo) + std::fabs(hi)) * scale <= kMaxAxisCellsFromOrigin)) {
+    return "bounds more than 2^24 cells from the origin";
+  }
+  return nullptr;
+}
+
 }  // namespace ctab
 
 #endif  // CTAB_COMMON_GRID_H_

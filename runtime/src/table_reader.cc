@@ -244,6 +244,16 @@ class Parser {
     return 0;
   }
 
+  // Names are what a server pins and the C API hands out as C strings:
+  // not empty, no NUL inside (which would cut them short).
+  int Name(const std::string& name, const std::string& what) {
+    if (name.empty()) return Fail(CTAB_E_CORRUPT, "META: " + what + " is empty");
+    if (name.find('\0') != std::string::npos) {
+      return Fail(CTAB_E_CORRUPT, "META: " + what + " holds a NUL byte");
+    }
+    return 0;
+  }
+
   int Meta() {
     const uint8_t* m = d_ + meta_.offset;
     if (meta_.size < fmt::kMetaFixedSize) return Fail(CTAB_E_CORRUPT, "META too small");
@@ -271,6 +281,7 @@ class Parser {
     t_->config_hash = LoadU64(m + 24);
     int rc;
     if ((rc = String(m + 32, &t_->cell, "cell name")) != 0) return rc;
+    if ((rc = Name(t_->cell, "cell name")) != 0) return rc;
     if ((rc = String(m + 40, &t_->builder_version, "builder version")) != 0) return rc;
     for (uint32_t r = 0; r < robots; ++r) {
       const uint8_t* rec = m + fmt::kMetaFixedSize + fmt::kRobotRecordSize * r;
@@ -278,13 +289,24 @@ class Parser {
       for (int i = 0; i < 3; ++i) {
         rv.workspace_min[i] = LoadF64(rec + 8 * i);
         rv.workspace_max[i] = LoadF64(rec + 24 + 8 * i);
-        if (!(std::isfinite(rv.workspace_min[i]) && std::isfinite(rv.workspace_max[i]) &&
-              rv.workspace_min[i] < rv.workspace_max[i])) {
-          return Fail(CTAB_E_CORRUPT, "META: robot " + std::to_string(r) + " workspace invalid");
+        // Every query path maps with these numbers: a grid whose mapping
+        // is not exact would read outside the pair's arrays or answer from
+        // the wrong cell (common/grid.h AxisGridFlaw).
+        if (const char* flaw =
+                AxisGridFlaw(rv.workspace_min[i], rv.workspace_max[i], t_->grid[i])) {
+          return Fail(CTAB_E_CORRUPT, "META: robot " + std::to_string(r) + " workspace axis " +
+                                          "xyz"[i] + " invalid: " + flaw);
         }
         rv.axis[i] = AxisGrid(rv.workspace_min[i], rv.workspace_max[i], t_->grid[i]);
       }
       if ((rc = String(rec + 48, &rv.name, "robot name")) != 0) return rc;
+      if ((rc = Name(rv.name, "robot " + std::to_string(r) + " name")) != 0) return rc;
+      for (uint32_t q = 0; q < r; ++q) {
+        if (t_->robots[q].name == rv.name) {
+          return Fail(CTAB_E_CORRUPT, "META: robots " + std::to_string(q) + " and " +
+                                          std::to_string(r) + " have the same name");
+        }
+      }
       for (int i = 0; i < 3; ++i) t_->axes.push_back(rv.axis[i]);
       t_->robots.push_back(std::move(rv));
     }
@@ -293,6 +315,13 @@ class Parser {
       const uint8_t* rec = m + fmt::kMetaFixedSize + fmt::kRobotRecordSize * robots +
                            fmt::kPairRecordSize * k;
       if ((rc = PairRecord(k, rec, &needed)) != 0) return rc;
+      for (uint32_t q = 0; q < k; ++q) {
+        if (t_->pairs[q].robot_a == t_->pairs[k].robot_a &&
+            t_->pairs[q].robot_b == t_->pairs[k].robot_b) {
+          return Fail(CTAB_E_CORRUPT, "META: pairs " + std::to_string(q) + " and " +
+                                          std::to_string(k) + " are the same robots");
+        }
+      }
     }
     if (needed != t_->required_features) {
       return Fail(CTAB_E_CORRUPT, "required feature bits do not match the pairs' layouts and folds");

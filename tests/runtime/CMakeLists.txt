@@ -53,6 +53,26 @@ target_link_libraries(ctab_runtime_fuzz_driver PRIVATE ctab_runtime_testlib)
 target_compile_definitions(ctab_runtime_fuzz_driver PRIVATE CTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME ctab_runtime_fuzz_driver COMMAND ctab_runtime_fuzz_driver 5000)
 
+# The resealing fuzz target (every_query_path.h): the same pair of a
+# libFuzzer binary (clang) and a driver in every build.
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_executable(ctab_fuzz_table_reseal fuzz_table_reseal.cc)
+  target_compile_options(ctab_fuzz_table_reseal PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(ctab_fuzz_table_reseal PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(ctab_fuzz_table_reseal PRIVATE ctab_runtime)
+endif()
+add_executable(ctab_runtime_fuzz_reseal_driver fuzz_driver.cc fuzz_table_reseal.cc)
+target_link_libraries(ctab_runtime_fuzz_reseal_driver PRIVATE ctab_runtime_testlib)
+target_compile_definitions(ctab_runtime_fuzz_reseal_driver PRIVATE
+  CTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME ctab_runtime_fuzz_reseal_driver COMMAND ctab_runtime_fuzz_reseal_driver 1500)
+
+# Semantic mutations, resealed, then every query path (reseal_fuzz_test.cc
+# says how to run it under ASan + UBSan).
+ctab_add_test(ctab_runtime_reseal_fuzz_test
+  SOURCES reseal_fuzz_test.cc
+  LIBS ctab_runtime_testlib)
+
 ctab_add_test(ctab_runtime_cpp_wrapper_test
   SOURCES cpp_wrapper_test.cc
   LIBS ctab_runtime_testlib)

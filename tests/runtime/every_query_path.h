@@ -1,0 +1,200 @@
+// Every query path of an opened table asked the same queries and held to
+// one reference: the cells of Table::CellsOf (the builder's mapping,
+// common/grid.h) and the plain search per pair. The paths: Query (the
+// kernel chosen at open), QueryPortable, every kernel variant this CPU
+// runs (summary on and off), the directory of each pair that has one,
+// QueryBatch through the kernel and through the portable pipeline (as on
+// a CPU without AVX2), and QueryMotion (valid codes; a motion that stays
+// put answers as its point; a motion collides if an end does). Used by
+// the resealing fuzz test and the libFuzzer target: whatever the reader
+// accepts must survive all of it and agree.
+#ifndef CTAB_TESTS_RUNTIME_EVERY_QUERY_PATH_H_
+#define CTAB_TESTS_RUNTIME_EVERY_QUERY_PATH_H_
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "ctab/ctab.h"
+#include "runtime/src/fast_query.h"
+#include "runtime/src/pair_lookup.h"
+#include "runtime/src/table.h"
+
+namespace ctab::testing {
+
+// The reference answer and pair mask of tcp.
+inline int ReferenceAnswerOf(const rt::Table& t, const double* tcp, uint64_t* mask) {
+  *mask = 0;
+  uint32_t cells[3 * format::kMaxRobots];
+  const int rc = t.CellsOf(tcp, cells);
+  if (rc != 0) return rc;
+  for (size_t k = 0; k < t.view().pairs.size(); ++k) {
+    const rt::PairView& p = t.view().pairs[k];
+    uint32_t c[6];
+    for (int i = 0; i < 3; ++i) {
+      c[i] = cells[3 * p.robot_a + i];
+      c[3 + i] = cells[3 * p.robot_b + i];
+    }
+    for (int i = 0; i < 6; ++i) {
+      const uint32_t n = i % 3 == 1 ? p.grid_y : p.axis_cells[i];
+      if (c[i] >= n) return -1000;  // the mapping left the grid: no path may read it
+    }
+    const bool hit = rt::CellCollidesBySearch(p, c);
+    if (!p.dir.empty() && rt::CellCollidesByDirectory(p, c) != hit) return -1001;
+    if (hit) *mask |= uint64_t{1} << k;
+  }
+  return *mask != 0 ? CTAB_COLLISION : CTAB_FREE;
+}
+
+// Queries probing every axis's edges, cell boundaries, 0.0 and the values
+// just outside, each on one axis of a random inside point, plus random
+// inside points and the all-min, all-max and all-zero corners.
+inline std::vector<std::vector<double>> ProbeQueries(const rt::Table& t, uint64_t seed,
+                                                     int random_points) {
+  const std::vector<AxisGrid>& axes = t.view().axes;
+  const size_t n = axes.size();
+  uint64_t s = seed;
+  auto uniform = [&s] {
+    uint64_t z = (s += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
+  };
+  auto inside = [&] {
+    std::vector<double> q(n);
+    for (size_t i = 0; i < n; ++i) {
+      const double v = axes[i].min + (axes[i].max - axes[i].min) * uniform();
+      q[i] = v <= axes[i].max ? v : axes[i].max;
+    }
+    return q;
+  };
+  std::vector<std::vector<double>> out;
+  const double inf = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < n; ++i) {
+    const AxisGrid& g = axes[i];
+    std::vector<double> values = {g.min,
+                                  g.max,
+                                  std::nextafter(g.min, inf),
+                                  std::nextafter(g.max, -inf),
+                                  0.0,
+                                  -0.0,
+                                  g.min + (g.max - g.min) / 2,
+                                  std::nextafter(g.min, -inf),
+                                  std::nextafter(g.max, inf),
+                                  std::numeric_limits<double>::quiet_NaN(),
+                                  inf};
+    for (uint32_t j : {1u, g.cells / 2, g.cells - 1}) {
+      const double edge = g.lower(j);
+      values.push_back(edge);
+      values.push_back(std::nextafter(edge, -inf));
+      values.push_back(std::nextafter(edge, inf));
+    }
+    for (double v : values) {
+      out.push_back(inside());
+      out.back()[i] = v;
+    }
+  }
+  for (int k = 0; k < random_points; ++k) out.push_back(inside());
+  std::vector<double> lo(n), hi(n), zero(n, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    lo[i] = axes[i].min;
+    hi[i] = axes[i].max;
+  }
+  out.push_back(lo);
+  out.push_back(hi);
+  out.push_back(zero);
+  return out;
+}
+
+// "" if every path agrees with the reference on every probe query, else
+// the first disagreement. Ends with t on the portable path (it checks
+// that path's batch too): do not share t while this runs.
+inline std::string CheckEveryQueryPath(rt::Table* t, uint64_t seed, int random_points = 64,
+                                       int motions = 24) {
+  const std::vector<std::vector<double>> queries = ProbeQueries(*t, seed, random_points);
+  std::vector<int> expect(queries.size());
+  std::vector<uint64_t> expect_mask(queries.size());
+  auto fail = [](const char* path, size_t q, int got, uint64_t got_mask, int want,
+                 uint64_t want_mask) {
+    return std::string(path) + ": query " + std::to_string(q) + " answered " +
+           std::to_string(got) + " mask " + std::to_string(got_mask) + ", the reference " +
+           std::to_string(want) + " mask " + std::to_string(want_mask);
+  };
+  for (size_t q = 0; q < queries.size(); ++q) {
+    expect[q] = ReferenceAnswerOf(*t, queries[q].data(), &expect_mask[q]);
+    if (expect[q] <= -1000) {
+      return "query " + std::to_string(q) +
+             (expect[q] == -1000 ? ": a cell outside the grid" : ": directory != search");
+    }
+    uint64_t m = 0;
+    int r = t->Query(queries[q].data(), &m);
+    if (r != expect[q] || m != expect_mask[q]) return fail("Query", q, r, m, expect[q], expect_mask[q]);
+    r = t->QueryPortable(queries[q].data(), &m);
+    if (r != expect[q] || m != expect_mask[q]) {
+      return fail("QueryPortable", q, r, m, expect[q], expect_mask[q]);
+    }
+  }
+  // Every kernel variant this CPU runs, whatever open chose.
+  for (rt::FastSummary summary : {rt::FastSummary::kOff, rt::FastSummary::kOn}) {
+    rt::FastPair f;
+    rt::FastMulti multi;
+    const rt::QueryFn fn = rt::SelectFastQuery(t->view(), &f, rt::FastIsa::kBest, summary, &multi);
+    if (fn == nullptr) continue;
+    for (size_t q = 0; q < queries.size(); ++q) {
+      uint64_t m = 0;
+      const int r = fn(&f, queries[q].data(), &m);
+      if (r != expect[q] || m != expect_mask[q]) {
+        return fail(summary == rt::FastSummary::kOn ? "kernel with summary" : "kernel", q, r, m,
+                    expect[q], expect_mask[q]);
+      }
+    }
+  }
+  std::vector<double> flat;
+  for (const std::vector<double>& q : queries) flat.insert(flat.end(), q.begin(), q.end());
+  std::vector<int> results(queries.size());
+  std::vector<uint64_t> masks(queries.size());
+  for (int portable = 0; portable < 2; ++portable) {
+    if (portable == 1) t->UsePortableQueryForTesting();
+    if (t->QueryBatch(queries.size(), flat.data(), results.data(), masks.data()) != 0) {
+      return "QueryBatch refused a batch";
+    }
+    for (size_t q = 0; q < queries.size(); ++q) {
+      // The batch reports pairs for one-pair tables as the mask too.
+      if (results[q] != expect[q] || masks[q] != expect_mask[q]) {
+        return fail(portable ? "portable QueryBatch" : "QueryBatch", q, results[q], masks[q],
+                    expect[q], expect_mask[q]);
+      }
+    }
+  }
+  // Motions between inside probes (both ends answered free or colliding).
+  std::vector<size_t> inside;
+  for (size_t q = 0; q < queries.size(); ++q) {
+    if (expect[q] >= 0) inside.push_back(q);
+  }
+  for (int k = 0; k < motions && !inside.empty(); ++k) {
+    const size_t a = inside[(static_cast<size_t>(k) * 7919u + seed) % inside.size()];
+    const size_t b = inside[(static_cast<size_t>(k) * 104729u + seed / 3) % inside.size()];
+    uint64_t m = 0;
+    const int r = t->QueryMotion(queries[a].data(), queries[b].data(), &m);
+    if (r != CTAB_FREE && r != CTAB_COLLISION) {
+      return "QueryMotion " + std::to_string(a) + " -> " + std::to_string(b) + " answered " +
+             std::to_string(r);
+    }
+    // Both ends lie on the segment: a colliding pair at an end collides.
+    if ((m & (expect_mask[a] | expect_mask[b])) != (expect_mask[a] | expect_mask[b])) {
+      return "QueryMotion " + std::to_string(a) + " -> " + std::to_string(b) +
+             " misses an end's colliding pair (mask " + std::to_string(m) + ")";
+    }
+    const int still = t->QueryMotion(queries[a].data(), queries[a].data(), &m);
+    if (still != expect[a] || m != expect_mask[a]) {
+      return fail("QueryMotion standing still", a, still, m, expect[a], expect_mask[a]);
+    }
+  }
+  return "";
+}
+
+}  // namespace ctab::testing
+
+#endif  // CTAB_TESTS_RUNTIME_EVERY_QUERY_PATH_H_
