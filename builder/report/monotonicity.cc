@@ -1,14 +1,11 @@
-// Decodes a PairTable into its dense 6D bitmap, measures monotonicity on it
-// and runs the compression yardstick. Decodes what the layout builders
-// write (common/format/table_content.h is the contract).
+// Decodes a PairTable into its dense 6D bitmap and measures monotonicity on
+// it. Decodes what the layout builders write (common/format/table_content.h
+// is the contract).
 #include "builder/report/monotonicity.h"
-
-#include <unistd.h>
 
 #include <bit>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 
 #include "common/morton.h"
 
@@ -251,45 +248,6 @@ std::string PackBitmap(const PairBitmap& b, bool half_only) {
     }
   }
   return out;
-}
-
-Result<uint64_t> CompressedSize(const std::string& bytes, const std::string& tool) {
-  const char* cmd = nullptr;
-  // -T1: one thread, so the figure does not depend on the machine's cores
-  // (xz's multithreaded mode splits the input into blocks and compresses worse).
-  if (tool == "xz")
-    cmd = "xz -9 -T1 -c";
-  else if (tool == "zstd")
-    cmd = "zstd -19 -q -c";
-  else
-    return Status::InvalidArgument("unknown compressor " + tool);
-  const char* tmp = std::getenv("TMPDIR");
-  std::string path = std::string(tmp != nullptr ? tmp : "/tmp") + "/ctab_bitmap_XXXXXX";
-  const int fd = mkstemp(path.data());
-  if (fd < 0) return Status::IoError("mkstemp " + path);
-  close(fd);
-  {
-    std::ofstream f(path, std::ios::binary);
-    f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    if (!f) {
-      unlink(path.c_str());
-      return Status::IoError("write " + path);
-    }
-  }
-  const std::string full = std::string(cmd) + " '" + path + "' 2>/dev/null";
-  FILE* p = popen(full.c_str(), "r");
-  if (p == nullptr) {
-    unlink(path.c_str());
-    return Status::IoError("popen " + tool);
-  }
-  uint64_t total = 0;
-  char buf[1 << 16];
-  size_t got;
-  while ((got = fread(buf, 1, sizeof buf, p)) > 0) total += got;
-  const int rc = pclose(p);
-  unlink(path.c_str());
-  if (rc != 0) return Status::NotFound(tool + " failed or is not installed");
-  return total;
 }
 
 }  // namespace ctab

@@ -61,9 +61,7 @@ MonotonicityStats MeasureMonotonicity(const PairBitmap& bitmap);
 // packed LSB-first in Index order: the input of the compression yardstick.
 std::string PackBitmap(const PairBitmap& bitmap, bool half_only);
 
-// Size of `bytes` after `xz -9` (tool "xz") or `zstd -19` (tool "zstd"), run
-// as a child process on a temporary file. kNotFound if the tool is missing.
-Result<uint64_t> CompressedSize(const std::string& bytes, const std::string& tool);
+
 
 }  // namespace ctab
 

@@ -24,6 +24,8 @@
 
 #include "builder/shard/build_api.h"
 #include "builder/encode/layout_encode.h"
+#include "builder/report/compressed_size.h"
+#include "builder/report/gray_png.h"
 #include "builder/report/monotonicity.h"
 #include "builder/sample/node_list.h"
 #include "builder/sample/pair_space.h"
@@ -65,75 +67,15 @@ std::string LayoutName(const Variant& v) {
   }
 }
 
-// ---- PNG (8-bit grayscale, zlib stored blocks: no compressor needed) ----
-
-uint32_t Crc32(const std::string& data, uint32_t crc = 0) {
-  crc = ~crc;
-  for (unsigned char ch : data) {
-    crc ^= ch;
-    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-  }
-  return ~crc;
-}
-
-void PutBe32(std::string* s, uint32_t v) {
-  for (int k = 3; k >= 0; --k) s->push_back(static_cast<char>((v >> (8 * k)) & 0xFF));
-}
-
-void PngChunk(std::string* png, const char* type, const std::string& data) {
-  PutBe32(png, static_cast<uint32_t>(data.size()));
-  const std::string body = std::string(type, 4) + data;
-  png->append(body);
-  PutBe32(png, Crc32(body));
-}
-
-// pixels: width * height gray levels, row-major.
-std::string EncodePng(uint32_t width, uint32_t height, const std::vector<uint8_t>& pixels) {
-  std::string raw;  // filter byte 0 (none) before each row
-  for (uint32_t y = 0; y < height; ++y) {
-    raw.push_back('\0');
-    raw.append(reinterpret_cast<const char*>(&pixels[size_t{y} * width]), width);
-  }
-  std::string z = "\x78\x01";           // zlib header: deflate, 32 KiB window, no dictionary
-  constexpr size_t kMaxStored = 65535;  // a stored block's LEN is 16 bits
-  for (size_t off = 0; off < raw.size() || off == 0; off += kMaxStored) {
-    const size_t len = std::min(kMaxStored, raw.size() - off);
-    const bool last = off + len >= raw.size();
-    z.push_back(last ? '\x01' : '\x00');  // BFINAL, BTYPE = 00 (stored)
-    z.push_back(static_cast<char>(len & 0xFF));
-    z.push_back(static_cast<char>(len >> 8));
-    z.push_back(static_cast<char>(~len & 0xFF));
-    z.push_back(static_cast<char>((~len >> 8) & 0xFF));
-    z.append(raw, off, len);
-    if (last) break;
-  }
-  uint32_t a = 1, b = 0;  // Adler-32 of the uncompressed data
-  for (unsigned char ch : raw) {
-    a = (a + ch) % 65521;
-    b = (b + a) % 65521;
-  }
-  PutBe32(&z, (b << 16) | a);
-  std::string png = "\x89PNG\r\n\x1a\n";
-  std::string ihdr;
-  PutBe32(&ihdr, width);
-  PutBe32(&ihdr, height);
-  ihdr +=
-      std::string("\x08\x00\x00\x00\x00", 5);  // 8-bit, grayscale, deflate, filter 0, no interlace
-  PngChunk(&png, "IHDR", ihdr);
-  PngChunk(&png, "IDAT", z);
-  PngChunk(&png, "IEND", "");
-  return png;
-}
-
 bool WriteFile(const std::string& path, const std::string& bytes) {
   std::ofstream f(path, std::ios::binary);
   f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   return static_cast<bool>(f);
 }
 
-// The `count` most used slices of a 4D pair, as a mosaic: 8 per row, each
+// The `count` most used slices of a 4D pair, as a PNG mosaic: 8 per row, each
 // cell `scale` pixels, collision black on white, a gray frame between.
-std::string SliceMosaic(const PairTable& p, uint32_t count) {
+Result<std::string> SliceMosaic(const PairTable& p, uint32_t count) {
   const uint32_t s = p.slice_count();
   std::vector<uint64_t> uses(s, 0);
   for (uint32_t id : p.slice_of_node) ++uses[id];
@@ -168,7 +110,7 @@ std::string SliceMosaic(const PairTable& p, uint32_t count) {
       }
     }
   }
-  return EncodePng(width, height, px);
+  return EncodeGrayPng(width, height, px);
 }
 
 // The t > 0 table from the t = 0 one, through the builder's own encoder
@@ -549,8 +491,17 @@ int RunReport(int argc, char** argv) {
     if (std::system(cmd.c_str()) != 0)
       std::fprintf(stderr, "report: gnuplot failed (fig5.png not written)\n");
   }
-  if (!zz0.empty()) WriteFile(out_dir + "/slices_zz.png", SliceMosaic(zz0[0], 64));
-  if (!yy0.empty()) WriteFile(out_dir + "/slices_yy.png", SliceMosaic(yy0[0], 64));
+  const std::pair<const char*, const std::vector<PairTable>*> mosaics[] = {
+      {"slices_zz.png", &zz0}, {"slices_yy.png", &yy0}};
+  for (const auto& [name, tables] : mosaics) {
+    if (tables->empty()) continue;
+    Result<std::string> png = SliceMosaic(tables->front(), 64);
+    if (!png.ok() || !WriteFile(out_dir + "/" + name, png.value())) {
+      std::fprintf(stderr, "report: %s: %s\n", name,
+                   png.ok() ? "cannot write the file" : png.status().ToString().c_str());
+      return 1;
+    }
+  }
   std::printf("\nwrote %s/report.csv, fig5.png, slices_zz.png, slices_yy.png\n", out_dir.c_str());
   if (!ok) {
     std::fprintf(stderr,

@@ -1,4 +1,4 @@
-// The `ctab` binary: `query` prints the spec Section 5 tokens for the
+// The `ctab` binary: `query` prints the docs/cell-model.md Section 5 tokens for the
 // recorded answers of a golden table, bad lines get `invalid` without
 // stopping the stream; `info` describes the table; usage errors exit 2.
 #include <gtest/gtest.h>

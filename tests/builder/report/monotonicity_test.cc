@@ -11,6 +11,7 @@
 #include <random>
 #include <sstream>
 
+#include "builder/report/compressed_size.h"
 #include "builder/shard/build_api.h"
 #include "builder/config/cell_config.h"
 #include "common/morton.h"

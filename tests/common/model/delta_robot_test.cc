@@ -1,4 +1,4 @@
-// Delta3 inverse kinematics and bodies (spec Sections 2 and 3), checked
+// Delta3 inverse kinematics and bodies (docs/cell-model.md Sections 2 and 3), checked
 // against properties the formulas must satisfy and an independent
 // numerical solver, not against numbers the implementation produced.
 #include "common/model/delta_robot.h"

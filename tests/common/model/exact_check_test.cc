@@ -1,4 +1,4 @@
-// The exact checker (spec Section 4) and pair planning: known answers on
+// The exact checker (docs/cell-model.md Section 4) and pair planning: known answers on
 // two_delta argued from geometry, a cross-check of every pair answer with
 // fcl::collide on the same boxes, and the reach envelopes of `pairs: auto`.
 #include "common/model/exact_check.h"
