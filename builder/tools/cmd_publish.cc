@@ -1,4 +1,8 @@
 // ctab-build publish TABLE --cell NAME [--version V] [--domain N] [--config dds.xml]
+// ctab-build publish --catalogue DIR --cell NAME [--variant V] [...]
+//
+// The second form publishes the table a batch catalogue (builder/batch/
+// catalogue.h) lists for the cell (and variant).
 //
 // Publishes a table file as a new version of the cell on the DDS
 // TableVersion topic and stays up (its writer holds the version for
@@ -12,6 +16,7 @@
 #include <iterator>
 #include <string>
 
+#include "builder/batch/catalogue.h"
 #include "builder/tools/commands.h"
 #include "runtime/dds/publisher.h"
 
@@ -23,8 +28,11 @@ void PublishUsage(FILE* out) {
   std::fprintf(out,
                "usage: ctab-build publish TABLE --cell NAME [--version V] [--domain N]\n"
                "                          [--config dds.xml]\n"
-               "Publishes TABLE as version V of cell NAME (default V: ms since the epoch)\n"
-               "and serves it to late-joining servers until SIGINT/SIGTERM.\n");
+               "       ctab-build publish --catalogue DIR --cell NAME [--variant V] [...]\n"
+               "Publishes TABLE as version V of cell NAME (default V: ms since the epoch,\n"
+               "so the cell's next version) and serves it to late-joining servers until\n"
+               "SIGINT/SIGTERM. With --catalogue, TABLE is the one the batch catalogue in\n"
+               "DIR lists for cell NAME (and variant V when the cell has several).\n");
 }
 
 bool ParseU64(const char* s, uint64_t* out) {
@@ -39,7 +47,7 @@ bool ParseU64(const char* s, uint64_t* out) {
 }  // namespace
 
 int RunPublish(int argc, char** argv) {
-  std::string table, cell;
+  std::string table, cell, catalogue_dir, variant;
   uint64_t version = 0;
   bool have_version = false;
   dds::DdsOptions dds_options;
@@ -64,6 +72,10 @@ int RunPublish(int argc, char** argv) {
         return 2;
       }
       dds_options.domain = static_cast<int>(d);
+    } else if (a == "--catalogue" && has_value) {
+      catalogue_dir = argv[++i];
+    } else if (a == "--variant" && has_value) {
+      variant = argv[++i];
     } else if (a == "--config" && has_value) {
       dds_options.config_path = argv[++i];
     } else if (!a.empty() && a[0] != '-' && table.empty()) {
@@ -74,9 +86,23 @@ int RunPublish(int argc, char** argv) {
       return 2;
     }
   }
-  if (table.empty() || cell.empty()) {
+  if (cell.empty() || table.empty() == catalogue_dir.empty() ||
+      (!variant.empty() && catalogue_dir.empty())) {
     PublishUsage(stderr);
     return 2;
+  }
+  if (!catalogue_dir.empty()) {
+    Result<Catalogue> catalogue = ReadCatalogue(catalogue_dir);
+    Result<const CatalogueEntry*> entry =
+        catalogue.ok() ? catalogue->Find(cell, variant)
+                       : Result<const CatalogueEntry*>(catalogue.status());
+    if (!entry.ok()) {
+      std::fprintf(stderr, "publish: %s\n", entry.status().message().c_str());
+      return 1;
+    }
+    table = catalogue_dir + "/" + entry.value()->file;
+    std::fprintf(stderr, "publish: cell %s variant %s: %s (key %s)\n", cell.c_str(),
+                 entry.value()->variant.c_str(), table.c_str(), entry.value()->key.c_str());
   }
   std::ifstream in(table, std::ios::binary);
   if (!in) {

@@ -20,6 +20,9 @@ int RunPublish(int argc, char** argv);  // cmd_publish.cc (only with DDS)
 int RunReport(int argc, char** argv);  // cmd_report.cc
 int RunVerify(int argc, char** argv);  // cmd_verify.cc
 int RunExact(int argc, char** argv);  // cmd_exact.cc
+// cmd_batch.cc (not RunBatch: that is the library call it makes, batch_build.h)
+int RunBatchCommand(int argc, char** argv);
+int RunCatalogue(int argc, char** argv);  // cmd_catalogue.cc
 
 }  // namespace ctab
 

@@ -16,6 +16,8 @@ const Command kCommands[] = {
     {"report", "build every layout and threshold; Table III / Fig. 5 analog", RunReport},
     {"verify", "measure a table against the exact model (FN must be 0)", RunVerify},
     {"exact", "answer queries with the exact collision check (no table)", RunExact},
+    {"batch", "build every cell and variant of a manifest, incrementally", RunBatchCommand},
+    {"catalogue", "print the catalogue of a batch directory", RunCatalogue},
 #ifdef CTAB_WITH_DDS_PUBLISH
     {"publish", "publish a table version to the cell servers over DDS", RunPublish},
 #endif
@@ -27,7 +29,7 @@ void PrintUsage(FILE* out) {
                "usage: ctab-build COMMAND [ARGS...]\n"
                "       ctab-build COMMAND --help\n\ncommands:\n");
   for (const Command& c : kCommands) {
-    if (c.name != nullptr) std::fprintf(out, "  %-8s %s\n", c.name, c.summary);
+    if (c.name != nullptr) std::fprintf(out, "  %-9s %s\n", c.name, c.summary);
   }
 }
 

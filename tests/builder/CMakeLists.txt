@@ -1,3 +1,3 @@
-foreach(stage config swept sample encode shard report tools)
+foreach(stage config swept sample encode shard report batch tools)
   add_subdirectory(${stage})
 endforeach()
