@@ -80,4 +80,35 @@ uint64_t BruteForceCountInNode(const PairSpace& space, const RobotCells& a, cons
   return count;
 }
 
+std::vector<uint8_t> BruteForceThreeValued(const PairSpace& space, const RobotCells& a,
+                                           const RobotCells& b,
+                                           const std::vector<std::vector<Obb>>& cores_a,
+                                           const std::vector<std::vector<Obb>>& cores_b) {
+  const auto& n = space.axis_cells;
+  uint64_t total = 1;
+  for (int j = 0; j < 6; ++j) total *= n[j];
+  std::vector<uint8_t> out(total, 0);
+  const uint32_t ny = a.grid()[1];
+  auto cores_meet = [&](const uint32_t* c) {
+    // Every core pair, the SAT only: no bounding volume, no early exit.
+    bool hit = false;
+    for (const Obb& x : cores_a[a.Index(c[0], c[1], c[2])]) {
+      for (const Obb& y : cores_b[b.Index(c[3], c[4], c[5])]) hit |= ObbOverlap(x, y);
+    }
+    return hit;
+  };
+  for (uint64_t lin = 0; lin < total; ++lin) {
+    uint32_t c6[6];
+    Unlinear6(space, lin, c6);
+    if (!BruteForceCellCollides(a, b, c6)) continue;
+    bool colliding = cores_meet(c6);
+    if (space.folded) {
+      uint32_t m[6] = {c6[0], ny - 1 - c6[1], c6[2], c6[3], ny - 1 - c6[4], c6[5]};
+      colliding = colliding && cores_meet(m);
+    }
+    out[lin] = colliding ? 2 : 1;
+  }
+  return out;
+}
+
 }  // namespace ctab

@@ -34,6 +34,18 @@ std::vector<uint64_t> BruteForceColliding(const PairSpace& space, const RobotCel
 uint64_t BruteForceCountInNode(const PairSpace& space, const RobotCells& a, const RobotCells& b,
                                uint64_t code, int level);
 
+// Three-valued reference (colliding_cells.h), every stored 6D cell, no
+// culling: 0 free (swept bodies apart, BruteForceCellCollides false), 2
+// colliding (swept bodies meet and some core pair overlaps by the SAT, for
+// a folded pair at the cell and at its mirror), 1 boundary otherwise.
+// Indexed by Linear6 over space.axis_cells. `cores_a`/`cores_b` are the
+// robots' cores per cell in RobotCells::Index order, `core_counts_*` their
+// counts (a plain layout, so the reference shares no code with RobotCores).
+std::vector<uint8_t> BruteForceThreeValued(const PairSpace& space, const RobotCells& a,
+                                           const RobotCells& b,
+                                           const std::vector<std::vector<Obb>>& cores_a,
+                                           const std::vector<std::vector<Obb>>& cores_b);
+
 }  // namespace ctab
 
 #endif  // CTAB_BUILDER_SAMPLE_BRUTE_FORCE_H_

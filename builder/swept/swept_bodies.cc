@@ -195,6 +195,7 @@ struct ArmOverBox {
   bool full = false;
   double cos_lo = 1, sin_lo = 0, cos_hi = 1, sin_hi = 0;
   double cos_mid = 1, sin_mid = 0, cos_half = 1;
+  double th_lo = 0, th_hi = 0;  // the angles themselves (when !full), for ElbowAngleBounds
   Iv tu{0, 0};  // t_i . u
   Iv s{1, 1};   // sqrt(1 - tu^2)
   // Bound on | |u|^2 - 1 | for the u the exact model computes (see step
@@ -278,6 +279,8 @@ bool ElbowInterval(const DeltaRobot& robot, int i, const Eigen::Vector3d& lo,
   }
   const double mid = 0.5 * (th_lo + th_hi);
   out->full = false;
+  out->th_lo = th_lo;
+  out->th_hi = th_hi;
   out->cos_lo = std::cos(th_lo);
   out->sin_lo = std::sin(th_lo);
   out->cos_hi = std::cos(th_hi);
@@ -811,6 +814,17 @@ void SweptBodies(const DeltaRobot& robot, const TcpBox& cell, const SweptOptions
   Eigen::Matrix3d axes[3];
   ReferenceAxes(robot, cell.lo, cell.hi, k, axes);
   SweptWithAxes(robot, cell, k, axes, /*to_world=*/true, out);
+}
+
+ElbowBounds ElbowAngleBounds(const DeltaRobot& robot, int i, const TcpBox& box) {
+  ArmOverBox arm;
+  ElbowBounds out;
+  out.reachable = ElbowInterval(robot, i, box.lo, box.hi, &arm);
+  out.full = arm.full;
+  out.frame_slack = arm.frame_slack;
+  out.lo = arm.th_lo;
+  out.hi = arm.th_hi;
+  return out;
 }
 
 void SweptBodies_B(const DeltaRobot& robot, const TcpBox& cell, const SweptOptions& options,

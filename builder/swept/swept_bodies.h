@@ -70,6 +70,23 @@ void SweptBodies_B(const DeltaRobot& robot, const TcpBox& cell, const SweptOptio
 void SweptBounds(const DeltaRobot& robot, const TcpBox& cell, const SweptOptions& options,
                  std::array<Aabb, kMaxBodies>* out, int* count);
 
+// The elbow-angle interval of step (2) of swept_bodies.cc for arm i over the
+// TCP box `box` (no subdivision): for every reachable p in `box` the elbow
+// the model computes (DeltaRobot::Bodies_B) lies on the arc
+// A_i + l1 (cos th e_i - sin th z) at an angle th in [lo, hi] modulo 2 pi.
+// reachable = false: no TCP of the box is reachable for this arm; full:
+// the bound is the whole circle (lo, hi are then unused). frame_slack: the
+// bound of step (7) on | |u|^2 - 1 | for the model's computed u (and so on
+// the relative error of its elbow's distance from A_i); infinite where the
+// box reaches the reachability limit.
+struct ElbowBounds {
+  bool reachable = false;
+  bool full = false;
+  double lo = 0, hi = 0;
+  double frame_slack = 0;
+};
+ElbowBounds ElbowAngleBounds(const DeltaRobot& robot, int i, const TcpBox& box);
+
 }  // namespace ctab
 
 #endif  // CTAB_BUILDER_SWEPT_SWEPT_BODIES_H_

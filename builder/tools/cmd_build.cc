@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "builder/shard/build_api.h"
+#include "builder/shard/three_valued.h"
 #include "builder/distribute/local_build.h"
 #include "builder/tools/progress.h"
 #include "common/format/table_writer.h"
@@ -56,6 +57,9 @@ struct BuildArgs {
   bool quiet = false;
   std::string keep_shards;  // directory, or empty
   TableFlags table_flags;
+  // --cells three: a three-valued table (format version 3: colliding and
+  // boundary cells, the exact model for the latter); two: today's tables.
+  bool three_valued = false;
 };
 
 void PrintBuildUsage(FILE* out) {
@@ -77,6 +81,9 @@ void PrintBuildUsage(FILE* out) {
       "  --keep-shards DIR     keep the shard files in DIR (created if missing); with\n"
       "                        --processes also the robot cells (robot-cells.ctabcells,\n"
       "                        for `ctab-build shard --robot-cells`)\n"
+      "  --cells three|two     three: cells free, colliding or boundary, boundary cells\n"
+      "                        answered by the exact model the table carries (format 3);\n"
+      "                        two (default): free or colliding, conservative (format 2)\n"
       "  --quiet               no progress on stderr\n\n"
       "Progress: a bar on a terminal, plain lines otherwise, after the first second.\n"
       "Ctrl-C stops the build (exit 130) and writes no table; a second Ctrl-C quits at once.\n"
@@ -109,6 +116,13 @@ int ParseBuildArgs(int argc, char** argv, BuildArgs* a) {
       args.IntInto(1, kMaxShards, &a->shards, &error);
     } else if (flag == "--keep-shards") {
       args.StringInto(&a->keep_shards, &error);
+    } else if (flag == "--cells") {
+      std::string v;
+      args.StringInto(&v, &error);
+      if (error.ok() && v != "three" && v != "two") {
+        error = Status::InvalidArgument("--cells: expected three or two, got '" + v + "'");
+      }
+      a->three_valued = v == "three";
     } else if (flag == "--mpi") {
       a->mpi = true;
     } else if (flag == "--quiet" || flag == "-q") {
@@ -148,10 +162,17 @@ double CellsOfBuild(const CellConfig& config) {
 }
 
 // Reports the end of a build and writes the table; returns the exit code.
-int FinishBuild(Result<TableContent> table, const std::string& output, ConsoleProgress* progress) {
+int FinishBuild(Result<TableContent> table, const std::string& output, ConsoleProgress* progress,
+                const CellConfig* three_valued_config = nullptr, int threads = 0) {
   if (table.ok()) {
     Result<int64_t> when = BuildTimeUnix();
     Status written = when.ok() ? Status::Ok() : when.status();
+    if (written.ok() && three_valued_config != nullptr) {
+      // After the merge, whatever route built the shards: the not-free
+      // cells are final, the colliding subset and the model are added.
+      written = MakeThreeValued(*three_valued_config, threads, &table.value());
+      progress->Mark("three-valued cells");
+    }
     if (written.ok()) {
       table->build_time_unix = when.value();
       written = WriteTable(table.value(), output);
@@ -211,6 +232,7 @@ int RunLocalBuild(const BuildArgs& args) {
   InstallInterruptHandler(!args.quiet);
   ConsoleProgress progress(ProgressOptions{
       .quiet = args.quiet, .label = "build", .cells_total = CellsOfBuild(config.value())});
+  const CellConfig* three = args.three_valued ? &config.value() : nullptr;
   if (args.processes > 1) {
     const uint32_t shards = args.shards > 0 ? args.shards : kShardsPerWorker * args.processes;
     ProcessBuildOptions processes;
@@ -220,7 +242,7 @@ int RunLocalBuild(const BuildArgs& args) {
     processes.keep_dir = args.keep_shards;
     processes.worker_flags = TableOptionsToArgs(options.value().table);
     return FinishBuild(BuildInProcesses(config.value(), options.value(), processes, &progress),
-                       args.output, &progress);
+                       args.output, &progress, three, options.value().threads);
   }
   if (args.shards > 0 || !args.keep_shards.empty()) {
     const uint32_t shards = std::max<uint32_t>(1, args.shards);
@@ -235,10 +257,10 @@ int RunLocalBuild(const BuildArgs& args) {
     }
     return FinishBuild(
         BuildInProcessShards(config.value(), options.value(), shards, args.keep_shards, &progress),
-        args.output, &progress);
+        args.output, &progress, three, options.value().threads);
   }
   return FinishBuild(BuildTable(config.value(), options.value(), &progress), args.output,
-                     &progress);
+                     &progress, three, options.value().threads);
 }
 
 #ifdef CTAB_WITH_MPI
@@ -295,7 +317,10 @@ int RunMpiBuild(int argc, char** argv, const BuildArgs& args) {
     return 1;
   }
   int code = 0;
-  if (root) code = FinishBuild(std::move(table.value().value()), args.output, &progress);
+  if (root) {
+    code = FinishBuild(std::move(table.value().value()), args.output, &progress,
+                       args.three_valued ? &config.value() : nullptr, options.value().threads);
+  }
   MPI_Finalize();
   return code;
 }

@@ -76,6 +76,30 @@ struct PairTable {
   uint32_t slice_count() const;
 };
 
+// The exact model a three-valued table carries (its MODEL section,
+// schemas/table_format.md): what docs/cell-model.md's exact check needs
+// beyond the names, workspaces and grid that every table holds. Plain
+// values here; common/model/table_model.h converts to and from CellConfig.
+struct ModelTool {
+  std::array<double, 3> center{};        // relative to the TCP, base frame axes
+  std::array<double, 3> half_extents{};
+};
+struct ModelRobot {
+  // Delta3 geometry (docs/cell-model.md Section 1), metres.
+  double base_radius = 0, upper_arm = 0, lower_arm = 0, plate_radius = 0, lower_arm_width = 0,
+         rod_radius = 0;
+  std::vector<ModelTool> tools;
+  std::array<double, 3> position{};  // mount: base frame origin in W
+  double yaw = 0;                    // mount: radians about W's z axis
+};
+struct CellModel {
+  std::vector<ModelRobot> robots;  // config order, as TableContent::robots
+  bool pairs_auto = true;          // the config's `pairs: auto`
+  // The config's explicit pair list when !pairs_auto (sorted, a < b); it
+  // enters the config hash, which a reader recomputes from the model.
+  std::vector<std::array<uint32_t, 2>> listed_pairs;
+};
+
 struct TableContent {
   std::string cell;
   std::vector<RobotInfo> robots;
@@ -85,6 +109,14 @@ struct TableContent {
   int64_t build_time_unix = 0;     // seconds; excluded from the content hash
   uint32_t threshold = 0;          // 4D clustering threshold t used
   std::vector<PairTable> pairs;    // in pair order: (0,1), (0,2), ... as built
+
+  // Three-valued tables (format version 3): pairs[k] holds the cells that
+  // are not proven free, colliding[k] (same layout, split and fold) the
+  // subset proven colliding; the rest of pairs[k] is boundary, answered by
+  // the exact model in `model`. Two-valued tables leave these empty.
+  bool three_valued = false;
+  std::vector<PairTable> colliding;
+  CellModel model;
 };
 
 inline uint32_t PairTable::slice_count() const {

@@ -17,9 +17,13 @@ inline constexpr uint64_t kHeaderMagic = 0x1a4c4254'42415443ull;  // bytes "CTAB
 // is not mistaken for complete: bytes "ctabEND\n".
 inline constexpr uint64_t kFooterMagic = 0x0a444e45'62617463ull;
 
-// The version writers write. Readers read kMinReadVersion..kFormatVersion:
-// version 1 is version 2 without row-coded slices (schemas/table_format.md).
-inline constexpr uint32_t kFormatVersion = 2;
+// The version writers write for three-valued tables; two-valued tables are
+// still written as version 2, so their bytes did not change. Readers read
+// kMinReadVersion..kFormatVersion: version 1 is version 2 without row-coded
+// slices, version 3 is version 2 plus THREE_VALUED (MODEL, BOUNDARY_CELLS)
+// (schemas/table_format.md).
+inline constexpr uint32_t kFormatVersion = 3;
+inline constexpr uint32_t kTwoValuedVersion = 2;
 inline constexpr uint32_t kMinReadVersion = 1;
 
 // Every section starts at a multiple of 64 bytes: one cache line, and a
@@ -57,12 +61,18 @@ inline constexpr uint64_t kReqLayout6D = 1ull << 0;     // some pair uses layout
 inline constexpr uint64_t kReqLayout5D = 1ull << 1;     // ... 5D (intervals)
 inline constexpr uint64_t kReqLayout4D = 1ull << 2;     // ... 4D (slices)
 inline constexpr uint64_t kReqSymmetryFold = 1ull << 3;  // some pair is folded in y
-// Reserved for what comes next (schemas/table_format.md "Reserved bits");
-// writers never set them and readers (versions 1, 2) refuse them.
-inline constexpr uint64_t kReqThreeValued = 1ull << 8;   // free / colliding / boundary cells
+// Free / colliding / boundary cells (version 3 only: MODEL and
+// BOUNDARY_CELLS sections; a version 1 or 2 file with it is refused as an
+// unknown feature, as before).
+inline constexpr uint64_t kReqThreeValued = 1ull << 8;
+// Reserved (schemas/table_format.md); writers never set it, readers refuse it.
 inline constexpr uint64_t kReqRefinedGrid = 1ull << 9;   // multi-resolution refinement
-inline constexpr uint64_t kKnownRequiredFeatures =
+inline constexpr uint64_t kKnownRequiredFeaturesV2 =
     kReqLayout6D | kReqLayout5D | kReqLayout4D | kReqSymmetryFold;
+inline constexpr uint64_t kKnownRequiredFeatures = kKnownRequiredFeaturesV2 | kReqThreeValued;
+inline constexpr uint64_t KnownRequiredFeatures(uint32_t version) {
+  return version >= 3 ? kKnownRequiredFeatures : kKnownRequiredFeaturesV2;
+}
 
 // Optional features: a reader may ignore them (and their sections).
 inline constexpr uint64_t kOptSignature = 1ull << 0;  // reserved: a publisher signature section
@@ -80,9 +90,19 @@ enum SectionKind : uint32_t {
   kSecSlices = 7,           // per pair, 4D: u64 words, slice_count * W
   kSecBuildInfo = 8,        // global, after the hashed content: build time
   kSecSignature = 9,        // reserved (kOptSignature)
-  kSecBoundaryCells = 10,   // reserved (kReqThreeValued)
+  kSecBoundaryCells = 10,   // per pair, version 3: the colliding set's 96-byte pair record
   kSecRowSlices = 11,       // per pair, 4D, version 2: row-coded slices, RowSliceWords u64
+  kSecModel = 12,           // global, version 3: the exact model (geometry, tools, mounts)
 };
+
+// MODEL section (version 3): fixed part, per-robot part, values.
+inline constexpr uint64_t kModelFixedSize = 16;
+inline constexpr uint64_t kModelRobotSize = 88;  // + 48 per tool
+inline constexpr uint64_t kModelToolSize = 48;
+inline constexpr uint32_t kModelDelta3Cell = 1;   // model_kind: docs/cell-model.md
+inline constexpr uint32_t kModelRobotDelta3 = 1;  // robot kind: delta3
+inline constexpr uint32_t kModelPairsAuto = 1u << 0;  // flags bit 0
+inline constexpr uint32_t kMaxModelTools = 8;
 
 inline constexpr uint32_t kGlobalSection = 0xFFFFFFFFu;  // directory `pair` of global sections
 

@@ -1,6 +1,8 @@
-// Writes the table file of schemas/table_format.md (version 2):
+// Writes the table file of schemas/table_format.md: version 2 for
+// two-valued tables, version 3 for three-valued ones:
 //
-//   [header 64][META][pair 0 sections]...[pair P-1 sections][BUILD_INFO]
+//   [header 64][META]([MODEL])[pair 0 sections]...[pair P-1 sections]
+//   ([BOUNDARY_CELLS 0][colliding set 0 sections]...)[BUILD_INFO]
 //   [directory: 32 bytes per section][footer 64]
 //
 // 4D pairs: the content's bitmap slices are split by the canonical kind
@@ -176,10 +178,89 @@ Status CheckPair(const TableContent& c, const PairTable& p, size_t k) {
   return Status::Ok();
 }
 
+// A three-valued table's extra content, checked as CheckPair checks pairs.
+Status CheckThreeValued(const TableContent& c) {
+  if (c.colliding.size() != c.pairs.size()) {
+    return Status::InvalidArgument("table: three-valued: one colliding set per pair needed");
+  }
+  for (size_t k = 0; k < c.pairs.size(); ++k) {
+    const PairTable &p = c.pairs[k], &q = c.colliding[k];
+    const int dims = p.key_dims();
+    if (q.robot_a != p.robot_a || q.robot_b != p.robot_b || q.layout != p.layout ||
+        q.folded != p.folded || q.axis_cells != p.axis_cells ||
+        (dims <= 5 && q.split[0] != p.split[0]) || (dims == 4 && q.split[1] != p.split[1])) {
+      return Status::InvalidArgument("table: pair " + std::to_string(k) +
+                                     ": colliding set differs in robots, layout, split or fold");
+    }
+    CTAB_RETURN_IF_ERROR(CheckPair(c, q, k));
+  }
+  if (c.model.robots.size() != c.robots.size()) {
+    return Status::InvalidArgument("table: three-valued: model robot count differs");
+  }
+  for (const ModelRobot& r : c.model.robots) {
+    if (r.tools.size() > fmt::kMaxModelTools) {
+      return Status::InvalidArgument("table: three-valued: more tools than the model allows");
+    }
+  }
+  return Status::Ok();
+}
+
 void PutStringRef(std::string* out, uint32_t* next, size_t len) {
   PutU32(out, *next);
   PutU32(out, static_cast<uint32_t>(len));
   *next += static_cast<uint32_t>(len);
+}
+
+// The 96-byte pair record of `p` (schemas/table_format.md, META): also the
+// whole of a three-valued pair's BOUNDARY_CELLS section, for its colliding set.
+void PutPairRecord(const PairTable& p, const FileSlices& slices, std::string* out) {
+  const int dims = p.key_dims();
+  PutU32(out, p.robot_a);
+  PutU32(out, p.robot_b);
+  PutU8(out, static_cast<uint8_t>(dims));
+  PutU8(out, dims <= 5 ? p.split[0] : 0xFF);
+  PutU8(out, dims == 4 ? p.split[1] : 0xFF);
+  PutU8(out, p.folded ? fmt::kPairFolded : 0);
+  PutU8(out, dims == 5 ? static_cast<uint8_t>(fmt::IntervalWidthFor(p.axis_cells[p.split[0]]))
+                       : 0);
+  PutU8(out, dims == 4 ? static_cast<uint8_t>(fmt::SliceIdWidthFor(p.slice_count())) : 0);
+  PutU16(out, 0);
+  for (uint32_t a : p.axis_cells) PutU32(out, a);
+  PutU32(out, dims == 4 ? p.slice_rows : 0);
+  PutU32(out, dims == 4 ? p.slice_cols : 0);
+  PutU64(out, p.codes.size());
+  PutU64(out, dims == 5 ? p.intervals.size() : 0);
+  PutU64(out, dims == 4 ? p.slice_count() : 0);
+  PutU64(out, p.colliding_cells);
+  PutU64(out, p.cells_added_by_clustering);
+  PutU64(out, dims == 4 ? slices.row_count : 0);  // row_slice_count (version 2)
+}
+
+// The MODEL section of a three-valued table (schemas/table_format.md).
+void WriteModel(const TableContent& c, std::string* out) {
+  const CellModel& m = c.model;
+  PutU32(out, fmt::kModelDelta3Cell);
+  PutU32(out, static_cast<uint32_t>(m.robots.size()));
+  PutU32(out, m.pairs_auto ? fmt::kModelPairsAuto : 0);
+  PutU32(out, static_cast<uint32_t>(m.listed_pairs.size()));
+  for (const ModelRobot& r : m.robots) {
+    PutU32(out, fmt::kModelRobotDelta3);
+    PutU32(out, static_cast<uint32_t>(r.tools.size()));
+    for (double v : {r.base_radius, r.upper_arm, r.lower_arm, r.plate_radius, r.lower_arm_width,
+                     r.rod_radius}) {
+      PutF64(out, v);
+    }
+    for (double v : r.position) PutF64(out, v);
+    PutF64(out, r.yaw);
+    for (const ModelTool& t : r.tools) {
+      for (double v : t.center) PutF64(out, v);
+      for (double v : t.half_extents) PutF64(out, v);
+    }
+  }
+  for (const auto& p : m.listed_pairs) {
+    PutU32(out, p[0]);
+    PutU32(out, p[1]);
+  }
 }
 
 void WriteMeta(const TableContent& c, const std::vector<FileSlices>& slices, std::string* out) {
@@ -199,29 +280,7 @@ void WriteMeta(const TableContent& c, const std::vector<FileSlices>& slices, std
     for (double v : r.workspace_max) PutF64(out, v);
     PutStringRef(out, &next, r.name.size());
   }
-  for (size_t k = 0; k < c.pairs.size(); ++k) {
-    const PairTable& p = c.pairs[k];
-    const int dims = p.key_dims();
-    PutU32(out, p.robot_a);
-    PutU32(out, p.robot_b);
-    PutU8(out, static_cast<uint8_t>(dims));
-    PutU8(out, dims <= 5 ? p.split[0] : 0xFF);
-    PutU8(out, dims == 4 ? p.split[1] : 0xFF);
-    PutU8(out, p.folded ? fmt::kPairFolded : 0);
-    PutU8(out, dims == 5 ? static_cast<uint8_t>(fmt::IntervalWidthFor(p.axis_cells[p.split[0]]))
-                         : 0);
-    PutU8(out, dims == 4 ? static_cast<uint8_t>(fmt::SliceIdWidthFor(p.slice_count())) : 0);
-    PutU16(out, 0);
-    for (uint32_t a : p.axis_cells) PutU32(out, a);
-    PutU32(out, dims == 4 ? p.slice_rows : 0);
-    PutU32(out, dims == 4 ? p.slice_cols : 0);
-    PutU64(out, p.codes.size());
-    PutU64(out, dims == 5 ? p.intervals.size() : 0);
-    PutU64(out, dims == 4 ? p.slice_count() : 0);
-    PutU64(out, p.colliding_cells);
-    PutU64(out, p.cells_added_by_clustering);
-    PutU64(out, dims == 4 ? slices[k].row_count : 0);  // row_slice_count (version 2)
-  }
+  for (size_t k = 0; k < c.pairs.size(); ++k) PutPairRecord(c.pairs[k], slices[k], out);
   out->append(c.cell);
   out->append(c.builder_version);
   for (const RobotInfo& r : c.robots) out->append(r.name);
@@ -308,10 +367,20 @@ Result<std::string> SerializeTable(const TableContent& c) {
   for (size_t k = 0; k < c.pairs.size(); ++k) {
     if (c.pairs[k].key_dims() == 4) slices[k] = EncodeFileSlices(c.pairs[k]);
   }
+  std::vector<FileSlices> colliding_slices;
+  if (c.three_valued) {
+    CTAB_RETURN_IF_ERROR(CheckThreeValued(c));
+    required |= fmt::kReqThreeValued;
+    colliding_slices.resize(c.pairs.size());
+    for (size_t k = 0; k < c.pairs.size(); ++k) {
+      if (c.colliding[k].key_dims() == 4) colliding_slices[k] = EncodeFileSlices(c.colliding[k]);
+    }
+  }
 
   std::string out;
   PutU64(&out, fmt::kHeaderMagic);
-  PutU32(&out, fmt::kFormatVersion);
+  // Two-valued tables stay version 2, byte for byte what they were.
+  PutU32(&out, c.three_valued ? fmt::kFormatVersion : fmt::kTwoValuedVersion);
   PutU32(&out, static_cast<uint32_t>(fmt::kHeaderSize));
   PutU64(&out, required);
   PutU64(&out, 0);  // optional features: none in version 2
@@ -322,8 +391,24 @@ Result<std::string> SerializeTable(const TableContent& c) {
   sw.Begin(fmt::kSecMeta, fmt::kGlobalSection);
   WriteMeta(c, slices, &out);
   sw.End();
+  if (c.three_valued) {
+    sw.Begin(fmt::kSecModel, fmt::kGlobalSection);
+    WriteModel(c, &out);
+    sw.End();
+  }
   for (size_t k = 0; k < c.pairs.size(); ++k) {
     WritePair(c.pairs[k], slices[k], static_cast<uint32_t>(k), &sw, &out);
+  }
+  if (c.three_valued) {
+    // Pair k's colliding set: its record (BOUNDARY_CELLS, pair k), then its
+    // layout's sections under pair index P + k.
+    const uint32_t count = static_cast<uint32_t>(c.pairs.size());
+    for (uint32_t k = 0; k < count; ++k) {
+      sw.Begin(fmt::kSecBoundaryCells, k);
+      PutPairRecord(c.colliding[k], colliding_slices[k], &out);
+      sw.End();
+      WritePair(c.colliding[k], colliding_slices[k], count + k, &sw, &out);
+    }
   }
   PadTo(&out, fmt::kAlignment);
   const uint64_t content_end = out.size();

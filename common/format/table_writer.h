@@ -1,6 +1,6 @@
 // Serializes TableContent into the table file format of
-// schemas/table_format.md (constants in common/format/table_format.h), version 2:
-// 4D slices whose rows are all intervals are written row-coded, the others
+// schemas/table_format.md (constants in common/format/table_format.h), version 2
+// (two-valued) or 3 (three-valued: MODEL and per-pair colliding sets): 4D slices whose rows are all intervals are written row-coded, the others
 // as bitmaps (the file's slice ids are renumbered for that; answers are the
 // content's).
 #ifndef CTAB_COMMON_FORMAT_TABLE_WRITER_H_

@@ -8,5 +8,6 @@ add_library(ctab_model STATIC
   sat.cc
   delta_robot.cc
   exact_check.cc
+  table_model.cc
 )
 target_link_libraries(ctab_model PUBLIC ctab_common Eigen3::Eigen)

@@ -1,5 +1,5 @@
-# libctab: the runtime (open + verify, query engine, C API). Links only the
-# C++ standard library and ctab_common; tests/runtime checks that with
+# libctab: the runtime (open + verify, query engine, the exact model for
+# boundary cells, C API). Links only the C++ standard library and ctab_common; tests/runtime checks that with
 # readelf (no Eigen, FCL, OpenMP, SuiteSparse, yaml-cpp).
 set(CTAB_RUNTIME_SOURCES
   c_api.cc
@@ -10,7 +10,26 @@ set(CTAB_RUNTIME_SOURCES
   pair_directory.cc
   table.cc
   table_reader.cc
+  model_reader.cc
+  exact_fallback.cc
 )
+# The exact model (common/model) is compiled into libctab too: a
+# three-valued table's boundary cells are answered by it (exact_fallback.h).
+# It needs only the standard library and Eigen, which is header-only. Its
+# symbols, and Eigen's instantiations, are hidden in the shared library:
+# they are not part of the API (tests/runtime/link_check.cmake).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+set(CTAB_RUNTIME_MODEL_SOURCES
+  ${PROJECT_SOURCE_DIR}/common/model/config_hash.cc
+  ${PROJECT_SOURCE_DIR}/common/model/obb.cc
+  ${PROJECT_SOURCE_DIR}/common/model/sat.cc
+  ${PROJECT_SOURCE_DIR}/common/model/delta_robot.cc
+  ${PROJECT_SOURCE_DIR}/common/model/exact_check.cc
+  ${PROJECT_SOURCE_DIR}/common/model/table_model.cc
+)
+list(APPEND CTAB_RUNTIME_SOURCES ${CTAB_RUNTIME_MODEL_SOURCES})
+set_source_files_properties(${CTAB_RUNTIME_MODEL_SOURCES} model_reader.cc exact_fallback.cc
+  PROPERTIES COMPILE_OPTIONS "-fvisibility=hidden;-fvisibility-inlines-hidden")
 
 # One object library compiled once (PIC) for both the static and the shared
 # library. ctab_common's objects are folded into both, so each is
@@ -21,6 +40,7 @@ add_library(ctab_runtime_objects OBJECT ${CTAB_RUNTIME_SOURCES})
 target_include_directories(ctab_runtime_objects PUBLIC
   ${PROJECT_SOURCE_DIR}/runtime/include ${PROJECT_SOURCE_DIR})
 target_compile_features(ctab_runtime_objects PUBLIC cxx_std_20)
+target_link_libraries(ctab_runtime_objects PRIVATE Eigen3::Eigen)  # headers only
 
 set(CTAB_LIBRARY_OBJECTS
   $<TARGET_OBJECTS:ctab_runtime_objects> $<TARGET_OBJECTS:ctab_common>)

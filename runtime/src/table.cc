@@ -1,5 +1,6 @@
 #include "runtime/src/table.h"
 
+#include <bit>
 #include <cmath>
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -7,6 +8,7 @@
 #include <new>
 
 #include "ctab/ctab.h"
+#include "runtime/src/exact_fallback.h"
 #include "runtime/src/pair_bitmap.h"
 #include "runtime/src/pair_lookup.h"
 
@@ -41,23 +43,52 @@ int Table::OpenMemoryWithBitmapBudget(const void* data, size_t size, uint64_t bi
   return 0;
 }
 
+Table::~Table() = default;
+
 int Table::Init(std::string* detail, uint64_t bitmap_budget_bytes) {
   const int rc = ParseTable(bytes_.data(), bytes_.size(), &view_, detail, bitmap_budget_bytes);
   two_robots_ = rc == 0 && view_.robots.size() == 2 && view_.pairs.size() == 1;
   if (rc == 0) {
     const QueryFn fn =
         SelectFastQuery(view_, &fast_, FastIsa::kBest, FastSummary::kAuto, &multi_);
-    if (fn != nullptr) query_fn_ = fn;
+    if (fn != nullptr) query_fn_ = inner_fn_ = fn;
+    if (view_.three_valued) {
+      exact_ = ExactFallback::Create(view_);
+      if (exact_ == nullptr) {
+        *detail = "out of memory while setting up the exact model";
+        return CTAB_E_NOMEM;
+      }
+      query_fn_ = &ThreeValuedThunk;
+    }
   }
   fast_.owner = this;
   return rc;
 }
 
-void Table::UsePortableQueryForTesting() { query_fn_ = &PortableThunk; }
+void Table::UsePortableQueryForTesting() {
+  inner_fn_ = &PortableNotFreeThunk;
+  query_fn_ = view_.three_valued ? &ThreeValuedThunk : &PortableThunk;
+}
 
 int Table::PortableThunk(const void* fast, const double* tcp, uint64_t* pairs) noexcept {
   return static_cast<const Table*>(static_cast<const FastPair*>(fast)->owner)
       ->QueryPortable(tcp, pairs);
+}
+
+int Table::PortableNotFreeThunk(const void* fast, const double* tcp, uint64_t* pairs) noexcept {
+  return static_cast<const Table*>(static_cast<const FastPair*>(fast)->owner)
+      ->QueryPortableNotFree(tcp, pairs);
+}
+
+int Table::ThreeValuedThunk(const void* fast, const double* tcp, uint64_t* pairs) noexcept {
+  const Table* t = static_cast<const Table*>(static_cast<const FastPair*>(fast)->owner);
+  uint64_t mask = 0;
+  const int rc = t->inner_fn_(&t->fast_, tcp, &mask);
+  if (rc != CTAB_COLLISION) {
+    if (pairs != nullptr) *pairs = 0;
+    return rc;
+  }
+  return t->ResolveBoundary(tcp, mask, pairs);
 }
 
 namespace {
@@ -137,6 +168,42 @@ int Table::CellsOf(const double* tcp, uint32_t* cells) const noexcept {
 }
 
 int Table::QueryPortable(const double* tcp, uint64_t* pairs) const noexcept {
+  if (!view_.three_valued) return QueryPortableNotFree(tcp, pairs);
+  uint64_t mask = 0;
+  const int rc = QueryPortableNotFree(tcp, &mask);
+  if (rc != CTAB_COLLISION) {
+    if (pairs != nullptr) *pairs = 0;
+    return rc;
+  }
+  return ResolveBoundary(tcp, mask, pairs);
+}
+
+// Why this is the exact answer: a pair whose cell is not in pairs[k] has
+// swept bodies apart, so the exact check says free (the promise of two-valued
+// tables); one in colliding[k] has cores that overlap, so every
+// configuration of the cell collides (builder/swept/core_bodies.h); the
+// rest are the exact check itself. Only inside every workspace (the caller
+// got CTAB_COLLISION), so every cell index is valid.
+int Table::ResolveBoundary(const double* tcp, uint64_t mask, uint64_t* pairs) const noexcept {
+  uint32_t cells[3 * format::kMaxRobots];
+  if (CellsOf(tcp, cells) != 0) {
+    if (pairs != nullptr) *pairs = 0;
+    return CTAB_E_INVALID;  // not reached: the not-free lookup mapped these TCPs
+  }
+  uint64_t out = 0;
+  for (uint64_t m = mask; m != 0; m &= m - 1) {
+    const int k = std::countr_zero(m);
+    const PairView& p = view_.colliding[k];
+    uint32_t c[6];
+    std::memcpy(c, cells + 3 * p.robot_a, 3 * sizeof(uint32_t));
+    std::memcpy(c + 3, cells + 3 * p.robot_b, 3 * sizeof(uint32_t));
+    if (CellCollides(p, c) || exact_->PairCollides(k, tcp)) out |= uint64_t{1} << k;
+  }
+  if (pairs != nullptr) *pairs = out;
+  return out != 0 ? CTAB_COLLISION : CTAB_FREE;
+}
+
+int Table::QueryPortableNotFree(const double* tcp, uint64_t* pairs) const noexcept {
   if (pairs != nullptr) *pairs = 0;
   if (tcp == nullptr) return CTAB_E_INVALID;
   if (two_robots_) [[likely]] {
@@ -195,6 +262,14 @@ inline int Table::FoldedPairCell(const PairView& p, const double* q, uint32_t* c
 
 int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs) const noexcept {
   if (results == nullptr || (n > 0 && tcp == nullptr)) return CTAB_E_INVALID;
+  if (view_.three_valued) {
+    // Boundary cells need the exact model: one query at a time.
+    const size_t stride = 3 * view_.robots.size();
+    for (size_t i = 0; i < n; ++i) {
+      results[i] = Query(tcp + i * stride, pairs != nullptr ? pairs + i : nullptr);
+    }
+    return 0;
+  }
   if (fast_query() && fast_.bitmap != nullptr) {
     return FastBatchBitmap(fast_, n, tcp, results, pairs);  // the kernel's mapping and index
   }

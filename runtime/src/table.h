@@ -19,8 +19,12 @@
 
 namespace ctab::rt {
 
+class ExactFallback;
+
 class Table {
  public:
+  ~Table();
+
   // 0 or a CTAB_E_* code with *detail naming what failed.
   static int OpenFile(const std::string& path, std::unique_ptr<Table>* out, std::string* detail);
   static int OpenMemory(const void* data, size_t size, std::unique_ptr<Table>* out,
@@ -53,8 +57,12 @@ class Table {
   // (the reference the kernels are tested against; the fallback on CPUs
   // without AVX2/BMI2).
   int QueryPortable(const double* tcp, uint64_t* pairs) const noexcept;
-  // True if Query runs a specialized kernel (fast_query.h).
-  bool fast_query() const { return query_fn_ != &PortableThunk; }
+  // True if Query runs a specialized kernel (fast_query.h) for the pairs'
+  // (not-free) cells.
+  bool fast_query() const { return inner_fn_ != &PortableNotFreeThunk; }
+  // True for a three-valued table: Query answers boundary cells with the
+  // exact model (exact_fallback.h).
+  bool three_valued() const { return view_.three_valued; }
   // Test hook: makes Query use the portable path (as on a CPU without the
   // kernels' instructions). Not thread-safe: call before sharing the table.
   void UsePortableQueryForTesting();
@@ -84,10 +92,24 @@ class Table {
   int FoldedPairCell(const PairView& p, const double* q, uint32_t* c) const noexcept;
 
   static int PortableThunk(const void* table, const double* tcp, uint64_t* pairs) noexcept;
+  static int PortableNotFreeThunk(const void* table, const double* tcp, uint64_t* pairs) noexcept;
+  // Query of a three-valued table: inner_fn_ on the not-free cells, then
+  // ResolveBoundary.
+  static int ThreeValuedThunk(const void* table, const double* tcp, uint64_t* pairs) noexcept;
+  // The portable lookup of the pairs' (not-free) cells.
+  int QueryPortableNotFree(const double* tcp, uint64_t* pairs) const noexcept;
+  // The answer of a three-valued table from the not-free pairs `mask` of a
+  // query inside every workspace: a pair whose cell is in its colliding set
+  // collides, one in a boundary cell is decided by the exact model.
+  int ResolveBoundary(const double* tcp, uint64_t mask, uint64_t* pairs) const noexcept;
 
   // The query kernel, set by Init; its argument is fast_ (fast_.owner ==
-  // this for the portable path).
+  // this for the portable path). For a three-valued table query_fn_ is
+  // ThreeValuedThunk and inner_fn_ the kernel of the not-free cells;
+  // otherwise both are the same kernel.
   QueryFn query_fn_ = &PortableThunk;
+  QueryFn inner_fn_ = &PortableNotFreeThunk;
+  std::unique_ptr<ExactFallback> exact_;  // three-valued tables only
   FastPair fast_;
   FastMulti multi_;  // the multi-pair kernel's data (fast_.multi points here)
   FileBytes bytes_;

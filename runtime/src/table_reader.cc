@@ -1,5 +1,5 @@
 // Decodes and verifies what common/format/table_writer.cc writes
-// (schemas/table_format.md, versions 1 and 2). Every check happens here, once, in
+// (schemas/table_format.md, versions 1 to 3). Every check happens here, once, in
 // the order of the format document's "What the reader checks"; the query
 // path then reads the arrays in place without checking anything.
 //
@@ -17,6 +17,7 @@
 #include "ctab/ctab.h"
 #include "runtime/src/pair_bitmap.h"
 #include "runtime/src/pair_directory.h"
+#include "runtime/src/model_reader.h"
 #include "runtime/src/table_view.h"
 
 namespace ctab::rt {
@@ -43,6 +44,8 @@ const char* KindName(uint32_t kind) {
     case fmt::kSecSlices: return "SLICES";
     case fmt::kSecBuildInfo: return "BUILD_INFO";
     case fmt::kSecRowSlices: return "ROW_SLICES";
+    case fmt::kSecBoundaryCells: return "BOUNDARY_CELLS";
+    case fmt::kSecModel: return "MODEL";
     default: return "unknown";
   }
 }
@@ -59,6 +62,7 @@ class Parser {
     if ((rc = Footer()) != 0) return rc;
     if ((rc = Directory()) != 0) return rc;
     if ((rc = Meta()) != 0) return rc;
+    if ((rc = ThreeValued()) != 0) return rc;
     for (size_t k = 0; k < t_->pairs.size(); ++k) {
       if ((rc = PairSections(k)) != 0) return rc;
       if ((rc = PairContent(k)) != 0) return rc;
@@ -71,8 +75,10 @@ class Parser {
     // sorted, disjoint codes and in-range slice ids. The directories only
     // for the pairs left without a bitmap (over budget, memory short, no
     // nodes): a pair with one never reads its directory.
+    SplitColliding();
     BuildBitmaps(t_, bitmap_budget_);
     BuildDirectories(t_);
+    BuildCollidingLookups();
     if (t_->axes.size() == 6) {
       for (int i = 0; i < 6; ++i) {
         t_->packed.min[i] = t_->axes[i].min;
@@ -113,7 +119,7 @@ class Parser {
     }
     t_->required_features = LoadU64(d_ + fmt::kHdrRequiredFeatures);
     t_->optional_features = LoadU64(d_ + fmt::kHdrOptionalFeatures);
-    const uint64_t unknown = t_->required_features & ~fmt::kKnownRequiredFeatures;
+    const uint64_t unknown = t_->required_features & ~fmt::KnownRequiredFeatures(t_->format_version);
     if (unknown != 0) {
       char buf[64];
       std::snprintf(buf, sizeof buf, "0x%llx", static_cast<unsigned long long>(unknown));
@@ -220,7 +226,9 @@ class Parser {
       // INTERVALS of a pair with no colliding cell, when nothing follows
       // them): it holds no byte, so nothing unhashed is read.
       const bool outside = s.offset > content_end_ || (s.offset == content_end_ && s.size > 0);
-      if (outside && (s.kind == fmt::kSecMeta || IsPairKind(s.kind))) {
+      if (outside && (s.kind == fmt::kSecMeta || IsPairKind(s.kind) ||
+                      (t_->format_version >= 3 &&
+                       (s.kind == fmt::kSecModel || s.kind == fmt::kSecBoundaryCells)))) {
         return Fail(CTAB_E_CORRUPT, std::string(KindName(s.kind)) + " lies outside the hashed content");
       }
     }
@@ -323,7 +331,7 @@ class Parser {
         }
       }
     }
-    if (needed != t_->required_features) {
+    if (needed != (t_->required_features & ~fmt::kReqThreeValued)) {
       return Fail(CTAB_E_CORRUPT, "required feature bits do not match the pairs' layouts and folds");
     }
     return 0;
@@ -612,6 +620,82 @@ class Parser {
       }
     }
     return 0;
+  }
+
+  // Version 3 (schemas/table_format.md "Version 3: three-valued tables"):
+  // THREE_VALUED is set iff the version is 3; then exactly one global MODEL
+  // (verified by ParseModelSection) and per pair k exactly one
+  // BOUNDARY_CELLS section (a 96-byte pair record for pair k's colliding
+  // set, with the same robots, layout, split axes and fold). The colliding
+  // sets are appended to t_->pairs as pairs P .. 2P - 1, so that their
+  // sections (directory pair index P + k) go through the same checks as
+  // every pair's; SplitColliding moves them to t_->colliding afterwards.
+  int ThreeValued() {
+    const bool three = (t_->required_features & fmt::kReqThreeValued) != 0;
+    if (t_->format_version >= 3 && !three) {
+      return Fail(CTAB_E_CORRUPT, "version 3 table without the THREE_VALUED feature bit");
+    }
+    if (!three) return 0;  // kinds 10 and 12 of a version 1 or 2 file are unknown: skipped
+    const size_t P = t_->pairs.size();
+    const SectionInfo* model = nullptr;
+    std::vector<const SectionInfo*> record(P, nullptr);
+    for (const SectionInfo& s : t_->sections) {
+      if (s.kind == fmt::kSecModel) {
+        if (model != nullptr) return Fail(CTAB_E_CORRUPT, "duplicate MODEL");
+        if (s.pair != fmt::kGlobalSection) return Fail(CTAB_E_CORRUPT, "MODEL must be a global section");
+        model = &s;
+      } else if (s.kind == fmt::kSecBoundaryCells) {
+        if (s.pair >= P) {
+          return Fail(CTAB_E_CORRUPT, "BOUNDARY_CELLS section for pair " + std::to_string(s.pair) +
+                                          ", which does not exist");
+        }
+        if (record[s.pair] != nullptr) {
+          return Fail(CTAB_E_CORRUPT, "pair " + std::to_string(s.pair) + ": duplicate BOUNDARY_CELLS");
+        }
+        record[s.pair] = &s;
+      }
+    }
+    if (model == nullptr) return Fail(CTAB_E_CORRUPT, "three-valued table without a MODEL section");
+    int rc;
+    if ((rc = ParseModelSection(d_ + model->offset, model->size, t_, detail_)) != 0) return rc;
+    uint64_t needed = 0;
+    for (size_t k = 0; k < P; ++k) {
+      const std::string where = "pair " + std::to_string(k) + ": BOUNDARY_CELLS: ";
+      if (record[k] == nullptr) return Fail(CTAB_E_CORRUPT, "pair " + std::to_string(k) + ": no BOUNDARY_CELLS");
+      if (record[k]->size != fmt::kPairRecordSize) {
+        return Fail(CTAB_E_CORRUPT, where + "not one 96-byte pair record");
+      }
+      if ((rc = PairRecord(static_cast<uint32_t>(P + k), d_ + record[k]->offset, &needed)) != 0) {
+        return rc;
+      }
+      const PairView &p = t_->pairs[k], &q = t_->pairs.back();
+      if (q.robot_a != p.robot_a || q.robot_b != p.robot_b || q.dims != p.dims ||
+          q.split0 != p.split0 || q.split1 != p.split1 || q.folded != p.folded) {
+        return Fail(CTAB_E_CORRUPT, where + "robots, layout, split axes or fold differ from the pair's");
+      }
+    }
+    t_->three_valued = true;
+    return 0;
+  }
+
+  // Moves the colliding sets (pairs P .. 2P - 1 while verifying) to
+  // t_->colliding once every pair's content is verified.
+  void SplitColliding() {
+    if (!t_->three_valued) return;
+    const size_t P = t_->pairs.size() / 2;
+    for (size_t k = P; k < 2 * P; ++k) t_->colliding.push_back(std::move(t_->pairs[k]));
+    t_->pairs.resize(P);
+  }
+
+  // The colliding sets' lookups (a bitmap within their own budget, else a
+  // directory), as the pairs get theirs.
+  void BuildCollidingLookups() {
+    if (!t_->three_valued) return;
+    TableView sets;
+    sets.pairs = std::move(t_->colliding);
+    BuildBitmaps(&sets, bitmap_budget_);
+    BuildDirectories(&sets);
+    t_->colliding = std::move(sets.pairs);
   }
 
   // A pair section kind this reader knows (version 1 files: kinds 2..7;

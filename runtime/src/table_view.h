@@ -12,6 +12,7 @@
 
 #include "common/grid.h"
 #include "common/morton.h"
+#include "common/format/table_content.h"
 #include "common/format/table_format.h"
 #include "runtime/src/huge_pages.h"
 
@@ -141,6 +142,14 @@ struct TableView {
   PackedAxes6 packed{};  // two-robot tables only (axes.size() == 6)
   std::vector<PairView> pairs;
   std::vector<SectionInfo> sections;
+  // Three-valued tables (version 3): pairs[k] holds the cells not proven
+  // free, colliding[k] the subset proven colliding (same layout and fold;
+  // its own bitmap or directory); a cell of pairs[k] outside colliding[k]
+  // is a boundary cell, answered by the exact model in `model` (verified
+  // at open to hash to config_hash). Empty for two-valued tables.
+  bool three_valued = false;
+  std::vector<PairView> colliding;
+  CellModel model;
 };
 
 // Verifies `data` (size bytes, 64-byte aligned, kept alive by the caller for

@@ -38,6 +38,8 @@ const char* KindName(uint32_t kind) {
     case fmt::kSecSlices: return "slices";
     case fmt::kSecBuildInfo: return "build_info";
     case fmt::kSecRowSlices: return "row_slices";
+    case fmt::kSecBoundaryCells: return "boundary_cells";
+    case fmt::kSecModel: return "model";
     default: return "unknown";
   }
 }
@@ -51,6 +53,7 @@ std::string Features(uint64_t req) {
   add(fmt::kReqLayout5D, "layout-5d");
   add(fmt::kReqLayout4D, "layout-4d");
   add(fmt::kReqSymmetryFold, "symmetry-fold");
+  add(fmt::kReqThreeValued, "three-valued");
   return s.empty() ? "none" : s;
 }
 
@@ -155,6 +158,42 @@ int RunInfo(int argc, char** argv) {
       std::printf(" bitmap none");
     }
     std::printf("  directory %llu\n", u(p.dir.size() * sizeof(p.dir[0])));
+    if (v.three_valued) {
+      // The colliding set's sections carry pair index P + k.
+      const rt::PairView& c = v.colliding[k];
+      uint64_t bytes = 0;
+      for (const rt::SectionInfo& s : v.sections) {
+        if (s.pair == v.pairs.size() + k || (s.kind == fmt::kSecBoundaryCells && s.pair == k)) {
+          bytes += s.size;
+        }
+      }
+      std::printf("          three-valued: colliding %llu cells (%u nodes, %llu bytes), boundary "
+                  "%llu cells\n",
+                  u(c.colliding_cells), c.n, u(bytes),
+                  u(p.colliding_cells >= c.colliding_cells ? p.colliding_cells - c.colliding_cells
+                                                          : 0));
+    }
+  }
+  if (v.three_valued) {
+    // The exact model the boundary cells are answered with (MODEL section).
+    std::printf("model:           delta3, pairs %s\n", v.model.pairs_auto ? "auto" : "listed");
+    for (size_t r = 0; r < v.model.robots.size(); ++r) {
+      const ModelRobot& m = v.model.robots[r];
+      std::printf("  %zu %-10s base_radius %g upper_arm %g lower_arm %g plate_radius %g "
+                  "lower_arm_width %g rod_radius %g\n",
+                  r, v.robots[r].name.c_str(), m.base_radius, m.upper_arm, m.lower_arm,
+                  m.plate_radius, m.lower_arm_width, m.rod_radius);
+      std::printf("    mount position [%g, %g, %g] yaw %g rad  tools %zu\n", m.position[0],
+                  m.position[1], m.position[2], m.yaw, m.tools.size());
+      for (const ModelTool& t : m.tools) {
+        std::printf("    tool center [%g, %g, %g] half extents [%g, %g, %g]\n", t.center[0],
+                    t.center[1], t.center[2], t.half_extents[0], t.half_extents[1],
+                    t.half_extents[2]);
+      }
+    }
+    for (const auto& lp : v.model.listed_pairs) {
+      std::printf("  listed pair %s-%s\n", v.robots[lp[0]].name.c_str(), v.robots[lp[1]].name.c_str());
+    }
   }
   std::printf("sections:        %zu\n", v.sections.size());
   for (const rt::SectionInfo& s : v.sections) {

@@ -85,7 +85,7 @@ class GoldenTest : public ::testing::TestWithParam<Golden> {
 
 TEST_P(GoldenTest, WriterStillProducesTheGoldenBytes) {
   const Golden& g = GetParam();
-  if (g.version != format::kFormatVersion) {
+  if (g.version != format::kTwoValuedVersion) {
     GTEST_SKIP() << g.name << ": version " << g.version << " is read, no longer written";
   }
   SyntheticTable t = Make();
@@ -162,10 +162,10 @@ TEST_P(GoldenTest, OpensAsItsVersionAndOlderVersionsAnswerEveryCellAsTheCurrent)
       EXPECT_LT(p.row_slice_count, p.slice_count);
     }
   }
-  if (g.version == format::kFormatVersion) return;
+  if (g.version == format::kTwoValuedVersion) return;
   // The current-version file of the same content (same name after "vN_").
   std::string current = "v";
-  current += std::to_string(format::kFormatVersion);
+  current += std::to_string(format::kTwoValuedVersion);
   current.append(g.name, g.name.find('_'), std::string::npos);
   std::unique_ptr<rt::Table> now;
   ASSERT_EQ(rt::Table::OpenFile(Dir() + current + ".ctab", &now, &detail), 0) << detail;

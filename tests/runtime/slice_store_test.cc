@@ -103,7 +103,7 @@ TEST_P(SliceStoreTest, StoredSlicesEqualTheContentAndKindsAreCanonical) {
   const std::string bytes = *SerializeTable(s.content);
   std::unique_ptr<rt::Table> t = Open(bytes);
   ASSERT_NE(t, nullptr);
-  EXPECT_EQ(t->view().format_version, fmt::kFormatVersion);
+  EXPECT_EQ(t->view().format_version, fmt::kTwoValuedVersion);
   int pairs_4d = 0;
   for (size_t k = 0; k < s.content.pairs.size(); ++k) {
     const PairTable& cp = s.content.pairs[k];

@@ -1,0 +1,40 @@
+// The exact model of a three-valued table, for its boundary cells: the
+// config the MODEL section describes (verified at open) and the exact
+// checker of common/model over the table's pairs, the one implementation
+// `ctab-build exact` uses too. Behind a small interface so that Eigen
+// stays out of the runtime's other headers (and, compiled with hidden
+// visibility, out of libctab's exported symbols).
+//
+// Thread safety: const methods may be called from any number of threads.
+// PairCollides allocates nothing, locks nothing and throws nothing.
+#ifndef CTAB_RUNTIME_SRC_EXACT_FALLBACK_H_
+#define CTAB_RUNTIME_SRC_EXACT_FALLBACK_H_
+
+#include <memory>
+#include <string>
+
+#include "runtime/src/table_view.h"
+
+namespace ctab::rt {
+
+class ExactFallback {
+ public:
+  // REQUIRES: view verified and three-valued. Null on allocation failure.
+  static std::unique_ptr<ExactFallback> Create(const TableView& view);
+  ~ExactFallback();
+
+  // True if pair k collides at the TCPs `tcp` (3 per robot, base frames)
+  // in the exact model (docs/cell-model.md Section 4). An unreachable TCP
+  // (which a validated config cannot have inside its workspaces) counts as
+  // colliding: never `free` where the model cannot say.
+  bool PairCollides(int k, const double* tcp) const noexcept;
+
+ private:
+  struct Impl;
+  explicit ExactFallback(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ctab::rt
+
+#endif  // CTAB_RUNTIME_SRC_EXACT_FALLBACK_H_
