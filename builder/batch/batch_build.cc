@@ -72,7 +72,8 @@ Result<TableContent> BuildOne(const CellConfig& config, const Job& job, const Ba
                               ProgressSink* progress) {
   if (o.processes > 1) {
     ProcessBuildOptions p;
-    p.config_path = job.config_file;
+    // The workers load the resolved config, wherever they run from.
+    p.config_path = (fs::path(o.out_dir) / job.config_file).string();
     p.processes = o.processes;
     p.shards = o.shards > 0 ? o.shards : kShardsPerWorker * static_cast<uint32_t>(o.processes);
     p.worker_flags = TableOptionsToArgs(job.options.table);

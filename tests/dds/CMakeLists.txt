@@ -27,3 +27,11 @@ if(TARGET ctab AND TARGET ctab-build)
     LIBS ctab_dds ctab_dds_test_tables LABELS dds)
   add_dependencies(dds_cli_test ctab ctab-build)
 endif()
+
+# A batch catalogue's table published to `ctab serve` (both as processes;
+# ctab_build_test_util is defined in tests/integration whenever ctab-build is).
+if(TARGET ctab AND TARGET ctab-build)
+  ctab_add_test(dds_batch_publish_test SOURCES batch_publish_test.cc
+    LIBS ctab_dds ctab_dds_test_tables ctab_batch ctab_build_test_util LABELS dds)
+  add_dependencies(dds_batch_publish_test ctab ctab-build)
+endif()

@@ -48,3 +48,9 @@ if(CTAB_HAVE_MPI AND MPIEXEC_EXECUTABLE)
       ENVIRONMENT "OMPI_MCA_btl=self,vader;OMPI_MCA_btl_vader_single_copy_mechanism=none;OMPI_MCA_btl_tcp_if_include=lo;OMPI_MCA_oob_tcp_if_include=lo")
   endforeach()
 endif()
+
+# Batch builds as processes: incremental skips and rebuilds, byte identity
+# with one-by-one builds, Ctrl-C mid-batch, the catalogue and its command.
+ctab_add_test(batch_build_test SOURCES batch_build_test.cc
+              LIBS ctab_build_test_util ctab_batch LABELS integration)
+add_dependencies(batch_build_test ctab-build)

@@ -1,0 +1,238 @@
+// `ctab-build batch` as a process: the shipped line manifest, a second run
+// that rebuilds nothing (under a second), one changed variant rebuilt
+// alone, shared keys built once, tables byte-identical to `ctab-build
+// build` of their resolved configs, Ctrl-C mid-batch (bounded) that keeps
+// the finished tables and leaves no partial one, the catalogue's contents
+// and `ctab-build catalogue`.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/stat.h>
+
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "builder/batch/catalogue.h"
+#include "tests/integration/build_test_util.h"
+
+namespace ctab::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kShipped = std::string(CTAB_SOURCE_DIR) + "/configs/lines/packing_line.yaml";
+
+Catalogue ReadCatalogueOrDie(const std::string& dir) {
+  Result<Catalogue> c = ReadCatalogue(dir);
+  EXPECT_TRUE(c.ok()) << c.status().ToString();
+  return c.ok() ? c.value() : Catalogue{};
+}
+
+// The modification time of a file, in ns: an untouched table keeps it.
+int64_t MtimeNs(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return -1;
+  return int64_t{st.st_mtim.tv_sec} * 1000000000 + st.st_mtim.tv_nsec;
+}
+
+// A manifest of small two_delta cells (8 per axis: fast) in `dir`.
+std::string SmallManifest(const TempDir& dir, const std::string& extra_variants) {
+  WriteTwoDeltaConfig(dir.File("base.yaml"), 8);
+  const std::string text =
+      "line: test_line\n"
+      "cells:\n"
+      "  - cell: small\n"
+      "    config: base.yaml\n"
+      "    variants:\n"
+      "      - name: bare\n"
+      "      - name: cup\n"
+      "        tools:\n"
+      "          left: [{center: [0, 0, -0.02], half_extents: [0.03, 0.03, 0.02]}]\n" +
+      extra_variants + "  - config: base.yaml\n";  // the plain file: cell two_delta
+  WriteFileOrDie(dir.File("line.yaml"), text);
+  return dir.File("line.yaml");
+}
+
+TEST(BatchBuild, ShippedLineBuildsVerifiesAndSkipsWhenUnchanged) {
+  TempDir dir;
+  const std::string out = dir.File("out");
+  RunResult first = RunCtabBuild({"batch", kShipped, "-o", out, "--verify", "2000"}, dir.path());
+  ASSERT_TRUE(first.exited && first.exit_code == 0) << Describe(first);
+  EXPECT_NE(first.out.find("6 tables (6 distinct): 6 built, 0 unchanged, 0 failed"),
+            std::string::npos)
+      << first.out;
+  const Catalogue c = ReadCatalogueOrDie(out);
+  ASSERT_EQ(c.tables.size(), 6u);
+  EXPECT_EQ(c.line, "packing_line");
+  std::map<std::string, int> per_cell;
+  for (const CatalogueEntry& e : c.tables) {
+    ++per_cell[e.cell];
+    EXPECT_EQ(e.file, e.cell + "-" + e.key + ".ctab");
+    EXPECT_EQ(e.bytes, fs::file_size(out + "/" + e.file));
+    EXPECT_EQ(e.layout, "4d zz'");
+    EXPECT_EQ(e.build_time_unix, 1);  // SOURCE_DATE_EPOCH=1 (build_test_util.h)
+    EXPECT_GT(e.build_seconds, 0);
+    ASSERT_TRUE(e.verify.has_value()) << e.cell << "/" << e.variant;
+    EXPECT_EQ(e.verify->samples, 2000u);
+    EXPECT_EQ(e.verify->false_negatives(), 0u);
+    EXPECT_TRUE(e.verify->pass);
+    EXPECT_GT(e.verify->tp, 0u);
+  }
+  EXPECT_EQ(per_cell, (std::map<std::string, int>{{"infeed", 2}, {"pick", 2}, {"outfeed", 2}}));
+  std::map<std::string, int64_t> mtimes;
+  for (const CatalogueEntry& e : c.tables) mtimes[e.file] = MtimeNs(out + "/" + e.file);
+
+  const auto start = std::chrono::steady_clock::now();
+  RunResult second = RunCtabBuild({"batch", kShipped, "-o", out, "--verify", "2000"}, dir.path());
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_TRUE(second.exited && second.exit_code == 0) << Describe(second);
+  EXPECT_NE(second.out.find("0 built, 6 unchanged"), std::string::npos) << second.out;
+  EXPECT_LT(seconds, 1.0) << "a second run of an unchanged manifest";
+  for (const auto& [file, mtime] : mtimes) EXPECT_EQ(MtimeNs(out + "/" + file), mtime) << file;
+  // Same catalogue: the build figures are those of the builds, kept.
+  EXPECT_EQ(CatalogueToJson(ReadCatalogueOrDie(out)), CatalogueToJson(c));
+
+  // ctab-build catalogue: one row per entry, and the CSV view.
+  RunResult shown = RunCtabBuild({"catalogue", out}, dir.path());
+  ASSERT_TRUE(shown.exited && shown.exit_code == 0) << Describe(shown);
+  EXPECT_EQ(std::count(shown.out.begin(), shown.out.end(), '\n'), 7) << shown.out;
+  EXPECT_NE(shown.out.find("wide_gripper"), std::string::npos);
+  EXPECT_NE(shown.out.find("PASS"), std::string::npos);
+  EXPECT_EQ(ReadFileOrDie(out + "/catalogue.csv"), CatalogueToCsv(c));
+}
+
+TEST(BatchBuild, TablesAreThoseOfBuildingOneByOne) {
+  TempDir dir;
+  const std::string manifest = SmallManifest(dir, "");
+  const std::string out = dir.File("out");
+  RunResult r = RunCtabBuild({"batch", manifest, "-o", out, "--processes", "2"}, dir.path());
+  ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
+  const Catalogue c = ReadCatalogueOrDie(out);
+  ASSERT_EQ(c.tables.size(), 3u);
+  for (const CatalogueEntry& e : c.tables) {
+    const std::string single = dir.File("single.ctab");
+    RunResult b = RunCtabBuild({"build", out + "/" + e.config, "-o", single}, dir.path());
+    ASSERT_TRUE(b.exited && b.exit_code == 0) << Describe(b);
+    EXPECT_EQ(ReadFileOrDie(single), ReadFileOrDie(out + "/" + e.file)) << e.variant;
+  }
+  // The plain entry is the config file itself, built as it is.
+  EXPECT_EQ(c.tables[2].cell, "two_delta");
+  EXPECT_EQ(ReadFileOrDie(out + "/" + c.tables[2].config), ReadFileOrDie(dir.File("base.yaml")));
+}
+
+TEST(BatchBuild, ChangingOneVariantRebuildsExactlyThatTable) {
+  TempDir dir;
+  const std::string manifest = SmallManifest(dir, "");
+  const std::string out = dir.File("out");
+  RunResult r = RunCtabBuild({"batch", manifest, "-o", out}, dir.path());
+  ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
+  const Catalogue before = ReadCatalogueOrDie(out);
+  ASSERT_EQ(before.tables.size(), 3u);
+  std::string text = ReadFileOrDie(manifest);
+  text.replace(text.find("0.03, 0.03, 0.02"), 16, "0.05, 0.05, 0.02");
+  WriteFileOrDie(manifest, text);
+  const int64_t bare_mtime = MtimeNs(out + "/" + before.tables[0].file);
+  r = RunCtabBuild({"batch", manifest, "-o", out}, dir.path());
+  ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
+  EXPECT_NE(r.out.find("3 tables (3 distinct): 1 built, 2 unchanged"), std::string::npos)
+      << r.out;
+  const Catalogue after = ReadCatalogueOrDie(out);
+  ASSERT_EQ(after.tables.size(), 3u);
+  EXPECT_EQ(after.tables[0].key, before.tables[0].key);
+  EXPECT_NE(after.tables[1].key, before.tables[1].key);
+  EXPECT_EQ(after.tables[2].key, before.tables[2].key);
+  EXPECT_EQ(MtimeNs(out + "/" + before.tables[0].file), bare_mtime);
+
+  r = RunCtabBuild({"batch", manifest, "-o", out, "--force"}, dir.path());
+  ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
+  EXPECT_NE(r.out.find("3 built, 0 unchanged"), std::string::npos) << r.out;
+  // Rebuilt, the same bytes (the key's promise).
+  EXPECT_EQ(ReadCatalogueOrDie(out).tables[1].bytes, after.tables[1].bytes);
+}
+
+TEST(BatchBuild, EntriesWithTheSameKeyAreBuiltOnce) {
+  TempDir dir;
+  const std::string manifest = SmallManifest(
+      dir,
+      "      - name: cup_again\n"
+      "        tools:\n"
+      "          left: [{center: [0, 0, -0.02], half_extents: [0.03, 0.03, 0.02]}]\n");
+  const std::string out = dir.File("out");
+  RunResult r = RunCtabBuild({"batch", manifest, "-o", out}, dir.path());
+  ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
+  EXPECT_NE(r.out.find("4 tables (3 distinct): 3 built"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("(also small/cup_again)"), std::string::npos) << r.err;
+  const Catalogue c = ReadCatalogueOrDie(out);
+  ASSERT_EQ(c.tables.size(), 4u);
+  EXPECT_EQ(c.tables[1].variant, "cup");
+  EXPECT_EQ(c.tables[2].variant, "cup_again");
+  EXPECT_EQ(c.tables[1].file, c.tables[2].file);
+}
+
+TEST(BatchBuild, BadManifestIsRefusedWithItsLine) {
+  TempDir dir;
+  WriteFileOrDie(dir.File("m.yaml"), "cells:\n  - config: nowhere.yaml\n    colour: red\n");
+  RunResult r = RunCtabBuild({"batch", dir.File("m.yaml"), "-o", dir.File("out")}, dir.path());
+  ASSERT_TRUE(r.exited) << Describe(r);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("m.yaml:3: cells[0].colour: unknown key 'colour'"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(FileExists(dir.File("out")));
+  r = RunCtabBuild({"batch"}, dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  r = RunCtabBuild({"batch", dir.File("m.yaml"), "--verify", "0"}, dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+}
+
+TEST(BatchBuild, CtrlCKeepsFinishedTablesAndNoPartialOne) {
+  TempDir dir;
+  // Five 16-per-axis tables (about a second each on one thread): the
+  // interrupt lands after the first and before the last.
+  WriteTwoDeltaConfig(dir.File("base.yaml"), 16);
+  std::string text = "cells:\n  - config: base.yaml\n    variants:\n";
+  for (int i = 0; i < 5; ++i) {
+    text += "      - {name: t" + std::to_string(i) + ", table: {threshold: " + std::to_string(i) +
+            "}}\n";
+  }
+  WriteFileOrDie(dir.File("m.yaml"), text);
+  const std::string out = dir.File("out");
+  Child child({CtabBuildPath(), "batch", dir.File("m.yaml"), "-o", out, "--threads", "1"},
+              dir.path());
+  ASSERT_TRUE(child.WaitForStderr("built in", 120)) << child.Stderr();
+  const auto sent = std::chrono::steady_clock::now();
+  child.Signal(SIGINT);
+  RunResult r = child.Wait(30);
+  const double stop_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  ASSERT_FALSE(r.timed_out) << Describe(r);
+  ASSERT_TRUE(r.exited) << Describe(r);
+  EXPECT_EQ(r.exit_code, 130) << Describe(r);
+  EXPECT_LT(stop_s, 10.0);
+  const Catalogue c = ReadCatalogueOrDie(out);
+  ASSERT_GE(c.tables.size(), 1u);
+  ASSERT_LT(c.tables.size(), 5u) << "the interrupt came too late to test anything";
+  std::vector<std::string> listed;
+  for (const CatalogueEntry& e : c.tables) {
+    listed.push_back(e.file);
+    EXPECT_EQ(fs::file_size(out + "/" + e.file), e.bytes);
+  }
+  for (const auto& entry : fs::directory_iterator(out)) {
+    const std::string name = entry.path().filename().string();
+    EXPECT_EQ(name.find(".tmp"), std::string::npos) << "partial file " << name;
+    if (entry.path().extension() == ".ctab") {
+      EXPECT_NE(std::find(listed.begin(), listed.end(), name), listed.end()) << name;
+    }
+  }
+  // The next run builds only what is missing.
+  RunResult rest = RunCtabBuild({"batch", dir.File("m.yaml"), "-o", out}, dir.path());
+  ASSERT_TRUE(rest.exited && rest.exit_code == 0) << Describe(rest);
+  const std::string expect = std::to_string(5 - c.tables.size()) + " built, " +
+                             std::to_string(c.tables.size()) + " unchanged";
+  EXPECT_NE(rest.out.find(expect), std::string::npos) << rest.out;
+}
+
+}  // namespace
+}  // namespace ctab::testing
