@@ -8,6 +8,8 @@ if(NOT TARGET ctab_dds)
 endif()
 add_library(ctab_sim STATIC
   cell_sim.cc
+  cell_layout.cc
+  robot_motion.cc
   query_backend.cc
 )
 target_link_libraries(ctab_sim PUBLIC ctab_swept ctab_model ctab_config ctab_dds ctab_runtime
