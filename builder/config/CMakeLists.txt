@@ -4,6 +4,7 @@
 find_package(yaml-cpp REQUIRED)
 add_library(ctab_config STATIC
   cell_config.cc
+  config_keys.cc
   layout_names.cc
   reachability.cc
 )

@@ -19,6 +19,7 @@
 #include <sstream>
 #include <system_error>
 
+#include "builder/config/config_keys.h"
 #include "builder/config/reachability.h"
 #include "common/grid.h"
 
@@ -38,52 +39,6 @@ constexpr double kMinCellSize = 1e-6;
 // workspace is rejected rather than trusted. 2^20 pieces cost ~0.1 s.
 constexpr double kReachProofMinEdge = 1e-6;
 constexpr int kReachProofMaxBoxes = 1 << 20;
-
-// ---------------------------------------------------------------------------
-// Key tables: the loader checks each mapping against its table, and
-// AcceptedConfigKeys() lists them, so the schema test compares the schema
-// with exactly what the loader does.
-
-struct KeyRule {
-  const char* name;
-  bool required;
-};
-
-constexpr KeyRule kTopKeys[] = {
-    {"cell", true}, {"robots", true}, {"grid", true}, {"table", false}, {"pairs", false}};
-constexpr KeyRule kRobotKeys[] = {{"name", true},   {"kind", true},  {"geometry", true},
-                                  {"tools", false}, {"mount", true}, {"workspace", true}};
-constexpr KeyRule kGeometryKeys[] = {{"base_radius", true},     {"upper_arm", true},
-                                     {"lower_arm", true},       {"plate_radius", true},
-                                     {"lower_arm_width", true}, {"rod_radius", true}};
-constexpr KeyRule kToolKeys[] = {{"center", true}, {"half_extents", true}};
-constexpr KeyRule kMountKeys[] = {{"position", true}, {"yaw_deg", false}, {"yaw", false}};
-constexpr KeyRule kWorkspaceKeys[] = {{"min", true}, {"max", true}};
-constexpr KeyRule kGridKeys[] = {{"cells", true}};
-constexpr KeyRule kTableKeys[] = {
-    {"layout", false}, {"threshold", false}, {"symmetry", false}, {"split", false}};
-
-struct KeyTable {
-  const char* prefix;  // key path of the mapping, "" for the top level
-  const KeyRule* rules;
-  size_t count;
-};
-
-template <size_t N>
-constexpr KeyTable Table(const char* prefix, const KeyRule (&rules)[N]) {
-  return {prefix, rules, N};
-}
-
-const KeyTable kTables[] = {
-    Table("", kTopKeys),
-    Table("robots[]", kRobotKeys),
-    Table("robots[].geometry", kGeometryKeys),
-    Table("robots[].tools[]", kToolKeys),
-    Table("robots[].mount", kMountKeys),
-    Table("robots[].workspace", kWorkspaceKeys),
-    Table("grid", kGridKeys),
-    Table("table", kTableKeys),
-};
 
 // ---------------------------------------------------------------------------
 // Error reporting.
@@ -126,23 +81,6 @@ std::string Quote(const std::string& s) {
   return out;
 }
 
-// Edit distance, for "did you mean" hints on misspelt keys.
-size_t EditDistance(const std::string& a, const std::string& b) {
-  std::vector<size_t> row(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    size_t diag = row[0];
-    row[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j) {
-      size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
-const char* NearestKey(const std::string& name, const KeyTable& table);
 
 class Parser {
  public:
@@ -205,27 +143,9 @@ class Parser {
   std::string source_;
 };
 
-// The table's key closest to `name`, if it is a plausible typo (at most two
-// edits, and fewer edits than half the name so "x" does not suggest "yaw").
-const char* NearestKey(const std::string& name, const KeyTable& table) {
-  const char* best = nullptr;
-  size_t best_d = 3;
-  for (size_t i = 0; i < table.count; ++i) {
-    size_t d = EditDistance(name, table.rules[i].name);
-    if (d < best_d && 2 * d < name.size()) best = table.rules[i].name, best_d = d;
-  }
-  return best;
-}
-
-const KeyTable* FindTable(const std::string& prefix) {
-  for (const KeyTable& t : kTables)
-    if (prefix == t.prefix) return &t;
-  return nullptr;
-}
-
 Status Parser::ReadMap(const YAML::Node& n, const std::string& path,
                        const std::string& table_prefix, MapView* out) const {
-  const KeyTable* table = FindTable(table_prefix);
+  const KeyTable* table = FindKeyTable(table_prefix);
   if (table == nullptr) return Status::Internal("no key table for " + table_prefix);
   std::string allowed;
   for (size_t i = 0; i < table->count; ++i) {
@@ -733,13 +653,6 @@ Result<CellConfig> LoadCellConfig(const std::string& path) {
   text << in.rdbuf();
   if (in.bad()) return Status::IoError(path + ": read failed");
   return ParseCellConfig(text.str(), path);
-}
-
-std::vector<std::string> AcceptedConfigKeys() {
-  std::vector<std::string> keys;
-  for (const KeyTable& t : kTables)
-    for (size_t i = 0; i < t.count; ++i) keys.push_back(Join(t.prefix, t.rules[i].name));
-  return keys;
 }
 
 }  // namespace ctab
