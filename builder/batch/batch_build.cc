@@ -183,8 +183,8 @@ Result<BatchSummary> RunBatch(const Manifest& manifest, const BatchOptions& o,
       if (!ec && size == prev->second.bytes) {
         job.done = prev->second;
         job.done->config = job.config_file;
-        if (o.verify_samples > 0 && (!job.done->verify || job.done->verify->samples !=
-                                                               o.verify_samples)) {
+        if (o.verify_samples > 0 &&
+            (!job.done->verify || job.done->verify->samples != o.verify_samples)) {
           job.done->verify.reset();  // measured again below, without a rebuild
         }
         build[j] = false;

@@ -27,10 +27,10 @@ namespace ctab {
 
 struct BatchOptions {
   std::string out_dir;
-  int processes = 1;    // > 1: worker processes, as `build --processes`
-  int threads = -1;     // -1: all cores (P = 1) or cores / P
-  uint32_t shards = 0;  // 0: not given (see `build --shards`)
-  bool force = false;   // rebuild every table, unchanged or not
+  int processes = 1;            // > 1: worker processes, as `build --processes`
+  int threads = -1;             // -1: all cores (P = 1) or cores / P
+  uint32_t shards = 0;          // 0: not given (see `build --shards`)
+  bool force = false;           // rebuild every table, unchanged or not
   uint64_t verify_samples = 0;  // > 0: verify each table with this many queries
   // The ctab-build binary that workers and verify run.
   std::string ctab_build = "/proc/self/exe";
@@ -40,19 +40,19 @@ struct BatchOptions {
 struct BatchEvent {
   enum class Kind { kBuilt, kUnchanged, kVerified, kFailed };
   Kind kind = Kind::kBuilt;
-  size_t index = 0;  // 1-based among the batch's distinct tables
-  size_t count = 0;  // distinct tables
+  size_t index = 0;                       // 1-based among the batch's distinct tables
+  size_t count = 0;                       // distinct tables
   const CatalogueEntry* entry = nullptr;  // the first entry of the key
   std::vector<std::string> also;          // other "cell/variant" sharing the key
   std::string error;                      // kFailed
 };
 
 struct BatchSummary {
-  size_t entries = 0;    // manifest tables
-  size_t distinct = 0;   // keys
+  size_t entries = 0;   // manifest tables
+  size_t distinct = 0;  // keys
   size_t built = 0;
   size_t unchanged = 0;
-  size_t failed = 0;     // builds that failed (the others went on)
+  size_t failed = 0;           // builds that failed (the others went on)
   size_t verify_failures = 0;  // tables with a false negative
   Catalogue catalogue;
 };

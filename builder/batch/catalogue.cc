@@ -192,8 +192,8 @@ Result<const CatalogueEntry*> Catalogue::Find(const std::string& cell,
   for (const CatalogueEntry* e : of_cell) {
     if (e->variant == variant) return e;
   }
-  return Status::NotFound("cell '" + cell + "' has no variant '" + variant + "' (variants: " +
-                          variants + ")");
+  return Status::NotFound("cell '" + cell + "' has no variant '" + variant +
+                          "' (variants: " + variants + ")");
 }
 
 std::string CatalogueToJson(const Catalogue& c) {
@@ -296,8 +296,7 @@ Result<Catalogue> CatalogueFromJson(const std::string& text, const std::string& 
     if (!tables || !tables.IsSequence()) return Status::Corrupt(source + ".tables: not a list");
     for (size_t i = 0; i < tables.size(); ++i) {
       CatalogueEntry e;
-      CTAB_RETURN_IF_ERROR(
-          ReadEntry(tables[i], source + ".tables[" + std::to_string(i) + "]", &e));
+      CTAB_RETURN_IF_ERROR(ReadEntry(tables[i], source + ".tables[" + std::to_string(i) + "]", &e));
       c.tables.push_back(std::move(e));
     }
     return c;
@@ -329,12 +328,15 @@ Result<Catalogue> ReadCatalogue(const std::string& dir) {
 }
 
 std::string FormatCatalogue(const Catalogue& c) {
-  std::vector<std::vector<std::string>> rows = {
-      {"cell", "variant", "key", "bytes", "layout", "t", "build_s", "verify", "FN", "FA %",
-       "file"}};
+  std::vector<std::vector<std::string>> rows = {{"cell", "variant", "key", "bytes", "layout", "t",
+                                                 "build_s", "verify", "FN", "FA %", "file"}};
   for (const CatalogueEntry& e : c.tables) {
-    std::vector<std::string> r = {e.cell,   e.variant, e.key, std::to_string(e.bytes),
-                                  e.layout, std::to_string(e.threshold),
+    std::vector<std::string> r = {e.cell,
+                                  e.variant,
+                                  e.key,
+                                  std::to_string(e.bytes),
+                                  e.layout,
+                                  std::to_string(e.threshold),
                                   Fixed(e.build_seconds, 2)};
     if (e.verify) {
       r.push_back(e.verify->pass ? "PASS" : "FAIL");

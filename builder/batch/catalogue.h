@@ -44,16 +44,16 @@ struct CatalogueEntry {
   uint64_t bytes = 0;
   std::string layout;  // "4d zz'", "5d z'", "6d"
   uint32_t threshold = 0;
-  std::string symmetry;  // "auto" | "off"
-  std::string config_hash;  // 16 hex digits
+  std::string symmetry;         // "auto" | "off"
+  std::string config_hash;      // 16 hex digits
   double build_seconds = 0;     // wall time of its build
   int64_t build_time_unix = 0;  // what the table records
   std::optional<VerifyFigures> verify;
 };
 
 struct Catalogue {
-  std::string manifest;  // the manifest the batch read
-  std::string line;      // its line name, may be empty
+  std::string manifest;                // the manifest the batch read
+  std::string line;                    // its line name, may be empty
   std::vector<CatalogueEntry> tables;  // in manifest order
 
   // The entry of (cell, variant); with `variant` empty, the cell's only

@@ -53,9 +53,15 @@ std::string JsonQuote(std::string_view s) {
       // The short forms JSON and YAML read alike; \u00XX for the rest
       // (DEL is legal JSON but escaped to keep the file printable).
       switch (c) {
-        case '\n': out += "\\n"; break;
-        case '\r': out += "\\r"; break;
-        case '\t': out += "\\t"; break;
+        case '\n':
+          out += "\\n";
+          break;
+        case '\r':
+          out += "\\r";
+          break;
+        case '\t':
+          out += "\\t";
+          break;
         default: {
           char buf[8];
           std::snprintf(buf, sizeof(buf), "\\u%04x", c);

@@ -117,8 +117,7 @@ class ManifestParser {
                                      const std::string& path);
   Status ReadCell(const YAML::Node& n, const std::string& path, Manifest* manifest);
   Status ReadVariant(const YAML::Node& n, const std::string& path, const std::string& cell_name,
-                     const std::string& base_file, const YAML::Node& base_at,
-                     ManifestTable* table);
+                     const std::string& base_file, const YAML::Node& base_at, ManifestTable* table);
   Status Resolve(const Members& overrides, const std::string& cell_name, const YAML::Node& at,
                  const std::string& path, const LoadedConfig& base, ManifestTable* table) const;
 
@@ -143,9 +142,9 @@ Status ManifestParser::ReadMap(const YAML::Node& n, const std::string& path,
       return Error(it->first, Join(path, key), "unknown key " + Quote(key) + "; allowed: " + names);
     }
     if (const auto seen = out->find(key); seen != out->end()) {
-      return Error(it->first, Join(path, key),
-                   "duplicate key (first at line " + std::to_string(LineOf(seen->second.key)) +
-                       ")");
+      return Error(
+          it->first, Join(path, key),
+          "duplicate key (first at line " + std::to_string(LineOf(seen->second.key)) + ")");
     }
     (*out)[key] = Entry{it->first, it->second};
   }
@@ -270,7 +269,8 @@ Status ManifestParser::Resolve(const Members& overrides, const std::string& cell
   }
   YAML::Emitter out;
   out << root;
-  if (!out.good()) return Error(at, path, "cannot write the resolved config: " + out.GetLastError());
+  if (!out.good())
+    return Error(at, path, "cannot write the resolved config: " + out.GetLastError());
   table->resolved_yaml = std::string(out.c_str()) + "\n";
   Result<CellConfig> config = ParseCellConfig(table->resolved_yaml, kResolvedSource);
   if (!config.ok()) {
@@ -313,9 +313,9 @@ Status ManifestParser::ReadVariant(const YAML::Node& n, const std::string& path,
     Result<const LoadedConfig*> c = Config(file, own->second.value, Join(path, "config"));
     if (!c.ok()) return c.status();
     if (!cell_name.empty() && c.value()->config->cell != cell_name) {
-      return Error(own->second.value, Join(path, "config"),
-                   file + " is for cell " + Quote(c.value()->config->cell) + ", not " +
-                       Quote(cell_name));
+      return Error(
+          own->second.value, Join(path, "config"),
+          file + " is for cell " + Quote(c.value()->config->cell) + ", not " + Quote(cell_name));
     }
     table->config_source = file;
     table->plain = true;
@@ -338,8 +338,7 @@ Status ManifestParser::ReadVariant(const YAML::Node& n, const std::string& path,
   return Resolve(m, cell_name, n, path, *base.value(), table);
 }
 
-Status ManifestParser::ReadCell(const YAML::Node& n, const std::string& path,
-                                Manifest* manifest) {
+Status ManifestParser::ReadCell(const YAML::Node& n, const std::string& path, Manifest* manifest) {
   Members m;
   CTAB_RETURN_IF_ERROR(ReadMap(n, path, {"cell", "config", "variants"}, {}, &m));
   std::string cell_name, base_file;
@@ -383,8 +382,9 @@ Status ManifestParser::ReadCell(const YAML::Node& n, const std::string& path,
   for (ManifestTable& t : tables) {
     t.cell = t.config.cell;
     if (t.cell.size() > kMaxNameLength) {
-      return Error(n, path, "cell name longer than " + std::to_string(kMaxNameLength) +
-                                " characters: give a shorter one with 'cell:'");
+      return Error(n, path,
+                   "cell name longer than " + std::to_string(kMaxNameLength) +
+                       " characters: give a shorter one with 'cell:'");
     }
     for (const ManifestTable& seen : manifest->tables) {
       if (seen.cell == t.cell && seen.variant == t.variant) {

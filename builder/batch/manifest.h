@@ -54,7 +54,7 @@ struct ManifestTable {
 
 struct Manifest {
   std::string path;
-  std::string line;  // empty when not given
+  std::string line;                   // empty when not given
   std::vector<ManifestTable> tables;  // in manifest order
 };
 

@@ -68,21 +68,17 @@ Result<VerifyFigures> ParseVerifyReport(const std::string& report) {
 }
 
 Result<VerifyFigures> VerifyTable(const VerifyRequest& r) {
-  const std::vector<std::string> args = {r.ctab_build,
-                                         "verify",
-                                         r.config,
-                                         r.table,
-                                         "--samples",
-                                         std::to_string(r.samples),
-                                         "--boundary",
-                                         std::to_string(r.samples / 10),
-                                         "--motions",
-                                         std::to_string(r.samples / 100)};
+  const std::vector<std::string> args = {r.ctab_build, "verify",
+                                         r.config,     r.table,
+                                         "--samples",  std::to_string(r.samples),
+                                         "--boundary", std::to_string(r.samples / 10),
+                                         "--motions",  std::to_string(r.samples / 100)};
   std::vector<char*> argv;
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   int out[2], err[2];
-  if (::pipe2(out, O_CLOEXEC) != 0) return Status::IoError(std::string("pipe: ") + std::strerror(errno));
+  if (::pipe2(out, O_CLOEXEC) != 0)
+    return Status::IoError(std::string("pipe: ") + std::strerror(errno));
   if (::pipe2(err, O_CLOEXEC) != 0) {
     ::close(out[0]), ::close(out[1]);
     return Status::IoError(std::string("pipe: ") + std::strerror(errno));

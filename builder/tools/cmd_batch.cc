@@ -21,26 +21,25 @@ constexpr int64_t kMaxProcesses = 1024;
 constexpr int64_t kMaxVerifySamples = int64_t{1} << 32;
 
 void PrintBatchUsage(FILE* out) {
-  std::fprintf(
-      out,
-      "usage: ctab-build batch MANIFEST [-o DIR] [options]\n\n"
-      "Builds every cell and variant MANIFEST lists into DIR (default: MANIFEST's name\n"
-      "with .tables, in the current directory). A table is named and keyed by what\n"
-      "determines its bytes (config hash, table options, format and builder version):\n"
-      "one whose key is already in DIR is not rebuilt, entries with the same key share\n"
-      "one build. DIR/catalogue.json and catalogue.csv list every table.\n\n"
-      "options:\n"
-      "  -o, --output DIR      the output directory (created if missing)\n"
-      "  --processes P         worker processes per table (as `ctab-build build`)\n"
-      "  --threads T           OpenMP threads per process\n"
-      "  --shards S            shards per table\n"
-      "  --force               rebuild every table\n"
-      "  --verify N            run `ctab-build verify` on each table with N uniform\n"
-      "                        queries (N/10 boundary, N/100 motions); exit 1 on any\n"
-      "                        false negative\n"
-      "  --quiet               no progress and no per-table lines on stderr\n\n"
-      "Ctrl-C stops the batch (exit 130): every finished table stays, with its catalogue\n"
-      "entry, and no partial one is left. The tables record $SOURCE_DATE_EPOCH if set.\n");
+  std::fprintf(out,
+               "usage: ctab-build batch MANIFEST [-o DIR] [options]\n\n"
+               "Builds every cell and variant MANIFEST lists into DIR (default: MANIFEST's name\n"
+               "with .tables, in the current directory). A table is named and keyed by what\n"
+               "determines its bytes (config hash, table options, format and builder version):\n"
+               "one whose key is already in DIR is not rebuilt, entries with the same key share\n"
+               "one build. DIR/catalogue.json and catalogue.csv list every table.\n\n"
+               "options:\n"
+               "  -o, --output DIR      the output directory (created if missing)\n"
+               "  --processes P         worker processes per table (as `ctab-build build`)\n"
+               "  --threads T           OpenMP threads per process\n"
+               "  --shards S            shards per table\n"
+               "  --force               rebuild every table\n"
+               "  --verify N            run `ctab-build verify` on each table with N uniform\n"
+               "                        queries (N/10 boundary, N/100 motions); exit 1 on any\n"
+               "                        false negative\n"
+               "  --quiet               no progress and no per-table lines on stderr\n\n"
+               "Ctrl-C stops the batch (exit 130): every finished table stays, with its catalogue\n"
+               "entry, and no partial one is left. The tables record $SOURCE_DATE_EPOCH if set.\n");
 }
 
 struct BatchArgs {
@@ -162,8 +161,7 @@ int RunBatchCommand(int argc, char** argv) {
       "batch: %zu tables (%zu distinct): %zu built, %zu unchanged, %zu failed%s; catalogue "
       "%s/catalogue.json\n",
       s.entries, s.distinct, s.built, s.unchanged, s.failed,
-      s.verify_failures > 0 ? ", FALSE NEGATIVES in verify" : "",
-      args.options.out_dir.c_str());
+      s.verify_failures > 0 ? ", FALSE NEGATIVES in verify" : "", args.options.out_dir.c_str());
   return s.failed > 0 || s.verify_failures > 0 ? 1 : 0;
 }
 

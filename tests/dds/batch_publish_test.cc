@@ -57,15 +57,15 @@ TEST(BatchPublish, PublishesTheCatalogueEntryToAServer) {
   EXPECT_EQ(none.exit_code, 1) << Describe(none);
   EXPECT_NE(none.err.find("no variant 'nope' (variants: bare, cup)"), std::string::npos)
       << none.err;
-  RunResult which = RunCtabBuild(
-      {"publish", "--catalogue", out, "--cell", "batchpub", "--domain", kDomain, "--config", config},
-      dir.path());
+  RunResult which = RunCtabBuild({"publish", "--catalogue", out, "--cell", "batchpub", "--domain",
+                                  kDomain, "--config", config},
+                                 dir.path());
   EXPECT_EQ(which.exit_code, 1) << Describe(which);
   EXPECT_NE(which.err.find("choose one with --variant"), std::string::npos) << which.err;
 
   const std::string cache = dir.File("cache");
-  Child server({std::string(CTAB_BINARY_DIR) + "/runtime/tools/ctab", "serve", "--cell",
-                "batchpub", "--cache", cache, "--domain", kDomain, "--config", config},
+  Child server({std::string(CTAB_BINARY_DIR) + "/runtime/tools/ctab", "serve", "--cell", "batchpub",
+                "--cache", cache, "--domain", kDomain, "--config", config},
                dir.path());
   Child publisher({ctab::testing::CtabBuildPath(), "publish", "--catalogue", out, "--cell",
                    "batchpub", "--variant", "cup", "--domain", kDomain, "--config", config},

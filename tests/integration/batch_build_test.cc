@@ -137,8 +137,7 @@ TEST(BatchBuild, ChangingOneVariantRebuildsExactlyThatTable) {
   const int64_t bare_mtime = MtimeNs(out + "/" + before.tables[0].file);
   r = RunCtabBuild({"batch", manifest, "-o", out}, dir.path());
   ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
-  EXPECT_NE(r.out.find("3 tables (3 distinct): 1 built, 2 unchanged"), std::string::npos)
-      << r.out;
+  EXPECT_NE(r.out.find("3 tables (3 distinct): 1 built, 2 unchanged"), std::string::npos) << r.out;
   const Catalogue after = ReadCatalogueOrDie(out);
   ASSERT_EQ(after.tables.size(), 3u);
   EXPECT_EQ(after.tables[0].key, before.tables[0].key);

@@ -41,9 +41,17 @@ Catalogue Sample() {
   e.build_time_unix = 1;
   c.tables.push_back(e);
   e.variant = "gripper";
-  e.verify = VerifyFigures{.samples = 1000, .tp = 100, .tn = 700, .fp = 200, .fn = 0,
-                           .false_alarm_percent = 22.222, .boundary = 100, .boundary_fn = 0,
-                           .motions = 10, .motions_missed = 0, .pass = true};
+  e.verify = VerifyFigures{.samples = 1000,
+                           .tp = 100,
+                           .tn = 700,
+                           .fp = 200,
+                           .fn = 0,
+                           .false_alarm_percent = 22.222,
+                           .boundary = 100,
+                           .boundary_fn = 0,
+                           .motions = 10,
+                           .motions_missed = 0,
+                           .pass = true};
   c.tables.push_back(e);
   return c;
 }

@@ -37,8 +37,8 @@ TEST(Manifest, ShippedLineResolvesIntoSixTables) {
   ASSERT_TRUE(m.ok()) << m.status().ToString();
   EXPECT_EQ(m->line, "packing_line");
   ASSERT_EQ(m->tables.size(), 6u);
-  const char* expected[6][2] = {{"infeed", "suction"}, {"infeed", "gripper"},
-                                {"pick", "gripper"},   {"pick", "wide_gripper"},
+  const char* expected[6][2] = {{"infeed", "suction"},  {"infeed", "gripper"},
+                                {"pick", "gripper"},    {"pick", "wide_gripper"},
                                 {"outfeed", "suction"}, {"outfeed", "gripper"}};
   for (size_t i = 0; i < 6; ++i) {
     EXPECT_EQ(m->tables[i].cell, expected[i][0]);
@@ -127,14 +127,12 @@ const BadCase kBadCases[] = {
     {"DuplicateKey", "cells:\n  - config: two_delta.yaml\n    config: two_delta.yaml\n",
      "m.yaml:3: cells[0].config: duplicate key (first at line 2)"},
     {"NoConfig", "cells:\n  - cell: x\n", "m.yaml:2: cells[0].config: missing required key"},
-    {"MissingFile", "cells:\n  - config: nope.yaml\n",
-     "m.yaml:2: cells[0].config: " },
+    {"MissingFile", "cells:\n  - config: nope.yaml\n", "m.yaml:2: cells[0].config: "},
     {"VariantsNotAList", "cells:\n  - config: two_delta.yaml\n    variants: 3\n",
      "m.yaml:3: cells[0].variants: must be a non-empty list"},
     {"VariantWithoutName", "cells:\n  - config: two_delta.yaml\n    variants:\n      - grid: {}\n",
      "m.yaml:4: cells[0].variants[0].name: missing required key"},
-    {"BadVariantName",
-     "cells:\n  - config: two_delta.yaml\n    variants:\n      - name: \"a/b\"\n",
+    {"BadVariantName", "cells:\n  - config: two_delta.yaml\n    variants:\n      - name: \"a/b\"\n",
      "m.yaml:4: cells[0].variants[0].name: must match [A-Za-z0-9_.-]+"},
     {"DuplicateVariant",
      "cells:\n  - config: two_delta.yaml\n    variants:\n      - name: a\n      - name: a\n",
@@ -178,10 +176,11 @@ const BadCase kBadCases[] = {
     {"VariantWithoutAnyConfig", "cells:\n  - variants:\n      - name: a\n",
      "m.yaml:3: cells[0].variants[0]: no config"},
     {"TwoDocuments", "cells: []\n---\ncells: []\n", "more than one YAML document"},
-    {"DeepNesting", "cells: [[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[["
-                    "[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[["
-                    "[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[["
-                    "[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[",
+    {"DeepNesting",
+     "cells: [[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[["
+     "[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[["
+     "[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[["
+     "[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[",
      "m.yaml:"},
 };
 
