@@ -103,6 +103,14 @@ dds_qos_t* VersionQos() {
   return q;
 }
 
+dds_qos_t* VersionReaderQos() {
+  dds_qos_t* q = VersionQos();
+  dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+  // Each sample may hold a whole table: a few at a time bound the memory.
+  dds_qset_resource_limits(q, kVersionReaderDepth, DDS_LENGTH_UNLIMITED, kVersionReaderDepth);
+  return q;
+}
+
 dds_qos_t* StatusQos() {
   dds_qos_t* q = Reliable(DDS_SECS(1));
   dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);

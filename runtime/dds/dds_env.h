@@ -53,12 +53,19 @@ inline constexpr int kMaxInFlight = 256;
 //            delivered), KEEP_LAST kMaxInFlight per client instance,
 //            lifespan 10 s (bounds the history a departed client leaves).
 //   Version: reliable, transient-local, KEEP_LAST 1 per cell; writes may
-//            block up to 60 s on a slow reader of a 64 MiB blob.
+//            block up to 60 s on a slow reader of a 64 MiB blob. The
+//            server's reader (VersionReaderQos) is KEEP_ALL with at most
+//            kVersionReaderDepth samples: no sample in its history is
+//            replaced by a later one (a flood of junk cannot flush a good
+//            version out before it is examined); when it is full, reliable
+//            delivery waits until the server has taken one.
 //   Status:  reliable, transient-local, KEEP_LAST 1 per (cell, server).
 dds_qos_t* QueryWriterQos();
 dds_qos_t* QueryReaderQos();
 dds_qos_t* ReplyQos();
 dds_qos_t* VersionQos();
+inline constexpr int kVersionReaderDepth = 4;
+dds_qos_t* VersionReaderQos();
 dds_qos_t* StatusQos();
 
 // CLOCK_MONOTONIC in nanoseconds (latency measurement) and CLOCK_REALTIME

@@ -16,10 +16,15 @@ std::unique_ptr<LoadedTable> MakeLoadedTable(ctab_table* t, uint64_t version, si
   lt->content_hash = ctab_content_hash(t);
   const char* cell = ctab_cell_name(t);
   lt->cell = cell != nullptr ? cell : "";
+  lt->config_hash = ctab_config_hash(t);
+  ctab_grid(t, lt->grid.data());
   int n = ctab_robot_count(t);
   for (int r = 0; r < n; ++r) {
     const char* name = ctab_robot_name(t, r);
     lt->robot_names.emplace_back(name != nullptr ? name : "");
+    std::array<double, 6> ws{};
+    ctab_robot_workspace(t, r, ws.data(), ws.data() + 3);
+    lt->workspaces.push_back(ws);
   }
   lt->size_bytes = size_bytes;
   return lt;

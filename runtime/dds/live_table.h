@@ -15,6 +15,7 @@
 #ifndef CTAB_RUNTIME_DDS_LIVE_TABLE_H_
 #define CTAB_RUNTIME_DDS_LIVE_TABLE_H_
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -34,6 +35,11 @@ struct LoadedTable {
   uint64_t content_hash = 0;
   std::string cell;
   std::vector<std::string> robot_names;
+  // The cell model (version_check.h CellModel): config hash, grid, each
+  // robot's workspace box (min xyz, max xyz).
+  uint64_t config_hash = 0;
+  std::array<uint32_t, 3> grid{};
+  std::vector<std::array<double, 6>> workspaces;
   size_t size_bytes = 0;
 
   LoadedTable() = default;
@@ -43,7 +49,7 @@ struct LoadedTable {
   int robot_count() const { return static_cast<int>(robot_names.size()); }
 };
 
-// Wraps an opened table (takes ownership of t) and reads its names.
+// Wraps an opened table (takes ownership of t) and reads its names and model.
 std::unique_ptr<LoadedTable> MakeLoadedTable(ctab_table* t, uint64_t version, size_t size_bytes);
 
 class LiveTable {

@@ -2,6 +2,8 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -16,12 +18,22 @@ namespace {
 void Usage(FILE* out) {
   std::fprintf(out,
                "usage: ctab serve --cell NAME [--table FILE] [--cache DIR] [--domain N]\n"
-               "                  [--config dds.xml] [--quiet]\n"
+               "                  [--config dds.xml] [--expect-config HASH|TABLE]\n"
+               "                  [--max-table-bytes N] [--max-version-jump N] [--quiet]\n"
                "Answers collision queries for cell NAME over DDS until SIGINT/SIGTERM.\n"
                "  --table FILE    initial table (version 0) if the cache has none\n"
                "  --cache DIR     keep accepted table versions; load the newest on start\n"
                "  --domain N      DDS domain id (default 0)\n"
-               "  --config FILE   Cyclone DDS XML (e.g. configs/dds-loopback.xml)\n");
+               "  --config FILE   Cyclone DDS XML (e.g. configs/dds-loopback.xml)\n"
+               "  --expect-config HASH|TABLE\n"
+               "                  serve only this cell model: a config hash (16 hex digits,\n"
+               "                  as ctab info prints it) or the model of a table file (config\n"
+               "                  hash, grid, robot names and workspaces); cell YAML is not\n"
+               "                  read here. Default: the model of the first table loaded\n"
+               "  --max-table-bytes N   refuse larger versions and cache entries\n"
+               "                  (default 201326592 = 192 MiB)\n"
+               "  --max-version-jump N  refuse versions more than N ahead of the live one\n"
+               "                  and of the clock in ms (default 86400000 = a day)\n");
 }
 
 bool ParseInt(const char* s, int* out) {
@@ -29,6 +41,16 @@ bool ParseInt(const char* s, int* out) {
   long v = std::strtol(s, &end, 10);
   if (end == s || *end != '\0' || v < 0 || v > 100000) return false;
   *out = static_cast<int>(v);
+  return true;
+}
+
+bool ParseU64(const char* s, uint64_t* out) {
+  if (*s < '0' || *s > '9') return false;
+  char* end = nullptr;
+  errno = 0;
+  const unsigned long long v = std::strtoull(s, &end, 10);
+  if (*end != '\0' || errno == ERANGE) return false;
+  *out = v;
   return true;
 }
 
@@ -67,6 +89,17 @@ int RunServeCommand(int argc, char** argv) {
     } else if (a == "--config") {
       if (!(v = value("--config"))) return 2;
       o.dds.config_path = v;
+    } else if (a == "--expect-config") {
+      if (!(v = value("--expect-config"))) return 2;
+      o.expect_config = v;
+    } else if (a == "--max-table-bytes" || a == "--max-version-jump") {
+      if (!(v = value(a.c_str()))) return 2;
+      uint64_t n = 0;
+      if (!ParseU64(v, &n) || n == 0) {
+        std::fprintf(stderr, "ctab serve: bad %s '%s'\n", a.c_str(), v);
+        return 2;
+      }
+      (a == "--max-table-bytes" ? o.limits.max_table_bytes : o.limits.max_version_jump) = n;
     } else if (a == "--quiet") {
       o.log = false;
     } else {

@@ -2,8 +2,10 @@
 
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 
 #include "ctab_dds.h"  // generated from schemas/ctab_dds.idl
+#include "runtime/dds/publisher.h"
 #include "runtime/dds/version_check.h"
 
 namespace ctab::dds {
@@ -13,6 +15,16 @@ namespace {
 // Queries taken per dds_take: a burst from many pipelining clients is
 // drained in few calls; 64 x ~420 bytes of preallocated samples.
 constexpr int kTakeBatch = 64;
+
+// Versions handled between two status checks: a flood of versions keeps
+// the status (and its rejection counters) current.
+constexpr int kVersionsPerRound = 16;
+
+// The version reader's filter: only this server's cell.
+bool OwnCellVersion(const void* sample, void* arg) {
+  const auto* v = static_cast<const ctab_dds_TableVersion*>(sample);
+  return std::strncmp(v->cell, static_cast<const char*>(arg), sizeof v->cell) == 0;
+}
 
 }  // namespace
 
@@ -38,32 +50,68 @@ void Server::Log(const std::string& line) const {
   if (options_.log) std::fprintf(stderr, "ctab serve [%s]: %s\n", options_.cell.c_str(), line.c_str());
 }
 
+void Server::PinModelOf(const LoadedTable& t, const std::string& source) {
+  if (has_model_ && model_.full) return;
+  model_ = ModelOf(t, source);
+  has_model_ = true;
+  char h[24];
+  std::snprintf(h, sizeof h, "%016llx", static_cast<unsigned long long>(model_.config_hash));
+  Log("serving the model of " + source + " (config hash " + h + ", " +
+      std::to_string(model_.robot_names.size()) + " robots)");
+}
+
 Status Server::Init() {
-  // 1. Startup table: cache first, then --table.
+  // 0. The model to serve, if given.
+  if (!options_.expect_config.empty()) {
+    auto m = ParseExpectedModel(options_.expect_config);
+    if (!m.ok()) return m.status();
+    model_ = std::move(*m);
+    has_model_ = true;
+  }
+  const uint64_t now_ms = DefaultVersionNumber();
+  // 1. Startup table: cache first, then --table; both get a version's checks.
   if (!options_.cache_dir.empty()) {
     cache_ = std::make_unique<TableCache>(options_.cache_dir, options_.cell);
     CTAB_RETURN_IF_ERROR(cache_->Init());
+    cache_->set_max_entry_bytes(options_.limits.max_table_bytes);
     std::vector<std::string> notes;
-    auto cached = cache_->LoadNewest(&notes);
+    auto cached = cache_->LoadNewest(&notes, [&](const LoadedTable& t) -> std::string {
+      if (VersionTooFarAhead(t.version, 0, now_ms, options_.limits.max_version_jump)) {
+        return "version more than " + std::to_string(options_.limits.max_version_jump) +
+               " ahead of the clock (ms since the epoch)";
+      }
+      return ServableMismatch(t, has_model_ ? &model_ : nullptr);
+    });
     for (const std::string& n : notes) Log("cache: " + n);
     if (cached.ok()) {
       Log("loaded cached version " + std::to_string((*cached)->version));
+      PinModelOf(**cached, "cached version " + std::to_string((*cached)->version));
       live_.Swap(std::move(*cached));
     }
   }
   if (live_.Current() == nullptr && !options_.table_path.empty()) {
+    std::error_code ec;
+    const uintmax_t bytes = std::filesystem::file_size(options_.table_path, ec);
+    if (!ec && bytes > options_.limits.max_table_bytes) {
+      return Status::InvalidArgument(options_.table_path + ": " + std::to_string(bytes) +
+                                     " bytes, more than --max-table-bytes " +
+                                     std::to_string(options_.limits.max_table_bytes));
+    }
     ctab_table* t = nullptr;
     int rc = ctab_open(options_.table_path.c_str(), &t);
     if (rc != 0) {
       return Status::Corrupt(options_.table_path + ": " + ctab_strerror(rc) + " " +
                              ctab_last_error_detail());
     }
-    auto lt = MakeLoadedTable(t, 0, 0);
+    auto lt = MakeLoadedTable(t, 0, ec ? 0 : static_cast<size_t>(bytes));
     if (lt->cell != options_.cell) {
       return Status::Mismatch(options_.table_path + ": table is for cell '" + lt->cell +
                               "', not '" + options_.cell + "'");
     }
+    const std::string m = ServableMismatch(*lt, has_model_ ? &model_ : nullptr);
+    if (!m.empty()) return Status::Mismatch(options_.table_path + ": " + m);
     Log("loaded " + options_.table_path + " as version 0");
+    PinModelOf(*lt, options_.table_path);
     live_.Swap(std::move(lt));
   }
   if (const LoadedTable* lt = live_.Current()) {
@@ -87,6 +135,12 @@ Status Server::Init() {
   dds_entity_t vt = dds_create_topic(participant_, &ctab_dds_TableVersion_desc, kTableVersionTopic,
                                      nullptr, nullptr);
   if (vt < 0) return fail("create version topic", vt);
+  // Other cells' versions never enter the reader's bounded history, so
+  // they cannot use it up (the filter is per topic entity: this
+  // participant's only version endpoint is this reader).
+  CopyBounded(options_.cell, cell_key_, sizeof cell_key_);
+  dds_return_t frc = dds_set_topic_filter_and_arg(vt, OwnCellVersion, cell_key_);
+  if (frc != 0) return fail("dds_set_topic_filter_and_arg", frc);
   dds_entity_t st = dds_create_topic(participant_, &ctab_dds_ServerStatus_desc, kServerStatusTopic,
                                      nullptr, nullptr);
   if (st < 0) return fail("create status topic", st);
@@ -99,7 +153,7 @@ Status Server::Init() {
   reply_writer_ = dds_create_writer(participant_, rt, q, nullptr);
   dds_delete_qos(q);
   if (reply_writer_ < 0) return fail("create reply writer", reply_writer_);
-  q = VersionQos();
+  q = VersionReaderQos();
   version_reader_ = dds_create_reader(participant_, vt, q, nullptr);
   dds_delete_qos(q);
   if (version_reader_ < 0) return fail("create version reader", version_reader_);
@@ -205,7 +259,7 @@ void Server::VersionLoop() {
     dds_return_t w = dds_waitset_wait(version_ws_, nullptr, 0, DDS_SECS(1));
     if (w < 0) break;
     bool changed = false;
-    for (;;) {
+    for (int k = 0; k < kVersionsPerRound; ++k) {
       void* ptrs[1] = {nullptr};  // loan: Cyclone owns the (large) bytes buffer
       dds_sample_info_t info;
       dds_return_t n = dds_take(version_reader_, ptrs, &info, 1, 1);
@@ -233,21 +287,17 @@ void Server::HandleVersion(const void* sample) {
   c.content_hash = v->content_hash;
   c.bytes = v->bytes._buffer;
   c.size = v->bytes._length;
-  VersionDecision d = CheckVersion(c, options_.cell, live_.Current());
+  VersionDecision d = CheckVersion(c, options_.cell, live_.Current(), has_model_ ? &model_ : nullptr,
+                                   options_.limits, DefaultVersionNumber());
   if (d.verdict == Verdict::kAlreadyLive) {
     Log(d.reason);
     return;
   }
   if (d.verdict == Verdict::kReject) {
-    rejected_.fetch_add(1, std::memory_order_relaxed);
-    {
-      std::lock_guard<std::mutex> lock(rejection_mu_);
-      last_rejection_ = d.reason;
-      rejected_version_ = c.version;
-    }
-    Log("rejected " + d.reason);
+    Reject(c.version, d.reason);
     return;
   }
+  PinModelOf(*d.table, "version " + std::to_string(d.table->version));
   uint64_t version = d.table->version, hash = d.table->content_hash;
   live_.Swap(std::move(d.table));
   live_version_ = version;
@@ -262,6 +312,16 @@ void Server::HandleVersion(const void* sample) {
     Status s = cache_->Store(version, c.bytes, c.size);
     if (!s.ok()) Log("cache: " + s.ToString());
   }
+}
+
+void Server::Reject(uint64_t version, const std::string& reason) {
+  rejected_.fetch_add(1, std::memory_order_relaxed);
+  {
+    std::lock_guard<std::mutex> lock(rejection_mu_);
+    last_rejection_ = reason;
+    rejected_version_ = version;
+  }
+  Log("rejected " + reason);
 }
 
 void Server::PublishStatus() {

@@ -19,6 +19,13 @@
 // kStatusNoTable until a version arrives). A table file given explicitly
 // must be for the server's cell.
 //
+// Model pinning: a server serves one cell model (version_check.h
+// CellModel), the one of expect_config or else of the first table it
+// loads. A version, a cache entry or a --table file of another model (or
+// of more robots than a query carries, or larger than
+// limits.max_table_bytes) is refused with the reason; the live table keeps
+// serving.
+//
 // Thread safety: Start/Stop from one thread; accessors from any thread.
 #ifndef CTAB_RUNTIME_DDS_SERVER_H_
 #define CTAB_RUNTIME_DDS_SERVER_H_
@@ -34,6 +41,7 @@
 #include "runtime/dds/dds_env.h"
 #include "runtime/dds/live_table.h"
 #include "runtime/dds/table_cache.h"
+#include "runtime/dds/version_check.h"
 
 namespace ctab::dds {
 
@@ -41,6 +49,10 @@ struct ServerOptions {
   std::string cell;
   std::string table_path;  // optional
   std::string cache_dir;   // optional
+  // optional: the cell model to serve (ParseExpectedModel: a config hash or
+  // a table file); empty: the model of the first table the server loads.
+  std::string expect_config;
+  VersionLimits limits;    // --max-table-bytes, --max-version-jump
   DdsOptions dds;
   bool log = true;         // one line per event on stderr
 };
@@ -77,6 +89,9 @@ class Server {
   void QueryLoop();
   void VersionLoop();
   void HandleVersion(const void* sample);
+  // Pins the model of t if only a hash (or nothing) is pinned yet.
+  void PinModelOf(const LoadedTable& t, const std::string& source);
+  void Reject(uint64_t version, const std::string& reason);
   void PublishStatus();
   void Log(const std::string& line) const;
 
@@ -84,6 +99,11 @@ class Server {
   uint64_t server_id_;
   LiveTable live_;
   std::unique_ptr<TableCache> cache_;
+  // The model served (version thread, or Init before it starts); unset
+  // until expect_config or the first table gives one.
+  bool has_model_ = false;
+  CellModel model_;
+  char cell_key_[64] = {};  // the version topic filter's argument
 
   dds_entity_t participant_ = 0;
   dds_entity_t query_reader_ = 0, reply_writer_ = 0;

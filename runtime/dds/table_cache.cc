@@ -103,10 +103,20 @@ Status TableCache::Store(uint64_t version, const void* bytes, size_t size) {
   return Status::Ok();
 }
 
-Result<std::unique_ptr<LoadedTable>> TableCache::LoadNewest(std::vector<std::string>* notes) const {
+Result<std::unique_ptr<LoadedTable>> TableCache::LoadNewest(std::vector<std::string>* notes,
+                                                            const EntryCheck& check) const {
   std::vector<uint64_t> versions = Versions();
   for (auto it = versions.rbegin(); it != versions.rend(); ++it) {
     std::string path = EntryPath(*it);
+    std::error_code size_ec;
+    const uintmax_t bytes = fs::file_size(path, size_ec);
+    if (!size_ec && bytes > max_entry_bytes_) {
+      if (notes) {
+        notes->push_back(path + ": " + std::to_string(bytes) + " bytes, more than the limit of " +
+                         std::to_string(max_entry_bytes_) + ", skipped");
+      }
+      continue;
+    }
     ctab_table* t = nullptr;
     int rc = ctab_open(path.c_str(), &t);
     if (rc != 0) {
@@ -119,6 +129,13 @@ Result<std::unique_ptr<LoadedTable>> TableCache::LoadNewest(std::vector<std::str
     if (lt->cell != cell_) {
       if (notes) notes->push_back(path + ": table is for cell '" + lt->cell + "', skipped");
       continue;
+    }
+    if (check) {
+      const std::string why = check(*lt);
+      if (!why.empty()) {
+        if (notes) notes->push_back(path + ": " + why + ", skipped");
+        continue;
+      }
     }
     return lt;
   }

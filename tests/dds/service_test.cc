@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <map>
 #include <thread>
@@ -17,6 +18,8 @@
 #include "runtime/dds/ctab_dds_client.h"
 #include "runtime/dds/publisher.h"
 #include "runtime/dds/server.h"
+#include "runtime/dds/table_cache.h"
+#include "runtime/dds/version_check.h"
 #include "tests/dds/test_tables.h"
 
 namespace ctab::dds {
@@ -71,6 +74,9 @@ class ServiceTest : public ::testing::Test {
         {"BadVersionsRejectedWhileOldServes", 143}, {"RestartLoadsCache", 144},
         {"HotSwapUnderLoadNoFailedQuery", 145},     {"NoMisroutingWithSameSequences", 146},
         {"StatusCodesAndCApi", 147},
+        {"OtherModelsRefusedOldServes", 148},       {"ExpectConfigPinsModelAndCache", 149},
+        {"LimitsRefuseOversizeFarAndWideVersions", 150},
+        {"JunkFloodCannotFlushAGoodVersion", 151},
     };
     auto it = kDomains.find(info->name());
     ASSERT_NE(it, kDomains.end()) << "give " << info->name() << " a domain id";
@@ -84,11 +90,15 @@ class ServiceTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   std::unique_ptr<Server> StartServer(const std::string& table_path = "",
-                                      const std::string& cache = "") {
+                                      const std::string& cache = "",
+                                      const std::string& expect_config = "",
+                                      const VersionLimits& limits = {}) {
     ServerOptions o;
     o.cell = "test_cell";
     o.table_path = table_path;
     o.cache_dir = cache;
+    o.expect_config = expect_config;
+    o.limits = limits;
     o.dds = dds_;
     o.log = false;
     auto s = Server::Start(o);
@@ -279,6 +289,200 @@ TEST_F(ServiceTest, BadVersionsRejectedWhileOldServes) {
     EXPECT_GE(r->status, 0);
   }
   EXPECT_EQ(server->live_version(), 5u);
+}
+
+// Publishes bad, then checks the refusal (counter, reason on the server
+// and on the status topic) and that live_version still answers, correctly.
+void ExpectRefusedWhileOldServes(Server* server, StatusWatcher* watcher, Client* client,
+                                 const std::function<Status()>& publish, const char* reason,
+                                 uint64_t live_version, const Reference& live_ref) {
+  const uint64_t rejected = server->counters().versions_rejected + 1;
+  ASSERT_TRUE(publish().ok());
+  ASSERT_TRUE(WaitFor([&] { return server->counters().versions_rejected == rejected; }));
+  EXPECT_NE(server->last_rejection().find(reason), std::string::npos) << server->last_rejection();
+  ctab_dds_ServerStatus st;
+  ASSERT_TRUE(WaitFor([&] {
+    return watcher->Latest(server->server_id(), &st) && st.versions_rejected == rejected;
+  }));
+  EXPECT_NE(std::string(st.last_rejection).find(reason), std::string::npos) << st.last_rejection;
+  EXPECT_EQ(st.live_version, live_version);
+  EXPECT_EQ(server->live_version(), live_version);
+  // Both answers of the live table, through the server.
+  const double collide[6] = {0.39, 0.1, -0.6, -0.39, 0.1, -0.6};
+  const double free_tcp[6] = {-0.39, 0.1, -0.6, 0.39, 0.1, -0.6};
+  for (const double* tcp : {collide, free_tcp}) {
+    auto r = client->Query(tcp, 2, nullptr, kReplyTimeout);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    uint64_t pairs;
+    EXPECT_EQ(r->status, live_ref.Query(tcp, nullptr, &pairs));
+    EXPECT_EQ(r->pairs, pairs);
+    EXPECT_EQ(r->table_version, live_version);
+    EXPECT_EQ(r->table_hash, live_ref.hash());
+  }
+}
+
+TEST_F(ServiceTest, OtherModelsRefusedOldServes) {
+  const TestTableSpec base{.variant = 0, .config_hash = 0xabc};
+  const std::string v0 = MakeTable(base);
+  Reference ref(v0);
+  auto server = StartServer(WriteFile("v0.ctab", v0));  // the first table pins the model
+  ASSERT_TRUE(server);
+  auto pub = TablePublisher::Create(dds_);
+  ASSERT_TRUE(pub.ok());
+  auto client = Connect();
+  ASSERT_TRUE(client);
+  StatusWatcher watcher(dds_);
+  auto publish = [&](TestTableSpec spec, uint64_t version) {
+    return [&, spec, version] {
+      const std::string b = MakeTable(spec);
+      auto r = (*pub)->Publish("test_cell", version, b.data(), b.size());
+      return r.ok() ? Status::Ok() : r.status();
+    };
+  };
+  TestTableSpec s = base;
+  s.variant = 1;
+  s.config_hash = 0xdef;
+  ExpectRefusedWhileOldServes(server.get(), &watcher, client.get(), publish(s, 6), "config hash",
+                              0, ref);
+  s.config_hash = base.config_hash;
+  s.grow_x = 0.05;
+  ExpectRefusedWhileOldServes(server.get(), &watcher, client.get(), publish(s, 7), "workspace", 0,
+                              ref);
+  s.grow_x = 0;
+  s.grid_cells = 8;
+  ExpectRefusedWhileOldServes(server.get(), &watcher, client.get(), publish(s, 8), "grid", 0, ref);
+  s.grid_cells = 4;
+  s.robots = {"right", "left"};
+  ExpectRefusedWhileOldServes(server.get(), &watcher, client.get(), publish(s, 9), "robot 0", 0,
+                              ref);
+  // The same model goes live.
+  s.robots = base.robots;
+  ASSERT_TRUE(publish(s, 10)().ok());
+  ASSERT_TRUE(WaitFor([&] { return server->live_version() == 10; }));
+}
+
+TEST_F(ServiceTest, ExpectConfigPinsModelAndCache) {
+  const std::string cache = (dir_ / "cache").string();
+  const TestTableSpec good{.variant = 0, .config_hash = 0x1111};
+  const std::string base = MakeTable(good);
+  Reference ref(base);
+  {
+    // A newer cache entry of another model: skipped at start.
+    TableCache tc(cache, "test_cell");
+    ASSERT_TRUE(tc.Init().ok());
+    const std::string other = MakeTable({.variant = 2, .config_hash = 0x2222});
+    ASSERT_TRUE(tc.Store(50, other.data(), other.size()).ok());
+  }
+  // A --table of another model does not start.
+  {
+    ServerOptions o;
+    o.cell = "test_cell";
+    o.table_path = WriteFile("other.ctab", MakeTable({.variant = 1, .config_hash = 0x3333}));
+    o.expect_config = "0000000000001111";
+    o.dds = dds_;
+    o.log = false;
+    auto s = Server::Start(o);
+    ASSERT_FALSE(s.ok());
+    EXPECT_NE(s.status().ToString().find("config hash"), std::string::npos)
+        << s.status().ToString();
+  }
+  auto server = StartServer(WriteFile("base.ctab", base), cache, "0x0000000000001111");
+  ASSERT_TRUE(server);
+  EXPECT_EQ(server->live_version(), 0u);  // the cache entry was refused, --table served
+  EXPECT_EQ(server->live_hash(), ref.hash());
+  auto pub = TablePublisher::Create(dds_);
+  ASSERT_TRUE(pub.ok());
+  auto client = Connect();
+  ASSERT_TRUE(client);
+  StatusWatcher watcher(dds_);
+  const std::string other = MakeTable({.variant = 3, .config_hash = 0x2222});
+  ExpectRefusedWhileOldServes(
+      server.get(), &watcher, client.get(),
+      [&] {
+        auto r = (*pub)->Publish("test_cell", 60, other.data(), other.size());
+        return r.ok() ? Status::Ok() : r.status();
+      },
+      "config hash", 0, ref);
+}
+
+TEST_F(ServiceTest, LimitsRefuseOversizeFarAndWideVersions) {
+  const std::string v1 = MakeTable({.variant = 1});
+  Reference ref(v1);
+  const std::string big = MakeTable({.variant = 2, .grid_cells = 8, .fill_codes = 4000});
+  const std::string nine =
+      MakeTable({.robots = {"r0", "r1", "r2", "r3", "r4", "r5", "r6", "r7", "r8"}, .variant = 2});
+  // A 9-robot --table does not start (a query carries 8).
+  {
+    ServerOptions o;
+    o.cell = "test_cell";
+    o.table_path = WriteFile("nine.ctab", nine);
+    o.dds = dds_;
+    o.log = false;
+    auto s = Server::Start(o);
+    ASSERT_FALSE(s.ok());
+    EXPECT_NE(s.status().ToString().find("9 robots"), std::string::npos) << s.status().ToString();
+  }
+  const VersionLimits limits{.max_table_bytes = 16384, .max_version_jump = kDefaultMaxVersionJump};
+  ASSERT_GT(big.size(), limits.max_table_bytes);
+  auto pub = TablePublisher::Create(dds_);
+  ASSERT_TRUE(pub.ok());
+  ASSERT_TRUE((*pub)->Publish("test_cell", 1, v1.data(), v1.size()).ok());
+  auto server = StartServer("", "", "", limits);
+  ASSERT_TRUE(server);
+  ASSERT_TRUE(WaitFor([&] { return server->live_version() == 1; }));
+  auto client = Connect();
+  ASSERT_TRUE(client);
+  StatusWatcher watcher(dds_);
+  auto raw = [&](const std::string& b, uint64_t version) {
+    return [&, version] {
+      auto r = (*pub)->Publish("test_cell", version, b.data(), b.size(), true);
+      return r.ok() ? Status::Ok() : r.status();
+    };
+  };
+  ExpectRefusedWhileOldServes(server.get(), &watcher, client.get(), raw(big, 2),
+                              "more than the limit", 1, ref);
+  const std::string v2 = MakeTable({.variant = 2});
+  ExpectRefusedWhileOldServes(server.get(), &watcher, client.get(), raw(v2, ~uint64_t{0}),
+                              "ahead", 1, ref);
+  ExpectRefusedWhileOldServes(server.get(), &watcher, client.get(),
+                              raw(v2, DefaultVersionNumber() + 2 * kDefaultMaxVersionJump),
+                              "ahead", 1, ref);
+  ExpectRefusedWhileOldServes(server.get(), &watcher, client.get(), raw(nine, 3), "9 robots", 1,
+                              ref);
+  // A version a little ahead of the clock (publisher clocks differ) is fine.
+  const uint64_t soon = DefaultVersionNumber() + 60000;
+  ASSERT_TRUE(raw(v2, soon)().ok());
+  ASSERT_TRUE(WaitFor([&] { return server->live_version() == soon; }));
+}
+
+// Junk versions from one publisher, written as fast as it can, around a
+// good version from another: the reader's history is KEEP_ALL, so the good
+// sample is never replaced before the server examines it.
+TEST_F(ServiceTest, JunkFloodCannotFlushAGoodVersion) {
+  const std::string v1 = MakeTable({.variant = 1}), good = MakeTable({.variant = 2});
+  auto honest = TablePublisher::Create(dds_);
+  auto flooder = TablePublisher::Create(dds_);
+  ASSERT_TRUE(honest.ok() && flooder.ok());
+  ASSERT_TRUE((*honest)->Publish("test_cell", 1, v1.data(), v1.size()).ok());
+  auto server = StartServer();
+  ASSERT_TRUE(server);
+  ASSERT_TRUE(WaitFor([&] { return server->live_version() == 1; }));
+  ASSERT_TRUE(WaitFor([&] { return (*flooder)->matched_readers() > 0; }));
+  std::string junk = MakeTable({.variant = 3});
+  junk[junk.size() / 2] ^= 0x40;  // fails its section checksum
+  const int kJunk = 200;
+  for (int i = 0; i < kJunk; ++i) {
+    // Newer numbers than the good one: the full open must refuse each.
+    ASSERT_TRUE((*flooder)->PublishRaw("test_cell", 1000 + i, 0, junk.data(), junk.size()).ok());
+    if (i == kJunk / 2) {
+      ASSERT_TRUE((*honest)->Publish("test_cell", 500, good.data(), good.size()).ok());
+    }
+  }
+  ASSERT_TRUE(WaitFor([&] { return server->live_version() == 500; }))
+      << "live " << server->live_version() << ", rejected "
+      << server->counters().versions_rejected;
+  EXPECT_GT(server->counters().versions_rejected, 0u);
+  EXPECT_EQ(server->live_hash(), Reference(good).hash());
 }
 
 TEST_F(ServiceTest, RestartLoadsCache) {

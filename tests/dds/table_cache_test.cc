@@ -71,5 +71,29 @@ TEST_F(TableCacheTest, SkipsDamagedAndForeignEntries) {
   EXPECT_EQ(notes.size(), 2u);
 }
 
+// The server's checks reach cache entries: one larger than the limit is
+// skipped before it is opened, one the check refuses (another model) is
+// skipped with the check's reason, and the older good entry loads.
+TEST_F(TableCacheTest, SkipsEntriesOverTheLimitOrRefusedByTheCheck) {
+  TableCache cache(dir_.string(), "c1", 5);
+  ASSERT_TRUE(cache.Init().ok());
+  const std::string good = MakeTable({.cell = "c1", .variant = 1});
+  ASSERT_TRUE(cache.Store(5, good.data(), good.size()).ok());
+  const std::string other = MakeTable({.cell = "c1", .variant = 2, .config_hash = 99});
+  ASSERT_TRUE(cache.Store(7, other.data(), other.size()).ok());
+  const std::string big = MakeTable({.cell = "c1", .variant = 3, .grid_cells = 8, .fill_codes = 4000});
+  ASSERT_TRUE(cache.Store(9, big.data(), big.size()).ok());
+  cache.set_max_entry_bytes(good.size() + 64);
+  std::vector<std::string> notes;
+  auto lt = cache.LoadNewest(&notes, [](const LoadedTable& t) {
+    return t.config_hash == 99 ? std::string("another model") : std::string();
+  });
+  ASSERT_TRUE(lt.ok()) << lt.status().ToString();
+  EXPECT_EQ((*lt)->version, 5u);
+  ASSERT_EQ(notes.size(), 2u);
+  EXPECT_NE(notes[0].find("more than the limit"), std::string::npos) << notes[0];
+  EXPECT_NE(notes[1].find("another model"), std::string::npos) << notes[1];
+}
+
 }  // namespace
 }  // namespace ctab::dds

@@ -20,8 +20,10 @@ std::string MakeTable(const TestTableSpec& spec) {
     r.name = name;
     r.workspace_min = kWsMin;
     r.workspace_max = kWsMax;
+    r.workspace_max[0] += spec.grow_x;
     c.robots.push_back(r);
   }
+  c.config_hash = spec.config_hash;
   const uint32_t n = spec.grid_cells;
   c.grid = {n, n, n};
   c.builder_version = "dds test tables";

@@ -22,6 +22,9 @@ struct TestTableSpec {
   // second code from 0, never a complete sibling set) for blobs of a chosen
   // size, ~9 bytes per code (benchmarks of large versions).
   uint64_t fill_codes = 0;
+  uint64_t config_hash = 0;
+  // Added to every robot's workspace max x: another model, same cells.
+  double grow_x = 0.0;
 };
 
 // The table file bytes. Aborts the test (gtest ADD_FAILURE + empty) on error.
