@@ -1,14 +1,17 @@
 // `ctab-build batch` as a process: the shipped line manifest, a second run
-// that rebuilds nothing (under a second), one changed variant rebuilt
-// alone, shared keys built once, tables byte-identical to `ctab-build
-// build` of their resolved configs, Ctrl-C mid-batch (bounded) that keeps
-// the finished tables and leaves no partial one, the catalogue's contents
-// and `ctab-build catalogue`.
+// that rebuilds nothing (every table file untouched, the command's own
+// count and lines say unchanged), one changed variant rebuilt alone, shared
+// keys built once, tables byte-identical to `ctab-build build` of their
+// resolved configs, Ctrl-C mid-batch that keeps the finished tables and
+// leaves no partial one, the catalogue's contents and `ctab-build
+// catalogue`. How fast a second run is belongs to the benchmark
+// (tests/bench/batch_bench.sh), not here: a loaded machine would make a
+// timed assertion flaky.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
 
-#include <chrono>
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -30,11 +33,19 @@ Catalogue ReadCatalogueOrDie(const std::string& dir) {
   return c.ok() ? c.value() : Catalogue{};
 }
 
-// The modification time of a file, in ns: an untouched table keeps it.
-int64_t MtimeNs(const std::string& path) {
+// Inode and modification time: an untouched file keeps both, while one
+// written again (even with the same bytes: a temporary file renamed into
+// place) gets a new inode.
+struct FileStamp {
+  ino_t inode = 0;
+  int64_t mtime_ns = -1;
+  bool operator==(const FileStamp&) const = default;
+};
+
+FileStamp StampOf(const std::string& path) {
   struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) return -1;
-  return int64_t{st.st_mtim.tv_sec} * 1000000000 + st.st_mtim.tv_nsec;
+  if (::stat(path.c_str(), &st) != 0) return {};
+  return {st.st_ino, int64_t{st.st_mtim.tv_sec} * 1000000000 + st.st_mtim.tv_nsec};
 }
 
 // A manifest of small two_delta cells (8 per axis: fast) in `dir`.
@@ -81,17 +92,32 @@ TEST(BatchBuild, ShippedLineBuildsVerifiesAndSkipsWhenUnchanged) {
     EXPECT_GT(e.verify->tp, 0u);
   }
   EXPECT_EQ(per_cell, (std::map<std::string, int>{{"infeed", 2}, {"pick", 2}, {"outfeed", 2}}));
-  std::map<std::string, int64_t> mtimes;
-  for (const CatalogueEntry& e : c.tables) mtimes[e.file] = MtimeNs(out + "/" + e.file);
+  // Every file of the directory (tables, resolved configs), stamped.
+  std::map<std::string, FileStamp> stamps;
+  for (const auto& f : fs::directory_iterator(out)) {
+    const std::string name = f.path().filename().string();
+    if (name.rfind("catalogue.", 0) != 0) stamps[name] = StampOf(f.path().string());
+  }
+  ASSERT_EQ(stamps.size(), 12u);  // 6 tables, 6 resolved configs
 
-  const auto start = std::chrono::steady_clock::now();
+  // The second run: nothing built. The command says so, per table and in
+  // its count, and no table or config file was written again.
   RunResult second = RunCtabBuild({"batch", kShipped, "-o", out, "--verify", "2000"}, dir.path());
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ASSERT_TRUE(second.exited && second.exit_code == 0) << Describe(second);
-  EXPECT_NE(second.out.find("0 built, 6 unchanged"), std::string::npos) << second.out;
-  EXPECT_LT(seconds, 1.0) << "a second run of an unchanged manifest";
-  for (const auto& [file, mtime] : mtimes) EXPECT_EQ(MtimeNs(out + "/" + file), mtime) << file;
+  EXPECT_NE(second.out.find("6 tables (6 distinct): 0 built, 6 unchanged, 0 failed"),
+            std::string::npos)
+      << second.out;
+  EXPECT_EQ(std::count_if(c.tables.begin(), c.tables.end(),
+                          [&](const CatalogueEntry& e) {
+                            return second.err.find(e.cell + "/" + e.variant + "  unchanged") !=
+                                   std::string::npos;
+                          }),
+            6)
+      << second.err;
+  EXPECT_EQ(second.err.find("built in"), std::string::npos) << second.err;
+  for (const auto& [file, stamp] : stamps) {
+    EXPECT_TRUE(StampOf(out + "/" + file) == stamp) << file << " was written again";
+  }
   // Same catalogue: the build figures are those of the builds, kept.
   EXPECT_EQ(CatalogueToJson(ReadCatalogueOrDie(out)), CatalogueToJson(c));
 
@@ -134,7 +160,7 @@ TEST(BatchBuild, ChangingOneVariantRebuildsExactlyThatTable) {
   std::string text = ReadFileOrDie(manifest);
   text.replace(text.find("0.03, 0.03, 0.02"), 16, "0.05, 0.05, 0.02");
   WriteFileOrDie(manifest, text);
-  const int64_t bare_mtime = MtimeNs(out + "/" + before.tables[0].file);
+  const FileStamp bare = StampOf(out + "/" + before.tables[0].file);
   r = RunCtabBuild({"batch", manifest, "-o", out}, dir.path());
   ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
   EXPECT_NE(r.out.find("3 tables (3 distinct): 1 built, 2 unchanged"), std::string::npos) << r.out;
@@ -143,7 +169,7 @@ TEST(BatchBuild, ChangingOneVariantRebuildsExactlyThatTable) {
   EXPECT_EQ(after.tables[0].key, before.tables[0].key);
   EXPECT_NE(after.tables[1].key, before.tables[1].key);
   EXPECT_EQ(after.tables[2].key, before.tables[2].key);
-  EXPECT_EQ(MtimeNs(out + "/" + before.tables[0].file), bare_mtime);
+  EXPECT_TRUE(StampOf(out + "/" + before.tables[0].file) == bare);
 
   r = RunCtabBuild({"batch", manifest, "-o", out, "--force"}, dir.path());
   ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
@@ -201,15 +227,13 @@ TEST(BatchBuild, CtrlCKeepsFinishedTablesAndNoPartialOne) {
   Child child({CtabBuildPath(), "batch", dir.File("m.yaml"), "-o", out, "--threads", "1"},
               dir.path());
   ASSERT_TRUE(child.WaitForStderr("built in", 120)) << child.Stderr();
-  const auto sent = std::chrono::steady_clock::now();
   child.Signal(SIGINT);
-  RunResult r = child.Wait(30);
-  const double stop_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  // A bound on the test only (a batch that ignored Ctrl-C would hang it);
+  // that the batch stopped early is what the table count below shows.
+  RunResult r = child.Wait(120);
   ASSERT_FALSE(r.timed_out) << Describe(r);
   ASSERT_TRUE(r.exited) << Describe(r);
   EXPECT_EQ(r.exit_code, 130) << Describe(r);
-  EXPECT_LT(stop_s, 10.0);
   const Catalogue c = ReadCatalogueOrDie(out);
   ASSERT_GE(c.tables.size(), 1u);
   ASSERT_LT(c.tables.size(), 5u) << "the interrupt came too late to test anything";
