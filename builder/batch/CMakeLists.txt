@@ -1,6 +1,7 @@
 # ctab_batch: batch builds of a line's cells and variants: the manifest,
 # the table key, the catalogue (and its JSON writer), the batch's progress
-# share, the verify of each table, and the batch itself.
+# share, the verify of each table, and the batch itself (in process, in
+# worker processes, or over MPI ranks).
 find_package(yaml-cpp REQUIRED)
 add_library(ctab_batch STATIC
   json_writer.cc
@@ -15,3 +16,7 @@ add_library(ctab_batch STATIC
 target_link_libraries(ctab_batch PUBLIC ctab_tools ctab_distribute ctab_shard ctab_swept
   ctab_config ctab_format ctab_common PRIVATE yaml-cpp)
 target_compile_definitions(ctab_batch PRIVATE CTAB_VERSION_STRING="${CTAB_VERSION_STRING}")
+# The batch over MPI ranks, where ctab_distribute carries mpi_build.
+if(CTAB_HAVE_MPI)
+  target_sources(ctab_batch PRIVATE batch_mpi.cc)
+endif()

@@ -68,8 +68,10 @@ int ResolvedThreads(const BatchOptions& o) {
 }
 
 // The build routes of `ctab-build build` (cmd_build.cc), same bytes each.
-Result<TableContent> BuildOne(const CellConfig& config, const Job& job, const BatchOptions& o,
+Result<TableContent> BuildOne(const ManifestTable& entry, const Job& job, const BatchOptions& o,
                               ProgressSink* progress) {
+  if (o.builder != nullptr) return o.builder->Build(entry, job.options, progress);
+  const CellConfig& config = entry.config;
   if (o.processes > 1) {
     ProcessBuildOptions p;
     // The workers load the resolved config, wherever they run from.
@@ -246,10 +248,13 @@ Result<BatchSummary> RunBatch(const Manifest& manifest, const BatchOptions& o,
     }
     TableShare share(progress, job.weight);
     const auto start = std::chrono::steady_clock::now();
-    Result<TableContent> table = BuildOne(first.config, job, o, &share);
+    Result<TableContent> table = BuildOne(first, job, o, &share);
     if (!table.ok()) {
       if (table.status().code() == StatusCode::kCancelled || InterruptRequested()) {
         return Status::Cancelled("batch interrupted");
+      }
+      if (o.builder != nullptr && !o.builder->CanContinue()) {
+        return Status(table.status().code(), first.where + ": " + table.status().message());
       }
       ++summary.failed;
       share.Complete();  // its share of the bar is over either way

@@ -8,8 +8,9 @@
 // manifest entries whose table is complete; an interrupted batch therefore
 // keeps every table it finished, and the next run starts from them. A
 // table is built by the same routes as `ctab-build build` (in process, in
-// process shards, or worker processes), so its bytes are that command's
-// for the entry's resolved config (written next to it).
+// process shards, worker processes, or MPI ranks through a
+// BatchTableBuilder), so its bytes are that command's for the entry's
+// resolved config (written next to it).
 #ifndef CTAB_BUILDER_BATCH_BATCH_BUILD_H_
 #define CTAB_BUILDER_BATCH_BATCH_BUILD_H_
 
@@ -21,9 +22,26 @@
 #include "builder/batch/catalogue.h"
 #include "builder/batch/manifest.h"
 #include "builder/shard/build_api.h"
+#include "common/format/table_content.h"
 #include "common/status.h"
 
 namespace ctab {
+
+// Builds a batch's tables some other way than the routes of `ctab-build
+// build` on this machine (over MPI ranks: batch_mpi.h). The table must have
+// the bytes those routes give for the entry's resolved config.
+class BatchTableBuilder {
+ public:
+  virtual ~BatchTableBuilder() = default;
+  // The table of `entry` (build_time_unix unset); options as RunBatch
+  // resolved them.
+  virtual Result<TableContent> Build(const ManifestTable& entry, const BuildOptions& options,
+                                     ProgressSink* progress) = 0;
+  // After a failed Build: false when no further table can be built (ranks
+  // left out of step); RunBatch then stops and returns that failure
+  // instead of counting it and going on.
+  virtual bool CanContinue() const { return true; }
+};
 
 struct BatchOptions {
   std::string out_dir;
@@ -34,6 +52,8 @@ struct BatchOptions {
   uint64_t verify_samples = 0;  // > 0: verify each table with this many queries
   // The ctab-build binary that workers and verify run.
   std::string ctab_build = "/proc/self/exe";
+  // Not null: builds every table (processes and shards are then its own).
+  BatchTableBuilder* builder = nullptr;
 };
 
 // What happened to one key of the batch, for the command's log.

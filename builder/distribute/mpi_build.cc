@@ -296,6 +296,10 @@ Result<PreparedRobotCells> ShareRobotCells(const CellConfig& config, const Build
 
 }  // namespace
 
+Result<std::string> MpiBroadcast(Result<std::string> at_root) {
+  return BroadcastFromRoot(std::move(at_root));
+}
+
 Result<std::string> MpiBroadcastFile(const std::string& path) {
   Result<std::string> bytes = std::string();
   if (MpiRank() == kRoot) {

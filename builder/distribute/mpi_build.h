@@ -56,6 +56,11 @@ int MpiSize();
 // worker nodes need no shared file system for the config.
 Result<std::string> MpiBroadcastFile(const std::string& path);
 
+// Rank 0's `at_root` (bytes or an error; what other ranks pass is ignored)
+// on every rank. The other ranks wait by polling with sleeps, so a rank
+// waiting while rank 0 works leaves the cores to it.
+Result<std::string> MpiBroadcast(Result<std::string> at_root);
+
 struct MpiTaskOptions {
   int max_attempts = 3;              // per task; 3 = survives two failures
   ProgressSink* progress = nullptr;  // rank 0: one unit per finished task

@@ -1,9 +1,11 @@
 // ctab-build batch MANIFEST [-o DIR] [options]: every table of a manifest
 // (builder/batch/manifest.h) into DIR, incrementally, with one progress
-// display and DIR/catalogue.json (builder/batch/batch_build.h).
+// display and DIR/catalogue.json (builder/batch/batch_build.h); with --mpi,
+// under mpirun, each table over the ranks (builder/batch/batch_mpi.h).
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <utility>
 
 #include "builder/batch/batch_build.h"
 #include "builder/batch/manifest.h"
@@ -11,6 +13,13 @@
 #include "builder/tools/build_flags.h"
 #include "builder/tools/commands.h"
 #include "builder/tools/progress.h"
+
+#ifdef CTAB_WITH_MPI
+#include <mpi.h>
+
+#include "builder/batch/batch_mpi.h"
+#include "builder/distribute/mpi_build.h"
+#endif
 
 namespace ctab {
 namespace {
@@ -22,7 +31,8 @@ constexpr int64_t kMaxVerifySamples = int64_t{1} << 32;
 
 void PrintBatchUsage(FILE* out) {
   std::fprintf(out,
-               "usage: ctab-build batch MANIFEST [-o DIR] [options]\n\n"
+               "usage: ctab-build batch MANIFEST [-o DIR] [options]\n"
+               "       mpirun -np N ctab-build batch MANIFEST [-o DIR] --mpi [options]\n\n"
                "Builds every cell and variant MANIFEST lists into DIR (default: MANIFEST's name\n"
                "with .tables, in the current directory). A table is named and keyed by what\n"
                "determines its bytes (config hash, table options, format and builder version):\n"
@@ -33,6 +43,8 @@ void PrintBatchUsage(FILE* out) {
                "  --processes P         worker processes per table (as `ctab-build build`)\n"
                "  --threads T           OpenMP threads per process\n"
                "  --shards S            shards per table\n"
+               "  --mpi                 run under mpirun: every table over the ranks, rank 0\n"
+               "                        hands out shards and writes the tables and catalogue\n"
                "  --force               rebuild every table\n"
                "  --verify N            run `ctab-build verify` on each table with N uniform\n"
                "                        queries (N/10 boundary, N/100 motions); exit 1 on any\n"
@@ -45,6 +57,7 @@ void PrintBatchUsage(FILE* out) {
 struct BatchArgs {
   std::string manifest;
   BatchOptions options;
+  bool mpi = false;
   bool quiet = false;
 };
 
@@ -71,7 +84,7 @@ int ParseBatchArgs(int argc, char** argv, BatchArgs* a) {
     } else if (flag == "--quiet" || flag == "-q") {
       a->quiet = true;
     } else if (flag == "--mpi") {
-      error = Status::InvalidArgument("--mpi: batch builds run on this machine (--processes)");
+      a->mpi = true;
     } else if (!flag.empty() && flag[0] == '-') {
       error = Status::InvalidArgument("unknown option '" + flag + "'");
     } else if (a->manifest.empty()) {
@@ -81,6 +94,9 @@ int ParseBatchArgs(int argc, char** argv, BatchArgs* a) {
     }
   }
   if (error.ok() && a->manifest.empty()) error = Status::InvalidArgument("missing MANIFEST");
+  if (error.ok() && a->mpi && a->options.processes > 1) {
+    error = Status::InvalidArgument("--mpi and --processes exclude each other (use mpirun -np)");
+  }
   if (!error.ok()) {
     std::fprintf(stderr, "ctab-build batch: %s\n\n", error.message().c_str());
     PrintBatchUsage(stderr);
@@ -126,17 +142,14 @@ std::string EventLine(const BatchEvent& ev) {
   return line;
 }
 
-}  // namespace
-
-int RunBatchCommand(int argc, char** argv) {
-  BatchArgs args;
-  if (const int code = ParseBatchArgs(argc, argv, &args); code != 0) return code < 0 ? 0 : code;
+// The batch itself, in this process (rank 0 of an MPI batch too, with
+// args.options.builder set); returns the exit code.
+int RunBatchHere(const BatchArgs& args) {
   Result<Manifest> manifest = LoadManifest(args.manifest);
   if (!manifest.ok()) {
     std::fprintf(stderr, "ctab-build batch: %s\n", manifest.status().message().c_str());
     return 1;
   }
-  InstallInterruptHandler(!args.quiet);
   ConsoleProgress progress(ProgressOptions{.quiet = args.quiet, .label = "batch"});
   auto log = [&](const BatchEvent& ev) {
     if (!args.quiet || ev.kind == BatchEvent::Kind::kFailed) {
@@ -163,6 +176,61 @@ int RunBatchCommand(int argc, char** argv) {
       s.entries, s.distinct, s.built, s.unchanged, s.failed,
       s.verify_failures > 0 ? ", FALSE NEGATIVES in verify" : "", args.options.out_dir.c_str());
   return s.failed > 0 || s.verify_failures > 0 ? 1 : 0;
+}
+
+#ifdef CTAB_WITH_MPI
+// MPI_Init and MPI_Abort belong here, in the command's main path, never in
+// the library (mpi_build.h). Only rank 0 reads the manifest and touches the
+// output directory; the others compute the shards it hands out.
+int RunMpiBatch(int argc, char** argv, BatchArgs args) {
+  int provided = 0;
+  if (MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS) {
+    std::fprintf(stderr, "ctab-build batch: MPI_Init_thread failed\n");
+    return 1;
+  }
+  const int rank = MpiRank();
+  InstallInterruptHandler(rank == 0 && !args.quiet);
+  if (rank != 0) {
+    if (Status s = ServeMpiBatch(); !s.ok()) {
+      std::fprintf(stderr, "ctab-build batch (rank %d): %s\n", rank, s.ToString().c_str());
+      // Rank 0 may be waiting for this rank: only an abort frees it.
+      MPI_Abort(MPI_COMM_WORLD, 1);
+      return 1;
+    }
+    MPI_Finalize();
+    return 0;
+  }
+  MpiBatchBuilder builder(args.options.shards);
+  args.options.builder = &builder;
+  int code = RunBatchHere(args);
+  // Whatever the outcome, the other ranks wait for the next table or the
+  // end: tell them, unless they are stuck mid-table (then abort).
+  if (!builder.CanContinue() || !builder.Finish().ok()) {
+    MPI_Abort(MPI_COMM_WORLD, code != 0 ? code : 1);
+    return code != 0 ? code : 1;
+  }
+  MPI_Finalize();
+  return code;
+}
+#endif
+
+}  // namespace
+
+int RunBatchCommand(int argc, char** argv) {
+  BatchArgs args;
+  if (const int code = ParseBatchArgs(argc, argv, &args); code != 0) return code < 0 ? 0 : code;
+  if (args.mpi) {
+#ifdef CTAB_WITH_MPI
+    return RunMpiBatch(argc, argv, std::move(args));
+#else
+    std::fprintf(stderr,
+                 "ctab-build batch: --mpi: this ctab-build was built without MPI "
+                 "(configure with -DCTAB_WITH_MPI=ON and Open MPI installed)\n");
+    return 2;
+#endif
+  }
+  InstallInterruptHandler(!args.quiet);
+  return RunBatchHere(args);
 }
 
 }  // namespace ctab

@@ -257,5 +257,88 @@ TEST(BatchBuild, CtrlCKeepsFinishedTablesAndNoPartialOne) {
   EXPECT_NE(rest.out.find(expect), std::string::npos) << rest.out;
 }
 
+// `mpirun -np N ctab-build batch --mpi`: the same tables, byte for byte,
+// and the same catalogue (build times aside) as the in-process batch, with
+// 2 ranks (one worker) and 3 (two workers, five shards a table); then a
+// second MPI run that builds nothing, and a refused manifest that ends
+// every rank. On this machine only: shared memory and loopback transports
+// (as build_mpi_test).
+TEST(BatchBuild, MpiRanksGiveTheInProcessTables) {
+#ifndef CTAB_WITH_MPI
+  GTEST_SKIP() << "ctab-build built without MPI";
+#else
+  if (!HaveMpirun()) GTEST_SKIP() << "mpirun not found on PATH";
+  const std::vector<std::string> mpi_env = {
+      "OMPI_MCA_btl=self,vader",
+      "OMPI_MCA_btl_vader_single_copy_mechanism=none",
+      "OMPI_MCA_btl_tcp_if_include=lo",
+      "OMPI_MCA_oob_tcp_if_include=lo",
+      "OMPI_MCA_rmaps_base_oversubscribe=1",
+  };
+  auto mpirun = [](int ranks, const std::vector<std::string>& args) {
+    std::vector<std::string> argv = {"mpirun", "--oversubscribe",     "--allow-run-as-root",
+                                     "-np",    std::to_string(ranks), CtabBuildPath()};
+    argv.insert(argv.end(), args.begin(), args.end());
+    return argv;
+  };
+  TempDir dir;
+  const std::string manifest = SmallManifest(dir, "");
+  const std::string ref = dir.File("ref");
+  RunResult r = RunCtabBuild({"batch", manifest, "-o", ref, "--quiet"}, dir.path());
+  ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
+  const Catalogue expected = ReadCatalogueOrDie(ref);
+  ASSERT_EQ(expected.tables.size(), 3u);
+  // Build times differ from run to run; everything else must not.
+  auto without_times = [](Catalogue c) {
+    for (CatalogueEntry& e : c.tables) e.build_seconds = 0;
+    return CatalogueToJson(c);
+  };
+
+  struct Case {
+    int ranks;
+    std::vector<std::string> extra;
+  };
+  for (const Case& c : {Case{2, {}}, Case{3, {"--shards", "5"}}}) {
+    SCOPED_TRACE(std::to_string(c.ranks) + " ranks");
+    const std::string out = dir.File("mpi" + std::to_string(c.ranks));
+    std::vector<std::string> args = {"batch", manifest, "-o", out, "--mpi", "--threads", "1"};
+    args.insert(args.end(), c.extra.begin(), c.extra.end());
+    r = RunProcess(mpirun(c.ranks, args), dir.path(), mpi_env);
+    ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
+    EXPECT_NE(r.out.find("3 tables (3 distinct): 3 built, 0 unchanged, 0 failed"),
+              std::string::npos)
+        << r.out;
+    const Catalogue got = ReadCatalogueOrDie(out);
+    EXPECT_EQ(without_times(got), without_times(expected));
+    for (const CatalogueEntry& e : expected.tables) {
+      EXPECT_TRUE(ReadFileOrDie(out + "/" + e.file) == ReadFileOrDie(ref + "/" + e.file))
+          << e.file << " differs from the in-process batch";
+      EXPECT_EQ(ReadFileOrDie(out + "/" + e.config), ReadFileOrDie(ref + "/" + e.config));
+    }
+    // Only rank 0 writes: no file beyond the in-process batch's.
+    std::vector<std::string> names, ref_names;
+    for (const auto& f : fs::directory_iterator(out)) names.push_back(f.path().filename());
+    for (const auto& f : fs::directory_iterator(ref)) ref_names.push_back(f.path().filename());
+    std::sort(names.begin(), names.end());
+    std::sort(ref_names.begin(), ref_names.end());
+    EXPECT_EQ(names, ref_names);
+  }
+
+  // Unchanged under MPI too: every rank ends without a table to build.
+  const std::string out = dir.File("mpi2");
+  r = RunProcess(mpirun(2, {"batch", manifest, "-o", out, "--mpi"}), dir.path(), mpi_env);
+  ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
+  EXPECT_NE(r.out.find("0 built, 3 unchanged"), std::string::npos) << r.out;
+
+  // A manifest rank 0 refuses ends every rank, none left waiting.
+  WriteFileOrDie(dir.File("bad.yaml"), "cells:\n  - config: base.yaml\n    colour: red\n");
+  r = RunProcess(mpirun(2, {"batch", dir.File("bad.yaml"), "-o", dir.File("bad"), "--mpi"}),
+                 dir.path(), mpi_env, 120);
+  ASSERT_FALSE(r.timed_out) << Describe(r);
+  EXPECT_TRUE(r.exited && r.exit_code == 1) << Describe(r);
+  EXPECT_NE(r.err.find("unknown key 'colour'"), std::string::npos) << r.err;
+#endif
+}
+
 }  // namespace
 }  // namespace ctab::testing
