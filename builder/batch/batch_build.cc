@@ -1,5 +1,6 @@
 // RunBatch (batch_build.h): plan (keys, sharing, what is unchanged), write
-// the resolved configs, then build the rest one key at a time, rewriting
+// the resolved configs, then build the rest, one key at a time or (by
+// default, in process) as many side by side as there are cores, rewriting
 // the catalogue after each.
 //
 // A table is "unchanged" when the previous catalogue has its key, its file
@@ -9,11 +10,16 @@
 #include "builder/batch/batch_build.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <sstream>
 #include <thread>
@@ -84,6 +90,53 @@ Result<TableContent> BuildOne(const ManifestTable& entry, const Job& job, const 
   if (o.shards > 0) return BuildInProcessShards(config, job.options, o.shards, "", progress);
   return BuildTable(config, job.options, progress);
 }
+
+// How many tables a batch builds at once. Small tables leave cores idle
+// when built one after another (their serial phases, few blocks to share
+// out), so by default, in process, the tables are built side by side, one
+// thread each, as many as there are cores; the bytes do not depend on the
+// threads. One at a time as before when the user chose the parallelism
+// (--threads, --processes, --shards), for an MPI builder (MPI calls from
+// main's thread only), or when there is at most one table to build.
+int SideBySide(const BatchOptions& o, size_t tables_to_build) {
+  if (o.builder != nullptr || o.processes > 1 || o.shards > 0 || o.threads >= 0) return 1;
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return static_cast<int>(
+      std::min<size_t>(std::max(1, cores), std::max<size_t>(1, tables_to_build)));
+}
+
+// A table's share of the progress that also stops the build when the
+// batch stops on an error; Mark() goes through only for one build at a
+// time (the timeline's phases mean nothing interleaved).
+class RunningSink final : public ProgressSink {
+ public:
+  RunningSink(TableShare* share, const std::atomic<bool>* stop, bool side_by_side)
+      : share_(share), stop_(stop), side_by_side_(side_by_side) {}
+  void SetTotal(uint64_t units) override { share_->SetTotal(units); }
+  void Add(uint64_t units) override { share_->Add(units); }
+  bool Cancelled() const override { return stop_->load() || share_->Cancelled(); }
+  void Mark(const std::string& event) override {
+    if (!side_by_side_) share_->Mark(event);
+  }
+
+ private:
+  TableShare* const share_;
+  const std::atomic<bool>* const stop_;
+  const bool side_by_side_;
+};
+
+// One build started and not yet written.
+struct Running {
+  Running(ProgressSink* batch, uint64_t weight, const std::atomic<bool>* stop, bool side_by_side)
+      : share(batch, weight), sink(&share, stop, side_by_side) {}
+  size_t job = 0;
+  TableShare share;
+  RunningSink sink;
+  std::thread thread;  // side by side only
+  bool over = false;   // the thread's build returned (guarded by RunBatch's mutex)
+  Result<TableContent> table = Status::Internal("not built");
+  double seconds = 0;
+};
 
 CatalogueEntry EntryFor(const ManifestTable& t, const Job& job, const CatalogueEntry& first) {
   CatalogueEntry e = first;
@@ -230,44 +283,136 @@ Result<BatchSummary> RunBatch(const Manifest& manifest, const BatchOptions& o,
     return WriteCatalogue(CurrentCatalogue(manifest, jobs), o.out_dir);
   };
 
-  for (size_t j = 0; j < jobs.size(); ++j) {
-    Job& job = jobs[j];
-    if (InterruptRequested() || progress->Cancelled()) {
-      return Status::Cancelled("batch interrupted");
-    }
-    const ManifestTable& first = manifest.tables[job.entries[0]];
-    if (!build[j]) {
-      ++summary.unchanged;
-      const bool measure = o.verify_samples > 0 && !job.done->verify;
-      if (Status s = verify(job); !s.ok()) {
-        if (s.code() == StatusCode::kCancelled) return s;
-        return Status(s.code(), first.where + ": " + s.message());
+  // Tables side by side (SideBySide says when): each build runs on a
+  // thread of its own, while this thread writes the finished tables, the
+  // catalogue and the log, in the order the builds finish.
+  const int slots = SideBySide(o, std::count(build.begin(), build.end(), true));
+  std::mutex mu;
+  std::condition_variable finished_cv;
+  std::deque<std::unique_ptr<Running>> finished;  // guarded by mu
+  std::vector<std::unique_ptr<Running>> running;  // started, not yet written
+  std::atomic<bool> stop{false};                  // an error here: stop the builds
+  // Joins every build still running on any return: they stop early.
+  struct JoinAll {
+    std::vector<std::unique_ptr<Running>>* running;
+    std::atomic<bool>* stop;
+    ~JoinAll() {
+      stop->store(true);
+      for (auto& r : *running) {
+        if (r->thread.joinable()) r->thread.join();
       }
-      emit(measure ? BatchEvent::Kind::kVerified : BatchEvent::Kind::kUnchanged, j, "");
-      continue;
     }
-    TableShare share(progress, job.weight);
-    const auto start = std::chrono::steady_clock::now();
-    Result<TableContent> table = BuildOne(first, job, o, &share);
+  } join_all{&running, &stop};
+
+  auto start = [&](size_t j, int threads) {
+    auto r = std::make_unique<Running>(progress, jobs[j].weight, &stop, slots > 1);
+    r->job = j;
+    Running* raw = r.get();
+    BuildOptions options = jobs[j].options;
+    if (threads > 0) options.threads = threads;
+    auto run = [&, raw, options]() {
+      const auto begin = std::chrono::steady_clock::now();
+      Job copy = jobs[raw->job];
+      copy.options = options;
+      raw->table = BuildOne(manifest.tables[copy.entries[0]], copy, o, &raw->sink);
+      raw->seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    };
+    if (slots == 1) {
+      run();  // here: an MPI builder must be called from this thread
+      finished.push_back(std::move(r));
+      return;
+    }
+    running.push_back(std::move(r));
+    raw->thread = std::thread([&, raw, run]() {
+      run();
+      std::lock_guard<std::mutex> lock(mu);
+      raw->over = true;
+      finished_cv.notify_one();
+    });
+  };
+  // The next build to have finished, joined and out of `running`.
+  auto next_finished = [&]() -> std::unique_ptr<Running> {
+    if (slots == 1) {
+      std::unique_ptr<Running> r = std::move(finished.front());
+      finished.pop_front();
+      return r;
+    }
+    std::unique_lock<std::mutex> lock(mu);
+    Running* done = nullptr;
+    finished_cv.wait(lock, [&] {
+      for (auto& r : running) {
+        if (r->over) done = r.get();
+      }
+      return done != nullptr;
+    });
+    lock.unlock();
+    done->thread.join();
+    auto it = std::find_if(running.begin(), running.end(),
+                           [done](const std::unique_ptr<Running>& r) { return r.get() == done; });
+    std::unique_ptr<Running> r = std::move(*it);
+    running.erase(it);
+    return r;
+  };
+  auto in_flight = [&]() { return slots == 1 ? finished.size() : running.size(); };
+
+  size_t next = 0;
+  bool cancelled = false;
+  const size_t to_build = std::count(build.begin(), build.end(), true);
+  size_t started = 0;
+  for (;;) {
+    // Start builds while there is a free slot, passing unchanged tables.
+    while (!cancelled && next < jobs.size() && in_flight() < static_cast<size_t>(slots)) {
+      if (InterruptRequested() || progress->Cancelled()) {
+        cancelled = true;
+        break;
+      }
+      const size_t j = next++;
+      Job& job = jobs[j];
+      const ManifestTable& first = manifest.tables[job.entries[0]];
+      if (!build[j]) {
+        ++summary.unchanged;
+        const bool measure = o.verify_samples > 0 && !job.done->verify;
+        if (Status s = verify(job); !s.ok()) {
+          if (s.code() == StatusCode::kCancelled) return s;
+          return Status(s.code(), first.where + ": " + s.message());
+        }
+        emit(measure ? BatchEvent::Kind::kVerified : BatchEvent::Kind::kUnchanged, j, "");
+        continue;
+      }
+      // The cores left over by the builds running, shared by the tables
+      // still to start: the last table of a batch gets every free core.
+      int threads = 0;
+      if (slots > 1) {
+        const int free = slots - static_cast<int>(running.size());
+        threads = std::max<int>(1, free / static_cast<int>(to_build - started));
+      }
+      ++started;
+      start(j, threads);
+    }
+    if (in_flight() == 0) break;
+    std::unique_ptr<Running> r = next_finished();
+    Job& job = jobs[r->job];
+    const ManifestTable& first = manifest.tables[job.entries[0]];
+    Result<TableContent>& table = r->table;
     if (!table.ok()) {
       if (table.status().code() == StatusCode::kCancelled || InterruptRequested()) {
-        return Status::Cancelled("batch interrupted");
+        cancelled = true;  // the other builds stop too; their tables are kept if finished
+        continue;
       }
       if (o.builder != nullptr && !o.builder->CanContinue()) {
         return Status(table.status().code(), first.where + ": " + table.status().message());
       }
       ++summary.failed;
-      share.Complete();  // its share of the bar is over either way
-      emit(BatchEvent::Kind::kFailed, j, table.status().ToString());
+      r->share.Complete();  // its share of the bar is over either way
+      emit(BatchEvent::Kind::kFailed, r->job, table.status().ToString());
       continue;
     }
     Result<int64_t> when = BuildTimeUnix();
     if (!when.ok()) return when.status();
     table->build_time_unix = when.value();
     CTAB_RETURN_IF_ERROR(WriteTable(table.value(), (dir / job.file).string()));
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    share.Complete();
+    r->share.Complete();
     CatalogueEntry e;
     e.cell = first.cell;
     e.variant = first.variant;
@@ -280,7 +425,7 @@ Result<BatchSummary> RunBatch(const Manifest& manifest, const BatchOptions& o,
     e.threshold = job.options.table.threshold;
     e.symmetry = job.options.table.symmetry == SymmetryMode::kOff ? "off" : "auto";
     e.config_hash = HashText(ConfigHash(first.config));
-    e.build_seconds = std::round(seconds * 1000) / 1000;  // ms: steadier files
+    e.build_seconds = std::round(r->seconds * 1000) / 1000;  // ms: steadier files
     e.build_time_unix = when.value();
     job.done = e;
     CTAB_RETURN_IF_ERROR(WriteCatalogue(CurrentCatalogue(manifest, jobs), o.out_dir));
@@ -289,8 +434,9 @@ Result<BatchSummary> RunBatch(const Manifest& manifest, const BatchOptions& o,
       if (s.code() == StatusCode::kCancelled) return s;
       return Status(s.code(), first.where + ": " + s.message());
     }
-    emit(BatchEvent::Kind::kBuilt, j, "");
+    emit(BatchEvent::Kind::kBuilt, r->job, "");
   }
+  if (cancelled) return Status::Cancelled("batch interrupted");
   summary.catalogue = CurrentCatalogue(manifest, jobs);
   for (const Job& job : jobs) {
     if (job.done && job.done->verify && !job.done->verify->pass) ++summary.verify_failures;

@@ -144,6 +144,13 @@ TEST(BatchBuild, TablesAreThoseOfBuildingOneByOne) {
     ASSERT_TRUE(b.exited && b.exit_code == 0) << Describe(b);
     EXPECT_EQ(ReadFileOrDie(single), ReadFileOrDie(out + "/" + e.file)) << e.variant;
   }
+  // The default batch (tables side by side, one thread each): the same.
+  const std::string side = dir.File("side");
+  r = RunCtabBuild({"batch", manifest, "-o", side}, dir.path());
+  ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
+  for (const CatalogueEntry& e : c.tables) {
+    EXPECT_EQ(ReadFileOrDie(side + "/" + e.file), ReadFileOrDie(out + "/" + e.file)) << e.variant;
+  }
   // The plain entry is the config file itself, built as it is.
   EXPECT_EQ(c.tables[2].cell, "two_delta");
   EXPECT_EQ(ReadFileOrDie(out + "/" + c.tables[2].config), ReadFileOrDie(dir.File("base.yaml")));
