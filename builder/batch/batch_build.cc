@@ -289,7 +289,7 @@ Result<BatchSummary> RunBatch(const Manifest& manifest, const BatchOptions& o,
   const int slots = SideBySide(o, std::count(build.begin(), build.end(), true));
   std::mutex mu;
   std::condition_variable finished_cv;
-  std::deque<std::unique_ptr<Running>> finished;  // guarded by mu
+  std::deque<std::unique_ptr<Running>> finished;  // one at a time: the build just run here
   std::vector<std::unique_ptr<Running>> running;  // started, not yet written
   std::atomic<bool> stop{false};                  // an error here: stop the builds
   // Joins every build still running on any return: they stop early.
@@ -308,12 +308,11 @@ Result<BatchSummary> RunBatch(const Manifest& manifest, const BatchOptions& o,
     auto r = std::make_unique<Running>(progress, jobs[j].weight, &stop, slots > 1);
     r->job = j;
     Running* raw = r.get();
-    BuildOptions options = jobs[j].options;
-    if (threads > 0) options.threads = threads;
-    auto run = [&, raw, options]() {
+    // A copy: this thread goes on updating the other jobs meanwhile.
+    Job copy = jobs[j];
+    if (threads > 0) copy.options.threads = threads;
+    auto run = [&, raw, copy]() {
       const auto begin = std::chrono::steady_clock::now();
-      Job copy = jobs[raw->job];
-      copy.options = options;
       raw->table = BuildOne(manifest.tables[copy.entries[0]], copy, o, &raw->sink);
       raw->seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
