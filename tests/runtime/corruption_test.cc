@@ -134,12 +134,18 @@ std::vector<Mutation> Mutations() {
   return {
       {"wrong_magic", [](std::string* b) { (*b)[0] = 'X'; }, true, CTAB_E_FORMAT},
       {"wrong_footer_magic", [](std::string* b) { (*b)[b->size() - 1] = 'X'; }, false, CTAB_E_FORMAT},
-      {"version_3", [=](std::string* b) { u32(b, fmt::kHdrVersion, 3); }, true, CTAB_E_VERSION},
+      {"version_4", [=](std::string* b) { u32(b, fmt::kHdrVersion, 4); }, true, CTAB_E_VERSION},
+      // A version 2 (two-valued) file relabelled version 3: version 3
+      // requires THREE_VALUED (and its MODEL and BOUNDARY_CELLS sections).
+      {"version_3_label_on_two_valued", [=](std::string* b) { u32(b, fmt::kHdrVersion, 3); }, true,
+       CTAB_E_CORRUPT},
       // A version 2 file relabelled version 1: its row_slice_count bytes
       // are reserved (zero) in version 1.
       {"version_1_label_on_v2_slices", [=](std::string* b) { u32(b, fmt::kHdrVersion, 1); }, true,
        CTAB_E_CORRUPT},
       {"version_0", [=](std::string* b) { u32(b, fmt::kHdrVersion, 0); }, true, CTAB_E_VERSION},
+      // THREE_VALUED is known from version 3 on; on a version 2 file it is
+      // still an unknown feature.
       {"unknown_required_feature_three_valued",
        [=](std::string* b) {
          u64(b, fmt::kHdrRequiredFeatures, LoadU64(b->data() + 16) | fmt::kReqThreeValued);
