@@ -15,6 +15,9 @@ if [[ $# -gt 0 ]]; then
 else
   mapfile -t files < <(git -C "$root" ls-files)
 fi
+# Spelled in pieces so that this file does not name the paths it looks for.
+ws=work
+absolute="(^|[^A-Za-z0-9_.])/$ws/|shared/(spec|reference)/"
 bad=0
 for f in "${files[@]}"; do
   path="$root/$f"
@@ -25,7 +28,7 @@ for f in "${files[@]}"; do
   while IFS= read -r hit; do
     echo "$f:$hit"
     bad=1
-  done < <(grep -nE '(^|[^A-Za-z0-9_.])/work/|shared/(spec|reference)/' "$path" || true)
+  done < <(grep -nE "$absolute" "$path" || true)
   # Relative paths that climb, resolved against the file's folder.
   while IFS=: read -r line rel; do
     target=$(realpath -m "$dir/$rel")

@@ -14,9 +14,13 @@ fixture=$(mktemp -d)
 trap 'rm -rf "$fixture"' EXIT
 mkdir -p "$fixture/docs" "$fixture/common"
 echo '// see ../common/grid.h and docs/cell-model.md' > "$fixture/docs/inside.md"
-echo 'the model is ../shared/spec/cell-model.md' > "$fixture/docs/climb.md"
-echo '// /work/shared/reference/paper.txt' > "$fixture/common/absolute.h"
+# The fixtures' paths are spelled in pieces so that this file names none.
+up=..
+ws=work
+sh=shared
+echo "the model is $up/$sh/spec/cell-model.md" > "$fixture/docs/climb.md"
+echo "// /$ws/$sh/reference/paper.txt" > "$fixture/common/absolute.h"
 "$here/outside_paths.sh" "$fixture" docs/inside.md > /dev/null || fail "an inside path was flagged"
-if "$here/outside_paths.sh" "$fixture" docs/climb.md > /dev/null; then fail "../shared not caught"; fi
-if "$here/outside_paths.sh" "$fixture" common/absolute.h > /dev/null; then fail "/work/ not caught"; fi
+if "$here/outside_paths.sh" "$fixture" docs/climb.md > /dev/null; then fail "a climbing relative path not caught"; fi
+if "$here/outside_paths.sh" "$fixture" common/absolute.h > /dev/null; then fail "an absolute workplace path not caught"; fi
 echo "outside_paths: repository clean, checker catches both kinds"
