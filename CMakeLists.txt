@@ -40,6 +40,4 @@ add_subdirectory(package)
 if(CTAB_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
-  # Installs this tree and builds examples/controller against it.
-  add_subdirectory(tests/package)
 endif()

@@ -11,7 +11,8 @@ function(ctab_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
 endfunction()
 
-foreach(part common builder runtime dds integration repo bench)
+# package/ installs this tree and builds examples/controller against it.
+foreach(part common builder runtime dds integration repo package bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()
