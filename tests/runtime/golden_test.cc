@@ -11,6 +11,10 @@
 // golden files (v2_* or new names) instead of editing these. Old golden
 // files are never edited.
 //
+// The version 3 (three-valued) golden files need a real exact model, so
+// they are built and checked with the builder's tests
+// (tests/builder/shard/three_valued_golden_test.cc).
+//
 // To create the files once (refuses to overwrite):
 //   CTAB_WRITE_GOLDEN=1 build/tests/runtime/ctab_runtime_golden_test
 #include <gtest/gtest.h>
