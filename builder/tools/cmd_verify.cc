@@ -11,14 +11,22 @@
 //     away, gives the false-alarm rate along the boundary;
 //   - K motions: straight segments, the exact model checked at T steps
 //     along each; a motion where the exact model collides but
-//     ctab_query_motion says free is a missed motion.
+//     ctab_query_motion says free is a missed motion; one the table flags
+//     while every step is exactly free is a motion false alarm.
+// A three-valued table (format version 3) promises the exact answer for
+// point queries, so its uniform and boundary false positives are counted
+// as failures too, and the share of queries that fell in a boundary cell
+// (answered by the exact model the table carries) is reported. Motions stay
+// conservative on every table.
 // Exit status 1 on any false negative or missed motion (the one
-// unacceptable bug), 2 on usage errors.
+// unacceptable bug) and on any point false positive of a three-valued
+// table, 2 on usage errors.
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -27,6 +35,8 @@
 #include "builder/swept/pair_plan.h"
 #include "builder/tools/commands.h"
 #include "ctab/ctab.h"
+#include "runtime/src/pair_lookup.h"
+#include "runtime/src/table.h"
 
 namespace ctab {
 namespace {
@@ -39,7 +49,8 @@ constexpr const char* kUsage =
     "queries (default 100000), M boundary queries found by bisection to within\n"
     "1e-9 m of the collision surface (default 10000) and K straight motions\n"
     "(default 1000) checked exactly at T steps each (default 1000). Prints TP, TN,\n"
-    "FP, FN and false-alarm rates; exits 1 on any false negative.\n";
+    "FP, FN and false-alarm rates; exits 1 on any false negative, and on a\n"
+    "three-valued table (--cells three) also on any false positive.\n";
 
 // Bisection stops when the free and the colliding point are this close
 // (Euclidean, over all robots' TCP coordinates, metres): the 1e-9.
@@ -143,6 +154,19 @@ int RunVerify(int argc, char** argv) {
                  static_cast<unsigned long long>(ctab_config_hash(t)));
     return 1;
   }
+  // The runtime's own view of the same file, only to tell which queries of
+  // a three-valued table fall in a boundary cell: the answers all come
+  // from the C API above.
+  std::unique_ptr<rt::Table> inner;
+  {
+    std::string detail;
+    if (rt::Table::OpenFile(table_path, &inner, &detail) != 0) {
+      std::fprintf(stderr, "ctab-build verify: %s\n", detail.c_str());
+      return 1;
+    }
+    if (!inner->three_valued()) inner.reset();
+  }
+  const bool three_valued = inner != nullptr;
   const ExactChecker checker = MakeExactChecker(*config);
   const int robots = checker.robot_count();
   if (ctab_robot_count(t) != robots) {
@@ -188,6 +212,26 @@ int RunVerify(int argc, char** argv) {
       hi[3 * r + a] = config->robots[r].workspace.max[a];
     }
   }
+  // True if some pair of tcp lies in a boundary cell of a three-valued
+  // table (not proven free, not proven colliding): the runtime asked the
+  // exact model.
+  auto needs_exact = [&](const double* q) {
+    if (!three_valued) return false;
+    const rt::TableView& v = inner->view();
+    uint32_t cells[3 * format::kMaxRobots];
+    if (inner->CellsOf(q, cells) != 0) return false;
+    for (size_t k = 0; k < v.pairs.size(); ++k) {
+      uint32_t c[6];
+      for (int i = 0; i < 3; ++i) {
+        c[i] = cells[3 * v.pairs[k].robot_a + i];
+        c[3 + i] = cells[3 * v.pairs[k].robot_b + i];
+      }
+      if (rt::CellCollidesBySearch(v.pairs[k], c) && !rt::CellCollidesBySearch(v.colliding[k], c)) {
+        return true;
+      }
+    }
+    return false;
+  };
   Rng rng(seed);
   auto sample = [&](double* tcp) {
     for (int i = 0; i < 3 * robots; ++i) tcp[i] = lo[i] + (hi[i] - lo[i]) * rng.Uniform();
@@ -196,6 +240,8 @@ int RunVerify(int argc, char** argv) {
   std::printf("verify: %s against the exact model of %s (cell %s, %d pair(s)), seed %llu\n",
               table_path.c_str(), config_path.c_str(), config->cell.c_str(), pairs,
               static_cast<unsigned long long>(seed));
+  std::printf("cells:    %s\n", three_valued ? "three-valued (exact point answers expected: FP 0, FN 0)"
+                                             : "two-valued (conservative: FN 0 expected)");
   // 1. Uniform queries. Keep some free and colliding samples for bisection.
   Counts uniform;
   std::vector<Counts> per_pair(pairs);
@@ -203,8 +249,10 @@ int RunVerify(int argc, char** argv) {
   constexpr size_t kPool = 4096;  // endpoints to pair up for bisection
   std::vector<double> tcp(3 * robots);
   bool failed = false;
+  uint64_t uniform_exact = 0;  // uniform queries in a boundary cell
   for (uint64_t i = 0; i < samples; ++i) {
     sample(tcp.data());
+    uniform_exact += needs_exact(tcp.data());
     const uint64_t e = exact_mask(tcp.data());
     uint64_t m = 0;
     const int q = ctab_query(t, tcp.data(), &m);
@@ -218,6 +266,12 @@ int RunVerify(int argc, char** argv) {
     if ((e & ~m) != 0 && !failed) {
       failed = true;
       std::printf("FALSE NEGATIVE at");
+      for (double v : tcp) std::printf(" %.17g", v);
+      std::printf("\n");
+    }
+    if (three_valued && (m & ~e) != 0 && !failed) {
+      failed = true;
+      std::printf("FALSE POSITIVE (three-valued) at");
       for (double v : tcp) std::printf(" %.17g", v);
       std::printf("\n");
     }
@@ -245,7 +299,7 @@ int RunVerify(int argc, char** argv) {
     if (exact_mask(tcp.data()) != 0) hit_pool.push_back(tcp);
   }
   Counts edge_hit, edge_free;
-  uint64_t done = 0;
+  uint64_t done = 0, edge_exact = 0;  // edge_exact: sides in a boundary cell
   if (boundary > 0 && !hit_pool.empty() && !free_pool.empty()) {
     std::vector<double> f(3 * robots), c(3 * robots), mid(3 * robots);
     for (uint64_t i = 0; i < boundary; ++i) {
@@ -265,6 +319,14 @@ int RunVerify(int argc, char** argv) {
       const int qf = ctab_query(t, f.data(), &mf);
       edge_hit.Add(true, qc == CTAB_COLLISION);
       edge_free.Add(false, qf == CTAB_COLLISION);
+      edge_exact += needs_exact(c.data());
+      edge_exact += needs_exact(f.data());
+      if (three_valued && qf == CTAB_COLLISION && !failed) {
+        failed = true;
+        std::printf("FALSE POSITIVE (boundary, three-valued) at");
+        for (double v : f) std::printf(" %.17g", v);
+        std::printf("\n");
+      }
       if ((ec & ~mc) != 0) {
         ++edge_hit.fn;  // a pair missed even though the query as a whole was flagged
         if (!failed) {
@@ -289,7 +351,7 @@ int RunVerify(int argc, char** argv) {
 
   // 3. Motions: half long (anywhere to anywhere), half short (within 5 % of
   // each workspace axis), so both the walk and small steps are exercised.
-  uint64_t exact_hits = 0, table_hits = 0, missed = 0;
+  uint64_t exact_hits = 0, table_hits = 0, missed = 0, motion_false_alarms = 0;
   std::vector<double> from(3 * robots), to(3 * robots), p(3 * robots);
   for (uint64_t i = 0; i < motions; ++i) {
     sample(from.data());
@@ -308,6 +370,7 @@ int RunVerify(int argc, char** argv) {
     const int q = ctab_query_motion(t, from.data(), to.data(), nullptr);
     exact_hits += exact;
     table_hits += q == CTAB_COLLISION;
+    motion_false_alarms += !exact && q == CTAB_COLLISION;
     if (exact && q != CTAB_COLLISION) {
       ++missed;
       if (!failed) {
@@ -320,16 +383,37 @@ int RunVerify(int argc, char** argv) {
       }
     }
   }
+  // Missed must stay the 5th number after "motions:" and right after
+  // "free)": ci/verify-matrix reads it there.
   std::printf("motions:  %llu (exact model at %llu steps each): exact colliding %llu  table "
-              "colliding %llu  missed (exact collides, table free) %llu\n",
+              "colliding %llu  missed (exact collides, table free) %llu  false alarms %llu "
+              "(%.3f%% of the exactly free motions)\n",
               static_cast<unsigned long long>(motions), static_cast<unsigned long long>(steps),
               static_cast<unsigned long long>(exact_hits), static_cast<unsigned long long>(table_hits),
-              static_cast<unsigned long long>(missed));
-  uint64_t pair_fn = 0;
-  for (const Counts& c : per_pair) pair_fn += c.fn;
-  const bool pass = uniform.fn == 0 && pair_fn == 0 && edge_hit.fn == 0 && missed == 0;
-  std::printf("result:   %s\n", pass ? "PASS (no false negatives)" : "FAIL (false negatives)");
-  return pass ? 0 : 1;
+              static_cast<unsigned long long>(missed),
+              static_cast<unsigned long long>(motion_false_alarms),
+              Percent(motion_false_alarms, motions - exact_hits));
+  if (three_valued) {
+    // The exact model's share: what a controller pays for exact answers.
+    std::printf("exact:    uniform %llu of %llu queries in boundary cells (%.3f%%)  boundary "
+                "%llu of %llu sides (%.3f%%)\n",
+                static_cast<unsigned long long>(uniform_exact),
+                static_cast<unsigned long long>(samples), Percent(uniform_exact, samples),
+                static_cast<unsigned long long>(edge_exact),
+                static_cast<unsigned long long>(2 * done), Percent(edge_exact, 2 * done));
+  }
+  uint64_t pair_fn = 0, pair_fp = 0;
+  for (const Counts& c : per_pair) {
+    pair_fn += c.fn;
+    pair_fp += c.fp;
+  }
+  const bool no_fn = uniform.fn == 0 && pair_fn == 0 && edge_hit.fn == 0 && missed == 0;
+  const bool no_fp = !three_valued || (uniform.fp == 0 && pair_fp == 0 && edge_free.fp == 0);
+  std::printf("result:   %s\n", !no_fn  ? "FAIL (false negatives)"
+                                : !no_fp ? "FAIL (false positives on a three-valued table)"
+                                : three_valued ? "PASS (no false negatives, no false positives)"
+                                               : "PASS (no false negatives)");
+  return no_fn && no_fp ? 0 : 1;
 }
 
 }  // namespace ctab
