@@ -1,5 +1,6 @@
 #include "runtime/dds/client.h"
 
+#include <cstdio>
 #include <cstring>
 
 #include "ctab/ctab.h"
@@ -97,6 +98,40 @@ Status Client::Init() {
   return Status::Ok();
 }
 
+void Client::SetDeadline(std::chrono::nanoseconds deadline, int lost_after_misses) {
+  options_.deadline = deadline;
+  options_.lost_after_misses = lost_after_misses;
+}
+
+std::chrono::nanoseconds Client::time_lost() const {
+  return std::chrono::nanoseconds(lost_total_ns_ + (lost_ ? MonotonicNs() - lost_since_ns_ : 0));
+}
+
+void Client::SetLost(const char* why) {
+  if (lost_) return;
+  lost_ = true;
+  ++lost_events_;
+  lost_since_ns_ = MonotonicNs();
+  if (options_.log) {
+    std::fprintf(stderr,
+                 "ctab client [%s]: service lost (%s); queries answer unknown (hold) at once "
+                 "until a server answers\n",
+                 options_.cell.c_str(), why);
+  }
+}
+
+void Client::SetBack() {
+  misses_in_row_ = 0;
+  if (!lost_) return;
+  lost_ = false;
+  const int64_t spell = MonotonicNs() - lost_since_ns_;
+  lost_total_ns_ += spell;
+  if (options_.log) {
+    std::fprintf(stderr, "ctab client [%s]: service back after %.3f s lost\n",
+                 options_.cell.c_str(), static_cast<double>(spell) * 1e-9);
+  }
+}
+
 bool Client::ServiceAvailable() const {
   dds_publication_matched_status_t pm;
   dds_subscription_matched_status_t sm;
@@ -112,24 +147,45 @@ Status Client::WaitForService(std::chrono::nanoseconds timeout) {
   };
   // Polling: matching is a one-off at startup; 5 ms steps cost nothing.
   while (!ServiceAvailable()) {
-    if (MonotonicNs() >= deadline) return timed_out();
+    if (MonotonicNs() >= deadline) {
+      SetLost("no server matched");
+      return timed_out();
+    }
     dds_sleepfor(DDS_MSECS(5));
   }
   // Matched here does not mean the server's reader has matched our writer
   // yet (what we write before that is not delivered to a volatile reader):
   // probe until a probe is answered.
   const double zeros[3 * ctab_dds_kMaxRobots] = {};
+  // A probe lost here is no missed deadline of the controller's, and the
+  // probes wait even while the service is lost.
+  probing_ = true;
   for (;;) {
     int64_t left = deadline - MonotonicNs();
-    if (left <= 0) return timed_out();
+    if (left <= 0) {
+      probing_ = false;
+      SetLost("no server answered a probe");
+      return timed_out();
+    }
     probing_allowed_ = true;
     auto seq = Send(zeros, 0, nullptr);
     probing_allowed_ = false;
-    if (!seq.ok()) return seq.status();
+    if (!seq.ok()) {
+      probing_ = false;
+      return seq.status();
+    }
     probe_floor_ = *seq;
     // 100 ms per probe: discovery on loopback completes within a few ms.
     auto r = Collect(*seq, std::chrono::nanoseconds(std::min<int64_t>(left, 100000000)));
-    if (r.ok()) return Status::Ok();
+    if (!r.ok()) {
+      probing_ = false;
+      return r.status();
+    }
+    if (r->status == ctab_dds_kStatusProbe) {
+      probing_ = false;
+      SetBack();
+      return Status::Ok();
+    }
   }
 }
 
@@ -146,6 +202,10 @@ Result<uint64_t> Client::Send(const double* tcp, int robots, const double* targe
     return Status::InvalidArgument("too many queries in flight (max " +
                                    std::to_string(kMaxInFlight) + "): collect some first");
   }
+  // Unmatched (a server that left cleanly, or none yet): lost at once,
+  // without waiting for deadlines. The query is still written, so the
+  // first server to match and answer brings the client back.
+  if (!lost_ && !probing && !ServiceAvailable()) SetLost("no server matched");
   ctab_dds_Query& q = bufs_->query;
   q.seq = seq;
   q.robot_count = static_cast<uint16_t>(robots);
@@ -178,6 +238,8 @@ bool Client::Drain() {
         ++misrouted_;
         continue;
       }
+      // Any reply of ours, late or not, proves a server is there.
+      if (lost_) SetBack();
       Slot& slot = ring_[r.seq % ring_.size()];
       if (slot.seq != r.seq || slot.done) {
         // A probe answered after its own wait ended is expected, not late.
@@ -199,34 +261,53 @@ bool Client::Drain() {
   }
 }
 
-Result<QueryResult> Client::Collect(uint64_t seq, std::chrono::nanoseconds timeout) {
+Result<QueryResult> Client::Collect(uint64_t seq) { return Collect(seq, options_.deadline); }
+
+Result<QueryResult> Client::Collect(uint64_t seq, std::chrono::nanoseconds deadline) {
   Slot& slot = ring_[seq % ring_.size()];
   if (seq == 0 || slot.seq != seq) {
     return Status::InvalidArgument("query " + std::to_string(seq) + " is not in flight");
   }
-  const int64_t deadline = MonotonicNs() + timeout.count();
+  const int64_t until = MonotonicNs() + deadline.count();
   for (;;) {
     if (!Drain()) return Status::IoError("dds_take replies failed");
     if (slot.done) break;
-    int64_t left = deadline - MonotonicNs();
-    if (left <= 0) {
-      slot.seq = 0;  // a reply arriving later is dropped as late
+    int64_t left = until - MonotonicNs();
+    // Lost: no wait at all (a reply already taken above still counts).
+    if (left <= 0 || (lost_ && !probing_)) {
+      // Unknown, without allocating: a reply arriving later is dropped as late.
+      QueryResult r = slot.result;
+      r.seq = seq;
+      r.status = CTAB_DDS_UNKNOWN;
+      r.pairs = 0;
+      r.receive_ns = MonotonicNs();
+      slot.seq = 0;
       --in_flight_;
-      return Status::Cancelled("timeout waiting for reply " + std::to_string(seq));
+      if (!probing_) ++unknowns_;
+      if (!lost_ && !probing_) {
+        ++misses_;
+        if (++misses_in_row_ >= options_.lost_after_misses) SetLost("deadlines missed in a row");
+      }
+      return r;
     }
     dds_waitset_wait(waitset_, nullptr, 0, left);
   }
   QueryResult r = slot.result;
   slot.seq = 0;
   --in_flight_;
+  misses_in_row_ = 0;
   return r;
 }
 
+Result<QueryResult> Client::Query(const double* tcp, int robots, const double* target) {
+  return Query(tcp, robots, target, options_.deadline);
+}
+
 Result<QueryResult> Client::Query(const double* tcp, int robots, const double* target,
-                                  std::chrono::nanoseconds timeout) {
+                                  std::chrono::nanoseconds deadline) {
   auto seq = Send(tcp, robots, target);
   if (!seq.ok()) return seq.status();
-  return Collect(*seq, timeout);
+  return Collect(*seq, deadline);
 }
 
 }  // namespace ctab::dds
@@ -273,14 +354,25 @@ int ctab_dds_client_wait(ctab_dds_client* c, int timeout_ms) {
   }
 }
 
+int ctab_dds_client_set_deadline(ctab_dds_client* c, int deadline_us, int lost_after_misses) {
+  if (c == nullptr || deadline_us < 0 || lost_after_misses < 1) return CTAB_DDS_E_ARG;
+  c->client->SetDeadline(std::chrono::microseconds(deadline_us), lost_after_misses);
+  return 0;
+}
+
+int ctab_dds_client_lost(const ctab_dds_client* c) {
+  return c != nullptr && c->client->service_lost() ? 1 : 0;
+}
+
 int ctab_dds_query(ctab_dds_client* c, const double* tcp, int robots, const double* target,
                    int timeout_ms, uint64_t* pairs, uint64_t* version) {
-  if (c == nullptr || tcp == nullptr || timeout_ms < 0) return CTAB_DDS_E_ARG;
+  if (c == nullptr || tcp == nullptr || timeout_ms < -1) return CTAB_DDS_E_ARG;
   try {
-    auto r = c->client->Query(tcp, robots, target, std::chrono::milliseconds(timeout_ms));
+    auto r = timeout_ms < 0
+                 ? c->client->Query(tcp, robots, target)
+                 : c->client->Query(tcp, robots, target, std::chrono::milliseconds(timeout_ms));
     if (!r.ok()) {
       switch (r.status().code()) {
-        case ctab::StatusCode::kCancelled: return CTAB_DDS_E_TIMEOUT;
         case ctab::StatusCode::kInvalidArgument: return CTAB_DDS_E_ARG;
         default: return CTAB_DDS_E_DDS;
       }

@@ -4,8 +4,8 @@
 //
 //   auto c = ctab::dds::Client::Connect({.cell = "two_delta", .dds = {7, "dds.xml"}});
 //   (*c)->WaitForService(std::chrono::seconds(5));
-//   auto r = (*c)->Query(tcp, 2, nullptr, std::chrono::milliseconds(5));
-//   if (r.ok() && r->status == CTAB_FREE) ...
+//   auto r = (*c)->Query(tcp, 2, nullptr);  // within options.deadline
+//   if (r.ok() && r->status == CTAB_FREE) ...  // anything else: hold
 //
 // Correlation is ROS 2 services style: each Client has a random 64-bit id
 // and numbers its queries 1, 2, 3, ...; the server copies both into the
@@ -18,9 +18,22 @@
 // number, in any order; at most kMaxInFlight outstanding. A reply that
 // arrives after its Collect timed out is dropped (counted in late()).
 //
-// Errors: Status kCancelled for a timeout ("timeout"), kInvalidArgument for
-// bad input, kIoError for DDS failures. The answer itself (free, collision,
-// outside, no table, ...) is QueryResult::status, as the C API's codes.
+// Deadlines and the safe state. Every query has a deadline: the
+// controller's budget for it (ClientOptions::deadline, or per call). A
+// query not answered by its deadline answers CTAB_DDS_UNKNOWN: "hold",
+// never free; it is not an error (the result is ok). After
+// lost_after_misses misses in a row, or when no server is matched, the
+// client reports the service lost at once (service_lost(), one log line)
+// and from then on answers CTAB_DDS_UNKNOWN without waiting, while it
+// keeps sending the queries: the first reply that comes back from a
+// server (even a late one) proves the service is back, the client says
+// so and waits again. So a dead server costs a controller a few deadlines,
+// not one deadline per query.
+//
+// Errors: kInvalidArgument for bad input, kIoError for DDS failures,
+// kCancelled for WaitForService's timeout. The answer itself (free,
+// collision, unknown, outside, no table, ...) is QueryResult::status, as
+// the C API's codes.
 //
 // Thread safety: a Client is used by one thread at a time. Use one Client
 // per controller thread. No allocation per query on our side once
@@ -47,6 +60,13 @@ struct ClientOptions {
   // 0 = create a participant for this client; else an existing participant
   // on the same domain (not owned; must outlive the client).
   dds_entity_t participant = 0;
+  // Default deadline of a query (Query / Collect without one): the
+  // controller's cycle budget. Loopback round trips take tens of us.
+  std::chrono::nanoseconds deadline = std::chrono::milliseconds(1);
+  // Missed deadlines in a row after which the service counts as lost (>= 1).
+  int lost_after_misses = 3;
+  // The lost / back log lines on stderr.
+  bool log = true;
 };
 
 struct QueryResult {
@@ -72,19 +92,35 @@ class Client {
   // both directions (our query writer has a reader and our reply reader a
   // writer), then until a probe query (robot_count 0, answered with
   // ctab_dds_kStatusProbe) comes back, which proves the server's side has
-  // matched us too.
+  // matched us too. On timeout the service counts as lost (queries answer
+  // CTAB_DDS_UNKNOWN at once until a server answers).
   Status WaitForService(std::chrono::nanoseconds timeout);
   bool ServiceAvailable() const;
 
+  // The safe state (see the top of this file).
+  bool service_lost() const { return lost_; }
+  uint64_t deadline_misses() const { return misses_; }     // queries that waited in vain
+  uint64_t unknown_answers() const { return unknowns_; }   // misses + answered while lost
+  uint64_t lost_events() const { return lost_events_; }
+  // Total time spent lost, the current spell included.
+  std::chrono::nanoseconds time_lost() const;
+  // REQUIRES: deadline >= 0, lost_after_misses >= 1.
+  void SetDeadline(std::chrono::nanoseconds deadline, int lost_after_misses);
+
   // tcp: 3 * robots doubles; target (may be nullptr): 3 * robots doubles,
   // then the server answers ctab_query_motion(tcp -> target).
-  // REQUIRES: 1 <= robots <= 8.
+  // REQUIRES: 1 <= robots <= 8. deadline: how long to wait for the reply
+  // (default options.deadline); after it the answer is CTAB_DDS_UNKNOWN.
+  Result<QueryResult> Query(const double* tcp, int robots, const double* target);
   Result<QueryResult> Query(const double* tcp, int robots, const double* target,
-                            std::chrono::nanoseconds timeout);
+                            std::chrono::nanoseconds deadline);
 
-  // Pipelining. Send returns the query's sequence number.
+  // Pipelining. Send returns the query's sequence number. Collect's
+  // deadline counts from the call (a batch collected one by one can pass
+  // each Collect what is left of the batch's budget).
   Result<uint64_t> Send(const double* tcp, int robots, const double* target);
-  Result<QueryResult> Collect(uint64_t seq, std::chrono::nanoseconds timeout);
+  Result<QueryResult> Collect(uint64_t seq);
+  Result<QueryResult> Collect(uint64_t seq, std::chrono::nanoseconds deadline);
   int in_flight() const { return in_flight_; }
 
   uint64_t client_id() const { return client_id_; }
@@ -97,6 +133,9 @@ class Client {
   Status Init();
   // Takes every available reply into the ring. Returns false on DDS error.
   bool Drain();
+  // Entering / leaving the safe state; `why` is only formatted for the log.
+  void SetLost(const char* why);
+  void SetBack();
 
   struct Slot {
     uint64_t seq = 0;  // 0 = free
@@ -116,6 +155,11 @@ class Client {
   uint64_t misrouted_ = 0, late_ = 0;
   uint64_t probe_floor_ = 0;      // last probe's sequence number
   bool probing_allowed_ = false;  // Send accepts robots == 0 (probes)
+  bool lost_ = false;
+  bool probing_ = false;  // inside WaitForService
+  int misses_in_row_ = 0;
+  uint64_t misses_ = 0, unknowns_ = 0, lost_events_ = 0;
+  int64_t lost_since_ns_ = 0, lost_total_ns_ = 0;
   struct Buffers;                  // preallocated query + reply samples (client.cc)
   std::unique_ptr<Buffers> bufs_;
 };

@@ -14,21 +14,37 @@ extern "C" {
 typedef struct ctab_dds_client ctab_dds_client;
 
 /* Below the runtime's CTAB_E_* and the service's status codes. */
-#define CTAB_DDS_E_TIMEOUT -200 /* no reply / no service within the timeout */
+#define CTAB_DDS_E_TIMEOUT -200 /* no service within ctab_dds_client_wait's timeout */
 #define CTAB_DDS_E_DDS -201     /* DDS entity creation or write failed */
 #define CTAB_DDS_E_ARG -202     /* bad argument */
+/* The answer to a query not answered by its deadline, or asked while the
+   service is lost: unknown, so HOLD (never treat it as free). Not an error
+   of the call; never sent on the wire. */
+#define CTAB_DDS_UNKNOWN -203
 
 /* config_path may be NULL (Cyclone's defaults / CYCLONEDDS_URI).
    Returns 0 and *out, or a negative code. */
 int ctab_dds_client_open(const char *cell, int domain, const char *config_path,
                          ctab_dds_client **out);
 void ctab_dds_client_close(ctab_dds_client *c);
-/* 0 once a server is matched, CTAB_DDS_E_TIMEOUT otherwise. */
+/* 0 once a server is matched, CTAB_DDS_E_TIMEOUT otherwise (the service
+   then counts as lost). */
 int ctab_dds_client_wait(ctab_dds_client *c, int timeout_ms);
+/* The default deadline of a query (the controller's cycle budget; 1000 us
+   unless set) and the number of missed deadlines in a row after which the
+   service counts as lost (3 unless set). 0 or CTAB_DDS_E_ARG. */
+int ctab_dds_client_set_deadline(ctab_dds_client *c, int deadline_us, int lost_after_misses);
+/* 1 while the service is lost: queries answer CTAB_DDS_UNKNOWN at once,
+   until a server answers again (the client goes on sending them and
+   resumes by itself). 0 otherwise. */
+int ctab_dds_client_lost(const ctab_dds_client *c);
 /* As ctab_query / ctab_query_motion (target NULL: point query), answered by
    the server: CTAB_FREE, CTAB_COLLISION, a negative ctab or service code,
-   or CTAB_DDS_E_TIMEOUT. pairs (may be NULL) gets the colliding-pair mask;
-   version (may be NULL) the table version that answered. */
+   or CTAB_DDS_UNKNOWN (no answer by the deadline, or the service is lost:
+   hold). timeout_ms: this call's deadline, or -1 for the client's
+   (ctab_dds_client_set_deadline). pairs (may be NULL) gets the
+   colliding-pair mask; version (may be NULL) the table version that
+   answered. */
 int ctab_dds_query(ctab_dds_client *c, const double *tcp, int robots, const double *target,
                    int timeout_ms, uint64_t *pairs, uint64_t *version);
 

@@ -28,6 +28,14 @@ if(TARGET ctab AND TARGET ctab-build)
   add_dependencies(dds_cli_test ctab ctab-build)
 endif()
 
+# Deadlines and the safe state, against in-process servers and a killed
+# `ctab serve` process.
+if(TARGET ctab)
+  ctab_add_test(dds_safe_state_test SOURCES safe_state_test.cc
+    LIBS ctab_dds ctab_dds_test_tables LABELS dds)
+  add_dependencies(dds_safe_state_test ctab)
+endif()
+
 # A batch catalogue's table published to `ctab serve` (both as processes;
 # ctab_build_test_util is defined in tests/integration whenever ctab-build is).
 if(TARGET ctab AND TARGET ctab-build)
