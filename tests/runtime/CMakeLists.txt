@@ -1,7 +1,11 @@
 # Runtime tests: tables come from synthetic truths (synthetic_table.*) through
 # the real writer, so they run without the builder.
 add_library(ctab_runtime_testlib STATIC synthetic_table.cc)
-target_link_libraries(ctab_runtime_testlib PUBLIC ctab_common ctab_format ctab_runtime)
+# Eigen (headers only): every_query_path.h holds three-valued tables to the
+# exact model of common/model, which libctab compiles in.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+target_link_libraries(ctab_runtime_testlib PUBLIC ctab_common ctab_format ctab_runtime
+  Eigen3::Eigen)
 target_include_directories(ctab_runtime_testlib PUBLIC ${PROJECT_SOURCE_DIR})
 
 ctab_add_test(ctab_runtime_query_test
@@ -59,7 +63,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   add_executable(ctab_fuzz_table_reseal fuzz_table_reseal.cc)
   target_compile_options(ctab_fuzz_table_reseal PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(ctab_fuzz_table_reseal PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(ctab_fuzz_table_reseal PRIVATE ctab_runtime)
+  target_link_libraries(ctab_fuzz_table_reseal PRIVATE ctab_runtime Eigen3::Eigen)
 endif()
 add_executable(ctab_runtime_fuzz_reseal_driver fuzz_driver.cc fuzz_table_reseal.cc)
 target_link_libraries(ctab_runtime_fuzz_reseal_driver PRIVATE ctab_runtime_testlib)

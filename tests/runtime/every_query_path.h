@@ -8,6 +8,13 @@
 // put answers as its point; a motion collides if an end does). Used by
 // the resealing fuzz test and the libFuzzer target: whatever the reader
 // accepts must survive all of it and agree.
+//
+// A three-valued table's reference resolves each not-free pair the way
+// the format document says: proven colliding if its cell is in the
+// colliding set (plain search), else the exact model of the table's own
+// MODEL section (common/model's ExactChecker; an unreachable TCP counts as
+// colliding). The kernels answer the not-free cells only, so they are held
+// to the not-free answer.
 #ifndef CTAB_TESTS_RUNTIME_EVERY_QUERY_PATH_H_
 #define CTAB_TESTS_RUNTIME_EVERY_QUERY_PATH_H_
 
@@ -17,6 +24,11 @@
 #include <string>
 #include <vector>
 
+#include <memory>
+#include <utility>
+
+#include "common/model/exact_check.h"
+#include "common/model/table_model.h"
 #include "ctab/ctab.h"
 #include "runtime/src/fast_query.h"
 #include "runtime/src/pair_lookup.h"
@@ -24,8 +36,25 @@
 
 namespace ctab::testing {
 
-// The reference answer and pair mask of tcp.
-inline int ReferenceAnswerOf(const rt::Table& t, const double* tcp, uint64_t* mask) {
+// The exact model of a three-valued table, over its pairs; null for a
+// two-valued one.
+inline std::unique_ptr<ExactChecker> ReferenceModelOf(const rt::Table& t) {
+  const rt::TableView& v = t.view();
+  if (!v.three_valued) return nullptr;
+  std::vector<RobotInfo> robots;
+  for (const rt::RobotView& r : v.robots) robots.push_back({r.name, r.workspace_min, r.workspace_max});
+  std::vector<RobotPair> pairs;
+  for (const rt::PairView& p : v.pairs) {
+    pairs.push_back({static_cast<int>(p.robot_a), static_cast<int>(p.robot_b)});
+  }
+  return std::make_unique<ExactChecker>(ConfigOfModel(v.cell, robots, v.grid, v.model),
+                                        std::move(pairs));
+}
+
+// The reference answer and pair mask of tcp: the not-free cells, then,
+// with `model` (three-valued tables), the colliding sets and the model.
+inline int ReferenceAnswerOf(const rt::Table& t, const double* tcp, uint64_t* mask,
+                             const ExactChecker* model = nullptr) {
   *mask = 0;
   uint32_t cells[3 * format::kMaxRobots];
   const int rc = t.CellsOf(tcp, cells);
@@ -45,7 +74,25 @@ inline int ReferenceAnswerOf(const rt::Table& t, const double* tcp, uint64_t* ma
     if (!p.dir.empty() && rt::CellCollidesByDirectory(p, c) != hit) return -1001;
     if (hit) *mask |= uint64_t{1} << k;
   }
-  return *mask != 0 ? CTAB_COLLISION : CTAB_FREE;
+  if (model == nullptr || *mask == 0) return *mask != 0 ? CTAB_COLLISION : CTAB_FREE;
+  const ExactAnswer e = model->Check(tcp);
+  uint64_t out = 0;
+  for (size_t k = 0; k < t.view().pairs.size(); ++k) {
+    if (((*mask >> k) & 1) == 0) continue;
+    const rt::PairView& p = t.view().colliding[k];
+    uint32_t c[6];
+    for (int i = 0; i < 3; ++i) {
+      c[i] = cells[3 * p.robot_a + i];
+      c[3 + i] = cells[3 * p.robot_b + i];
+    }
+    const bool unreachable = e.kind == AnswerKind::kInvalid &&
+                             (((e.unreachable_mask >> p.robot_a) | (e.unreachable_mask >> p.robot_b)) & 1);
+    if (rt::CellCollidesBySearch(p, c) || unreachable || model->PairCollides(static_cast<int>(k), tcp)) {
+      out |= uint64_t{1} << k;
+    }
+  }
+  *mask = out;
+  return out != 0 ? CTAB_COLLISION : CTAB_FREE;
 }
 
 // Queries probing every axis's edges, cell boundaries, 0.0 and the values
@@ -114,8 +161,9 @@ inline std::vector<std::vector<double>> ProbeQueries(const rt::Table& t, uint64_
 inline std::string CheckEveryQueryPath(rt::Table* t, uint64_t seed, int random_points = 64,
                                        int motions = 24) {
   const std::vector<std::vector<double>> queries = ProbeQueries(*t, seed, random_points);
-  std::vector<int> expect(queries.size());
-  std::vector<uint64_t> expect_mask(queries.size());
+  const std::unique_ptr<ExactChecker> model = ReferenceModelOf(*t);
+  std::vector<int> expect(queries.size()), not_free(queries.size());
+  std::vector<uint64_t> expect_mask(queries.size()), not_free_mask(queries.size());
   auto fail = [](const char* path, size_t q, int got, uint64_t got_mask, int want,
                  uint64_t want_mask) {
     return std::string(path) + ": query " + std::to_string(q) + " answered " +
@@ -123,7 +171,10 @@ inline std::string CheckEveryQueryPath(rt::Table* t, uint64_t seed, int random_p
            std::to_string(want) + " mask " + std::to_string(want_mask);
   };
   for (size_t q = 0; q < queries.size(); ++q) {
-    expect[q] = ReferenceAnswerOf(*t, queries[q].data(), &expect_mask[q]);
+    not_free[q] = ReferenceAnswerOf(*t, queries[q].data(), &not_free_mask[q]);
+    expect[q] = model == nullptr ? not_free[q]
+                                 : ReferenceAnswerOf(*t, queries[q].data(), &expect_mask[q], model.get());
+    if (model == nullptr) expect_mask[q] = not_free_mask[q];
     if (expect[q] <= -1000) {
       return "query " + std::to_string(q) +
              (expect[q] == -1000 ? ": a cell outside the grid" : ": directory != search");
@@ -136,7 +187,8 @@ inline std::string CheckEveryQueryPath(rt::Table* t, uint64_t seed, int random_p
       return fail("QueryPortable", q, r, m, expect[q], expect_mask[q]);
     }
   }
-  // Every kernel variant this CPU runs, whatever open chose.
+  // Every kernel variant this CPU runs, whatever open chose (the not-free
+  // cells: a three-valued table resolves their answer afterwards).
   for (rt::FastSummary summary : {rt::FastSummary::kOff, rt::FastSummary::kOn}) {
     rt::FastPair f;
     rt::FastMulti multi;
@@ -145,9 +197,9 @@ inline std::string CheckEveryQueryPath(rt::Table* t, uint64_t seed, int random_p
     for (size_t q = 0; q < queries.size(); ++q) {
       uint64_t m = 0;
       const int r = fn(&f, queries[q].data(), &m);
-      if (r != expect[q] || m != expect_mask[q]) {
+      if (r != not_free[q] || m != not_free_mask[q]) {
         return fail(summary == rt::FastSummary::kOn ? "kernel with summary" : "kernel", q, r, m,
-                    expect[q], expect_mask[q]);
+                    not_free[q], not_free_mask[q]);
       }
     }
   }
@@ -187,9 +239,11 @@ inline std::string CheckEveryQueryPath(rt::Table* t, uint64_t seed, int random_p
       return "QueryMotion " + std::to_string(a) + " -> " + std::to_string(b) +
              " misses an end's colliding pair (mask " + std::to_string(m) + ")";
     }
+    // Motions answer from the not-free cells on every table (conservative,
+    // schemas/table_format.md), so standing still is the not-free answer.
     const int still = t->QueryMotion(queries[a].data(), queries[a].data(), &m);
-    if (still != expect[a] || m != expect_mask[a]) {
-      return fail("QueryMotion standing still", a, still, m, expect[a], expect_mask[a]);
+    if (still != not_free[a] || m != not_free_mask[a]) {
+      return fail("QueryMotion standing still", a, still, m, not_free[a], not_free_mask[a]);
     }
   }
   return "";

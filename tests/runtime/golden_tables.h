@@ -20,6 +20,16 @@ inline const std::vector<std::string>& GoldenTableNames() {
   return names;
 }
 
+// The three-valued (version 3) golden tables, built by the builder's
+// tests (tests/builder/shard/three_valued_golden_test.cc). Apart from
+// GoldenTableNames, whose users hold tables to the two-valued lookup.
+inline const std::vector<std::string>& ThreeValuedGoldenTableNames() {
+  static const std::vector<std::string> names = {"v3_two_delta_4d", "v3_two_delta_booms_6d",
+                                                 "v3_two_delta_booms_4d",
+                                                 "v3_three_delta_line_booms_4d"};
+  return names;
+}
+
 inline std::string GoldenTablePath(const std::string& name) {
   return std::string(CTAB_SOURCE_DIR) + "/tests/runtime/golden/" + name + ".ctab";
 }

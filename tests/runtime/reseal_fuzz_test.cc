@@ -41,21 +41,26 @@ namespace {
 
 namespace fmt = format;
 
-// Every golden table, every synthetic case, and a three-robot table of
-// three 6D pairs (a pair record copied onto another is then a duplicate
-// the rest of the reader cannot tell from a real pair). Names only: the
+// Every golden table (three-valued ones included: an accepted mutant is
+// held to the colliding sets and the exact model of its own MODEL
+// section), every synthetic case, and a three-robot table of three 6D
+// pairs (a pair record copied onto another is then a duplicate the rest of
+// the reader cannot tell from a real pair). Names only: the
 // test registration reads them before main, the bytes are built lazily.
 constexpr const char* kThree6D = "three_6d_pairs";
 
 std::vector<std::string> TableNames() {
   std::vector<std::string> out = GoldenTableNames();
+  for (const std::string& name : ThreeValuedGoldenTableNames()) out.push_back(name);
   for (const SyntheticCase& cs : SyntheticCases()) out.push_back(cs.name);
   out.push_back(kThree6D);
   return out;
 }
 
 std::string TableBytes(const std::string& name) {
-  for (const std::string& golden : GoldenTableNames()) {
+  std::vector<std::string> goldens = GoldenTableNames();
+  for (const std::string& g : ThreeValuedGoldenTableNames()) goldens.push_back(g);
+  for (const std::string& golden : goldens) {
     if (golden != name) continue;
     std::ifstream in(GoldenTablePath(name), std::ios::binary);
     std::stringstream ss;
