@@ -112,7 +112,20 @@ void Client::SetLost(const char* why) {
   lost_ = true;
   ++lost_events_;
   lost_since_ns_ = MonotonicNs();
-  if (options_.log) {
+  // A server slower than the deadline makes the client go lost and back
+  // every few queries: at most one lost / back pair of lines per second.
+  constexpr int64_t kLogPeriodNs = 1000000000;
+  logged_spell_ = options_.log && (lost_events_ == 1 || lost_since_ns_ - last_log_ns_ >= kLogPeriodNs);
+  if (!logged_spell_) return;
+  last_log_ns_ = lost_since_ns_;
+  const uint64_t unlogged = lost_events_ - 1 - logged_events_;
+  logged_events_ = lost_events_;
+  if (unlogged > 0) {
+    std::fprintf(stderr,
+                 "ctab client [%s]: service lost (%s), %llu more times since the last line; "
+                 "queries answer unknown (hold) at once until a server answers\n",
+                 options_.cell.c_str(), why, static_cast<unsigned long long>(unlogged));
+  } else {
     std::fprintf(stderr,
                  "ctab client [%s]: service lost (%s); queries answer unknown (hold) at once "
                  "until a server answers\n",
@@ -126,7 +139,7 @@ void Client::SetBack() {
   lost_ = false;
   const int64_t spell = MonotonicNs() - lost_since_ns_;
   lost_total_ns_ += spell;
-  if (options_.log) {
+  if (logged_spell_) {
     std::fprintf(stderr, "ctab client [%s]: service back after %.3f s lost\n",
                  options_.cell.c_str(), static_cast<double>(spell) * 1e-9);
   }
@@ -284,7 +297,9 @@ Result<QueryResult> Client::Collect(uint64_t seq, std::chrono::nanoseconds deadl
       slot.seq = 0;
       --in_flight_;
       if (!probing_) ++unknowns_;
-      if (!lost_ && !probing_) {
+      // A query given no time at all (its batch's budget already spent)
+      // cannot tell a dead server from a busy cycle: only waits count.
+      if (!lost_ && !probing_ && deadline.count() > 0) {
         ++misses_;
         if (++misses_in_row_ >= options_.lost_after_misses) SetLost("deadlines missed in a row");
       }

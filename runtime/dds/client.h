@@ -22,7 +22,8 @@
 // controller's budget for it (ClientOptions::deadline, or per call). A
 // query not answered by its deadline answers CTAB_DDS_UNKNOWN: "hold",
 // never free; it is not an error (the result is ok). After
-// lost_after_misses misses in a row, or when no server is matched, the
+// lost_after_misses missed deadlines in a row (of queries that waited), or
+// when no server is matched, the
 // client reports the service lost at once (service_lost(), one log line)
 // and from then on answers CTAB_DDS_UNKNOWN without waiting, while it
 // keeps sending the queries: the first reply that comes back from a
@@ -99,7 +100,9 @@ class Client {
 
   // The safe state (see the top of this file).
   bool service_lost() const { return lost_; }
-  uint64_t deadline_misses() const { return misses_; }     // queries that waited in vain
+  // Queries that waited in vain (a query given a zero deadline is answered
+  // unknown if its reply is not there, but is no miss: it never waited).
+  uint64_t deadline_misses() const { return misses_; }
   uint64_t unknown_answers() const { return unknowns_; }   // misses + answered while lost
   uint64_t lost_events() const { return lost_events_; }
   // Total time spent lost, the current spell included.
@@ -160,6 +163,9 @@ class Client {
   int misses_in_row_ = 0;
   uint64_t misses_ = 0, unknowns_ = 0, lost_events_ = 0;
   int64_t lost_since_ns_ = 0, lost_total_ns_ = 0;
+  int64_t last_log_ns_ = 0;    // last "lost" line
+  uint64_t logged_events_ = 0; // lost_events_ at that line
+  bool logged_spell_ = false;  // this spell's "lost" line was printed
   struct Buffers;                  // preallocated query + reply samples (client.cc)
   std::unique_ptr<Buffers> bufs_;
 };

@@ -195,6 +195,16 @@ TEST_F(SafeStateTest, KilledServerProcessLostWithinDeadlines) {
   // SIGKILL: nothing tells the client; the server stays matched until its
   // lease expires, so only the missed deadlines can show it is gone.
   server->Kill();
+  // Queries given no time (a cycle's budget already spent) answer unknown
+  // but never waited: they are no missed deadlines.
+  const double tcp[6] = {0, 0, -0.7, 0, 0, -0.7};
+  for (int i = 0; i < 10; ++i) {
+    auto r = c->Query(tcp, 2, nullptr, 0ns);
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r->status, CTAB_DDS_UNKNOWN);
+  }
+  EXPECT_FALSE(c->service_lost());
+  EXPECT_EQ(c->deadline_misses(), 0u);
   double s = 0;
   const int n = QueriesUntilLost(c.get(), &s);
   std::printf("killed server: lost after %d queries, %.3f s (deadline %.3f s)\n", n, s,
