@@ -192,6 +192,7 @@ int Sim::HomeConflicts(int lo) {
                        h.op_min[2] + (h.op_max[2] - h.op_min[2]) * iz / 2.0};
             PackBase(pos, tcp.data());
             MotionQuery q{tcp.data(), tcp.data()};
+            backend_->BeginCycle();  // setup, not a control cycle: a budget per query
             backend_->Run(&q, 1);
             if (q.status != CTAB_FREE) ++conflicts;
           }

@@ -23,6 +23,8 @@ SimReport Sim::Run() {
 
   for (uint64_t c = 0; c < cycles; ++c) {
     t_ = static_cast<double>(c) * o_.dt;
+    backend_->BeginCycle();
+    if (backend_->service_lost()) ++report_.safe_state_cycles;
     // Conveyor: spawn and lose items.
     while (next_spawn_ <= t_) {
       Item it;

@@ -1,9 +1,12 @@
 #include "runtime/sim/query_backend.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 
 #include "ctab/ctab.h"
 #include "runtime/dds/client.h"
+#include "runtime/dds/ctab_dds_client.h"
 #include "runtime/dds/dds_env.h"
 
 namespace ctab::sim {
@@ -29,10 +32,12 @@ class LocalBackend : public QueryBackend {
 
 class DdsBackend : public QueryBackend {
  public:
-  DdsBackend(std::unique_ptr<dds::Client> c, int robots, int domain, int timeout_ms)
-      : client_(std::move(c)), robots_(robots), domain_(domain), timeout_ms_(timeout_ms) {
+  DdsBackend(std::unique_ptr<dds::Client> c, const DdsBackendOptions& o)
+      : client_(std::move(c)), robots_(o.robots), domain_(o.domain), budget_ns_(o.cycle_budget.count()) {
     latencies_.reserve(1 << 20);
+    BeginCycle();
   }
+  void BeginCycle() override { cycle_end_ns_ = dds::MonotonicNs() + budget_ns_; }
   void Run(MotionQuery* q, int n) override {
     uint64_t seqs[16];
     // Batches are small (a few queries per robot); larger ones go in chunks.
@@ -49,9 +54,9 @@ class DdsBackend : public QueryBackend {
           ++failures_;
           continue;
         }
-        // A miss means the server is gone or stalled: the cycle treats it
-        // as a collision.
-        auto r = client_->Collect(seqs[i], std::chrono::milliseconds(timeout_ms_));
+        // What is left of the cycle's budget (0: only what has arrived).
+        const int64_t left = std::max<int64_t>(0, cycle_end_ns_ - dds::MonotonicNs());
+        auto r = client_->Collect(seqs[i], std::chrono::nanoseconds(left));
         if (!r.ok()) {
           mq.status = CTAB_E_INVALID;
           ++failures_;
@@ -59,6 +64,10 @@ class DdsBackend : public QueryBackend {
         }
         mq.status = r->status;
         mq.pairs = r->pairs;
+        if (r->status == CTAB_DDS_UNKNOWN) {
+          ++failures_;
+          continue;
+        }
         latencies_.push_back(r->receive_ns - r->send_ns);
       }
     }
@@ -66,15 +75,65 @@ class DdsBackend : public QueryBackend {
   std::string Describe() const override {
     return "over DDS (domain " + std::to_string(domain_) + ", cell " + client_->cell() + ")";
   }
+  uint64_t deadline_misses() const override { return client_->deadline_misses(); }
+  uint64_t lost_events() const override { return client_->lost_events(); }
+  double seconds_lost() const override {
+    return std::chrono::duration<double>(client_->time_lost()).count();
+  }
+  bool service_lost() const override { return client_->service_lost(); }
 
  private:
   std::unique_ptr<dds::Client> client_;
   int robots_;
   int domain_;
-  int timeout_ms_;
+  int64_t budget_ns_;
+  int64_t cycle_end_ns_ = 0;
 };
 
 }  // namespace
+
+Status CheckTableMatchesConfig(const std::string& table_path, const CellConfig& config) {
+  ctab_table* t = nullptr;
+  int rc = ctab_open(table_path.c_str(), &t);
+  if (rc != 0) {
+    return Status::Corrupt(table_path + ": " + ctab_strerror(rc) + " " + ctab_last_error_detail());
+  }
+  std::string diff;
+  auto note = [&diff](const std::string& what) {
+    if (!diff.empty()) diff += "; ";
+    diff += what;
+  };
+  const uint64_t have = ctab_config_hash(t), want_hash = ConfigHash(config);
+  if (have != want_hash) {
+    char buf[80];
+    std::snprintf(buf, sizeof buf, "config hash %016llx (config: %016llx)",
+                  static_cast<unsigned long long>(have), static_cast<unsigned long long>(want_hash));
+    note(buf);
+  }
+  if (config.cell != ctab_cell_name(t)) {
+    note(std::string("cell '") + ctab_cell_name(t) + "' (config: '" + config.cell + "')");
+  }
+  uint32_t g[3] = {};
+  if (ctab_grid(t, g) == 0 && (g[0] != config.grid[0] || g[1] != config.grid[1] || g[2] != config.grid[2])) {
+    note("grid " + std::to_string(g[0]) + "x" + std::to_string(g[1]) + "x" + std::to_string(g[2]) +
+         " (config: " + std::to_string(config.grid[0]) + "x" + std::to_string(config.grid[1]) + "x" +
+         std::to_string(config.grid[2]) + ")");
+  }
+  const int n = ctab_robot_count(t);
+  std::string names, want;
+  for (int r = 0; r < n; ++r) {
+    if (r > 0) names += ',';
+    names += ctab_robot_name(t, r);
+  }
+  for (size_t r = 0; r < config.robots.size(); ++r) {
+    if (r > 0) want += ',';
+    want += config.robots[r].name;
+  }
+  if (names != want) note("robots " + names + " (config: " + want + ")");
+  ctab_close(t);
+  if (diff.empty()) return Status::Ok();
+  return Status::Mismatch(table_path + " was built from another model than the config: " + diff);
+}
 
 Result<std::unique_ptr<QueryBackend>> MakeLocalBackend(const std::string& table_path,
                                                        int robots) {
@@ -90,18 +149,21 @@ Result<std::unique_ptr<QueryBackend>> MakeLocalBackend(const std::string& table_
   return std::unique_ptr<QueryBackend>(new LocalBackend(t));
 }
 
-Result<std::unique_ptr<QueryBackend>> MakeDdsBackend(const std::string& cell, int robots,
-                                                     int domain, const std::string& config,
-                                                     int reply_timeout_ms) {
+Result<std::unique_ptr<QueryBackend>> MakeDdsBackend(const DdsBackendOptions& options,
+                                                     bool* found_server) {
   dds::ClientOptions o;
-  o.cell = cell;
-  o.dds.domain = domain;
-  o.dds.config_path = config;
+  o.cell = options.cell;
+  o.dds.domain = options.domain;
+  o.dds.config_path = options.config;
+  o.deadline = options.cycle_budget;
+  o.lost_after_misses = options.lost_after_misses;
+  o.log = options.log;
   auto c = dds::Client::Connect(o);
   if (!c.ok()) return c.status();
-  Status s = (*c)->WaitForService(std::chrono::seconds(20));
-  if (!s.ok()) return s;
-  return std::unique_ptr<QueryBackend>(new DdsBackend(std::move(*c), robots, domain, reply_timeout_ms));
+  // No server in time is no error: the client starts lost and the cell runs held.
+  Status s = (*c)->WaitForService(options.connect_timeout);
+  if (found_server != nullptr) *found_server = s.ok();
+  return std::unique_ptr<QueryBackend>(new DdsBackend(std::move(*c), options));
 }
 
 }  // namespace ctab::sim

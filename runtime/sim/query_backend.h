@@ -3,15 +3,21 @@
 // batch of motion queries (ctab_query_motion semantics: conservative over
 // the straight-line step from `from` to `to`); the DDS backend pipelines
 // the batch (sends all, then collects), so a batch costs about one round
-// trip. Every query's latency is recorded.
+// trip. Every query's latency is recorded. Over DDS the queries of one
+// control cycle share the cycle's budget: a query unanswered when the
+// budget is spent answers CTAB_DDS_UNKNOWN (the robots hold), so a slow or
+// dead server never stretches a cycle beyond its budget; a lost service
+// answers unknown at once (runtime/dds/client.h).
 #ifndef CTAB_RUNTIME_SIM_QUERY_BACKEND_H_
 #define CTAB_RUNTIME_SIM_QUERY_BACKEND_H_
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "common/model/cell.h"
 #include "common/status.h"
 
 namespace ctab::sim {
@@ -19,34 +25,61 @@ namespace ctab::sim {
 struct MotionQuery {
   const double* from = nullptr;  // 3 * robots, base frames
   const double* to = nullptr;
-  int status = 0;                // out: CTAB_FREE, CTAB_COLLISION, negative error
+  int status = 0;                // out: CTAB_FREE, CTAB_COLLISION, CTAB_DDS_UNKNOWN, negative error
   uint64_t pairs = 0;            // out
 };
 
 class QueryBackend {
  public:
   virtual ~QueryBackend() = default;
-  // Answers every query of the batch. A query that got no answer (DDS
-  // timeout) gets a negative status; callers treat it as a collision.
+  // Answers every query of the batch. A query that got no answer in time
+  // gets CTAB_DDS_UNKNOWN; callers treat it (and every other status but
+  // CTAB_FREE) as a collision: hold.
   virtual void Run(MotionQuery* queries, int n) = 0;
+  // Called at the start of every control cycle: the cycle's query budget
+  // starts now.
+  virtual void BeginCycle() {}
   virtual std::string Describe() const = 0;
+  // The safe state (DDS only; zero in process).
+  virtual uint64_t deadline_misses() const { return 0; }
+  virtual uint64_t lost_events() const { return 0; }
+  virtual double seconds_lost() const { return 0; }
+  virtual bool service_lost() const { return false; }
   // Latencies of all queries so far, nanoseconds.
   const std::vector<int64_t>& latencies_ns() const { return latencies_; }
-  uint64_t failures() const { return failures_; }  // no answer at all
+  uint64_t failures() const { return failures_; }  // no answer (unknown)
 
  protected:
   std::vector<int64_t> latencies_;
   uint64_t failures_ = 0;
 };
 
+// Ok if the table at table_path was built from this config's model: its
+// config hash is ConfigHash(config), and its cell name, robot names (in
+// order) and grid are the config's. Else kMismatch naming what differs
+// (a table of another model answers for cells the sim does not use).
+Status CheckTableMatchesConfig(const std::string& table_path, const CellConfig& config);
+
 Result<std::unique_ptr<QueryBackend>> MakeLocalBackend(const std::string& table_path,
                                                        int robots);
-// reply_timeout_ms: a query unanswered after this long counts as failed
-// (and as a collision for the cycle). 50 ms is far beyond any loopback
-// round trip; tests on a loaded machine pass more.
-Result<std::unique_ptr<QueryBackend>> MakeDdsBackend(const std::string& cell, int robots,
-                                                     int domain, const std::string& config,
-                                                     int reply_timeout_ms = 50);
+struct DdsBackendOptions {
+  std::string cell;
+  int robots = 0;
+  int domain = 0;
+  std::string config;  // Cyclone XML; empty: CYCLONEDDS_URI / defaults
+  // All queries of one cycle are answered within this (0.5 ms of the 1 ms
+  // cycle; loopback round trips take tens of us). Tests that need the
+  // decisions of an in-process run pass seconds.
+  std::chrono::nanoseconds cycle_budget = std::chrono::microseconds(500);
+  int lost_after_misses = 3;
+  // How long to wait for a server at start. Without one the backend is
+  // still made, lost from the start: every query answers unknown (hold)
+  // until a server answers. *found_server tells which.
+  std::chrono::nanoseconds connect_timeout = std::chrono::seconds(1);
+  bool log = true;  // the client's lost / back lines
+};
+Result<std::unique_ptr<QueryBackend>> MakeDdsBackend(const DdsBackendOptions& options,
+                                                     bool* found_server = nullptr);
 
 }  // namespace ctab::sim
 

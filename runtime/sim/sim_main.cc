@@ -1,10 +1,13 @@
 // ctab-sim CONFIG [--table FILE] [--local] [--seconds S] [--domain N]
 //                 [--config dds.xml] [--realtime] [--seed N]
+//                 [--budget-us N] [--connect-timeout S]
 //
 // Runs the simulated cell (cell_sim.h) and prints its report. Exit status:
-// 0 ok, 1 the exact model found an actual collision (or queries failed),
-// 2 usage or setup error.
+// 0 ok, 1 the exact model found an actual collision (or queries went
+// unanswered: the robots held), 2 usage or setup error (a --table built
+// from another model than CONFIG included).
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -14,6 +17,7 @@
 #include "runtime/sim/query_backend.h"
 #include "ctab/ctab.h"
 #include "ctab_dds.h"
+#include "runtime/dds/ctab_dds_client.h"
 
 namespace {
 
@@ -21,10 +25,16 @@ void Usage(FILE* out) {
   std::fprintf(out,
                "usage: ctab-sim CONFIG [--table FILE] [--local] [--seconds S] [--domain N]\n"
                "                [--config dds.xml] [--realtime] [--seed N] [--shared-zone]\n"
+               "                [--budget-us N] [--connect-timeout S]\n"
                "Simulates the cell's robots doing pick-and-place at 1 kHz, asking the\n"
                "collision table every cycle (over DDS, or in process with --local, which\n"
-               "needs --table), and checks every cycle with the exact model.\n"
-               "--shared-zone: stress mode, every pick near the neighbours' ranges.\n");
+               "needs --table), and checks every cycle with the exact model. A --table\n"
+               "must have been built from CONFIG (config hash, cell, grid, robots).\n"
+               "--shared-zone: stress mode, every pick near the neighbours' ranges.\n"
+               "--budget-us: over DDS, the queries of a cycle are answered within this\n"
+               "  (default 500); later answers are unknown and the robots hold.\n"
+               "--connect-timeout: seconds to wait for a server at start (default 1);\n"
+               "  without one the cell runs held until a server answers.\n");
 }
 
 double Percentile(std::vector<int64_t>& v, double p) {
@@ -41,6 +51,7 @@ int main(int argc, char** argv) {
   bool local = false;
   int domain = 0;
   ctab::sim::SimOptions o;
+  ctab::sim::DdsBackendOptions dds;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     bool v = i + 1 < argc;
@@ -74,6 +85,20 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "ctab-sim: bad --seed\n");
         return 2;
       }
+    } else if (a == "--budget-us" && v) {
+      long us = std::strtol(argv[++i], &end, 10);
+      if (*end != '\0' || us < 1 || us > 10000000) {
+        std::fprintf(stderr, "ctab-sim: bad --budget-us (1..10000000)\n");
+        return 2;
+      }
+      dds.cycle_budget = std::chrono::microseconds(us);
+    } else if (a == "--connect-timeout" && v) {
+      double sec = std::strtod(argv[++i], &end);
+      if (*end != '\0' || !(sec >= 0) || sec > 3600) {
+        std::fprintf(stderr, "ctab-sim: bad --connect-timeout (0..3600 s)\n");
+        return 2;
+      }
+      dds.connect_timeout = std::chrono::nanoseconds(static_cast<int64_t>(sec * 1e9));
     } else if (a == "--config" && v) {
       dds_config = argv[++i];
     } else if (!a.empty() && a[0] != '-' && config_path.empty()) {
@@ -94,15 +119,45 @@ int main(int argc, char** argv) {
     return 2;
   }
   const int robots = static_cast<int>(config->robots.size());
-  auto backend = local ? ctab::sim::MakeLocalBackend(table, robots)
-                       : ctab::sim::MakeDdsBackend(config->cell, robots, domain, dds_config);
-  if (!backend.ok()) {
-    std::fprintf(stderr, "ctab-sim: %s\n", backend.status().ToString().c_str());
-    return 2;
+  if (!table.empty()) {
+    ctab::Status m = ctab::sim::CheckTableMatchesConfig(table, *config);
+    if (!m.ok()) {
+      std::fprintf(stderr, "ctab-sim: %s\n", m.ToString().c_str());
+      return 2;
+    }
   }
-  if (!local) {
-    // Wait (up to 20 s) until the server has a table: a probe at the
-    // centres of the workspaces.
+  bool found_server = true;
+  std::unique_ptr<ctab::sim::QueryBackend> backend;
+  if (local) {
+    auto b = ctab::sim::MakeLocalBackend(table, robots);
+    if (!b.ok()) {
+      std::fprintf(stderr, "ctab-sim: %s\n", b.status().ToString().c_str());
+      return 2;
+    }
+    backend = std::move(*b);
+  } else {
+    dds.cell = config->cell;
+    dds.robots = robots;
+    dds.domain = domain;
+    dds.config = dds_config;
+    auto b = ctab::sim::MakeDdsBackend(dds, &found_server);
+    if (!b.ok()) {
+      std::fprintf(stderr, "ctab-sim: %s\n", b.status().ToString().c_str());
+      return 2;
+    }
+    backend = std::move(*b);
+    if (!found_server) {
+      std::fprintf(stderr,
+                   "ctab-sim: no server for cell '%s' within %.1f s: running held (every query "
+                   "answers unknown) until a server answers\n",
+                   config->cell.c_str(),
+                   std::chrono::duration<double>(dds.connect_timeout).count());
+    }
+  }
+  if (!local && found_server) {
+    // Wait (up to the connect timeout) until the server has a table: a
+    // probe at the centres of the workspaces. Without one the cell starts
+    // held and goes on asking.
     std::vector<double> probe(3 * robots);
     for (int r = 0; r < robots; ++r) {
       for (int i = 0; i < 3; ++i) {
@@ -111,22 +166,28 @@ int main(int argc, char** argv) {
       }
     }
     int status = ctab_dds_kStatusNoTable;
-    for (int tries = 0; tries < 200 && (status == ctab_dds_kStatusNoTable || status < -150); ++tries) {
+    const auto until = std::chrono::steady_clock::now() + dds.connect_timeout;
+    while (status == ctab_dds_kStatusNoTable && std::chrono::steady_clock::now() < until) {
       ctab::sim::MotionQuery q{probe.data(), probe.data()};
-      (*backend)->Run(&q, 1);
+      backend->BeginCycle();
+      backend->Run(&q, 1);
       status = q.status;
       if (status == ctab_dds_kStatusNoTable) {
-        struct timespec ts{0, 100000000};
+        struct timespec ts{0, 20000000};
         nanosleep(&ts, nullptr);
       }
     }
-    if (status < 0) {
+    if (status == ctab_dds_kStatusNoTable) {
+      std::fprintf(stderr, "ctab-sim: the server has no table yet: running held until it has\n");
+    } else if (status < 0 && status != CTAB_DDS_UNKNOWN) {
       std::fprintf(stderr, "ctab-sim: server has no usable table (status %d)\n", status);
       return 2;
     }
   }
-  ctab::sim::SimReport r = ctab::sim::RunCellSim(*config, backend->get(), o);
-  if (r.home_conflicts > 0) {
+  const uint64_t startup_failures = backend->failures();
+  ctab::sim::SimReport r = ctab::sim::RunCellSim(*config, backend.get(), o);
+  // Without a server every home "conflicts" (unknown answers): no warning.
+  if (r.home_conflicts > 0 && found_server) {
     std::fprintf(stderr,
                  "ctab-sim: warning: %d home conflicts: some lower-priority robot's home is not\n"
                  "  clear of a higher robot's work area in this table, so a lower robot cannot\n"
@@ -150,14 +211,24 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(s.priority_inversions));
   }
   std::printf("  conveyor: %d items, %d passed unpicked\n", r.items_spawned, r.items_lost);
-  std::vector<int64_t> lat = (*backend)->latencies_ns();
+  std::vector<int64_t> lat = backend->latencies_ns();
   std::printf("  queries: %llu (%llu predicted collisions, %llu errors, %llu unanswered), "
               "fallback holds %llu, home conflicts %d\n",
               static_cast<unsigned long long>(r.queries),
               static_cast<unsigned long long>(r.predicted_collisions),
               static_cast<unsigned long long>(r.query_errors),
-              static_cast<unsigned long long>((*backend)->failures()),
+              static_cast<unsigned long long>(backend->failures() - startup_failures),
               static_cast<unsigned long long>(r.fallback_holds), r.home_conflicts);
+  if (!local) {
+    std::printf("  service: %llu missed deadlines (budget %.0f us per cycle), lost %llu times, "
+                "%.3f s in the safe state (%llu cycles held, %.1f%% of the run)%s\n",
+                static_cast<unsigned long long>(backend->deadline_misses()),
+                std::chrono::duration<double, std::micro>(dds.cycle_budget).count(),
+                static_cast<unsigned long long>(backend->lost_events()), backend->seconds_lost(),
+                static_cast<unsigned long long>(r.safe_state_cycles),
+                r.cycles ? 100.0 * static_cast<double>(r.safe_state_cycles) / r.cycles : 0.0,
+                backend->service_lost() ? ", lost at the end" : "");
+  }
   double p50 = Percentile(lat, 0.5), p99 = Percentile(lat, 0.99), p999 = Percentile(lat, 0.999);
   double mx = lat.empty() ? 0 : *std::max_element(lat.begin(), lat.end()) / 1000.0;
   std::printf("  query latency: p50 %.1f us, p99 %.1f us, p99.9 %.1f us, max %.1f us\n", p50, p99,
@@ -167,6 +238,6 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(r.actual_collisions),
               r.first_collision.empty() ? "" : ", first at ", r.first_collision.c_str());
   if (r.actual_collisions > 0) return 1;
-  if ((*backend)->failures() > 0) return 1;
+  if (backend->failures() > startup_failures) return 1;
   return 0;
 }

@@ -19,6 +19,7 @@ ctab_add_test(dds_service_test SOURCES service_test.cc
 if(TARGET ctab_sim)
   ctab_add_test(dds_sim_test SOURCES sim_test.cc
     LIBS ctab_sim ctab_shard ctab_format ctab_dds_test_tables LABELS dds)
+  add_dependencies(dds_sim_test ctab-sim)
 endif()
 
 # The tools as processes (ctab serve, ctab-build publish).

@@ -2,8 +2,12 @@
 // built here by the sampler: robots do their work, never actually collide
 // (exact model), and without the table they would.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
+
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 
@@ -13,6 +17,7 @@
 #include "runtime/sim/cell_sim.h"
 #include "runtime/sim/query_backend.h"
 #include "ctab/ctab.h"
+#include "runtime/dds/ctab_dds_client.h"
 #include "runtime/dds/server.h"
 #include "tests/dds/test_tables.h"
 
@@ -119,9 +124,16 @@ TEST_F(SimTest, OverDdsAgainstServer) {
   so.log = false;
   auto server = dds::Server::Start(so);
   ASSERT_TRUE(server.ok()) << server.status().ToString();
-  // 2 s per reply: never a timeout on a loaded test machine, so decisions
+  // 2 s per cycle: never a missed deadline on a loaded test machine, so decisions
   // are exactly those of the in-process run below.
-  auto backend = MakeDdsBackend(config_->cell, 2, so.dds.domain, so.dds.config_path, 2000);
+  DdsBackendOptions bo;
+  bo.cell = config_->cell;
+  bo.robots = 2;
+  bo.domain = so.dds.domain;
+  bo.config = so.dds.config_path;
+  bo.cycle_budget = std::chrono::seconds(2);
+  bo.connect_timeout = std::chrono::seconds(20);
+  auto backend = MakeDdsBackend(bo);
   ASSERT_TRUE(backend.ok()) << backend.status().ToString();
   SimOptions o;
   o.seconds = 3;
@@ -140,6 +152,124 @@ TEST_F(SimTest, OverDdsAgainstServer) {
     EXPECT_EQ(l.robots[i].picks, r.robots[i].picks);
     EXPECT_EQ(l.robots[i].hold_cycles, r.robots[i].hold_cycles);
   }
+}
+
+TEST_F(SimTest, WithoutServerKeepsItsCycleAndHolds) {
+  ASSERT_TRUE(config_);
+  dds::testing::UseProcessTag();
+  DdsBackendOptions bo;
+  bo.cell = config_->cell;
+  bo.robots = 2;
+  bo.domain = 152;  // nobody serves here
+  bo.config = dds::testing::LoopbackConfig();
+  bo.connect_timeout = std::chrono::milliseconds(300);
+  bool found = true;
+  auto t0 = std::chrono::steady_clock::now();
+  auto backend = MakeDdsBackend(bo, &found);
+  const double connect_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(backend.ok()) << backend.status().ToString();
+  EXPECT_FALSE(found);
+  EXPECT_TRUE((*backend)->service_lost());
+  SimOptions o;
+  o.seconds = 2;
+  SimReport r = RunCellSim(*config_, backend->get(), o);
+  std::printf("no server: said so after %.3f s; %llu cycles in %.3f s wall (%.0f cycles/s)\n",
+              connect_s, static_cast<unsigned long long>(r.cycles), r.wall_seconds,
+              static_cast<double>(r.cycles) / r.wall_seconds);
+  // Every simulated cycle ran, held: the robots never move, nothing collides.
+  EXPECT_EQ(r.cycles, 2000u);
+  EXPECT_EQ(r.safe_state_cycles, r.cycles);
+  EXPECT_EQ(r.actual_collisions, 0u);
+  for (const RobotStats& s : r.robots) {
+    EXPECT_EQ(s.hold_cycles, r.cycles);
+    EXPECT_EQ(s.picks, 0);
+  }
+  EXPECT_EQ((*backend)->deadline_misses(), 0u);  // lost from the start: no query waited
+  EXPECT_GT((*backend)->failures(), 0u);
+  // Generous bound (a wait per query would take 2000 cycles x 0.5 ms at least).
+  EXPECT_LT(r.wall_seconds, 30.0);
+}
+
+TEST_F(SimTest, TableOfAnotherModelRefused) {
+  ASSERT_TRUE(config_ && path_);
+  EXPECT_TRUE(CheckTableMatchesConfig(*path_, *config_).ok());
+  const fs::path dir = fs::temp_directory_path();
+  auto check = [&](const dds::testing::TestTableSpec& spec) {
+    const std::string p = (dir / ("ctab_sim_model_" + std::to_string(::getpid()) + ".ctab")).string();
+    std::ofstream(p, std::ios::binary) << dds::testing::MakeTable(spec);
+    Status s = CheckTableMatchesConfig(p, *config_);
+    fs::remove(p);
+    return s;
+  };
+  std::vector<std::string> names;
+  for (const auto& rb : config_->robots) names.push_back(rb.name);
+  ASSERT_EQ(config_->grid[0], 16u);
+  dds::testing::TestTableSpec same{.cell = config_->cell, .robots = names, .grid_cells = 16,
+                                   .config_hash = ConfigHash(*config_)};
+  EXPECT_TRUE(check(same).ok());
+  // Another grid, everything else the config's.
+  auto grid = same;
+  grid.grid_cells = 8;
+  Status s = check(grid);
+  EXPECT_EQ(s.code(), StatusCode::kMismatch);
+  EXPECT_NE(s.message().find("grid 8x8x8 (config: 16x16x16)"), std::string::npos) << s.ToString();
+  // Another config hash only (another geometry, say).
+  auto hash = same;
+  hash.config_hash ^= 1;
+  s = check(hash);
+  EXPECT_EQ(s.code(), StatusCode::kMismatch);
+  EXPECT_NE(s.message().find("config hash"), std::string::npos) << s.ToString();
+  // Other robot names.
+  auto robots = same;
+  robots.robots = {"a", "b"};
+  s = check(robots);
+  EXPECT_EQ(s.code(), StatusCode::kMismatch);
+  EXPECT_NE(s.message().find("robots a,b"), std::string::npos) << s.ToString();
+}
+
+// Runs a command line, returns its exit status and (in *out) its stdout
+// and stderr.
+int RunCommand(const std::string& cmd, std::string* out) {
+  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  if (p == nullptr) return -1;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out->append(buf, n);
+  int st = ::pclose(p);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+TEST_F(SimTest, CtabSimRefusesTableOfAnotherModelAndRunsHeldWithoutServer) {
+  ASSERT_TRUE(config_ && path_);
+  dds::testing::UseProcessTag();
+  const std::string sim = std::string(CTAB_BINARY_DIR) + "/runtime/sim/ctab-sim";
+  const std::string cfg = std::string(CTAB_SOURCE_DIR) + "/configs/two_delta.yaml";
+  const std::string other =
+      (fs::temp_directory_path() / ("ctab_sim_other_" + std::to_string(::getpid()) + ".ctab")).string();
+  std::ofstream(other, std::ios::binary) << dds::testing::MakeTable({.cell = config_->cell});
+  std::string out;
+  EXPECT_EQ(RunCommand(sim + " " + cfg + " --local --seconds 1 --table " + other, &out), 2);
+  EXPECT_NE(out.find("built from another model than the config"), std::string::npos) << out;
+  out.clear();
+  // Over DDS too (the table is the operator's statement of what is served).
+  EXPECT_EQ(RunCommand(sim + " " + cfg + " --seconds 1 --domain 153 --connect-timeout 0.2 --table " +
+                           other + " --config " + dds::testing::LoopbackConfig(),
+                       &out),
+            2);
+  fs::remove(other);
+  out.clear();
+  EXPECT_EQ(RunCommand(sim + " " + cfg + " --local --seconds 1 --table " + *path_, &out), 0) << out;
+  out.clear();
+  // No server: says so, runs every cycle held, exit status 1 (unanswered).
+  EXPECT_EQ(RunCommand(sim + " " + cfg + " --seconds 1 --domain 153 --connect-timeout 0.2 --config " +
+                           dds::testing::LoopbackConfig(),
+                       &out),
+            1);
+  EXPECT_NE(out.find("no server for cell 'two_delta' within 0.2 s"), std::string::npos) << out;
+  EXPECT_NE(out.find("(1000 cycles,"), std::string::npos) << out;
+  EXPECT_NE(out.find("1000 cycles held, 100.0% of the run"), std::string::npos) << out;
+  EXPECT_NE(out.find("actual collisions: 0"), std::string::npos) << out;
 }
 
 }  // namespace
