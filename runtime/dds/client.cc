@@ -107,29 +107,42 @@ std::chrono::nanoseconds Client::time_lost() const {
   return std::chrono::nanoseconds(lost_total_ns_ + (lost_ ? MonotonicNs() - lost_since_ns_ : 0));
 }
 
+// A server slower than the deadline makes the client go lost and back
+// every few queries. The first loss is logged at once; a loss within a
+// second of the last line is logged once it has lasted kQuietSpellNs (short
+// spells are only counted, in the next line), so a server that really is
+// gone is still reported within a few cycles.
+constexpr int64_t kLogPeriodNs = 1000000000;
+constexpr int64_t kQuietSpellNs = 10000000;
+
 void Client::SetLost(const char* why) {
   if (lost_) return;
   lost_ = true;
   ++lost_events_;
   lost_since_ns_ = MonotonicNs();
-  // A server slower than the deadline makes the client go lost and back
-  // every few queries: at most one lost / back pair of lines per second.
-  constexpr int64_t kLogPeriodNs = 1000000000;
-  logged_spell_ = options_.log && (lost_events_ == 1 || lost_since_ns_ - last_log_ns_ >= kLogPeriodNs);
-  if (!logged_spell_) return;
-  last_log_ns_ = lost_since_ns_;
+  lost_why_ = why;
+  logged_spell_ = false;
+  if (options_.log && (lost_events_ == 1 || lost_since_ns_ - last_log_ns_ >= kLogPeriodNs)) {
+    LogLost(lost_since_ns_);
+  }
+}
+
+void Client::LogLost(int64_t now) {
+  logged_spell_ = true;
+  last_log_ns_ = now;
   const uint64_t unlogged = lost_events_ - 1 - logged_events_;
   logged_events_ = lost_events_;
+  const double for_s = static_cast<double>(now - lost_since_ns_) * 1e-9;
   if (unlogged > 0) {
     std::fprintf(stderr,
-                 "ctab client [%s]: service lost (%s), %llu more times since the last line; "
-                 "queries answer unknown (hold) at once until a server answers\n",
-                 options_.cell.c_str(), why, static_cast<unsigned long long>(unlogged));
+                 "ctab client [%s]: service lost (%s) %.3f s ago, after %llu short losses since "
+                 "the last line; queries answer unknown (hold) at once until a server answers\n",
+                 options_.cell.c_str(), lost_why_, for_s, static_cast<unsigned long long>(unlogged));
   } else {
     std::fprintf(stderr,
                  "ctab client [%s]: service lost (%s); queries answer unknown (hold) at once "
                  "until a server answers\n",
-                 options_.cell.c_str(), why);
+                 options_.cell.c_str(), lost_why_);
   }
 }
 
@@ -288,6 +301,10 @@ Result<QueryResult> Client::Collect(uint64_t seq, std::chrono::nanoseconds deadl
     int64_t left = until - MonotonicNs();
     // Lost: no wait at all (a reply already taken above still counts).
     if (left <= 0 || (lost_ && !probing_)) {
+      if (lost_ && !logged_spell_ && options_.log) {
+        const int64_t now = MonotonicNs();
+        if (now - lost_since_ns_ >= kQuietSpellNs) LogLost(now);
+      }
       // Unknown, without allocating: a reply arriving later is dropped as late.
       QueryResult r = slot.result;
       r.seq = seq;

@@ -136,9 +136,11 @@ class Client {
   Status Init();
   // Takes every available reply into the ring. Returns false on DDS error.
   bool Drain();
-  // Entering / leaving the safe state; `why` is only formatted for the log.
+  // Entering / leaving the safe state; `why` (a string literal) is only
+  // formatted for the log.
   void SetLost(const char* why);
   void SetBack();
+  void LogLost(int64_t now);
 
   struct Slot {
     uint64_t seq = 0;  // 0 = free
@@ -166,6 +168,7 @@ class Client {
   int64_t last_log_ns_ = 0;    // last "lost" line
   uint64_t logged_events_ = 0; // lost_events_ at that line
   bool logged_spell_ = false;  // this spell's "lost" line was printed
+  const char* lost_why_ = "";  // a string literal
   struct Buffers;                  // preallocated query + reply samples (client.cc)
   std::unique_ptr<Buffers> bufs_;
 };
