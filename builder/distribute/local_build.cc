@@ -37,17 +37,21 @@ std::string ShardFileName(ShardSpec s) {
 
 // Shard-level progress of a sequence of shards in one process, mapped onto
 // the whole build (shards are balanced by work, so each unseen shard is
-// estimated at the size of the current one).
+// estimated at the size of the current one). `outer` may be null.
 class ShardSequenceProgress final : public ProgressSink {
  public:
   ShardSequenceProgress(ProgressSink* outer, uint32_t count) : outer_(outer), count_(count) {}
   void SetTotal(uint64_t units) override {
     current_ = units;
-    outer_->SetTotal(finished_ + units * (count_ - index_));
+    if (outer_) outer_->SetTotal(finished_ + units * (count_ - index_));
   }
-  void Add(uint64_t units) override { outer_->Add(units); }
-  bool Cancelled() const override { return outer_->Cancelled(); }
-  void Mark(const std::string& event) override { outer_->Mark(event); }
+  void Add(uint64_t units) override {
+    if (outer_) outer_->Add(units);
+  }
+  bool Cancelled() const override { return outer_ != nullptr && outer_->Cancelled(); }
+  void Mark(const std::string& event) override {
+    if (outer_) outer_->Mark(event);
+  }
   void NextShard() {
     finished_ += current_;
     current_ = 0;
@@ -119,7 +123,6 @@ Result<TableContent> BuildInProcessShards(const CellConfig& config, const BuildO
   }
   return MergeShards(std::move(files), names, progress);
 }
-
 
 Result<TableContent> BuildInProcesses(const CellConfig& config, const BuildOptions& options,
                                       const ProcessBuildOptions& processes,

@@ -34,6 +34,7 @@ inline constexpr uint32_t kShardsPerWorker = 4;
 // sharing one computation of the robot cells, then merged. With `keep_dir`
 // non-empty each shard file is also written there (the directory must
 // exist). kInvalidArgument if shards < 1, kCancelled when `progress` says so.
+// `progress` may be null.
 Result<TableContent> BuildInProcessShards(const CellConfig& config, const BuildOptions& options,
                                           uint32_t shards, const std::string& keep_dir,
                                           ProgressSink* progress);
