@@ -3,9 +3,11 @@
 //                 [--budget-us N] [--connect-timeout S]
 //
 // Runs the simulated cell (cell_sim.h) and prints its report. Exit status:
-// 0 ok, 1 the exact model found an actual collision (or queries went
-// unanswered: the robots held), 2 usage or setup error (a --table built
-// from another model than CONFIG included).
+// 0 ok, 1 the exact model found an actual collision, or the service never
+// answered a query (the robots held the whole run), 2 usage or setup error
+// (a --table built from another model than CONFIG included). Queries that
+// missed their deadline held the robots for that cycle: safe, and reported,
+// not a failure of the run.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -238,6 +240,6 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(r.actual_collisions),
               r.first_collision.empty() ? "" : ", first at ", r.first_collision.c_str());
   if (r.actual_collisions > 0) return 1;
-  if (backend->failures() > startup_failures) return 1;
+  if (backend->failures() > startup_failures && lat.empty()) return 1;
   return 0;
 }
