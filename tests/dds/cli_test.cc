@@ -1,11 +1,7 @@
 // The command-line tools as processes: `ctab-build publish` and
 // `ctab serve --cache` on loopback, stopped by SIGTERM, and a restarted
 // server that serves the cached version without any publisher.
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -13,9 +9,8 @@
 #include <thread>
 
 #include "runtime/dds/client.h"
+#include "tests/dds/child_process.h"
 #include "tests/dds/test_tables.h"
-
-extern char** environ;
 
 namespace ctab::dds {
 namespace {
@@ -23,39 +18,7 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
-class Process {
- public:
-  Process(std::vector<std::string> args, const std::string& log) {
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    if (posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&fa);
-  }
-  ~Process() {
-    if (pid_ > 0) Terminate();
-  }
-  // SIGTERM, then the exit status (-1 if it did not exit normally).
-  int Terminate() {
-    if (pid_ <= 0) return -1;
-    kill(pid_, SIGTERM);
-    return Wait();
-  }
-  int Wait() {
-    int st = 0;
-    waitpid(pid_, &st, 0);
-    pid_ = -1;
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  }
-  bool running() const { return pid_ > 0; }
-
- private:
-  pid_t pid_ = -1;
-};
+using testing::ChildProcess;
 
 std::string Bin(const char* rel) { return std::string(CTAB_BINARY_DIR) + "/" + rel; }
 
@@ -87,8 +50,8 @@ TEST(CliTest, PublishServeCacheRestart) {
     return 0;
   };
   {
-    Process server(serve, (dir / "serve1.log").string());
-    Process pub({Bin("builder/tools/ctab-build"), "publish", table, "--cell", "test_cell",
+    ChildProcess server(serve, (dir / "serve1.log").string());
+    ChildProcess pub({Bin("builder/tools/ctab-build"), "publish", table, "--cell", "test_cell",
                  "--version", "5", "--domain", domain, "--config", config},
                 (dir / "publish.log").string());
     ASSERT_TRUE(server.running() && pub.running());
@@ -100,14 +63,14 @@ TEST(CliTest, PublishServeCacheRestart) {
   ASSERT_TRUE(fs::exists(fs::path(cache) / "test_cell.v00000000000000000005.ctab"));
   {
     // No publisher now: the restarted server serves version 5 from its cache.
-    Process server(serve, (dir / "serve2.log").string());
+    ChildProcess server(serve, (dir / "serve2.log").string());
     ASSERT_TRUE((*client)->WaitForService(20s).ok());
     EXPECT_EQ(version_served(), 5u);
     EXPECT_EQ(server.Terminate(), 0);
   }
   // A publisher refuses a file that is not a valid table.
   std::ofstream(table, std::ios::binary) << "not a table";
-  Process bad({Bin("builder/tools/ctab-build"), "publish", table, "--cell", "test_cell",
+  ChildProcess bad({Bin("builder/tools/ctab-build"), "publish", table, "--cell", "test_cell",
                "--domain", domain, "--config", config},
               (dir / "bad.log").string());
   EXPECT_EQ(bad.Wait(), 1);

@@ -3,11 +3,8 @@
 // a few deadlines, queries then answer unknown (hold) without waiting, and
 // answers resume by themselves when a server is back. Each test has its
 // own domain id and the per-process discovery tag (test_tables.h).
-#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -18,9 +15,8 @@
 #include "runtime/dds/client.h"
 #include "runtime/dds/ctab_dds_client.h"
 #include "runtime/dds/server.h"
+#include "tests/dds/child_process.h"
 #include "tests/dds/test_tables.h"
-
-extern char** environ;
 
 namespace ctab::dds {
 namespace {
@@ -38,33 +34,7 @@ double Seconds(std::chrono::steady_clock::duration d) {
   return std::chrono::duration<double>(d).count();
 }
 
-// A child process (ctab serve), killed with SIGKILL unless it exited.
-class Process {
- public:
-  Process(std::vector<std::string> args, const std::string& log) {
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    if (posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&fa);
-  }
-  ~Process() { Kill(); }
-  void Kill() {
-    if (pid_ <= 0) return;
-    kill(pid_, SIGKILL);
-    int st = 0;
-    waitpid(pid_, &st, 0);
-    pid_ = -1;
-  }
-  bool running() const { return pid_ > 0; }
-
- private:
-  pid_t pid_ = -1;
-};
+using testing::ChildProcess;
 
 class SafeStateTest : public ::testing::Test {
  protected:
@@ -186,7 +156,7 @@ TEST_F(SafeStateTest, KilledServerProcessLostWithinDeadlines) {
   const std::vector<std::string> serve = {std::string(CTAB_BINARY_DIR) + "/runtime/tools/ctab",
                                           "serve", "--cell", "test_cell", "--table", table_,
                                           "--domain", "172", "--config", dds_.config_path};
-  auto server = std::make_unique<Process>(serve, (dir_ / "serve1.log").string());
+  auto server = std::make_unique<ChildProcess>(serve, (dir_ / "serve1.log").string());
   ASSERT_TRUE(server->running());
   auto c = Connect();
   ASSERT_TRUE(c);
@@ -216,7 +186,7 @@ TEST_F(SafeStateTest, KilledServerProcessLostWithinDeadlines) {
   std::printf("100 queries while lost: %.6f s\n", lost_s);
   EXPECT_LT(lost_s, 10 * Seconds(kDeadline));
 
-  server = std::make_unique<Process>(serve, (dir_ / "serve2.log").string());
+  server = std::make_unique<ChildProcess>(serve, (dir_ / "serve2.log").string());
   ASSERT_TRUE(server->running());
   EXPECT_TRUE(AnswersResume(c.get()));
   EXPECT_FALSE(c->service_lost());
