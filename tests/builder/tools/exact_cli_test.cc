@@ -15,29 +15,18 @@
 #include "common/model/exact_check.h"
 #include "builder/swept/pair_plan.h"
 #include "common/query_text.h"
+#include "tests/builder/tools/cli_run.h"
 #include "tests/common/model/model_test_util.h"
 
 namespace ctab {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::CliRun;
+using testing::ShellQuote;
 
-const std::string kBinary = std::string(CTAB_BINARY_DIR) + "/builder/tools/ctab-build";
 
-// 'text' for the shell (paths here never contain a quote). Built with +=
-// because GCC 12 warns falsely (-Wrestrict) on "'" + std::string chains.
-std::string Quote(const std::string& text) {
-  std::string q;
-  q += '\'';
-  q += text;
-  q += '\'';
-  return q;
-}
 
-struct CliRun {
-  int status = -1;
-  std::string out, err;
-};
 
 class ExactCliTest : public ::testing::Test {
  protected:
@@ -46,7 +35,7 @@ class ExactCliTest : public ::testing::Test {
            ("ctab_exact_cli_" + std::to_string(getpid()) + "_" +
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
-    ASSERT_TRUE(fs::exists(kBinary)) << kBinary;
+    ASSERT_TRUE(fs::exists(testing::CtabBuildBinary())) << testing::CtabBuildBinary();
   }
   void TearDown() override { fs::remove_all(dir_); }
 
@@ -65,19 +54,7 @@ class ExactCliTest : public ::testing::Test {
 
   // Runs `ctab-build exact ARGS` with `stdin_text` on stdin.
   CliRun Exact(const std::string& args, const std::string& stdin_text = "") {
-    const std::string in = Write("stdin.txt", stdin_text);
-    std::string cmd = kBinary;
-    cmd += " exact ";
-    cmd += args;
-    cmd += " < " + Quote(in);
-    cmd += " > " + Quote((dir_ / "out").string());
-    cmd += " 2> " + Quote((dir_ / "err").string());
-    CliRun r;
-    const int raw = std::system(cmd.c_str());
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    r.out = Read(dir_ / "out");
-    r.err = Read(dir_ / "err");
-    return r;
+    return testing::RunCtabBuild("exact " + args, dir_, Write("stdin.txt", stdin_text));
   }
 
   fs::path dir_;
@@ -155,14 +132,14 @@ TEST_F(ExactCliTest, AnswersEveryShippedConfigOnStdinAndFromAFile) {
     std::string text;
     for (const Case& c : cases) text += c.line + "\n";
     const std::string config = testing::ConfigPath(name);
-    ExpectAnswers(name, cases, Exact(Quote(config), text));
+    ExpectAnswers(name, cases, Exact(ShellQuote(config), text));
     const std::string file = Write("queries.txt", text);
-    ExpectAnswers(name, cases, Exact(Quote(config) + " --input " + Quote(file)));
+    ExpectAnswers(name, cases, Exact(ShellQuote(config) + " --input " + ShellQuote(file)));
   }
 }
 
 TEST_F(ExactCliTest, LastLineWithoutNewlineIsAnswered) {
-  const CliRun r = Exact(Quote(testing::ConfigPath("two_delta")), "-0.4 0 -0.7 0.4 0 -0.7");
+  const CliRun r = Exact(ShellQuote(testing::ConfigPath("two_delta")), "-0.4 0 -0.7 0.4 0 -0.7");
   ASSERT_EQ(r.status, 0);
   EXPECT_EQ(r.out, "free\n");
 }
@@ -173,13 +150,13 @@ TEST_F(ExactCliTest, BadConfigExitsOneWithTheLoadersError) {
   ASSERT_NE(at, std::string::npos);
   text.replace(at, 16, "upper_arm: -0.35");
   const std::string bad = Write("bad.yaml", text);
-  const CliRun r = Exact(Quote(bad), "0 0 -0.7 0 0 -0.7\n");
+  const CliRun r = Exact(ShellQuote(bad), "0 0 -0.7 0 0 -0.7\n");
   EXPECT_EQ(r.status, 1);
   EXPECT_EQ(r.out, "");
   EXPECT_NE(r.err.find("bad.yaml"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("upper_arm"), std::string::npos) << r.err;
 
-  const CliRun missing = Exact(Quote((dir_ / "nope.yaml").string()));
+  const CliRun missing = Exact(ShellQuote((dir_ / "nope.yaml").string()));
   EXPECT_EQ(missing.status, 1);
   EXPECT_NE(missing.err.find("nope.yaml"), std::string::npos) << missing.err;
 }
@@ -188,12 +165,12 @@ TEST_F(ExactCliTest, UsageErrorsAndHelp) {
   EXPECT_EQ(Exact("").status, 2);
   EXPECT_EQ(Exact("a.yaml b.yaml").status, 2);
   EXPECT_EQ(Exact("--bogus").status, 2);
-  EXPECT_EQ(Exact(Quote(testing::ConfigPath("two_delta")) + " --input").status, 2);
+  EXPECT_EQ(Exact(ShellQuote(testing::ConfigPath("two_delta")) + " --input").status, 2);
   const CliRun help = Exact("--help");
   EXPECT_EQ(help.status, 0);
   EXPECT_NE(help.out.find("usage: ctab-build exact CONFIG [--input FILE]"), std::string::npos);
-  const CliRun unreadable = Exact(Quote(testing::ConfigPath("two_delta")) + " --input " +
-                                  Quote((dir_ / "none").string()));
+  const CliRun unreadable = Exact(ShellQuote(testing::ConfigPath("two_delta")) + " --input " +
+                                  ShellQuote((dir_ / "none").string()));
   EXPECT_EQ(unreadable.status, 1);
 }
 

@@ -18,6 +18,7 @@
 #include <sstream>
 #include <string>
 
+#include "tests/builder/tools/cli_run.h"
 #include "builder/config/cell_config.h"
 #include "builder/shard/build_api.h"
 #include "builder/shard/three_valued.h"
@@ -27,22 +28,12 @@ namespace ctab {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::CliRun;
+using testing::ShellQuote;
 
-const std::string kBinary = std::string(CTAB_BINARY_DIR) + "/builder/tools/ctab-build";
 const std::string kConfig = std::string(CTAB_SOURCE_DIR) + "/configs/two_delta.yaml";
 
-std::string Quote(const std::string& text) {
-  std::string q;
-  q += '\'';
-  q += text;
-  q += '\'';
-  return q;
-}
 
-struct CliRun {
-  int status = -1;
-  std::string out, err;
-};
 
 // The number after `label` on the line starting with `line_prefix`, or -1.
 long long Figure(const std::string& out, const std::string& line_prefix, const std::string& label) {
@@ -62,31 +53,14 @@ class VerifyCliTest : public ::testing::Test {
            ("ctab_verify_cli_" + std::to_string(getpid()) + "_" +
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
-    ASSERT_TRUE(fs::exists(kBinary)) << kBinary;
+    ASSERT_TRUE(fs::exists(testing::CtabBuildBinary())) << testing::CtabBuildBinary();
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  static std::string Read(const fs::path& p) {
-    std::ifstream in(p);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-
-  CliRun Run(const std::string& args) {
-    std::string cmd = kBinary + " " + args;
-    cmd += " > " + Quote((dir_ / "out").string());
-    cmd += " 2> " + Quote((dir_ / "err").string());
-    CliRun r;
-    const int raw = std::system(cmd.c_str());
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    r.out = Read(dir_ / "out");
-    r.err = Read(dir_ / "err");
-    return r;
-  }
+  CliRun Run(const std::string& args) { return testing::RunCtabBuild(args, dir_); }
 
   CliRun Verify(const std::string& table) {
-    return Run("verify " + Quote(kConfig) + " " + Quote(table) +
+    return Run("verify " + ShellQuote(kConfig) + " " + ShellQuote(table) +
                " --samples 20000 --boundary 2000 --motions 200 --steps 200");
   }
 
@@ -110,7 +84,7 @@ class VerifyCliTest : public ::testing::Test {
 
 TEST_F(VerifyCliTest, ThreeValuedTableHasNoFalsePositivesOrNegatives) {
   const std::string table = (dir_ / "three.ctab").string();
-  const CliRun build = Run("build " + Quote(kConfig) + " -o " + Quote(table) + " --cells three --quiet");
+  const CliRun build = Run("build " + ShellQuote(kConfig) + " -o " + ShellQuote(table) + " --cells three --quiet");
   ASSERT_EQ(build.status, 0) << build.err;
   const CliRun r = Verify(table);
   EXPECT_EQ(r.status, 0) << r.out << r.err;
@@ -130,7 +104,7 @@ TEST_F(VerifyCliTest, ThreeValuedTableHasNoFalsePositivesOrNegatives) {
 
 TEST_F(VerifyCliTest, TwoValuedTableKeepsItsFalseAlarmsAndPasses) {
   const std::string table = (dir_ / "two.ctab").string();
-  const CliRun build = Run("build " + Quote(kConfig) + " -o " + Quote(table) + " --quiet");
+  const CliRun build = Run("build " + ShellQuote(kConfig) + " -o " + ShellQuote(table) + " --quiet");
   ASSERT_EQ(build.status, 0) << build.err;
   const CliRun r = Verify(table);
   EXPECT_EQ(r.status, 0) << r.out << r.err;
