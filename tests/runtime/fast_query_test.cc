@@ -31,6 +31,7 @@
 #include "runtime/src/pair_directory.h"
 #include "runtime/src/pair_lookup.h"
 #include "runtime/src/table.h"
+#include "tests/runtime/every_query_path.h"
 #include "tests/runtime/golden_tables.h"
 #include "tests/runtime/synthetic_table.h"
 
@@ -39,24 +40,11 @@ namespace {
 
 constexpr int kRandomQueries = 100000;  // the 10^5 per table
 
-// What a table must answer, from the cells (CellsOf: the builder's
-// mapping, common/grid.h) and the plain search: the reference both paths
-// are held to.
+// What a table must answer: ReferenceAnswerOf (every_query_path.h), the
+// cells of the builder's mapping and the plain search, without the exact
+// model, so the kernels are held to the not-free cells they read.
 int ReferenceAnswer(const rt::Table& t, const double* tcp, uint64_t* mask) {
-  *mask = 0;
-  uint32_t cells[3 * format::kMaxRobots];
-  const int rc = t.CellsOf(tcp, cells);
-  if (rc != 0) return rc;
-  for (size_t k = 0; k < t.view().pairs.size(); ++k) {
-    const rt::PairView& p = t.view().pairs[k];
-    uint32_t c[6];
-    for (int i = 0; i < 3; ++i) {
-      c[i] = cells[3 * p.robot_a + i];
-      c[3 + i] = cells[3 * p.robot_b + i];
-    }
-    if (rt::CellCollidesBySearch(p, c)) *mask |= uint64_t{1} << k;
-  }
-  return *mask != 0 ? CTAB_COLLISION : CTAB_FREE;
+  return ReferenceAnswerOf(t, tcp, mask);
 }
 
 // Random and boundary queries for t (3 doubles per robot each).
