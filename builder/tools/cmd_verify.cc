@@ -53,7 +53,8 @@ constexpr const char* kUsage =
     "three-valued table (--cells three) also on any false positive.\n";
 
 // Bisection stops when the free and the colliding point are this close
-// (Euclidean, over all robots' TCP coordinates, metres): the 1e-9.
+// (Euclidean, over all robots' TCP coordinates, metres): 1e-9, far below
+// any cell, so a boundary query sits on the collision surface.
 constexpr double kBoundaryTolerance = 1e-9;
 
 class Rng {  // splitmix64: reproducible for a given --seed on every platform

@@ -42,7 +42,8 @@ struct Route {
   int shards;  // 0: not given
 };
 
-// The (P, T, S) of the issue, plus in-process sharding (P = 1, S > 1).
+// Process, thread and shard counts that cover every route, plus in-process
+// sharding (P = 1, S > 1).
 const Route kRoutes[] = {
     {"P1_T1_S1", 1, 1, 1},
     {"P1_T2_S1", 1, 2, 1},

@@ -38,7 +38,7 @@
 namespace ctab::testing {
 namespace {
 
-constexpr int kRandomQueries = 100000;  // the 10^5 per table
+constexpr int kRandomQueries = 100000;  // 10^5 per table
 
 // What a table must answer: ReferenceAnswerOf (every_query_path.h), the
 // cells of the builder's mapping and the plain search, without the exact
