@@ -70,25 +70,7 @@ Status Server::Init() {
   }
   const uint64_t now_ms = DefaultVersionNumber();
   // 1. Startup table: cache first, then --table; both get a version's checks.
-  if (!options_.cache_dir.empty()) {
-    cache_ = std::make_unique<TableCache>(options_.cache_dir, options_.cell);
-    CTAB_RETURN_IF_ERROR(cache_->Init());
-    cache_->set_max_entry_bytes(options_.limits.max_table_bytes);
-    std::vector<std::string> notes;
-    auto cached = cache_->LoadNewest(&notes, [&](const LoadedTable& t) -> std::string {
-      if (VersionTooFarAhead(t.version, 0, now_ms, options_.limits.max_version_jump)) {
-        return "version more than " + std::to_string(options_.limits.max_version_jump) +
-               " ahead of the clock (ms since the epoch)";
-      }
-      return ServableMismatch(t, has_model_ ? &model_ : nullptr);
-    });
-    for (const std::string& n : notes) Log("cache: " + n);
-    if (cached.ok()) {
-      Log("loaded cached version " + std::to_string((*cached)->version));
-      PinModelOf(**cached, "cached version " + std::to_string((*cached)->version));
-      live_.Swap(std::move(*cached));
-    }
-  }
+  if (!options_.cache_dir.empty()) OpenCache(now_ms);
   if (live_.Current() == nullptr && !options_.table_path.empty()) {
     std::error_code ec;
     const uintmax_t bytes = std::filesystem::file_size(options_.table_path, ec);
@@ -113,6 +95,8 @@ Status Server::Init() {
     Log("loaded " + options_.table_path + " as version 0");
     PinModelOf(*lt, options_.table_path);
     live_.Swap(std::move(lt));
+    // The file is its own store: a restart with the same --table serves it.
+    cache_health_.SetLiveStored(true);
   }
   if (const LoadedTable* lt = live_.Current()) {
     has_table_ = true;
@@ -185,6 +169,49 @@ Status Server::Init() {
   Log("ready on domain " + std::to_string(options_.dds.domain) +
       (has_table_ ? " with version " + std::to_string(live_version_.load()) : " without a table"));
   return Status::Ok();
+}
+
+void Server::CacheFailure(const std::string& what) {
+  cache_health_.Failure(what);
+  Log("cache: " + what);
+}
+
+void Server::OpenCache(uint64_t now_ms) {
+  cache_ = std::make_unique<TableCache>(options_.cache_dir, options_.cell);
+  Status init = cache_->Init();
+  if (!init.ok()) {
+    CacheFailure(init.message());
+    return;
+  }
+  cache_->set_max_entry_bytes(options_.limits.max_table_bytes);
+  std::vector<std::string> notes;
+  cache_->RemoveStaleTemps(&notes);
+  for (const std::string& n : notes) Log("cache: " + n);
+  notes.clear();
+  auto cached = cache_->LoadNewest(&notes, [&](const LoadedTable& t) -> std::string {
+    if (VersionTooFarAhead(t.version, 0, now_ms, options_.limits.max_version_jump)) {
+      return "version more than " + std::to_string(options_.limits.max_version_jump) +
+             " ahead of the clock (ms since the epoch)";
+    }
+    return ServableMismatch(t, has_model_ ? &model_ : nullptr);
+  });
+  // A skipped entry is newer than the one served (or there is none).
+  const std::string serving =
+      cached.ok() ? "serving cached version " + std::to_string((*cached)->version)
+                  : std::string("no cached version served");
+  for (const std::string& n : notes) CacheFailure(n + "; " + serving);
+  Status writable = cache_->CheckWritable();
+  if (!writable.ok()) {
+    CacheFailure(writable.message() + "; " + serving +
+                 ", a version live before this start that was not stored is lost");
+  }
+  if (cached.ok()) {
+    Log("loaded cached version " + std::to_string((*cached)->version));
+    PinModelOf(**cached, "cached version " + std::to_string((*cached)->version));
+    cache_->set_live_version((*cached)->version);
+    live_.Swap(std::move(*cached));
+    cache_health_.SetLiveStored(true);
+  }
 }
 
 void Server::Stop() {
@@ -299,7 +326,20 @@ void Server::HandleVersion(const void* sample) {
   }
   PinModelOf(*d.table, "version " + std::to_string(d.table->version));
   uint64_t version = d.table->version, hash = d.table->content_hash;
+  // Stored before it goes live: a kill at any point after the swap restarts
+  // with this version. A version that cannot be stored still goes live
+  // (the old one is not safer) and the status says so.
+  bool stored = false;
+  if (cache_) {
+    Status s = cache_->Store(version, c.bytes, c.size);
+    stored = s.ok();
+    if (!stored) {
+      CacheFailure("version " + std::to_string(version) + " live but not stored: " + s.message());
+    }
+  }
   live_.Swap(std::move(d.table));
+  if (cache_) cache_->set_live_version(version);
+  cache_health_.SetLiveStored(stored);
   live_version_ = version;
   live_hash_ = hash;
   has_table_ = true;
@@ -307,11 +347,7 @@ void Server::HandleVersion(const void* sample) {
   char h[24];
   std::snprintf(h, sizeof h, "%016llx", static_cast<unsigned long long>(hash));
   Log("version " + std::to_string(version) + " live (" + std::to_string(c.size) + " bytes, hash " +
-      h + ")");
-  if (cache_) {
-    Status s = cache_->Store(version, c.bytes, c.size);
-    if (!s.ok()) Log("cache: " + s.ToString());
-  }
+      h + (stored ? ", stored" : cache_ ? ", NOT stored" : "") + ")");
 }
 
 void Server::Reject(uint64_t version, const std::string& reason) {
@@ -341,6 +377,10 @@ void Server::PublishStatus() {
   }
   s.queries = queries_.load();
   s.query_errors = query_errors_.load();
+  const CacheHealth::Snapshot ch = cache_health_.Get();
+  s.live_stored = ch.live_stored;
+  s.cache_failures = ch.failures;
+  std::snprintf(s.last_cache_failure, sizeof s.last_cache_failure, "%s", ch.last_failure.c_str());
   s.update_time_ns = RealtimeNs();
   dds_write(status_writer_, &s);
 }

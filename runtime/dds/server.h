@@ -14,6 +14,15 @@
 // A table version being verified (up to ~100 ms for 64 MiB) therefore
 // never delays a query.
 //
+// Durable versions: with cache_dir, a version is stored (table_cache.h)
+// before it goes live, so a server killed at any moment restarts with the
+// version it last served. A version that cannot be stored (read-only or
+// full directory) still goes live, and the status topic says it is live
+// but not stored and why (cache_health.h); so do a cache that is not
+// writable at start and entries skipped at start (damaged, refused), so a
+// restart never serves an older version without saying so. Temporary
+// files of stores cut short by a crash are removed at start.
+//
 // Startup table: the newest usable cache entry under cache_dir if any, else
 // the file given with table_path (as version 0), else none (queries get
 // kStatusNoTable until a version arrives). A table file given explicitly
@@ -38,6 +47,7 @@
 #include <thread>
 
 #include "common/status.h"
+#include "runtime/dds/cache_health.h"
 #include "runtime/dds/dds_env.h"
 #include "runtime/dds/live_table.h"
 #include "runtime/dds/table_cache.h"
@@ -81,6 +91,7 @@ class Server {
   uint64_t live_hash() const;
   ServerCounters counters() const;
   std::string last_rejection() const;
+  CacheHealth::Snapshot cache_health() const { return cache_health_.Get(); }
   const LiveTable& live() const { return live_; }
 
  private:
@@ -92,6 +103,10 @@ class Server {
   // Pins the model of t if only a hash (or nothing) is pinned yet.
   void PinModelOf(const LoadedTable& t, const std::string& source);
   void Reject(uint64_t version, const std::string& reason);
+  // Opens the cache: stale temporary files, writability, the newest usable
+  // entry (made live). Failures go to cache_health_, never stop the start.
+  void OpenCache(uint64_t now_ms);
+  void CacheFailure(const std::string& what);
   void PublishStatus();
   void Log(const std::string& line) const;
 
@@ -99,6 +114,7 @@ class Server {
   uint64_t server_id_;
   LiveTable live_;
   std::unique_ptr<TableCache> cache_;
+  CacheHealth cache_health_;
   // The model served (version thread, or Init before it starts); unset
   // until expect_config or the first table gives one.
   bool has_model_ = false;

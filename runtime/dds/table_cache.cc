@@ -2,6 +2,7 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -71,16 +72,57 @@ Status WriteAll(int fd, const void* data, size_t size, const std::string& path) 
 
 }  // namespace
 
+// Temporary files: ".tmp.<cell>.<pid>.<random>".
+std::string TableCache::TempPath() const {
+  return (fs::path(dir_) /
+          (".tmp." + cell_ + "." + std::to_string(::getpid()) + "." + std::to_string(RandomId())))
+      .string();
+}
+
+namespace {
+
+// Reads the file back and compares it with what was written.
+Status VerifyWritten(const std::string& path, const void* bytes, size_t size) {
+  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return Status::IoError(path + ": reopen: " + std::strerror(errno));
+  const char* want = static_cast<const char*>(bytes);
+  char buf[1 << 16];
+  size_t at = 0;
+  Status s = Status::Ok();
+  for (;;) {
+    ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      s = Status::IoError(path + ": read back: " + std::strerror(errno));
+      break;
+    }
+    if (n == 0) break;
+    if (at + static_cast<size_t>(n) > size || std::memcmp(buf, want + at, static_cast<size_t>(n)) != 0) {
+      s = Status::Corrupt(path + ": read back differs from the bytes written at offset " +
+                          std::to_string(at));
+      break;
+    }
+    at += static_cast<size_t>(n);
+  }
+  ::close(fd);
+  if (s.ok() && at != size) {
+    s = Status::Corrupt(path + ": read back " + std::to_string(at) + " of " + std::to_string(size) +
+                        " bytes");
+  }
+  return s;
+}
+
+}  // namespace
+
 Status TableCache::Store(uint64_t version, const void* bytes, size_t size) {
   std::string final_path = EntryPath(version);
-  std::string tmp = (fs::path(dir_) / (".tmp." + cell_ + "." + std::to_string(::getpid()) + "." +
-                                       std::to_string(RandomId())))
-                        .string();
+  std::string tmp = TempPath();
   int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd < 0) return Status::IoError(tmp + ": open: " + std::strerror(errno));
   Status s = WriteAll(fd, bytes, size, tmp);
   if (s.ok() && ::fsync(fd) != 0) s = Status::IoError(tmp + ": fsync: " + std::strerror(errno));
   if (::close(fd) != 0 && s.ok()) s = Status::IoError(tmp + ": close: " + std::strerror(errno));
+  if (s.ok()) s = VerifyWritten(tmp, bytes, size);
   if (s.ok() && ::rename(tmp.c_str(), final_path.c_str()) != 0) {
     s = Status::IoError(final_path + ": rename: " + std::strerror(errno));
   }
@@ -90,16 +132,65 @@ Status TableCache::Store(uint64_t version, const void* bytes, size_t size) {
   }
   // Make the rename itself durable.
   int dfd = ::open(dir_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
+  if (dfd < 0) return Status::IoError(dir_ + ": open directory: " + std::strerror(errno));
+  const int sync_rc = ::fsync(dfd);
+  const int sync_errno = errno;
+  ::close(dfd);
+  if (sync_rc != 0) return Status::IoError(dir_ + ": fsync directory: " + std::strerror(sync_errno));
+  // Prune the oldest entries beyond keep_, never the live one or this one.
   std::vector<uint64_t> versions = Versions();
-  while (static_cast<int>(versions.size()) > keep_) {
+  int excess = static_cast<int>(versions.size()) - keep_;
+  for (size_t i = 0; i < versions.size() && excess > 0; ++i) {
+    if ((has_live_ && versions[i] == live_version_) || versions[i] == version) continue;
     std::error_code ec;
-    fs::remove(EntryPath(versions.front()), ec);
-    versions.erase(versions.begin());
+    fs::remove(EntryPath(versions[i]), ec);
+    --excess;
   }
+  return Status::Ok();
+}
+
+void TableCache::RemoveStaleTemps(std::vector<std::string>* notes) const {
+  const std::string prefix = ".tmp." + cell_ + ".";
+  std::error_code ec;
+  std::vector<fs::path> stale;
+  for (const auto& e : fs::directory_iterator(dir_, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.compare(0, prefix.size(), prefix) != 0) continue;
+    // <pid>.<random>: a file of a process that still runs is in use.
+    const std::string rest = name.substr(prefix.size());
+    char* end = nullptr;
+    const long pid = std::strtol(rest.c_str(), &end, 10);
+    const bool named = end != rest.c_str() && *end == '.' && pid > 0;
+    if (named && pid != ::getpid() && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM)) {
+      continue;
+    }
+    stale.push_back(e.path());
+  }
+  for (const fs::path& p : stale) {
+    std::error_code size_ec, rm_ec;
+    const uintmax_t bytes = fs::file_size(p, size_ec);
+    fs::remove(p, rm_ec);
+    if (notes == nullptr) continue;
+    if (rm_ec) {
+      notes->push_back(p.string() + ": stale temporary file, cannot remove: " + rm_ec.message());
+    } else {
+      notes->push_back(p.string() + ": stale temporary file removed (" +
+                       (size_ec ? std::string("size unknown") : std::to_string(bytes) + " bytes") +
+                       ")");
+    }
+  }
+}
+
+Status TableCache::CheckWritable() const {
+  const std::string tmp = TempPath();
+  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) return Status::IoError(dir_ + ": not writable: " + std::strerror(errno));
+  static const char kZeros[4096] = {};
+  Status s = WriteAll(fd, kZeros, sizeof kZeros, tmp);
+  if (s.ok() && ::fsync(fd) != 0) s = Status::IoError(tmp + ": fsync: " + std::strerror(errno));
+  if (::close(fd) != 0 && s.ok()) s = Status::IoError(tmp + ": close: " + std::strerror(errno));
+  ::unlink(tmp.c_str());
+  if (!s.ok()) return Status::IoError(dir_ + ": not writable: " + s.message());
   return Status::Ok();
 }
 

@@ -44,3 +44,19 @@ if(TARGET ctab AND TARGET ctab-build)
     LIBS ctab_dds ctab_dds_test_tables ctab_batch ctab_build_test_util LABELS dds)
   add_dependencies(dds_batch_publish_test ctab ctab-build)
 endif()
+
+# Durable versions: read-only and full caches, damaged entries and stale
+# temporary files reported on the status topic, and a `ctab serve` killed
+# right after a swap restarts with that version.
+if(TARGET ctab)
+  ctab_add_test(dds_durable_cache_test SOURCES durable_cache_test.cc
+    LIBS ctab_dds ctab_dds_test_tables LABELS dds)
+  add_dependencies(dds_durable_cache_test ctab)
+endif()
+
+# Redundant servers: one of two `ctab serve` killed under a 1 kHz loop.
+if(TARGET ctab)
+  ctab_add_test(dds_redundant_servers_test SOURCES redundant_servers_test.cc
+    LIBS ctab_dds ctab_dds_test_tables LABELS dds)
+  add_dependencies(dds_redundant_servers_test ctab)
+endif()

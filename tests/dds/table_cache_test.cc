@@ -3,6 +3,7 @@
 #include "runtime/dds/table_cache.h"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -93,6 +94,68 @@ TEST_F(TableCacheTest, SkipsEntriesOverTheLimitOrRefusedByTheCheck) {
   ASSERT_EQ(notes.size(), 2u);
   EXPECT_NE(notes[0].find("more than the limit"), std::string::npos) << notes[0];
   EXPECT_NE(notes[1].find("another model"), std::string::npos) << notes[1];
+}
+
+// The live version's entry is never pruned, however many newer versions
+// are stored; the newest ones are kept beside it.
+TEST_F(TableCacheTest, NeverEvictsTheLiveEntry) {
+  TableCache cache(dir_.string(), "c1", /*keep=*/2);
+  ASSERT_TRUE(cache.Init().ok());
+  const std::string b = MakeTable({.cell = "c1", .variant = 1});
+  ASSERT_TRUE(cache.Store(1, b.data(), b.size()).ok());
+  cache.set_live_version(1);
+  for (uint64_t v = 2; v <= 4; ++v) ASSERT_TRUE(cache.Store(v, b.data(), b.size()).ok());
+  EXPECT_EQ(cache.Versions(), (std::vector<uint64_t>{1, 4}));
+  cache.set_live_version(4);
+  ASSERT_TRUE(cache.Store(5, b.data(), b.size()).ok());
+  EXPECT_EQ(cache.Versions(), (std::vector<uint64_t>{4, 5}));
+  // keep 1: the live entry and the one just stored.
+  TableCache one(dir_.string(), "c1", /*keep=*/1);
+  one.set_live_version(4);
+  ASSERT_TRUE(one.Store(6, b.data(), b.size()).ok());
+  EXPECT_EQ(one.Versions(), (std::vector<uint64_t>{4, 6}));
+}
+
+// Temporary files of processes that are gone (or of this process: no store
+// is running while it starts) are removed; those of running processes and
+// of other cells are not.
+TEST_F(TableCacheTest, RemovesStaleTempsOnly) {
+  TableCache cache(dir_.string(), "c1");
+  ASSERT_TRUE(cache.Init().ok());
+  pid_t dead = ::fork();
+  if (dead == 0) ::_exit(0);
+  ASSERT_GT(dead, 0);
+  int st = 0;
+  ::waitpid(dead, &st, 0);
+  const std::string d = std::to_string(dead);
+  const std::vector<std::string> gone = {".tmp.c1." + d + ".7",
+                                         ".tmp.c1." + std::to_string(::getpid()) + ".8",
+                                         ".tmp.c1.junk"};
+  const std::vector<std::string> kept = {".tmp.c1.1.9",  // pid 1 runs
+                                         ".tmp.c2." + d + ".7", "c1.v00000000000000000001.ctab"};
+  for (const auto& n : gone) std::ofstream(dir_ / n) << "partial";
+  for (const auto& n : kept) std::ofstream(dir_ / n) << "x";
+  std::vector<std::string> notes;
+  cache.RemoveStaleTemps(&notes);
+  EXPECT_EQ(notes.size(), gone.size());
+  for (const auto& n : gone) EXPECT_FALSE(fs::exists(dir_ / n)) << n;
+  for (const auto& n : kept) EXPECT_TRUE(fs::exists(dir_ / n)) << n;
+}
+
+// A directory that cannot be written is known before a version arrives.
+TEST_F(TableCacheTest, CheckWritableNamesTheProblem) {
+  TableCache cache(dir_.string(), "c1");
+  ASSERT_TRUE(cache.Init().ok());
+  EXPECT_TRUE(cache.CheckWritable().ok());
+  TableCache missing((dir_ / "file" / "sub").string(), "c1");
+  std::ofstream(dir_ / "file") << "not a directory";
+  Status s = missing.CheckWritable();
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("not writable"), std::string::npos) << s.ToString();
+  // Nothing left behind by the probe.
+  for (const auto& e : fs::directory_iterator(dir_)) {
+    EXPECT_NE(e.path().filename().string().rfind(".tmp", 0), 0u) << e.path();
+  }
 }
 
 }  // namespace
