@@ -11,3 +11,4 @@ target_compile_features(ctab_common PUBLIC cxx_std_20)
 
 add_subdirectory(format)
 add_subdirectory(model)
+add_subdirectory(trust)

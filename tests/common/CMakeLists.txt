@@ -6,3 +6,4 @@ ctab_add_test(ctab_common_test
   LIBS ctab_common ${XXHASH_LIBRARY})
 add_subdirectory(format)
 add_subdirectory(model)
+add_subdirectory(trust)
