@@ -175,6 +175,7 @@ int Sim::CountHomeConflicts() {
 }
 
 int Sim::HomeConflicts(int lo) {
+  constexpr int kSetupAttempts = 20;
   const int n = static_cast<int>(robots_.size());
   int conflicts = 0;
   std::vector<double> tcp(3 * n);
@@ -192,8 +193,18 @@ int Sim::HomeConflicts(int lo) {
                        h.op_min[2] + (h.op_max[2] - h.op_min[2]) * iz / 2.0};
             PackBase(pos, tcp.data());
             MotionQuery q{tcp.data(), tcp.data()};
-            backend_->BeginCycle();  // setup, not a control cycle: a budget per query
-            backend_->Run(&q, 1);
+            // Setup, not a control cycle: a budget per query, and a query
+            // left without an answer (a slow or briefly lost service) is
+            // asked again before it counts as a conflict, so that a loaded
+            // machine does not move the homes.
+            for (int attempt = 0; attempt < kSetupAttempts; ++attempt) {
+              backend_->BeginCycle();
+              backend_->Run(&q, 1);
+              if (q.status == CTAB_FREE || q.status == CTAB_COLLISION) break;
+              if (setup_retries_left_ == 0) break;
+              --setup_retries_left_;
+              std::this_thread::sleep_for(std::chrono::milliseconds(1));
+            }
             if (q.status != CTAB_FREE) ++conflicts;
           }
         }

@@ -89,6 +89,19 @@ SimReport Sim::Run() {
         nq = 3;
       }
       RunQueries(q, nq);
+      // A question without an answer (over DDS: the deadline passed or the
+      // service is lost) is no prediction: the robot pauses where it is,
+      // on its plan. Retreating or replanning would give up the item it is
+      // after, and it takes a free answer to move anyway.
+      bool unanswered = false;
+      for (int i = 0; i < nq; ++i) {
+        unanswered |= q[i].status != CTAB_FREE && q[i].status != CTAB_COLLISION;
+      }
+      if (unanswered) {
+        next[k] = cur[k];
+        ++rb.stats.unanswered_holds;
+        continue;
+      }
       bool a_free = q[0].status == CTAB_FREE;
       // A retreat moves out of the higher robots' way: only A applies.
       bool b_free = k == 0 || rb.retreating || q[1].status == CTAB_FREE;
@@ -139,7 +152,7 @@ SimReport Sim::Run() {
       if (trace_ && k > 0 && rb.stats.hold_cycles % 5000 == 1) {
         MotionQuery qc{curB.data(), curB.data()};
         backend_->Run(&qc, 1);
-        std::fprintf(stderr, "   point query at current: %d same %d; cur:", qc.status, SameCells(curB.data(), toA.data()));
+        std::fprintf(stderr, "   point query at current: %d; cur:", qc.status);
         for (int i = 0; i < 3 * n; ++i) std::fprintf(stderr, " %.4f", curB[i]);
         std::fprintf(stderr, "\n   toA:");
         for (int i = 0; i < 3 * n; ++i) std::fprintf(stderr, " %.4f", toA[i]);

@@ -15,7 +15,10 @@
 //      this robot's proposal, lower robots' current) must be free;
 //   B  (lower robots) the proposal must stay free while the higher robots
 //      follow their plans over the next `lookahead` seconds;
-// otherwise the robot holds (stays put). A higher-priority robot never
+// otherwise the robot holds (stays put). A question left without an answer
+// (over DDS: a missed deadline, a lost service) makes the robot pause on
+// its plan: no retreat, no replan, it goes on when answers come back. A
+// higher-priority robot never
 // holds for a lower one: if its step is blocked by a lower robot, that
 // robot is forced to retreat toward its home (which is clear of the
 // others) and the step is re-checked with the retreat; a lower robot that
@@ -29,10 +32,9 @@
 // the lower robot's retreat step does not clear its way (the table is
 // conservative: 5 cm cells); these cycles are counted as "priority
 // inversions" (~0.3% of the higher robot's cycles in the default cell) and
-// end as the lower robot retreats or escapes. A motion whose start and end
-// lie in the same grid cell for every robot is answered by the point query
-// of that cell (exact for the closed cell, and ctab_query_motion is more
-// conservative for tiny steps on a cell boundary).
+// end as the lower robot retreats or escapes. Every step is asked as a
+// motion, also one that stays inside one grid cell (on a three-valued
+// table a point query answers for its point, not for its cell).
 //
 // Ground truth: after every cycle the exact model checks the robots' TCPs
 // (ExactChecker); any actual collision is counted and fails the run.
@@ -77,6 +79,7 @@ struct RobotStats {
   uint64_t retreat_cycles = 0;
   uint64_t priority_inversions = 0;  // cycles it held because of a lower robot
   uint64_t escape_steps = 0;  // sideways steps when the way home was blocked
+  uint64_t unanswered_holds = 0;  // cycles it paused for a question without an answer
 };
 
 struct SimReport {

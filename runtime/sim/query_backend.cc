@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 
 #include "ctab/ctab.h"
 #include "runtime/dds/client.h"
@@ -13,9 +14,22 @@ namespace ctab::sim {
 
 namespace {
 
+// "two-valued table" or "three-valued table" from the format version (byte
+// 8, little endian) of a file ctab_open already verified: version 3 is
+// three-valued (schemas/table_format.md), 1 and 2 two-valued.
+std::string CellsKind(const std::string& path) {
+  unsigned char h[12] = {};
+  std::ifstream in(path, std::ios::binary);
+  in.read(reinterpret_cast<char*>(h), sizeof h);
+  const uint32_t version = h[8] | h[9] << 8 | h[10] << 16 | static_cast<uint32_t>(h[11]) << 24;
+  return version >= 3 ? "three-valued table" : "two-valued table";
+}
+
 class LocalBackend : public QueryBackend {
  public:
-  explicit LocalBackend(ctab_table* t) : t_(t) { latencies_.reserve(1 << 20); }
+  LocalBackend(ctab_table* t, std::string kind) : t_(t), kind_(std::move(kind)) {
+    latencies_.reserve(1 << 20);
+  }
   ~LocalBackend() override { ctab_close(t_); }
   void Run(MotionQuery* q, int n) override {
     for (int i = 0; i < n; ++i) {
@@ -24,10 +38,11 @@ class LocalBackend : public QueryBackend {
       latencies_.push_back(dds::MonotonicNs() - t0);
     }
   }
-  std::string Describe() const override { return "in process (C API)"; }
+  std::string Describe() const override { return "in process (C API), " + kind_; }
 
  private:
   ctab_table* t_;
+  std::string kind_;
 };
 
 class DdsBackend : public QueryBackend {
@@ -146,7 +161,7 @@ Result<std::unique_ptr<QueryBackend>> MakeLocalBackend(const std::string& table_
     ctab_close(t);
     return Status::Mismatch(table_path + ": table has a different robot count than the config");
   }
-  return std::unique_ptr<QueryBackend>(new LocalBackend(t));
+  return std::unique_ptr<QueryBackend>(new LocalBackend(t, CellsKind(table_path)));
 }
 
 Result<std::unique_ptr<QueryBackend>> MakeDdsBackend(const DdsBackendOptions& options,

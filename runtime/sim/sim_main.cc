@@ -1,8 +1,10 @@
-// ctab-sim CONFIG [--table FILE] [--local] [--seconds S] [--domain N]
-//                 [--config dds.xml] [--realtime] [--seed N]
+// ctab-sim CONFIG [--table FILE] [--local | --exact-predictor] [--seconds S]
+//                 [--domain N] [--config dds.xml] [--realtime] [--seed N]
 //                 [--budget-us N] [--connect-timeout S]
 //
-// Runs the simulated cell (cell_sim.h) and prints its report. Exit status:
+// Runs the simulated cell (cell_sim.h) and prints its report; the first
+// line names what answered the queries (over DDS, a two- or three-valued
+// table in process, or the exact predictor, exact_predictor.h). Exit status:
 // 0 ok, 1 the exact model found an actual collision, or the service never
 // answered a query (the robots held the whole run), 2 usage or setup error
 // (a --table built from another model than CONFIG included). Queries that
@@ -16,6 +18,7 @@
 
 #include "builder/config/cell_config.h"
 #include "runtime/sim/cell_sim.h"
+#include "runtime/sim/exact_predictor.h"
 #include "runtime/sim/query_backend.h"
 #include "ctab/ctab.h"
 #include "ctab_dds.h"
@@ -25,13 +28,16 @@ namespace {
 
 void Usage(FILE* out) {
   std::fprintf(out,
-               "usage: ctab-sim CONFIG [--table FILE] [--local] [--seconds S] [--domain N]\n"
-               "                [--config dds.xml] [--realtime] [--seed N] [--shared-zone]\n"
-               "                [--budget-us N] [--connect-timeout S]\n"
+               "usage: ctab-sim CONFIG [--table FILE] [--local | --exact-predictor] [--seconds S]\n"
+               "                [--domain N] [--config dds.xml] [--realtime] [--seed N]\n"
+               "                [--shared-zone] [--budget-us N] [--connect-timeout S]\n"
                "Simulates the cell's robots doing pick-and-place at 1 kHz, asking the\n"
                "collision table every cycle (over DDS, or in process with --local, which\n"
                "needs --table), and checks every cycle with the exact model. A --table\n"
                "must have been built from CONFIG (config hash, cell, grid, robots).\n"
+               "--exact-predictor: no table; every motion is decided by the exact model\n"
+               "  every 1 mm of TCP travel, an idealised reference (not rigorous between\n"
+               "  steps) for the picks per minute a table loses to its false alarms.\n"
                "--shared-zone: stress mode, every pick near the neighbours' ranges.\n"
                "--budget-us: over DDS, the queries of a cycle are answered within this\n"
                "  (default 500); later answers are unknown and the robots hold.\n"
@@ -50,7 +56,7 @@ double Percentile(std::vector<int64_t>& v, double p) {
 
 int main(int argc, char** argv) {
   std::string config_path, table, dds_config;
-  bool local = false;
+  bool local = false, exact = false;
   int domain = 0;
   ctab::sim::SimOptions o;
   ctab::sim::DdsBackendOptions dds;
@@ -65,6 +71,8 @@ int main(int argc, char** argv) {
       table = argv[++i];
     } else if (a == "--local") {
       local = true;
+    } else if (a == "--exact-predictor") {
+      exact = true;
     } else if (a == "--realtime") {
       o.realtime = true;
     } else if (a == "--shared-zone") {
@@ -115,6 +123,10 @@ int main(int argc, char** argv) {
     Usage(stderr);
     return 2;
   }
+  if (exact && (local || !table.empty())) {
+    std::fprintf(stderr, "ctab-sim: --exact-predictor uses no table (not with --local or --table)\n");
+    return 2;
+  }
   auto config = ctab::LoadCellConfig(config_path);
   if (!config.ok()) {
     std::fprintf(stderr, "ctab-sim: %s\n", config.status().ToString().c_str());
@@ -130,7 +142,9 @@ int main(int argc, char** argv) {
   }
   bool found_server = true;
   std::unique_ptr<ctab::sim::QueryBackend> backend;
-  if (local) {
+  if (exact) {
+    backend = ctab::sim::MakeExactPredictor(*config);
+  } else if (local) {
     auto b = ctab::sim::MakeLocalBackend(table, robots);
     if (!b.ok()) {
       std::fprintf(stderr, "ctab-sim: %s\n", b.status().ToString().c_str());
@@ -156,7 +170,8 @@ int main(int argc, char** argv) {
                    std::chrono::duration<double>(dds.connect_timeout).count());
     }
   }
-  if (!local && found_server) {
+  const bool over_dds = !local && !exact;
+  if (over_dds && found_server) {
     // Wait (up to the connect timeout) until the server has a table: a
     // probe at the centres of the workspaces. Without one the cell starts
     // held and goes on asking.
@@ -204,14 +219,19 @@ int main(int argc, char** argv) {
   double minutes = r.seconds / 60.0;
   for (const auto& s : r.robots) {
     std::printf("  robot %-8s %4d picks (%5.1f per minute), %d boxes, %d missed, held %llu cycles "
-                "in %llu holds, retreated %llu cycles (%llu escape steps), priority inversions %llu\n",
+                "in %llu holds (%llu unanswered), retreated %llu cycles (%llu escape steps), "
+                "priority inversions %llu\n",
                 s.name.c_str(), s.picks, s.picks / minutes, s.boxes, s.missed,
                 static_cast<unsigned long long>(s.hold_cycles),
                 static_cast<unsigned long long>(s.hold_events),
+                static_cast<unsigned long long>(s.unanswered_holds),
                 static_cast<unsigned long long>(s.retreat_cycles),
                 static_cast<unsigned long long>(s.escape_steps),
                 static_cast<unsigned long long>(s.priority_inversions));
   }
+  int picks = 0;
+  for (const auto& s : r.robots) picks += s.picks;
+  std::printf("  picks: %d in total, %.1f per minute\n", picks, picks / minutes);
   std::printf("  conveyor: %d items, %d passed unpicked\n", r.items_spawned, r.items_lost);
   std::vector<int64_t> lat = backend->latencies_ns();
   std::printf("  queries: %llu (%llu predicted collisions, %llu errors, %llu unanswered), "
@@ -221,7 +241,7 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(r.query_errors),
               static_cast<unsigned long long>(backend->failures() - startup_failures),
               static_cast<unsigned long long>(r.fallback_holds), r.home_conflicts);
-  if (!local) {
+  if (over_dds) {
     std::printf("  service: %llu missed deadlines (budget %.0f us per cycle), lost %llu times, "
                 "%.3f s in the safe state (%llu cycles held, %.1f%% of the run)%s\n",
                 static_cast<unsigned long long>(backend->deadline_misses()),

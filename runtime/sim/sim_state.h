@@ -123,28 +123,11 @@ class Sim {
       out[3 * r + 2] = b[2];
     }
   }
-  // True if every robot's TCP lies in the same grid cell (common/grid.h,
-  // the runtime's own mapping) at `from` and at `to`: the straight motion
-  // then stays inside one closed 6D cell per pair, which the table marks
-  // colliding iff any configuration in it can collide, so the answer at
-  // `from` alone covers the whole motion (a cheap shortcut; the deadlock
-  // once seen next to a cell boundary was a real crossing into a colliding
-  // cell and is handled by escape steps).
-  bool SameCells(const double* from, const double* to) const {
-    for (size_t r = 0; r < robots_.size(); ++r) {
-      for (int i = 0; i < 3; ++i) {
-        const AxisGrid& g = grids_[r][i];
-        double a = from[3 * r + i], b = to[3 * r + i];
-        if (!g.Contains(a) || !g.Contains(b) || g.CellOf(a) != g.CellOf(b)) return false;
-      }
-    }
-    return true;
-  }
   // Runs queries, updates counters.
+  // Every step is asked as the motion it is, also within one grid cell: a
+  // point query stands for its whole cell only on a two-valued table (a
+  // three-valued one answers boundary cells at the point itself).
   void RunQueries(MotionQuery* q, int n) {
-    for (int i = 0; i < n; ++i) {
-      if (q[i].from != q[i].to && SameCells(q[i].from, q[i].to)) q[i].to = q[i].from;
-    }
     backend_->Run(q, n);
     for (int i = 0; i < n; ++i) {
       ++report_.queries;
@@ -176,6 +159,9 @@ class Sim {
   double belt_x_start_ = 0, belt_x_end_ = 0;
   SimReport report_;
   bool trace_ = std::getenv("CTAB_SIM_TRACE") != nullptr;
+  // Repeated setup queries left without an answer, for the whole setup (at
+  // ~1.5 ms each: without any server the setup waits well under a second).
+  int setup_retries_left_ = 400;
 };
 
 }  // namespace ctab::sim::detail
