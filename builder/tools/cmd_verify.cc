@@ -12,12 +12,16 @@
 //   - K motions: straight segments, the exact model checked at T steps
 //     along each; a motion where the exact model collides but
 //     ctab_query_motion says free is a missed motion; one the table flags
-//     while every step is exactly free is a motion false alarm.
+//     while every step is exactly free is a motion false alarm (on a
+//     three-valued table: T = 10^4 by default, and a flagged motion is
+//     checked again at 20 T steps before it counts as a false alarm).
 // A three-valued table (format version 3) promises the exact answer for
 // point queries, so its uniform and boundary false positives are counted
 // as failures too, and the share of queries that fell in a boundary cell
-// (answered by the exact model the table carries) is reported. Motions stay
-// conservative on every table.
+// (answered by the exact model the table carries) is reported. Motions
+// through boundary cells are decided by conservative advancement with that
+// model (docs/cell-model.md 6.5): never free where it collides, so missed
+// motions fail; their false alarms are reported.
 // Exit status 1 on any false negative or missed motion (the one
 // unacceptable bug) and on any point false positive of a three-valued
 // table, 2 on usage errors.
@@ -48,14 +52,21 @@ constexpr const char* kUsage =
     "Compares TABLE with the exact collision check of CONFIG on N uniform random\n"
     "queries (default 100000), M boundary queries found by bisection to within\n"
     "1e-9 m of the collision surface (default 10000) and K straight motions\n"
-    "(default 1000) checked exactly at T steps each (default 1000). Prints TP, TN,\n"
-    "FP, FN and false-alarm rates; exits 1 on any false negative, and on a\n"
-    "three-valued table (--cells three) also on any false positive.\n";
+    "(default 1000) checked exactly at T steps each (default 1000; 10000 on a\n"
+    "three-valued table, whose flagged motions are checked again 20 times denser).\n"
+    "Prints TP, TN, FP, FN and false-alarm rates; exits 1 on any false negative or\n"
+    "missed motion, and on a three-valued table (--cells three) also on any point\n"
+    "false positive.\n";
 
 // Bisection stops when the free and the colliding point are this close
 // (Euclidean, over all robots' TCP coordinates, metres): 1e-9, far below
 // any cell, so a boundary query sits on the collision surface.
 constexpr double kBoundaryTolerance = 1e-9;
+
+// Motion reference steps on a three-valued table (without --steps), and
+// how much denser a motion the table flags is checked again.
+constexpr uint64_t kFineSteps = 10000;
+constexpr uint64_t kDenser = 20;
 
 class Rng {  // splitmix64: reproducible for a given --seed on every platform
  public:
@@ -96,7 +107,7 @@ double Percent(uint64_t a, uint64_t b) { return b == 0 ? 0.0 : 100.0 * a / b; }
 
 int RunVerify(int argc, char** argv) {
   std::string config_path, table_path;
-  uint64_t samples = 100000, seed = 1, boundary = 10000, motions = 1000, steps = 1000;
+  uint64_t samples = 100000, seed = 1, boundary = 10000, motions = 1000, steps = 0;
   for (int i = 1; i < argc; ++i) {
     const char* a = argv[i];
     if (std::strcmp(a, "--help") == 0 || std::strcmp(a, "-h") == 0) {
@@ -127,7 +138,8 @@ int RunVerify(int argc, char** argv) {
       return 2;
     }
   }
-  if (table_path.empty() || steps == 0) {
+  const bool steps_given = steps != 0;
+  if (table_path.empty()) {
     std::fputs(kUsage, stderr);
     return 2;
   }
@@ -168,6 +180,9 @@ int RunVerify(int argc, char** argv) {
     if (!inner->three_valued()) inner.reset();
   }
   const bool three_valued = inner != nullptr;
+  // Three-valued tables decide motions through boundary cells exactly (by
+  // conservative advancement), so they are held to a finer reference.
+  if (!steps_given) steps = three_valued ? kFineSteps : 1000;
   const ExactChecker checker = MakeExactChecker(*config);
   const int robots = checker.robot_count();
   if (ctab_robot_count(t) != robots) {
@@ -362,13 +377,19 @@ int RunVerify(int argc, char** argv) {
         to[j] = std::fmin(hi[j], std::fmax(lo[j], from[j] + 0.05 * (to[j] - from[j])));
       }
     }
-    bool exact = false;
-    for (uint64_t s = 0; s <= steps && !exact; ++s) {
-      const double u = static_cast<double>(s) / static_cast<double>(steps);
-      for (int j = 0; j < 3 * robots; ++j) p[j] = from[j] + u * (to[j] - from[j]);
-      exact = exact_mask(p.data()) != 0;
-    }
+    auto collides_at_steps = [&](uint64_t n) {
+      for (uint64_t s = 0; s <= n; ++s) {
+        const double u = static_cast<double>(s) / static_cast<double>(n);
+        for (int j = 0; j < 3 * robots; ++j) p[j] = from[j] + u * (to[j] - from[j]);
+        if (exact_mask(p.data()) != 0) return true;
+      }
+      return false;
+    };
+    bool exact = collides_at_steps(steps);
     const int q = ctab_query_motion(t, from.data(), to.data(), nullptr);
+    // A false alarm is checked again at kDenser times the steps: a contact
+    // shorter than a step is a collision, not a false alarm.
+    if (!exact && q == CTAB_COLLISION && three_valued) exact = collides_at_steps(kDenser * steps);
     exact_hits += exact;
     table_hits += q == CTAB_COLLISION;
     motion_false_alarms += !exact && q == CTAB_COLLISION;

@@ -6,6 +6,7 @@ set(CTAB_RUNTIME_SOURCES
   fast_query.cc
   file_bytes.cc
   motion.cc
+  motion_advance.cc
   pair_bitmap.cc
   pair_directory.cc
   table.cc
@@ -29,6 +30,7 @@ set(CTAB_RUNTIME_MODEL_SOURCES
 )
 list(APPEND CTAB_RUNTIME_SOURCES ${CTAB_RUNTIME_MODEL_SOURCES})
 set_source_files_properties(${CTAB_RUNTIME_MODEL_SOURCES} model_reader.cc exact_fallback.cc
+  motion_advance.cc
   PROPERTIES COMPILE_OPTIONS "-fvisibility=hidden;-fvisibility-inlines-hidden")
 
 # One object library compiled once (PIC) for both the static and the shared

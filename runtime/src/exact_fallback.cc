@@ -37,6 +37,8 @@ std::unique_ptr<ExactFallback> ExactFallback::Create(const TableView& view) {
   }
 }
 
+const ExactChecker& ExactFallback::checker() const { return impl_->checker; }
+
 bool ExactFallback::PairCollides(int k, const double* tcp) const noexcept {
   const ExactChecker& c = impl_->checker;
   const RobotPair& pair = c.pairs()[k];

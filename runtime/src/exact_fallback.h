@@ -15,6 +15,10 @@
 
 #include "runtime/src/table_view.h"
 
+namespace ctab {
+class ExactChecker;
+}
+
 namespace ctab::rt {
 
 class ExactFallback {
@@ -28,6 +32,8 @@ class ExactFallback {
   // (which a validated config cannot have inside its workspaces) counts as
   // colliding: never `free` where the model cannot say.
   bool PairCollides(int k, const double* tcp) const noexcept;
+  // The checker itself (for the motion advancement, motion_advance.h).
+  const ExactChecker& checker() const;
 
  private:
   struct Impl;

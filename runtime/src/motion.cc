@@ -28,6 +28,7 @@
 #include <cstring>
 
 #include "ctab/ctab.h"
+#include "runtime/src/motion_advance.h"
 #include "runtime/src/pair_lookup.h"
 #include "runtime/src/table.h"
 
@@ -55,14 +56,43 @@ double ErrorOfF(double p, const AxisGrid& g, double f) {
   return 4 * DBL_EPSILON * ((std::fabs(p) + std::fabs(g.min)) * g.scale + std::fabs(f) + 1);
 }
 
+// What the cells of a stretch of the segment say for one pair.
+enum class Stretch { kFree, kBoundary, kColliding };
+
+// A three-valued pair's boundary cells, decided by conservative advancement
+// over the stretches of s that hold them. Null for two-valued tables, where
+// every not-free cell counts as colliding.
+struct BoundaryResolver {
+  const PairView* colliding = nullptr;  // the pair's proven colliding cells
+  const MotionAdvance* advance = nullptr;
+  int pair = 0;
+  const double* from = nullptr;  // the whole motion, 3 per robot
+  const double* to = nullptr;
+  AdvanceState state;
+  // True if the pair is proven apart for s in [lo, hi].
+  bool Apart(double lo, double hi) {
+    return advance->ProveFree(pair, from, to, lo, hi, &state);
+  }
+};
+
+inline Stretch CellStretch(const PairView& p, const BoundaryResolver* b, const uint32_t* c) noexcept {
+  if (!CellCollides(p, c)) return Stretch::kFree;
+  if (b == nullptr || CellCollides(*b->colliding, c)) return Stretch::kColliding;
+  return Stretch::kBoundary;
+}
+
 // Looks up every cell of the box between lo[j] and hi[j] (inclusive) on
-// axes in `axes_mask`, other axes fixed at base. True on the first colliding cell.
-bool BoxCollides(const PairView& p, const uint32_t* base, const int64_t* lo, const int64_t* hi,
-                 unsigned axes_mask) noexcept {
+// axes in `axes_mask`, other axes fixed at base: kColliding on the first
+// colliding cell, else kBoundary if any cell is one.
+Stretch BoxStretch(const PairView& p, const BoundaryResolver* b, const uint32_t* base,
+                   const int64_t* lo, const int64_t* hi, unsigned axes_mask) noexcept {
   uint32_t c[6];
   for (int j = 0; j < 6; ++j) c[j] = static_cast<uint32_t>((axes_mask >> j) & 1 ? lo[j] : base[j]);
+  Stretch out = Stretch::kFree;
   while (true) {
-    if (CellCollides(p, c)) return true;
+    const Stretch s = CellStretch(p, b, c);
+    if (s == Stretch::kColliding) return s;
+    if (s == Stretch::kBoundary) out = s;
     int j = 0;
     for (; j < 6; ++j) {  // odometer over the box
       if (!((axes_mask >> j) & 1)) continue;
@@ -72,13 +102,14 @@ bool BoxCollides(const PairView& p, const uint32_t* base, const int64_t* lo, con
       }
       c[j] = static_cast<uint32_t>(lo[j]);
     }
-    if (j == 6) return false;
+    if (j == 6) return out;
   }
 }
 
 bool SegmentCollides(const PairView& p, const RobotView& ra, const RobotView& rb,
                      const double* from_a, const double* to_a, const double* from_b,
-                     const double* to_b, const uint32_t* c_from, const uint32_t* c_to) noexcept {
+                     const double* to_b, const uint32_t* c_from, const uint32_t* c_to,
+                     BoundaryResolver* resolver) noexcept {
   AxisWalk ax[6];
   uint32_t cell[6];
   for (int j = 0; j < 6; ++j) {
@@ -107,7 +138,10 @@ bool SegmentCollides(const PairView& p, const RobotView& ra, const RobotView& rb
       if (w.df == 0) w.df = w.dir;  // unreachable in exact terms; keeps t finite
     }
   }
-  if (CellCollides(p, cell)) return true;
+  // The current piece: s from piece_lo to the next group's window start.
+  Stretch piece = CellStretch(p, resolver, cell);
+  if (piece == Stretch::kColliding) return true;
+  double piece_lo = 0;
   while (true) {
     // Next crossing: the smallest window start.
     int j = -1;
@@ -119,7 +153,9 @@ bool SegmentCollides(const PairView& p, const RobotView& ra, const RobotView& rb
         j = m;
       }
     }
+    if (piece == Stretch::kBoundary && !resolver->Apart(piece_lo, j < 0 ? 1.0 : best)) return true;
     if (j < 0) return false;
+    const double group_lo = best;
     int64_t lo_box[6], hi_box[6];
     unsigned mask = 0;
     for (int m = 0; m < 6; ++m) lo_box[m] = hi_box[m] = cell[m];
@@ -143,8 +179,13 @@ bool SegmentCollides(const PairView& p, const RobotView& ra, const RobotView& rb
       }
       if (j >= 0 && best > group_hi) j = -1;
     }
-    if (BoxCollides(p, cell, lo_box, hi_box, mask)) return true;
+    const Stretch box = BoxStretch(p, resolver, cell, lo_box, hi_box, mask);
+    if (box == Stretch::kColliding) return true;
+    if (box == Stretch::kBoundary && !resolver->Apart(group_lo, group_hi)) return true;
     for (int m = 0; m < 6; ++m) cell[m] = static_cast<uint32_t>(ax[m].cur);
+    piece = CellStretch(p, resolver, cell);
+    if (piece == Stretch::kColliding) return true;
+    piece_lo = group_hi;
   }
 }
 
@@ -158,15 +199,26 @@ int Table::QueryMotion(const double* from, const double* to, uint64_t* pairs) co
   if (r0 == CTAB_E_INVALID || r1 == CTAB_E_INVALID) return CTAB_E_INVALID;
   if (r0 != 0 || r1 != 0) return CTAB_E_OUTSIDE;  // workspaces are boxes: inside at both ends = inside throughout
   uint64_t mask = 0;
+  int steps_left = kMaxMotionSteps;  // shared by the pairs of this motion
   for (size_t k = 0; k < view_.pairs.size(); ++k) {
     const PairView& p = view_.pairs[k];
+    BoundaryResolver resolver;
+    if (advance_ != nullptr) {
+      resolver.colliding = &view_.colliding[k];
+      resolver.advance = advance_.get();
+      resolver.pair = static_cast<int>(k);
+      resolver.from = from;
+      resolver.to = to;
+      resolver.state.steps_left = &steps_left;
+    }
     uint32_t cf[6], ct[6];
     std::memcpy(cf, c_from + 3 * p.robot_a, 12);
     std::memcpy(cf + 3, c_from + 3 * p.robot_b, 12);
     std::memcpy(ct, c_to + 3 * p.robot_a, 12);
     std::memcpy(ct + 3, c_to + 3 * p.robot_b, 12);
     if (SegmentCollides(p, view_.robots[p.robot_a], view_.robots[p.robot_b], from + 3 * p.robot_a,
-                        to + 3 * p.robot_a, from + 3 * p.robot_b, to + 3 * p.robot_b, cf, ct)) {
+                        to + 3 * p.robot_a, from + 3 * p.robot_b, to + 3 * p.robot_b, cf, ct,
+                        advance_ != nullptr ? &resolver : nullptr)) {
       mask |= uint64_t{1} << k;
       if (pairs == nullptr) break;
     }

@@ -9,6 +9,7 @@
 
 #include "ctab/ctab.h"
 #include "runtime/src/exact_fallback.h"
+#include "runtime/src/motion_advance.h"
 #include "runtime/src/pair_bitmap.h"
 #include "runtime/src/pair_lookup.h"
 
@@ -54,7 +55,8 @@ int Table::Init(std::string* detail, uint64_t bitmap_budget_bytes) {
     if (fn != nullptr) query_fn_ = inner_fn_ = fn;
     if (view_.three_valued) {
       exact_ = ExactFallback::Create(view_);
-      if (exact_ == nullptr) {
+      if (exact_ != nullptr) advance_ = MotionAdvance::Create(exact_->checker());
+      if (exact_ == nullptr || advance_ == nullptr) {
         *detail = "out of memory while setting up the exact model";
         return CTAB_E_NOMEM;
       }
@@ -63,6 +65,10 @@ int Table::Init(std::string* detail, uint64_t bitmap_budget_bytes) {
   }
   fast_.owner = this;
   return rc;
+}
+
+void Table::SetMotionSpeedScaleForTesting(double scale) {
+  if (advance_ != nullptr) advance_->SetSpeedScaleForTesting(scale);
 }
 
 void Table::UsePortableQueryForTesting() {

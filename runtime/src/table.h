@@ -20,6 +20,7 @@
 namespace ctab::rt {
 
 class ExactFallback;
+class MotionAdvance;
 
 class Table {
  public:
@@ -66,8 +67,13 @@ class Table {
   // Test hook: makes Query use the portable path (as on a CPU without the
   // kernels' instructions). Not thread-safe: call before sharing the table.
   void UsePortableQueryForTesting();
-  // ctab_query_motion (motion.cc).
+  // ctab_query_motion (motion.cc). On a three-valued table the boundary
+  // cells a motion crosses are decided by conservative advancement with
+  // the exact model (motion_advance.h).
   int QueryMotion(const double* from, const double* to, uint64_t* pairs) const noexcept;
+  // Test hook: multiplies the motion advancement's speed bounds by scale
+  // (a negative control). Three-valued tables only; not thread-safe.
+  void SetMotionSpeedScaleForTesting(double scale);
   // ctab_query_batch.
   int QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs) const noexcept;
 
@@ -110,6 +116,7 @@ class Table {
   QueryFn query_fn_ = &PortableThunk;
   QueryFn inner_fn_ = &PortableNotFreeThunk;
   std::unique_ptr<ExactFallback> exact_;  // three-valued tables only
+  std::unique_ptr<MotionAdvance> advance_;  // three-valued tables only
   FastPair fast_;
   FastMulti multi_;  // the multi-pair kernel's data (fast_.multi points here)
   FileBytes bytes_;

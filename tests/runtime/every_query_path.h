@@ -5,7 +5,8 @@
 // runs (summary on and off), the directory of each pair that has one,
 // QueryBatch through the kernel and through the portable pipeline (as on
 // a CPU without AVX2), and QueryMotion (valid codes; a motion that stays
-// put answers as its point; a motion collides if an end does). Used by
+// put answers as its point (between the exact and the not-free answer on
+// a three-valued table); a motion collides if an end does). Used by
 // the resealing fuzz test and the libFuzzer target: whatever the reader
 // accepts must survive all of it and agree.
 //
@@ -239,10 +240,16 @@ inline std::string CheckEveryQueryPath(rt::Table* t, uint64_t seed, int random_p
       return "QueryMotion " + std::to_string(a) + " -> " + std::to_string(b) +
              " misses an end's colliding pair (mask " + std::to_string(m) + ")";
     }
-    // Motions answer from the not-free cells on every table (conservative,
-    // schemas/table_format.md), so standing still is the not-free answer.
+    // Standing still: on a two-valued table the not-free answer; on a
+    // three-valued one boundary cells are decided by conservative
+    // advancement, which reports every pair the exact model has colliding
+    // and only pairs in not-free cells (it may keep a pair within its gap
+    // reserve of contact, about a nanometre, colliding).
     const int still = t->QueryMotion(queries[a].data(), queries[a].data(), &m);
-    if (still != not_free[a] || m != not_free_mask[a]) {
+    if (!t->three_valued() ? still != not_free[a] || m != not_free_mask[a]
+                           : (m & expect_mask[a]) != expect_mask[a] ||
+                                 (m & ~not_free_mask[a]) != 0 ||
+                                 (still == CTAB_COLLISION) != (m != 0)) {
       return fail("QueryMotion standing still", a, still, m, not_free[a], not_free_mask[a]);
     }
   }

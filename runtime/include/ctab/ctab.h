@@ -68,7 +68,11 @@ int ctab_query(const ctab_table *t, const double *tcp, uint64_t *pairs);
 
 /* Conservative over the straight-line motion of every TCP from `from` to
    `to` (all robots move at once, linearly in their own frames): CTAB_FREE
-   only if no cell the motion passes through is colliding. */
+   only if no cell the motion passes through is colliding. On a
+   three-valued table a pair's boundary cells on the way are decided with
+   the exact model by conservative advancement (docs/cell-model.md 6.5):
+   CTAB_FREE only if the pair is proven apart all along; bounded work (a
+   motion needing more steps answers CTAB_COLLISION). Thread-safe. */
 int ctab_query_motion(const ctab_table *t, const double *from, const double *to,
                       uint64_t *pairs);
 

@@ -1,0 +1,341 @@
+// Conservative advancement: the argument.
+//
+// Notation as in docs/cell-model.md Sections 2 to 4. A motion moves every
+// TCP on a straight line, p(s) = from + s (to - from), s in [0, 1], so
+// |dp/ds| = l, the robot's travel (in B; the mount is rigid, so speeds in W
+// are the same). We prove that pair k is apart at every s of a stretch
+// [s0, s1] by steps: at s_k we compute the exact bodies, a certified gap g
+// between every body of one robot and every body of the other, and a bound
+// V on how fast (per unit s) any point of each body can move over a window
+// [s_k, e]; the pair is then apart on [s_k, s_k + g / (V_a + V_b)].
+//
+// (1) Gap. For boxes A, B and any unit direction n, the gap along n,
+//     min_{y in B} n.y - max_{x in A} n.x (or the same with A and B
+//     swapped), is a lower bound on their distance. We take the largest over
+//     the 15 axes of the separating axis test: the face normals of both boxes
+//     and the normalised cross products of their edges, skipping cross
+//     products shorter than 1e-6 (any axis gives a valid bound; skipping
+//     only loses tightness). The formulas are those of sat.cc in the frame
+//     of A (R = A^T B, T = A^T (c_B - c_A)), divided by |a_i x b_j| =
+//     sqrt(R_i1j^2 + R_i2j^2) for edges.
+//     Rounding: the boxes' axes are orthonormal to a few ulp, and every
+//     number entering an axis test is a sum of at most ~12 products of
+//     magnitude at most M = |T|_1 + sum of half extents; the computed gap is
+//     within ~20 eps M / |L| of the true gap along the true unit axis of the
+//     computed boxes. We subtract 1e-12 (M + 1 m) / |L| (over 200 times that).
+//
+// (2) Speed of a body. A box at s is x(xi, s) = c + sum_k xi_k h_k a_k,
+//     |xi_k| <= 1. If |dx/ds| <= V for every xi, the box at s' lies within
+//     V |s' - s| of the box at s and back (Hausdorff distance), so every
+//     support, and every gap along a fixed n, changes by at most
+//     (V_a + V_b) |s' - s|.
+//     - Tool: c = p + center, fixed axes and extents: V = l.
+//     - Lower arm i: c = (E + P) / 2, axes (u, v, n), extents
+//       (L/2 + (w/2)|tu| + r, (w/2) sigma + r, r), sigma = sqrt(1 - tu^2).
+//       P' = p', so |P'| = l. The elbow: differentiating the loop
+//       condition |E - P|^2 = L^2, i.e. U^2 - 2 U rho cos(th + psi) + |d|^2
+//       - L^2 = 0, gives th' = -(P - E).p' / (U rho sin(th + psi)), and
+//       rho |sin(th + psi)| = sqrt(rho^2 - K^2) on the elbow-out branch, so
+//       |E'| = U |th'| <= l L / sqrt(G), G = rho^2 - K^2 (kappa = L /
+//       sqrt(G) blows up at the reach limit, G = 0). The branch is smooth
+//       where G > 0 (atan2's cut only shifts th by 2 pi; E is periodic).
+//       u = (P - E) / L: |u'| <= l (1 + kappa) / L. tu = t_i.u = t_i.p / L
+//       exactly (t_i is orthogonal to A_i, e_i and z), so |tu'| <= |t_i.p'| /
+//       L = l_t / L and |tu| <= tau, the bound of |t_i.p| / L over the
+//       window. v = q / |q| with q = t_i - tu u, |q| = sigma: |v'| <= |q'| /
+//       sigma <= (|tu'| + tau |u'|) / sigma_min; n = u x v: |n'| <= |u'| +
+//       |v'|. Writing h_1 v = (w/2) q + r v (the sigma cancels) and
+//       differentiating each term:
+//         |x'| <= |c'| + w |tu'| + (L/2 + w tau + 2 r) |u'| + 2 r |v'|,
+//       with |c'| <= l (1 + kappa) / 2. |tu| is not differentiable at 0 but
+//       is 1-Lipschitz in tu, which is all the bound uses.
+//
+// (3) kappa over a window. The window's TCPs lie in the box spanned by
+//     p(s_k) and p(e). Over it a = d.e_i, b = d.z and c = d.t_i = p.t_i
+//     range over intervals (projections of the box); X = rho^2 = a^2 + b^2
+//     and Y = c^2 over intervals too (a and b depend on different
+//     coordinates, so X's interval is exact; the (X, Y) range lies in the
+//     product). G = X - ((X + Y + U^2 - L^2) / (2U))^2 has Hessian
+//     -(1 / 2U^2) [[1, 1], [1, 1]], so it is concave, and its minimum over
+//     the product box is at one of its four corners. If that minimum is not
+//     positive (the window may reach the reach limit) the window is cut by 8
+//     and tried again.
+//     Rounding: the box is padded by 1e-12 (1 m + |from| + |to|) per axis
+//     (p(s) is computed with a few ulp of error); G's minimum is lowered by
+//     1e-12 (1 + X_hi + K_hi^2) m^2 (the corner formula's error is under 20
+//     eps of that); kappa, tau, l, l_t and V are rounded up by a relative
+//     1e-12 or 1e-9, sigma down by 1e-12.
+//
+// (4) Reserves. The argument is about the real-number bodies of the model
+//     on the real segment; the exact check evaluates floating-point bodies
+//     at a floating-point p(s). Both differ from the real ones by the
+//     rounding of the bodies, which is at most a few eps per metre of the
+//     lengths involved, amplified near the reach limit by 1 / sin(alpha)
+//     (the elbow from sqrt(1 - (K/rho)^2)), i.e. by kappa rho / L. We
+//     reserve delta = 1e-13 (S + S^2 / L) (1 + kappa) per robot, S the sum
+//     of its lengths, |mount| and its largest workspace and tool
+//     coordinates (over 20 times the bound). Finally the exact check calls
+//     boxes that are within its SAT epsilon of touching colliding
+//     (docs/cell-model.md Section 4): the pair is apart in the exact model
+//     if the floating-point boxes are at least kGapFloor = kCellPad = 1e-9 m
+//     apart (the same reliance as 6.3's step 3, with the same pad).
+//     So a step is Delta = (g - delta_a - delta_b - kGapFloor) / (V_a + V_b),
+//     body pair by body pair, shrunk by a relative 1e-9 and 4 eps for the
+//     rounding of s + Delta; a gap at or below the reserves ends the proof
+//     (the caller answers collision).
+//
+// (5) Work. Every step (also one whose window was cut) uses one of the
+//     motion's kMaxMotionSteps; with none left the proof fails: bounded
+//     work, and never `free` on a shortcut.
+#include "runtime/src/motion_advance.h"
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <new>
+#include <vector>
+
+#include "common/model/exact_check.h"
+
+namespace ctab::rt {
+namespace {
+
+constexpr double kGapFloor = 1e-9;       // m: the exact check's SAT band, with room (4)
+constexpr double kAxisReserve = 1e-12;   // relative, per axis test (1)
+constexpr double kMinAxisLength = 1e-6;  // shorter cross products are skipped (1)
+constexpr double kMinStartWindow = 1.0 / 32;  // of the motion
+
+// Per robot: what the speed bound needs, in B.
+struct RobotMotionModel {
+  double U = 0, L = 0, w = 0, r = 0;
+  double D = 0;  // plate_radius - base_radius
+  double C = 0;  // U^2 - L^2
+  double ex[3], ey[3], tx[3], ty[3];
+  double delta_unit = 0;  // 1e-13 (S + S^2 / L): delta = delta_unit (1 + kappa)
+  int tools = 0;
+};
+
+// The certified gap of (1) between boxes a and b: a lower bound on their
+// distance (negative if no axis separates them).
+double CertifiedGap(const Obb& a, const Obb& b) noexcept {
+  const Eigen::Matrix3d R = a.axes.transpose() * b.axes;
+  const Eigen::Vector3d T = a.axes.transpose() * (b.center - a.center);
+  const Eigen::Vector3d& ea = a.half;
+  const Eigen::Vector3d& eb = b.half;
+  const Eigen::Matrix3d AbsR = R.cwiseAbs();
+  const double reserve = kAxisReserve * (T.cwiseAbs().sum() + ea.sum() + eb.sum() + 1.0);
+  double best = -INFINITY;
+  for (int i = 0; i < 3; ++i) {
+    const double rb = eb[0] * AbsR(i, 0) + eb[1] * AbsR(i, 1) + eb[2] * AbsR(i, 2);
+    best = std::max(best, std::abs(T[i]) - ea[i] - rb - reserve);
+  }
+  for (int j = 0; j < 3; ++j) {
+    const double s = T[0] * R(0, j) + T[1] * R(1, j) + T[2] * R(2, j);
+    const double ra = ea[0] * AbsR(0, j) + ea[1] * AbsR(1, j) + ea[2] * AbsR(2, j);
+    best = std::max(best, std::abs(s) - eb[j] - ra - reserve);
+  }
+  for (int i = 0; i < 3; ++i) {
+    const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+    for (int j = 0; j < 3; ++j) {
+      const double len2 = R(i1, j) * R(i1, j) + R(i2, j) * R(i2, j);
+      if (!(len2 >= kMinAxisLength * kMinAxisLength)) continue;
+      const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+      const double s = T[i2] * R(i1, j) - T[i1] * R(i2, j);
+      const double ra = ea[i1] * AbsR(i2, j) + ea[i2] * AbsR(i1, j);
+      const double rb = eb[j1] * AbsR(i, j2) + eb[j2] * AbsR(i, j1);
+      best = std::max(best, (std::abs(s) - ra - rb - reserve) / std::sqrt(len2));
+    }
+  }
+  return best;
+}
+
+double SqLo(double lo, double hi) { return lo > 0 ? lo * lo : hi < 0 ? hi * hi : 0.0; }
+double SqHi(double lo, double hi) { return std::max(lo * lo, hi * hi); }
+
+// The speed bounds of (2) and (3) for robot m over the window whose TCPs
+// lie between p0 and p1 (3 each), the robot's whole travel being dp:
+// speed[b] per body (arms 0..2, then tools) and *delta, the reserve of (4).
+// False if the window may reach the reach limit (or |t.p| >= L).
+bool WindowSpeeds(const RobotMotionModel& m, const double* p0, const double* p1,
+                  const double* dp, double pad, double* speed, double* delta) noexcept {
+  double mid[3], half[3];
+  for (int k = 0; k < 3; ++k) {
+    const double lo = std::min(p0[k], p1[k]) - pad, hi = std::max(p0[k], p1[k]) + pad;
+    mid[k] = 0.5 * (lo + hi);
+    half[k] = 0.5 * (hi - lo) + pad;  // the halving and the mid's rounding
+  }
+  const double l = std::sqrt(dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]) * (1 + 1e-12);
+  double kappa_max = 0;
+  for (int i = 0; i < 3; ++i) {
+    const double ac = m.ex[i] * mid[0] + m.ey[i] * mid[1] + m.D;
+    const double ar = std::abs(m.ex[i]) * half[0] + std::abs(m.ey[i]) * half[1] + pad;
+    const double cc = m.tx[i] * mid[0] + m.ty[i] * mid[1];
+    const double cr = std::abs(m.tx[i]) * half[0] + std::abs(m.ty[i]) * half[1] + pad;
+    const double b_lo = mid[2] - half[2], b_hi = mid[2] + half[2];
+    const double x_lo = SqLo(ac - ar, ac + ar) + SqLo(b_lo, b_hi);
+    const double x_hi = SqHi(ac - ar, ac + ar) + SqHi(b_lo, b_hi);
+    const double y_lo = SqLo(cc - cr, cc + cr), y_hi = SqHi(cc - cr, cc + cr);
+    double g = INFINITY;
+    for (const double x : {x_lo, x_hi}) {
+      for (const double y : {y_lo, y_hi}) {
+        const double K = (x + y + m.C) / (2 * m.U);
+        g = std::min(g, x - K * K);
+      }
+    }
+    const double k_hi = (x_hi + y_hi + std::abs(m.C)) / (2 * m.U);
+    g -= 1e-12 * (1 + x_hi + k_hi * k_hi);
+    if (!(g > 0)) return false;
+    const double kappa = m.L / std::sqrt(g) * (1 + 1e-12);
+    const double tau = (std::abs(cc) + cr) / m.L * (1 + 1e-12) + 1e-15;
+    if (!(tau < 1)) return false;
+    const double sigma = std::sqrt(1 - tau * tau) * (1 - 1e-12);
+    const double lt = std::abs(m.tx[i] * dp[0] + m.ty[i] * dp[1]) * (1 + 1e-12);
+    const double du = l * (1 + kappa) / m.L;
+    const double dtu = lt / m.L;
+    const double dv = (dtu + tau * du) / sigma;
+    const double v = l * (1 + kappa) / 2 + m.w * dtu + (m.L / 2 + m.w * tau + 2 * m.r) * du +
+                     2 * m.r * dv;
+    speed[i] = v * (1 + 1e-9);
+    kappa_max = std::max(kappa_max, kappa);
+  }
+  for (int t = 0; t < m.tools; ++t) speed[3 + t] = l * (1 + 1e-9);
+  *delta = m.delta_unit * (1 + kappa_max);
+  return true;
+}
+
+}  // namespace
+
+struct MotionAdvance::Impl {
+  explicit Impl(const ExactChecker& c) : checker(c) {
+    for (const DeltaRobot& robot : c.robots()) {
+      const RobotConfig& rc = robot.config();
+      const DeltaGeometry& g = rc.geometry;
+      RobotMotionModel m;
+      m.U = g.upper_arm;
+      m.L = g.lower_arm;
+      m.w = g.lower_arm_width;
+      m.r = g.rod_radius;
+      m.D = g.plate_radius - g.base_radius;
+      m.C = m.U * m.U - m.L * m.L;
+      for (int i = 0; i < 3; ++i) {
+        m.ex[i] = robot.e(i).x();
+        m.ey[i] = robot.e(i).y();
+        m.tx[i] = robot.t(i).x();
+        m.ty[i] = robot.t(i).y();
+      }
+      double s = g.base_radius + g.upper_arm + g.lower_arm + g.plate_radius + g.lower_arm_width +
+                 g.rod_radius;
+      double far = 0;
+      for (int k = 0; k < 3; ++k) {
+        s += std::abs(rc.mount.position[k]);
+        far = std::max({far, std::abs(rc.workspace.min[k]), std::abs(rc.workspace.max[k])});
+      }
+      for (const ToolBox& tool : rc.tools) {
+        for (int k = 0; k < 3; ++k) {
+          far = std::max(far, std::abs(tool.center[k]) + tool.half_extents[k]);
+        }
+      }
+      s += 2 * far;
+      m.delta_unit = 1e-13 * (s + s * s / m.L);
+      m.tools = static_cast<int>(rc.tools.size());
+      robots.push_back(m);
+    }
+  }
+  const ExactChecker& checker;
+  std::vector<RobotMotionModel> robots;
+};
+
+MotionAdvance::MotionAdvance(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+MotionAdvance::~MotionAdvance() = default;
+
+std::unique_ptr<MotionAdvance> MotionAdvance::Create(const ExactChecker& checker) {
+  try {
+    return std::unique_ptr<MotionAdvance>(new MotionAdvance(std::make_unique<Impl>(checker)));
+  } catch (const std::bad_alloc&) {
+    return nullptr;
+  }
+}
+
+bool MotionAdvance::ProveFree(int k, const double* from, const double* to, double s0, double s1,
+                              AdvanceState* state) const noexcept {
+  const ExactChecker& c = impl_->checker;
+  const RobotPair& pair = c.pairs()[k];
+  const int ids[2] = {pair.a, pair.b};
+  s1 = std::min(s1, 1.0);
+  if (state->proven_to >= s1) return true;
+  double s = std::max(0.0, s0);
+  if (state->proven_to >= s) {
+    s = state->proven_to;  // continues the stretch proven so far
+  } else {
+    // A new stretch: a window over it, and not below kMinStartWindow, so a
+    // stretch as short as a group of crossings does not start the window
+    // (which only doubles per step) from nothing.
+    state->window = std::max(s1 - s, kMinStartWindow);
+  }
+  double dp[2][3], pad[2];
+  for (int r = 0; r < 2; ++r) {
+    const double* f = from + 3 * ids[r];
+    const double* t = to + 3 * ids[r];
+    double mag = 1.0;
+    for (int j = 0; j < 3; ++j) {
+      dp[r][j] = t[j] - f[j];
+      mag += std::abs(f[j]) + std::abs(t[j]);
+    }
+    pad[r] = 1e-12 * mag;
+  }
+  while (true) {
+    double p0[2][3];
+    for (int r = 0; r < 2; ++r) {
+      for (int j = 0; j < 3; ++j) p0[r][j] = from[3 * ids[r] + j] + s * dp[r][j];
+    }
+    BodySet bodies[2];
+    for (int r = 0; r < 2; ++r) {
+      if (!c.robots()[ids[r]].Bodies(Eigen::Vector3d(p0[r][0], p0[r][1], p0[r][2]), &bodies[r])) {
+        return false;  // unreachable: no model to prove anything with
+      }
+    }
+    double next = s;
+    while (true) {
+      if (*state->steps_left <= 0) return false;
+      --*state->steps_left;
+      const double e = std::min(1.0, s + state->window);
+      double speed[2][kMaxBodies], delta[2];
+      bool ok = true;
+      for (int r = 0; r < 2 && ok; ++r) {
+        double p1[3];
+        for (int j = 0; j < 3; ++j) p1[j] = from[3 * ids[r] + j] + e * dp[r][j];
+        ok = WindowSpeeds(impl_->robots[ids[r]], p0[r], p1, dp[r], pad[r], speed[r], &delta[r]);
+      }
+      if (!ok) {
+        state->window *= 0.125;
+        if (!(state->window > 1e-12)) return false;
+        continue;
+      }
+      double dt = INFINITY;
+      for (int i = 0; i < bodies[0].count; ++i) {
+        for (int j = 0; j < bodies[1].count; ++j) {
+          const double g = CertifiedGap(bodies[0].body[i], bodies[1].body[j]) - delta[0] -
+                           delta[1] - kGapFloor;
+          if (!(g > 0)) return false;
+          const double v = (speed[0][i] + speed[1][j]) * speed_scale_;
+          if (v > 0) dt = std::min(dt, g / v);
+        }
+      }
+      const double reach = e - s;
+      if (dt >= reach) {
+        next = e;  // the whole window: its speed bound holds up to e
+        state->window *= 2;
+      } else {
+        next = s + (dt * (1 - 1e-9) - 4 * DBL_EPSILON);
+        state->window = 2 * dt;
+      }
+      break;
+    }
+    if (!(next > s)) return false;  // no progress left to make
+    state->proven_to = next;
+    if (next >= s1) return true;
+    s = next;
+  }
+}
+
+}  // namespace ctab::rt
