@@ -3,7 +3,8 @@
 // (ExactChecker) timed in the same run for the ratios: Latency/<table>/
 // {warm,cold} (rdtsc per query; cold flushes the table's cache lines
 // first), Floor and FloorLoop (the kernel cut short by stage), Loop, Batch,
-// Motion{Short,Long}, Exact{Latency,Loop}; a summary with the ratios follows.
+// Motion{Short,Long}, MotionLatency/<table>/{sim,short,long} (p50 per
+// motion), Exact{Latency,Loop}; a summary with the ratios follows.
 // Run: make bench (ci/bench), or query_bench --benchmark_min_time=0.3 with
 // CTAB_BENCH_TABLES="a.ctab,b.ctab" or CTAB_BENCH_TABLE_DIR (default
 // <build>/bench-tables; without tables: synthetic 16^3 tables),
@@ -18,6 +19,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -309,6 +311,56 @@ void BM_Motion(benchmark::State& state, BenchTable* bt, bool shortm) {
   state.SetItemsProcessed(state.iterations());
 }
 
+// Motion kinds: 0 sim (every TCP moves 4 mm, one 1 ms cycle at the sim's
+// peak 4 m/s), 1 short (2 % of each axis), 2 long (query i to i + 1).
+constexpr const char* kMotionKind[] = {"sim", "short", "long"};
+
+std::vector<double> MotionEnds(const BenchTable& bt, int kind) {
+  const size_t stride = 3 * bt.robots;
+  std::vector<double> to(bt.queries.size());
+  SplitMix rng(777);
+  for (size_t i = 0; i < g_queries; ++i) {
+    for (size_t r = 0; r < static_cast<size_t>(bt.robots); ++r) {
+      double d[3], len = 0;
+      for (double& x : d) {
+        x = 2 * rng.Uniform() - 1;
+        len += x * x;
+      }
+      len = std::sqrt(len) + 1e-12;
+      for (size_t a = 0; a < 3; ++a) {
+        const size_t j = 3 * r + a;
+        const double f = bt.queries[i * stride + j];
+        const double other = bt.queries[((i + 1) % g_queries) * stride + j];
+        const double v = kind == 0 ? f + 0.004 * d[a] / len : kind == 1 ? f + 0.02 * (other - f) : other;
+        to[i * stride + j] = std::clamp(v, bt.lo[j], bt.hi[j]);
+      }
+    }
+  }
+  return to;
+}
+
+// Per-motion latency (rdtsc, as Latency/warm): p50, p99, p99.9 of
+// ctab_query_motion over the table's queries and MotionEnds.
+void BM_MotionLatency(benchmark::State& state, BenchTable* bt, int kind) {
+  const uint64_t overhead = TimerOverhead();
+  const size_t stride = 3 * bt->robots;
+  const std::vector<double> to = MotionEnds(*bt, kind);
+  const size_t n = std::min<size_t>(g_queries, 20000);
+  std::vector<uint64_t> ticks(n);
+  for (auto _ : state) {
+    int acc = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const size_t k = i * stride;
+      const uint64_t a = TickStart();
+      acc += ctab_query_motion(bt->t, &bt->queries[k], &to[k], nullptr);
+      const uint64_t b = TickEnd();
+      ticks[i] = b - a > overhead ? b - a - overhead : 0;
+    }
+    g_sink = acc;
+  }
+  Report(state, bt->name + " motion " + kMotionKind[kind], Summarize(&ticks));
+}
+
 void BM_ExactLatency(benchmark::State& state) {
   const uint64_t overhead = TimerOverhead();
   const size_t n = 100000, stride = 3 * g_exact->robot_count();
@@ -453,6 +505,11 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark(("Batch/" + bt->name).c_str(), BM_Batch, bt);
     benchmark::RegisterBenchmark(("MotionShort/" + bt->name).c_str(), BM_Motion, bt, true);
     benchmark::RegisterBenchmark(("MotionLong/" + bt->name).c_str(), BM_Motion, bt, false);
+    for (int kind = 0; kind < 3; ++kind) {
+      benchmark::RegisterBenchmark(("MotionLatency/" + bt->name + "/" + kMotionKind[kind]).c_str(),
+                                   BM_MotionLatency, bt, kind)
+          ->Iterations(1)->Unit(benchmark::kMillisecond);
+    }
   }
   // Loop/Batch per-query cost for the summary, from a reporter hook.
   class Collector : public benchmark::ConsoleReporter {
@@ -489,6 +546,12 @@ int main(int argc, char** argv) {
                 g_summary[n + " cold p50"], g_summary[n + " cold p99"], g_summary[n + " cold p99.9"],
                 loop, batch, batch > 0 ? 1e3 / batch : 0, g_summary["MotionShort/" + n + " ns"],
                 g_summary["MotionLong/" + n + " ns"]);
+    if (g_summary.count(n + " motion sim p50")) {
+      std::printf(" | motion p50/p99 sim %.0f/%.0f short %.0f/%.0f long %.0f/%.0f",
+                  g_summary[n + " motion sim p50"], g_summary[n + " motion sim p99"],
+                  g_summary[n + " motion short p50"], g_summary[n + " motion short p99"],
+                  g_summary[n + " motion long p50"], g_summary[n + " motion long p99"]);
+    }
     if (ex50 > 0 && w50 > 0 && loop > 0) {
       std::printf(" | exact/table: p50 %.0fx loop %.0fx", ex50 / w50, exloop / loop);
     }
