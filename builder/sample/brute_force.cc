@@ -82,18 +82,24 @@ uint64_t BruteForceCountInNode(const PairSpace& space, const RobotCells& a, cons
 
 std::vector<uint8_t> BruteForceThreeValued(const PairSpace& space, const RobotCells& a,
                                            const RobotCells& b,
-                                           const std::vector<std::vector<Obb>>& cores_a,
-                                           const std::vector<std::vector<Obb>>& cores_b) {
+                                           const std::vector<CellWitnesses>& witnesses_a,
+                                           const std::vector<CellWitnesses>& witnesses_b) {
   const auto& n = space.axis_cells;
   uint64_t total = 1;
   for (int j = 0; j < 6; ++j) total *= n[j];
   std::vector<uint8_t> out(total, 0);
   const uint32_t ny = a.grid()[1];
   auto cores_meet = [&](const uint32_t* c) {
-    // Every core pair, the SAT only: no bounding volume, no early exit.
+    // Every core pair by the SAT and every moving-body pair: no bounding
+    // volume, no early exit.
+    const CellWitnesses& wa = witnesses_a[a.Index(c[0], c[1], c[2])];
+    const CellWitnesses& wb = witnesses_b[b.Index(c[3], c[4], c[5])];
     bool hit = false;
-    for (const Obb& x : cores_a[a.Index(c[0], c[1], c[2])]) {
-      for (const Obb& y : cores_b[b.Index(c[3], c[4], c[5])]) hit |= ObbOverlap(x, y);
+    for (const Obb& x : wa.cores) {
+      for (const Obb& y : wb.cores) hit |= ObbOverlap(x, y);
+    }
+    for (const MovingBox& x : wa.moving) {
+      for (const MovingBox& y : wb.moving) hit |= OverlapEverywhere(x, y);
     }
     return hit;
   };

@@ -10,6 +10,7 @@
 
 #include "builder/sample/node_list.h"
 #include "builder/sample/pair_space.h"
+#include "builder/swept/moving_bodies.h"
 #include "builder/sample/robot_cells.h"
 
 namespace ctab {
@@ -34,17 +35,24 @@ std::vector<uint64_t> BruteForceColliding(const PairSpace& space, const RobotCel
 uint64_t BruteForceCountInNode(const PairSpace& space, const RobotCells& a, const RobotCells& b,
                                uint64_t code, int level);
 
+// What proves a robot cell's bodies collide with another's: its cores and
+// its moving bodies (colliding_cells.h).
+struct CellWitnesses {
+  std::vector<Obb> cores;
+  std::vector<MovingBox> moving;
+};
+
 // Three-valued reference (colliding_cells.h), every stored 6D cell, no
 // culling: 0 free (swept bodies apart, BruteForceCellCollides false), 2
-// colliding (swept bodies meet and some core pair overlaps by the SAT, for
-// a folded pair at the cell and at its mirror), 1 boundary otherwise.
-// Indexed by Linear6 over space.axis_cells. `cores_a`/`cores_b` are the
-// robots' cores per cell in RobotCells::Index order, `core_counts_*` their
-// counts (a plain layout, so the reference shares no code with RobotCores).
+// colliding (swept bodies meet and some core pair overlaps by the SAT or
+// some moving-body pair overlaps everywhere, for a folded pair at the cell
+// and at its mirror), 1 boundary otherwise. Indexed by Linear6 over
+// space.axis_cells. `witnesses_a`/`_b` per cell in RobotCells::Index order
+// (a plain layout, so the reference shares no code with RobotCores).
 std::vector<uint8_t> BruteForceThreeValued(const PairSpace& space, const RobotCells& a,
                                            const RobotCells& b,
-                                           const std::vector<std::vector<Obb>>& cores_a,
-                                           const std::vector<std::vector<Obb>>& cores_b);
+                                           const std::vector<CellWitnesses>& witnesses_a,
+                                           const std::vector<CellWitnesses>& witnesses_b);
 
 }  // namespace ctab
 

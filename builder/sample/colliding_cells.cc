@@ -61,13 +61,16 @@ RobotCores RobotCores::Compute(const DeltaRobot& robot, const std::array<uint32_
   out.grid_ = grid;
   const uint64_t n = uint64_t{grid[0]} * grid[1] * grid[2];
   std::vector<BodySet> per(n);
+  out.moving_.resize(n);
   const int t = threads > 0 ? threads : omp_get_max_threads();
 #pragma omp parallel for schedule(dynamic, 64) num_threads(t)
   for (int64_t c = 0; c < static_cast<int64_t>(n); ++c) {
     const std::array<uint32_t, 3> idx = {static_cast<uint32_t>(c / (uint64_t{grid[1]} * grid[2])),
                                          static_cast<uint32_t>((c / grid[2]) % grid[1]),
                                          static_cast<uint32_t>(c % grid[2])};
-    CoreBodies(robot, GridCellBox(robot.config(), grid, idx), &per[c]);
+    const TcpBox box = GridCellBox(robot.config(), grid, idx);
+    CoreBodies(robot, box, &per[c]);
+    MovingBodies(robot, box, &out.moving_[c]);
   }
   out.begin_.assign(n + 1, 0);
   out.cell_aabbs_.resize(n);
@@ -99,21 +102,38 @@ bool CoresCollide(const RobotCores& a, uint64_t ca, const RobotCores& b, uint64_
   return false;
 }
 
+bool MovingBodiesCollide(const RobotCores& a, uint64_t ca, const RobotCores& b, uint64_t cb) {
+  const MovingBodySet& ma = a.moving(ca);
+  const MovingBodySet& mb = b.moving(cb);
+  for (int i = 0; i < ma.count; ++i) {
+    for (int j = 0; j < mb.count; ++j) {
+      if (OverlapEverywhere(ma.body[i], mb.body[j])) return true;
+    }
+  }
+  return false;
+}
+
+bool CellCollidesEverywhere(const RobotCores& a, uint64_t ca, const RobotCores& b, uint64_t cb) {
+  return CoresCollide(a, ca, b, cb) || MovingBodiesCollide(a, ca, b, cb);
+}
+
 std::vector<uint64_t> CollidingCells(const PairSpace& space, const PairTable& not_free,
                                      const RobotCores& a, const RobotCores& b, int threads) {
   const size_t nodes = not_free.codes.size();
   std::vector<std::vector<uint64_t>> per(nodes);
   const uint32_t ny = a.grid()[1];
   const int t = threads > 0 ? threads : omp_get_max_threads();
-  if (a.total_cores() > 0 && b.total_cores() > 0) {
+  {
 #pragma omp parallel for schedule(dynamic, 16) num_threads(t)
     for (int64_t k = 0; k < static_cast<int64_t>(nodes); ++k) {
       ForEachCellOfNode(space, not_free, static_cast<size_t>(k), [&](const uint32_t* c) {
-        if (!CoresCollide(a, a.Index(c[0], c[1], c[2]), b, b.Index(c[3], c[4], c[5]))) return;
+        if (!CellCollidesEverywhere(a, a.Index(c[0], c[1], c[2]), b, b.Index(c[3], c[4], c[5]))) {
+          return;
+        }
         // A folded stored cell answers for its mirror too: prove both.
         if (space.folded &&
-            !CoresCollide(a, a.Index(c[0], ny - 1 - c[1], c[2]), b,
-                          b.Index(c[3], ny - 1 - c[4], c[5]))) {
+            !CellCollidesEverywhere(a, a.Index(c[0], ny - 1 - c[1], c[2]), b,
+                                    b.Index(c[3], ny - 1 - c[4], c[5]))) {
           return;
         }
         per[k].push_back(Linear6(space, c));

@@ -11,8 +11,8 @@
 // a cell whose robot cells have no core at all costs one comparison.
 //
 // Invariant: the result holds only cells of `not_free`, and only cells
-// whose cores collide; for a folded pair a stored cell also needs the
-// cores of its mirrored cell to collide (it answers for both), so no
+// proven so; for a folded pair a stored cell also needs its mirrored
+// cell proven (it answers for both), so no
 // symmetry argument is needed for the colliding set.
 // Thread safety: RobotCores is immutable after Compute.
 #ifndef CTAB_BUILDER_SAMPLE_COLLIDING_CELLS_H_
@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "builder/sample/pair_space.h"
+#include "builder/swept/moving_bodies.h"
 #include "common/format/table_content.h"
 #include "common/model/delta_robot.h"
 #include "common/model/obb.h"
@@ -31,7 +32,8 @@ namespace ctab {
 
 // The cores of every grid cell of one robot (CoreBodies over GridCellBox),
 // with each core's AABB (grown by kCullPad, so the AABB test only skips
-// pairs the SAT would reject) and the cell's union AABB.
+// pairs the SAT would reject) and the cell's union AABB; and its moving
+// bodies (MovingBodies over the same box).
 class RobotCores {
  public:
   static RobotCores Compute(const DeltaRobot& robot, const std::array<uint32_t, 3>& grid,
@@ -46,6 +48,7 @@ class RobotCores {
   const Aabb* core_aabbs(uint64_t c) const { return &core_aabbs_[begin_[c]]; }
   const Aabb& aabb(uint64_t c) const { return cell_aabbs_[c]; }
   uint64_t total_cores() const { return cores_.size(); }
+  const MovingBodySet& moving(uint64_t c) const { return moving_[c]; }
 
  private:
   std::array<uint32_t, 3> grid_{};
@@ -53,11 +56,20 @@ class RobotCores {
   std::vector<Obb> cores_;
   std::vector<Aabb> core_aabbs_;
   std::vector<Aabb> cell_aabbs_;
+  std::vector<MovingBodySet> moving_;
 };
 
 // True if some core of cell ca of `a` overlaps (ObbOverlap) some core of
 // cell cb of `b`: union AABBs, then per core pair AABBs, then the SAT.
 bool CoresCollide(const RobotCores& a, uint64_t ca, const RobotCores& b, uint64_t cb);
+
+// True if some moving body of cell ca of `a` and some of cell cb of `b`
+// overlap everywhere (OverlapEverywhere).
+bool MovingBodiesCollide(const RobotCores& a, uint64_t ca, const RobotCores& b, uint64_t cb);
+
+// CoresCollide or MovingBodiesCollide: every configuration of the 6D cell
+// (ca, cb) collides in the exact model.
+bool CellCollidesEverywhere(const RobotCores& a, uint64_t ca, const RobotCores& b, uint64_t cb);
 
 // The colliding cells of `not_free` (pair table of `space`, any layout,
 // folded or not), as sorted Linear6 indices over space.axis_cells.

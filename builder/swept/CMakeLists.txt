@@ -4,6 +4,8 @@
 add_library(ctab_swept STATIC
   swept_bodies.cc
   core_bodies.cc
+  elbow_arc.cc
+  moving_bodies.cc
   pair_plan.cc
 )
 target_link_libraries(ctab_swept PUBLIC ctab_model ctab_common)

@@ -61,6 +61,8 @@
 //     core; tools (and arms at fine grids) do.
 #include "builder/swept/core_bodies.h"
 
+#include "builder/swept/elbow_arc.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -68,13 +70,8 @@
 namespace ctab {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 constexpr double kSqrt2 = std::numbers::sqrt2;
 constexpr double kSqrt3 = std::numbers::sqrt3;
-// Sub-boxes per axis for the elbow-angle bound: the union over sub-boxes is
-// tighter than one interval over the cell (interval arithmetic's
-// dependency problem), as in swept_bodies.cc step (1).
-constexpr int kSplit = 4;
 // Reserve for the rounding of the arm core's own arithmetic (see (A)).
 constexpr double kArmSlack = 1e-8;
 
@@ -98,40 +95,11 @@ bool ToolCore(const ToolBox& tool, const TcpBox& cell, Obb* out) {
 // The core of lower arm i over `cell` ((A) above); false if none.
 bool ArmCore(const DeltaRobot& robot, int i, const TcpBox& cell, Obb* out) {
   const DeltaGeometry& g = robot.config().geometry;
-  bool any = false;
-  double ref = 0, lo = 0, hi = 0, slack = 0;
-  for (int x = 0; x < kSplit; ++x) {
-    for (int y = 0; y < kSplit; ++y) {
-      for (int z = 0; z < kSplit; ++z) {
-        TcpBox q;
-        const int idx[3] = {x, y, z};
-        for (int j = 0; j < 3; ++j) {
-          const double w = cell.hi[j] - cell.lo[j];
-          q.lo[j] = idx[j] == 0 ? cell.lo[j] : cell.lo[j] + w * (double(idx[j]) / kSplit);
-          q.hi[j] = idx[j] + 1 == kSplit ? cell.hi[j]
-                                         : cell.lo[j] + w * (double(idx[j] + 1) / kSplit);
-        }
-        const ElbowBounds b = ElbowAngleBounds(robot, i, q);
-        if (!b.reachable) continue;  // no TCP of q is reachable: no body there
-        if (b.full || !std::isfinite(b.frame_slack)) return false;
-        double blo = b.lo, bhi = b.hi;
-        if (!any) {
-          ref = 0.5 * (blo + bhi);
-          lo = blo;
-          hi = bhi;
-          any = true;
-        } else {
-          const double shift = 2 * kPi * std::round((ref - 0.5 * (blo + bhi)) / (2 * kPi));
-          lo = std::min(lo, blo + shift);
-          hi = std::max(hi, bhi + shift);
-        }
-        slack = std::max(slack, b.frame_slack);
-      }
-    }
-  }
-  if (!any || !(hi - lo < kPi)) return false;
-  const double th_m = 0.5 * (lo + hi);
-  const double hw = Up(0.5 * (hi - lo));
+  ElbowArc arc;
+  if (!ElbowArcOver(robot, i, cell, &arc)) return false;
+  const double th_m = arc.mid;
+  const double hw = arc.half_width;
+  const double slack = arc.frame_slack;
   const Eigen::Vector3d& e = robot.e(i);
   const Eigen::Vector3d E_m = robot.Elbow_B(i, th_m);
   const Eigen::Vector3d mid = 0.5 * (cell.lo + cell.hi);

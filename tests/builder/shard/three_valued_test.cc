@@ -20,6 +20,7 @@
 #include "builder/sample/robot_cells.h"
 #include "builder/shard/build_api.h"
 #include "builder/swept/core_bodies.h"
+#include "builder/swept/moving_bodies.h"
 #include "builder/swept/pair_plan.h"
 #include "common/format/table_writer.h"
 #include "common/model/exact_check.h"
@@ -92,14 +93,18 @@ TEST_P(ThreeValuedVsBruteForce, SameStatesAsTheReference) {
     EXPECT_EQ(t.slice_words, two_valued[k].slice_words);
     const RobotCells a = RobotCells::Compute(robots[t.robot_a], config.grid, {}, 2);
     const RobotCells b = RobotCells::Compute(robots[t.robot_b], config.grid, {}, 2);
-    auto cores_of = [&](const DeltaRobot& robot) {
-      std::vector<std::vector<Obb>> out;
+    auto witnesses_of = [&](const DeltaRobot& robot) {
+      std::vector<CellWitnesses> out;
       for (uint32_t x = 0; x < c.grid; ++x)
         for (uint32_t y = 0; y < c.grid; ++y)
           for (uint32_t z = 0; z < c.grid; ++z) {
+            const TcpBox box = GridCellBox(robot.config(), config.grid, {x, y, z});
             BodySet s;
-            CoreBodies(robot, GridCellBox(robot.config(), config.grid, {x, y, z}), &s);
-            out.emplace_back(s.body.begin(), s.body.begin() + s.count);
+            CoreBodies(robot, box, &s);
+            MovingBodySet m;
+            MovingBodies(robot, box, &m);
+            out.push_back({std::vector<Obb>(s.body.begin(), s.body.begin() + s.count),
+                           std::vector<MovingBox>(m.body.begin(), m.body.begin() + m.count)});
           }
       return out;
     };
@@ -108,7 +113,8 @@ TEST_P(ThreeValuedVsBruteForce, SameStatesAsTheReference) {
     // rule (cell and mirror both proven) covers.
     const PairSpace full = MakePairSpace(t.robot_a, t.robot_b, Layout::k6D, {}, false, config.grid);
     const std::vector<uint8_t> ref =
-        BruteForceThreeValued(full, a, b, cores_of(robots[t.robot_a]), cores_of(robots[t.robot_b]));
+        BruteForceThreeValued(full, a, b, witnesses_of(robots[t.robot_a]),
+                              witnesses_of(robots[t.robot_b]));
     uint64_t mismatches = 0;
     for (uint64_t lin = 0; lin < ref.size(); ++lin) {
       uint32_t c6[6];

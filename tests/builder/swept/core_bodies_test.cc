@@ -102,7 +102,9 @@ TEST(CoreBodiesTest, ArmCoresAtShippedGrids) {
     std::printf("two_delta at %u per axis: %llu arm cores in 200 cells x 2 robots x 3 arms\n", n,
                 static_cast<unsigned long long>(t.arm_cores));
     EXPECT_EQ(t.violations, 0u) << n;
-    if (n == 32) EXPECT_GT(t.arm_cores, 0u);
+    if (n == 32) {
+      EXPECT_GT(t.arm_cores, 0u);
+    }
   }
 }
 
