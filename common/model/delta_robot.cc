@@ -16,6 +16,16 @@ DeltaRobot::DeltaRobot(const RobotConfig& config) : config_(config) {
                                         config_.mount.position[2]);
   X_WB_.linear() =
       Eigen::AngleAxisd(config_.mount.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (int i = 0; i < 3; ++i) {
+    e_W_[i] = X_WB_.linear() * e_[i];
+    t_W_[i] = X_WB_.linear() * t_[i];
+    actuator_W_[i] = X_WB_ * actuator_point_B(i);
+  }
+  for (size_t k = 0; k < config_.tools.size() && k < tool_center_W_.size(); ++k) {
+    const ToolBox& tool = config_.tools[k];
+    tool_center_W_[k] =
+        X_WB_.linear() * Eigen::Vector3d(tool.center[0], tool.center[1], tool.center[2]);
+  }
 }
 
 bool DeltaRobot::InverseKinematics(const Eigen::Vector3d& p_B, Eigen::Vector3d* theta) const {
@@ -47,31 +57,40 @@ Eigen::Vector3d DeltaRobot::Elbow_B(int i, double theta) const {
              (std::cos(theta) * e_[i] - std::sin(theta) * Eigen::Vector3d::UnitZ());
 }
 
+bool DeltaRobot::ElbowTrig(int i, const Eigen::Vector3d& p_B, double* cos_th,
+                           double* minus_sin_th) const {
+  // The elbow of Section 2 without a transcendental call: with
+  // psi = atan2(b, a) and alpha = acos(K / rho), th = -(psi + alpha), so
+  // cos th = cos psi cos alpha - sin psi sin alpha and
+  // -sin th = sin psi cos alpha + cos psi sin alpha, where cos psi = a/rho,
+  // sin psi = b/rho, cos alpha = K/rho, sin alpha = sqrt(1 - (K/rho)^2) >= 0
+  // (acos lies in [0, pi]). The same point as Elbow_B(i, th) up to
+  // rounding (delta_robot_test checks 1e-12), about 5x faster.
+  const DeltaGeometry& g = config_.geometry;
+  const Eigen::Vector3d d = p_B + (g.plate_radius - g.base_radius) * e_[i];
+  const double a = d.dot(e_[i]), b = d.z();
+  const double rho = std::sqrt(a * a + b * b);
+  const double K = (d.squaredNorm() + g.upper_arm * g.upper_arm - g.lower_arm * g.lower_arm) /
+                   (2.0 * g.upper_arm);
+  if (!(std::abs(K) <= rho)) return false;
+  double c_psi = 1.0, s_psi = 0.0, c_alpha = 0.0;
+  if (rho > 0.0) {
+    c_psi = a / rho;
+    s_psi = b / rho;
+    c_alpha = K / rho;
+  }
+  const double s_alpha = std::sqrt(std::max(0.0, 1.0 - c_alpha * c_alpha));
+  *cos_th = c_psi * c_alpha - s_psi * s_alpha;
+  *minus_sin_th = s_psi * c_alpha + c_psi * s_alpha;
+  return true;
+}
+
 bool DeltaRobot::Bodies_B(const Eigen::Vector3d& p_B, BodySet* out) const {
   const DeltaGeometry& g = config_.geometry;
   const double L = g.lower_arm, w = g.lower_arm_width, r = g.rod_radius;
   for (int i = 0; i < 3; ++i) {
-    // The elbow of Section 2 without a transcendental call: with
-    // psi = atan2(b, a) and alpha = acos(K / rho), th = -(psi + alpha), so
-    // cos th = cos psi cos alpha - sin psi sin alpha and
-    // -sin th = sin psi cos alpha + cos psi sin alpha, where cos psi = a/rho,
-    // sin psi = b/rho, cos alpha = K/rho, sin alpha = sqrt(1 - (K/rho)^2) >= 0
-    // (acos lies in [0, pi]). The same point as Elbow_B(i, th) up to
-    // rounding (delta_robot_test checks 1e-12), about 5x faster.
-    const Eigen::Vector3d d = p_B + (g.plate_radius - g.base_radius) * e_[i];
-    const double a = d.dot(e_[i]), b = d.z();
-    const double rho = std::sqrt(a * a + b * b);
-    const double K = (d.squaredNorm() + g.upper_arm * g.upper_arm - L * L) / (2.0 * g.upper_arm);
-    if (!(std::abs(K) <= rho)) return false;
-    double c_psi = 1.0, s_psi = 0.0, c_alpha = 0.0;
-    if (rho > 0.0) {
-      c_psi = a / rho;
-      s_psi = b / rho;
-      c_alpha = K / rho;
-    }
-    const double s_alpha = std::sqrt(std::max(0.0, 1.0 - c_alpha * c_alpha));
-    const double cos_th = c_psi * c_alpha - s_psi * s_alpha;
-    const double minus_sin_th = s_psi * c_alpha + c_psi * s_alpha;
+    double cos_th, minus_sin_th;
+    if (!ElbowTrig(i, p_B, &cos_th, &minus_sin_th)) return false;
     const Eigen::Vector3d E =
         actuator_point_B(i) +
         g.upper_arm * (cos_th * e_[i] + minus_sin_th * Eigen::Vector3d::UnitZ());
@@ -111,8 +130,44 @@ bool DeltaRobot::Bodies_B(const Eigen::Vector3d& p_B, BodySet* out) const {
 }
 
 bool DeltaRobot::Bodies(const Eigen::Vector3d& p_B, BodySet* out) const {
-  if (!Bodies_B(p_B, out)) return false;
-  for (int k = 0; k < out->count; ++k) out->body[k] = ToWorld(out->body[k]);
+  // Bodies_B's arithmetic for the elbow (in B, where it is defined), then
+  // the boxes of docs/cell-model.md Section 3 from W's vectors.
+  const DeltaGeometry& g = config_.geometry;
+  const double L = g.lower_arm, w = g.lower_arm_width, r = g.rod_radius;
+  const Eigen::Vector3d p_W = X_WB_ * p_B;
+  const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();  // a yaw keeps W's z
+  for (int i = 0; i < 3; ++i) {
+    double cos_th, minus_sin_th;
+    if (!ElbowTrig(i, p_B, &cos_th, &minus_sin_th)) return false;
+    const Eigen::Vector3d E = actuator_W_[i] + g.upper_arm * (cos_th * e_W_[i] + minus_sin_th * z);
+    const Eigen::Vector3d P = p_W + g.plate_radius * e_W_[i];
+    const Eigen::Vector3d u = (P - E) / L;
+    const double tu = t_W_[i].dot(u);
+    Eigen::Vector3d v = t_W_[i] - tu * u;
+    const double v_norm = v.norm();
+    if (v_norm > 1e-12) {
+      v /= v_norm;
+    } else {
+      v = u.unitOrthogonal();
+    }
+    Obb& box = out->body[i];
+    box.center = 0.5 * (E + P);
+    box.axes.col(0) = u;
+    box.axes.col(1) = v;
+    box.axes.col(2) = u.cross(v);
+    const double s = std::sqrt(std::max(0.0, 1.0 - tu * tu));
+    box.half = Eigen::Vector3d(0.5 * L + 0.5 * w * std::abs(tu) + r, 0.5 * w * s + r, r);
+  }
+  int k = 3;
+  for (size_t j = 0; j < config_.tools.size(); ++j) {
+    if (k >= kMaxBodies) break;  // REQUIRES tools.size() <= kMaxTools
+    const ToolBox& tool = config_.tools[j];
+    Obb& box = out->body[k++];
+    box.center = p_W + tool_center_W_[j];
+    box.axes = X_WB_.linear();
+    box.half = Eigen::Vector3d(tool.half_extents[0], tool.half_extents[1], tool.half_extents[2]);
+  }
+  out->count = k;
   return true;
 }
 

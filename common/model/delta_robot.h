@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <string>
 
 #include "common/model/cell.h"
@@ -37,7 +38,10 @@ class DeltaRobot {
   Eigen::Vector3d Elbow_B(int i, double theta) const;
 
   // Bodies in W at TCP p_B: body 0..2 lower arms, 3.. tools. False if
-  // p_B is unreachable (out is then unspecified).
+  // p_B is unreachable (out is then unspecified). The elbow as Bodies_B
+  // computes it; the boxes built directly in W from the arm vectors mapped
+  // once to W, so they equal ToWorld(Bodies_B) up to rounding (O(1e-16) m
+  // per metre from the base origin).
   bool Bodies(const Eigen::Vector3d& p_B, BodySet* out) const;
   // The same in B (no mount transform), for tests and swept bodies.
   bool Bodies_B(const Eigen::Vector3d& p_B, BodySet* out) const;
@@ -46,9 +50,16 @@ class DeltaRobot {
   Obb ToWorld(const Obb& box_B) const;
 
  private:
+  // cos th_i and -sin th_i of the elbow at TCP p_B; false if unreachable.
+  bool ElbowTrig(int i, const Eigen::Vector3d& p_B, double* cos_th, double* minus_sin_th) const;
+
   RobotConfig config_;
   Eigen::Isometry3d X_WB_;
   Eigen::Vector3d e_[3], t_[3];
+  // The same in W (the actuator points as points, the rest as directions),
+  // and the tools' centres and axes in W's orientation.
+  Eigen::Vector3d e_W_[3], t_W_[3], actuator_W_[3];
+  std::array<Eigen::Vector3d, kMaxTools> tool_center_W_{};
 };
 
 }  // namespace ctab

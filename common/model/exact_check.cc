@@ -22,9 +22,22 @@ void SetBit(uint64_t* mask, int i, bool* truncated) {
   }
 }
 
+// AABBs apart by more than this prove two boxes apart by more than the
+// SAT's epsilon can bridge (about 1e-12 m per metre of box size), so the
+// SAT would say "apart" too: skipping it changes no answer. NaN never
+// compares greater, so NaN boxes still reach the SAT (which says overlap).
+constexpr double kAabbApart = 1e-9;
+
 bool Collides(const BodySet& a, const BodySet& b) {
+  // Half widths of each body's world AABB: sum_j |axes(i, j)| half_j.
+  Eigen::Vector3d reach_a[kMaxBodies], reach_b[kMaxBodies];
+  for (int i = 0; i < a.count; ++i) reach_a[i] = a.body[i].axes.cwiseAbs() * a.body[i].half;
+  for (int j = 0; j < b.count; ++j) reach_b[j] = b.body[j].axes.cwiseAbs() * b.body[j].half;
   for (int i = 0; i < a.count; ++i) {
     for (int j = 0; j < b.count; ++j) {
+      const Eigen::Vector3d gap =
+          (a.body[i].center - b.body[j].center).cwiseAbs() - reach_a[i] - reach_b[j];
+      if (gap[0] > kAabbApart || gap[1] > kAabbApart || gap[2] > kAabbApart) continue;
       if (ObbOverlap(a.body[i], b.body[j])) return true;
     }
   }
@@ -39,18 +52,24 @@ ExactChecker::ExactChecker(const CellConfig& config, std::vector<RobotPair> pair
   for (const RobotConfig& r : config_.robots) robots_.emplace_back(r);
 }
 
-bool ExactChecker::PairCollides(int k, const double* tcp) const noexcept {
+int ExactChecker::PairState(int k, const double* tcp) const noexcept {
   const RobotPair& pair = pairs_[k];
-  BodySet a, b;
+  // Per thread, so that a check does not initialise 2 x 11 boxes (a large
+  // share of its cost) each time; Bodies() writes every box it counts.
+  thread_local BodySet storage_a, storage_b;
+  BodySet* a = &storage_a;
+  BodySet* b = &storage_b;
   if (!robots_[pair.a].Bodies(
-          Eigen::Vector3d(tcp[3 * pair.a], tcp[3 * pair.a + 1], tcp[3 * pair.a + 2]), &a)) {
-    return false;
+          Eigen::Vector3d(tcp[3 * pair.a], tcp[3 * pair.a + 1], tcp[3 * pair.a + 2]), a) ||
+      !robots_[pair.b].Bodies(
+          Eigen::Vector3d(tcp[3 * pair.b], tcp[3 * pair.b + 1], tcp[3 * pair.b + 2]), b)) {
+    return -1;
   }
-  if (!robots_[pair.b].Bodies(
-          Eigen::Vector3d(tcp[3 * pair.b], tcp[3 * pair.b + 1], tcp[3 * pair.b + 2]), &b)) {
-    return false;
-  }
-  return Collides(a, b);
+  return Collides(*a, *b) ? 1 : 0;
+}
+
+bool ExactChecker::PairCollides(int k, const double* tcp) const noexcept {
+  return PairState(k, tcp) == 1;
 }
 
 ExactAnswer ExactChecker::Check(const double* tcp) const noexcept {

@@ -58,6 +58,9 @@ class ExactChecker {
   // True if pair k collides at these TCPs (no workspace check; false if
   // either TCP is unreachable: no bodies).
   bool PairCollides(int k, const double* tcp) const noexcept;
+  // The same as 1 (collides), 0 (free) or -1 (a TCP is unreachable).
+  // Allocates nothing.
+  int PairState(int k, const double* tcp) const noexcept;
 
   // "free", "collision left-right", "outside left", "invalid <reason>", as
   // docs/cell-model.md Section 5.

@@ -5,7 +5,6 @@
 #include <vector>
 
 #include "common/model/exact_check.h"
-#include "common/model/sat.h"
 #include "common/model/table_model.h"
 
 namespace ctab::rt {
@@ -40,23 +39,8 @@ std::unique_ptr<ExactFallback> ExactFallback::Create(const TableView& view) {
 const ExactChecker& ExactFallback::checker() const { return impl_->checker; }
 
 bool ExactFallback::PairCollides(int k, const double* tcp) const noexcept {
-  const ExactChecker& c = impl_->checker;
-  const RobotPair& pair = c.pairs()[k];
-  // The bodies and the box test of ExactChecker (the same functions, in the
-  // same order), so the answer is the exact check's for this pair.
-  BodySet a, b;
-  if (!c.robots()[pair.a].Bodies(
-          Eigen::Vector3d(tcp[3 * pair.a], tcp[3 * pair.a + 1], tcp[3 * pair.a + 2]), &a) ||
-      !c.robots()[pair.b].Bodies(
-          Eigen::Vector3d(tcp[3 * pair.b], tcp[3 * pair.b + 1], tcp[3 * pair.b + 2]), &b)) {
-    return true;
-  }
-  for (int i = 0; i < a.count; ++i) {
-    for (int j = 0; j < b.count; ++j) {
-      if (ObbOverlap(a.body[i], b.body[j])) return true;
-    }
-  }
-  return false;
+  // Unreachable (-1) counts as colliding, see the header.
+  return impl_->checker.PairState(k, tcp) != 0;
 }
 
 }  // namespace ctab::rt
