@@ -11,6 +11,7 @@ add_library(ctab_sim STATIC
   cell_layout.cc
   robot_motion.cc
   query_backend.cc
+  answer_audit.cc
   exact_predictor.cc
 )
 target_link_libraries(ctab_sim PUBLIC ctab_swept ctab_model ctab_config ctab_dds ctab_runtime

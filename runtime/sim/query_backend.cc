@@ -79,6 +79,8 @@ class DdsBackend : public QueryBackend {
         }
         mq.status = r->status;
         mq.pairs = r->pairs;
+        mq.table_version = r->table_version;
+        mq.table_hash = r->table_hash;
         if (r->status == CTAB_DDS_UNKNOWN) {
           ++failures_;
           continue;

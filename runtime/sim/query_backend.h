@@ -27,6 +27,10 @@ struct MotionQuery {
   const double* to = nullptr;
   int status = 0;                // out: CTAB_FREE, CTAB_COLLISION, CTAB_DDS_UNKNOWN, negative error
   uint64_t pairs = 0;            // out
+  // out, over DDS: the table version and content hash that answered (0 in
+  // process and for unanswered queries).
+  uint64_t table_version = 0;
+  uint64_t table_hash = 0;
 };
 
 class QueryBackend {

@@ -17,6 +17,7 @@
 #include <string>
 
 #include "builder/config/cell_config.h"
+#include "runtime/sim/answer_audit.h"
 #include "runtime/sim/cell_sim.h"
 #include "runtime/sim/exact_predictor.h"
 #include "runtime/sim/query_backend.h"
@@ -39,6 +40,10 @@ void Usage(FILE* out) {
                "  every 1 mm of TCP travel, an idealised reference (not rigorous between\n"
                "  steps) for the picks per minute a table loses to its false alarms.\n"
                "--shared-zone: stress mode, every pick near the neighbours' ranges.\n"
+               "--audit FILE (repeatable, over DDS): every answer is compared with the\n"
+               "  answer of the table it names (by content hash) among these files; an\n"
+               "  answer that differs or names another table fails the run (exit 1).\n"
+               "  --audit-versions OUT writes the (version, hash, answers) seen.\n"
                "--budget-us: over DDS, the queries of a cycle are answered within this\n"
                "  (default 500); later answers are unknown and the robots hold.\n"
                "--connect-timeout: seconds to wait for a server at start (default 1);\n"
@@ -55,7 +60,8 @@ double Percentile(std::vector<int64_t>& v, double p) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string config_path, table, dds_config;
+  std::string config_path, table, dds_config, audit_versions;
+  std::vector<std::string> audit_tables;
   bool local = false, exact = false;
   int domain = 0;
   ctab::sim::SimOptions o;
@@ -67,6 +73,10 @@ int main(int argc, char** argv) {
     if (a == "--help" || a == "-h") {
       Usage(stdout);
       return 0;
+    } else if (a == "--audit" && v) {
+      audit_tables.push_back(argv[++i]);
+    } else if (a == "--audit-versions" && v) {
+      audit_versions = argv[++i];
     } else if (a == "--table" && v) {
       table = argv[++i];
     } else if (a == "--local") {
@@ -202,7 +212,21 @@ int main(int argc, char** argv) {
     }
   }
   const uint64_t startup_failures = backend->failures();
-  ctab::sim::SimReport r = ctab::sim::RunCellSim(*config, backend.get(), o);
+  std::unique_ptr<ctab::sim::AnswerAudit> audit;
+  if (!audit_tables.empty()) {
+    if (local || exact) {
+      std::fprintf(stderr, "ctab-sim: --audit checks answers over DDS\n");
+      return 2;
+    }
+    auto a = ctab::sim::AnswerAudit::Create(backend.get(), audit_tables);
+    if (!a.ok()) {
+      std::fprintf(stderr, "ctab-sim: --audit: %s\n", a.status().ToString().c_str());
+      return 2;
+    }
+    audit = std::move(*a);
+  }
+  ctab::sim::SimReport r = ctab::sim::RunCellSim(
+      *config, audit ? static_cast<ctab::sim::QueryBackend*>(audit.get()) : backend.get(), o);
   // Without a server every home "conflicts" (unknown answers): no warning.
   if (r.home_conflicts > 0 && found_server) {
     std::fprintf(stderr,
@@ -259,7 +283,25 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(r.cycles),
               static_cast<unsigned long long>(r.actual_collisions),
               r.first_collision.empty() ? "" : ", first at ", r.first_collision.c_str());
+  if (audit) {
+    std::printf("  audit: %llu answers compared with the table they name, %llu differ, %llu name "
+                "a table not given, %llu held (unknown or error, not compared)\n",
+                static_cast<unsigned long long>(audit->checked()),
+                static_cast<unsigned long long>(audit->differ()),
+                static_cast<unsigned long long>(audit->unknown_table()),
+                static_cast<unsigned long long>(audit->not_compared()));
+    if (!audit_versions.empty()) {
+      FILE* f = std::fopen(audit_versions.c_str(), "w");
+      if (f == nullptr) {
+        std::fprintf(stderr, "ctab-sim: cannot write %s\n", audit_versions.c_str());
+        return 2;
+      }
+      audit->PrintVersions(f);
+      std::fclose(f);
+    }
+  }
   if (r.actual_collisions > 0) return 1;
+  if (audit && (audit->differ() > 0 || audit->unknown_table() > 0)) return 1;
   if (backend->failures() > startup_failures && lat.empty()) return 1;
   return 0;
 }

@@ -60,3 +60,13 @@ if(TARGET ctab)
     LIBS ctab_dds ctab_dds_test_tables LABELS dds)
   add_dependencies(dds_redundant_servers_test ctab)
 endif()
+
+# ci/chaos, short: a 1 kHz sim over two servers while versions are
+# published every second and a seeded schedule kills servers and the
+# publisher, corrupts cache entries and fills the cache (the 10-minute run
+# is a benchmark, docs/benchmarks.md).
+if(TARGET ctab AND TARGET ctab-build AND TARGET ctab-sim)
+  add_test(NAME dds_chaos_short COMMAND ${PROJECT_SOURCE_DIR}/ci/chaos 25 1)
+  set_tests_properties(dds_chaos_short PROPERTIES LABELS dds TIMEOUT 240
+    ENVIRONMENT "BUILD_DIR=${PROJECT_BINARY_DIR};CHAOS_DIR=${CMAKE_CURRENT_BINARY_DIR}/chaos")
+endif()
