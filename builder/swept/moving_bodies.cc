@@ -163,6 +163,15 @@ inline double ProductDev(double x0, double ex, double y0, double ey) {
 
 }  // namespace
 
+void MovingBox::SetReach() {
+  for (int k = 0; k < 3; ++k) {
+    reach_lo[k] = 0;
+    for (int j = 0; j < 3; ++j) {
+      reach_lo[k] += std::max(0.0, std::abs(axes(k, j)) - axis_dev[j]) * half_lo[j];
+    }
+  }
+}
+
 void MovingBodies(const DeltaRobot& robot, const TcpBox& cell, MovingBodySet* out) {
   out->count = 0;
   const double D = Up(Up((0.5 * (cell.hi - cell.lo)).norm()));
@@ -187,15 +196,27 @@ void MovingBodies(const DeltaRobot& robot, const TcpBox& cell, MovingBodySet* ou
     b.axes = rot * b.axes;
     b.center_dev += 1e-12;
     b.axis_dev.array() += 1e-15;
+    b.SetReach();
   }
 }
 
 bool OverlapEverywhere(const MovingBox& x, const MovingBox& y) {
   constexpr double kEps = kSatEpsilon;
-  const Eigen::Matrix3d R0 = x.axes.transpose() * y.axes;
   const Eigen::Vector3d d0 = y.center - x.center;
-  const Eigen::Vector3d T0 = x.axes.transpose() * d0;
   const double dc = x.center_dev + y.center_dev;
+  // The world AABBs overlap (the exact check's pre-test, see 2. above),
+  // first because it is the cheapest test: the centre offset along W's
+  // axis k against the boxes' reach bounds along it. 2N is bounded here
+  // with |T|_1 <= 3 (1 + 2 max da) (|d0| + dc), since each |a0_i| is at
+  // most 1 + da_i (u0 is the only axis not made unit, off by at most du).
+  const double da_max = x.axis_dev.maxCoeff();
+  const double two_n_aabb =
+      2e-14 * (3 * (1 + 2 * da_max) * (d0.norm() + dc) + x.half_hi.sum() + y.half_hi.sum());
+  for (int k = 0; k < 3; ++k) {
+    if (!(std::abs(d0[k]) + dc + two_n_aabb <= x.reach_lo[k] + y.reach_lo[k])) return false;
+  }
+  const Eigen::Matrix3d R0 = x.axes.transpose() * y.axes;
+  const Eigen::Vector3d T0 = x.axes.transpose() * d0;
   const double d0n = d0.norm();
   double na[3], nb[3], eT[3];
   for (int i = 0; i < 3; ++i) {
@@ -220,17 +241,6 @@ bool OverlapEverywhere(const MovingBox& x, const MovingBox& y) {
   const Eigen::Vector3d& hy = y.half_lo;
   const double two_n = 2e-14 * (t1_hi + x.half_hi.sum() + y.half_hi.sum());
   const double t_credit = kEps * t1_lo;
-  // The world AABBs overlap (the exact check's pre-test, see 2. above): the
-  // centre offset along W's axis k against the boxes' reaches along it,
-  // sum_j |axes(k, j)| h_j, at their lower bounds.
-  for (int k = 0; k < 3; ++k) {
-    double reach = 0;
-    for (int j = 0; j < 3; ++j) {
-      reach += std::max(0.0, std::abs(x.axes(k, j)) - x.axis_dev[j]) * hx[j] +
-               std::max(0.0, std::abs(y.axes(k, j)) - y.axis_dev[j]) * hy[j];
-    }
-    if (!(std::abs(d0[k]) + dc + two_n <= reach)) return false;
-  }
   // Face normals of x.
   for (int i = 0; i < 3; ++i) {
     const double lhs = std::abs(T0[i]) + eT[i];

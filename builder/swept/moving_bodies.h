@@ -33,6 +33,10 @@ struct MovingBox {
   Eigen::Vector3d axis_dev = Eigen::Vector3d::Zero();
   Eigen::Vector3d half_lo = Eigen::Vector3d::Zero();
   Eigen::Vector3d half_hi = Eigen::Vector3d::Zero();
+  // Lower bound of the box's reach along W's axis k (its AABB's half
+  // width), sum_j |axes(k, j)| h_j; SetReach computes it from the above.
+  Eigen::Vector3d reach_lo = Eigen::Vector3d::Zero();
+  void SetReach();
 };
 
 struct MovingBodySet {

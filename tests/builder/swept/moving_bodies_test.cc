@@ -195,6 +195,7 @@ TEST(MovingBodiesTest, WithoutMotionTheProofIsTheBoxTest) {
       m->center = Eigen::Vector3d(0.6 * u(rng), 0.6 * u(rng), 0.6 * u(rng));
       m->half_lo = Eigen::Vector3d(h(rng), h(rng), h(rng));
       m->half_hi = m->half_lo;
+      m->SetReach();
     }
     const Obb oa{a.center, a.axes, a.half_lo}, ob{b.center, b.axes, b.half_lo};
     const bool proven = OverlapEverywhere(a, b);
