@@ -9,6 +9,8 @@
 #include "builder/config/cell_config.h"
 
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -576,10 +578,79 @@ Status Parser::CheckReachable(const RobotConfig& robot, const std::array<uint32_
   return Status::Ok();
 }
 
+// The documents of a YAML text, as far as the start of their first node:
+// where it is and whether the document is nothing but a null. Fed by
+// YAML::Parser::HandleNextDocument.
+class DocumentScan : public YAML::EventHandler {
+ public:
+  struct Doc {
+    YAML::Mark mark = YAML::Mark::null_mark();
+    bool lone_null = true;
+  };
+  std::vector<Doc> docs;
+
+  void OnDocumentStart(const YAML::Mark&) override {
+    docs.emplace_back();
+    first_ = true;
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t) override { Node(m, true); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { Node(m, false); }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                const std::string&) override {
+    Node(m, false);
+  }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    Node(m, false);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    Node(m, false);
+  }
+  void OnMapEnd() override {}
+
+ private:
+  void Node(const YAML::Mark& m, bool null) {
+    if (docs.empty()) return;
+    if (first_) {
+      docs.back().mark = m;
+      docs.back().lone_null = null;
+      first_ = false;
+    } else {
+      docs.back().lone_null = false;
+    }
+  }
+  bool first_ = false;
+};
+
 Result<CellConfig> Parser::Parse(const std::string& text) {
   std::vector<YAML::Node> docs;
   try {
-    docs = YAML::LoadAll(text);
+    // Not YAML::LoadAll: in yaml-cpp 0.7 it never ends on some malformed
+    // input (a ',' where a node should start: the parser reports an empty
+    // document without consuming the token, again and again, each one
+    // kept in memory). So at most three documents are scanned first; two
+    // empty ones in a row at the same place are that stuck parser, a syntax
+    // error. A single document is then loaded (YAML::Load parses one).
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    DocumentScan scan;
+    for (int i = 0; i < 3 && parser.HandleNextDocument(scan); ++i) {
+    }
+    for (size_t i = 1; i < scan.docs.size(); ++i) {
+      const DocumentScan::Doc &a = scan.docs[i - 1], &b = scan.docs[i];
+      if (a.lone_null && b.lone_null && a.mark.pos == b.mark.pos) {
+        return Error(b.mark.is_null() ? 1 : b.mark.line + 1, "",
+                     "YAML syntax error: no node can start here");
+      }
+    }
+    if (scan.docs.size() > 1) {
+      const YAML::Mark& m = scan.docs[1].mark;
+      return Error(m.is_null() ? 1 : m.line + 1, "", "more than one YAML document");
+    }
+    if (!scan.docs.empty()) docs.push_back(YAML::Load(text));
   } catch (const YAML::DeepRecursion& e) {
     int line = e.mark.is_null() ? 1 : e.mark.line + 1;
     return Error(line, "", "YAML nested too deeply");

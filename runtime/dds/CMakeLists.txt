@@ -24,6 +24,8 @@ add_library(ctab_dds STATIC
   live_table.cc
   version_check.cc
   table_cache.cc
+  client_limits.cc
+  query_admission.cc
   server.cc
   serve_command.cc
   client.cc

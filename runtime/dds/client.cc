@@ -1,5 +1,6 @@
 #include "runtime/dds/client.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 
@@ -240,6 +241,14 @@ Result<uint64_t> Client::Send(const double* tcp, int robots, const double* targe
   if (target != nullptr) std::memcpy(q.target, target, sizeof(double) * 3 * robots);
   slot.seq = seq;
   slot.done = false;
+  slot.servers = 0;
+  slot.servers_wanted = 1;
+  if (options_.all_servers) {
+    dds_subscription_matched_status_t sm;
+    if (dds_get_subscription_matched_status(reply_reader_, &sm) == 0) {
+      slot.servers_wanted = std::clamp<int>(static_cast<int>(sm.current_count), 1, kMaxServers);
+    }
+  }
   slot.result.send_ns = MonotonicNs();
   dds_return_t rc = dds_write(query_writer_, &q);
   if (rc != 0) {
@@ -267,23 +276,60 @@ bool Client::Drain() {
       // Any reply of ours, late or not, proves a server is there.
       if (lost_) SetBack();
       Slot& slot = ring_[r.seq % ring_.size()];
-      if (slot.seq != r.seq || slot.done) {
+      if (slot.seq != r.seq) {
+        // Collected already: a second server's answer to it, compared.
+        if (slot.collected_seq == r.seq && r.seq != 0 &&
+            (r.status != slot.collected_status || r.pairs != slot.collected_pairs)) {
+          NoteLateDisagreement();
+        }
         // A probe answered after its own wait ended is expected, not late.
         if (r.seq > probe_floor_ || r.status != ctab_dds_kStatusProbe) ++late_;
-        continue;  // timed out earlier, or a second server's duplicate
+        continue;  // timed out earlier, or a duplicate after collection
       }
-      QueryResult& out = slot.result;
-      out.seq = r.seq;
-      out.status = r.status;
-      out.pairs = r.pairs;
-      out.table_version = r.table_version;
-      out.table_hash = r.table_hash;
-      out.server_receive_ns = r.server_receive_ns;
-      out.server_send_ns = r.server_send_ns;
-      out.receive_ns = now;
-      slot.done = true;
+      if (slot.servers == 0) {
+        QueryResult& out = slot.result;
+        out.seq = r.seq;
+        out.table_version = r.table_version;
+        out.table_hash = r.table_hash;
+        out.server_receive_ns = r.server_receive_ns;
+        out.server_send_ns = r.server_send_ns;
+        out.receive_ns = now;
+      }
+      Merge(slot, r.status, r.pairs, bufs_->infos[i].publication_handle);
     }
     if (n < kTakeBatch) return true;
+  }
+}
+
+void Client::Merge(Slot& slot, int status, uint64_t pairs, dds_instance_handle_t writer) {
+  if (slot.servers == 0) {
+    slot.first_status = status;
+    slot.first_pairs = pairs;
+    slot.result.status = status;
+    slot.result.pairs = pairs;
+  } else if (status != slot.first_status || pairs != slot.first_pairs) {
+    // Two answers to one query: hold. Collision with every pair either
+    // named (a free answer names none).
+    ++disagreements_;
+    slot.result.status = CTAB_COLLISION;
+    slot.result.pairs |= pairs;
+  }
+  bool known = false;
+  for (int k = 0; k < slot.servers; ++k) known |= slot.writers[k] == writer;
+  if (!known && slot.servers < kMaxServers) slot.writers[slot.servers++] = writer;
+  if (slot.servers == 0) slot.servers = 1;  // defensive: a reply always counts
+  slot.done = slot.servers >= slot.servers_wanted;
+}
+
+void Client::NoteLateDisagreement() {
+  ++late_disagreements_;
+  const int64_t now = MonotonicNs();
+  if (options_.log && now - last_disagreement_log_ns_ >= kLogPeriodNs) {
+    last_disagreement_log_ns_ = now;
+    std::fprintf(stderr,
+                 "ctab client [%s]: servers disagree: a reply contradicts an answer already "
+                 "returned (%llu so far); is a rogue or stale server on the domain?\n",
+                 options_.cell.c_str(), static_cast<unsigned long long>(late_disagreements_));
   }
 }
 
@@ -326,6 +372,9 @@ Result<QueryResult> Client::Collect(uint64_t seq, std::chrono::nanoseconds deadl
   }
   QueryResult r = slot.result;
   slot.seq = 0;
+  slot.collected_seq = seq;
+  slot.collected_status = r.status;
+  slot.collected_pairs = r.pairs;
   --in_flight_;
   misses_in_row_ = 0;
   return r;

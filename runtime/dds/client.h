@@ -14,6 +14,23 @@
 // every taken reply is checked again: a reply for another client is counted
 // in misrouted() and dropped, never returned.
 //
+// Several servers (redundancy) all answer every query. By default the
+// first reply wins, so a second server costs no latency; but a reply to
+// the same query that disagrees with it (another status or pair mask) and
+// is taken before the query is collected turns the answer into
+// CTAB_COLLISION with the union of the pairs (hold), and counts in
+// disagreements(). A disagreeing reply taken after its query was collected
+// cannot change that answer; it is counted (late_disagreements()) and
+// logged. With ClientOptions::all_servers the client instead waits, up to
+// the deadline, for one reply from each server matched when the query was
+// sent (distinct reply writers, at most kMaxServers), and answers
+// CTAB_DDS_UNKNOWN unless they all replied: a server that answers `free`
+// faster than the others can then never decide alone, at the price of the
+// slowest server's latency. Which servers may reply at all is DDS
+// Security's to decide (configs/dds-secure.xml: only participants with a
+// server identity and permission can write replies); without it any
+// participant on the domain can.
+//
 // Pipelining: Send() several queries, then Collect() each by its sequence
 // number, in any order; at most kMaxInFlight outstanding. A reply that
 // arrives after its Collect timed out is dropped (counted in late()).
@@ -68,7 +85,12 @@ struct ClientOptions {
   int lost_after_misses = 3;
   // The lost / back log lines on stderr.
   bool log = true;
+  // Wait for a reply from every matched server (see the top of this file).
+  bool all_servers = false;
 };
+
+// Most distinct servers whose replies to one query are tracked.
+inline constexpr int kMaxServers = 8;
 
 struct QueryResult {
   uint64_t seq = 0;
@@ -127,9 +149,14 @@ class Client {
   int in_flight() const { return in_flight_; }
 
   uint64_t client_id() const { return client_id_; }
+  dds_entity_t reply_reader_for_tests() const { return reply_reader_; }
   const std::string& cell() const { return options_.cell; }
   uint64_t misrouted() const { return misrouted_; }   // replies for another client
   uint64_t late() const { return late_; }             // replies after timeout / duplicates
+  // Replies that disagreed with an earlier reply to the same query: before
+  // it was collected (answer turned into collision) / after.
+  uint64_t disagreements() const { return disagreements_; }
+  uint64_t late_disagreements() const { return late_disagreements_; }
 
  private:
   explicit Client(const ClientOptions& options);
@@ -146,7 +173,21 @@ class Client {
     uint64_t seq = 0;  // 0 = free
     bool done = false;
     QueryResult result;
+    // The answer's status and pairs as first replied (result may be
+    // turned into a collision), for comparing later replies; kept after
+    // the slot is collected (collected_seq) to spot late disagreements.
+    int first_status = 0;
+    uint64_t first_pairs = 0;
+    uint64_t collected_seq = 0;
+    int collected_status = 0;
+    uint64_t collected_pairs = 0;
+    int servers_wanted = 1;  // all_servers: matched reply writers at Send
+    int servers = 0;         // distinct reply writers heard
+    dds_instance_handle_t writers[kMaxServers] = {};
   };
+  // A reply r (status, pairs) from `writer` for the slot's query.
+  void Merge(Slot& slot, int status, uint64_t pairs, dds_instance_handle_t writer);
+  void NoteLateDisagreement();
 
   ClientOptions options_;
   uint64_t client_id_;
@@ -158,6 +199,8 @@ class Client {
   dds_entity_t query_writer_ = 0, reply_reader_ = 0, reply_topic_ = 0;
   dds_entity_t waitset_ = 0, read_cond_ = 0;
   uint64_t misrouted_ = 0, late_ = 0;
+  uint64_t disagreements_ = 0, late_disagreements_ = 0;
+  int64_t last_disagreement_log_ns_ = 0;
   uint64_t probe_floor_ = 0;      // last probe's sequence number
   bool probing_allowed_ = false;  // Send accepts robots == 0 (probes)
   bool lost_ = false;

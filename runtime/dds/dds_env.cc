@@ -2,6 +2,7 @@
 
 #include <time.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <mutex>
@@ -38,6 +39,15 @@ Result<dds_entity_t> CreateParticipant(const DdsOptions& options) {
   dds_entity_t pp = dds_create_participant(static_cast<dds_domainid_t>(options.domain), nullptr,
                                            nullptr);
   if (pp < 0) return Status::IoError(DdsError("dds_create_participant", pp));
+  // Domains live until the process exits, and Cyclone's receive threads
+  // with them. With DDS Security those threads call OpenSSL, whose own
+  // exit handler frees its locks: a message decrypted during exit then
+  // crashes the process (SIGSEGV in EVP_CipherInit_ex, seen on one SIGTERM
+  // of ctab serve in ten). So delete every DDS entity at exit, before
+  // OpenSSL's handler: exit handlers run in reverse order of registration,
+  // and OpenSSL registered its own while this first participant was made.
+  static std::once_flag at_exit;
+  std::call_once(at_exit, [] { std::atexit([] { dds_delete(DDS_CYCLONEDDS_HANDLE); }); });
   return pp;
 }
 

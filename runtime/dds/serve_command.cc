@@ -2,6 +2,7 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdint>
 #include <cstdio>
@@ -19,7 +20,10 @@ void Usage(FILE* out) {
   std::fprintf(out,
                "usage: ctab serve --cell NAME [--table FILE] [--cache DIR] [--domain N]\n"
                "                  [--config dds.xml] [--expect-config HASH|TABLE]\n"
-               "                  [--max-table-bytes N] [--max-version-jump N] [--quiet]\n"
+               "                  [--max-table-bytes N] [--max-version-jump N]\n"
+               "                  [--max-clients N] [--max-clients-per-participant N]\n"
+               "                  [--client-idle-ms N] [--max-query-rate N]\n"
+               "                  [--max-new-client-rate N] [--quiet]\n"
                "Answers collision queries for cell NAME over DDS until SIGINT/SIGTERM.\n"
                "  --table FILE    initial table (version 0) if the cache has none\n"
                "  --cache DIR     keep accepted table versions; load the newest on start\n"
@@ -33,7 +37,18 @@ void Usage(FILE* out) {
                "  --max-table-bytes N   refuse larger versions and cache entries\n"
                "                  (default 201326592 = 192 MiB)\n"
                "  --max-version-jump N  refuse versions more than N ahead of the live one\n"
-               "                  and of the clock in ms (default 86400000 = a day)\n");
+               "                  and of the clock in ms (default 86400000 = a day)\n"
+               "  --max-clients N   client reply instances kept registered (default 4096);\n"
+               "                  beyond it the least recently heard client is unregistered\n"
+               "  --max-clients-per-participant N   of which from one participant (default\n"
+               "                  256): a participant inventing ids churns only its own\n"
+               "  --client-idle-ms N  unregister a client unheard this long (default 10000)\n"
+               "  --max-query-rate N  queries per second per participant, 0 = no limit\n"
+               "                  (default 50000, burst a tenth of it); queries over it get no\n"
+               "                  reply (the client holds) and count as refused in the status\n"
+               "  --max-new-client-rate N  new client ids per second per participant, 0 = no\n"
+               "                  limit (default 100, burst as many); queries with ids beyond\n"
+               "                  it are refused the same way\n");
 }
 
 bool ParseInt(const char* s, int* out) {
@@ -100,6 +115,30 @@ int RunServeCommand(int argc, char** argv) {
         return 2;
       }
       (a == "--max-table-bytes" ? o.limits.max_table_bytes : o.limits.max_version_jump) = n;
+    } else if (a == "--max-clients" || a == "--max-clients-per-participant" ||
+               a == "--client-idle-ms" || a == "--max-query-rate" ||
+               a == "--max-new-client-rate") {
+      if (!(v = value(a.c_str()))) return 2;
+      uint64_t n = 0;
+      const bool zero_ok = a == "--max-query-rate" || a == "--max-new-client-rate";
+      if (!ParseU64(v, &n) || (n == 0 && !zero_ok) || n > (uint64_t{1} << 40)) {
+        std::fprintf(stderr, "ctab serve: bad %s '%s'\n", a.c_str(), v);
+        return 2;
+      }
+      ClientLimitOptions& cl = o.client_limits;
+      if (a == "--max-clients") {
+        cl.max_clients = n;
+      } else if (a == "--max-clients-per-participant") {
+        cl.max_per_source = n;
+      } else if (a == "--client-idle-ms") {
+        cl.idle_ns = static_cast<int64_t>(n) * 1000000;
+      } else if (a == "--max-query-rate") {
+        cl.rate = static_cast<double>(n);
+        cl.burst = std::max(1.0, cl.rate / 10);
+      } else {
+        cl.new_client_rate = static_cast<double>(n);
+        cl.new_client_burst = std::max(1.0, cl.new_client_rate);
+      }
     } else if (a == "--quiet") {
       o.log = false;
     } else {

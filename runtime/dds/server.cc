@@ -163,6 +163,8 @@ Status Server::Init() {
   if (rc != 0) return fail("dds_waitset_attach", rc);
   stop_guard2_ = stop_guard2;
 
+  admission_ = std::make_unique<QueryAdmission>(query_reader_, reply_writer_,
+                                                options_.client_limits);
   PublishStatus();
   query_thread_ = std::thread([this] { QueryLoop(); });
   version_thread_ = std::thread([this] { VersionLoop(); });
@@ -232,8 +234,10 @@ void Server::QueryLoop() {
   ctab_dds_Reply reply;
 
   while (!stop_.load(std::memory_order_acquire)) {
-    dds_return_t w = dds_waitset_wait(query_ws_, nullptr, 0, DDS_INFINITY);
+    // 1 s timeout: idle clients are released even when no query comes.
+    dds_return_t w = dds_waitset_wait(query_ws_, nullptr, 0, DDS_SECS(1));
     if (w < 0) break;
+    if (w == 0) admission_->AfterBatch(MonotonicNs());
     for (;;) {
       dds_return_t n = dds_take(query_reader_, ptrs, infos, kTakeBatch, kTakeBatch);
       if (n <= 0) break;
@@ -242,6 +246,7 @@ void Server::QueryLoop() {
       for (int i = 0; i < n; ++i) {
         if (!infos[i].valid_data) continue;
         const ctab_dds_Query& qu = samples[i];
+        if (!admission_->Admit(infos[i], qu.client_id, t_recv)) continue;  // no reply
         std::memset(&reply, 0, sizeof reply);
         reply.client_id = qu.client_id;
         reply.seq = qu.seq;
@@ -274,6 +279,7 @@ void Server::QueryLoop() {
         if (status < 0) query_errors_.fetch_add(1, std::memory_order_relaxed);
       }
       live_.Release(0);
+      admission_->AfterBatch(t_recv);
     }
   }
 }
@@ -381,6 +387,9 @@ void Server::PublishStatus() {
   s.live_stored = ch.live_stored;
   s.cache_failures = ch.failures;
   std::snprintf(s.last_cache_failure, sizeof s.last_cache_failure, "%s", ch.last_failure.c_str());
+  s.queries_refused = admission_->refused();
+  s.clients = admission_->clients();
+  s.clients_released = admission_->released();
   s.update_time_ns = RealtimeNs();
   dds_write(status_writer_, &s);
 }
@@ -389,7 +398,13 @@ bool Server::has_table() const { return has_table_.load(); }
 uint64_t Server::live_version() const { return live_version_.load(); }
 uint64_t Server::live_hash() const { return live_hash_.load(); }
 ServerCounters Server::counters() const {
-  return {queries_.load(), query_errors_.load(), accepted_.load(), rejected_.load()};
+  ServerCounters c{queries_.load(), query_errors_.load(), accepted_.load(), rejected_.load()};
+  if (admission_) {
+    c.queries_refused = admission_->refused();
+    c.clients = admission_->clients();
+    c.clients_released = admission_->released();
+  }
+  return c;
 }
 std::string Server::last_rejection() const {
   std::lock_guard<std::mutex> lock(rejection_mu_);

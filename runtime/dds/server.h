@@ -14,6 +14,12 @@
 // A table version being verified (up to ~100 ms for 64 MiB) therefore
 // never delays a query.
 //
+// Per-client limits (query_admission.h): a query over its participant's
+// rate is refused without a reply (counted on the status topic); the
+// reply instances of clients unheard for a while, or beyond a bound, are
+// unregistered. A flood of queries or client ids cannot grow the server's
+// memory without bound or take another participant's share.
+//
 // Durable versions: with cache_dir, a version is stored (table_cache.h)
 // before it goes live, so a server killed at any moment restarts with the
 // version it last served. A version that cannot be stored (read-only or
@@ -48,8 +54,10 @@
 
 #include "common/status.h"
 #include "runtime/dds/cache_health.h"
+#include "runtime/dds/client_limits.h"
 #include "runtime/dds/dds_env.h"
 #include "runtime/dds/live_table.h"
+#include "runtime/dds/query_admission.h"
 #include "runtime/dds/table_cache.h"
 #include "runtime/dds/version_check.h"
 
@@ -63,6 +71,9 @@ struct ServerOptions {
   // a table file); empty: the model of the first table the server loads.
   std::string expect_config;
   VersionLimits limits;    // --max-table-bytes, --max-version-jump
+  // Per-client limits (client_limits.h): --max-clients, --client-idle-ms,
+  // --max-query-rate.
+  ClientLimitOptions client_limits;
   DdsOptions dds;
   bool log = true;         // one line per event on stderr
 };
@@ -72,6 +83,9 @@ struct ServerCounters {
   uint64_t query_errors = 0;  // replies with a negative status
   uint64_t versions_accepted = 0;
   uint64_t versions_rejected = 0;
+  uint64_t queries_refused = 0;   // over a participant's rate: no reply
+  uint64_t clients = 0;           // reply instances registered now
+  uint64_t clients_released = 0;  // reply instances unregistered so far
 };
 
 class Server {
@@ -125,6 +139,7 @@ class Server {
   dds_entity_t query_reader_ = 0, reply_writer_ = 0;
   dds_entity_t version_reader_ = 0, status_writer_ = 0;
   dds_entity_t query_ws_ = 0, version_ws_ = 0;
+  std::unique_ptr<QueryAdmission> admission_;  // query thread; counters any
   dds_entity_t stop_guard_ = 0, stop_guard2_ = 0;
   std::thread query_thread_, version_thread_;
   std::atomic<bool> stop_{false};

@@ -12,6 +12,10 @@ ctab_add_test(dds_version_check_test SOURCES version_check_test.cc
   LIBS ctab_dds ctab_dds_test_tables LABELS dds)
 ctab_add_test(dds_table_cache_test SOURCES table_cache_test.cc
   LIBS ctab_dds ctab_dds_test_tables LABELS dds)
+ctab_add_test(dds_client_limits_test SOURCES client_limits_test.cc
+  LIBS ctab_dds LABELS dds)
+ctab_add_test(dds_disagreement_test SOURCES disagreement_test.cc
+  LIBS ctab_dds ctab_dds_test_tables LABELS dds)
 ctab_add_test(dds_service_test SOURCES service_test.cc
   LIBS ctab_dds ctab_dds_test_tables LABELS dds)
 
@@ -69,4 +73,22 @@ if(TARGET ctab AND TARGET ctab-build AND TARGET ctab-sim)
   add_test(NAME dds_chaos_short COMMAND ${PROJECT_SOURCE_DIR}/ci/chaos 25 1)
   set_tests_properties(dds_chaos_short PROPERTIES LABELS dds TIMEOUT 240
     ENVIRONMENT "BUILD_DIR=${PROJECT_BINARY_DIR};CHAOS_DIR=${CMAKE_CURRENT_BINARY_DIR}/chaos")
+endif()
+
+# A rogue participant for the security and flood tests (no credentials,
+# another role's, or a flood of queries / client ids).
+add_executable(dds_intruder dds_intruder.cc)
+target_link_libraries(dds_intruder PRIVATE ctab_dds)
+
+# DDS Security (configs/dds-secure.xml, ci/make-dds-pki) and the per-client
+# limits, with `ctab serve` / `ctab-build publish` / dds_intruder processes.
+if(TARGET ctab AND TARGET ctab-build)
+  ctab_add_test(dds_security_test SOURCES security_test.cc
+    LIBS ctab_dds ctab_dds_test_tables LABELS dds)
+  add_dependencies(dds_security_test ctab ctab-build dds_intruder)
+endif()
+if(TARGET ctab)
+  ctab_add_test(dds_flood_test SOURCES flood_test.cc
+    LIBS ctab_dds ctab_dds_test_tables LABELS dds)
+  add_dependencies(dds_flood_test ctab dds_intruder)
 endif()

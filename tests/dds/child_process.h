@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -21,15 +22,29 @@ namespace ctab::dds::testing {
 class ChildProcess {
  public:
   // args[0] is the binary's path. running() is false if the spawn failed.
-  ChildProcess(std::vector<std::string> args, const std::string& log) {
+  // env: "NAME=value" entries set in the child on top of this process's
+  // environment (e.g. CTAB_DDS_IDENTITY for configs/dds-secure.xml).
+  ChildProcess(std::vector<std::string> args, const std::string& log,
+               std::vector<std::string> env = {}) {
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
+    std::vector<char*> envp;
+    for (auto& e : env) envp.push_back(e.data());
+    for (char** e = environ; *e != nullptr; ++e) {
+      bool overridden = false;
+      for (const auto& o : env) {
+        const size_t eq = o.find('=');
+        overridden |= std::strncmp(*e, o.c_str(), eq + 1) == 0;
+      }
+      if (!overridden) envp.push_back(*e);
+    }
+    envp.push_back(nullptr);
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    if (posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    if (posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), envp.data()) != 0) pid_ = -1;
     posix_spawn_file_actions_destroy(&fa);
   }
   ChildProcess(const ChildProcess&) = delete;
@@ -58,6 +73,7 @@ class ChildProcess {
     return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   }
   bool running() const { return pid_ > 0; }
+  pid_t pid() const { return pid_; }
 
  private:
   pid_t pid_ = -1;

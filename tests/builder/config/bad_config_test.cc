@@ -301,6 +301,21 @@ TEST(BadConfigBaseTest, TwoDocuments) {
   EXPECT_NE(r.status().message().find("more than one YAML document"), std::string::npos);
 }
 
+// yaml-cpp 0.7's LoadAll never returns on a stray ',' where a node should
+// start (an empty document, again and again); the loader reports a syntax
+// error on that line instead of hanging and filling memory.
+TEST(BadConfigBaseTest, StrayCommaIsASyntaxError) {
+  const std::string base_with_comma = "," + std::string(kBase).substr(1);
+  for (const std::string& text : {std::string(",cell: two_delta\n"), std::string("# comment\n,\n"),
+                                  std::string("[a, b]\n,c\n"), base_with_comma}) {
+    Result<CellConfig> r = ParseCellConfig(text, kSource);
+    ASSERT_FALSE(r.ok()) << text;
+    EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_NE(r.status().message().find("YAML syntax error"), std::string::npos)
+        << r.status().message();
+  }
+}
+
 TEST(BadConfigBaseTest, MissingFileIsNotFound) {
   Result<CellConfig> r = LoadCellConfig("/nonexistent/dir/cell.yaml");
   ASSERT_FALSE(r.ok());

@@ -51,12 +51,14 @@ int CountLines(const std::string& s) {
 }
 
 TEST(ConfigFuzzTest, MutatedShippedConfigsNeverCrash) {
-  const char* files[] = {"two_delta.yaml", "two_delta_fine.yaml", "three_delta_line.yaml"};
-  constexpr int kVariants = 2000;  // the brief's count, spread over the three files
+  const char* files[] = {"two_delta.yaml", "two_delta_fine.yaml", "three_delta_line.yaml",
+                         "four_delta_conveyor.yaml"};
+  constexpr int kFiles = sizeof files / sizeof files[0];
+  constexpr int kVariants = 2000;  // the brief's count, spread over the shipped files
   std::mt19937_64 rng(20261214);   // fixed seed: a failure reproduces
   int accepted = 0, rejected = 0;
   for (int v = 0; v < kVariants; ++v) {
-    const char* file = files[v % 3];
+    const char* file = files[v % kFiles];
     const std::string original = ReadFile(std::string(CTAB_SOURCE_DIR) + "/configs/" + file);
     ASSERT_FALSE(original.empty()) << file;
     const std::string text = Mutate(original, rng);

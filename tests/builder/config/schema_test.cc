@@ -23,7 +23,8 @@ using ::ctab::testing::ParseJson;
 using ::ctab::testing::YamlSchemaCheck;
 
 const std::string kSource = CTAB_SOURCE_DIR;
-const char* const kShipped[] = {"two_delta.yaml", "two_delta_fine.yaml", "three_delta_line.yaml"};
+const char* const kShipped[] = {"two_delta.yaml", "two_delta_fine.yaml", "three_delta_line.yaml",
+                                "four_delta_conveyor.yaml"};
 
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path);

@@ -1,0 +1,92 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  ctab's loopback-only Cyclone DDS 0.10 configuration with DDS Security
+  (the OMG builtin plugins: X.509 authentication, access control with
+  signed governance and permissions, cryptography). Everything else is
+  configs/dds-loopback.xml: nothing here reaches beyond 127.0.0.1.
+
+  Per process, from the environment (Cyclone expands ${...} when it reads
+  the file):
+    CTAB_PKI            directory made by ci/make-dds-pki (or your own PKI
+                        with the same file names; README "DDS Security")
+    CTAB_DDS_IDENTITY   publisher | server | client: which identity
+                        certificate, private key and permissions document
+                        this process presents
+    CTAB_DDS_GOVERNANCE governance (default: authentication, access control,
+                        signed messages) | governance-auth (authentication
+                        and access control only) | governance-encrypt (also
+                        encrypts queries, replies, versions and status).
+                        Every participant of a domain must use the same one.
+    CTAB_DDS_TAG        discovery tag, as in dds-loopback.xml
+
+  A participant whose files are missing or do not verify is not created
+  (ctab serve / publish / the client fail at start with the DDS error).
+  Participants without credentials, or with another CA, are not matched.
+-->
+<CycloneDDS xmlns="https://cdds.io/config">
+  <Domain id="any">
+    <General>
+      <Interfaces>
+        <NetworkInterface name="lo"/>
+      </Interfaces>
+      <!-- Unicast only: multicast on lo is not reliable on every kernel and
+           would leave the host if the interface selection ever changed. -->
+      <AllowMulticast>false</AllowMulticast>
+      <!-- lo has a 64 KiB MTU: one UDP datagram of ~64 KB is not IP-
+           fragmented there. Fewer, larger RTPS fragments make a 64 MiB
+           table version ~1100 datagrams instead of ~50000 at the default
+           1344-byte fragments. 65500 stays below the 65507-byte UDP limit. -->
+      <MaxMessageSize>65500B</MaxMessageSize>
+      <FragmentSize>62000B</FragmentSize>
+      <!-- Retransmits of table-version fragments go in the same large
+           datagrams (the default, 1456 B, would resend 64 MiB in small
+           pieces after a loss). -->
+      <MaxRexmitMessageSize>65500B</MaxRexmitMessageSize>
+    </General>
+    <Discovery>
+      <!-- Unicast discovery to our own host only. -->
+      <Peers>
+        <Peer address="127.0.0.1"/>
+      </Peers>
+      <ParticipantIndex>auto</ParticipantIndex>
+      <!-- Unicast SPDP probes ports of participant indices 0..N on each
+           peer: a test process holds up to ~8 participants (server,
+           publisher, several clients); 32 leaves room for a demo running
+           next to a test on the same domain. -->
+      <MaxAutoParticipantIndex>32</MaxAutoParticipantIndex>
+      <Tag>${CTAB_DDS_TAG:-}</Tag>
+    </Discovery>
+    <Internal>
+      <!-- Kernel socket buffers: a 64 MiB burst over lo overflows the
+           default ~208 KiB receive buffer and forces retransmits. The
+           kernel caps these at net.core.rmem_max / wmem_max; "min" is
+           left at default so a capped kernel is not an error. -->
+      <SocketReceiveBufferSize min="default" max="8MiB"/>
+      <SocketSendBufferSize min="default" max="8MiB"/>
+      <!-- Writer flow control: allow several MiB unacknowledged so a
+           large blob streams instead of stalling every 500 kB. -->
+      <Watermarks>
+        <WhcHigh>8MiB</WhcHigh>
+      </Watermarks>
+    </Internal>
+    <!-- Never put table versions (or anything else) on iceoryx shared
+         memory: blobs must go through the verified receive path. -->
+    <SharedMemory>
+      <Enable>false</Enable>
+    </SharedMemory>
+    <!-- Paths are file: URIs; ${CTAB_PKI} must be absolute. -->
+    <Security>
+      <Authentication>
+        <IdentityCA>file:${CTAB_PKI}/identity_ca.pem</IdentityCA>
+        <IdentityCertificate>file:${CTAB_PKI}/${CTAB_DDS_IDENTITY}_cert.pem</IdentityCertificate>
+        <PrivateKey>file:${CTAB_PKI}/${CTAB_DDS_IDENTITY}_key.pem</PrivateKey>
+      </Authentication>
+      <AccessControl>
+        <PermissionsCA>file:${CTAB_PKI}/permissions_ca.pem</PermissionsCA>
+        <Governance>file:${CTAB_PKI}/${CTAB_DDS_GOVERNANCE:-governance}.p7s</Governance>
+        <Permissions>file:${CTAB_PKI}/${CTAB_DDS_IDENTITY}_permissions.p7s</Permissions>
+      </AccessControl>
+      <Cryptographic/>
+    </Security>
+  </Domain>
+</CycloneDDS>

@@ -1,0 +1,250 @@
+// Floods against `ctab serve` (a process, so its memory can be read from
+// /proc) on configs/dds-loopback.xml: 50000 distinct client ids leave the
+// server's memory bounded and a victim's queries answered; a query flood
+// from one participant is rate-limited while another client keeps being
+// answered. The attackers are dds_intruder processes.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include "ctab/ctab.h"
+#include "ctab_dds.h"
+#include "runtime/dds/client.h"
+#include "runtime/dds/ctab_dds_client.h"
+#include "tests/dds/child_process.h"
+#include "tests/dds/test_tables.h"
+
+namespace ctab::dds {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+using testing::ChildProcess;
+
+std::string Bin(const char* rel) { return std::string(CTAB_BINARY_DIR) + "/" + rel; }
+
+// Resident set of a process, bytes (VmRSS in /proc/PID/status); 0 if unknown.
+uint64_t RssBytes(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::stoull(line.substr(6)) * 1024;
+  }
+  return 0;
+}
+
+// The newest ServerStatus of a cell, as a monitoring tool reads it.
+class StatusReader {
+ public:
+  explicit StatusReader(const DdsOptions& o) {
+    pp_ = *CreateParticipant(o);
+    dds_entity_t t = dds_create_topic(pp_, &ctab_dds_ServerStatus_desc, kServerStatusTopic,
+                                      nullptr, nullptr);
+    dds_qos_t* q = StatusQos();
+    reader_ = dds_create_reader(pp_, t, q, nullptr);
+    dds_delete_qos(q);
+  }
+  ~StatusReader() { dds_delete(pp_); }
+  // Waits up to `timeout` for a sample newer than `after_ns` (realtime).
+  bool Latest(ctab_dds_ServerStatus* out, int64_t after_ns, std::chrono::milliseconds timeout) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    do {
+      void* ptrs[8] = {nullptr};
+      dds_sample_info_t infos[8];
+      const dds_return_t n = dds_read(reader_, ptrs, infos, 8, 8);
+      bool found = false;
+      for (int i = 0; i < n; ++i) {
+        auto* s = static_cast<ctab_dds_ServerStatus*>(ptrs[i]);
+        if (infos[i].valid_data && s->update_time_ns > after_ns) {
+          *out = *s;
+          found = true;
+        }
+      }
+      if (n > 0) dds_return_loan(reader_, ptrs, n);
+      if (found) return true;
+      std::this_thread::sleep_for(50ms);
+    } while (std::chrono::steady_clock::now() < end);
+    return false;
+  }
+
+ private:
+  dds_entity_t pp_ = 0, reader_ = 0;
+};
+
+class FloodTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    testing::UseProcessTag();
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    static const std::map<std::string, int> kDomains = {
+        {"ClientIdFloodLeavesServerMemoryBounded", 214},
+        {"QueryFloodIsRateLimitedPerParticipant", 215},
+    };
+    auto it = kDomains.find(info->name());
+    ASSERT_NE(it, kDomains.end()) << "give " << info->name() << " a domain id";
+    dds_ = {it->second, testing::LoopbackConfig()};
+    dir_ = fs::temp_directory_path() /
+           ("ctab_dds_flood_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    table_ = (dir_ / "t.ctab").string();
+    bytes_ = testing::MakeTable({.variant = 0});
+    std::ofstream(table_, std::ios::binary) << bytes_;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::unique_ptr<ChildProcess> Serve(std::vector<std::string> extra) {
+    std::vector<std::string> a = {Bin("runtime/tools/ctab"), "serve", "--cell", "test_cell",
+                                  "--table", table_, "--domain", std::to_string(dds_.domain),
+                                  "--config", dds_.config_path};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return std::make_unique<ChildProcess>(a, (dir_ / "serve.log").string());
+  }
+  std::unique_ptr<ChildProcess> Intruder(const std::vector<std::string>& args) {
+    std::vector<std::string> a = {Bin("tests/dds/dds_intruder"), std::to_string(dds_.domain),
+                                  dds_.config_path, "test_cell"};
+    a.insert(a.end(), args.begin(), args.end());
+    return std::make_unique<ChildProcess>(a, (dir_ / "intruder.log").string());
+  }
+  std::unique_ptr<Client> Connect() {
+    ClientOptions o;
+    o.cell = "test_cell";
+    o.dds = dds_;
+    o.log = false;
+    auto c = Client::Connect(o);
+    EXPECT_TRUE(c.ok()) << c.status().ToString();
+    if (!c.ok() || !(*c)->WaitForService(20s).ok()) return nullptr;
+    return std::move(*c);
+  }
+  static std::string ReadFile(const fs::path& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  }
+
+  // The victim: a query every `period` until stop, each compared with the
+  // table in process. Counts answered / unknown / wrong.
+  struct Victim {
+    std::atomic<bool> stop{false};
+    std::atomic<int> answered{0}, unknown{0}, wrong{0};
+  };
+  void RunVictim(Client* c, Victim* v, std::chrono::milliseconds period,
+                 std::chrono::milliseconds deadline) {
+    ctab_table* ref = nullptr;
+    ASSERT_EQ(ctab_open_memory(bytes_.data(), bytes_.size(), &ref), 0);
+    uint64_t seed = 3;
+    while (!v->stop.load()) {
+      std::vector<double> tcp = testing::RandomTcp(2, &seed);
+      auto r = c->Query(tcp.data(), 2, nullptr, deadline);
+      uint64_t pairs = 0;
+      const int want = ctab_query(ref, tcp.data(), &pairs);
+      if (!r.ok() || r->status == CTAB_DDS_UNKNOWN) {
+        ++v->unknown;
+      } else if (r->status != want || (want == CTAB_COLLISION && r->pairs != pairs)) {
+        ++v->wrong;
+      } else {
+        ++v->answered;
+      }
+      std::this_thread::sleep_for(period);
+    }
+    ctab_close(ref);
+  }
+
+  DdsOptions dds_;
+  fs::path dir_;
+  std::string table_, bytes_;
+};
+
+TEST_F(FloodTest, ClientIdFloodLeavesServerMemoryBounded) {
+  // A short idle time, so the test also sees idle clients unregistered.
+  auto server = Serve({"--client-idle-ms", "2000"});
+  auto client = Connect();
+  ASSERT_TRUE(client) << ReadFile(dir_ / "serve.log");
+  for (int i = 0; i < 200; ++i) (void)client->Query(std::vector<double>(6, 0).data(), 2, nullptr);
+  const uint64_t rss0 = RssBytes(server->pid());
+  ASSERT_GT(rss0, 0u);
+
+  Victim v;
+  std::thread victim([&] { RunVictim(client.get(), &v, 2ms, 500ms); });
+  const int64_t t0 = RealtimeNs();
+  auto flood = Intruder({"flood-ids", "50000"});
+  EXPECT_EQ(flood->Wait(), 0) << ReadFile(dir_ / "intruder.log");
+  std::this_thread::sleep_for(1s);  // the server drains what is queued
+  v.stop = true;
+  victim.join();
+  const uint64_t rss1 = RssBytes(server->pid());
+
+  StatusReader status(dds_);
+  ctab_dds_ServerStatus s;
+  ASSERT_TRUE(status.Latest(&s, t0, 10s));
+  std::printf("server RSS %.1f MB before, %.1f MB after 50000 client ids; registered %llu, "
+              "released %llu, refused %llu; victim %d answered, %d unknown\n",
+              rss0 / 1e6, rss1 / 1e6, static_cast<unsigned long long>(s.clients),
+              static_cast<unsigned long long>(s.clients_released),
+              static_cast<unsigned long long>(s.queries_refused), v.answered.load(),
+              v.unknown.load());
+  // Bounded: at most 256 instances of the flooder (per-participant cap)
+  // and the victim's; most ids were refused (100 new ids a second per
+  // participant). Unbounded, 50000 instances with their histories take
+  // well over 100 MB (docs/benchmarks.md).
+  EXPECT_LE(s.clients, 256u + 1u);
+  EXPECT_GE(s.queries_refused, 40000u);
+  EXPECT_LT(rss1, rss0 + (48u << 20)) << "RSS " << rss0 << " -> " << rss1;
+  // The victim was answered, correctly.
+  EXPECT_EQ(v.wrong.load(), 0);
+  EXPECT_GT(v.answered.load(), 0);
+  EXPECT_LE(v.unknown.load(), v.answered.load() / 20) << "victim starved";
+
+  // Idle clients go: after 2 s without queries only the clients still
+  // heard remain (none: the victim stopped too).
+  std::this_thread::sleep_for(3500ms);
+  ASSERT_TRUE(status.Latest(&s, RealtimeNs(), 5s));
+  EXPECT_EQ(s.clients, 0u);
+  EXPECT_EQ(server->Terminate(), 0);
+}
+
+TEST_F(FloodTest, QueryFloodIsRateLimitedPerParticipant) {
+  constexpr int kRate = 2000;  // per participant per second (burst 200)
+  auto server = Serve({"--max-query-rate", std::to_string(kRate)});
+  auto client = Connect();
+  ASSERT_TRUE(client) << ReadFile(dir_ / "serve.log");
+
+  Victim v;
+  std::thread victim([&] { RunVictim(client.get(), &v, 2ms, 500ms); });
+  std::this_thread::sleep_for(300ms);
+  const int64_t t0 = RealtimeNs();
+  const auto wall0 = std::chrono::steady_clock::now();
+  auto flood = Intruder({"flood", "3"});
+  EXPECT_EQ(flood->Wait(), 0) << ReadFile(dir_ / "intruder.log");
+  const double flood_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  std::this_thread::sleep_for(1s);
+  v.stop = true;
+  victim.join();
+
+  StatusReader status(dds_);
+  ctab_dds_ServerStatus s;
+  ASSERT_TRUE(status.Latest(&s, t0, 10s));
+  const std::string wrote = ReadFile(dir_ / "intruder.log");
+  std::printf("%s refused %llu, answered %llu in %.1f s; victim %d answered, %d unknown\n",
+              wrote.c_str(), static_cast<unsigned long long>(s.queries_refused),
+              static_cast<unsigned long long>(s.queries), flood_s, v.answered.load(),
+              v.unknown.load());
+  // The flooder got at most its rate (plus a burst) over the whole run...
+  const double victim_queries = v.answered.load() + v.unknown.load() + 1000;
+  EXPECT_LE(static_cast<double>(s.queries),
+            victim_queries + kRate * (flood_s + 1.5) + kRate / 10.0);
+  EXPECT_GT(s.queries_refused, 1000u);
+  // ...and the victim kept being answered, correctly.
+  EXPECT_EQ(v.wrong.load(), 0);
+  EXPECT_GT(v.answered.load(), 0);
+  EXPECT_LE(v.unknown.load(), v.answered.load() / 20) << "victim starved";
+  EXPECT_EQ(server->Terminate(), 0);
+}
+
+}  // namespace
+}  // namespace ctab::dds
