@@ -23,6 +23,8 @@ int RunExact(int argc, char** argv);  // cmd_exact.cc
 // cmd_batch.cc (not RunBatch: that is the library call it makes, batch_build.h)
 int RunBatchCommand(int argc, char** argv);
 int RunCatalogue(int argc, char** argv);  // cmd_catalogue.cc
+int RunKeygen(int argc, char** argv);  // cmd_keygen.cc
+int RunSign(int argc, char** argv);  // cmd_sign.cc
 
 }  // namespace ctab
 

@@ -18,6 +18,8 @@ const Command kCommands[] = {
     {"exact", "answer queries with the exact collision check (no table)", RunExact},
     {"batch", "build every cell and variant of a manifest, incrementally", RunBatchCommand},
     {"catalogue", "print the catalogue of a batch directory", RunCatalogue},
+    {"keygen", "make an Ed25519 key pair for signing table versions", RunKeygen},
+    {"sign", "sign a table file as version N of a cell (TABLE.sig)", RunSign},
 #ifdef CTAB_WITH_DDS_PUBLISH
     {"publish", "publish a table version to the cell servers over DDS", RunPublish},
 #endif

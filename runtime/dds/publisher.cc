@@ -37,8 +37,13 @@ TablePublisher::~TablePublisher() {
 }
 
 Status TablePublisher::PublishRaw(const std::string& cell, uint64_t version, uint64_t content_hash,
-                                  const void* bytes, size_t size) {
+                                  const void* bytes, size_t size, std::string_view signature) {
   if (size > UINT32_MAX) return Status::InvalidArgument("table larger than 4 GiB");
+  if (signature.size() > ctab_dds_kMaxSignatureBytes) {
+    return Status::InvalidArgument("signature of " + std::to_string(signature.size()) +
+                                   " bytes, more than " +
+                                   std::to_string(ctab_dds_kMaxSignatureBytes));
+  }
   ctab_dds_TableVersion v;
   std::memset(&v, 0, sizeof v);
   if (!CopyBounded(cell, v.cell, sizeof v.cell)) {
@@ -51,6 +56,9 @@ Status TablePublisher::PublishRaw(const std::string& cell, uint64_t version, uin
   v.bytes._buffer = static_cast<uint8_t*>(const_cast<void*>(bytes));
   v.bytes._length = v.bytes._maximum = static_cast<uint32_t>(size);
   v.bytes._release = false;
+  v.signature._buffer = reinterpret_cast<uint8_t*>(const_cast<char*>(signature.data()));
+  v.signature._length = v.signature._maximum = static_cast<uint32_t>(signature.size());
+  v.signature._release = false;
   dds_return_t rc = dds_write(writer_, &v);
   if (rc != 0) return Status::IoError(DdsError("dds_write table version", rc));
   return Status::Ok();
@@ -58,7 +66,7 @@ Status TablePublisher::PublishRaw(const std::string& cell, uint64_t version, uin
 
 Result<PublishedVersion> TablePublisher::Publish(const std::string& cell, uint64_t version,
                                                  const void* bytes, size_t size,
-                                                 bool allow_mismatch) {
+                                                 bool allow_mismatch, std::string_view signature) {
   ctab_table* t = nullptr;
   int rc = ctab_open_memory(bytes, size, &t);
   if (rc != 0) {
@@ -75,7 +83,7 @@ Result<PublishedVersion> TablePublisher::Publish(const std::string& cell, uint64
   if (!allow_mismatch && table_cell != cell) {
     return Status::Mismatch("table is for cell '" + table_cell + "', not '" + cell + "'");
   }
-  CTAB_RETURN_IF_ERROR(PublishRaw(cell, version, out.content_hash, bytes, size));
+  CTAB_RETURN_IF_ERROR(PublishRaw(cell, version, out.content_hash, bytes, size, signature));
   return out;
 }
 

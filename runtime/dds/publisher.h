@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include "common/status.h"
 #include "runtime/dds/dds_env.h"
@@ -42,12 +43,16 @@ class TablePublisher {
 
   // Verifies and publishes. cell: the key (must match the table's own cell
   // name unless allow_mismatch, which tests use to publish bad versions).
+  // signature: the text of a detached signature file (common/trust/
+  // signature_file.h) sent with the version, empty = unsigned; at most
+  // kMaxSignatureBytes.
   Result<PublishedVersion> Publish(const std::string& cell, uint64_t version, const void* bytes,
-                                   size_t size, bool allow_mismatch = false);
+                                   size_t size, bool allow_mismatch = false,
+                                   std::string_view signature = {});
   // Publishes bytes as they are, with the given announced hash: for tests
   // of the server's rejection path (corrupt bytes, wrong hash).
   Status PublishRaw(const std::string& cell, uint64_t version, uint64_t content_hash,
-                    const void* bytes, size_t size);
+                    const void* bytes, size_t size, std::string_view signature = {});
 
   // Readers of the version topic currently matched (servers).
   int matched_readers() const;

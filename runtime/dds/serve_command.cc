@@ -21,6 +21,7 @@ void Usage(FILE* out) {
                "usage: ctab serve --cell NAME [--table FILE] [--cache DIR] [--domain N]\n"
                "                  [--config dds.xml] [--expect-config HASH|TABLE]\n"
                "                  [--max-table-bytes N] [--max-version-jump N]\n"
+               "                  [--trust FILE|DIR]\n"
                "                  [--max-clients N] [--max-clients-per-participant N]\n"
                "                  [--client-idle-ms N] [--max-query-rate N]\n"
                "                  [--max-new-client-rate N] [--quiet]\n"
@@ -38,6 +39,12 @@ void Usage(FILE* out) {
                "                  (default 201326592 = 192 MiB)\n"
                "  --max-version-jump N  refuse versions more than N ahead of the live one\n"
                "                  and of the clock in ms (default 86400000 = a day)\n"
+               "                  unless signed (with --trust)\n"
+               "  --trust FILE|DIR  accept only versions signed by these keys (a .pub file\n"
+               "                  of ctab-build keygen, or every .pub in DIR: rotation); a\n"
+               "                  version of another model only if signed as a model change;\n"
+               "                  cache entries need their signature, --table its TABLE.sig.\n"
+               "                  Without it versions are not authenticated (a warning)\n"
                "  --max-clients N   client reply instances kept registered (default 4096);\n"
                "                  beyond it the least recently heard client is unregistered\n"
                "  --max-clients-per-participant N   of which from one participant (default\n"
@@ -104,6 +111,9 @@ int RunServeCommand(int argc, char** argv) {
     } else if (a == "--config") {
       if (!(v = value("--config"))) return 2;
       o.dds.config_path = v;
+    } else if (a == "--trust") {
+      if (!(v = value("--trust"))) return 2;
+      o.trust_path = v;
     } else if (a == "--expect-config") {
       if (!(v = value("--expect-config"))) return 2;
       o.expect_config = v;

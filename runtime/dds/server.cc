@@ -3,9 +3,11 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 
 #include "ctab_dds.h"  // generated from schemas/ctab_dds.idl
 #include "runtime/dds/publisher.h"
+#include "runtime/dds/signed_tables.h"
 #include "runtime/dds/version_check.h"
 
 namespace ctab::dds {
@@ -68,6 +70,16 @@ Status Server::Init() {
     model_ = std::move(*m);
     has_model_ = true;
   }
+  // The keys versions must be signed by, if given.
+  if (!options_.trust_path.empty()) {
+    auto keys = trust::TrustedKeys::Load(options_.trust_path);
+    if (!keys.ok()) return keys.status();
+    trust_ = std::make_unique<trust::TrustedKeys>(std::move(*keys));
+    Log("accepting only versions signed by " + trust_->Describe());
+  } else {
+    Log("WARNING: no --trust: table versions are not authenticated, any process on the "
+        "network can publish one");
+  }
   const uint64_t now_ms = DefaultVersionNumber();
   // 1. Startup table: cache first, then --table; both get a version's checks.
   if (!options_.cache_dir.empty()) OpenCache(now_ms);
@@ -79,20 +91,31 @@ Status Server::Init() {
                                      " bytes, more than --max-table-bytes " +
                                      std::to_string(options_.limits.max_table_bytes));
     }
-    ctab_table* t = nullptr;
-    int rc = ctab_open(options_.table_path.c_str(), &t);
-    if (rc != 0) {
-      return Status::Corrupt(options_.table_path + ": " + ctab_strerror(rc) + " " +
-                             ctab_last_error_detail());
+    std::unique_ptr<LoadedTable> lt;
+    if (trust_) {
+      // Needs TABLE.sig; serves as the version it was signed for.
+      std::string signer;
+      auto signed_table = OpenSignedTable(*trust_, options_.table_path, options_.cell,
+                                          options_.limits.max_table_bytes, &signer);
+      if (!signed_table.ok()) return signed_table.status();
+      lt = std::move(*signed_table);
+      Log(options_.table_path + ": signed by key " + signer);
+    } else {
+      ctab_table* t = nullptr;
+      int rc = ctab_open(options_.table_path.c_str(), &t);
+      if (rc != 0) {
+        return Status::Corrupt(options_.table_path + ": " + ctab_strerror(rc) + " " +
+                               ctab_last_error_detail());
+      }
+      lt = MakeLoadedTable(t, 0, ec ? 0 : static_cast<size_t>(bytes));
     }
-    auto lt = MakeLoadedTable(t, 0, ec ? 0 : static_cast<size_t>(bytes));
     if (lt->cell != options_.cell) {
       return Status::Mismatch(options_.table_path + ": table is for cell '" + lt->cell +
                               "', not '" + options_.cell + "'");
     }
     const std::string m = ServableMismatch(*lt, has_model_ ? &model_ : nullptr);
     if (!m.empty()) return Status::Mismatch(options_.table_path + ": " + m);
-    Log("loaded " + options_.table_path + " as version 0");
+    Log("loaded " + options_.table_path + " as version " + std::to_string(lt->version));
     PinModelOf(*lt, options_.table_path);
     live_.Swap(std::move(lt));
     // The file is its own store: a restart with the same --table serves it.
@@ -190,13 +213,24 @@ void Server::OpenCache(uint64_t now_ms) {
   cache_->RemoveStaleTemps(&notes);
   for (const std::string& n : notes) Log("cache: " + n);
   notes.clear();
+  // Under --trust an entry needs its stored signature (signed_tables.h),
+  // which also allows a signed jump or model change.
+  std::optional<SignedEntryCheck> signed_check;
+  if (trust_) signed_check.emplace(*trust_, *cache_, options_.cell, options_.limits.max_table_bytes);
   auto cached = cache_->LoadNewest(&notes, [&](const LoadedTable& t) -> std::string {
+    if (signed_check) return signed_check->Check(t, has_model_ ? &model_ : nullptr);
     if (VersionTooFarAhead(t.version, 0, now_ms, options_.limits.max_version_jump)) {
       return "version more than " + std::to_string(options_.limits.max_version_jump) +
              " ahead of the clock (ms since the epoch)";
     }
     return ServableMismatch(t, has_model_ ? &model_ : nullptr);
   });
+  if (cached.ok() && signed_check) {
+    *cached = signed_check->TakeVerified(std::move(*cached));
+    if (*cached == nullptr) cached = Status::Internal("cache entry changed while it was checked");
+    else Log("cached version " + std::to_string((*cached)->version) + " signed by key " +
+             signed_check->signer());
+  }
   // A skipped entry is newer than the one served (or there is none).
   const std::string serving =
       cached.ok() ? "serving cached version " + std::to_string((*cached)->version)
@@ -320,8 +354,10 @@ void Server::HandleVersion(const void* sample) {
   c.content_hash = v->content_hash;
   c.bytes = v->bytes._buffer;
   c.size = v->bytes._length;
+  c.signature = std::string_view(reinterpret_cast<const char*>(v->signature._buffer),
+                                 v->signature._buffer != nullptr ? v->signature._length : 0);
   VersionDecision d = CheckVersion(c, options_.cell, live_.Current(), has_model_ ? &model_ : nullptr,
-                                   options_.limits, DefaultVersionNumber());
+                                   options_.limits, DefaultVersionNumber(), trust_.get());
   if (d.verdict == Verdict::kAlreadyLive) {
     Log(d.reason);
     return;
@@ -330,6 +366,12 @@ void Server::HandleVersion(const void* sample) {
     Reject(c.version, d.reason);
     return;
   }
+  if (d.model_change) {
+    model_ = ModelOf(*d.table, "version " + std::to_string(d.table->version));
+    has_model_ = true;
+    Log("version " + std::to_string(d.table->version) + ": model change signed by key " +
+        d.signer + ", now serving its model");
+  }
   PinModelOf(*d.table, "version " + std::to_string(d.table->version));
   uint64_t version = d.table->version, hash = d.table->content_hash;
   // Stored before it goes live: a kill at any point after the swap restarts
@@ -337,7 +379,9 @@ void Server::HandleVersion(const void* sample) {
   // (the old one is not safer) and the status says so.
   bool stored = false;
   if (cache_) {
-    Status s = cache_->Store(version, c.bytes, c.size);
+    // Under --trust the signature first: an entry never lacks it.
+    Status s = trust_ ? StoreEntrySignature(*cache_, version, c.signature) : Status::Ok();
+    if (s.ok()) s = cache_->Store(version, c.bytes, c.size);
     stored = s.ok();
     if (!stored) {
       CacheFailure("version " + std::to_string(version) + " live but not stored: " + s.message());
@@ -353,7 +397,8 @@ void Server::HandleVersion(const void* sample) {
   char h[24];
   std::snprintf(h, sizeof h, "%016llx", static_cast<unsigned long long>(hash));
   Log("version " + std::to_string(version) + " live (" + std::to_string(c.size) + " bytes, hash " +
-      h + (stored ? ", stored" : cache_ ? ", NOT stored" : "") + ")");
+      h + (stored ? ", stored" : cache_ ? ", NOT stored" : "") +
+      (d.signer.empty() ? "" : ", signed by key " + d.signer) + ")");
 }
 
 void Server::Reject(uint64_t version, const std::string& reason) {

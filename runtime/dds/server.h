@@ -41,6 +41,12 @@
 // limits.max_table_bytes) is refused with the reason; the live table keeps
 // serving.
 //
+// Signed versions: with trust_path (--trust), only versions signed by one of
+// its keys are accepted (version_check.h); a signed version may change the
+// model only when signed as a model change, and may jump beyond
+// max_version_jump. Cache entries need their stored signature and the
+// --table file its TABLE.sig (signed_tables.h).
+//
 // Thread safety: Start/Stop from one thread; accessors from any thread.
 #ifndef CTAB_RUNTIME_DDS_SERVER_H_
 #define CTAB_RUNTIME_DDS_SERVER_H_
@@ -53,6 +59,7 @@
 #include <thread>
 
 #include "common/status.h"
+#include "common/trust/trusted_keys.h"
 #include "runtime/dds/cache_health.h"
 #include "runtime/dds/client_limits.h"
 #include "runtime/dds/dds_env.h"
@@ -71,6 +78,9 @@ struct ServerOptions {
   // a table file); empty: the model of the first table the server loads.
   std::string expect_config;
   VersionLimits limits;    // --max-table-bytes, --max-version-jump
+  // --trust FILE|DIR: the public keys (.pub) a version must be signed by;
+  // empty: signatures are not checked (a warning at start).
+  std::string trust_path;
   // Per-client limits (client_limits.h): --max-clients, --client-idle-ms,
   // --max-query-rate.
   ClientLimitOptions client_limits;
@@ -128,6 +138,7 @@ class Server {
   uint64_t server_id_;
   LiveTable live_;
   std::unique_ptr<TableCache> cache_;
+  std::unique_ptr<trust::TrustedKeys> trust_;  // --trust; nullptr without
   CacheHealth cache_health_;
   // The model served (version thread, or Init before it starts); unset
   // until expect_config or the first table gives one.

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "common/trust/sign_verify.h"
 #include "ctab_dds.h"  // generated from schemas/ctab_dds.idl: kMaxRobots
 
 namespace ctab::dds {
@@ -99,12 +100,8 @@ Result<CellModel> ParseExpectedModel(const std::string& value) {
 }
 
 std::string ServableMismatch(const LoadedTable& t, const CellModel* model) {
-  // A query holds 3 * kMaxRobots coordinates: a table of more robots would
-  // be answered from the wrong ones.
-  if (t.robot_count() > static_cast<int>(ctab_dds_kMaxRobots)) {
-    return "table has " + std::to_string(t.robot_count()) + " robots; a DDS query carries at most " +
-           std::to_string(ctab_dds_kMaxRobots);
-  }
+  std::string m = RobotCountMismatch(t);
+  if (!m.empty()) return m;
   return model != nullptr ? ModelMismatch(t, *model) : "";
 }
 
@@ -128,9 +125,20 @@ std::string RobotMismatch(const LoadedTable& next, const LoadedTable& live) {
   return "";
 }
 
+std::string RobotCountMismatch(const LoadedTable& t) {
+  // A query holds 3 * kMaxRobots coordinates: a table of more robots would
+  // be answered from the wrong ones.
+  if (t.robot_count() > static_cast<int>(ctab_dds_kMaxRobots)) {
+    return "table has " + std::to_string(t.robot_count()) + " robots; a DDS query carries at most " +
+           std::to_string(ctab_dds_kMaxRobots);
+  }
+  return "";
+}
+
 VersionDecision CheckVersion(const VersionCandidate& c, const std::string& server_cell,
                              const LoadedTable* live, const CellModel* model,
-                             const VersionLimits& limits, uint64_t now_ms) {
+                             const VersionLimits& limits, uint64_t now_ms,
+                             const trust::TrustedKeys* trusted) {
   VersionDecision d;
   std::string v = "version " + std::to_string(c.version) + ": ";
   if (c.cell != server_cell) {
@@ -148,10 +156,29 @@ VersionDecision CheckVersion(const VersionCandidate& c, const std::string& serve
       return d;
     }
   }
-  if (VersionTooFarAhead(c.version, live != nullptr ? live->version : 0, now_ms,
-                         limits.max_version_jump)) {
+  // With trusted keys: the claims first (no digest, no open), so an
+  // unsigned, unknown-key, replayed or moved version costs nothing.
+  const trust::Expected expected{server_cell, c.version, std::nullopt};
+  if (trusted != nullptr) {
+    trust::SignatureCheck claims = trust::CheckClaims(*trusted, c.signature, expected);
+    if (!claims.valid()) {
+      d.reason = v + claims.reason + (claims.state == trust::SignatureState::kNone
+                                          ? " (this server accepts signed versions only)"
+                                          : "");
+      return d;
+    }
+  }
+  // An unsigned jump would block every honest version after it; a signed
+  // one is the signer's decision, except to the largest number, which no
+  // version could follow.
+  if (trusted == nullptr && VersionTooFarAhead(c.version, live != nullptr ? live->version : 0,
+                                               now_ms, limits.max_version_jump)) {
     d.reason = v + "more than " + std::to_string(limits.max_version_jump) +
                " ahead of the live version and the clock (ms since the epoch)";
+    return d;
+  }
+  if (c.version == UINT64_MAX) {
+    d.reason = v + "the largest version number: no version could follow it";
     return d;
   }
   if (c.bytes == nullptr || c.size == 0) {
@@ -162,6 +189,21 @@ VersionDecision CheckVersion(const VersionCandidate& c, const std::string& serve
     d.reason = v + std::to_string(c.size) + " bytes, more than the limit of " +
                std::to_string(limits.max_table_bytes);
     return d;
+  }
+  // The signature over the digest of the bytes, before the table parser
+  // sees them.
+  bool model_change = false;
+  uint64_t signed_config_hash = 0;
+  if (trusted != nullptr) {
+    trust::SignatureCheck sig = trust::VerifyTableSignature(*trusted, c.signature, c.bytes, c.size,
+                                                            expected);
+    if (!sig.valid()) {
+      d.reason = v + sig.reason;
+      return d;
+    }
+    d.signer = trust::KeyIdHex(sig.signer->id);
+    model_change = sig.signature.statement.model_change;
+    signed_config_hash = sig.signature.statement.config_hash;
   }
   ctab_table* t = nullptr;
   int rc = ctab_open_memory(c.bytes, c.size, &t);
@@ -184,8 +226,23 @@ VersionDecision CheckVersion(const VersionCandidate& c, const std::string& serve
     d.reason = v + "table is for cell '" + next->cell + "', this server serves '" + server_cell + "'";
     return d;
   }
-  std::string m = ServableMismatch(*next, model);
-  if (m.empty() && model == nullptr && live != nullptr) m = RobotMismatch(*next, *live);
+  if (trusted != nullptr && next->config_hash != signed_config_hash) {
+    d.reason = v + "signed for config hash " + Hex(signed_config_hash) + ", the table has " +
+               Hex(next->config_hash);
+    return d;
+  }
+  std::string m = RobotCountMismatch(*next);
+  if (m.empty()) {
+    std::string model_m = model != nullptr ? ModelMismatch(*next, *model) : "";
+    if (model_m.empty() && model == nullptr && live != nullptr) model_m = RobotMismatch(*next, *live);
+    if (!model_m.empty()) {
+      if (model_change) {
+        d.model_change = true;  // signed as a change of the model: allowed
+      } else {
+        m = model_m + (trusted != nullptr ? "; not signed as a model change" : "");
+      }
+    }
+  }
   if (!m.empty()) {
     d.reason = v + m;
     return d;

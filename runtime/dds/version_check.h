@@ -9,6 +9,14 @@
 // checksums, bounds), then the content hash the publisher announced, the
 // cell name inside the table, the robot count against what a query can
 // carry, and the cell model against the one the server serves.
+//
+// With trusted keys (ctab serve --trust), every version must carry a
+// signature that verifies under one of them (common/trust/sign_verify.h):
+// its claims (key, cell, version) are checked before the size and open, the
+// signature over the digest of the bytes before the open, so the table
+// parser only ever sees bytes a trusted key signed. A signed version may
+// then also jump beyond limits.max_version_jump, and a version of another
+// model is accepted if and only if it is signed as a model change.
 #ifndef CTAB_RUNTIME_DDS_VERSION_CHECK_H_
 #define CTAB_RUNTIME_DDS_VERSION_CHECK_H_
 
@@ -17,9 +25,11 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/status.h"
+#include "common/trust/trusted_keys.h"
 #include "runtime/dds/live_table.h"
 
 namespace ctab::dds {
@@ -30,6 +40,7 @@ struct VersionCandidate {
   uint64_t content_hash = 0;  // as announced by the publisher
   const void* bytes = nullptr;
   size_t size = 0;
+  std::string_view signature;  // the signature file's text; empty = unsigned
 };
 
 enum class Verdict {
@@ -43,6 +54,8 @@ struct VersionDecision {
   Verdict verdict = Verdict::kReject;
   std::string reason;
   std::unique_ptr<LoadedTable> table;  // set iff kAccept
+  std::string signer;         // key id that signed it (with trusted keys)
+  bool model_change = false;  // accepted as a signed change of the model
 };
 
 // 192 MiB: above the largest shipped table (two_delta_fine 6D, 169.6 MB)
@@ -97,9 +110,15 @@ bool VersionTooFarAhead(uint64_t version, uint64_t live_version, uint64_t now_ms
 // live and model may be nullptr (no table yet, no model pinned: any robots
 // are accepted; live without a model: the robots must match the live
 // table's). now_ms: ms since the epoch (DefaultVersionNumber's clock).
+// trusted: nullptr = signatures are not checked (ctab serve without
+// --trust); else only versions signed by one of its keys are accepted.
 VersionDecision CheckVersion(const VersionCandidate& candidate, const std::string& server_cell,
                              const LoadedTable* live, const CellModel* model = nullptr,
-                             const VersionLimits& limits = {}, uint64_t now_ms = 0);
+                             const VersionLimits& limits = {}, uint64_t now_ms = 0,
+                             const trust::TrustedKeys* trusted = nullptr);
+
+// The robot count a DDS query carries; "" if t fits.
+std::string RobotCountMismatch(const LoadedTable& t);
 
 // The robots check alone: same count and names in the same order. Empty
 // string if they match.

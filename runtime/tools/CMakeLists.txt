@@ -6,4 +6,5 @@ add_executable(ctab
   cmd_query.cc
 )
 target_compile_definitions(ctab PRIVATE CTAB_VERSION_STRING="${CTAB_VERSION_STRING}")
-target_link_libraries(ctab PRIVATE ctab_runtime ctab_common)
+# ctab_trust: `ctab info --trust` checks signatures (libsodium; libctab does not).
+target_link_libraries(ctab PRIVATE ctab_runtime ctab_trust ctab_common)

@@ -2,13 +2,21 @@
 // robots and workspaces, grid, per pair the layout, split axes, fold, node
 // and payload counts and section sizes, the format version, content hash,
 // builder version and build time.
+//
+// --trust FILE|DIR [--signature SIG]: also checks the table's detached
+// signature (default TABLE.sig) against those keys and prints the signer
+// and `signature: valid | invalid | none` (exit status 1 unless valid).
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <filesystem>
 #include <memory>
 #include <string>
 
 #include "common/format/table_format.h"
+#include "common/trust/field_lines.h"
+#include "common/trust/sign_verify.h"
+#include "common/trust/trusted_keys.h"
 #include "ctab/ctab.h"
 #include "runtime/src/table.h"
 #include "runtime/tools/commands.h"
@@ -19,11 +27,14 @@ namespace {
 namespace fmt = ::ctab::format;
 
 constexpr const char* kUsage =
-    "usage: ctab info TABLE\n"
+    "usage: ctab info TABLE [--trust FILE|DIR [--signature SIG]]\n"
     "\n"
     "Opens and fully verifies TABLE, then prints its cell, robots, workspaces,\n"
     "grid, per-pair layout, split axes, fold and section sizes, the format\n"
-    "version, content hash, builder version and build time.\n";
+    "version, content hash, builder version and build time.\n"
+    "--trust: also check the signature SIG (default TABLE.sig) against the public\n"
+    "keys in FILE or DIR/*.pub; prints the signer and 'signature: valid', 'invalid'\n"
+    "or 'none', and exits 1 unless it is valid.\n";
 
 const char* const kAxisNames[6] = {"x", "y", "z", "x'", "y'", "z'"};
 
@@ -60,11 +71,19 @@ std::string Features(uint64_t req) {
 }  // namespace
 
 int RunInfo(int argc, char** argv) {
-  std::string path;
+  std::string path, trust_path, signature_path;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
       std::fputs(kUsage, stdout);
       return 0;
+    }
+    if (std::strcmp(argv[i], "--trust") == 0 && i + 1 < argc) {
+      trust_path = argv[++i];
+      continue;
+    }
+    if (std::strcmp(argv[i], "--signature") == 0 && i + 1 < argc) {
+      signature_path = argv[++i];
+      continue;
     }
     if (argv[i][0] == '-' || !path.empty()) {
       std::fprintf(stderr, "ctab info: unexpected argument '%s'\n%s", argv[i], kUsage);
@@ -72,9 +91,18 @@ int RunInfo(int argc, char** argv) {
     }
     path = argv[i];
   }
-  if (path.empty()) {
+  if (path.empty() || (!signature_path.empty() && trust_path.empty())) {
     std::fputs(kUsage, stderr);
     return 2;
+  }
+  std::unique_ptr<trust::TrustedKeys> trusted;
+  if (!trust_path.empty()) {
+    auto keys = trust::TrustedKeys::Load(trust_path);
+    if (!keys.ok()) {
+      std::fprintf(stderr, "ctab info: --trust %s\n", keys.status().message().c_str());
+      return 2;
+    }
+    trusted = std::make_unique<trust::TrustedKeys>(std::move(*keys));
   }
   std::unique_ptr<rt::Table> table;
   std::string detail;
@@ -202,7 +230,41 @@ int RunInfo(int argc, char** argv) {
                 static_cast<unsigned long long>(s.offset), static_cast<unsigned long long>(s.size),
                 static_cast<unsigned long long>(s.checksum));
   }
-  return 0;
+  if (trusted == nullptr) return 0;
+
+  // The signature, over the file's bytes as read now (the digest covers
+  // every byte; the cell and config hash are the opened table's).
+  if (signature_path.empty()) signature_path = trust::DefaultSignaturePath(path);
+  std::printf("signature file:  %s\n", signature_path.c_str());
+  trust::SignatureCheck c;
+  std::error_code ec;
+  auto text = trust::ReadBoundedFile(signature_path, trust::kMaxSignatureFileBytes);
+  if (!std::filesystem::exists(signature_path, ec)) {
+    c.reason = "no " + signature_path;
+  } else if (!text.ok()) {
+    c.state = trust::SignatureState::kInvalid;
+    c.reason = text.status().message();
+  } else {
+    auto bytes = trust::ReadBoundedFile(path, v.file_size);
+    if (!bytes.ok()) {
+      std::fprintf(stderr, "ctab info: %s\n", bytes.status().message().c_str());
+      return 1;
+    }
+    c = trust::VerifyTableSignature(*trusted, *text, bytes->data(), bytes->size(),
+                                    {v.cell, std::nullopt, v.config_hash});
+  }
+  if (c.parsed) {
+    const trust::Statement& st = c.signature.statement;
+    std::printf("signer:          %s%s\n", trust::KeyIdHex(st.key_id).c_str(),
+                c.signer != nullptr ? (" (" + c.signer->comment + ", trusted)").c_str()
+                                    : " (not trusted)");
+    std::printf("signed as:       cell %s version %llu config hash %016llx model change %s\n",
+                st.cell.c_str(), static_cast<unsigned long long>(st.version),
+                static_cast<unsigned long long>(st.config_hash), st.model_change ? "yes" : "no");
+  }
+  std::printf("signature:       %s%s\n", trust::SignatureStateName(c.state),
+              c.valid() ? "" : (" (" + c.reason + ")").c_str());
+  return c.valid() ? 0 : 1;
 }
 
 }  // namespace ctab::cli

@@ -34,3 +34,11 @@ endif()
 add_executable(build_bench build_bench.cc)
 target_link_libraries(build_bench PRIVATE ctab_shard benchmark::benchmark)
 target_compile_definitions(build_bench PRIVATE CTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Signature checking: Ed25519 beyond the digest, BLAKE2b vs XXH64, a version
+# check without and with trusted keys (tests/bench/trust_bench.cc).
+if(TARGET ctab_dds AND TARGET ctab_dds_test_tables)
+  add_executable(trust_bench trust_bench.cc)
+  target_link_libraries(trust_bench PRIVATE ctab_dds ctab_trust ctab_dds_test_tables
+    benchmark::benchmark)
+endif()

@@ -92,3 +92,16 @@ if(TARGET ctab)
     LIBS ctab_dds ctab_dds_test_tables LABELS dds)
   add_dependencies(dds_flood_test ctab dds_intruder)
 endif()
+
+# Signed versions: CheckVersion with trusted keys, signed cache entries and
+# --table files (signed_tables.h).
+ctab_add_test(dds_signed_version_test SOURCES signed_version_test.cc
+  LIBS ctab_dds ctab_dds_test_tables LABELS dds)
+
+# `ctab serve --trust` as a process: each refusal on the status topic while
+# the old table answers, a signed model change, key rotation, the cache.
+if(TARGET ctab)
+  ctab_add_test(dds_trust_service_test SOURCES trust_service_test.cc
+    LIBS ctab_dds ctab_dds_test_tables LABELS dds)
+  add_dependencies(dds_trust_service_test ctab)
+endif()

@@ -1,0 +1,151 @@
+#include "runtime/dds/signed_tables.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+#include "common/trust/field_lines.h"
+#include "common/trust/sign_verify.h"
+
+namespace ctab::dds {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+Status WriteSynced(const std::string& path, std::string_view text) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return Status::IoError(path + ": " + std::strerror(errno));
+  Status s;
+  const char* p = text.data();
+  size_t left = text.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      s = Status::IoError(path + ": write: " + std::strerror(errno));
+      break;
+    }
+    p += n;
+    left -= static_cast<size_t>(n);
+  }
+  if (s.ok() && ::fsync(fd) != 0) s = Status::IoError(path + ": fsync: " + std::strerror(errno));
+  if (::close(fd) != 0 && s.ok()) s = Status::IoError(path + ": close: " + std::strerror(errno));
+  return s;
+}
+
+std::string Hex(uint64_t v) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+}  // namespace
+
+std::string EntrySignaturePath(const TableCache& cache, uint64_t version) {
+  return cache.EntryPath(version) + ".sig";
+}
+
+Status StoreEntrySignature(const TableCache& cache, uint64_t version, std::string_view signature) {
+  const std::string path = EntrySignaturePath(cache, version);
+  const std::string tmp = path + ".tmp";
+  Status s = WriteSynced(tmp, signature);
+  if (s.ok() && ::rename(tmp.c_str(), path.c_str()) != 0) {
+    s = Status::IoError(path + ": rename: " + std::strerror(errno));
+  }
+  if (!s.ok()) {
+    ::unlink(tmp.c_str());
+    return s;
+  }
+  // Signatures (and their temporary files) of this cell's entries pruned
+  // since: "<cell>.v<20 digits>.ctab.sig[.tmp]" without its entry.
+  const std::string own_entry = cache.EntryPath(version);
+  const std::string entry0 = fs::path(cache.EntryPath(0)).filename().string();
+  const std::string prefix = entry0.substr(0, entry0.size() - 25);  // "<cell>.v"
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(fs::path(path).parent_path(), ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.compare(0, prefix.size(), prefix) != 0) continue;
+    for (const std::string suffix : {".ctab.sig", ".ctab.sig.tmp"}) {
+      if (name.size() != prefix.size() + 20 + suffix.size() ||
+          name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) {
+        continue;
+      }
+      const fs::path entry = e.path().parent_path() / name.substr(0, prefix.size() + 25);
+      if (entry.string() != own_entry && !fs::exists(entry, ec)) fs::remove(e.path(), ec);
+    }
+  }
+  return Status::Ok();
+}
+
+std::string SignedEntryCheck::Check(const LoadedTable& t, const CellModel* model) {
+  verified_.reset();
+  const std::string path = cache_.EntryPath(t.version);
+  auto sig = trust::ReadBoundedFile(path + ".sig", trust::kMaxSignatureFileBytes);
+  if (!sig.ok()) return "no usable signature beside it (" + sig.status().message() + ")";
+  auto bytes = trust::ReadBoundedFile(path, max_bytes_);
+  if (!bytes.ok()) return bytes.status().message();
+  const trust::SignatureCheck c = trust::VerifyTableSignature(
+      trusted_, *sig, bytes->data(), bytes->size(), {cell_, t.version, std::nullopt});
+  if (!c.valid()) return c.reason;
+  // The table that serves comes from the bytes just verified.
+  ctab_table* raw = nullptr;
+  const int rc = ctab_open_memory(bytes->data(), bytes->size(), &raw);
+  if (rc != 0) return std::string("open failed: ") + ctab_strerror(rc);
+  std::unique_ptr<LoadedTable> lt = MakeLoadedTable(raw, t.version, bytes->size());
+  const trust::Statement& st = c.signature.statement;
+  if (lt->cell != cell_) return "table is for cell '" + lt->cell + "'";
+  if (lt->config_hash != st.config_hash) {
+    return "signed for config hash " + Hex(st.config_hash) + ", the table has " +
+           Hex(lt->config_hash);
+  }
+  std::string m = RobotCountMismatch(*lt);
+  if (m.empty() && model != nullptr && !st.model_change) m = ModelMismatch(*lt, *model);
+  if (!m.empty()) return m + (st.model_change ? "" : "; not signed as a model change");
+  signer_ = trust::KeyIdHex(c.signer->id);
+  verified_ = std::move(lt);
+  return "";
+}
+
+std::unique_ptr<LoadedTable> SignedEntryCheck::TakeVerified(std::unique_ptr<LoadedTable> loaded) {
+  if (verified_ == nullptr || loaded == nullptr || verified_->version != loaded->version) {
+    return nullptr;
+  }
+  return std::move(verified_);
+}
+
+Result<std::unique_ptr<LoadedTable>> OpenSignedTable(const trust::TrustedKeys& trusted,
+                                                     const std::string& path,
+                                                     const std::string& cell, uint64_t max_bytes,
+                                                     std::string* signer) {
+  const std::string sig_path = trust::DefaultSignaturePath(path);
+  auto sig = trust::ReadBoundedFile(sig_path, trust::kMaxSignatureFileBytes);
+  if (!sig.ok()) {
+    return Status::Mismatch(path + ": --trust needs its signature " + sig_path + " (" +
+                            sig.status().message() + ")");
+  }
+  auto bytes = trust::ReadBoundedFile(path, max_bytes);
+  if (!bytes.ok()) return bytes.status();
+  const trust::SignatureCheck c =
+      trust::VerifyTableSignature(trusted, *sig, bytes->data(), bytes->size(), {cell, {}, {}});
+  if (!c.valid()) return Status::Mismatch(path + ": signature " + sig_path + ": " + c.reason);
+  const trust::Statement& st = c.signature.statement;
+  ctab_table* raw = nullptr;
+  const int rc = ctab_open_memory(bytes->data(), bytes->size(), &raw);
+  if (rc != 0) {
+    return Status::Corrupt(path + ": " + ctab_strerror(rc) + " " + ctab_last_error_detail());
+  }
+  std::unique_ptr<LoadedTable> lt = MakeLoadedTable(raw, st.version, bytes->size());
+  if (lt->config_hash != st.config_hash) {
+    return Status::Mismatch(path + ": signed for config hash " + Hex(st.config_hash) +
+                            ", the table has " + Hex(lt->config_hash));
+  }
+  if (signer != nullptr) *signer = trust::KeyIdHex(c.signer->id);
+  return lt;
+}
+
+}  // namespace ctab::dds
