@@ -105,3 +105,11 @@ if(TARGET ctab)
     LIBS ctab_dds ctab_dds_test_tables LABELS dds)
   add_dependencies(dds_trust_service_test ctab)
 endif()
+
+# The service answers as the exact model on a three-valued table (ctab-build
+# build --cells three, ctab serve, compared with ExactChecker).
+if(TARGET ctab AND TARGET ctab-build)
+  ctab_add_test(dds_exact_service_test SOURCES exact_service_test.cc
+    LIBS ctab_dds ctab_dds_test_tables ctab_swept ctab_model ctab_config LABELS dds)
+  add_dependencies(dds_exact_service_test ctab ctab-build)
+endif()
