@@ -113,6 +113,47 @@ TEST_F(SimTest, WithoutTheTableTheRobotsCollide) {
   EXPECT_GE(r.robots[0].picks, 10);
 }
 
+// The table's answers, except in every 20th cycle, where every question
+// goes unanswered (CTAB_DDS_UNKNOWN), as over DDS when deadlines are missed.
+class EveryTwentiethCycleUnanswered : public QueryBackend {
+ public:
+  explicit EveryTwentiethCycleUnanswered(QueryBackend* inner) : inner_(inner) {}
+  void BeginCycle() override { ++cycle_; }
+  void Run(MotionQuery* q, int n) override {
+    if (cycle_ % 20 != 0) return inner_->Run(q, n);
+    for (int i = 0; i < n; ++i) q[i].status = CTAB_DDS_UNKNOWN;
+  }
+  std::string Describe() const override { return "flaky"; }
+
+ private:
+  QueryBackend* inner_;
+  uint64_t cycle_ = 0;
+};
+
+TEST_F(SimTest, UnansweredQuestionsPauseTheRobotsWithoutGivingUpTheirItems) {
+  ASSERT_TRUE(config_ && path_);
+  auto local = MakeLocalBackend(*path_, 2);
+  ASSERT_TRUE(local.ok());
+  SimOptions o;
+  o.seconds = 30;
+  const SimReport plain = RunCellSim(*config_, local->get(), o);
+  auto inner = MakeLocalBackend(*path_, 2);
+  ASSERT_TRUE(inner.ok());
+  EveryTwentiethCycleUnanswered flaky(inner->get());
+  const SimReport r = RunCellSim(*config_, &flaky, o);
+  EXPECT_EQ(r.actual_collisions, 0u) << r.first_collision;
+  EXPECT_EQ(r.home_conflicts, 0);
+  ASSERT_EQ(r.robots.size(), 2u);
+  for (size_t k = 0; k < 2; ++k) {
+    SCOPED_TRACE(r.robots[k].name);
+    // Paused 1 cycle in 20: about 5 % slower, no items given up for it (a
+    // retreat on every unanswered cycle lost most of them).
+    EXPECT_GT(r.robots[k].unanswered_holds, 0u);
+    EXPECT_LE(r.robots[k].missed, plain.robots[k].missed + 2);
+    EXPECT_GE(r.robots[k].picks, plain.robots[k].picks * 8 / 10);
+  }
+}
+
 TEST_F(SimTest, OverDdsAgainstServer) {
   ASSERT_TRUE(config_ && path_);
   dds::testing::UseProcessTag();
