@@ -25,6 +25,7 @@ add_library(ctab_dds STATIC
   version_check.cc
   signed_tables.cc
   table_cache.cc
+  realtime.cc
   client_limits.cc
   query_admission.cc
   server.cc

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <string>
 
+#include "runtime/dds/realtime.h"
 #include "runtime/dds/server.h"
 
 namespace ctab::dds {
@@ -25,6 +26,7 @@ void Usage(FILE* out) {
                "                  [--max-clients N] [--max-clients-per-participant N]\n"
                "                  [--client-idle-ms N] [--max-query-rate N]\n"
                "                  [--max-new-client-rate N] [--quiet]\n"
+               "                  [--realtime [--rt-priority N] [--cpu N]]\n"
                "Answers collision queries for cell NAME over DDS until SIGINT/SIGTERM.\n"
                "  --table FILE    initial table (version 0) if the cache has none\n"
                "  --cache DIR     keep accepted table versions; load the newest on start\n"
@@ -35,6 +37,9 @@ void Usage(FILE* out) {
                "                  as ctab info prints it) or the model of a table file (config\n"
                "                  hash, grid, robot names and workspaces); cell YAML is not\n"
                "                  read here. Default: the model of the first table loaded\n"
+               "  --realtime      SCHED_FIFO (--rt-priority, default 80), memory locked,\n"
+               "                  pinned to --cpu N if given, for every thread; fails (exit 1)\n"
+               "                  without the privilege (CAP_SYS_NICE, CAP_IPC_LOCK)\n"
                "  --max-table-bytes N   refuse larger versions and cache entries\n"
                "                  (default 201326592 = 192 MiB)\n"
                "  --max-version-jump N  refuse versions more than N ahead of the live one\n"
@@ -80,6 +85,8 @@ bool ParseU64(const char* s, uint64_t* out) {
 
 int RunServeCommand(int argc, char** argv) {
   ServerOptions o;
+  bool realtime = false;
+  RealtimeOptions rt;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto value = [&](const char* name) -> const char* {
@@ -149,6 +156,16 @@ int RunServeCommand(int argc, char** argv) {
         cl.new_client_rate = static_cast<double>(n);
         cl.new_client_burst = std::max(1.0, cl.new_client_rate);
       }
+    } else if (a == "--realtime") {
+      realtime = true;
+    } else if (a == "--rt-priority" || a == "--cpu") {
+      if (!(v = value(a.c_str()))) return 2;
+      int n = 0;
+      if (!ParseInt(v, &n) || (a == "--rt-priority" && (n < 1 || n > 99))) {
+        std::fprintf(stderr, "ctab serve: bad %s '%s'\n", a.c_str(), v);
+        return 2;
+      }
+      (a == "--rt-priority" ? rt.priority : rt.cpu) = n;
     } else if (a == "--quiet") {
       o.log = false;
     } else {
@@ -169,6 +186,19 @@ int RunServeCommand(int argc, char** argv) {
   sigaddset(&set, SIGINT);
   sigaddset(&set, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  // Before Server::Start: the DDS and server threads inherit it.
+  if (realtime) {
+    std::string summary;
+    Status s = EnterRealtime(rt, &summary);
+    if (!s.ok()) {
+      std::fprintf(stderr, "ctab serve: --realtime: %s\n", s.message().c_str());
+      return 1;
+    }
+    if (o.log) std::fprintf(stderr, "ctab serve [%s]: %s\n", o.cell.c_str(), summary.c_str());
+  } else if (rt.priority != RealtimeOptions{}.priority || rt.cpu != -1) {
+    std::fprintf(stderr, "ctab serve: --rt-priority and --cpu need --realtime\n");
+    return 2;
+  }
   auto server = Server::Start(o);
   if (!server.ok()) {
     std::fprintf(stderr, "ctab serve: %s\n", server.status().ToString().c_str());

@@ -113,3 +113,7 @@ if(TARGET ctab AND TARGET ctab-build)
     LIBS ctab_dds ctab_dds_test_tables ctab_swept ctab_model ctab_config LABELS dds)
   add_dependencies(dds_exact_service_test ctab ctab-build)
 endif()
+
+# ctab serve --realtime: SCHED_FIFO, mlockall, affinity, and its refusal
+# without the privilege.
+ctab_add_test(dds_realtime_test SOURCES realtime_test.cc LIBS ctab_dds LABELS dds)
