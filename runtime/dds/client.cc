@@ -294,6 +294,7 @@ bool Client::Drain() {
         out.server_receive_ns = r.server_receive_ns;
         out.server_send_ns = r.server_send_ns;
         out.receive_ns = now;
+        out.disagreed = false;
       }
       Merge(slot, r.status, r.pairs, bufs_->infos[i].publication_handle);
     }
@@ -313,6 +314,7 @@ void Client::Merge(Slot& slot, int status, uint64_t pairs, dds_instance_handle_t
     ++disagreements_;
     slot.result.status = CTAB_COLLISION;
     slot.result.pairs |= pairs;
+    slot.result.disagreed = true;
   }
   bool known = false;
   for (int k = 0; k < slot.servers; ++k) known |= slot.writers[k] == writer;

@@ -102,6 +102,10 @@ struct QueryResult {
   int64_t server_send_ns = 0;
   int64_t send_ns = 0;     // MonotonicNs() when sent
   int64_t receive_ns = 0;  // MonotonicNs() when taken by this client
+  // Another server's reply to this query differed: status is the hold
+  // (CTAB_COLLISION, the union of the pairs), not one table's answer, while
+  // table_version / table_hash name the first reply's table.
+  bool disagreed = false;
 };
 
 class Client {

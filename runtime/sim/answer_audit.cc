@@ -42,6 +42,13 @@ void AnswerAudit::Run(MotionQuery* q, int n) {
       continue;
     }
     ++versions_[{q[i].table_version, q[i].table_hash}];
+    if (q[i].disagreed) {
+      // Two servers answered differently (two versions live at once): the
+      // client holds, which is all such an answer may say.
+      ++disagreed_;
+      if (q[i].status != CTAB_COLLISION) ++differ_;
+      continue;
+    }
     auto it = by_hash_.find(q[i].table_hash);
     if (it == by_hash_.end()) {
       ++unknown_table_;

@@ -4,7 +4,9 @@
 // (ctab_query_motion) and counts answers that differ, and answers naming a
 // table it was not given. It wraps the backend the cell uses (queries,
 // statuses and timing are the backend's; the in-process check runs after
-// the batch and costs microseconds per query).
+// the batch and costs microseconds per query). An answer the client merged
+// from two servers that disagreed (two versions live at once) is no single
+// table's: it must be the hold (CTAB_COLLISION) and is counted apart.
 //
 // ctab-sim --audit FILE (repeatable): the tables a publisher may send.
 // The report lists each version seen with its hash and answer count, so a
@@ -44,6 +46,8 @@ class AnswerAudit : public QueryBackend {
   uint64_t differ() const { return differ_; }          // answer differs from the named table's
   uint64_t unknown_table() const { return unknown_table_; }  // hash of no given table
   uint64_t not_compared() const { return not_compared_; }    // unknown or an error: held
+  // Servers' replies differed: the answer must be the hold (collision).
+  uint64_t disagreed() const { return disagreed_; }
   // One line per (version, hash): "version V hash H answers N".
   void PrintVersions(FILE* out) const;
 
@@ -54,7 +58,7 @@ class AnswerAudit : public QueryBackend {
   int robots_ = 0;
   std::map<uint64_t, ctab_table*> by_hash_;
   std::map<std::pair<uint64_t, uint64_t>, uint64_t> versions_;  // (version, hash) -> answers
-  uint64_t checked_ = 0, differ_ = 0, unknown_table_ = 0, not_compared_ = 0;
+  uint64_t checked_ = 0, differ_ = 0, unknown_table_ = 0, not_compared_ = 0, disagreed_ = 0;
 };
 
 }  // namespace ctab::sim

@@ -81,6 +81,7 @@ class DdsBackend : public QueryBackend {
         mq.pairs = r->pairs;
         mq.table_version = r->table_version;
         mq.table_hash = r->table_hash;
+        mq.disagreed = r->disagreed;
         if (r->status == CTAB_DDS_UNKNOWN) {
           ++failures_;
           continue;

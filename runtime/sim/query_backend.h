@@ -31,6 +31,9 @@ struct MotionQuery {
   // process and for unanswered queries).
   uint64_t table_version = 0;
   uint64_t table_hash = 0;
+  // out, over DDS: two servers' replies differed and status is the hold
+  // (dds::QueryResult::disagreed).
+  bool disagreed = false;
 };
 
 class QueryBackend {

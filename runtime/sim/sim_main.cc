@@ -285,10 +285,12 @@ int main(int argc, char** argv) {
               r.first_collision.empty() ? "" : ", first at ", r.first_collision.c_str());
   if (audit) {
     std::printf("  audit: %llu answers compared with the table they name, %llu differ, %llu name "
-                "a table not given, %llu held (unknown or error, not compared)\n",
+                "a table not given, %llu held as two servers disagreed, %llu held (unknown or "
+                "error, not compared)\n",
                 static_cast<unsigned long long>(audit->checked()),
                 static_cast<unsigned long long>(audit->differ()),
                 static_cast<unsigned long long>(audit->unknown_table()),
+                static_cast<unsigned long long>(audit->disagreed()),
                 static_cast<unsigned long long>(audit->not_compared()));
     if (!audit_versions.empty()) {
       FILE* f = std::fopen(audit_versions.c_str(), "w");
