@@ -268,14 +268,28 @@ inline int Table::FoldedPairCell(const PairView& p, const double* q, uint32_t* c
 
 int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs) const noexcept {
   if (results == nullptr || (n > 0 && tcp == nullptr)) return CTAB_E_INVALID;
-  if (view_.three_valued) {
-    // Boundary cells need the exact model: one query at a time.
-    const size_t stride = 3 * view_.robots.size();
+  if (!view_.three_valued) return QueryBatchNotFree(n, tcp, results, pairs);
+  const size_t stride = 3 * view_.robots.size();
+  if (view_.pairs.size() != 1 || view_.pairs[0].n == 0) {
     for (size_t i = 0; i < n; ++i) {
       results[i] = Query(tcp + i * stride, pairs != nullptr ? pairs + i : nullptr);
     }
     return 0;
   }
+  // One pair: the not-free cells by the two-valued pipeline (which never
+  // calls Query for one pair), then the boundary queries one at a time;
+  // a not-free answer of the single pair has mask 1.
+  const int rc = QueryBatchNotFree(n, tcp, results, pairs);
+  if (rc != 0) return rc;
+  for (size_t i = 0; i < n; ++i) {
+    if (results[i] != CTAB_COLLISION) continue;
+    results[i] = ResolveBoundary(tcp + i * stride, 1, pairs != nullptr ? pairs + i : nullptr);
+  }
+  return 0;
+}
+
+int Table::QueryBatchNotFree(size_t n, const double* tcp, int* results,
+                             uint64_t* pairs) const noexcept {
   if (fast_query() && fast_.bitmap != nullptr) {
     return FastBatchBitmap(fast_, n, tcp, results, pairs);  // the kernel's mapping and index
   }

@@ -87,6 +87,9 @@ class Table {
   // Query for tables other than two robots with one pair. REQUIRES: tcp
   // not null, *pairs (if not null) already 0.
   [[gnu::noinline]] int QueryPairs(const double* tcp, uint64_t* pairs) const noexcept;
+  // ctab_query_batch on the pairs' not-free cells (the whole answer of a
+  // two-valued table).
+  int QueryBatchNotFree(size_t n, const double* tcp, int* results, uint64_t* pairs) const noexcept;
   // QueryBatch's pipeline when the single pair has a resolved bitmap.
   // Instantiated per layout (kDims == the pair's dims) so the index carries
   // no layout test per query.
