@@ -1,6 +1,7 @@
 #include "runtime/sim/exact_predictor.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -52,10 +53,20 @@ class ExactPredictor : public QueryBackend {
     const int steps = std::max(1, static_cast<int>(std::ceil(travel / kExactPredictorStep)));
     uint64_t mask = 0;
     bool hit = false;  // also for pairs beyond the mask's 64 bits
+    const int pair_count = static_cast<int>(checker_.pairs().size());
     for (int i = 0; i <= steps; ++i) {
       const double s = static_cast<double>(i) / steps;
       for (int j = 0; j < 3 * robots_; ++j) tcp_[j] = from[j] + (to[j] - from[j]) * s;
       if (i == steps) std::copy(to, to + 3 * robots_, tcp_.begin());
+      if (hit && pair_count <= 64) {
+        // After the first collision only the pairs not yet found need
+        // checking (the answer and the mask are the same, sooner).
+        if (std::popcount(mask) == pair_count) break;
+        for (int k = 0; k < pair_count; ++k) {
+          if (!(mask >> k & 1) && checker_.PairCollides(k, tcp_.data())) mask |= uint64_t{1} << k;
+        }
+        continue;
+      }
       const ExactAnswer a = checker_.Check(tcp_.data());
       switch (a.kind) {
         case AnswerKind::kFree:
