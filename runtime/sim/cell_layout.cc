@@ -67,13 +67,27 @@ void Sim::SetUpCell() {
     // Home: on the far side from the others' centre, 3/4 out to the edge
     // of the box, at the arch height. Box: the middle of the robot's own
     // part of the x range, on the output line.
-    double dx = rb.mount[0] - centre[0];
+    // dir: away from the centre along x, in the base frame (a robot turned
+    // by yaw 180 has its base x against the world's).
+    const double dx = rb.cos_yaw * (rb.mount[0] - centre[0]);
     double dir = std::abs(dx) < 1e-6 ? 0.0 : (dx > 0 ? 1.0 : -1.0);
     Vec3 home_B = {0, 0, z_top_ - rb.mount[2]};
     double half = 0.5 * (rb.ws_max[0] - rb.ws_min[0]);
     double mid = 0.5 * (rb.ws_max[0] + rb.ws_min[0]);
     home_B[0] = mid + dir * 0.75 * half;
     home_B[1] = 0.5 * (rb.ws_min[1] + rb.ws_max[1]);
+    // Robots on both sides of the belt (mounts off the others' centre in
+    // y): the home is also on the robot's own side, at the edge of its box
+    // away from the belt.
+    const double dy = rb.mount[1] - centre[1];
+    if (std::abs(dy) > 1e-6) {
+      Vec3 lo = home_B, hi = home_B;
+      lo[1] = rb.ws_min[1];
+      hi[1] = rb.ws_max[1];
+      const double away_lo = (rb.ToWorld(lo)[1] - centre[1]) * dy;
+      const double away_hi = (rb.ToWorld(hi)[1] - centre[1]) * dy;
+      home_B[1] = away_lo > away_hi ? rb.ws_min[1] : rb.ws_max[1];
+    }
     rb.home_W = rb.ToWorld(home_B);
     Vec3 box_B = {mid + dir * 0.4 * half, 0, 0};
     rb.box_W = rb.ToWorld(box_B);
