@@ -13,6 +13,7 @@ add_library(ctab_sim STATIC
   query_backend.cc
   answer_audit.cc
   exact_predictor.cc
+  exact_comparison.cc
 )
 target_link_libraries(ctab_sim PUBLIC ctab_swept ctab_model ctab_config ctab_dds ctab_runtime
   ctab_common)

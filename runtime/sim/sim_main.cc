@@ -19,6 +19,7 @@
 #include "builder/config/cell_config.h"
 #include "runtime/sim/answer_audit.h"
 #include "runtime/sim/cell_sim.h"
+#include "runtime/sim/exact_comparison.h"
 #include "runtime/sim/exact_predictor.h"
 #include "runtime/sim/query_backend.h"
 #include "ctab/ctab.h"
@@ -39,6 +40,9 @@ void Usage(FILE* out) {
                "--exact-predictor: no table; every motion is decided by the exact model\n"
                "  every 1 mm of TCP travel, an idealised reference (not rigorous between\n"
                "  steps) for the picks per minute a table loses to its false alarms.\n"
+               "--compare-exact: also put every answered query to the exact predictor\n"
+               "  and count the table's false alarms and its free answers where the\n"
+               "  predictor finds a collision (the cell runs on the table's answers).\n"
                "--shared-zone: stress mode, every pick near the neighbours' ranges.\n"
                "--audit FILE (repeatable, over DDS): every answer is compared with the\n"
                "  answer of the table it names (by content hash) among these files; an\n"
@@ -62,7 +66,7 @@ double Percentile(std::vector<int64_t>& v, double p) {
 int main(int argc, char** argv) {
   std::string config_path, table, dds_config, audit_versions;
   std::vector<std::string> audit_tables;
-  bool local = false, exact = false;
+  bool local = false, exact = false, compare_exact = false;
   int domain = 0;
   ctab::sim::SimOptions o;
   ctab::sim::DdsBackendOptions dds;
@@ -83,6 +87,8 @@ int main(int argc, char** argv) {
       local = true;
     } else if (a == "--exact-predictor") {
       exact = true;
+    } else if (a == "--compare-exact") {
+      compare_exact = true;
     } else if (a == "--realtime") {
       o.realtime = true;
     } else if (a == "--shared-zone") {
@@ -133,8 +139,10 @@ int main(int argc, char** argv) {
     Usage(stderr);
     return 2;
   }
-  if (exact && (local || !table.empty())) {
-    std::fprintf(stderr, "ctab-sim: --exact-predictor uses no table (not with --local or --table)\n");
+  if (exact && (local || !table.empty() || compare_exact)) {
+    std::fprintf(stderr,
+                 "ctab-sim: --exact-predictor uses no table (not with --local, --table or "
+                 "--compare-exact)\n");
     return 2;
   }
   auto config = ctab::LoadCellConfig(config_path);
@@ -225,8 +233,14 @@ int main(int argc, char** argv) {
     }
     audit = std::move(*a);
   }
-  ctab::sim::SimReport r = ctab::sim::RunCellSim(
-      *config, audit ? static_cast<ctab::sim::QueryBackend*>(audit.get()) : backend.get(), o);
+  ctab::sim::QueryBackend* asked =
+      audit ? static_cast<ctab::sim::QueryBackend*>(audit.get()) : backend.get();
+  std::unique_ptr<ctab::sim::ExactComparison> comparison;
+  if (compare_exact) {
+    comparison = std::make_unique<ctab::sim::ExactComparison>(asked, *config);
+    asked = comparison.get();
+  }
+  ctab::sim::SimReport r = ctab::sim::RunCellSim(*config, asked, o);
   // Without a server every home "conflicts" (unknown answers): no warning.
   if (r.home_conflicts > 0 && found_server) {
     std::fprintf(stderr,
@@ -283,6 +297,16 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(r.cycles),
               static_cast<unsigned long long>(r.actual_collisions),
               r.first_collision.empty() ? "" : ", first at ", r.first_collision.c_str());
+  if (comparison) {
+    const uint64_t c = comparison->compared(), f = comparison->exact_free();
+    std::printf("  against the exact predictor: %llu answers compared, %llu false alarms (%.2f%% of "
+                "the %llu it finds free), %llu free where it finds a collision\n",
+                static_cast<unsigned long long>(c),
+                static_cast<unsigned long long>(comparison->false_alarms()),
+                f ? 100.0 * static_cast<double>(comparison->false_alarms()) / f : 0.0,
+                static_cast<unsigned long long>(f),
+                static_cast<unsigned long long>(comparison->free_but_exact_collides()));
+  }
   if (audit) {
     std::printf("  audit: %llu answers compared with the table they name, %llu differ, %llu name "
                 "a table not given, %llu held as two servers disagreed, %llu held (unknown or "

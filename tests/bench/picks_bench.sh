@@ -15,6 +15,10 @@
 # predictor's, summed over the seeds (the sim is deterministic for a seed
 # and a set of answers, so the figures do not depend on the machine's load;
 # wall times do). Target: three-valued >= 99 % of exact.
+# The first seed's table runs also count, with --compare-exact, the table's
+# answers against the exact predictor's on the same queries: its false
+# alarms (of the motions the predictor finds free) and its free answers
+# where the predictor finds a collision (0 for a rigorous table).
 # Invariant: no run may actually collide (ctab-sim's exit status 1 fails
 # the benchmark).
 # Run through `ci/bench --only picks`, or alone:
@@ -62,39 +66,47 @@ run_sim() {
   awk -v p="$picks" -v a="$t0" -v b="$t1" 'BEGIN { printf "%d %.1f\n", p, b - a }'
 }
 
-printf "%-17s %-12s %-13s %9s %10s %8s %9s   %s\n" cell mode predictor "picks" "per min" \
-  "vs exact" "wall(s)" "picks per seed"
+printf "%-17s %-12s %-13s %9s %10s %8s %9s   %-16s %s\n" cell mode predictor "picks" "per min" \
+  "vs exact" "wall(s)" "picks per seed" "false alarms / free-but-colliding (seed 1)"
 for c in $configs; do
   for zone in normal shared; do
     zflag=()
     [ "$zone" = shared ] && zflag=(--shared-zone)
-    declare -A total=() wall=() per_seed=()
+    declare -A total=() wall=() per_seed=() compare=()
     for pred in two three exact; do
       total[$pred]=0
       wall[$pred]=0
       per_seed[$pred]=""
+      compare[$pred]="-"
+      first=1
       for seed in $seeds; do
         log="$out/$c.$zone.$pred.$seed.log"
         if [ "$pred" = exact ]; then
           args=(--exact-predictor)
         else
           args=(--table "$out/$c.$pred.ctab" --local)
+          [ "$first" = 1 ] && args+=(--compare-exact)
         fi
         read -r p w < <(run_sim "$log" "configs/$c.yaml" "${args[@]}" "${zflag[@]}" --seed "$seed")
         total[$pred]=$((total[$pred] + p))
         wall[$pred]=$(awk -v a="${wall[$pred]}" -v b="$w" 'BEGIN { print a + b }')
         per_seed[$pred]="${per_seed[$pred]} $p"
+        if [ "$first" = 1 ] && [ "$pred" != exact ]; then
+          compare[$pred]=$(sed -nE 's/^  against the exact predictor: [0-9]+ answers compared, ([0-9]+) false alarms \(([0-9.]+)% of the ([0-9]+) it finds free\), ([0-9]+) free where.*/\1 of \3 (\2 %) \/ \4/p' "$log")
+        fi
+        first=0
       done
     done
     n=$(echo "$seeds" | wc -w)
     for pred in two three exact; do
       name=$([ "$pred" = exact ] && echo "exact" || echo "$pred-valued")
       awk -v c="$c" -v z="$zone" -v m="$name" -v p="${total[$pred]}" -v e="${total[exact]}" \
-          -v n="$n" -v s="$seconds" -v w="${wall[$pred]}" -v ps="${per_seed[$pred]}" 'BEGIN {
-        printf "%-17s %-12s %-13s %9d %10.1f %7.1f%% %9.1f  %s\n", c, z, m, p, p / (n * s / 60),
-          (e > 0 ? 100 * p / e : 0), w, ps }'
+          -v n="$n" -v s="$seconds" -v w="${wall[$pred]}" -v ps="${per_seed[$pred]}" \
+          -v cmp="${compare[$pred]}" 'BEGIN {
+        printf "%-17s %-12s %-13s %9d %10.1f %7.1f%% %9.1f  %-16s %s\n", c, z, m, p, p / (n * s / 60),
+          (e > 0 ? 100 * p / e : 0), w, ps, cmp }'
     done
-    unset total wall per_seed
+    unset total wall per_seed compare
   done
 done
 echo "   load average after: $(loadavg)"
