@@ -3,7 +3,6 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <optional>
 
 #include "ctab_dds.h"  // generated from schemas/ctab_dds.idl
 #include "runtime/dds/publisher.h"
@@ -213,23 +212,23 @@ void Server::OpenCache(uint64_t now_ms) {
   cache_->RemoveStaleTemps(&notes);
   for (const std::string& n : notes) Log("cache: " + n);
   notes.clear();
-  // Under --trust an entry needs its stored signature (signed_tables.h),
-  // which also allows a signed jump or model change.
-  std::optional<SignedEntryCheck> signed_check;
-  if (trust_) signed_check.emplace(*trust_, *cache_, options_.cell, options_.limits.max_table_bytes);
-  auto cached = cache_->LoadNewest(&notes, [&](const LoadedTable& t) -> std::string {
-    if (signed_check) return signed_check->Check(t, has_model_ ? &model_ : nullptr);
-    if (VersionTooFarAhead(t.version, 0, now_ms, options_.limits.max_version_jump)) {
-      return "version more than " + std::to_string(options_.limits.max_version_jump) +
-             " ahead of the clock (ms since the epoch)";
-    }
-    return ServableMismatch(t, has_model_ ? &model_ : nullptr);
-  });
-  if (cached.ok() && signed_check) {
-    *cached = signed_check->TakeVerified(std::move(*cached));
-    if (*cached == nullptr) cached = Status::Internal("cache entry changed while it was checked");
-    else Log("cached version " + std::to_string((*cached)->version) + " signed by key " +
-             signed_check->signer());
+  // Under --trust an entry needs its stored signature, checked before the
+  // entry is parsed (signed_tables.h); a signed jump or model change passes.
+  std::string signer;
+  auto cached =
+      trust_ ? LoadNewestSignedEntry(*trust_, *cache_, options_.cell,
+                                     options_.limits.max_table_bytes,
+                                     has_model_ ? &model_ : nullptr, &notes, &signer)
+             : cache_->LoadNewest(&notes, [&](const LoadedTable& t) -> std::string {
+                 if (VersionTooFarAhead(t.version, 0, now_ms, options_.limits.max_version_jump)) {
+                   return "version more than " +
+                          std::to_string(options_.limits.max_version_jump) +
+                          " ahead of the clock (ms since the epoch)";
+                 }
+                 return ServableMismatch(t, has_model_ ? &model_ : nullptr);
+               });
+  if (cached.ok() && trust_) {
+    Log("cached version " + std::to_string((*cached)->version) + " signed by key " + signer);
   }
   // A skipped entry is newer than the one served (or there is none).
   const std::string serving =

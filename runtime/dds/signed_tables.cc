@@ -82,40 +82,66 @@ Status StoreEntrySignature(const TableCache& cache, uint64_t version, std::strin
   return Status::Ok();
 }
 
-std::string SignedEntryCheck::Check(const LoadedTable& t, const CellModel* model) {
-  verified_.reset();
-  const std::string path = cache_.EntryPath(t.version);
+namespace {
+
+// "" and the table if entry `version` may serve, else the reason.
+std::string CheckSignedEntry(const trust::TrustedKeys& trusted, const TableCache& cache,
+                             const std::string& cell, uint64_t version, uint64_t max_bytes,
+                             const CellModel* model, std::unique_ptr<LoadedTable>* out,
+                             std::string* signer) {
+  const std::string path = cache.EntryPath(version);
   auto sig = trust::ReadBoundedFile(path + ".sig", trust::kMaxSignatureFileBytes);
   if (!sig.ok()) return "no usable signature beside it (" + sig.status().message() + ")";
-  auto bytes = trust::ReadBoundedFile(path, max_bytes_);
-  if (!bytes.ok()) return bytes.status().message();
-  const trust::SignatureCheck c = trust::VerifyTableSignature(
-      trusted_, *sig, bytes->data(), bytes->size(), {cell_, t.version, std::nullopt});
+  const trust::Expected expected{cell, version, std::nullopt};
+  // The claims first: no need to read a large entry for a wrong signature.
+  trust::SignatureCheck c = trust::CheckClaims(trusted, *sig, expected);
   if (!c.valid()) return c.reason;
-  // The table that serves comes from the bytes just verified.
+  auto bytes = trust::ReadBoundedFile(path, max_bytes);
+  if (!bytes.ok()) return bytes.status().message();
+  c = trust::VerifyTableSignature(trusted, *sig, bytes->data(), bytes->size(), expected);
+  if (!c.valid()) return c.reason;
   ctab_table* raw = nullptr;
   const int rc = ctab_open_memory(bytes->data(), bytes->size(), &raw);
   if (rc != 0) return std::string("open failed: ") + ctab_strerror(rc);
-  std::unique_ptr<LoadedTable> lt = MakeLoadedTable(raw, t.version, bytes->size());
+  std::unique_ptr<LoadedTable> lt = MakeLoadedTable(raw, version, bytes->size());
   const trust::Statement& st = c.signature.statement;
-  if (lt->cell != cell_) return "table is for cell '" + lt->cell + "'";
+  if (lt->cell != cell) return "table is for cell '" + lt->cell + "'";
   if (lt->config_hash != st.config_hash) {
     return "signed for config hash " + Hex(st.config_hash) + ", the table has " +
            Hex(lt->config_hash);
   }
   std::string m = RobotCountMismatch(*lt);
-  if (m.empty() && model != nullptr && !st.model_change) m = ModelMismatch(*lt, *model);
-  if (!m.empty()) return m + (st.model_change ? "" : "; not signed as a model change");
-  signer_ = trust::KeyIdHex(c.signer->id);
-  verified_ = std::move(lt);
+  if (m.empty() && model != nullptr && !st.model_change) {
+    m = ModelMismatch(*lt, *model);
+    if (!m.empty()) m += "; not signed as a model change";
+  }
+  if (!m.empty()) return m;
+  *signer = trust::KeyIdHex(c.signer->id);
+  *out = std::move(lt);
   return "";
 }
 
-std::unique_ptr<LoadedTable> SignedEntryCheck::TakeVerified(std::unique_ptr<LoadedTable> loaded) {
-  if (verified_ == nullptr || loaded == nullptr || verified_->version != loaded->version) {
-    return nullptr;
+}  // namespace
+
+Result<std::unique_ptr<LoadedTable>> LoadNewestSignedEntry(const trust::TrustedKeys& trusted,
+                                                           const TableCache& cache,
+                                                           const std::string& cell,
+                                                           uint64_t max_bytes,
+                                                           const CellModel* model,
+                                                           std::vector<std::string>* notes,
+                                                           std::string* signer) {
+  const std::vector<uint64_t> versions = cache.Versions();
+  for (auto it = versions.rbegin(); it != versions.rend(); ++it) {
+    std::unique_ptr<LoadedTable> lt;
+    std::string who;
+    const std::string why = CheckSignedEntry(trusted, cache, cell, *it, max_bytes, model, &lt, &who);
+    if (why.empty()) {
+      if (signer != nullptr) *signer = who;
+      return lt;
+    }
+    if (notes != nullptr) notes->push_back(cache.EntryPath(*it) + ": " + why + ", skipped");
   }
-  return std::move(verified_);
+  return Status::NotFound("no usable signed cache entry for cell '" + cell + "'");
 }
 
 Result<std::unique_ptr<LoadedTable>> OpenSignedTable(const trust::TrustedKeys& trusted,

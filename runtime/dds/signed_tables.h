@@ -5,9 +5,9 @@
 //   as "<entry>.sig" (written, synced and renamed into place before the
 //   entry itself, so an entry never exists without it except after a crash
 //   between the two, when the entry is simply refused). On load, every
-//   entry's bytes are read once, the signature is checked against them (the
-//   cell, the entry's version, the table's config hash) and the table that
-//   serves is opened from those same bytes, not from the file again.
+//   entry's bytes are read once and the signature is checked against them
+//   (the cell, the entry's version, the digest) before they are parsed; the
+//   table that serves is opened from those same bytes.
 // - The --table file: it needs TABLE.sig and serves as the version its
 //   signature names.
 #ifndef CTAB_RUNTIME_DDS_SIGNED_TABLES_H_
@@ -17,6 +17,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "common/status.h"
 #include "common/trust/trusted_keys.h"
@@ -33,33 +34,20 @@ std::string EntrySignaturePath(const TableCache& cache, uint64_t version);
 // signature files of entries that no longer exist.
 Status StoreEntrySignature(const TableCache& cache, uint64_t version, std::string_view signature);
 
-// The check of one cache entry under trusted keys, for TableCache::LoadNewest.
-// Check() verifies the entry and keeps the table opened from the verified
-// bytes; TakeVerified() hands that table over in place of the one
-// LoadNewest returned (same entry).
-class SignedEntryCheck {
- public:
-  SignedEntryCheck(const trust::TrustedKeys& trusted, const TableCache& cache, std::string cell,
-                   uint64_t max_bytes)
-      : trusted_(trusted), cache_(cache), cell_(std::move(cell)), max_bytes_(max_bytes) {}
-
-  // "" if the entry may serve: signed by a trusted key for this cell, this
-  // version and the table's model, and either of the served model or signed
-  // as a model change. model may be nullptr.
-  std::string Check(const LoadedTable& t, const CellModel* model);
-  // The verified table of the entry LoadNewest returned (loaded), which
-  // must be the one Check accepted last.
-  std::unique_ptr<LoadedTable> TakeVerified(std::unique_ptr<LoadedTable> loaded);
-  const std::string& signer() const { return signer_; }
-
- private:
-  const trust::TrustedKeys& trusted_;
-  const TableCache& cache_;
-  std::string cell_;
-  uint64_t max_bytes_;
-  std::unique_ptr<LoadedTable> verified_;
-  std::string signer_;
-};
+// The newest cache entry that passes under trusted keys, newest first: its
+// bytes (at most max_bytes) are read once and its stored signature is
+// checked against them (this cell, the entry's version, the digest) before
+// they are parsed; the table is opened from those bytes and must be of the
+// signed config hash, carry at most kMaxRobots robots and be of `model`
+// (nullptr: any) unless signed as a model change. notes gets one line per
+// skipped entry, as TableCache::LoadNewest's; signer the key id.
+Result<std::unique_ptr<LoadedTable>> LoadNewestSignedEntry(const trust::TrustedKeys& trusted,
+                                                           const TableCache& cache,
+                                                           const std::string& cell,
+                                                           uint64_t max_bytes,
+                                                           const CellModel* model,
+                                                           std::vector<std::string>* notes,
+                                                           std::string* signer);
 
 // The --table file under trusted keys: TABLE.sig must verify (cell, its
 // config hash; the version is the signed one). The table is opened from

@@ -168,17 +168,17 @@ TEST_F(SignedTablesOnDiskTest, CacheEntriesNeedTheirSignature) {
   const std::string v3 = MakeTable({.cell = "c1", .variant = 3, .config_hash = 7});
   ASSERT_TRUE(StoreEntrySignature(cache, 20, Sign(next_, "c1", 20)).ok());
   ASSERT_TRUE(cache.Store(20, next_.data(), next_.size()).ok());
+  std::string signer;
   auto load = [&](std::vector<std::string>* notes) -> std::unique_ptr<LoadedTable> {
-    SignedEntryCheck check(trusted_, cache, "c1", 1 << 20);
-    auto r = cache.LoadNewest(notes, [&](const LoadedTable& t) { return check.Check(t, &model_); });
-    if (!r.ok()) return nullptr;
-    return check.TakeVerified(std::move(*r));
+    auto r = LoadNewestSignedEntry(trusted_, cache, "c1", 1 << 20, &model_, notes, &signer);
+    return r.ok() ? std::move(*r) : nullptr;
   };
   std::vector<std::string> notes;
   auto t = load(&notes);
   ASSERT_NE(t, nullptr);
   EXPECT_EQ(t->version, 20u);
   EXPECT_TRUE(notes.empty());
+  EXPECT_EQ(signer, trust::KeyIdHex(key_.pub.id));
 
   // Newer entries that must be skipped, newest first: no signature; a
   // signature of another version (an entry renamed to a newer number); a
@@ -196,6 +196,22 @@ TEST_F(SignedTablesOnDiskTest, CacheEntriesNeedTheirSignature) {
   EXPECT_NE(notes[0].find("signed digest"), std::string::npos) << notes[0];
   EXPECT_NE(notes[1].find("signed for version 5, not 22"), std::string::npos) << notes[1];
   EXPECT_NE(notes[2].find("no usable signature"), std::string::npos) << notes[2];
+
+  // Another model: skipped unless signed as a model change.
+  const std::string other = MakeTable({.cell = "c1", .variant = 4, .config_hash = 8});
+  ASSERT_TRUE(StoreEntrySignature(cache, 24, Sign(other, "c1", 24)).ok());
+  ASSERT_TRUE(cache.Store(24, other.data(), other.size()).ok());
+  notes.clear();
+  t = load(&notes);
+  ASSERT_NE(t, nullptr);
+  EXPECT_EQ(t->version, 20u);
+  ASSERT_FALSE(notes.empty());
+  EXPECT_NE(notes[0].find("not signed as a model change"), std::string::npos) << notes[0];
+  ASSERT_TRUE(StoreEntrySignature(cache, 24, Sign(other, "c1", 24, true)).ok());
+  t = load(nullptr);
+  ASSERT_NE(t, nullptr);
+  EXPECT_EQ(t->version, 24u);
+  EXPECT_EQ(t->config_hash, 8u);
 }
 
 TEST_F(SignedTablesOnDiskTest, SignaturesOfPrunedEntriesRemoved) {
