@@ -10,8 +10,10 @@ ClientLimits::ClientLimits(const ClientLimitOptions& options) : options_(options
   options_.max_sources = std::max<size_t>(options_.max_sources, 1);
   options_.burst = std::max(options_.burst, 1.0);
   options_.new_client_burst = std::max(options_.new_client_burst, 1.0);
-  clients_.reserve(options_.max_clients + 1);
-  sources_.reserve(options_.max_sources + 1);
+  // Room for the default bounds up front (no rehash while warm); larger
+  // bounds grow the tables as clients come.
+  clients_.reserve(std::min<size_t>(options_.max_clients, 4096) + 1);
+  sources_.reserve(std::min<size_t>(options_.max_sources, 1024) + 1);
   released_.reserve(64);
 }
 

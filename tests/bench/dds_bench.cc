@@ -23,6 +23,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -434,6 +435,73 @@ void HotSwapUnderLoad(benchmark::State& state) {
   g_results["hotswap_answered"] = static_cast<double>(answered.load());
 }
 
+// DDS Security (configs/dds-secure.xml, a PKI from ci/make-dds-pki):
+// back-to-back round trips of our client and ctab-serve, kind 0 = the plain
+// loopback config, 1 = authentication + access control only
+// (governance-auth), 2 = also signed messages (governance, the default),
+// 3 = also encrypted (governance-encrypt). Each secured kind on its own
+// domain (a process has one config per domain). Median and p99 over all
+// samples of 20000 queries after 2000 to warm up.
+const char* const kSecureKinds[] = {"plain", "auth", "sign", "encrypt"};
+
+void RoundTripSecure(benchmark::State& state) {
+  const int kind = static_cast<int>(state.range(0));
+  static const std::string pki = [] {
+    const std::string d = (g_dir / "pki").string();
+    const std::string cmd = std::string(CTAB_SOURCE_DIR) + "/ci/make-dds-pki '" + d + "' > '" +
+                            d + ".log' 2>&1";
+    return std::system(cmd.c_str()) == 0 ? d : std::string();
+  }();
+  int domain = g_domain;
+  std::string config = g_config;
+  if (kind > 0) {
+    if (pki.empty()) {
+      state.SkipWithError("ci/make-dds-pki failed (openssl)");
+      return;
+    }
+    static const char* const kGovernance[] = {"", "governance-auth", "governance",
+                                              "governance-encrypt"};
+    domain = 200 + (getpid() + kind) % 30;  // <= 230: the governance's domain range
+    config = std::string(CTAB_SOURCE_DIR) + "/configs/dds-secure.xml";
+    setenv("CTAB_PKI", pki.c_str(), 1);
+    setenv("CTAB_DDS_GOVERNANCE", kGovernance[kind], 1);
+    setenv("CTAB_DDS_IDENTITY", "server", 1);  // for the child
+  }
+  const std::string table = WriteTable("sec.ctab", testing::MakeTable({.cell = kCell}));
+  Child server({ServeBinary(), "--cell", kCell, "--table", table, "--domain",
+                std::to_string(domain), "--config", config, "--quiet"},
+               (g_dir / ("serve_sec_" + std::string(kSecureKinds[kind]) + ".log")).string());
+  if (kind > 0) setenv("CTAB_DDS_IDENTITY", "client", 1);  // this process's domain
+  ClientOptions o;
+  o.cell = kCell;
+  o.dds = {domain, config};
+  auto c = Client::Connect(o);
+  if (!c.ok() || !(*c)->WaitForService(20s).ok()) {
+    state.SkipWithError("no service");
+    return;
+  }
+  uint64_t seed = 5;
+  std::vector<double> tcp = testing::RandomTcp(2, &seed);
+  for (int i = 0; i < 2000; ++i) (void)(*c)->Query(tcp.data(), 2, nullptr, 1s);
+  std::vector<int64_t> rtt;
+  rtt.reserve(20000);
+  int lost = 0;
+  for (auto _ : state) {
+    for (int i = 0; i < 20000; ++i) {
+      auto r = (*c)->Query(tcp.data(), 2, nullptr, 1s);
+      if (!r.ok() || r->status < 0) {
+        ++lost;
+        continue;
+      }
+      rtt.push_back(r->receive_ns - r->send_ns);
+    }
+  }
+  const std::string k = kSecureKinds[kind];
+  state.counters["p50_us"] = g_results["secure_p50_" + k] = Pct(rtt, 0.5);
+  state.counters["p99_us"] = g_results["secure_p99_" + k] = Pct(rtt, 0.99);
+  state.counters["lost"] = lost;
+}
+
 BENCHMARK(RoundTripOurs)->Name("RoundTrip/ours/back_to_back")->Arg(0)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(RoundTripDdsperf)->Name("RoundTrip/ddsperf/back_to_back")->Arg(0)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(RoundTripOurs)->Name("RoundTrip/ours/1kHz")->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
@@ -441,6 +509,8 @@ BENCHMARK(RoundTripDdsperf)->Name("RoundTrip/ddsperf/1kHz")->Arg(1)->Iterations(
 BENCHMARK(Integrity)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(VersionDelivery)->Name("VersionDelivery/MiB")->Arg(0)->Arg(1)->Arg(16)->Arg(64)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(HotSwapUnderLoad)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(RoundTripSecure)->Name("RoundTrip/secure")->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Arg(0)
+    ->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace ctab::dds
@@ -470,7 +540,19 @@ int main(int argc, char** argv) {
                   g_results["ours_p99_" + m], g_results["ddsperf_p99_" + m], r99);
     }
   }
+  if (g_results.count("secure_p50_plain")) {
+    for (const char* kind : {"auth", "sign", "encrypt"}) {
+      const std::string k = kind;
+      if (!g_results.count("secure_p50_" + k)) continue;
+      std::printf("  secure %-8s RTT p50 %.1f us / plain %.1f us = %.2fx (target <= 1.5x)  "
+                  "p99 %.1f / %.1f us\n",
+                  kind, g_results["secure_p50_" + k], g_results["secure_p50_plain"],
+                  g_results["secure_p50_" + k] / g_results["secure_p50_plain"],
+                  g_results["secure_p99_" + k], g_results["secure_p99_plain"]);
+    }
+  }
   for (auto& [k, v] : g_results) {
+    if (k.rfind("secure_p", 0) == 0) continue;
     if (k.rfind("ours_p", 0) != 0 && k.rfind("ddsperf_", 0) != 0) std::printf("  %s = %g\n", k.c_str(), v);
   }
   if (getenv("CTAB_BENCH_KEEP") == nullptr) std::filesystem::remove_all(ctab::dds::g_dir);
