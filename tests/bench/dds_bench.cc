@@ -497,9 +497,13 @@ void RoundTripSecure(benchmark::State& state) {
     }
   }
   const std::string k = kSecureKinds[kind];
-  state.counters["p50_us"] = g_results["secure_p50_" + k] = Pct(rtt, 0.5);
-  state.counters["p99_us"] = g_results["secure_p99_" + k] = Pct(rtt, 0.99);
+  state.counters["p50_us"] = Pct(rtt, 0.5);
+  state.counters["p99_us"] = Pct(rtt, 0.99);
   state.counters["lost"] = lost;
+  // Plain runs first and last: the summary compares with their mean.
+  const double n = ++g_results["secure_runs_" + k];
+  g_results["secure_p50_" + k] += (Pct(rtt, 0.5) - g_results["secure_p50_" + k]) / n;
+  g_results["secure_p99_" + k] += (Pct(rtt, 0.99) - g_results["secure_p99_" + k]) / n;
 }
 
 BENCHMARK(RoundTripOurs)->Name("RoundTrip/ours/back_to_back")->Arg(0)->Iterations(1)->Unit(benchmark::kMillisecond);
@@ -544,15 +548,15 @@ int main(int argc, char** argv) {
     for (const char* kind : {"auth", "sign", "encrypt"}) {
       const std::string k = kind;
       if (!g_results.count("secure_p50_" + k)) continue;
-      std::printf("  secure %-8s RTT p50 %.1f us / plain %.1f us = %.2fx (target <= 1.5x)  "
-                  "p99 %.1f / %.1f us\n",
+      std::printf("  secure %-8s RTT p50 %.1f us / plain (mean of runs) %.1f us = %.2fx "
+                  "(target <= 1.5x)  p99 %.1f / %.1f us\n",
                   kind, g_results["secure_p50_" + k], g_results["secure_p50_plain"],
                   g_results["secure_p50_" + k] / g_results["secure_p50_plain"],
                   g_results["secure_p99_" + k], g_results["secure_p99_plain"]);
     }
   }
   for (auto& [k, v] : g_results) {
-    if (k.rfind("secure_p", 0) == 0) continue;
+    if (k.rfind("secure_", 0) == 0) continue;
     if (k.rfind("ours_p", 0) != 0 && k.rfind("ddsperf_", 0) != 0) std::printf("  %s = %g\n", k.c_str(), v);
   }
   if (getenv("CTAB_BENCH_KEEP") == nullptr) std::filesystem::remove_all(ctab::dds::g_dir);
