@@ -41,14 +41,15 @@ void AnswerAudit::Run(MotionQuery* q, int n) {
       ++not_compared_;  // unknown, outside or a service error: the robots hold
       continue;
     }
-    ++versions_[{q[i].table_version, q[i].table_hash}];
     if (q[i].disagreed) {
-      // Two servers answered differently (two versions live at once): the
-      // client holds, which is all such an answer may say.
+      // Two servers answered differently (two versions live at once, or
+      // one without a table yet): the client holds, which is all such an
+      // answer may say; it names no single table.
       ++disagreed_;
       if (q[i].status != CTAB_COLLISION) ++differ_;
       continue;
     }
+    ++versions_[{q[i].table_version, q[i].table_hash}];
     auto it = by_hash_.find(q[i].table_hash);
     if (it == by_hash_.end()) {
       ++unknown_table_;
