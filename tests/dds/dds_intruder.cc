@@ -7,9 +7,9 @@
 //   dds_intruder DOMAIN CONFIG CELL publish TABLE VERSION SECONDS
 //       writes TABLE as VERSION of CELL, keeps the writer SECONDS
 //   dds_intruder DOMAIN CONFIG CELL replies CLIENT_ID STATUS SECONDS
-//       writes, for SECONDS, replies to CLIENT_ID for every sequence number
-//       it has not yet covered (1, 2, 3, ... ahead of the victim), status
-//       STATUS (0 = free), pairs 0
+//       for SECONDS, reads the query topic and answers each query of
+//       CLIENT_ID at once with a forged reply: status STATUS (0 = free),
+//       pairs 0
 //   dds_intruder DOMAIN CONFIG CELL query SECONDS
 //       probes the cell's server for SECONDS; exit 0 if a probe was
 //       answered, 3 if none was
@@ -87,27 +87,43 @@ int Run(int argc, char** argv) {
     if (argc < 8) return 2;
     dds_entity_t w = Writer(*pp, &ctab_dds_Reply_desc, ReplyTopicName(cell), ReplyQos());
     if (w < 0) return Fail(DdsError("reply writer", w));
+    // Reads the victim's queries (the query topic is readable by anyone on
+    // an unsecured domain) and answers each at once.
+    dds_entity_t qt = dds_create_topic(*pp, &ctab_dds_Query_desc, QueryTopicName(cell).c_str(),
+                                       nullptr, nullptr);
+    dds_qos_t* qq = QueryReaderQos();
+    dds_entity_t qr = qt < 0 ? qt : dds_create_reader(*pp, qt, qq, nullptr);
+    dds_delete_qos(qq);
+    if (qr < 0) return Fail(DdsError("query reader", qr));
+    dds_entity_t ws = dds_create_waitset(*pp);
+    dds_waitset_attach(ws, dds_create_readcondition(qr, DDS_ANY_STATE), 0);
+    const uint64_t victim = std::strtoull(argv[5], nullptr, 0);
     ctab_dds_Reply r;
     std::memset(&r, 0, sizeof r);
-    r.client_id = std::strtoull(argv[5], nullptr, 0);
+    r.client_id = victim;
     r.status = std::atoi(argv[6]);
     const auto end = std::chrono::steady_clock::now() + seconds(argv[7]);
-    uint64_t written = 0, failed = 0;
-    // Keeps a window of sequence numbers ahead of the victim's: each
-    // round rewrites seq 1 .. next so a reply is there before the real one.
-    uint64_t next = 0;
+    uint64_t written = 0, failed = 0, seen = 0;
     while (std::chrono::steady_clock::now() < end) {
-      for (int k = 0; k < 64; ++k) {
-        r.seq = ++next;
+      dds_waitset_wait(ws, nullptr, 0, DDS_MSECS(100));
+      ctab_dds_Query q[32];
+      void* ptrs[32];
+      dds_sample_info_t infos[32];
+      for (int i = 0; i < 32; ++i) ptrs[i] = &q[i];
+      const int n = dds_take(qr, ptrs, infos, 32, 32);
+      for (int i = 0; i < n; ++i) {
+        if (!infos[i].valid_data || q[i].client_id != victim) continue;
+        ++seen;
+        r.seq = q[i].seq;
         if (dds_write(w, &r) == 0) ++written; else ++failed;
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
     dds_publication_matched_status_t pm;
     dds_get_publication_matched_status(w, &pm);
-    std::printf("intruder: wrote %llu forged replies (%llu failed), %u readers matched\n",
-                static_cast<unsigned long long>(written), static_cast<unsigned long long>(failed),
-                pm.current_count);
+    std::printf("intruder: saw %llu of the victim's queries, wrote %llu forged replies (%llu "
+                "failed), %u readers matched\n",
+                static_cast<unsigned long long>(seen), static_cast<unsigned long long>(written),
+                static_cast<unsigned long long>(failed), pm.current_count);
     return 0;
   }
 

@@ -246,8 +246,8 @@ TEST_F(SecurityTest, RogueReplyWriterWithoutCredentialsHasNoEffect) {
   auto server = Serve(WriteTable("v0.ctab", b0));
   auto client = Connect();
   ASSERT_TRUE(client);
-  // The rogue knows the victim's id and writes `free` for every sequence
-  // number ahead of it, for the whole run.
+  // The rogue knows the victim's id and answers each of its queries with
+  // `free` at once, for the whole run (if it can read them).
   std::vector<std::string> rogue = {Bin("tests/dds/dds_intruder"), Domain(),
                                     testing::LoopbackConfig(), "test_cell", "replies",
                                     std::to_string(client->client_id()), "0", "6"};
@@ -258,7 +258,9 @@ TEST_F(SecurityTest, RogueReplyWriterWithoutCredentialsHasNoEffect) {
   EXPECT_EQ(client->disagreements(), 0u);
   EXPECT_EQ(client->late_disagreements(), 0u);
   EXPECT_EQ(p.Wait(), 0) << ReadFile(Log("rogue.log"));
-  // It wrote, and nobody listened.
+  // It saw no query and nobody listened.
+  EXPECT_NE(ReadFile(Log("rogue.log")).find("saw 0 of the victim's queries"), std::string::npos)
+      << ReadFile(Log("rogue.log"));
   EXPECT_NE(ReadFile(Log("rogue.log")).find(", 0 readers matched"), std::string::npos)
       << ReadFile(Log("rogue.log"));
   EXPECT_EQ(server->Terminate(), 0);
