@@ -67,7 +67,7 @@ run_sim() {
 }
 
 printf "%-17s %-12s %-13s %9s %10s %8s %9s   %-16s %s\n" cell mode predictor "picks" "per min" \
-  "vs exact" "wall(s)" "picks per seed" "false alarms / free-but-colliding (seed 1)"
+  "vs exact" "wall(s)" "picks per seed" "false alarms / free-but-colliding (first seed)"
 for c in $configs; do
   for zone in normal shared; do
     zflag=()
