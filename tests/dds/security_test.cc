@@ -77,6 +77,7 @@ class SecurityTest : public ::testing::Test {
         {"SecuredRoundTripAndVersion", 211},
         {"NoCredentialsOrWrongRoleChangesNothing", 212},
         {"RogueReplyWriterWithoutCredentialsHasNoEffect", 213},
+        {"EncryptedRoundTrip", 218},
     };
     auto it = kDomains.find(info->name());
     ASSERT_NE(it, kDomains.end()) << "give " << info->name() << " a domain id";
@@ -96,12 +97,15 @@ class SecurityTest : public ::testing::Test {
   std::string Log(const std::string& name) const { return (dir_ / name).string(); }
   std::string Domain() const { return std::to_string(domain_); }
 
-  std::unique_ptr<ChildProcess> Serve(const std::string& table) {
+  std::unique_ptr<ChildProcess> Serve(const std::string& table,
+                                      const std::string& governance = "governance") {
+    std::vector<std::string> env = As("server");
+    env.push_back("CTAB_DDS_GOVERNANCE=" + governance);
     return std::make_unique<ChildProcess>(
         std::vector<std::string>{Bin("runtime/tools/ctab"), "serve", "--cell", "test_cell",
                                  "--table", table, "--domain", Domain(), "--config",
                                  SecureConfig()},
-        Log("serve.log"), As("server"));
+        Log("serve.log"), env);
   }
   std::unique_ptr<Client> Connect() {
     ClientOptions o;
@@ -263,6 +267,28 @@ TEST_F(SecurityTest, RogueReplyWriterWithoutCredentialsHasNoEffect) {
       << ReadFile(Log("rogue.log"));
   EXPECT_NE(ReadFile(Log("rogue.log")).find(", 0 readers matched"), std::string::npos)
       << ReadFile(Log("rogue.log"));
+  EXPECT_EQ(server->Terminate(), 0);
+}
+
+// Queries, replies, versions and status encrypted (governance-encrypt):
+// the same answers. A participant on the default governance does not
+// match (every participant of a domain needs the same governance).
+TEST_F(SecurityTest, EncryptedRoundTrip) {
+  const TestTableSpec v0{.variant = 0};
+  const std::string b0 = testing::MakeTable(v0);
+  Reference ref0(b0);
+  auto server = Serve(WriteTable("v0.ctab", b0), "governance-encrypt");
+  // This process's participant on this domain reads the governance when
+  // the domain is created, i.e. at Connect.
+  ::setenv("CTAB_DDS_GOVERNANCE", "governance-encrypt", 1);
+  auto client = Connect();
+  ::unsetenv("CTAB_DDS_GOVERNANCE");
+  ASSERT_TRUE(client);
+  ExpectAnswers(*client, ref0, Points(v0, 200), 0);
+  std::vector<std::string> env = As("client");
+  env.push_back("CTAB_DDS_GOVERNANCE=governance");
+  EXPECT_EQ(Intruder({"query", "3"}, SecureConfig(), env, "other_governance.log"), 3)
+      << ReadFile(Log("other_governance.log"));
   EXPECT_EQ(server->Terminate(), 0);
 }
 
