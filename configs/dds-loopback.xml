@@ -58,6 +58,13 @@
       <Watermarks>
         <WhcHigh>8MiB</WhcHigh>
       </Watermarks>
+      <!-- Largest serialized sample sent or received; a larger one is
+           dropped with a warning before it is reassembled, so a huge blob
+           cannot make a process allocate its size. 193 MiB: ctab serve's
+           default --max-table-bytes (192 MiB) plus a version's other
+           fields; raise both together. CTAB_DDS_MAX_SAMPLE_SIZE overrides
+           it (the tests use a small one). -->
+      <MaxSampleSize>${CTAB_DDS_MAX_SAMPLE_SIZE:-193MiB}</MaxSampleSize>
     </Internal>
     <!-- Never put table versions (or anything else) on iceoryx shared
          memory: blobs must go through the verified receive path. -->

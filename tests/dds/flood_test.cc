@@ -84,6 +84,7 @@ class FloodTest : public ::testing::Test {
     static const std::map<std::string, int> kDomains = {
         {"ClientIdFloodLeavesServerMemoryBounded", 214},
         {"QueryFloodIsRateLimitedPerParticipant", 215},
+        {"OversizedSampleDroppedBeforeReassembly", 219},
     };
     auto it = kDomains.find(info->name());
     ASSERT_NE(it, kDomains.end()) << "give " << info->name() << " a domain id";
@@ -98,12 +99,13 @@ class FloodTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  std::unique_ptr<ChildProcess> Serve(std::vector<std::string> extra) {
+  std::unique_ptr<ChildProcess> Serve(std::vector<std::string> extra,
+                                      std::vector<std::string> env = {}) {
     std::vector<std::string> a = {Bin("runtime/tools/ctab"), "serve", "--cell", "test_cell",
                                   "--table", table_, "--domain", std::to_string(dds_.domain),
                                   "--config", dds_.config_path};
     a.insert(a.end(), extra.begin(), extra.end());
-    return std::make_unique<ChildProcess>(a, (dir_ / "serve.log").string());
+    return std::make_unique<ChildProcess>(a, (dir_ / "serve.log").string(), env);
   }
   std::unique_ptr<ChildProcess> Intruder(const std::vector<std::string>& args) {
     std::vector<std::string> a = {Bin("tests/dds/dds_intruder"), std::to_string(dds_.domain),
@@ -244,6 +246,39 @@ TEST_F(FloodTest, QueryFloodIsRateLimitedPerParticipant) {
   EXPECT_GT(v.answered.load(), 0);
   EXPECT_LE(v.unknown.load(), v.answered.load() / 20) << "victim starved";
   EXPECT_EQ(server->Terminate(), 0);
+}
+
+// The configs' MaxSampleSize (CTAB_DDS_MAX_SAMPLE_SIZE here 1 MiB for the
+// server only): a 2 MiB version is dropped by DDS on receipt, before it is
+// reassembled, and the server never sees it (were it seen, it would be
+// refused as another model: a 2 MiB test table needs a finer grid); a
+// small one still goes live.
+TEST_F(FloodTest, OversizedSampleDroppedBeforeReassembly) {
+  auto server = Serve({}, {"CTAB_DDS_MAX_SAMPLE_SIZE=1MiB"});
+  auto client = Connect();
+  ASSERT_TRUE(client) << ReadFile(dir_ / "serve.log");
+  const std::string big = (dir_ / "big.ctab").string(), small = (dir_ / "small.ctab").string();
+  const std::string big_bytes = testing::MakeTable({.variant = 1, .grid_cells = 16, .fill_codes = 240000});
+  ASSERT_GT(big_bytes.size(), 2u << 20);
+  std::ofstream(big, std::ios::binary) << big_bytes;
+  std::ofstream(small, std::ios::binary) << testing::MakeTable({.variant = 1});
+  const double tcp[6] = {0, 0, -0.7, 0, 0, -0.7};
+  auto live = [&] {
+    auto r = client->Query(tcp, 2, nullptr, 1s);
+    return r.ok() && r->status >= 0 ? r->table_version : ~uint64_t{0};
+  };
+  EXPECT_EQ(Intruder({"publish", big, "5", "3"})->Wait(), 0) << ReadFile(dir_ / "intruder.log");
+  EXPECT_EQ(live(), 0u);
+  EXPECT_EQ(Intruder({"publish", small, "6", "2"})->Wait(), 0) << ReadFile(dir_ / "intruder.log");
+  uint64_t v = 0;
+  for (int i = 0; i < 100 && v != 6; ++i) {
+    v = live();
+    if (v != 6) std::this_thread::sleep_for(50ms);
+  }
+  EXPECT_EQ(v, 6u);
+  EXPECT_EQ(server->Terminate(), 0);
+  const std::string log = ReadFile(dir_ / "serve.log");
+  EXPECT_EQ(log.find("version 5"), std::string::npos) << log;  // never seen, not even rejected
 }
 
 }  // namespace
