@@ -9,6 +9,8 @@
 // and a second run stays a few stat() calls per table.
 #include "builder/batch/batch_build.h"
 
+#include "builder/shard/three_valued.h"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -188,7 +190,7 @@ Result<BatchSummary> RunBatch(const Manifest& manifest, const BatchOptions& o,
     BuildOptions options;
     options.table = t.config.table;
     options.threads = ResolvedThreads(o);
-    Result<uint64_t> key = TableKey(t.config, options);
+    Result<uint64_t> key = TableKey(t.config, options, o.three_valued);
     if (!key.ok()) return Status::InvalidArgument(t.where + ": " + key.status().message());
     if (const auto it = job_of_key.find(key.value()); it != job_of_key.end()) {
       jobs[it->second].entries.push_back(i);
@@ -406,6 +408,11 @@ Result<BatchSummary> RunBatch(const Manifest& manifest, const BatchOptions& o,
       r->share.Complete();  // its share of the bar is over either way
       emit(BatchEvent::Kind::kFailed, r->job, table.status().ToString());
       continue;
+    }
+    if (o.three_valued) {
+      // After the merge, as `ctab-build build` does: same bytes.
+      CTAB_RETURN_IF_ERROR(
+          MakeThreeValued(first.config, job.options.threads, &table.value()));
     }
     Result<int64_t> when = BuildTimeUnix();
     if (!when.ok()) return when.status();

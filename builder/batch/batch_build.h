@@ -49,6 +49,7 @@ struct BatchOptions {
   int threads = -1;             // -1: all cores (P = 1) or cores / P
   uint32_t shards = 0;          // 0: not given (see `build --shards`)
   bool force = false;           // rebuild every table, unchanged or not
+  bool three_valued = true;     // --cells: three-valued tables (MakeThreeValued) or two
   uint64_t verify_samples = 0;  // > 0: verify each table with this many queries
   // The ctab-build binary that workers and verify run.
   std::string ctab_build = "/proc/self/exe";

@@ -33,7 +33,7 @@ const std::string& BatchBuilderVersion() {
   return version;
 }
 
-Result<uint64_t> TableKey(const CellConfig& config, const BuildOptions& options) {
+Result<uint64_t> TableKey(const CellConfig& config, const BuildOptions& options, bool three_valued) {
   const TableOptions& t = options.table;
   Result<std::vector<int>> split = ResolveSplitAxes(t.layout, t.split);
   if (!split.ok()) return split.status();
@@ -44,6 +44,7 @@ Result<uint64_t> TableKey(const CellConfig& config, const BuildOptions& options)
   PutU64(&record, OptionsFingerprint(t.layout, split.value(), t.threshold, t.symmetry,
                                      options.swept, BatchBuilderVersion()));
   PutU64(&record, format::kFormatVersion);
+  PutU64(&record, three_valued ? 3 : 2);  // cell states per table
   return Xxh64(record.data(), record.size());
 }
 

@@ -5,8 +5,8 @@
 // recorded build time, which SOURCE_DATE_EPOCH fixes): the key covers the
 // config's meaning (ConfigHash, which includes the cell name), the resolved
 // table options (layout, split axes with the layout's default filled in,
-// threshold, symmetry), the swept-body options, the table format version
-// and the builder version. How a table is built (threads, processes,
+// threshold, symmetry), the swept-body options, the table format version,
+// whether the table is three-valued, and the builder version. How a table is built (threads, processes,
 // shards) is not in it: that never changes the bytes.
 #ifndef CTAB_BUILDER_BATCH_TABLE_KEY_H_
 #define CTAB_BUILDER_BATCH_TABLE_KEY_H_
@@ -25,7 +25,8 @@ const std::string& BatchBuilderVersion();
 
 // The key; errors: table options that no build accepts (a split of the
 // wrong count for the layout).
-Result<uint64_t> TableKey(const CellConfig& config, const BuildOptions& options);
+Result<uint64_t> TableKey(const CellConfig& config, const BuildOptions& options,
+                          bool three_valued);
 
 // 16 lower-case hex digits.
 std::string KeyText(uint64_t key);

@@ -62,6 +62,23 @@ Result<int64_t> ParseInt(const std::string& text, int64_t min, int64_t max,
   return static_cast<int64_t>(v);
 }
 
+const char kCellsFlagHelp[] =
+    "  --cells three|two     three (default): cells free, colliding or boundary, boundary\n"
+    "                        cells answered by the exact model the table carries (format\n"
+    "                        3); two: free or not free, conservative (format 2)\n";
+
+bool ConsumeCellsFlag(const std::string& flag, FlagCursor* cursor, bool* three_valued,
+                      Status* error) {
+  if (flag != "--cells") return false;
+  std::string v;
+  cursor->StringInto(&v, error);
+  if (error->ok() && v != "three" && v != "two") {
+    *error = Status::InvalidArgument("--cells: expected three or two, got '" + v + "'");
+  }
+  *three_valued = v != "two";
+  return true;
+}
+
 Result<bool> ConsumeTableFlag(const std::string& flag, FlagCursor* cursor, TableFlags* flags) {
   if (flag != "--layout" && flag != "--split" && flag != "--threshold" && flag != "--symmetry") {
     return false;

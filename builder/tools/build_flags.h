@@ -66,6 +66,13 @@ class FlagCursor {
 // returns true (an invalid value is an error); otherwise false.
 Result<bool> ConsumeTableFlag(const std::string& flag, FlagCursor* cursor, TableFlags* flags);
 
+// `--cells three|two` (build, batch): true if `flag` is --cells, with
+// *three_valued set from its value or *error set.
+bool ConsumeCellsFlag(const std::string& flag, FlagCursor* cursor, bool* three_valued,
+                      Status* error);
+// Its help line, for usage texts.
+extern const char kCellsFlagHelp[];
+
 // The config's table options with the flags applied, checked: the split
 // axes must number 6 - dims for the layout (when a flag changes the layout
 // but not the split, a config split of the wrong count falls back to the

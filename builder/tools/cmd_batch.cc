@@ -47,12 +47,14 @@ void PrintBatchUsage(FILE* out) {
                "  --mpi                 run under mpirun: every table over the ranks, rank 0\n"
                "                        hands out shards and writes the tables and catalogue\n"
                "  --force               rebuild every table\n"
+               "%s"
                "  --verify N            run `ctab-build verify` on each table with N uniform\n"
                "                        queries (N/10 boundary, N/100 motions); exit 1 on any\n"
                "                        false negative\n"
                "  --quiet               no progress and no per-table lines on stderr\n\n"
                "Ctrl-C stops the batch (exit 130): every finished table stays, with its catalogue\n"
-               "entry, and no partial one is left. The tables record $SOURCE_DATE_EPOCH if set.\n");
+               "entry, and no partial one is left. The tables record $SOURCE_DATE_EPOCH if set.\n",
+               kCellsFlagHelp);
 }
 
 struct BatchArgs {
@@ -80,6 +82,8 @@ int ParseBatchArgs(int argc, char** argv, BatchArgs* a) {
       args.IntInto(1, kMaxShards, &a->options.shards, &error);
     } else if (flag == "--verify") {
       args.IntInto(1, kMaxVerifySamples, &a->options.verify_samples, &error);
+    } else if (ConsumeCellsFlag(flag, &args, &a->options.three_valued, &error)) {
+      continue;
     } else if (flag == "--force") {
       a->options.force = true;
     } else if (flag == "--quiet" || flag == "-q") {

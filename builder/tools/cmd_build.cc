@@ -57,9 +57,10 @@ struct BuildArgs {
   bool quiet = false;
   std::string keep_shards;  // directory, or empty
   TableFlags table_flags;
-  // --cells three: a three-valued table (format version 3: colliding and
-  // boundary cells, the exact model for the latter); two: today's tables.
-  bool three_valued = false;
+  // --cells three (default): a three-valued table (format version 3:
+  // colliding and boundary cells, the exact model for the latter); two:
+  // the conservative two-valued table (format version 2).
+  bool three_valued = true;
 };
 
 void PrintBuildUsage(FILE* out) {
@@ -81,14 +82,12 @@ void PrintBuildUsage(FILE* out) {
       "  --keep-shards DIR     keep the shard files in DIR (created if missing); with\n"
       "                        --processes also the robot cells (robot-cells.ctabcells,\n"
       "                        for `ctab-build shard --robot-cells`)\n"
-      "  --cells three|two     three: cells free, colliding or boundary, boundary cells\n"
-      "                        answered by the exact model the table carries (format 3);\n"
-      "                        two (default): free or colliding, conservative (format 2)\n"
+      "%s"
       "  --quiet               no progress on stderr\n\n"
       "Progress: a bar on a terminal, plain lines otherwise, after the first second.\n"
       "Ctrl-C stops the build (exit 130) and writes no table; a second Ctrl-C quits at once.\n"
       "The table records the build time: $SOURCE_DATE_EPOCH if set, else now.\n",
-      kTableFlagsHelp);
+      kTableFlagsHelp, kCellsFlagHelp);
 }
 
 // Returns 0 to go on, else the exit code (help printed, or usage error).
@@ -116,13 +115,8 @@ int ParseBuildArgs(int argc, char** argv, BuildArgs* a) {
       args.IntInto(1, kMaxShards, &a->shards, &error);
     } else if (flag == "--keep-shards") {
       args.StringInto(&a->keep_shards, &error);
-    } else if (flag == "--cells") {
-      std::string v;
-      args.StringInto(&v, &error);
-      if (error.ok() && v != "three" && v != "two") {
-        error = Status::InvalidArgument("--cells: expected three or two, got '" + v + "'");
-      }
-      a->three_valued = v == "three";
+    } else if (ConsumeCellsFlag(flag, &args, &a->three_valued, &error)) {
+      continue;
     } else if (flag == "--mpi") {
       a->mpi = true;
     } else if (flag == "--quiet" || flag == "-q") {

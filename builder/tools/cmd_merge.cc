@@ -6,11 +6,14 @@
 #include <utility>
 #include <vector>
 
+#include "builder/config/cell_config.h"
 #include "builder/shard/build_api.h"
+#include "builder/shard/three_valued.h"
 #include "builder/shard/shard_file.h"
 #include "common/format/table_writer.h"
 #include "builder/tools/build_flags.h"
 #include "builder/tools/commands.h"
+#include "common/model/cell.h"
 
 namespace ctab {
 namespace {
@@ -18,12 +21,16 @@ namespace {
 void PrintMergeUsage(FILE* out) {
   std::fprintf(
       out,
-      "usage: ctab-build merge FILE... -o TABLE [layout flags]\n\n"
+      "usage: ctab-build merge FILE... -o TABLE [--config CONFIG] [layout flags]\n\n"
       "Merges the shard files of one build (from `ctab-build shard`, in any order)\n"
       "into the table, written atomically. Refuses a missing, duplicate, foreign\n"
       "(other config or options) or corrupt shard.\n\n"
       "options:\n"
       "  -o, --output TABLE    the table file to write\n"
+      "  --config CONFIG       the config the shards were built from (its hash is\n"
+      "                        checked): the table is then three-valued, as `build`\n"
+      "                        makes it; without it, two-valued\n"
+      "  --cells three|two     with --config: three (default) or two\n"
       "%s"
       "                        (the shards fix the layout; given flags are checked\n"
       "                        against what the shards were built with)\n"
@@ -72,6 +79,9 @@ Status CheckFlagsMatchShards(const TableFlags& flags, const std::string& first_s
 int RunMerge(int argc, char** argv) {
   std::vector<std::string> inputs;
   std::string output;
+  std::string config_path;
+  bool three_valued = true;
+  bool cells_given = false;
   TableFlags table_flags;
   FlagCursor args(argc, argv);
   Status error;
@@ -88,6 +98,10 @@ int RunMerge(int argc, char** argv) {
       continue;
     } else if (flag == "-o" || flag == "--output") {
       args.StringInto(&output, &error);
+    } else if (flag == "--config") {
+      args.StringInto(&config_path, &error);
+    } else if (ConsumeCellsFlag(flag, &args, &three_valued, &error)) {
+      cells_given = true;
     } else if (flag == "--quiet" || flag == "-q") {
       // Nothing to silence: merge shows no progress.
     } else if (!flag.empty() && flag[0] == '-') {
@@ -98,6 +112,9 @@ int RunMerge(int argc, char** argv) {
   }
   if (error.ok() && inputs.empty()) error = Status::InvalidArgument("no shard files given");
   if (error.ok() && output.empty()) error = Status::InvalidArgument("missing -o TABLE");
+  if (error.ok() && cells_given && three_valued && config_path.empty()) {
+    error = Status::InvalidArgument("--cells three needs --config CONFIG (the exact model)");
+  }
   if (!error.ok()) {
     std::fprintf(stderr, "ctab-build merge: %s\n\n", error.message().c_str());
     PrintMergeUsage(stderr);
@@ -126,6 +143,18 @@ int RunMerge(int argc, char** argv) {
   if (!when.ok()) {
     std::fprintf(stderr, "ctab-build merge: %s\n", when.status().ToString().c_str());
     return 1;
+  }
+  if (!config_path.empty() && three_valued) {
+    Result<CellConfig> config = LoadCellConfig(config_path);
+    Status made = config.ok() ? Status::Ok() : config.status();
+    if (made.ok() && ConfigHash(config.value()) != table->config_hash) {
+      made = Status::Mismatch(config_path + ": not the config the shards were built from");
+    }
+    if (made.ok()) made = MakeThreeValued(config.value(), 0, &table.value());
+    if (!made.ok()) {
+      std::fprintf(stderr, "ctab-build merge: %s\n", made.ToString().c_str());
+      return 1;
+    }
   }
   table->build_time_unix = when.value();
   Status written = WriteTable(table.value(), output);

@@ -96,7 +96,7 @@ TEST_F(BuildIdentical, ShardFilesMergedInAnyOrderGiveTheSameBytes) {
   for (size_t i = 0; i < orders.size(); ++i) {
     SCOPED_TRACE("order " + std::to_string(i));
     const std::string out = dir_.File(Numbered("merged", static_cast<long>(i), ".ctab"));
-    std::vector<std::string> args = {"merge"};
+    std::vector<std::string> args = {"merge", "--config", config_};
     args.insert(args.end(), orders[i].begin(), orders[i].end());
     args.push_back("-o");
     args.push_back(out);
@@ -113,7 +113,7 @@ TEST_F(BuildIdentical, KeptShardsOfAProcessBuildMergeToTheSameBytes) {
                     "1", "--shards", "3", "--keep-shards", keep, "--quiet"},
                    dir_.path());
   ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
-  std::vector<std::string> args = {"merge"};
+  std::vector<std::string> args = {"merge", "--config", config_};
   int shard_files = 0;
   for (const auto& e : std::filesystem::directory_iterator(keep)) {
     if (e.path().extension() == ".ctabshard") {
@@ -141,6 +141,31 @@ TEST_F(BuildIdentical, BuildTimeComesFromSourceDateEpoch) {
   const std::string later = ReadFileOrDie(out);
   EXPECT_EQ(later.size(), reference_.size());
   EXPECT_FALSE(later == reference_);
+}
+
+TEST_F(BuildIdentical, MergeWithoutTheConfigIsTwoValuedAndAnotherConfigIsRefused) {
+  const std::string shard = dir_.File("all.shard");
+  RunResult r = RunCtabBuild({"shard", config_, "--shard", "0/1", "-o", shard, "--quiet"},
+                             dir_.path());
+  ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
+  // No config: the two-valued table, as `build --cells two` writes it.
+  r = RunCtabBuild({"build", config_, "-o", dir_.File("two.ctab"), "--cells", "two", "--quiet"},
+                   dir_.path());
+  ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
+  r = RunCtabBuild({"merge", shard, "-o", dir_.File("m2.ctab")}, dir_.path());
+  ASSERT_TRUE(r.exited && r.exit_code == 0) << Describe(r);
+  EXPECT_TRUE(ReadFileOrDie(dir_.File("m2.ctab")) == ReadFileOrDie(dir_.File("two.ctab")));
+  EXPECT_FALSE(ReadFileOrDie(dir_.File("m2.ctab")) == reference_);
+  // Another config's model is refused, and no table written.
+  const std::string other = dir_.File("other.yaml");
+  WriteTwoDeltaConfig(other, kGrid * 2);
+  r = RunCtabBuild({"merge", "--config", other, shard, "-o", dir_.File("bad.ctab")}, dir_.path());
+  EXPECT_TRUE(r.exited && r.exit_code == 1) << Describe(r);
+  EXPECT_NE(r.err.find("not the config the shards were built from"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir_.File("bad.ctab")));
+  // --cells three without the model cannot be made.
+  r = RunCtabBuild({"merge", shard, "-o", dir_.File("x.ctab"), "--cells", "three"}, dir_.path());
+  EXPECT_TRUE(r.exited && r.exit_code == 2) << Describe(r);
 }
 
 }  // namespace

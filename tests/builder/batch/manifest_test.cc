@@ -230,7 +230,7 @@ TEST(TableKey, CoversWhatChangesTheBytesAndNothingElse) {
     BuildOptions o;
     o.table = m->tables[i].config.table;
     o.threads = threads;
-    Result<uint64_t> k = TableKey(m->tables[i].config, o);
+    Result<uint64_t> k = TableKey(m->tables[i].config, o, true);
     EXPECT_TRUE(k.ok());
     return k.ok() ? k.value() : 0;
   };

@@ -104,7 +104,8 @@ TEST_F(VerifyCliTest, ThreeValuedTableHasNoFalsePositivesOrNegatives) {
 
 TEST_F(VerifyCliTest, TwoValuedTableKeepsItsFalseAlarmsAndPasses) {
   const std::string table = (dir_ / "two.ctab").string();
-  const CliRun build = Run("build " + ShellQuote(kConfig) + " -o " + ShellQuote(table) + " --quiet");
+  const CliRun build =
+      Run("build " + ShellQuote(kConfig) + " -o " + ShellQuote(table) + " --cells two --quiet");
   ASSERT_EQ(build.status, 0) << build.err;
   const CliRun r = Verify(table);
   EXPECT_EQ(r.status, 0) << r.out << r.err;
