@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "builder/shard/build_api.h"
+#include "builder/shard/three_valued.h"
 #include "builder/encode/layout_encode.h"
 #include "builder/report/compressed_size.h"
 #include "builder/report/gray_png.h"
@@ -213,6 +214,48 @@ std::string Human(uint64_t v) {
 
 double Share(uint64_t a, uint64_t b) { return b == 0 ? 0.0 : 100.0 * a / b; }
 
+// The three-valued cells of the 4D zz' t = 0 table (what `ctab-build
+// build` stores by default): per pair the not-free cells, the share proven
+// colliding (answered by the table) and the boundary share (answered by
+// the exact model at query time), and the bytes the colliding sets and the
+// model add to the file.
+Status PrintThreeValued(const CellConfig& config, const std::map<int, TableContent>& t0_tables,
+                        const std::vector<std::string>& pair_names, int threads) {
+  const auto it = t0_tables.find(2);
+  if (it == t0_tables.end()) {
+    std::printf("\nthree-valued cells: not measured (--rebuild-each keeps no t = 0 table)\n");
+    return Status::Ok();
+  }
+  TableContent three = it->second;
+  CTAB_RETURN_IF_ERROR(MakeThreeValued(config, threads, &three));
+  Result<std::string> two_bytes = SerializeTable(it->second);
+  if (!two_bytes.ok()) return two_bytes.status();
+  Result<std::string> three_bytes = SerializeTable(three);
+  if (!three_bytes.ok()) return three_bytes.status();
+  std::printf("\nthree-valued cells (4d zz' t=0, the default table):\n");
+  std::printf("%-12s %14s %14s %9s %14s %9s %9s\n", "pair", "not_free", "colliding", "col_%",
+              "boundary", "bound_%", "of_6D_%");
+  for (size_t k = 0; k < three.pairs.size(); ++k) {
+    const uint64_t not_free = three.pairs[k].colliding_cells;
+    const uint64_t colliding = three.colliding[k].colliding_cells;
+    const std::string name = k < pair_names.size() ? pair_names[k] : "?";
+    uint64_t space = 1;
+    for (int j = 0; j < 3; ++j) space *= uint64_t{config.grid[j]} * config.grid[j];
+    if (three.pairs[k].folded) space /= 2;
+    std::printf("%-12s %14s %14s %8.2f%% %14s %8.2f%% %8.2f%%\n", name.c_str(),
+                Human(not_free).c_str(), Human(colliding).c_str(), Share(colliding, not_free),
+                Human(not_free - colliding).c_str(), Share(not_free - colliding, not_free),
+                Share(not_free - colliding, space));
+  }
+  std::printf("  col_%%, bound_%%: of the not-free cells; of_6D_%%: the boundary cells' share of the\n"
+              "  pair's 6D cells as stored (a folded pair stores half), which is about the share\n"
+              "  of uniform queries the exact model answers;\n"
+              "  file: %s bytes two-valued, %s three-valued (+%.3f%%)\n",
+              Human(two_bytes->size()).c_str(), Human(three_bytes->size()).c_str(),
+              Share(three_bytes->size() - two_bytes->size(), two_bytes->size()));
+  return Status::Ok();
+}
+
 }  // namespace
 
 int RunReport(int argc, char** argv) {
@@ -397,6 +440,10 @@ int RunReport(int argc, char** argv) {
   for (const Row& r : rows) {
     if (r.lost != 0) ok = false;
     if (r.threshold == 0 && r.added_decoded != 0) ok = false;
+  }
+  if (Status s = PrintThreeValued(config, t0_tables, pair_names, threads); !s.ok()) {
+    std::fprintf(stderr, "report: three-valued: %s\n", s.ToString().c_str());
+    return 1;
   }
 
   // Monotonicity and the compression yardstick, per pair.
