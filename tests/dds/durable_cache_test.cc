@@ -137,7 +137,11 @@ class DurableCacheTest : public ::testing::Test {
     cache_ = dir_ / "cache";
     fs::create_directories(cache_);
   }
-  void TearDown() override { fs::remove_all(dir_); }
+  void TearDown() override {
+    // A mount a failed test left behind (harmless when there is none).
+    ::umount2(cache_.c_str(), MNT_DETACH);
+    fs::remove_all(dir_);
+  }
 
   std::unique_ptr<Server> StartServer() {
     ServerOptions o;
