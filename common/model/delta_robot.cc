@@ -85,37 +85,45 @@ bool DeltaRobot::ElbowTrig(int i, const Eigen::Vector3d& p_B, double* cos_th,
   return true;
 }
 
+namespace {
+
+// Lower arm i's box of docs/cell-model.md Section 3 from its elbow E, plate
+// joint P and actuator axis t, all in one frame (B, or W for Bodies).
+void ArmBox(const Eigen::Vector3d& E, const Eigen::Vector3d& P, const Eigen::Vector3d& t,
+            const DeltaGeometry& g, Obb* box) {
+  const double L = g.lower_arm, w = g.lower_arm_width, r = g.rod_radius;
+  // Spec Section 3, literally: u = (P - E) / L (|P - E| = L by the IK).
+  const Eigen::Vector3d u = (P - E) / L;
+  const double tu = t.dot(u);
+  Eigen::Vector3d v = t - tu * u;
+  const double v_norm = v.norm();
+  // |tu| < 1 on every reachable workspace (tu = (t_i . p) / L and the
+  // workspace is far smaller than the arm); the fallback only keeps the
+  // axes orthonormal if a caller goes beyond it.
+  if (v_norm > 1e-12) {
+    v /= v_norm;
+  } else {
+    v = u.unitOrthogonal();
+  }
+  box->center = 0.5 * (E + P);
+  box->axes.col(0) = u;
+  box->axes.col(1) = v;
+  box->axes.col(2) = u.cross(v);
+  const double s = std::sqrt(std::max(0.0, 1.0 - tu * tu));
+  box->half = Eigen::Vector3d(0.5 * L + 0.5 * w * std::abs(tu) + r, 0.5 * w * s + r, r);
+}
+
+}  // namespace
+
 bool DeltaRobot::Bodies_B(const Eigen::Vector3d& p_B, BodySet* out) const {
   const DeltaGeometry& g = config_.geometry;
-  const double L = g.lower_arm, w = g.lower_arm_width, r = g.rod_radius;
   for (int i = 0; i < 3; ++i) {
     double cos_th, minus_sin_th;
     if (!ElbowTrig(i, p_B, &cos_th, &minus_sin_th)) return false;
     const Eigen::Vector3d E =
         actuator_point_B(i) +
         g.upper_arm * (cos_th * e_[i] + minus_sin_th * Eigen::Vector3d::UnitZ());
-    const Eigen::Vector3d P = p_B + g.plate_radius * e_[i];
-    // Spec Section 3, literally: u = (P - E) / L (|P - E| = L by the IK).
-    const Eigen::Vector3d u = (P - E) / L;
-    const double tu = t_[i].dot(u);
-    Eigen::Vector3d v = t_[i] - tu * u;
-    const double v_norm = v.norm();
-    // |tu| < 1 on every reachable workspace (tu = (t_i . p) / L and the
-    // workspace is far smaller than the arm); the fallback only keeps the
-    // axes orthonormal if a caller goes beyond it.
-    if (v_norm > 1e-12) {
-      v /= v_norm;
-    } else {
-      v = u.unitOrthogonal();
-    }
-    const Eigen::Vector3d n = u.cross(v);
-    Obb& box = out->body[i];
-    box.center = 0.5 * (E + P);
-    box.axes.col(0) = u;
-    box.axes.col(1) = v;
-    box.axes.col(2) = n;
-    const double s = std::sqrt(std::max(0.0, 1.0 - tu * tu));
-    box.half = Eigen::Vector3d(0.5 * L + 0.5 * w * std::abs(tu) + r, 0.5 * w * s + r, r);
+    ArmBox(E, p_B + g.plate_radius * e_[i], t_[i], g, &out->body[i]);
   }
   int k = 3;
   for (const ToolBox& tool : config_.tools) {
@@ -131,32 +139,15 @@ bool DeltaRobot::Bodies_B(const Eigen::Vector3d& p_B, BodySet* out) const {
 
 bool DeltaRobot::Bodies(const Eigen::Vector3d& p_B, BodySet* out) const {
   // Bodies_B's arithmetic for the elbow (in B, where it is defined), then
-  // the boxes of docs/cell-model.md Section 3 from W's vectors.
+  // the boxes from W's vectors.
   const DeltaGeometry& g = config_.geometry;
-  const double L = g.lower_arm, w = g.lower_arm_width, r = g.rod_radius;
   const Eigen::Vector3d p_W = X_WB_ * p_B;
   const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();  // a yaw keeps W's z
   for (int i = 0; i < 3; ++i) {
     double cos_th, minus_sin_th;
     if (!ElbowTrig(i, p_B, &cos_th, &minus_sin_th)) return false;
     const Eigen::Vector3d E = actuator_W_[i] + g.upper_arm * (cos_th * e_W_[i] + minus_sin_th * z);
-    const Eigen::Vector3d P = p_W + g.plate_radius * e_W_[i];
-    const Eigen::Vector3d u = (P - E) / L;
-    const double tu = t_W_[i].dot(u);
-    Eigen::Vector3d v = t_W_[i] - tu * u;
-    const double v_norm = v.norm();
-    if (v_norm > 1e-12) {
-      v /= v_norm;
-    } else {
-      v = u.unitOrthogonal();
-    }
-    Obb& box = out->body[i];
-    box.center = 0.5 * (E + P);
-    box.axes.col(0) = u;
-    box.axes.col(1) = v;
-    box.axes.col(2) = u.cross(v);
-    const double s = std::sqrt(std::max(0.0, 1.0 - tu * tu));
-    box.half = Eigen::Vector3d(0.5 * L + 0.5 * w * std::abs(tu) + r, 0.5 * w * s + r, r);
+    ArmBox(E, p_W + g.plate_radius * e_W_[i], t_W_[i], g, &out->body[i]);
   }
   int k = 3;
   for (size_t j = 0; j < config_.tools.size(); ++j) {

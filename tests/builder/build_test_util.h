@@ -16,8 +16,12 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+#include <random>
+
 #include "builder/config/cell_config.h"
 #include "common/format/table_content.h"
+#include "common/grid.h"
 
 namespace ctab::testing {
 
@@ -29,6 +33,22 @@ inline CellConfig LoadConfig(const std::string& name, std::array<uint32_t, 3> gr
   CellConfig config = *c;
   config.grid = grid;
   return config;
+}
+
+// A TCP in the unpadded grid cell `index` of robot r, each coordinate
+// snapped to a cell edge (where extremes live) with probability 1/4.
+inline Eigen::Vector3d RandomTcpInCell(const RobotConfig& r, const std::array<uint32_t, 3>& grid,
+                                       const std::array<uint32_t, 3>& index,
+                                       std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  Eigen::Vector3d p;
+  for (int k = 0; k < 3; ++k) {
+    const AxisGrid axis(r.workspace.min[k], r.workspace.max[k], grid[k]);
+    const double lo = axis.lower(index[k]), hi = axis.upper(index[k]);
+    const int snap = static_cast<int>(rng() % 8);
+    p[k] = snap == 0 ? lo : snap == 1 ? hi : lo + (hi - lo) * unit(rng);
+  }
+  return p;
 }
 
 // Small builds (4 per axis keeps a shard file a few kB, so tests can try

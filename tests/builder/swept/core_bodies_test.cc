@@ -25,21 +25,6 @@ struct Tally {
   uint64_t cores = 0, arm_cores = 0, tool_cores = 0, checks = 0, violations = 0;
 };
 
-// A TCP of the unpadded cell `index`, each coordinate snapped to an edge
-// with probability 1/4.
-Eigen::Vector3d RandomTcp(const RobotConfig& r, const std::array<uint32_t, 3>& grid,
-                          const std::array<uint32_t, 3>& index, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  Eigen::Vector3d p;
-  for (int k = 0; k < 3; ++k) {
-    const AxisGrid axis(r.workspace.min[k], r.workspace.max[k], grid[k]);
-    const double lo = axis.lower(index[k]), hi = axis.upper(index[k]);
-    const double u = unit(rng);
-    const int snap = static_cast<int>(rng() % 8);
-    p[k] = snap == 0 ? lo : snap == 1 ? hi : lo + (hi - lo) * u;
-  }
-  return p;
-}
 
 // Checks `cells` random cells of every robot of `config`, `points` TCPs
 // each: every corner of every core grown by `grow` must lie in its body.
@@ -58,7 +43,7 @@ Tally Check(const CellConfig& config, int cells, int points, double grow, uint64
       t.cores += cores.count;
       for (int j = 0; j < cores.count; ++j) (body_of[j] < 3 ? t.arm_cores : t.tool_cores)++;
       for (int s = 0; s < points && cores.count > 0; ++s) {
-        const Eigen::Vector3d p = RandomTcp(rc, config.grid, index, rng);
+        const Eigen::Vector3d p = testing::RandomTcpInCell(rc, config.grid, index, rng);
         BodySet bodies;
         if (!robot.Bodies(p, &bodies)) continue;
         for (int j = 0; j < cores.count; ++j) {

@@ -21,20 +21,6 @@
 namespace ctab {
 namespace {
 
-// A TCP of the unpadded cell `index`, each coordinate snapped to an edge
-// with probability 1/4.
-Eigen::Vector3d RandomTcp(const RobotConfig& r, const std::array<uint32_t, 3>& grid,
-                          const std::array<uint32_t, 3>& index, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  Eigen::Vector3d p;
-  for (int k = 0; k < 3; ++k) {
-    const AxisGrid axis(r.workspace.min[k], r.workspace.max[k], grid[k]);
-    const double lo = axis.lower(index[k]), hi = axis.upper(index[k]);
-    const int snap = static_cast<int>(rng() % 8);
-    p[k] = snap == 0 ? lo : snap == 1 ? hi : lo + (hi - lo) * unit(rng);
-  }
-  return p;
-}
 
 std::array<uint32_t, 3> RandomCell(const CellConfig& c, std::mt19937_64& rng) {
   std::array<uint32_t, 3> index;
@@ -60,7 +46,7 @@ Tally CheckBounds(const CellConfig& config, int cells, int points, double scale,
       t.bodies += moving.count;
       for (int s = 0; s < points; ++s) {
         BodySet bodies;
-        if (!robot.Bodies(RandomTcp(rc, config.grid, index, rng), &bodies)) continue;
+        if (!robot.Bodies(testing::RandomTcpInCell(rc, config.grid, index, rng), &bodies)) continue;
         for (int j = 0; j < moving.count; ++j) {
           const MovingBox& m = moving.body[j];
           const Obb& b = bodies.body[moving.body_of[j]];
@@ -135,8 +121,8 @@ ProofTally CheckProofs(const CellConfig& config, int cells, int points, uint64_t
     ++t.proven;
     for (int s = 0; s < points; ++s) {
       BodySet pa, pb;
-      if (!ra.Bodies(RandomTcp(ra.config(), config.grid, ia, rng), &pa) ||
-          !rb.Bodies(RandomTcp(rb.config(), config.grid, ib, rng), &pb)) {
+      if (!ra.Bodies(testing::RandomTcpInCell(ra.config(), config.grid, ia, rng), &pa) ||
+          !rb.Bodies(testing::RandomTcpInCell(rb.config(), config.grid, ib, rng), &pb)) {
         continue;
       }
       ++t.samples;
