@@ -17,6 +17,7 @@
 #include "runtime/dds/client.h"
 #include "runtime/dds/ctab_dds_client.h"
 #include "tests/dds/child_process.h"
+#include "tests/dds/status_watcher.h"
 #include "tests/dds/test_tables.h"
 
 namespace ctab::dds {
@@ -25,6 +26,7 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using testing::ChildProcess;
+using testing::StatusWatcher;
 
 std::string Bin(const char* rel) { return std::string(CTAB_BINARY_DIR) + "/" + rel; }
 
@@ -37,44 +39,6 @@ uint64_t RssBytes(pid_t pid) {
   }
   return 0;
 }
-
-// The newest ServerStatus of a cell, as a monitoring tool reads it.
-class StatusReader {
- public:
-  explicit StatusReader(const DdsOptions& o) {
-    pp_ = *CreateParticipant(o);
-    dds_entity_t t = dds_create_topic(pp_, &ctab_dds_ServerStatus_desc, kServerStatusTopic,
-                                      nullptr, nullptr);
-    dds_qos_t* q = StatusQos();
-    reader_ = dds_create_reader(pp_, t, q, nullptr);
-    dds_delete_qos(q);
-  }
-  ~StatusReader() { dds_delete(pp_); }
-  // Waits up to `timeout` for a sample newer than `after_ns` (realtime).
-  bool Latest(ctab_dds_ServerStatus* out, int64_t after_ns, std::chrono::milliseconds timeout) {
-    const auto end = std::chrono::steady_clock::now() + timeout;
-    do {
-      void* ptrs[8] = {nullptr};
-      dds_sample_info_t infos[8];
-      const dds_return_t n = dds_read(reader_, ptrs, infos, 8, 8);
-      bool found = false;
-      for (int i = 0; i < n; ++i) {
-        auto* s = static_cast<ctab_dds_ServerStatus*>(ptrs[i]);
-        if (infos[i].valid_data && s->update_time_ns > after_ns) {
-          *out = *s;
-          found = true;
-        }
-      }
-      if (n > 0) dds_return_loan(reader_, ptrs, n);
-      if (found) return true;
-      std::this_thread::sleep_for(50ms);
-    } while (std::chrono::steady_clock::now() < end);
-    return false;
-  }
-
- private:
-  dds_entity_t pp_ = 0, reader_ = 0;
-};
 
 class FloodTest : public ::testing::Test {
  protected:
@@ -180,9 +144,9 @@ TEST_F(FloodTest, ClientIdFloodLeavesServerMemoryBounded) {
   victim.join();
   const uint64_t rss1 = RssBytes(server->pid());
 
-  StatusReader status(dds_);
+  StatusWatcher status(dds_);
   ctab_dds_ServerStatus s;
-  ASSERT_TRUE(status.Latest(&s, t0, 10s));
+  ASSERT_TRUE(status.WaitNewer(&s, t0, 10s));
   std::printf("server RSS %.1f MB before, %.1f MB after 50000 client ids; registered %llu, "
               "released %llu, refused %llu; victim %d answered, %d unknown\n",
               rss0 / 1e6, rss1 / 1e6, static_cast<unsigned long long>(s.clients),
@@ -204,7 +168,7 @@ TEST_F(FloodTest, ClientIdFloodLeavesServerMemoryBounded) {
   // Idle clients go: after 2 s without queries only the clients still
   // heard remain (none: the victim stopped too).
   std::this_thread::sleep_for(3500ms);
-  ASSERT_TRUE(status.Latest(&s, RealtimeNs(), 5s));
+  ASSERT_TRUE(status.WaitNewer(&s, RealtimeNs(), 5s));
   EXPECT_EQ(s.clients, 0u);
   EXPECT_EQ(server->Terminate(), 0);
 }
@@ -228,9 +192,9 @@ TEST_F(FloodTest, QueryFloodIsRateLimitedPerParticipant) {
   v.stop = true;
   victim.join();
 
-  StatusReader status(dds_);
+  StatusWatcher status(dds_);
   ctab_dds_ServerStatus s;
-  ASSERT_TRUE(status.Latest(&s, t0, 10s));
+  ASSERT_TRUE(status.WaitNewer(&s, t0, 10s));
   const std::string wrote = ReadFile(dir_ / "intruder.log");
   std::printf("%s refused %llu, answered %llu in %.1f s; victim %d answered, %d unknown\n",
               wrote.c_str(), static_cast<unsigned long long>(s.queries_refused),

@@ -20,6 +20,7 @@
 #include "runtime/dds/server.h"
 #include "runtime/dds/table_cache.h"
 #include "runtime/dds/version_check.h"
+#include "tests/dds/status_watcher.h"
 #include "tests/dds/test_tables.h"
 
 namespace ctab::dds {
@@ -28,6 +29,7 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using testing::MakeTable;
+using testing::StatusWatcher;
 using testing::TestTableSpec;
 
 constexpr auto kDiscovery = 20s;  // generous: a loaded 2-core machine
@@ -198,39 +200,6 @@ TEST_F(ServiceTest, LateJoiningServerGetsCurrentVersion) {
   EXPECT_EQ(server->counters().versions_accepted, 1u);
   EXPECT_EQ(server->counters().versions_rejected, 0u);
 }
-
-// Reads the ServerStatus topic like a monitoring tool.
-class StatusWatcher {
- public:
-  explicit StatusWatcher(const DdsOptions& o) {
-    pp_ = *CreateParticipant(o);
-    dds_entity_t t = dds_create_topic(pp_, &ctab_dds_ServerStatus_desc, kServerStatusTopic,
-                                      nullptr, nullptr);
-    dds_qos_t* q = StatusQos();
-    reader_ = dds_create_reader(pp_, t, q, nullptr);
-    dds_delete_qos(q);
-  }
-  ~StatusWatcher() { dds_delete(pp_); }
-  // The newest status of server_id seen so far (reads, keeps the samples).
-  bool Latest(uint64_t server_id, ctab_dds_ServerStatus* out) {
-    void* ptrs[16] = {nullptr};
-    dds_sample_info_t infos[16];
-    dds_return_t n = dds_read(reader_, ptrs, infos, 16, 16);
-    bool found = false;
-    for (int i = 0; i < n; ++i) {
-      auto* s = static_cast<ctab_dds_ServerStatus*>(ptrs[i]);
-      if (infos[i].valid_data && s->server_id == server_id) {
-        *out = *s;
-        found = true;
-      }
-    }
-    if (n > 0) dds_return_loan(reader_, ptrs, n);
-    return found;
-  }
-
- private:
-  dds_entity_t pp_ = 0, reader_ = 0;
-};
 
 TEST_F(ServiceTest, BadVersionsRejectedWhileOldServes) {
   auto pub = TablePublisher::Create(dds_);

@@ -19,6 +19,7 @@
 #include "runtime/dds/client.h"
 #include "runtime/dds/publisher.h"
 #include "tests/dds/child_process.h"
+#include "tests/dds/status_watcher.h"
 #include "tests/dds/test_tables.h"
 
 namespace ctab::dds {
@@ -28,6 +29,7 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using testing::ChildProcess;
 using testing::MakeTable;
+using testing::StatusWatcher;
 
 constexpr auto kDiscovery = 20s;
 constexpr auto kReply = 5s;
@@ -45,40 +47,6 @@ bool WaitFor(F cond, std::chrono::milliseconds timeout = 20000ms) {
   }
   return cond();
 }
-
-// The newest status of any server of `cell` (one server per test domain).
-class CellStatus {
- public:
-  CellStatus(const DdsOptions& o, std::string cell) : cell_(std::move(cell)) {
-    pp_ = *CreateParticipant(o);
-    dds_entity_t t = dds_create_topic(pp_, &ctab_dds_ServerStatus_desc, kServerStatusTopic,
-                                      nullptr, nullptr);
-    dds_qos_t* q = StatusQos();
-    reader_ = dds_create_reader(pp_, t, q, nullptr);
-    dds_delete_qos(q);
-  }
-  ~CellStatus() { dds_delete(pp_); }
-  bool Latest(ctab_dds_ServerStatus* out) {
-    void* ptrs[16] = {nullptr};
-    dds_sample_info_t infos[16];
-    const dds_return_t n = dds_read(reader_, ptrs, infos, 16, 16);
-    bool found = false;
-    for (int i = 0; i < n; ++i) {
-      const auto* s = static_cast<const ctab_dds_ServerStatus*>(ptrs[i]);
-      if (infos[i].valid_data && cell_ == s->cell &&
-          (!found || s->update_time_ns > out->update_time_ns)) {
-        *out = *s;
-        found = true;
-      }
-    }
-    if (n > 0) dds_return_loan(reader_, ptrs, n);
-    return found;
-  }
-
- private:
-  std::string cell_;
-  dds_entity_t pp_ = 0, reader_ = 0;
-};
 
 class Reference {
  public:
@@ -188,9 +156,11 @@ TEST_F(TrustServiceTest, SignedOnlyWhileOldServes) {
   ASSERT_TRUE(server->running());
   auto client = Connect();
   ASSERT_TRUE(client);
-  CellStatus status(dds_, "test_cell");
+  StatusWatcher watcher(dds_);
+  // The newest status of any server of the cell (one server per test domain).
+  auto status = [&](ctab_dds_ServerStatus* out) { return watcher.LatestOfCell("test_cell", out); };
   ctab_dds_ServerStatus st;
-  ASSERT_TRUE(WaitFor([&] { return status.Latest(&st) && st.live_version == 5; }))
+  ASSERT_TRUE(WaitFor([&] { return status(&st) && st.live_version == 5; }))
       << ReadLog(dir_ / "serve1.log");
   ExpectServes(client.get(), 5, good_ref);
 
@@ -219,7 +189,7 @@ TEST_F(TrustServiceTest, SignedOnlyWhileOldServes) {
     ASSERT_TRUE((*pub)->Publish("test_cell", b.version, b.bytes->data(), b.bytes->size(), false,
                                 b.signature).ok());
     ++rejected;
-    ASSERT_TRUE(WaitFor([&] { return status.Latest(&st) && st.versions_rejected == rejected; }))
+    ASSERT_TRUE(WaitFor([&] { return status(&st) && st.versions_rejected == rejected; }))
         << ReadLog(dir_ / "serve1.log");
     EXPECT_NE(std::string(st.last_rejection).find(b.reason), std::string::npos)
         << st.last_rejection;
@@ -234,7 +204,7 @@ TEST_F(TrustServiceTest, SignedOnlyWhileOldServes) {
   // Rotation: the new key's signature as a model change is accepted.
   ASSERT_TRUE((*pub)->Publish("test_cell", 12, other_model.data(), other_model.size(), false,
                               Sign(other_model, "test_cell", 12, new_key_, true)).ok());
-  ASSERT_TRUE(WaitFor([&] { return status.Latest(&st) && st.live_version == 12; }))
+  ASSERT_TRUE(WaitFor([&] { return status(&st) && st.live_version == 12; }))
       << ReadLog(dir_ / "serve1.log");
   EXPECT_EQ(st.versions_rejected, rejected);
   ExpectServes(client.get(), 12, other_ref);
@@ -244,7 +214,7 @@ TEST_F(TrustServiceTest, SignedOnlyWhileOldServes) {
   ASSERT_TRUE((*pub)->Publish("test_cell", 13, next.data(), next.size(), false,
                               Sign(next, "test_cell", 13, new_key_)).ok());
   ++rejected;
-  ASSERT_TRUE(WaitFor([&] { return status.Latest(&st) && st.versions_rejected == rejected; }));
+  ASSERT_TRUE(WaitFor([&] { return status(&st) && st.versions_rejected == rejected; }));
   EXPECT_NE(std::string(st.last_rejection).find("config hash"), std::string::npos)
       << st.last_rejection;
   ExpectServes(client.get(), 12, other_ref);
