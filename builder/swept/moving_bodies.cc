@@ -6,7 +6,7 @@
 // the base frame B; the mount X_WB is a rotation about z plus a shift,
 // applied to the reference box by the same matrix the model applies to its
 // bodies, so every distance bound carries over to W unchanged (their
-// rounding, O(1e-16) m, is inside kOverlapReserve).
+// rounding, O(1e-16) m, is covered by step 3 below).
 //
 // 1. Bounds per body. For a body computed at p we bound its centre, its
 //    three axis vectors AS COMPUTED (not the ideal unit vectors), and its

@@ -4,8 +4,9 @@
 // inside every configuration's body, which thin lower arms moving by more
 // than their thickness do not have, a moving box keeps the body's whole
 // extent and bounds its motion instead; two moving boxes are proven to
-// overlap everywhere when every one of the 15 inequalities of the
-// separating axis test holds for every box within the bounds.
+// overlap everywhere when the exact check's AABB pre-test and every one of
+// the 15 inequalities of the separating axis test hold for every box
+// within the bounds.
 //
 // The argument is written in moving_bodies.cc.
 #ifndef CTAB_BUILDER_SWEPT_MOVING_BODIES_H_
