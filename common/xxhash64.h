@@ -1,7 +1,7 @@
-// XXH64 (Yann Collet's xxHash, 64-bit variant), implemented from the public
-// algorithm description; standard library only so the runtime can verify
-// section checksums without an extra dependency. Tests compare it with
-// Debian's libxxhash on random inputs.
+// XXH64 (Yann Collet's xxHash, 64-bit variant). The implementation is
+// xxHash's own header (Debian libxxhash-dev) compiled inline into
+// xxhash64.cc, so libctab verifies section checksums without linking
+// libxxhash: no xxHash symbol is defined or needed outside that file.
 #ifndef CTAB_COMMON_XXHASH64_H_
 #define CTAB_COMMON_XXHASH64_H_
 
@@ -20,11 +20,9 @@ class Xxh64Stream {
   uint64_t Digest() const;
 
  private:
-  uint64_t v_[4];
-  uint64_t seed_;
-  uint64_t total_ = 0;
-  unsigned char buf_[32];
-  size_t buf_size_ = 0;
+  // xxHash's XXH64_state_t, kept opaque so this header does not need
+  // xxhash.h; xxhash64.cc checks that it fits.
+  alignas(8) unsigned char state_[96];
 };
 
 }  // namespace ctab

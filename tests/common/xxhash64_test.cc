@@ -1,5 +1,6 @@
-// Our XXH64 against Debian's libxxhash (the reference implementation),
-// on random inputs of every length that exercises the stripe and tail paths.
+// Xxh64 (xxHash's header compiled inline) against published XXH64 values
+// and against Debian's shared libxxhash on random inputs of every length
+// that exercises the stripe and tail paths, one-shot and streaming.
 #include "common/xxhash64.h"
 
 #include <gtest/gtest.h>
@@ -14,6 +15,20 @@ namespace {
 TEST(Xxh64Test, KnownEmptyValue) {
   // XXH64 of the empty input with seed 0, as published with the algorithm.
   EXPECT_EQ(Xxh64("", 0, 0), 0xEF46DB3751D8E999ULL);
+}
+
+TEST(Xxh64Test, KnownVectors) {
+  EXPECT_EQ(Xxh64(nullptr, 0), 0xEF46DB3751D8E999ULL);
+  EXPECT_EQ(Xxh64("", 0, 1), 0xD5AFBA1336A3BE4BULL);
+  EXPECT_EQ(Xxh64("a", 1), 0xD24EC4F1A98C6E5BULL);
+  EXPECT_EQ(Xxh64("abc", 3), 0x44BC2CF5AD770999ULL);
+  const std::string fox = "The quick brown fox jumps over the lazy dog";  // > one 32-byte stripe
+  EXPECT_EQ(Xxh64(fox.data(), fox.size()), 0x0B242D361FDA71BCULL);
+  Xxh64Stream s;
+  s.Update(fox.data(), 10);
+  s.Update(nullptr, 0);
+  s.Update(fox.data() + 10, fox.size() - 10);
+  EXPECT_EQ(s.Digest(), 0x0B242D361FDA71BCULL);
 }
 
 TEST(Xxh64Test, MatchesLibxxhashOnRandomInputs) {

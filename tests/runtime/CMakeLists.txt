@@ -30,9 +30,11 @@ target_include_directories(ctab_runtime_c_api_test PRIVATE ${PROJECT_SOURCE_DIR}
 target_link_libraries(ctab_runtime_c_api_test PRIVATE ctab_runtime_shared m)
 add_test(NAME ctab_runtime_c_api_test COMMAND ctab_runtime_c_api_test)
 
-# libctab.so must not depend on the builder's libraries.
+# libctab.so must not depend on the builder's libraries (nor libctab.a on
+# libxxhash).
 add_test(NAME ctab_runtime_link_check
   COMMAND ${CMAKE_COMMAND} -DLIB=$<TARGET_FILE:ctab_runtime_shared>
+          -DSTATIC=$<TARGET_FILE:ctab_runtime>
           -P ${CMAKE_CURRENT_SOURCE_DIR}/link_check.cmake)
 
 ctab_add_test(ctab_runtime_motion_test
