@@ -8,6 +8,16 @@ add_library(ctab_common STATIC
 )
 target_include_directories(ctab_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_features(ctab_common PUBLIC cxx_std_20)
+# XXH64 is xxHash's header (libxxhash-dev) compiled inline: a build-time
+# dependency only, nothing to link (xxhash64.cc).
+find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
+target_include_directories(ctab_common PRIVATE ${XXHASH_INCLUDE_DIR})
+
+# ctab_atomic_file: write a file atomically (temporary file, fsync, rename,
+# fsync the directory). Kept out of ctab_common, which libctab carries: the
+# runtime library writes no files.
+add_library(ctab_atomic_file STATIC atomic_file.cc)
+target_link_libraries(ctab_atomic_file PUBLIC ctab_common)
 
 add_subdirectory(format)
 add_subdirectory(model)

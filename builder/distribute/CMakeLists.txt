@@ -6,7 +6,7 @@ add_library(ctab_distribute STATIC
   process_pool.cc
   local_build.cc
 )
-target_link_libraries(ctab_distribute PUBLIC ctab_shard ctab_common)
+target_link_libraries(ctab_distribute PUBLIC ctab_shard ctab_atomic_file ctab_common)
 set(CTAB_HAVE_MPI OFF CACHE INTERNAL "ctab_distribute carries mpi_build")
 if(CTAB_WITH_MPI)
   find_package(MPI COMPONENTS CXX)

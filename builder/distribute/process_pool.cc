@@ -15,6 +15,7 @@
 #include <deque>
 
 #include "builder/distribute/interrupt.h"
+#include "common/atomic_file.h"
 
 namespace ctab {
 namespace {
@@ -568,27 +569,7 @@ Result<std::optional<WorkerLaunch>> ReadServedTask(int fd) {
 }
 
 Status WriteWorkerOutput(const std::string& path, const std::string& bytes) {
-  // Unique per process, so a stale attempt's writer cannot collide.
-  const std::string tmp = path + ".tmp." + std::to_string(getpid());
-  const int fd = open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return Status::IoError(tmp + ": cannot create: " + std::strerror(errno));
-  for (size_t done = 0; done < bytes.size();) {
-    const ssize_t w = write(fd, bytes.data() + done, bytes.size() - done);
-    if (w < 0 && errno == EINTR) continue;
-    if (w < 0) {
-      const int e = errno;
-      close(fd);
-      unlink(tmp.c_str());
-      return Status::IoError(tmp + ": write: " + std::strerror(e));
-    }
-    done += static_cast<size_t>(w);
-  }
-  if (close(fd) != 0 || rename(tmp.c_str(), path.c_str()) != 0) {
-    const int e = errno;
-    unlink(tmp.c_str());
-    return Status::IoError(path + ": cannot write: " + std::strerror(e));
-  }
-  return Status::Ok();
+  return WriteFileAtomically(path, bytes, FileSync::kNoSync);
 }
 
 void ReportTaskFinished(int fd, uint32_t task) {

@@ -110,8 +110,8 @@ Result<std::vector<std::string>> RunProcessPool(uint32_t task_count,
 Result<std::optional<WorkerLaunch>> ReadServedTask(int fd);
 void ReportTaskFinished(int fd, uint32_t task);
 
-// Writes a worker's output (either mode) through a temporary file in the
-// same directory and rename, so the pool never reads a partial file; no
+// Writes a worker's output (either mode) with WriteFileAtomically
+// (common/atomic_file.h), so the pool never reads a partial file; no
 // fsync: the pool reads the file back from the page cache at once, and the
 // work directory does not outlive a machine crash's build anyway.
 Status WriteWorkerOutput(const std::string& path, const std::string& bytes);

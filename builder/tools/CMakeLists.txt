@@ -24,7 +24,7 @@ add_executable(ctab-build
 target_compile_definitions(ctab-build PRIVATE CTAB_VERSION_STRING="${CTAB_VERSION_STRING}")
 # verify queries through the runtime's C API and checks with the exact model.
 target_link_libraries(ctab-build PRIVATE ctab_batch ctab_tools ctab_distribute ctab_shard ctab_report ctab_swept
-  ctab_config ctab_format ctab_model ctab_runtime ctab_trust ctab_common)
+  ctab_config ctab_format ctab_model ctab_runtime ctab_trust ctab_atomic_file ctab_common)
 # publish: only with the DDS service (runtime/dds, ctab_dds).
 if(TARGET ctab_dds)
   target_sources(ctab-build PRIVATE cmd_publish.cc)

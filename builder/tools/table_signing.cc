@@ -1,12 +1,6 @@
 #include "builder/tools/table_signing.h"
 
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
-#include <fstream>
-
+#include "common/atomic_file.h"
 #include "common/trust/keys.h"
 #include "common/trust/sign_verify.h"
 #include "ctab/ctab.h"
@@ -37,22 +31,7 @@ Result<std::string> SignTableBytes(const std::string& bytes, const std::string& 
 }
 
 Status WriteSignatureFile(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      return Status::IoError(tmp + ": cannot write");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int e = errno;
-    std::remove(tmp.c_str());
-    return Status::IoError(path + ": rename: " + std::strerror(e));
-  }
-  return Status::Ok();
+  return WriteFileAtomically(path, text);
 }
 
 }  // namespace ctab

@@ -19,7 +19,8 @@ Result<std::string> SignTableBytes(const std::string& bytes, const std::string& 
                                    uint64_t version, bool model_change,
                                    const std::string& key_path);
 
-// Writes text to path (replacing it) through a temporary file and rename.
+// Writes text to path (replacing it) with WriteFileAtomically
+// (common/atomic_file.h): durable, never a partial signature.
 Status WriteSignatureFile(const std::string& path, const std::string& text);
 
 }  // namespace ctab

@@ -4,4 +4,4 @@
 # without the builder. The reader that verifies a file in place is the
 # runtime's (runtime/src/table_reader.cc).
 add_library(ctab_format STATIC table_writer.cc)
-target_link_libraries(ctab_format PUBLIC ctab_common)
+target_link_libraries(ctab_format PUBLIC ctab_atomic_file ctab_common)

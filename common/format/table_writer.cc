@@ -15,14 +15,8 @@
 // change it. The reader (runtime/src/table_reader.cc) decodes what this writes.
 #include "common/format/table_writer.h"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstring>
 #include <string_view>
 
 #include "common/le_coding.h"
@@ -446,44 +440,6 @@ Status WriteTable(const TableContent& content, const std::string& path) {
   Result<std::string> bytes = SerializeTable(content);
   if (!bytes.ok()) return bytes.status();
   return WriteFileAtomically(path, *bytes);
-}
-
-Status WriteFileAtomically(const std::string& path, const std::string& bytes) {
-  const size_t slash = path.find_last_of('/');
-  const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
-  // Temp name in the same directory (rename is atomic only within one file
-  // system), unique per process so concurrent writers do not collide.
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  auto fail = [&](const char* what) {
-    Status s = Status::IoError(path + ": " + what + ": " + std::strerror(errno));
-    ::unlink(tmp.c_str());
-    return s;
-  };
-  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return Status::IoError(tmp + ": cannot create: " + std::strerror(errno));
-  size_t done = 0;
-  while (done < bytes.size()) {
-    ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      ::close(fd);
-      return fail("write");
-    }
-    done += static_cast<size_t>(w);
-  }
-  if (::fsync(fd) != 0) {
-    ::close(fd);
-    return fail("fsync");
-  }
-  if (::close(fd) != 0) return fail("close");
-  if (::rename(tmp.c_str(), path.c_str()) != 0) return fail("rename");
-  // fsync the directory so the rename itself survives a power cut.
-  int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
-  return Status::Ok();
 }
 
 }  // namespace ctab

@@ -8,6 +8,7 @@
 
 #include <string>
 
+#include "common/atomic_file.h"
 #include "common/status.h"
 #include "common/format/table_content.h"
 
@@ -17,12 +18,10 @@ namespace ctab {
 // REQUIRES: content internally consistent (sorted codes, ids in range).
 Result<std::string> SerializeTable(const TableContent& content);
 
-// Writes to `path` through a temporary file in the same directory, fsync,
-// then rename, so an interrupted write never leaves a partial table.
+// Writes to `path` with WriteFileAtomically (common/atomic_file.h, included
+// here for the callers that write shard files or raw table bytes), so an
+// interrupted write never leaves a partial table.
 Status WriteTable(const TableContent& content, const std::string& path);
-
-// Writes bytes atomically the same way (also used for shard files).
-Status WriteFileAtomically(const std::string& path, const std::string& bytes);
 
 }  // namespace ctab
 
