@@ -10,6 +10,7 @@
 
 #include "runtime/dds/client.h"
 #include "tests/dds/child_process.h"
+#include "tests/dds/loopback_env.h"
 #include "tests/dds/test_tables.h"
 
 namespace ctab::dds {
@@ -17,18 +18,14 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
-
+using testing::Bin;
 using testing::ChildProcess;
-
-std::string Bin(const char* rel) { return std::string(CTAB_BINARY_DIR) + "/" + rel; }
 
 TEST(CliTest, PublishServeCacheRestart) {
   testing::UseProcessTag();
   const std::string domain = "161";
   const std::string config = testing::LoopbackConfig();
-  fs::path dir = fs::temp_directory_path() / ("ctab_dds_cli_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = testing::ScratchDir("ctab_dds_cli", /*per_test=*/false);
   const std::string table = (dir / "t.ctab").string();
   std::ofstream(table, std::ios::binary) << testing::MakeTable({.variant = 2});
   const std::string cache = (dir / "cache").string();

@@ -22,6 +22,7 @@
 #include "runtime/dds/server.h"
 #include "runtime/dds/table_cache.h"
 #include "tests/dds/child_process.h"
+#include "tests/dds/loopback_env.h"
 #include "tests/dds/status_watcher.h"
 #include "tests/dds/test_tables.h"
 
@@ -33,18 +34,9 @@ using namespace std::chrono_literals;
 using testing::ChildProcess;
 using testing::MakeTable;
 using testing::StatusWatcher;
+using testing::WaitFor;
 
 constexpr auto kDiscovery = 20s;  // generous: a loaded 2-core machine
-
-template <typename F>
-bool WaitFor(F cond, std::chrono::milliseconds timeout = 20000ms) {
-  auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (cond()) return true;
-    std::this_thread::sleep_for(10ms);
-  }
-  return cond();
-}
 
 bool Contains(const char* text, const std::string& part) {
   return std::string(text).find(part) != std::string::npos;
@@ -130,10 +122,7 @@ class DurableCacheTest : public ::testing::Test {
   void SetUp() override {
     testing::UseProcessTag();
     dds_.config_path = testing::LoopbackConfig();
-    dir_ = fs::temp_directory_path() /
-           ("ctab_dds_durable_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
+    dir_ = testing::ScratchDir("ctab_dds_durable");
     cache_ = dir_ / "cache";
     fs::create_directories(cache_);
   }

@@ -25,6 +25,7 @@
 #include "runtime/dds/client.h"
 #include "runtime/dds/ctab_dds_client.h"
 #include "tests/dds/child_process.h"
+#include "tests/dds/loopback_env.h"
 #include "tests/dds/test_tables.h"
 
 namespace ctab::dds {
@@ -32,9 +33,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
+using testing::Bin;
 using testing::ChildProcess;
-
-std::string Bin(const char* rel) { return std::string(CTAB_BINARY_DIR) + "/" + rel; }
 
 struct Query {
   std::vector<double> tcp;
@@ -135,9 +135,7 @@ class ExactServiceTest : public ::testing::Test {
  protected:
   void SetUp() override {
     testing::UseProcessTag();
-    dir_ = fs::temp_directory_path() / ("ctab_dds_exact_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = testing::ScratchDir("ctab_dds_exact", /*per_test=*/false);
   }
   void TearDown() override { fs::remove_all(dir_); }
 

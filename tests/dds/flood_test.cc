@@ -17,6 +17,7 @@
 #include "runtime/dds/client.h"
 #include "runtime/dds/ctab_dds_client.h"
 #include "tests/dds/child_process.h"
+#include "tests/dds/loopback_env.h"
 #include "tests/dds/status_watcher.h"
 #include "tests/dds/test_tables.h"
 
@@ -25,10 +26,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
+using testing::Bin;
 using testing::ChildProcess;
 using testing::StatusWatcher;
-
-std::string Bin(const char* rel) { return std::string(CTAB_BINARY_DIR) + "/" + rel; }
 
 // Resident set of a process, bytes (VmRSS in /proc/PID/status); 0 if unknown.
 uint64_t RssBytes(pid_t pid) {
@@ -44,19 +44,15 @@ class FloodTest : public ::testing::Test {
  protected:
   void SetUp() override {
     testing::UseProcessTag();
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     static const std::map<std::string, int> kDomains = {
         {"ClientIdFloodLeavesServerMemoryBounded", 214},
         {"QueryFloodIsRateLimitedPerParticipant", 215},
         {"OversizedSampleDroppedBeforeReassembly", 219},
     };
-    auto it = kDomains.find(info->name());
-    ASSERT_NE(it, kDomains.end()) << "give " << info->name() << " a domain id";
-    dds_ = {it->second, testing::LoopbackConfig()};
-    dir_ = fs::temp_directory_path() /
-           ("ctab_dds_flood_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    const int domain = testing::TestDomain(kDomains);
+    ASSERT_GE(domain, 0);
+    dds_ = {domain, testing::LoopbackConfig()};
+    dir_ = testing::ScratchDir("ctab_dds_flood");
     table_ = (dir_ / "t.ctab").string();
     bytes_ = testing::MakeTable({.variant = 0});
     std::ofstream(table_, std::ios::binary) << bytes_;

@@ -16,6 +16,7 @@
 #include "runtime/dds/client.h"
 #include "runtime/dds/ctab_dds_client.h"
 #include "tests/dds/child_process.h"
+#include "tests/dds/loopback_env.h"
 #include "tests/dds/test_tables.h"
 
 namespace ctab::dds {
@@ -23,12 +24,12 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
+using testing::Bin;
 using testing::ChildProcess;
 using testing::TestTableSpec;
 
 constexpr auto kDiscovery = 20s;  // handshakes on a loaded 2-core machine
 
-std::string Bin(const char* rel) { return std::string(CTAB_BINARY_DIR) + "/" + rel; }
 std::string SecureConfig() { return std::string(CTAB_SOURCE_DIR) + "/configs/dds-secure.xml"; }
 
 // The PKI, made once per process; this process is a client.
@@ -72,20 +73,15 @@ class SecurityTest : public ::testing::Test {
   void SetUp() override {
     testing::UseProcessTag();
     Pki();
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     static const std::map<std::string, int> kDomains = {
         {"SecuredRoundTripAndVersion", 211},
         {"NoCredentialsOrWrongRoleChangesNothing", 212},
         {"RogueReplyWriterWithoutCredentialsHasNoEffect", 213},
         {"EncryptedRoundTrip", 218},
     };
-    auto it = kDomains.find(info->name());
-    ASSERT_NE(it, kDomains.end()) << "give " << info->name() << " a domain id";
-    domain_ = it->second;
-    dir_ = fs::temp_directory_path() /
-           ("ctab_dds_sec_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    domain_ = testing::TestDomain(kDomains);
+    ASSERT_GE(domain_, 0);
+    dir_ = testing::ScratchDir("ctab_dds_sec");
   }
   void TearDown() override { fs::remove_all(dir_); }
 

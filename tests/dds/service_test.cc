@@ -20,6 +20,7 @@
 #include "runtime/dds/server.h"
 #include "runtime/dds/table_cache.h"
 #include "runtime/dds/version_check.h"
+#include "tests/dds/loopback_env.h"
 #include "tests/dds/status_watcher.h"
 #include "tests/dds/test_tables.h"
 
@@ -31,20 +32,10 @@ using namespace std::chrono_literals;
 using testing::MakeTable;
 using testing::StatusWatcher;
 using testing::TestTableSpec;
+using testing::WaitFor;
 
 constexpr auto kDiscovery = 20s;  // generous: a loaded 2-core machine
 constexpr auto kReplyTimeout = 5s;
-
-// Polls cond every 10 ms until true or timeout.
-template <typename F>
-bool WaitFor(F cond, std::chrono::milliseconds timeout = 20000ms) {
-  auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (cond()) return true;
-    std::this_thread::sleep_for(10ms);
-  }
-  return cond();
-}
 
 // In-process reference of one table's bytes.
 class Reference {
@@ -69,7 +60,6 @@ class ServiceTest : public ::testing::Test {
  protected:
   void SetUp() override {
     testing::UseProcessTag();
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     // One domain id per test case (distinct within this binary).
     static const std::map<std::string, int> kDomains = {
         {"ConcurrentClientsMatchInProcess", 141}, {"LateJoiningServerGetsCurrentVersion", 142},
@@ -80,14 +70,10 @@ class ServiceTest : public ::testing::Test {
         {"LimitsRefuseOversizeFarAndWideVersions", 150},
         {"JunkFloodCannotFlushAGoodVersion", 151},
     };
-    auto it = kDomains.find(info->name());
-    ASSERT_NE(it, kDomains.end()) << "give " << info->name() << " a domain id";
-    dds_.domain = it->second;
+    dds_.domain = testing::TestDomain(kDomains);
+    ASSERT_GE(dds_.domain, 0);
     dds_.config_path = testing::LoopbackConfig();
-    dir_ = fs::temp_directory_path() /
-           ("ctab_dds_test_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = testing::ScratchDir("ctab_dds_test");
   }
   void TearDown() override { fs::remove_all(dir_); }
 

@@ -19,6 +19,7 @@
 #include "runtime/dds/client.h"
 #include "runtime/dds/publisher.h"
 #include "tests/dds/child_process.h"
+#include "tests/dds/loopback_env.h"
 #include "tests/dds/status_watcher.h"
 #include "tests/dds/test_tables.h"
 
@@ -27,26 +28,16 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
+using testing::Bin;
 using testing::ChildProcess;
 using testing::MakeTable;
 using testing::StatusWatcher;
+using testing::WaitFor;
 
 constexpr auto kDiscovery = 20s;
 constexpr auto kReply = 5s;
 const double kCollide[6] = {0.39, 0.1, -0.6, -0.39, 0.1, -0.6};
 const double kFree[6] = {-0.39, 0.1, -0.6, 0.39, 0.1, -0.6};
-
-std::string Bin(const char* rel) { return std::string(CTAB_BINARY_DIR) + "/" + rel; }
-
-template <typename F>
-bool WaitFor(F cond, std::chrono::milliseconds timeout = 20000ms) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (cond()) return true;
-    std::this_thread::sleep_for(20ms);
-  }
-  return cond();
-}
 
 class Reference {
  public:
@@ -71,12 +62,9 @@ class TrustServiceTest : public ::testing::Test {
  protected:
   void SetUp() override {
     testing::UseProcessTag();
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dds_.domain = std::string(info->name()) == "SignedOnlyWhileOldServes" ? 177 : 178;
+    dds_.domain = testing::TestName() == "SignedOnlyWhileOldServes" ? 177 : 178;
     dds_.config_path = testing::LoopbackConfig();
-    dir_ = fs::temp_directory_path() /
-           ("ctab_dds_trust_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
+    dir_ = testing::ScratchDir("ctab_dds_trust");
     fs::create_directories(dir_ / "trusted");
     auto a = trust::GenerateKey("old key"), b = trust::GenerateKey("new key"),
          r = trust::GenerateKey("rogue");
