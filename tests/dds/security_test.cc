@@ -17,6 +17,7 @@
 #include "runtime/dds/ctab_dds_client.h"
 #include "tests/dds/child_process.h"
 #include "tests/dds/loopback_env.h"
+#include "tests/dds/reference_table.h"
 #include "tests/dds/test_tables.h"
 
 namespace ctab::dds {
@@ -26,6 +27,7 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using testing::Bin;
 using testing::ChildProcess;
+using testing::Reference;
 using testing::TestTableSpec;
 
 constexpr auto kDiscovery = 20s;  // handshakes on a loaded 2-core machine
@@ -50,23 +52,6 @@ const fs::path& Pki() {
 std::vector<std::string> As(const std::string& role) {
   return {"CTAB_PKI=" + Pki().string(), "CTAB_DDS_IDENTITY=" + role};
 }
-
-class Reference {
- public:
-  explicit Reference(const std::string& bytes) {
-    EXPECT_EQ(ctab_open_memory(bytes.data(), bytes.size(), &t_), 0);
-  }
-  ~Reference() { ctab_close(t_); }
-  int Query(const double* tcp, uint64_t* pairs) const {
-    *pairs = 0;
-    int s = ctab_query(t_, tcp, pairs);
-    if (s != CTAB_COLLISION) *pairs = 0;
-    return s;
-  }
-
- private:
-  ctab_table* t_ = nullptr;
-};
 
 class SecurityTest : public ::testing::Test {
  protected:

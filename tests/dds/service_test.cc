@@ -21,6 +21,7 @@
 #include "runtime/dds/table_cache.h"
 #include "runtime/dds/version_check.h"
 #include "tests/dds/loopback_env.h"
+#include "tests/dds/reference_table.h"
 #include "tests/dds/status_watcher.h"
 #include "tests/dds/test_tables.h"
 
@@ -30,31 +31,13 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using testing::MakeTable;
+using testing::Reference;
 using testing::StatusWatcher;
 using testing::TestTableSpec;
 using testing::WaitFor;
 
 constexpr auto kDiscovery = 20s;  // generous: a loaded 2-core machine
 constexpr auto kReplyTimeout = 5s;
-
-// In-process reference of one table's bytes.
-class Reference {
- public:
-  explicit Reference(const std::string& bytes) {
-    EXPECT_EQ(ctab_open_memory(bytes.data(), bytes.size(), &t_), 0);
-  }
-  ~Reference() { ctab_close(t_); }
-  int Query(const double* tcp, const double* target, uint64_t* pairs) const {
-    *pairs = 0;
-    int s = target ? ctab_query_motion(t_, tcp, target, pairs) : ctab_query(t_, tcp, pairs);
-    if (s != CTAB_COLLISION) *pairs = 0;
-    return s;
-  }
-  uint64_t hash() const { return ctab_content_hash(t_); }
-
- private:
-  ctab_table* t_ = nullptr;
-};
 
 class ServiceTest : public ::testing::Test {
  protected:

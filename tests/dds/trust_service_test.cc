@@ -20,6 +20,7 @@
 #include "runtime/dds/publisher.h"
 #include "tests/dds/child_process.h"
 #include "tests/dds/loopback_env.h"
+#include "tests/dds/reference_table.h"
 #include "tests/dds/status_watcher.h"
 #include "tests/dds/test_tables.h"
 
@@ -31,6 +32,7 @@ using namespace std::chrono_literals;
 using testing::Bin;
 using testing::ChildProcess;
 using testing::MakeTable;
+using testing::Reference;
 using testing::StatusWatcher;
 using testing::WaitFor;
 
@@ -38,25 +40,6 @@ constexpr auto kDiscovery = 20s;
 constexpr auto kReply = 5s;
 const double kCollide[6] = {0.39, 0.1, -0.6, -0.39, 0.1, -0.6};
 const double kFree[6] = {-0.39, 0.1, -0.6, 0.39, 0.1, -0.6};
-
-class Reference {
- public:
-  explicit Reference(const std::string& bytes) {
-    EXPECT_EQ(ctab_open_memory(bytes.data(), bytes.size(), &t_), 0);
-  }
-  ~Reference() { ctab_close(t_); }
-  int Query(const double* tcp, uint64_t* pairs) const {
-    *pairs = 0;
-    const int s = ctab_query(t_, tcp, pairs);
-    if (s != CTAB_COLLISION) *pairs = 0;
-    return s;
-  }
-  uint64_t hash() const { return ctab_content_hash(t_); }
-  uint64_t config_hash() const { return ctab_config_hash(t_); }
-
- private:
-  ctab_table* t_ = nullptr;
-};
 
 class TrustServiceTest : public ::testing::Test {
  protected:
