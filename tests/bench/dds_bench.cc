@@ -240,8 +240,10 @@ void Integrity(benchmark::State& state) {
   ctab_table* ref = nullptr;
   ctab_open_memory(bytes.data(), bytes.size(), &ref);
   const std::string table = WriteTable("int.ctab", bytes);
+  // Two pipelining clients of one participant go faster than the default
+  // per-participant query rate: no rate limit here (flood_test has its own).
   Child server({ServeBinary(), "--cell", kCell, "--table", table, "--domain",
-                std::to_string(g_domain), "--config", g_config, "--quiet"},
+                std::to_string(g_domain), "--config", g_config, "--max-query-rate", "0", "--quiet"},
                (g_dir / "serve_int.log").string());
   std::atomic<uint64_t> lost{0}, wrong{0}, misrouted{0}, answered{0};
   for (auto _ : state) {
@@ -363,7 +365,7 @@ void HotSwapUnderLoad(benchmark::State& state) {
   auto pub = TablePublisher::Create(o);
   (void)(*pub)->Publish(kCell, 1, tables[1].data(), tables[1].size());
   Child server({ServeBinary(), "--cell", kCell, "--domain", std::to_string(g_domain), "--config",
-                g_config, "--quiet"},
+                g_config, "--max-query-rate", "0", "--quiet"},  // as Integrity
                (g_dir / "serve_swap.log").string());
   std::atomic<bool> stop{false};
   std::atomic<uint64_t> failed{0}, answered{0}, versions_seen{0};

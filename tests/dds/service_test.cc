@@ -70,6 +70,10 @@ class ServiceTest : public ::testing::Test {
     o.cache_dir = cache;
     o.expect_config = expect_config;
     o.limits = limits;
+    // These tests pipeline queries from one participant faster than the
+    // default per-participant rate; the limits have their own tests
+    // (client_limits_test, flood_test).
+    o.client_limits.rate = 0;
     o.dds = dds_;
     o.log = false;
     auto s = Server::Start(o);
@@ -509,7 +513,7 @@ TEST_F(ServiceTest, HotSwapUnderLoadNoFailedQuery) {
   }
   stop = true;
   for (auto& t : threads) t.join();
-  EXPECT_EQ(failed.load(), 0);
+  EXPECT_EQ(failed.load(), 0) << "refused by the rate limit: " << server->counters().queries_refused;
   EXPECT_EQ(wrong.load(), 0);
   EXPECT_GT(answered.load(), 100);
   EXPECT_EQ(server->counters().versions_accepted, 12u);
