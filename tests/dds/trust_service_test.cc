@@ -92,7 +92,20 @@ class TrustServiceTest : public ::testing::Test {
   }
   // Both answers of the live table, through the server, name `version`.
   static void ExpectServes(Client* client, uint64_t version, const Reference& ref) {
-    for (const double* tcp : {kCollide, kFree}) {
+    // A colliding and a free TCP of this table (the test tables shift robot
+    // b's colliding z cell by their variant), so both kinds of answer are
+    // compared.
+    const testing::TestTableSpec spec;
+    const uint32_t n = spec.grid_cells;
+    std::vector<double> collide;
+    uint64_t mask = 0;
+    for (uint32_t zb = 0; zb < n && collide.empty(); ++zb) {
+      std::vector<double> tcp = testing::CellCentre(spec, {n - 1, 1, 1, 0, 1, zb});
+      if (ref.Query(tcp.data(), &mask) == CTAB_COLLISION) collide = tcp;
+    }
+    ASSERT_FALSE(collide.empty()) << "no colliding TCP: only free answers would be compared";
+    ASSERT_EQ(ref.Query(kFree, &mask), CTAB_FREE);
+    for (const double* tcp : {static_cast<const double*>(collide.data()), kFree}) {
       auto r = client->Query(tcp, 2, nullptr, kReply);
       ASSERT_TRUE(r.ok()) << r.status().ToString();
       uint64_t pairs = 0;
