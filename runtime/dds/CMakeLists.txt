@@ -36,7 +36,7 @@ add_library(ctab_dds STATIC
 # ctab_dds_types is an INTERFACE library carrying the generated .c as a
 # source: link it PRIVATE so the type descriptors are compiled once, into
 # ctab_dds, and export only the generated header's directory.
-target_link_libraries(ctab_dds PUBLIC ctab_runtime ctab_common ctab_trust CycloneDDS::ddsc
+target_link_libraries(ctab_dds PUBLIC ctab_runtime ctab_common ctab_atomic_file ctab_trust CycloneDDS::ddsc
   PRIVATE ctab_dds_types)
 target_include_directories(ctab_dds PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/runtime/include
   ${CMAKE_CURRENT_BINARY_DIR})

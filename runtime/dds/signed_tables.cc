@@ -1,13 +1,9 @@
 #include "runtime/dds/signed_tables.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 
+#include "common/atomic_file.h"
 #include "common/trust/field_lines.h"
 #include "common/trust/sign_verify.h"
 
@@ -17,26 +13,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-Status WriteSynced(const std::string& path, std::string_view text) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return Status::IoError(path + ": " + std::strerror(errno));
-  Status s;
-  const char* p = text.data();
-  size_t left = text.size();
-  while (left > 0) {
-    const ssize_t n = ::write(fd, p, left);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      s = Status::IoError(path + ": write: " + std::strerror(errno));
-      break;
-    }
-    p += n;
-    left -= static_cast<size_t>(n);
-  }
-  if (s.ok() && ::fsync(fd) != 0) s = Status::IoError(path + ": fsync: " + std::strerror(errno));
-  if (::close(fd) != 0 && s.ok()) s = Status::IoError(path + ": close: " + std::strerror(errno));
-  return s;
-}
 
 std::string Hex(uint64_t v) {
   char buf[24];
@@ -52,17 +28,11 @@ std::string EntrySignaturePath(const TableCache& cache, uint64_t version) {
 
 Status StoreEntrySignature(const TableCache& cache, uint64_t version, std::string_view signature) {
   const std::string path = EntrySignaturePath(cache, version);
-  const std::string tmp = path + ".tmp";
-  Status s = WriteSynced(tmp, signature);
-  if (s.ok() && ::rename(tmp.c_str(), path.c_str()) != 0) {
-    s = Status::IoError(path + ": rename: " + std::strerror(errno));
-  }
-  if (!s.ok()) {
-    ::unlink(tmp.c_str());
-    return s;
-  }
-  // Signatures (and their temporary files) of this cell's entries pruned
-  // since: "<cell>.v<20 digits>.ctab.sig[.tmp]" without its entry.
+  // Durable like the entry itself (file and directory synced), so a live
+  // version never loses its signature to a crash.
+  CTAB_RETURN_IF_ERROR(WriteFileAtomically(path, signature));
+  // Signatures (and temporary files a crash left) of this cell's entries
+  // pruned since: "<cell>.v<20 digits>.ctab.sig[.tmp...]" without its entry.
   const std::string own_entry = cache.EntryPath(version);
   const std::string entry0 = fs::path(cache.EntryPath(0)).filename().string();
   const std::string prefix = entry0.substr(0, entry0.size() - 25);  // "<cell>.v"
@@ -70,14 +40,15 @@ Status StoreEntrySignature(const TableCache& cache, uint64_t version, std::strin
   for (const auto& e : fs::directory_iterator(fs::path(path).parent_path(), ec)) {
     const std::string name = e.path().filename().string();
     if (name.compare(0, prefix.size(), prefix) != 0) continue;
-    for (const std::string suffix : {".ctab.sig", ".ctab.sig.tmp"}) {
-      if (name.size() != prefix.size() + 20 + suffix.size() ||
-          name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) {
-        continue;
-      }
-      const fs::path entry = e.path().parent_path() / name.substr(0, prefix.size() + 25);
-      if (entry.string() != own_entry && !fs::exists(entry, ec)) fs::remove(e.path(), ec);
-    }
+    // The signature, or a temporary file of it (WriteFileAtomically names
+    // them "<path>.tmp.<pid>.<n>"; earlier servers "<path>.tmp").
+    const size_t base = prefix.size() + 20;
+    const bool sig = name.size() == base + 9 && name.compare(base, 9, ".ctab.sig") == 0;
+    const bool tmp = name.size() >= base + 13 && name.compare(base, 13, ".ctab.sig.tmp") == 0 &&
+                     (name.size() == base + 13 || name[base + 13] == '.');
+    if (!sig && !tmp) continue;
+    const fs::path entry = e.path().parent_path() / name.substr(0, prefix.size() + 25);
+    if (entry.string() != own_entry && !fs::exists(entry, ec)) fs::remove(e.path(), ec);
   }
   return Status::Ok();
 }

@@ -217,13 +217,26 @@ TEST_F(SignedTablesOnDiskTest, CacheEntriesNeedTheirSignature) {
 TEST_F(SignedTablesOnDiskTest, SignaturesOfPrunedEntriesRemoved) {
   TableCache cache((dir_ / "cache").string(), "c1", 1);
   ASSERT_TRUE(cache.Init().ok());
+  // Temporary files a crash left beside entry 30's signature (the atomic
+  // writer's names, and an earlier server's).
+  const std::string tmp30 = EntrySignaturePath(cache, 30) + ".tmp.999999.3";
+  const std::string old_tmp30 = EntrySignaturePath(cache, 30) + ".tmp";
   for (uint64_t v : {30, 31, 32}) {
     ASSERT_TRUE(StoreEntrySignature(cache, v, Sign(next_, "c1", v)).ok());
+    if (v == 30) {
+      std::ofstream(tmp30) << "partial";
+      std::ofstream(old_tmp30) << "partial";
+    }
     ASSERT_TRUE(cache.Store(v, next_.data(), next_.size()).ok());
   }
   // keep = 1: entry 32 and its signature; 31's signature lingers until the
-  // next store, 30's is gone.
+  // next store, 30's is gone, and so are its temporary files.
   EXPECT_FALSE(fs::exists(EntrySignaturePath(cache, 30)));
+  EXPECT_FALSE(fs::exists(tmp30));
+  EXPECT_FALSE(fs::exists(old_tmp30));
+  for (const auto& e : fs::directory_iterator(dir_ / "cache")) {
+    EXPECT_EQ(e.path().string().find(".sig.tmp"), std::string::npos) << e.path();
+  }
   EXPECT_TRUE(fs::exists(EntrySignaturePath(cache, 32)));
   EXPECT_TRUE(fs::exists(cache.EntryPath(32)));
   EXPECT_FALSE(fs::exists(cache.EntryPath(31)));
