@@ -91,7 +91,10 @@ dds_qos_t* QueryWriterQos() {
 
 dds_qos_t* QueryReaderQos() {
   dds_qos_t* q = Reliable(DDS_MSECS(100));
-  dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+  // Bounded: a server that falls behind (overload, a flood) keeps the
+  // newest kQueryReaderDepth queries and drops the oldest, whose deadlines
+  // have passed anyway (their clients hold); KEEP_ALL grew without bound.
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, kQueryReaderDepth);
   return q;
 }
 

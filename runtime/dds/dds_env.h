@@ -46,8 +46,15 @@ inline constexpr const char* kServerStatusTopic = "ctab/server_status";
 // is acknowledged.
 inline constexpr int kMaxInFlight = 256;
 
+// Queries the server's reader holds before it drops the oldest: 16 clients'
+// full pipelines, and about 50 ms of the server's throughput.
+inline constexpr int kQueryReaderDepth = 4096;
+
 // QoS (caller owns the result: dds_delete_qos).
-//   Query:   reliable, volatile, writer KEEP_LAST kMaxInFlight, reader KEEP_ALL.
+//   Query:   reliable, volatile, writer KEEP_LAST kMaxInFlight, reader
+//            KEEP_LAST kQueryReaderDepth (the topic has no key: the newest
+//            queries of all clients; a server that falls behind drops the
+//            oldest, and their clients hold at their deadlines).
 //   Reply:   reliable, transient-local (a reply written before the server's
 //            writer matched a just-started client's reader is still
 //            delivered), KEEP_LAST kMaxInFlight per client instance,

@@ -1,0 +1,97 @@
+#!/usr/bin/env bash
+# Soak: one `ctab serve` (configs/two_delta.yaml's default table, loopback)
+# under CLIENTS ctab-sim clients at 1 kHz in real time that join and leave:
+# each client runs a seeded 20-120 s, then the next one takes its slot, for
+# SECONDS in all (default 3600, the hour the target is stated for).
+#
+#   tests/bench/soak_bench.sh BUILD_DIR [SECONDS] [CLIENTS]
+#
+# Prints the server's RSS (VmRSS every 10 s; growth from the first sample
+# after a 60 s warm-up to the last, and that growth scaled to MiB per hour),
+# the clients' unanswered queries (lost replies), missed deadlines (500 us
+# cycle budget) and actual collisions summed over every run, and the worst
+# per-run query latency p99.9 and max. Bounded: every process it starts is
+# stopped at the end. Target: RSS growth <= 1 MiB per hour, 0 lost replies.
+set -uo pipefail
+cd "$(dirname "$0")/../.."
+build_dir=${1:?usage: soak_bench.sh BUILD_DIR [SECONDS] [CLIENTS]}
+seconds=${2:-3600}
+clients=${3:-8}
+ctab=$build_dir/runtime/tools/ctab
+ctab_build=$build_dir/builder/tools/ctab-build
+ctab_sim=$build_dir/runtime/sim/ctab-sim
+work=$(mktemp -d)
+server=""
+sampler=""
+cleanup() {
+  [ -n "$sampler" ] && kill "$sampler" 2>/dev/null
+  jobs -p | xargs -r kill 2>/dev/null
+  [ -n "$server" ] && kill "$server" 2>/dev/null
+  wait 2>/dev/null
+  rm -rf "$work"
+}
+trap cleanup EXIT
+"$ctab_build" build configs/two_delta.yaml -o "$work/t.ctab" --quiet || exit 2
+domain=$((100 + $$ % 100))
+export CTAB_DDS_TAG="ctab-soak-$$"
+dds_config=$PWD/configs/dds-loopback.xml
+
+"$ctab" serve --cell two_delta --table "$work/t.ctab" --domain "$domain" \
+  --config "$dds_config" > "$work/serve.log" 2>&1 &
+server=$!
+sleep 1
+kill -0 "$server" 2>/dev/null || { echo "soak_bench: ctab serve did not start:" >&2; cat "$work/serve.log" >&2; exit 2; }
+
+# RSS sampler: "<seconds since start> <VmRSS kB>" every 10 s.
+start=$(date +%s)
+(
+  while kill -0 "$server" 2>/dev/null; do
+    echo "$(($(date +%s) - start)) $(awk '/^VmRSS:/ {print $2}' "/proc/$server/status")"
+    sleep 10
+  done
+) > "$work/rss.txt" &
+sampler=$!
+
+echo "soak_bench: $clients clients at 1 kHz joining and leaving for $seconds s (domain $domain)"
+end=$((start + seconds))
+run=0
+running=0
+RANDOM=1  # seeded run lengths
+while :; do
+  now=$(date +%s)
+  left=$((end - now))
+  if [ "$left" -ge 5 ] && [ "$running" -lt "$clients" ]; then
+    len=$((20 + RANDOM % 101))
+    [ "$len" -gt "$left" ] && len=$left
+    run=$((run + 1))
+    "$ctab_sim" configs/two_delta.yaml --domain "$domain" --config "$dds_config" \
+      --seconds "$len" --realtime --seed "$run" --connect-timeout 10 > "$work/sim.$run.log" 2>&1 &
+    running=$((running + 1))
+    continue
+  fi
+  [ "$running" -eq 0 ] && break
+  wait -n 2>/dev/null
+  running=$((running - 1))
+done
+kill "$sampler" 2>/dev/null
+wait "$sampler" 2>/dev/null
+sampler=""
+
+sum() { sed -nE "$1" "$work"/sim.*.log | awk '{s += $1} END {print s + 0}'; }
+unanswered=$(sum 's/.*queries: [0-9]+ \([0-9]+ predicted collisions, [0-9]+ errors, ([0-9]+) unanswered\).*/\1/p')
+queries=$(sum 's/.*queries: ([0-9]+) .*/\1/p')
+missed=$(sum 's/.*service: ([0-9]+) missed deadlines.*/\1/p')
+collisions=$(sum 's/.*actual collisions: ([0-9]+).*/\1/p')
+p999=$(sed -nE 's/.*query latency: .*p99.9 ([0-9.]+) us.*/\1/p' "$work"/sim.*.log | sort -g | tail -1)
+maxl=$(sed -nE 's/.*query latency: .*max ([0-9.]+) us.*/\1/p' "$work"/sim.*.log | sort -g | tail -1)
+read -r rss_t0 rss0 < <(awk '$1 >= 60 {print; exit}' "$work/rss.txt")
+read -r rss_t1 rss1 < <(tail -1 "$work/rss.txt")
+echo "  client runs: $run, queries $queries, unanswered (lost replies) $unanswered, missed deadlines $missed, actual collisions $collisions"
+echo "  worst run's query latency: p99.9 ${p999:-?} us, max ${maxl:-?} us"
+if [ -n "${rss0:-}" ] && [ -n "${rss1:-}" ] && [ "$rss_t1" -gt "$rss_t0" ]; then
+  awk -v a="$rss0" -v b="$rss1" -v t0="$rss_t0" -v t1="$rss_t1" 'BEGIN {
+    printf "  server RSS: %.1f MiB at %d s, %.1f MiB at %d s: %+.2f MiB, %+.2f MiB per hour\n",
+      a / 1024, t0, b / 1024, t1, (b - a) / 1024, (b - a) / 1024 * 3600 / (t1 - t0) }'
+else
+  echo "  server RSS: run too short for a growth figure (needs more than 60 s)"
+fi
