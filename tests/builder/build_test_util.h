@@ -35,6 +35,13 @@ inline CellConfig LoadConfig(const std::string& name, std::array<uint32_t, 3> gr
   return config;
 }
 
+// A uniformly drawn grid cell index of `config`'s robots.
+inline std::array<uint32_t, 3> RandomGridCell(const CellConfig& config, std::mt19937_64& rng) {
+  std::array<uint32_t, 3> index;
+  for (int k = 0; k < 3; ++k) index[k] = static_cast<uint32_t>(rng() % config.grid[k]);
+  return index;
+}
+
 // A TCP in the unpadded grid cell `index` of robot r, each coordinate
 // snapped to a cell edge (where extremes live) with probability 1/4.
 inline Eigen::Vector3d RandomTcpInCell(const RobotConfig& r, const std::array<uint32_t, 3>& grid,

@@ -34,8 +34,7 @@ Tally Check(const CellConfig& config, int cells, int points, double grow, uint64
   for (const RobotConfig& rc : config.robots) {
     const DeltaRobot robot(rc);
     for (int c = 0; c < cells; ++c) {
-      std::array<uint32_t, 3> index;
-      for (int k = 0; k < 3; ++k) index[k] = static_cast<uint32_t>(rng() % config.grid[k]);
+      const std::array<uint32_t, 3> index = testing::RandomGridCell(config, rng);
       const TcpBox box = GridCellBox(rc, config.grid, index);
       BodySet cores;
       std::array<int, kMaxBodies> body_of{};
@@ -113,8 +112,7 @@ TEST(CoreBodiesTest, CoresLieInSweptBodies) {
   for (const RobotConfig& rc : config.robots) {
     const DeltaRobot robot(rc);
     for (int c = 0; c < 100; ++c) {
-      std::array<uint32_t, 3> index;
-      for (int k = 0; k < 3; ++k) index[k] = static_cast<uint32_t>(rng() % config.grid[k]);
+      const std::array<uint32_t, 3> index = testing::RandomGridCell(config, rng);
       const TcpBox box = GridCellBox(rc, config.grid, index);
       BodySet cores, swept;
       std::array<int, kMaxBodies> body_of{};

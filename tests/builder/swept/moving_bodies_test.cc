@@ -22,12 +22,6 @@ namespace ctab {
 namespace {
 
 
-std::array<uint32_t, 3> RandomCell(const CellConfig& c, std::mt19937_64& rng) {
-  std::array<uint32_t, 3> index;
-  for (int k = 0; k < 3; ++k) index[k] = static_cast<uint32_t>(rng() % c.grid[k]);
-  return index;
-}
-
 struct Tally {
   uint64_t bodies = 0, checks = 0, violations = 0;
 };
@@ -40,7 +34,7 @@ Tally CheckBounds(const CellConfig& config, int cells, int points, double scale,
   for (const RobotConfig& rc : config.robots) {
     const DeltaRobot robot(rc);
     for (int c = 0; c < cells; ++c) {
-      const std::array<uint32_t, 3> index = RandomCell(config, rng);
+      const std::array<uint32_t, 3> index = testing::RandomGridCell(config, rng);
       MovingBodySet moving;
       MovingBodies(robot, GridCellBox(rc, config.grid, index), &moving);
       t.bodies += moving.count;
@@ -97,7 +91,8 @@ ProofTally CheckProofs(const CellConfig& config, int cells, int points, uint64_t
   const DeltaRobot ra(config.robots[0]), rb(config.robots[1]);
   int attempts = 0;
   while (t.tried < static_cast<uint64_t>(cells) && ++attempts < 400 * cells) {
-    const std::array<uint32_t, 3> ia = RandomCell(config, rng), ib = RandomCell(config, rng);
+    const std::array<uint32_t, 3> ia = testing::RandomGridCell(config, rng);
+    const std::array<uint32_t, 3> ib = testing::RandomGridCell(config, rng);
     const TcpBox ba = GridCellBox(ra.config(), config.grid, ia);
     const TcpBox bb = GridCellBox(rb.config(), config.grid, ib);
     BodySet xa, xb;
