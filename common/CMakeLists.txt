@@ -19,6 +19,7 @@ target_include_directories(ctab_common PRIVATE ${XXHASH_INCLUDE_DIR})
 add_library(ctab_atomic_file STATIC atomic_file.cc)
 target_link_libraries(ctab_atomic_file PUBLIC ctab_common)
 
+add_subdirectory(cli)
 add_subdirectory(format)
 add_subdirectory(model)
 add_subdirectory(trust)
