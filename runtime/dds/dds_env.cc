@@ -73,6 +73,13 @@ std::string EncodeCell(const std::string& cell) {
 dds_qos_t* Reliable(dds_duration_t max_blocking) {
   dds_qos_t* q = dds_create_qos();
   dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, max_blocking);
+  // Every type is @final: writers write XCDR1 (the first entry), which
+  // XCDR1-only stacks read; readers also accept XCDR2 from other stacks.
+  // Cyclone derives the same list from the types; saying it here keeps
+  // it from depending on that derivation.
+  static const dds_data_representation_id_t kReprs[] = {DDS_DATA_REPRESENTATION_XCDR1,
+                                                         DDS_DATA_REPRESENTATION_XCDR2};
+  dds_qset_data_representation(q, 2, kReprs);
   return q;
 }
 
