@@ -27,6 +27,35 @@ bool OwnCellVersion(const void* sample, void* arg) {
   return std::strncmp(v->cell, static_cast<const char*>(arg), sizeof v->cell) == 0;
 }
 
+// The live table's robots, workspaces and pairs into a zeroed status (left
+// zero without a table or beyond the IDL's bounds: a served table has at
+// most kMaxRobots robots).
+void FillLayout(const LoadedTable* lt, ctab_dds_ServerStatus& s) {
+  if (lt == nullptr) return;
+  const int robots = lt->robot_count();
+  const int pairs = ctab_pair_count(lt->table);
+  if (robots > static_cast<int>(ctab_dds_kMaxRobots) || pairs < 0 ||
+      pairs > static_cast<int>(ctab_dds_kMaxPairs) ||
+      lt->workspaces.size() != static_cast<size_t>(robots)) {
+    return;
+  }
+  s.robot_count = static_cast<uint16_t>(robots);
+  for (int r = 0; r < robots; ++r) {
+    CopyBounded(lt->robot_names[r], s.robot_names[r], sizeof s.robot_names[r]);  // "" if too long
+    for (int a = 0; a < 3; ++a) {
+      s.workspace_min[3 * r + a] = lt->workspaces[r][a];
+      s.workspace_max[3 * r + a] = lt->workspaces[r][3 + a];
+    }
+  }
+  s.pair_count = static_cast<uint16_t>(pairs);
+  for (int k = 0; k < pairs; ++k) {
+    int a = 0, b = 0;
+    ctab_pair_robots(lt->table, k, &a, &b);
+    s.pair_robot_a[k] = static_cast<uint8_t>(a);
+    s.pair_robot_b[k] = static_cast<uint8_t>(b);
+  }
+}
+
 }  // namespace
 
 Server::Server(const ServerOptions& options) : options_(options), server_id_(RandomId()) {}
@@ -434,6 +463,7 @@ void Server::PublishStatus() {
   s.queries_refused = admission_->refused();
   s.clients = admission_->clients();
   s.clients_released = admission_->released();
+  FillLayout(live_.Current(), s);
   s.update_time_ns = RealtimeNs();
   dds_write(status_writer_, &s);
 }
