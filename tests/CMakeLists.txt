@@ -12,7 +12,7 @@ function(ctab_add_test name)
 endfunction()
 
 # package/ installs this tree and builds examples/controller against it.
-foreach(part common builder runtime dds integration repo package bench)
+foreach(part common builder runtime dds interop integration repo package bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()
