@@ -1,4 +1,6 @@
-// The catalogue's files: JSON that a strict RFC 8259 reader accepts and
+// The catalogue's files: JSON that a strict RFC 8259 reader (nlohmann-json,
+// Debian nlohmann-json3-dev: no NaN, no comments, no trailing commas, valid
+// UTF-8 only) accepts and
 // that reads back to the same catalogue whatever bytes its strings hold,
 // CSV quoting, lookups by cell and variant, refusal of file names that
 // leave the directory; and the batch's pieces around it: the progress
@@ -7,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <string>
 #include <vector>
@@ -14,12 +18,22 @@
 #include "builder/batch/batch_progress.h"
 #include "builder/batch/json_writer.h"
 #include "builder/batch/table_verify.h"
-#include "tests/builder/config/json_reader.h"
 
 namespace ctab {
 namespace {
 
-using testing::Json;
+using nlohmann::json;
+
+// Parses text strictly; ADD_FAILURE with the reader's message if it is not
+// JSON, and a null value.
+json ParseStrict(const std::string& text) {
+  try {
+    return json::parse(text, /*cb=*/nullptr, /*allow_exceptions=*/true, /*ignore_comments=*/false);
+  } catch (const json::parse_error& e) {
+    ADD_FAILURE() << e.what() << "\n" << text;
+    return json();
+  }
+}
 
 Catalogue Sample() {
   Catalogue c;
@@ -77,19 +91,28 @@ TEST(JsonWriter, NumbersReadBackExactlyAndNonFiniteIsNull) {
   EXPECT_EQ(std::stod(JsonNumber(2.0 / 3.0)), 2.0 / 3.0);
 }
 
+// The reader the next tests rely on is strict: what RFC 8259 forbids fails.
+TEST(Catalogue, StrictReaderRejectsWhatJsonForbids) {
+  EXPECT_TRUE(json::accept("{\"a\": [1, 2.5e3, null, \"\\u00e9\"]}"));
+  for (const char* bad : {"{\"a\": NaN}", "{\"a\": Infinity}", "[1, 2,]", "{\"a\": 1} // c",
+                          "\"\xff\"", "\"tab\there\"", "{'a': 1}", "01"}) {
+    EXPECT_FALSE(json::accept(bad)) << bad;
+  }
+}
+
 TEST(Catalogue, JsonIsStrictJsonAndReadsBack) {
   const Catalogue c = Sample();
   const std::string text = CatalogueToJson(c);
-  Json doc;
-  std::string error;
-  ASSERT_TRUE(testing::ParseJson(text, &doc, &error)) << error << "\n" << text;
-  const Json* tables = doc.Find("tables");
-  ASSERT_NE(tables, nullptr);
-  ASSERT_EQ(tables->array.size(), 2u);
-  EXPECT_EQ(tables->array[0].Find("bytes")->number, 273472);
-  EXPECT_TRUE(tables->array[0].Find("verify")->is(Json::Type::kNull));
-  EXPECT_EQ(tables->array[1].Find("verify")->Find("false_negatives")->number, 0);
-  EXPECT_EQ(tables->array[1].Find("layout")->string, "4d zz'");
+  const json doc = ParseStrict(text);
+  ASSERT_TRUE(doc.is_object());
+  ASSERT_TRUE(doc.contains("tables"));
+  const json& tables = doc["tables"];
+  ASSERT_TRUE(tables.is_array());
+  ASSERT_EQ(tables.size(), 2u);
+  EXPECT_EQ(tables[0].at("bytes"), 273472);
+  EXPECT_TRUE(tables[0].at("verify").is_null());
+  EXPECT_EQ(tables[1].at("verify").at("false_negatives"), 0);
+  EXPECT_EQ(tables[1].at("layout"), "4d zz'");
 
   Result<Catalogue> back = CatalogueFromJson(text, "c.json");
   ASSERT_TRUE(back.ok()) << back.status().ToString();
@@ -102,10 +125,9 @@ TEST(Catalogue, HostileStringsSurviveTheRoundTrip) {
   c.manifest = nasty;
   c.tables[0].source = nasty;
   const std::string text = CatalogueToJson(c);
-  Json doc;
-  std::string error;
-  ASSERT_TRUE(testing::ParseJson(text, &doc, &error)) << error;
-  EXPECT_EQ(doc.Find("manifest")->string, nasty);
+  const json doc = ParseStrict(text);
+  ASSERT_TRUE(doc.is_object() && doc.contains("manifest"));
+  EXPECT_EQ(doc["manifest"], nasty);
   Result<Catalogue> back = CatalogueFromJson(text, "c.json");
   ASSERT_TRUE(back.ok()) << back.status().ToString();
   EXPECT_EQ(back->manifest, nasty);
