@@ -1,11 +1,11 @@
 # ctab_tools: what the commands share: the console's progress display and
-# build timeline, and the table flags. ctab-build: the builder's commands,
+# build timeline, and the table flags (on common/cli). ctab-build: the builder's commands,
 # one cmd_<name>.cc each.
 add_library(ctab_tools STATIC
   build_flags.cc
   progress.cc
 )
-target_link_libraries(ctab_tools PUBLIC ctab_distribute ctab_shard ctab_config ctab_common)
+target_link_libraries(ctab_tools PUBLIC ctab_cli ctab_distribute ctab_shard ctab_config ctab_common)
 
 add_executable(ctab-build
   ctab_build_main.cc
@@ -23,7 +23,7 @@ add_executable(ctab-build
 )
 target_compile_definitions(ctab-build PRIVATE CTAB_VERSION_STRING="${CTAB_VERSION_STRING}")
 # verify queries through the runtime's C API and checks with the exact model.
-target_link_libraries(ctab-build PRIVATE ctab_batch ctab_tools ctab_distribute ctab_shard ctab_report ctab_swept
+target_link_libraries(ctab-build PRIVATE ctab_cli ctab_batch ctab_tools ctab_distribute ctab_shard ctab_report ctab_swept
   ctab_config ctab_format ctab_model ctab_runtime ctab_trust ctab_atomic_file ctab_common)
 # publish: only with the DDS service (runtime/dds, ctab_dds).
 if(TARGET ctab_dds)

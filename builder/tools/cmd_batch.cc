@@ -4,6 +4,7 @@
 // under mpirun, each table over the ranks (builder/batch/batch_mpi.h).
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -12,6 +13,7 @@
 #include "builder/distribute/interrupt.h"
 #include "builder/tools/build_flags.h"
 #include "builder/tools/commands.h"
+#include "common/cli/cli.h"
 #include "builder/tools/progress.h"
 
 #ifdef CTAB_WITH_MPI
@@ -24,38 +26,9 @@
 namespace ctab {
 namespace {
 
-constexpr int64_t kMaxProcesses = 1024;
 // Verify queries per table: what `ctab-build verify --samples` takes, bounded
 // so that a typo cannot start a day-long batch.
 constexpr int64_t kMaxVerifySamples = int64_t{1} << 32;
-
-void PrintBatchUsage(FILE* out) {
-  std::fprintf(out,
-               "usage: ctab-build batch MANIFEST [-o DIR] [options]\n"
-               "       mpirun -np N ctab-build batch MANIFEST [-o DIR] --mpi [options]\n\n"
-               "Builds every cell and variant MANIFEST lists into DIR (default: MANIFEST's name\n"
-               "with .tables, in the current directory). A table is named and keyed by what\n"
-               "determines its bytes (config hash, table options, format and builder version):\n"
-               "one whose key is already in DIR is not rebuilt, entries with the same key share\n"
-               "one build. DIR/catalogue.json and catalogue.csv list every table.\n\n"
-               "options:\n"
-               "  -o, --output DIR      the output directory (created if missing)\n"
-               "  --processes P         worker processes per table (as `ctab-build build`)\n"
-               "  --threads T           OpenMP threads per process (default: as many tables\n"
-               "                        side by side as cores, one thread each)\n"
-               "  --shards S            shards per table\n"
-               "  --mpi                 run under mpirun: every table over the ranks, rank 0\n"
-               "                        hands out shards and writes the tables and catalogue\n"
-               "  --force               rebuild every table\n"
-               "%s"
-               "  --verify N            run `ctab-build verify` on each table with N uniform\n"
-               "                        queries (N/10 boundary, N/100 motions); exit 1 on any\n"
-               "                        false negative\n"
-               "  --quiet               no progress and no per-table lines on stderr\n\n"
-               "Ctrl-C stops the batch (exit 130): every finished table stays, with its catalogue\n"
-               "entry, and no partial one is left. The tables record $SOURCE_DATE_EPOCH if set.\n",
-               kCellsFlagHelp);
-}
 
 struct BatchArgs {
   std::string manifest;
@@ -64,53 +37,47 @@ struct BatchArgs {
   bool quiet = false;
 };
 
-int ParseBatchArgs(int argc, char** argv, BatchArgs* a) {
-  FlagCursor args(argc, argv);
-  Status error;
-  while (!args.Done() && error.ok()) {
-    const std::string flag = args.Next();
-    if (flag == "--help" || flag == "-h") {
-      PrintBatchUsage(stdout);
-      return -1;
-    } else if (flag == "-o" || flag == "--output") {
-      args.StringInto(&a->options.out_dir, &error);
-    } else if (flag == "--processes") {
-      args.IntInto(1, kMaxProcesses, &a->options.processes, &error);
-    } else if (flag == "--threads") {
-      args.IntInto(0, kMaxThreads, &a->options.threads, &error);
-    } else if (flag == "--shards") {
-      args.IntInto(1, kMaxShards, &a->options.shards, &error);
-    } else if (flag == "--verify") {
-      args.IntInto(1, kMaxVerifySamples, &a->options.verify_samples, &error);
-    } else if (ConsumeCellsFlag(flag, &args, &a->options.three_valued, &error)) {
-      continue;
-    } else if (flag == "--force") {
-      a->options.force = true;
-    } else if (flag == "--quiet" || flag == "-q") {
-      a->quiet = true;
-    } else if (flag == "--mpi") {
-      a->mpi = true;
-    } else if (!flag.empty() && flag[0] == '-') {
-      error = Status::InvalidArgument("unknown option '" + flag + "'");
-    } else if (a->manifest.empty()) {
-      a->manifest = flag;
-    } else {
-      error = Status::InvalidArgument("unexpected argument '" + flag + "'");
+// Returns nullopt to go on, else the exit code (help printed, or usage error).
+std::optional<int> ParseBatchArgs(int argc, char** argv, BatchArgs* a) {
+  auto app = cli::MakeApp(
+      "ctab-build batch",
+      "Builds every cell and variant MANIFEST lists into DIR. A table is named and keyed\n"
+      "by what determines its bytes (config hash, table options, format and builder\n"
+      "version): one whose key is already in DIR is not rebuilt, entries with the same\n"
+      "key share one build. DIR/catalogue.json and catalogue.csv list every table.\n"
+      "Under MPI: mpirun -np N ctab-build batch MANIFEST [-o DIR] --mpi [OPTIONS]");
+  app->add_option("MANIFEST", a->manifest, "the line's manifest (YAML)")->required();
+  cli::AddOutput(*app, &a->options.out_dir, "DIR",
+                 "the output directory, created if missing (default: MANIFEST's name with "
+                 ".tables, in the current directory)");
+  cli::AddProcesses(*app, &a->options.processes);
+  cli::AddThreads(*app, &a->options.threads,
+                  "as many tables side by side as cores, one thread each");
+  cli::AddShards(*app, &a->options.shards, "as `ctab-build build`");
+  app->add_flag("--mpi", a->mpi,
+                "run under mpirun: every table over the ranks, rank 0 hands out shards and "
+                "writes the tables and catalogue");
+  app->add_flag("--force", a->options.force, "rebuild every table");
+  AddCells(*app, &a->options.three_valued);
+  app->add_option("--verify", a->options.verify_samples,
+                  "run `ctab-build verify` on each table with N uniform queries (N/10 "
+                  "boundary, N/100 motions); exit 1 on any false negative")
+      ->check(cli::IntRange(1, kMaxVerifySamples))
+      ->type_name("N");
+  cli::AddQuiet(*app, &a->quiet)->description("no progress and no per-table lines on stderr");
+  app->footer(
+      "Ctrl-C stops the batch (exit 130): every finished table stays, with its catalogue\n"
+      "entry, and no partial one is left. The tables record $SOURCE_DATE_EPOCH if set.");
+  app->callback([a] {
+    if (a->mpi && a->options.processes > 1) {
+      throw CLI::ValidationError("--mpi", "excludes --processes P > 1 (use mpirun -np)");
     }
-  }
-  if (error.ok() && a->manifest.empty()) error = Status::InvalidArgument("missing MANIFEST");
-  if (error.ok() && a->mpi && a->options.processes > 1) {
-    error = Status::InvalidArgument("--mpi and --processes exclude each other (use mpirun -np)");
-  }
-  if (!error.ok()) {
-    std::fprintf(stderr, "ctab-build batch: %s\n\n", error.message().c_str());
-    PrintBatchUsage(stderr);
-    return 2;
-  }
+  });
+  if (const std::optional<int> code = cli::Parse(*app, argc, argv)) return code;
   if (a->options.out_dir.empty()) {
     a->options.out_dir = std::filesystem::path(a->manifest).stem().string() + ".tables";
   }
-  return 0;
+  return std::nullopt;
 }
 
 std::string EventLine(const BatchEvent& ev) {
@@ -223,7 +190,7 @@ int RunMpiBatch(int argc, char** argv, BatchArgs args) {
 
 int RunBatchCommand(int argc, char** argv) {
   BatchArgs args;
-  if (const int code = ParseBatchArgs(argc, argv, &args); code != 0) return code < 0 ? 0 : code;
+  if (const std::optional<int> code = ParseBatchArgs(argc, argv, &args)) return *code;
   if (args.mpi) {
 #ifdef CTAB_WITH_MPI
     return RunMpiBatch(argc, argv, std::move(args));
@@ -231,7 +198,7 @@ int RunBatchCommand(int argc, char** argv) {
     std::fprintf(stderr,
                  "ctab-build batch: --mpi: this ctab-build was built without MPI "
                  "(configure with -DCTAB_WITH_MPI=ON and Open MPI installed)\n");
-    return 2;
+    return cli::kExitUsage;
 #endif
   }
   InstallInterruptHandler(!args.quiet);

@@ -34,6 +34,7 @@
 #include "builder/swept/pair_plan.h"
 #include "builder/tools/build_flags.h"
 #include "builder/tools/commands.h"
+#include "common/cli/cli.h"
 
 #ifdef CTAB_WITH_MPI
 #include <mpi.h>
@@ -43,9 +44,6 @@
 
 namespace ctab {
 namespace {
-
-// Worker processes on one machine: beyond any machine we target.
-constexpr int64_t kMaxProcesses = 1024;
 
 struct BuildArgs {
   std::string config_path;
@@ -63,83 +61,36 @@ struct BuildArgs {
   bool three_valued = true;
 };
 
-void PrintBuildUsage(FILE* out) {
-  std::fprintf(
-      out,
-      "usage: ctab-build build CONFIG -o TABLE [options]\n"
-      "       mpirun -np N ctab-build build CONFIG -o TABLE --mpi [options]\n\n"
+// Returns nullopt to go on, else the exit code (help printed, or usage error).
+std::optional<int> ParseBuildArgs(int argc, char** argv, BuildArgs* a) {
+  auto app = cli::MakeApp(
+      "ctab-build build",
       "Builds the collision table of CONFIG. The table's bytes do not depend on how\n"
-      "it was built (processes, threads, shards, ranks).\n\n"
-      "options:\n"
-      "  -o, --output TABLE    the table file to write (atomically)\n"
-      "  --processes P         worker processes on this machine (default 1: in process)\n"
-      "  --threads T           OpenMP threads per process (default: all cores for P = 1,\n"
-      "                        else cores / P, at least 1)\n"
-      "  --shards S            shards to cut the build into (default: 4 per process or\n"
-      "                        worker rank)\n"
-      "  --mpi                 run under mpirun: rank 0 hands out shards and writes the table\n"
-      "%s"
-      "  --keep-shards DIR     keep the shard files in DIR (created if missing); with\n"
-      "                        --processes also the robot cells (robot-cells.ctabcells,\n"
-      "                        for `ctab-build shard --robot-cells`)\n"
-      "%s"
-      "  --quiet               no progress on stderr\n\n"
+      "it was built (processes, threads, shards, ranks).\n"
+      "Under MPI: mpirun -np N ctab-build build CONFIG -o TABLE --mpi [OPTIONS]");
+  app->add_option("CONFIG", a->config_path, "the cell config (YAML)")->required();
+  cli::AddOutput(*app, &a->output, "TABLE", "the table file to write (atomically)")->required();
+  cli::AddProcesses(*app, &a->processes);
+  cli::AddThreads(*app, &a->threads, "all cores for P = 1, else cores / P, at least 1");
+  cli::AddShards(*app, &a->shards, "4 per process or worker rank");
+  app->add_flag("--mpi", a->mpi, "run under mpirun: rank 0 hands out shards and writes the table");
+  AddTableFlags(*app, &a->table_flags);
+  app->add_option("--keep-shards", a->keep_shards,
+                  "keep the shard files in DIR (created if missing); with --processes also the "
+                  "robot cells (robot-cells.ctabcells, for `ctab-build shard --robot-cells`)")
+      ->type_name("DIR");
+  AddCells(*app, &a->three_valued);
+  cli::AddQuiet(*app, &a->quiet);
+  app->footer(
       "Progress: a bar on a terminal, plain lines otherwise, after the first second.\n"
       "Ctrl-C stops the build (exit 130) and writes no table; a second Ctrl-C quits at once.\n"
-      "The table records the build time: $SOURCE_DATE_EPOCH if set, else now.\n",
-      kTableFlagsHelp, kCellsFlagHelp);
-}
-
-// Returns 0 to go on, else the exit code (help printed, or usage error).
-int ParseBuildArgs(int argc, char** argv, BuildArgs* a) {
-  FlagCursor args(argc, argv);
-  Status error;
-  while (!args.Done() && error.ok()) {
-    const std::string flag = args.Next();
-    if (flag == "--help" || flag == "-h") {
-      PrintBuildUsage(stdout);
-      return -1;
+      "The table records the build time: $SOURCE_DATE_EPOCH if set, else now.");
+  app->callback([a] {
+    if (a->mpi && a->processes > 1) {
+      throw CLI::ValidationError("--mpi", "excludes --processes P > 1 (use mpirun -np)");
     }
-    Result<bool> table_flag = ConsumeTableFlag(flag, &args, &a->table_flags);
-    if (!table_flag.ok()) {
-      error = table_flag.status();
-    } else if (table_flag.value()) {
-      continue;
-    } else if (flag == "-o" || flag == "--output") {
-      args.StringInto(&a->output, &error);
-    } else if (flag == "--processes") {
-      args.IntInto(1, kMaxProcesses, &a->processes, &error);
-    } else if (flag == "--threads") {
-      args.IntInto(0, kMaxThreads, &a->threads, &error);
-    } else if (flag == "--shards") {
-      args.IntInto(1, kMaxShards, &a->shards, &error);
-    } else if (flag == "--keep-shards") {
-      args.StringInto(&a->keep_shards, &error);
-    } else if (ConsumeCellsFlag(flag, &args, &a->three_valued, &error)) {
-      continue;
-    } else if (flag == "--mpi") {
-      a->mpi = true;
-    } else if (flag == "--quiet" || flag == "-q") {
-      a->quiet = true;
-    } else if (!flag.empty() && flag[0] == '-') {
-      error = Status::InvalidArgument("unknown option '" + flag + "'");
-    } else if (a->config_path.empty()) {
-      a->config_path = flag;
-    } else {
-      error = Status::InvalidArgument("unexpected argument '" + flag + "'");
-    }
-  }
-  if (error.ok() && a->config_path.empty()) error = Status::InvalidArgument("missing CONFIG");
-  if (error.ok() && a->output.empty()) error = Status::InvalidArgument("missing -o TABLE");
-  if (error.ok() && a->mpi && a->processes > 1) {
-    error = Status::InvalidArgument("--mpi and --processes exclude each other (use mpirun -np)");
-  }
-  if (!error.ok()) {
-    std::fprintf(stderr, "ctab-build build: %s\n\n", error.message().c_str());
-    PrintBuildUsage(stderr);
-    return 2;
-  }
-  return 0;
+  });
+  return cli::Parse(*app, argc, argv);
 }
 
 // 6D cells the build covers, for the cells/s figure; 0 when unknown (pairs:
@@ -221,7 +172,7 @@ int RunLocalBuild(const BuildArgs& args) {
   Result<BuildOptions> options = ResolveOptions(config.value(), args, args.processes);
   if (!options.ok()) {
     std::fprintf(stderr, "ctab-build build: %s\n", options.status().message().c_str());
-    return 2;
+    return cli::kExitUsage;
   }
   InstallInterruptHandler(!args.quiet);
   ConsoleProgress progress(ProgressOptions{
@@ -324,7 +275,7 @@ int RunMpiBuild(int argc, char** argv, const BuildArgs& args) {
 
 int RunBuild(int argc, char** argv) {
   BuildArgs args;
-  if (const int code = ParseBuildArgs(argc, argv, &args); code != 0) return code < 0 ? 0 : code;
+  if (const std::optional<int> code = ParseBuildArgs(argc, argv, &args)) return *code;
   if (!args.mpi) return RunLocalBuild(args);
 #ifdef CTAB_WITH_MPI
   return RunMpiBuild(argc, argv, args);
@@ -332,7 +283,7 @@ int RunBuild(int argc, char** argv) {
   std::fprintf(stderr,
                "ctab-build build: --mpi: this ctab-build was built without MPI "
                "(configure with -DCTAB_WITH_MPI=ON and Open MPI installed)\n");
-  return 2;
+  return cli::kExitUsage;
 #endif
 }
 

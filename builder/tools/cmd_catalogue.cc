@@ -1,46 +1,29 @@
 // ctab-build catalogue DIR [--json | --csv]: what a batch directory holds
 // (builder/batch/catalogue.h), as an aligned table or the raw files.
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include "builder/batch/catalogue.h"
 #include "builder/tools/commands.h"
+#include "common/cli/cli.h"
 
 namespace ctab {
-namespace {
-
-constexpr const char* kUsage =
-    "usage: ctab-build catalogue DIR [--json | --csv]\n\n"
-    "Prints the catalogue `ctab-build batch` wrote in DIR: one row per cell and\n"
-    "variant (key, bytes, layout, threshold, build time, verify result, false\n"
-    "negatives, false-alarm rate, file); --json or --csv print it in that form.\n";
-
-}  // namespace
 
 int RunCatalogue(int argc, char** argv) {
   std::string dir;
-  enum class Form { kTable, kJson, kCsv } form = Form::kTable;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    } else if (a == "--json") {
-      form = Form::kJson;
-    } else if (a == "--csv") {
-      form = Form::kCsv;
-    } else if (!a.empty() && a[0] != '-' && dir.empty()) {
-      dir = a;
-    } else {
-      std::fprintf(stderr, "ctab-build catalogue: unexpected argument '%s'\n\n%s", a.c_str(),
-                   kUsage);
-      return 2;
-    }
-  }
-  if (dir.empty()) {
-    std::fputs(kUsage, stderr);
-    return 2;
-  }
+  enum class Form { kTable, kJson, kCsv };
+  bool json = false, csv = false;
+  auto app = cli::MakeApp(
+      "ctab-build catalogue",
+      "Prints the catalogue `ctab-build batch` wrote in DIR: one row per cell and\n"
+      "variant (key, bytes, layout, threshold, build time, verify result, false\n"
+      "negatives, false-alarm rate, file).");
+  app->add_option("DIR", dir, "the batch's output directory")->required();
+  CLI::Option* json_flag = app->add_flag("--json", json, "print catalogue.json");
+  app->add_flag("--csv", csv, "print catalogue.csv")->excludes(json_flag);
+  if (const std::optional<int> code = cli::Parse(*app, argc, argv)) return *code;
+  const Form form = json ? Form::kJson : csv ? Form::kCsv : Form::kTable;
   Result<Catalogue> c = ReadCatalogue(dir);
   if (!c.ok()) {
     std::fprintf(stderr, "ctab-build catalogue: %s\n", c.status().message().c_str());

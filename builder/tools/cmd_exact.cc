@@ -10,26 +10,18 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include "builder/config/cell_config.h"
 #include "common/model/exact_check.h"
 #include "builder/swept/pair_plan.h"
 #include "builder/tools/commands.h"
+#include "common/cli/cli.h"
 #include "common/query_text.h"
 
 namespace ctab {
 namespace {
-
-constexpr const char* kUsage =
-    "usage: ctab-build exact CONFIG [--input FILE]\n"
-    "\n"
-    "Reads queries (3 numbers per robot: TCP x y z in that robot's base frame, in\n"
-    "config order, separated by spaces or commas; '#' starts a comment line) from\n"
-    "FILE or stdin and prints one answer per query:\n"
-    "  free | collision a-b [c-d ...] | outside name [...] | invalid reason\n"
-    "A bad line is answered 'invalid ...' and the stream goes on. Exit status 1\n"
-    "if CONFIG does not load, 2 on usage errors.\n";
 
 int Serve(const ExactChecker& checker, std::istream& in, bool flush_each) {
   std::string line;
@@ -56,32 +48,18 @@ int Serve(const ExactChecker& checker, std::istream& in, bool flush_each) {
 
 int RunExact(int argc, char** argv) {
   std::string config_path, input_path;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-    if (a == "--input") {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "ctab-build exact: --input needs a file\n%s", kUsage);
-        return 2;
-      }
-      input_path = argv[++i];
-    } else if (!a.empty() && a[0] == '-' && a != "-") {
-      std::fprintf(stderr, "ctab-build exact: unknown option '%s'\n%s", a.c_str(), kUsage);
-      return 2;
-    } else if (config_path.empty()) {
-      config_path = a;
-    } else {
-      std::fprintf(stderr, "ctab-build exact: unexpected argument '%s'\n%s", a.c_str(), kUsage);
-      return 2;
-    }
-  }
-  if (config_path.empty()) {
-    std::fprintf(stderr, "ctab-build exact: missing CONFIG\n%s", kUsage);
-    return 2;
-  }
+  auto app = cli::MakeApp(
+      "ctab-build exact",
+      "Reads queries (3 numbers per robot: TCP x y z in that robot's base frame, in\n"
+      "config order, separated by spaces or commas; '#' starts a comment line) from\n"
+      "FILE or stdin and prints one answer per query:\n"
+      "  free | collision a-b [c-d ...] | outside name [...] | invalid reason\n"
+      "A bad line is answered 'invalid ...' and the stream goes on. Exit status 1\n"
+      "if CONFIG does not load, 2 on usage errors.");
+  app->add_option("CONFIG", config_path, "the cell config (YAML)")->required();
+  app->add_option("--input", input_path, "read the queries from FILE (default, or -: stdin)")
+      ->type_name("FILE");
+  if (const std::optional<int> code = cli::Parse(*app, argc, argv)) return *code;
   Result<CellConfig> config = LoadCellConfig(config_path);
   if (!config.ok()) {
     std::fprintf(stderr, "ctab-build exact: %s\n", config.status().ToString().c_str());

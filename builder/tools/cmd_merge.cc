@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -13,31 +14,11 @@
 #include "common/format/table_writer.h"
 #include "builder/tools/build_flags.h"
 #include "builder/tools/commands.h"
+#include "common/cli/cli.h"
 #include "common/model/cell.h"
 
 namespace ctab {
 namespace {
-
-void PrintMergeUsage(FILE* out) {
-  std::fprintf(
-      out,
-      "usage: ctab-build merge FILE... -o TABLE [--config CONFIG] [layout flags]\n\n"
-      "Merges the shard files of one build (from `ctab-build shard`, in any order)\n"
-      "into the table, written atomically. Refuses a missing, duplicate, foreign\n"
-      "(other config or options) or corrupt shard.\n\n"
-      "options:\n"
-      "  -o, --output TABLE    the table file to write\n"
-      "  --config CONFIG       the config the shards were built from (its hash is\n"
-      "                        checked): the table is then three-valued, as `build`\n"
-      "                        makes it; without it, two-valued\n"
-      "  --cells three|two     with --config: three (default) or two\n"
-      "%s"
-      "                        (the shards fix the layout; given flags are checked\n"
-      "                        against what the shards were built with)\n"
-      "  --quiet               accepted for symmetry with build; merge prints only errors\n\n"
-      "The table records the build time: $SOURCE_DATE_EPOCH if set, else now.\n",
-      kTableFlagsHelp);
-}
 
 Result<std::string> ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -81,45 +62,34 @@ int RunMerge(int argc, char** argv) {
   std::string output;
   std::string config_path;
   bool three_valued = true;
-  bool cells_given = false;
   TableFlags table_flags;
-  FlagCursor args(argc, argv);
-  Status error;
-  while (!args.Done() && error.ok()) {
-    const std::string flag = args.Next();
-    if (flag == "--help" || flag == "-h") {
-      PrintMergeUsage(stdout);
-      return 0;
+  bool quiet = false;  // accepted for symmetry with build: merge prints only errors
+  auto app = cli::MakeApp(
+      "ctab-build merge",
+      "Merges the shard files of one build (from `ctab-build shard`, in any order)\n"
+      "into the table, written atomically. Refuses a missing, duplicate, foreign\n"
+      "(other config or options) or corrupt shard.");
+  app->add_option("FILE", inputs, "the shard files")->required();
+  cli::AddOutput(*app, &output, "TABLE", "the table file to write (atomically)")->required();
+  app->add_option("--config", config_path,
+                  "the config the shards were built from (its hash is checked): the table is "
+                  "then three-valued, as `build` makes it; without it, two-valued")
+      ->type_name("CONFIG");
+  CLI::Option* cells = AddCells(*app, &three_valued);
+  cells->description(cells->get_description() + "; three needs --config");
+  AddTableFlags(*app, &table_flags);
+  cli::AddQuiet(*app, &quiet)
+      ->description("accepted for symmetry with build: merge prints only errors");
+  app->footer(
+      "The layout flags do not change the table: the shards fix the layout; given flags\n"
+      "are checked against what the shards were built with.\n"
+      "The table records the build time: $SOURCE_DATE_EPOCH if set, else now.");
+  app->callback([&] {
+    if (cells->count() > 0 && three_valued && config_path.empty()) {
+      throw CLI::ValidationError("--cells", "three needs --config CONFIG (the exact model)");
     }
-    Result<bool> table_flag = ConsumeTableFlag(flag, &args, &table_flags);
-    if (!table_flag.ok()) {
-      error = table_flag.status();
-    } else if (table_flag.value()) {
-      continue;
-    } else if (flag == "-o" || flag == "--output") {
-      args.StringInto(&output, &error);
-    } else if (flag == "--config") {
-      args.StringInto(&config_path, &error);
-    } else if (ConsumeCellsFlag(flag, &args, &three_valued, &error)) {
-      cells_given = true;
-    } else if (flag == "--quiet" || flag == "-q") {
-      // Nothing to silence: merge shows no progress.
-    } else if (!flag.empty() && flag[0] == '-') {
-      error = Status::InvalidArgument("unknown option '" + flag + "'");
-    } else {
-      inputs.push_back(flag);
-    }
-  }
-  if (error.ok() && inputs.empty()) error = Status::InvalidArgument("no shard files given");
-  if (error.ok() && output.empty()) error = Status::InvalidArgument("missing -o TABLE");
-  if (error.ok() && cells_given && three_valued && config_path.empty()) {
-    error = Status::InvalidArgument("--cells three needs --config CONFIG (the exact model)");
-  }
-  if (!error.ok()) {
-    std::fprintf(stderr, "ctab-build merge: %s\n\n", error.message().c_str());
-    PrintMergeUsage(stderr);
-    return 2;
-  }
+  });
+  if (const std::optional<int> code = cli::Parse(*app, argc, argv)) return *code;
 
   std::vector<std::string> files;
   for (const std::string& path : inputs) {

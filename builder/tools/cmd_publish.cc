@@ -20,10 +20,12 @@
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <string>
 
 #include "builder/batch/catalogue.h"
 #include "builder/tools/commands.h"
+#include "common/cli/cli.h"
 #include "builder/tools/table_signing.h"
 #include "common/trust/field_lines.h"
 #include "common/trust/signature_file.h"
@@ -31,87 +33,49 @@
 
 namespace ctab {
 
-namespace {
-
-void PublishUsage(FILE* out) {
-  std::fprintf(out,
-               "usage: ctab-build publish TABLE --cell NAME [--version V] [--domain N]\n"
-               "                          [--config dds.xml]\n"
-               "                          [--sign KEY [--model-change] | --signature SIG]\n"
-               "       ctab-build publish --catalogue DIR --cell NAME [--variant V] [...]\n"
-               "Publishes TABLE as version V of cell NAME (default V: ms since the epoch,\n"
-               "so the cell's next version) and serves it to late-joining servers until\n"
-               "SIGINT/SIGTERM. With --catalogue, TABLE is the one the batch catalogue in\n"
-               "DIR lists for cell NAME (and variant V when the cell has several).\n"
-               "--sign KEY: sign the version with private key KEY (ctab-build keygen) for\n"
-               "servers started with --trust; --model-change: signed as a change of the\n"
-               "cell model. --signature SIG: send a signature made by ctab-build sign (its\n"
-               "version is published; --version, if given, must be the same).\n");
-}
-
-bool ParseU64(const char* s, uint64_t* out) {
-  char* end = nullptr;
-  errno = 0;
-  unsigned long long v = std::strtoull(s, &end, 10);
-  if (end == s || *end != '\0' || errno != 0 || s[0] == '-') return false;
-  *out = v;
-  return true;
-}
-
-}  // namespace
-
 int RunPublish(int argc, char** argv) {
   std::string table, cell, catalogue_dir, variant, sign_key, signature_path;
   uint64_t version = 0;
-  bool have_version = false, model_change = false;
+  bool model_change = false;
   dds::DdsOptions dds_options;
-  for (int i = 1; i < argc; ++i) {
-    std::string a = argv[i];
-    bool has_value = i + 1 < argc;
-    if (a == "--help" || a == "-h") {
-      PublishUsage(stdout);
-      return 0;
-    } else if (a == "--cell" && has_value) {
-      cell = argv[++i];
-    } else if (a == "--version" && has_value) {
-      if (!ParseU64(argv[++i], &version) || version == 0) {
-        std::fprintf(stderr, "publish: bad --version '%s' (a positive integer)\n", argv[i]);
-        return 2;
-      }
-      have_version = true;
-    } else if (a == "--domain" && has_value) {
-      uint64_t d = 0;
-      if (!ParseU64(argv[++i], &d) || d > 232) {
-        std::fprintf(stderr, "publish: bad --domain '%s' (0..232)\n", argv[i]);
-        return 2;
-      }
-      dds_options.domain = static_cast<int>(d);
-    } else if (a == "--catalogue" && has_value) {
-      catalogue_dir = argv[++i];
-    } else if (a == "--variant" && has_value) {
-      variant = argv[++i];
-    } else if (a == "--sign" && has_value) {
-      sign_key = argv[++i];
-    } else if (a == "--signature" && has_value) {
-      signature_path = argv[++i];
-    } else if (a == "--model-change") {
-      model_change = true;
-    } else if (a == "--config" && has_value) {
-      dds_options.config_path = argv[++i];
-    } else if (!a.empty() && a[0] != '-' && table.empty()) {
-      table = a;
-    } else {
-      std::fprintf(stderr, "publish: unexpected argument '%s'\n", a.c_str());
-      PublishUsage(stderr);
-      return 2;
-    }
-  }
-  if (cell.empty() || table.empty() == catalogue_dir.empty() ||
-      (!variant.empty() && catalogue_dir.empty()) ||
-      (!sign_key.empty() && !signature_path.empty()) || (model_change && sign_key.empty())) {
-    PublishUsage(stderr);
-    return 2;
-  }
+  auto app = cli::MakeApp(
+      "ctab-build publish",
+      "Publishes TABLE as version V of cell NAME and serves it to late-joining servers\n"
+      "until SIGINT/SIGTERM. With --catalogue DIR instead of TABLE, the table is the\n"
+      "one the batch catalogue in DIR lists for cell NAME (and --variant V when the\n"
+      "cell has several).");
+  CLI::Option* table_arg = app->add_option("TABLE", table, "the table file (.ctab)");
+  cli::AddCell(*app, &cell)->required();
+  CLI::Option* version_option = cli::AddTableVersion(
+      *app, &version,
+      "the version number (default: ms since the epoch, so the cell's next version; with "
+      "--signature, the signed one, which a given --version must equal)");
+  cli::AddDomain(*app, &dds_options.domain);
+  cli::AddDdsConfig(*app, &dds_options.config_path);
+  CLI::Option* catalogue_option =
+      app->add_option("--catalogue", catalogue_dir,
+                      "publish the table the batch catalogue in DIR lists for the cell")
+          ->type_name("DIR")
+          ->excludes(table_arg);
+  app->add_option("--variant", variant, "with --catalogue: the variant, when the cell has several")
+      ->type_name("V")
+      ->needs(catalogue_option);
+  CLI::Option* sign_option =
+      app->add_option("--sign", sign_key,
+                      "sign the version with the private key KEY (ctab-build keygen) for "
+                      "servers started with --trust")
+          ->type_name("KEY");
+  app->add_option("--signature", signature_path,
+                  "send the signature SIG made by ctab-build sign (its version is published)")
+      ->type_name("SIG")
+      ->excludes(sign_option);
+  app->add_flag("--model-change", model_change, "with --sign: signed as a change of the cell model")
+      ->needs(sign_option);
+  app->callback([&] {
+    if (table.empty() && catalogue_dir.empty()) throw CLI::RequiredError("TABLE or --catalogue");
+  });
+  if (const std::optional<int> code = cli::Parse(*app, argc, argv)) return *code;
+  bool have_version = version_option->count() > 0;
   if (!catalogue_dir.empty()) {
     Result<Catalogue> catalogue = ReadCatalogue(catalogue_dir);
     Result<const CatalogueEntry*> entry =

@@ -18,6 +18,7 @@
 #include <fstream>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -33,20 +34,11 @@
 #include "common/format/table_writer.h"
 #include "builder/config/cell_config.h"
 #include "common/format/table_format.h"
-#include "builder/tools/build_flags.h"
 #include "builder/tools/commands.h"
+#include "common/cli/cli.h"
 
 namespace ctab {
 namespace {
-
-constexpr char kUsage[] =
-    "usage: ctab-build report CONFIG [--out DIR] [--threads T] [--compressor xz|zstd|none]\n"
-    "                         [--rebuild-each]\n"
-    "  Builds 6D, 5D (z') and 4D (zz', yy'; t = 0,5,10,25,50,100,150) tables of CONFIG\n"
-    "  and prints the paper's Table III analog; writes DIR/report.csv, DIR/fig5.png,\n"
-    "  DIR/slices_zz.png, DIR/slices_yy.png (DIR defaults to report-<cell>).\n"
-    "  t > 0 tables are re-encoded from the t = 0 one (same encoder as a build);\n"
-    "  --rebuild-each runs a full build for every t instead.\n";
 
 // The paper's thresholds (Table III, Fig. 5).
 constexpr uint32_t kThresholds[] = {0, 5, 10, 25, 50, 100, 150};
@@ -262,43 +254,20 @@ int RunReport(int argc, char** argv) {
   std::string config_path, out_dir, compressor = "xz";
   int threads = 0;
   bool rebuild_each = false;
-  FlagCursor cur(argc, argv);
-  while (!cur.Done()) {
-    const std::string a = cur.Next();
-    if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    } else if (a == "--out") {
-      Result<std::string> v = cur.Value();
-      if (!v.ok()) return std::fprintf(stderr, "report: %s\n", v.status().message().c_str()), 2;
-      out_dir = v.value();
-    } else if (a == "--threads") {
-      Result<int64_t> v = cur.IntValue(0, 4096);
-      if (!v.ok()) return std::fprintf(stderr, "report: %s\n", v.status().message().c_str()), 2;
-      threads = static_cast<int>(v.value());
-    } else if (a == "--rebuild-each") {
-      rebuild_each = true;
-    } else if (a == "--compressor") {
-      Result<std::string> v = cur.Value();
-      if (!v.ok() || (v.value() != "xz" && v.value() != "zstd" && v.value() != "none")) {
-        std::fprintf(stderr, "report: --compressor takes xz, zstd or none\n");
-        return 2;
-      }
-      compressor = v.value();
-    } else if (!a.empty() && a[0] == '-') {
-      std::fprintf(stderr, "report: unknown flag %s\n%s", a.c_str(), kUsage);
-      return 2;
-    } else if (config_path.empty()) {
-      config_path = a;
-    } else {
-      std::fprintf(stderr, "report: one CONFIG only\n%s", kUsage);
-      return 2;
-    }
-  }
-  if (config_path.empty()) {
-    std::fputs(kUsage, stderr);
-    return 2;
-  }
+  auto app = cli::MakeApp(
+      "ctab-build report",
+      "Builds 6D, 5D (z') and 4D (zz', yy'; t = 0,5,10,25,50,100,150) tables of CONFIG\n"
+      "and prints the paper's Table III analog; writes DIR/report.csv, DIR/fig5.png,\n"
+      "DIR/slices_zz.png, DIR/slices_yy.png.\n"
+      "t > 0 tables are re-encoded from the t = 0 one (same encoder as a build).");
+  app->add_option("CONFIG", config_path, "the cell config (YAML)")->required();
+  cli::AddOutput(*app, &out_dir, "DIR", "the output directory (default: report-<cell>)");
+  cli::AddThreads(*app, &threads, "all cores");
+  app->add_option("--compressor", compressor, "the yardstick's compressor (default xz -9)")
+      ->check(CLI::IsMember({"xz", "zstd", "none"}).description(""))
+      ->type_name("xz|zstd|none");
+  app->add_flag("--rebuild-each", rebuild_each, "run a full build for every t instead");
+  if (const std::optional<int> code = cli::Parse(*app, argc, argv)) return *code;
   Result<CellConfig> loaded = LoadCellConfig(config_path);
   if (!loaded.ok()) {
     std::fprintf(stderr, "report: %s\n", loaded.status().ToString().c_str());

@@ -20,52 +20,29 @@
 #include "builder/config/cell_config.h"
 #include "builder/tools/build_flags.h"
 #include "builder/tools/commands.h"
+#include "common/cli/cli.h"
 
 namespace ctab {
 namespace {
 
-void PrintShardUsage(FILE* out) {
-  std::fprintf(
-      out,
-      "usage: ctab-build shard CONFIG --shard K/S -o FILE [options]\n"
-      "       ctab-build shard CONFIG --serve S [options]   (worker of build --processes)\n\n"
-      "Computes shard K of S (0 <= K < S) of the build of CONFIG into a shard file;\n"
-      "`ctab-build merge` turns a complete set of shard files into the table.\n\n"
-      "options:\n"
-      "  --shard K/S           which shard, of how many\n"
-      "  -o, --output FILE     the shard file to write (atomically)\n"
-      "  --serve S             persistent worker of `build --processes` (needs\n"
-      "                        --progress-fd): sets up once, then computes the shards\n"
-      "                        of S named by the lines \"K ATTEMPT FILE\" on stdin, one\n"
-      "                        after another, reporting each on the progress fd;\n"
-      "                        exits 0 at end of stdin (process_pool.h)\n"
-      "  --threads T           OpenMP threads (default: all cores)\n"
-      "  --robot-cells FILE    read the robot cells (every robot cell's swept bodies)\n"
-      "                        from FILE instead of computing them: the file that\n"
-      "                        `build --processes` writes to its work directory (kept\n"
-      "                        with --keep-shards). Refused if corrupt or computed for\n"
-      "                        another config, grid or swept options. Same shard bytes.\n"
-      "%s"
-      "  --quiet               no progress on stderr\n\n"
-      "Test hook (for fault-injection tests only): CTAB_TEST_KILL_SHARD=K[:N] makes the\n"
-      "process computing shard K kill itself with SIGKILL, before writing its file,\n"
-      "on attempts 1..N (default N = 1; see --attempt). CTAB_TEST_EXIT0_SHARD=K[:N]\n"
-      "makes it exit 0 instead, without writing (or, with --serve, reporting) it.\n"
-      "CTAB_TEST_EXPECT_ROBOT_CELLS=1 makes a shard without --robot-cells fail (tests\n"
-      "that workers use the file). Never set them otherwise.\n",
-      kTableFlagsHelp);
-}
+// The test hooks, for the help text.
+constexpr char kTestHooks[] =
+    "Test hook (for fault-injection tests only): CTAB_TEST_KILL_SHARD=K[:N] makes the\n"
+    "process computing shard K kill itself with SIGKILL, before writing its file,\n"
+    "on attempts 1..N (default N = 1; see --attempt). CTAB_TEST_EXIT0_SHARD=K[:N]\n"
+    "makes it exit 0 instead, without writing (or, with --serve, reporting) it.\n"
+    "CTAB_TEST_EXPECT_ROBOT_CELLS=1 makes a shard without --robot-cells fail (tests\n"
+    "that workers use the file). Never set them otherwise.";
 
-Result<ShardSpec> ParseShardSpec(const std::string& text) {
+// "K/S" with 0 <= K < S <= kMaxShards.
+std::optional<ShardSpec> ParseShardSpec(const std::string& text) {
   const size_t slash = text.find('/');
-  auto bad = [&] {
-    return Status::InvalidArgument("--shard must be K/S with 0 <= K < S, got '" + text + "'");
-  };
-  if (slash == std::string::npos) return bad();
-  Result<int64_t> s = ParseInt(text.substr(slash + 1), 1, kMaxShards, "--shard S");
-  Result<int64_t> k = ParseInt(text.substr(0, slash), 0, kMaxShards - 1, "--shard K");
-  if (!s.ok() || !k.ok() || k.value() >= s.value()) return bad();
-  return ShardSpec{static_cast<uint32_t>(k.value()), static_cast<uint32_t>(s.value())};
+  if (slash == std::string::npos) return std::nullopt;
+  const std::optional<int64_t> s = cli::ParseDecimal(text.substr(slash + 1), 1, cli::kMaxShards);
+  const std::optional<int64_t> k =
+      cli::ParseDecimal(text.substr(0, slash), 0, cli::kMaxShards - 1);
+  if (!s || !k || *k >= *s) return std::nullopt;
+  return ShardSpec{static_cast<uint32_t>(*k), static_cast<uint32_t>(*s)};
 }
 
 // The fault-injection hooks documented in the usage: true when the process
@@ -76,15 +53,15 @@ bool TestHookBites(const char* variable, ShardSpec spec, int64_t attempt) {
   if (env == nullptr || *env == '\0') return false;
   const std::string text = env;
   const size_t colon = text.find(':');
-  Result<int64_t> k = ParseInt(text.substr(0, colon), 0, kMaxShards, variable);
-  Result<int64_t> n = colon == std::string::npos
-                          ? Result<int64_t>(1)
-                          : ParseInt(text.substr(colon + 1), 0, 1 << 30, variable);
-  if (!k.ok() || !n.ok()) {
+  const std::optional<int64_t> k = cli::ParseDecimal(text.substr(0, colon), 0, cli::kMaxShards);
+  const std::optional<int64_t> n = colon == std::string::npos
+                                       ? std::optional<int64_t>(1)
+                                       : cli::ParseDecimal(text.substr(colon + 1), 0, 1 << 30);
+  if (!k || !n) {
     std::fprintf(stderr, "ctab-build shard: ignoring malformed %s='%s'\n", variable, env);
     return false;
   }
-  return k.value() == spec.index && attempt <= n.value();
+  return *k == spec.index && attempt <= *n;
 }
 
 // `--serve S`: the persistent worker of `build --processes` (process_pool.h,
@@ -165,65 +142,61 @@ int RunShard(int argc, char** argv) {
   int progress_fd = -1;      // internal: the progress pipe of `build --processes`
   int64_t attempt = 1;       // internal: which attempt of this shard (for the test hook)
   int64_t serve_shards = 0;  // internal: --serve S (0: not a persistent worker)
-  FlagCursor args(argc, argv);
-  Status error;
-  while (!args.Done() && error.ok()) {
-    const std::string flag = args.Next();
-    if (flag == "--help" || flag == "-h") {
-      PrintShardUsage(stdout);
-      return 0;
-    }
-    Result<bool> table_flag = ConsumeTableFlag(flag, &args, &table_flags);
-    if (!table_flag.ok()) {
-      error = table_flag.status();
-    } else if (table_flag.value()) {
-      continue;
-    } else if (flag == "--shard") {
-      Result<std::string> v = args.Value();
-      Result<ShardSpec> s = v.ok() ? ParseShardSpec(v.value()) : Result<ShardSpec>(v.status());
-      if (s.ok()) {
-        spec = s.value();
-      } else {
-        error = s.status();
+  auto app = cli::MakeApp(
+      "ctab-build shard",
+      "Computes shard K of S (0 <= K < S) of the build of CONFIG into a shard file;\n"
+      "`ctab-build merge` turns a complete set of shard files into the table.\n"
+      "As the worker of `build --processes`: ctab-build shard CONFIG --serve S [OPTIONS]");
+  app->add_option("CONFIG", config_path, "the cell config (YAML)")->required();
+  app->add_option_function<std::string>(
+         "--shard", [&spec](const std::string& v) { spec = ParseShardSpec(v); },
+         "which shard, of how many")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            return ParseShardSpec(v) ? "" : "must be K/S with 0 <= K < S <= " +
+                                                std::to_string(cli::kMaxShards) + ", got '" +
+                                                v + "'";
+          },
+          ""))
+      ->type_name("K/S");
+  cli::AddOutput(*app, &output, "FILE", "the shard file to write (atomically)");
+  app->add_option("--serve", serve_shards,
+                  "persistent worker of `build --processes` (needs --progress-fd): sets up "
+                  "once, then computes the shards of S named by the lines \"K ATTEMPT FILE\" "
+                  "on stdin, one after another, reporting each on the progress fd; exits 0 at "
+                  "end of stdin (process_pool.h)")
+      ->check(cli::IntRange(1, cli::kMaxShards))
+      ->type_name("S");
+  cli::AddThreads(*app, &threads, "all cores");
+  app->add_option("--robot-cells", robot_cells_path,
+                  "read the robot cells (every robot cell's swept bodies) from FILE instead of "
+                  "computing them: the file that `build --processes` writes to its work "
+                  "directory (kept with --keep-shards). Refused if corrupt or computed for "
+                  "another config, grid or swept options. Same shard bytes.")
+      ->type_name("FILE");
+  AddTableFlags(*app, &table_flags);
+  cli::AddQuiet(*app, &quiet);
+  app->add_option("--progress-fd", progress_fd,
+                  "internal (build --processes): report progress on this pipe")
+      ->check(cli::IntRange(0, 1 << 20))
+      ->type_name("FD");
+  app->add_option("--attempt", attempt,
+                  "internal (build --processes): which attempt of this shard, for the test hooks")
+      ->check(cli::IntRange(1, 1 << 30))
+      ->type_name("N");
+  app->footer(kTestHooks);
+  app->callback([&] {
+    if (serve_shards > 0) {
+      if (spec || !output.empty()) {
+        throw CLI::ValidationError("--serve", "takes its shards from stdin: no --shard or -o");
       }
-    } else if (flag == "-o" || flag == "--output") {
-      args.StringInto(&output, &error);
-    } else if (flag == "--threads") {
-      args.IntInto(0, kMaxThreads, &threads, &error);
-    } else if (flag == "--robot-cells") {
-      args.StringInto(&robot_cells_path, &error);
-    } else if (flag == "--quiet" || flag == "-q") {
-      quiet = true;
-    } else if (flag == "--progress-fd") {
-      args.IntInto(0, 1 << 20, &progress_fd, &error);
-    } else if (flag == "--serve") {
-      args.IntInto(1, kMaxShards, &serve_shards, &error);
-    } else if (flag == "--attempt") {
-      args.IntInto(1, 1 << 30, &attempt, &error);
-    } else if (!flag.empty() && flag[0] == '-') {
-      error = Status::InvalidArgument("unknown option '" + flag + "'");
-    } else if (config_path.empty()) {
-      config_path = flag;
+      if (progress_fd < 0) throw CLI::ValidationError("--serve", "needs --progress-fd");
     } else {
-      error = Status::InvalidArgument("unexpected argument '" + flag + "'");
+      if (!spec) throw CLI::RequiredError("--shard");
+      if (output.empty()) throw CLI::RequiredError("--output");
     }
-  }
-  if (error.ok() && config_path.empty()) error = Status::InvalidArgument("missing CONFIG");
-  if (serve_shards > 0) {
-    if (error.ok() && (spec || !output.empty())) {
-      error = Status::InvalidArgument("--serve takes its shards from stdin: no --shard or -o");
-    }
-    if (error.ok() && progress_fd < 0)
-      error = Status::InvalidArgument("--serve needs --progress-fd");
-  } else {
-    if (error.ok() && !spec) error = Status::InvalidArgument("missing --shard K/S");
-    if (error.ok() && output.empty()) error = Status::InvalidArgument("missing -o FILE");
-  }
-  if (!error.ok()) {
-    std::fprintf(stderr, "ctab-build shard: %s\n\n", error.message().c_str());
-    PrintShardUsage(stderr);
-    return 2;
-  }
+  });
+  if (const std::optional<int> code = cli::Parse(*app, argc, argv)) return *code;
 
   TimelineMark(spec ? "shard " + std::to_string(spec->index) + ": start" : "serve: start");
   Result<CellConfig> config = LoadCellConfig(config_path);
@@ -234,7 +207,7 @@ int RunShard(int argc, char** argv) {
   Result<TableOptions> table = ApplyTableFlags(config->table, table_flags);
   if (!table.ok()) {
     std::fprintf(stderr, "ctab-build shard: %s\n", table.status().message().c_str());
-    return 2;
+    return cli::kExitUsage;
   }
   BuildOptions options;
   options.table = table.value();

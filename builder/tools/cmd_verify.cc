@@ -25,12 +25,11 @@
 // Exit status 1 on any false negative or missed motion (the one
 // unacceptable bug) and on any point false positive of a three-valued
 // table, 2 on usage errors.
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,25 +37,13 @@
 #include "common/model/exact_check.h"
 #include "builder/swept/pair_plan.h"
 #include "builder/tools/commands.h"
+#include "common/cli/cli.h"
 #include "ctab/ctab.h"
 #include "runtime/src/pair_lookup.h"
 #include "runtime/src/table.h"
 
 namespace ctab {
 namespace {
-
-constexpr const char* kUsage =
-    "usage: ctab-build verify CONFIG TABLE [--samples N] [--seed S] [--boundary M]\n"
-    "                         [--motions K] [--steps T]\n"
-    "\n"
-    "Compares TABLE with the exact collision check of CONFIG on N uniform random\n"
-    "queries (default 100000), M boundary queries found by bisection to within\n"
-    "1e-9 m of the collision surface (default 10000) and K straight motions\n"
-    "(default 1000) checked exactly at T steps each (default 1000; 10000 on a\n"
-    "three-valued table, whose flagged motions are checked again 20 times denser).\n"
-    "Prints TP, TN, FP, FN and false-alarm rates; exits 1 on any false negative or\n"
-    "missed motion, and on a three-valued table (--cells three) also on any point\n"
-    "false positive.\n";
 
 // Bisection stops when the free and the colliding point are this close
 // (Euclidean, over all robots' TCP coordinates, metres): 1e-9, far below
@@ -82,15 +69,6 @@ class Rng {  // splitmix64: reproducible for a given --seed on every platform
   uint64_t s_;
 };
 
-bool ParseCount(const char* s, uint64_t* out) {
-  char* end = nullptr;
-  errno = 0;
-  const unsigned long long v = std::strtoull(s, &end, 10);
-  if (errno != 0 || end == s || *end != '\0' || s[0] == '-') return false;
-  *out = v;
-  return true;
-}
-
 struct Counts {
   uint64_t tp = 0, tn = 0, fp = 0, fn = 0;
   void Add(bool exact, bool table) {
@@ -108,41 +86,35 @@ double Percent(uint64_t a, uint64_t b) { return b == 0 ? 0.0 : 100.0 * a / b; }
 int RunVerify(int argc, char** argv) {
   std::string config_path, table_path;
   uint64_t samples = 100000, seed = 1, boundary = 10000, motions = 1000, steps = 0;
-  for (int i = 1; i < argc; ++i) {
-    const char* a = argv[i];
-    if (std::strcmp(a, "--help") == 0 || std::strcmp(a, "-h") == 0) {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-    uint64_t* target = std::strcmp(a, "--samples") == 0    ? &samples
-                       : std::strcmp(a, "--seed") == 0     ? &seed
-                       : std::strcmp(a, "--boundary") == 0 ? &boundary
-                       : std::strcmp(a, "--motions") == 0  ? &motions
-                       : std::strcmp(a, "--steps") == 0    ? &steps
-                                                           : nullptr;
-    if (target != nullptr) {
-      if (i + 1 >= argc || !ParseCount(argv[i + 1], target)) {
-        std::fprintf(stderr, "ctab-build verify: %s needs a non-negative integer\n%s", a, kUsage);
-        return 2;
-      }
-      ++i;
-    } else if (a[0] == '-') {
-      std::fprintf(stderr, "ctab-build verify: unknown option '%s'\n%s", a, kUsage);
-      return 2;
-    } else if (config_path.empty()) {
-      config_path = a;
-    } else if (table_path.empty()) {
-      table_path = a;
-    } else {
-      std::fprintf(stderr, "ctab-build verify: unexpected argument '%s'\n%s", a, kUsage);
-      return 2;
-    }
-  }
+  auto app = cli::MakeApp(
+      "ctab-build verify",
+      "Compares TABLE with the exact collision check of CONFIG on N uniform random\n"
+      "queries, M boundary queries found by bisection to within 1e-9 m of the\n"
+      "collision surface and K straight motions checked exactly at T steps each.\n"
+      "Prints TP, TN, FP, FN and false-alarm rates; exits 1 on any false negative or\n"
+      "missed motion, and on a three-valued table (--cells three) also on any point\n"
+      "false positive.");
+  app->add_option("CONFIG", config_path, "the cell config (YAML) the table was built from")
+      ->required();
+  app->add_option("TABLE", table_path, "the table (.ctab)")->required();
+  const CLI::Validator count = cli::UintRange(0, UINT64_MAX);
+  app->add_option("--samples", samples, "uniform random queries (default 100000)")
+      ->check(count)
+      ->type_name("N");
+  cli::AddSeed(*app, &seed, "1");
+  app->add_option("--boundary", boundary, "boundary queries (default 10000)")
+      ->check(count)
+      ->type_name("M");
+  app->add_option("--motions", motions, "straight motions (default 1000)")
+      ->check(count)
+      ->type_name("K");
+  app->add_option("--steps", steps,
+                  "exact checks along each motion (default 1000, 0 = the default; 10000 on a "
+                  "three-valued table, whose flagged motions are checked again 20 times denser)")
+      ->check(count)
+      ->type_name("T");
+  if (const std::optional<int> code = cli::Parse(*app, argc, argv)) return *code;
   const bool steps_given = steps != 0;
-  if (table_path.empty()) {
-    std::fputs(kUsage, stderr);
-    return 2;
-  }
   Result<CellConfig> config = LoadCellConfig(config_path);
   if (!config.ok()) {
     std::fprintf(stderr, "ctab-build verify: %s\n", config.status().ToString().c_str());

@@ -1,5 +1,7 @@
-// The subcommands of ctab-build. Each lives in its own cmd_<name>.cc and
-// returns the process exit code (0 ok, 1 failure, 2 usage error).
+// The subcommands of ctab-build. Each lives in its own cmd_<name>.cc, parses
+// its arguments with common/cli (MakeApp "ctab-build <name>", Parse) and
+// returns the process exit code (common/cli/cli.h: 0 ok, 1 failure, 2 usage
+// error; build, shard and batch also 130 when interrupted).
 #ifndef CTAB_BUILDER_TOOLS_COMMANDS_H_
 #define CTAB_BUILDER_TOOLS_COMMANDS_H_
 

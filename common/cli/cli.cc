@@ -1,12 +1,54 @@
 #include "common/cli/cli.h"
 
+#include <charconv>
+#include <cmath>
 #include <cstdio>
+#include <system_error>
+#include <vector>
 
 namespace ctab::cli {
 
+namespace {
+
+constexpr size_t kHelpColumns = 80;  // option help wraps to fit this width
+
+// CLI11's formatter with each option's help wrapped at word boundaries
+// (CLI11 2.1 prints it on one line; it indents after each newline).
+class WrappingFormatter : public CLI::Formatter {
+ public:
+  std::string make_option_desc(const CLI::Option* opt) const override {
+    const std::string text = CLI::Formatter::make_option_desc(opt);
+    const size_t width = kHelpColumns > get_column_width() + 20 ? kHelpColumns - get_column_width()
+                                                                : 20;
+    std::string out, line;
+    size_t start = 0;
+    while (start <= text.size()) {
+      size_t end = text.find_first_of(" \n", start);
+      if (end == std::string::npos) end = text.size();
+      const std::string word = text.substr(start, end - start);
+      if (!line.empty() && line.size() + 1 + word.size() > width) {
+        out += line + "\n";
+        line.clear();
+      }
+      line += (line.empty() ? "" : " ") + word;
+      if (end < text.size() && text[end] == '\n') {
+        out += line + "\n";
+        line.clear();
+      }
+      start = end + 1;
+    }
+    return out + line;
+  }
+};
+
+}  // namespace
+
 std::unique_ptr<CLI::App> MakeApp(const std::string& program, const std::string& description) {
   auto app = std::make_unique<CLI::App>(description, program);
+  app->formatter(std::make_shared<WrappingFormatter>());
   app->option_defaults()->always_capture_default(false);
+  // A repeated option takes its last value, as the commands always did.
+  app->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   app->get_formatter()->column_width(30);
   return app;
 }
@@ -24,16 +66,76 @@ std::optional<int> Parse(CLI::App& app, int argc, char** argv) {
     std::fputs((app.version() + "\n").c_str(), stdout);
     return kExitOk;
   } catch (const CLI::ParseError& e) {
+    // CLI11 checks required options before unknown arguments; an unknown
+    // option is the likelier mistake (and may be what the required one was
+    // meant to be), so it is the one named.
+    const std::vector<std::string> extras = app.remaining();
+    const bool required = dynamic_cast<const CLI::RequiredError*>(&e) != nullptr;
+    const std::string what =
+        required && !extras.empty() ? std::string(CLI::ExtrasError(extras).what()) : e.what();
     std::fprintf(stderr, "%s: %s\nRun '%s --help' for the options.\n", app.get_name().c_str(),
-                 e.what(), app.get_name().c_str());
+                 what.c_str(), app.get_name().c_str());
     return kExitUsage;
   }
   return std::nullopt;
 }
 
+namespace {
+
+// Reads all of s as a base-10 integer of type T (from_chars: no sign for
+// unsigned, no '+', no prefix, no blanks, overflow refused).
+template <typename T>
+bool ReadDecimal(const std::string& s, T* v) {
+  const char* end = s.data() + s.size();
+  const auto r = std::from_chars(s.data(), end, *v, 10);
+  return !s.empty() && r.ec == std::errc() && r.ptr == end;
+}
+
+template <typename T>
+CLI::Validator DecimalRange(T lo, T hi) {
+  const std::string range = std::to_string(lo) + ".." + std::to_string(hi);
+  return CLI::Validator(
+      [lo, hi, range](std::string& input) -> std::string {
+        T v{};
+        if (!ReadDecimal(input, &v)) return "'" + input + "' is not a decimal integer";
+        if (v < lo || v > hi) return input + " is out of range " + range;
+        input = std::to_string(v);
+        return {};
+      },
+      range);
+}
+
+}  // namespace
+
+CLI::Validator IntRange(int64_t lo, int64_t hi) { return DecimalRange(lo, hi); }
+
+CLI::Validator UintRange(uint64_t lo, uint64_t hi) { return DecimalRange(lo, hi); }
+
+std::optional<int64_t> ParseDecimal(const std::string& text, int64_t lo, int64_t hi) {
+  int64_t v = 0;
+  if (!ReadDecimal(text, &v) || v < lo || v > hi) return std::nullopt;
+  return v;
+}
+
+CLI::Validator NumberRange(double lo, double hi, bool lo_open) {
+  char desc[96];
+  std::snprintf(desc, sizeof desc, "%c%g, %g]", lo_open ? '(' : '[', lo, hi);
+  const std::string range = desc;
+  return CLI::Validator(
+      [lo, hi, lo_open, range](std::string& input) -> std::string {
+        double v = 0;
+        if (!CLI::detail::lexical_cast(input, v) || !std::isfinite(v)) {
+          return "'" + input + "' is not a number";
+        }
+        if (!(lo_open ? v > lo : v >= lo) || !(v <= hi)) return input + " is out of range " + range;
+        return {};
+      },
+      range);
+}
+
 CLI::Option* AddDomain(CLI::App& app, int* domain) {
   return app.add_option("--domain", *domain, "DDS domain id (default 0)")
-      ->check(CLI::Range(int64_t{0}, kMaxDomain))
+      ->check(IntRange(0, kMaxDomain))
       ->type_name("N");
 }
 
@@ -44,6 +146,50 @@ CLI::Option* AddDdsConfig(CLI::App& app, std::string* file) {
 
 CLI::Option* AddQuiet(CLI::App& app, bool* quiet) {
   return app.add_flag("-q,--quiet", *quiet, "no progress output");
+}
+
+CLI::Option* AddThreads(CLI::App& app, int* threads, const std::string& default_text) {
+  return app.add_option("--threads", *threads,
+                        "OpenMP threads per process, 0 = all cores (default: " + default_text + ")")
+      ->check(IntRange(0, kMaxThreads))
+      ->type_name("T");
+}
+
+CLI::Option* AddProcesses(CLI::App& app, int* processes) {
+  return app.add_option("--processes", *processes,
+                        "worker processes on this machine for each table (default 1: in process)")
+      ->check(IntRange(1, kMaxProcesses))
+      ->type_name("P");
+}
+
+CLI::Option* AddShards(CLI::App& app, uint32_t* shards, const std::string& default_text) {
+  return app.add_option("--shards", *shards,
+                        "shards to cut each table's build into (default: " + default_text + ")")
+      ->check(IntRange(1, kMaxShards))
+      ->type_name("S");
+}
+
+CLI::Option* AddSeed(CLI::App& app, uint64_t* seed, const std::string& default_text) {
+  return app.add_option("--seed", *seed,
+                        "seed of the random draws, the same on every platform (default " +
+                            default_text + ")")
+      ->check(UintRange(0, UINT64_MAX))
+      ->type_name("S");
+}
+
+CLI::Option* AddCell(CLI::App& app, std::string* cell) {
+  return app.add_option("--cell", *cell, "the cell's name (the config's cell:)")->type_name("NAME");
+}
+
+CLI::Option* AddOutput(CLI::App& app, std::string* path, const std::string& type,
+                       const std::string& help) {
+  return app.add_option("-o,--output,--out", *path, help)->type_name(type);
+}
+
+CLI::Option* AddTableVersion(CLI::App& app, uint64_t* version, const std::string& help) {
+  return app.add_option("--version", *version, help)
+      ->check(UintRange(1, UINT64_MAX))
+      ->type_name("N");
 }
 
 }  // namespace ctab::cli

@@ -8,3 +8,10 @@ add_dependencies(verify_cli_test ctab-build)
 # keygen, sign and `ctab info --trust`.
 ctab_add_test(trust_cli_test SOURCES trust_cli_test.cc LIBS ctab_common)
 add_dependencies(trust_cli_test ctab-build ctab)
+# Every ctab-build command line: help, errors, ranges, --flag=value.
+ctab_add_test(build_cli_test SOURCES build_cli_test.cc LIBS ctab_common)
+add_dependencies(build_cli_test ctab-build)
+target_compile_definitions(build_cli_test PRIVATE CTAB_VERSION_STRING="${CTAB_VERSION_STRING}")
+if(TARGET ctab_dds)
+  target_compile_definitions(build_cli_test PRIVATE CTAB_TEST_WITH_PUBLISH=1)
+endif()

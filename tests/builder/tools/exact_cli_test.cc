@@ -168,7 +168,8 @@ TEST_F(ExactCliTest, UsageErrorsAndHelp) {
   EXPECT_EQ(Exact(ShellQuote(testing::ConfigPath("two_delta")) + " --input").status, 2);
   const CliRun help = Exact("--help");
   EXPECT_EQ(help.status, 0);
-  EXPECT_NE(help.out.find("usage: ctab-build exact CONFIG [--input FILE]"), std::string::npos);
+  EXPECT_NE(help.out.find("Usage: ctab-build exact [OPTIONS] CONFIG"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("--input FILE"), std::string::npos) << help.out;
   const CliRun unreadable = Exact(ShellQuote(testing::ConfigPath("two_delta")) + " --input " +
                                   ShellQuote((dir_ / "none").string()));
   EXPECT_EQ(unreadable.status, 1);
