@@ -11,6 +11,14 @@ function(ctab_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
 endfunction()
 
+# Python tests run on Debian's interpreter, which has the packages
+# ci/install-deps installs (python3-jsonschema, python3-yaml); a python3
+# found earlier on PATH may lack them.
+find_program(CTAB_DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT CTAB_DEBIAN_PYTHON3)
+  set(CTAB_DEBIAN_PYTHON3 python3)
+endif()
+
 # package/ installs this tree and builds examples/controller against it.
 foreach(part common builder runtime dds interop integration repo package bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)

@@ -7,11 +7,6 @@
 if(NOT TARGET ctab_dds OR NOT TARGET ctab)
   return()
 endif()
-find_package(Python3 COMPONENTS Interpreter)
-if(NOT Python3_Interpreter_FOUND)
-  message(STATUS "tests/interop: python3 not found; interop tests not built")
-  return()
-endif()
 
 set(INTEROP_TABLE ${PROJECT_SOURCE_DIR}/tests/runtime/golden/v3_three_delta_line_booms_4d.ctab)
 set(INTEROP_DRIVER ${CMAKE_CURRENT_SOURCE_DIR}/interop_test.py)
@@ -46,7 +41,7 @@ if(IDLC_EXECUTABLE AND TARGET CycloneDDS::ddsc)
   set_target_properties(interop_cyclone_client PROPERTIES INCLUDE_DIRECTORIES ${gen})
   target_link_libraries(interop_cyclone_client PRIVATE CycloneDDS::ddsc)
   add_test(NAME interop_cyclone_c
-    COMMAND ${Python3_EXECUTABLE} ${INTEROP_DRIVER} --client $<TARGET_FILE:interop_cyclone_client>
+    COMMAND ${CTAB_DEBIAN_PYTHON3} ${INTEROP_DRIVER} --client $<TARGET_FILE:interop_cyclone_client>
       --ctab $<TARGET_FILE:ctab> --table ${INTEROP_TABLE} --config ${INTEROP_CONFIG} --tag --status)
   set_tests_properties(interop_cyclone_c PROPERTIES LABELS "dds;interop" TIMEOUT 240)
 else()
@@ -63,14 +58,13 @@ if(FASTDDSGEN_EXECUTABLE AND fastrtps_FOUND AND fastcdr_FOUND)
   set(fastdds_sources ${gen}/ctab_dds.cxx ${gen}/ctab_ddsPubSubTypes.cxx)
   add_custom_command(OUTPUT ${fastdds_sources} ${gen}/ctab_dds.h ${gen}/ctab_ddsPubSubTypes.h
     COMMAND ${FASTDDSGEN_EXECUTABLE} -replace -d ${gen} ctab_dds.idl
-    # fastddsgen 2.3 writes accessors outside the class with the IDL's
-    # constants unqualified in their return types (fixed_string<kMaxCellName>,
-    # std::array<..., kMaxRobots>), where they are not in scope: it does not
-    # compile. Bring the module's names into the generated source's scope.
-    COMMAND sed -i "s/^#include \"ctab_dds.h\"$/&\\nusing namespace ctab::dds;/"
-      ${gen}/ctab_dds.cxx
+    # Two defects of fastddsgen 2.3 (unqualified constants that do not
+    # compile; arrays of bounded strings never deserialized), repaired in
+    # the generated code only: fastddsgen_fix.py says what and why.
+    COMMAND ${CTAB_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/fastddsgen_fix.py
+      ${gen}/ctab_dds.cxx ctab_dds.h ctab::dds
     WORKING_DIRECTORY ${gen}
-    DEPENDS ${INTEROP_IDL}
+    DEPENDS ${INTEROP_IDL} ${CMAKE_CURRENT_SOURCE_DIR}/fastddsgen_fix.py
     COMMENT "fastddsgen ctab_dds.idl (third-party Fast DDS client)"
     VERBATIM)
   add_executable(interop_fastdds_client fastdds_client.cc ${fastdds_sources})
@@ -80,9 +74,9 @@ if(FASTDDSGEN_EXECUTABLE AND fastrtps_FOUND AND fastcdr_FOUND)
   target_link_libraries(interop_fastdds_client PRIVATE fastrtps fastcdr)
   set(profile ${CMAKE_CURRENT_SOURCE_DIR}/fastdds-loopback.xml)
   add_test(NAME interop_fastdds
-    COMMAND ${Python3_EXECUTABLE} ${INTEROP_DRIVER} --client $<TARGET_FILE:interop_fastdds_client>
+    COMMAND ${CTAB_DEBIAN_PYTHON3} ${INTEROP_DRIVER} --client $<TARGET_FILE:interop_fastdds_client>
       --ctab $<TARGET_FILE:ctab> --table ${INTEROP_TABLE} --config ${INTEROP_CONFIG}
-      --fastdds-profile ${profile})
+      --fastdds-profile ${profile} --status)
   set_tests_properties(interop_fastdds PROPERTIES LABELS "dds;interop" TIMEOUT 240)
 else()
   message(STATUS "tests/interop: fastddsgen or Fast DDS (libfastrtps-dev) not found; "

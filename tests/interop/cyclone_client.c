@@ -119,6 +119,31 @@ static void write_status(FILE *f, const ctab_dds_ServerStatus *s) {
   fprintf(f, "queries_refused %llu\nclients %llu\nlast_rejection %s\n",
           (unsigned long long)s->queries_refused, (unsigned long long)s->clients,
           s->last_rejection);
+  /* The live table's layout: robots, their workspaces, the pairs (bit k of
+   * Reply.pairs). Counts beyond the arrays are reported, not followed. */
+  const unsigned robots = s->robot_count, pairs = s->pair_count;
+  fprintf(f, "robot_count %u\npair_count %u\n", robots, pairs);
+  if (robots > ctab_dds_kMaxRobots || pairs > ctab_dds_kMaxPairs) return;
+  fprintf(f, "robots");
+  for (unsigned r = 0; r < robots; ++r) fprintf(f, " %.*s", 64, s->robot_names[r]);
+  fprintf(f, "\n");
+  for (unsigned r = 0; r < robots; ++r) {
+    fprintf(f, "workspace %u", r);
+    for (int a = 0; a < 3; ++a) {
+      fprintf(f, " %.17g %.17g", s->workspace_min[3 * r + a], s->workspace_max[3 * r + a]);
+    }
+    fprintf(f, "\n");
+  }
+  fprintf(f, "pairs");
+  for (unsigned k = 0; k < pairs; ++k) {
+    const unsigned a = s->pair_robot_a[k], b = s->pair_robot_b[k];
+    if (a < robots && b < robots) {
+      fprintf(f, " %.*s-%.*s", 64, s->robot_names[a], 64, s->robot_names[b]);
+    } else {
+      fprintf(f, " bad-index-%u-%u", a, b);
+    }
+  }
+  fprintf(f, "\n");
 }
 
 /* Takes status samples of `cell` until one counts at least `queries`
@@ -195,9 +220,12 @@ int main(int argc, char **argv) {
   dds_qos_t *qos = dds_create_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, kDepth);
-  const dds_entity_t wr = dds_create_writer(pp, qt, qos, NULL); /* volatile */
-  dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
+  /* Volatile query writer and reply reader: a reply written before our
+   * reader matched is lost, which the probes below cover. */
+  const dds_entity_t wr = dds_create_writer(pp, qt, qos, NULL);
   const dds_entity_t rd = dds_create_reader(pp, rt, qos, NULL);
+  /* The status topic is transient-local: the current sample at once. */
+  dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
   dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
   const dds_entity_t srd = dds_create_reader(pp, st, qos, NULL);

@@ -124,6 +124,31 @@ void WriteStatus(std::FILE* f, const ctab::dds::ServerStatus& s) {
                s.versions_accepted(), s.versions_rejected(), s.queries(), s.query_errors());
   std::fprintf(f, "queries_refused %" PRIu64 "\nclients %" PRIu64 "\nlast_rejection %s\n",
                s.queries_refused(), s.clients(), s.last_rejection().c_str());
+  // The live table's layout: robots, their workspaces, the pairs (bit k of
+  // Reply.pairs). Counts beyond the arrays are reported, not followed.
+  const unsigned robots = s.robot_count(), pairs = s.pair_count();
+  std::fprintf(f, "robot_count %u\npair_count %u\n", robots, pairs);
+  if (robots > ctab::dds::kMaxRobots || pairs > ctab::dds::kMaxPairs) return;
+  std::fprintf(f, "robots");
+  for (unsigned r = 0; r < robots; ++r) std::fprintf(f, " %s", s.robot_names()[r].c_str());
+  std::fprintf(f, "\n");
+  for (unsigned r = 0; r < robots; ++r) {
+    std::fprintf(f, "workspace %u", r);
+    for (unsigned a = 0; a < 3; ++a) {
+      std::fprintf(f, " %.17g %.17g", s.workspace_min()[3 * r + a], s.workspace_max()[3 * r + a]);
+    }
+    std::fprintf(f, "\n");
+  }
+  std::fprintf(f, "pairs");
+  for (unsigned k = 0; k < pairs; ++k) {
+    const unsigned a = s.pair_robot_a()[k], b = s.pair_robot_b()[k];
+    if (a < robots && b < robots) {
+      std::fprintf(f, " %s-%s", s.robot_names()[a].c_str(), s.robot_names()[b].c_str());
+    } else {
+      std::fprintf(f, " bad-index-%u-%u", a, b);
+    }
+  }
+  std::fprintf(f, "\n");
 }
 
 // Takes status samples of `cell` until one counts at least `queries`
@@ -210,12 +235,16 @@ class Client {
     wq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
     wq.history().depth = kDepth;
     writer_ = pub->create_datawriter(qt, wq);
+    // Volatile reply reader: a reply written before it matched is lost,
+    // which the probes cover.
     fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
     rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-    rq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+    rq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
     rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
     rq.history().depth = kDepth;
     reader_ = sub->create_datareader(rt, rq);
+    // The status topic is transient-local: the current sample at once.
+    rq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
     rq.history().depth = 1;
     status_reader_ = sub->create_datareader(st, rq);
     if (writer_ == nullptr || reader_ == nullptr || status_reader_ == nullptr) {

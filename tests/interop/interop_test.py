@@ -3,15 +3,17 @@
 
 Starts `ctab serve --table TABLE` on configs/dds-loopback.xml (loopback
 only) on a domain whose discovery ports are free, runs CLIENT (cyclone_client
-or fastdds_client, built from a copy of schemas/ctab_dds.idl) with N seeded
-queries, and compares every reply with `ctab query` on the same table:
+or fastdds_client, built from a copy of schemas/ctab_dds.idl; its DDS
+configuration from CYCLONEDDS_URI or FASTRTPS_DEFAULT_PROFILES_FILE) with N
+seeded queries, and compares every reply with `ctab query` on the same table:
 
   free -> status 0, pairs 0      collision a-b ... -> status 1, the pairs' bits
   outside ... -> status -1       invalid (NaN) -> status -2
 
 Every reply must name the table that answered (version 0: a --table file,
 hash: its content hash). With --status the client also reads
-ctab/server_status, which must show this server's table and count exactly
+ctab/server_status, which must show this server's table and its layout
+(robot names, workspaces, pairs as `ctab info` prints them) and count exactly
 the queries sent, and the replies with a negative status.
 
 Exit 0 on agreement, 1 with the first differences otherwise.
@@ -103,12 +105,32 @@ def free_domain(first, last):
 
 
 def read_status(path):
+    """The client's "key value" lines; "workspace R ..." as "workspace R"."""
     status = {}
     with open(path) as f:
         for line in f:
             key, _, value = line.rstrip("\n").partition(" ")
+            if key == "workspace":
+                r, _, value = value.partition(" ")
+                key = f"workspace {r}"
             status[key] = value
     return status
+
+
+def layout_failures(s, robots, pairs):
+    """What the status sample's table layout gets wrong against `ctab info`."""
+    out = []
+    names = [name for name, _ in robots]
+    if s.get("robots", "").split() != names:
+        out.append(f"status robots {s.get('robots')!r}, table {names}")
+    if s.get("pairs", "").split() != pairs:
+        out.append(f"status pairs {s.get('pairs')!r}, table {pairs}")
+    for r, (name, ws) in enumerate(robots):
+        got = [float(v) for v in s.get(f"workspace {r}", "").split()]
+        # ctab info prints 6 significant digits.
+        if len(got) != 6 or any(abs(g - w) > 1e-5 * max(1.0, abs(w)) for g, w in zip(got, ws)):
+            out.append(f"status workspace of {name} {got}, table {ws}")
+    return out
 
 
 def main():
@@ -116,7 +138,9 @@ def main():
     ap.add_argument("--client", required=True, help="the client binary")
     ap.add_argument("--ctab", required=True, help="this build's ctab")
     ap.add_argument("--table", required=True)
-    ap.add_argument("--config", required=True, help="configs/dds-loopback.xml")
+    ap.add_argument("--config", required=True, help="the server's: configs/dds-loopback.xml")
+    ap.add_argument("--client-config",
+                    help="the Cyclone client's CYCLONEDDS_URI file (default: --config)")
     ap.add_argument("--fastdds-profile", help="Fast DDS XML profile (fastdds_client)")
     ap.add_argument("--tag", action="store_true",
                     help="give server and client a discovery tag of their own (Cyclone only)")
@@ -138,7 +162,7 @@ def main():
     print(f"{cell}: {len(robots)} robots, {len(pairs)} pairs; expected answers by status: {kinds}")
 
     env = dict(os.environ)
-    env["CYCLONEDDS_URI"] = "file://" + os.path.abspath(args.config)
+    env["CYCLONEDDS_URI"] = "file://" + os.path.abspath(args.client_config or args.config)
     if args.tag:
         env["CTAB_DDS_TAG"] = f"ctab-interop-{os.getpid()}"
     else:
@@ -206,7 +230,9 @@ def main():
         for key, want in checks.items():
             if s.get(key) != want:
                 failures.append(f"status {key} = {s.get(key)!r}, expected {want!r}")
-        print("status: " + ", ".join(f"{k} {s.get(k)}" for k in checks))
+        failures += layout_failures(s, robots, pairs)
+        print("status: " + ", ".join(f"{k} {s.get(k)}" for k in checks) +
+              f"; robots {s.get('robots')}, pairs {s.get('pairs')}")
     elif args.status:
         failures.append("the client wrote no status sample")
 

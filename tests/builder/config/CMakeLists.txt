@@ -4,14 +4,8 @@ ctab_add_test(config_fuzz_test SOURCES config_fuzz_test.cc LIBS ctab_config)
 ctab_add_test(reachability_test SOURCES reachability_test.cc LIBS ctab_config)
 # schemas/cell.schema.json against the loader: the schema side is Debian's
 # python3-jsonschema (with python3-yaml), the loader side config_probe.
-# Debian's interpreter, which has the packages ci/install-deps installs (a
-# python3 found earlier on PATH may lack them).
 add_executable(config_probe config_probe.cc)
 target_link_libraries(config_probe PRIVATE ctab_config)
-find_program(CTAB_DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
-if(NOT CTAB_DEBIAN_PYTHON3)
-  set(CTAB_DEBIAN_PYTHON3 python3)
-endif()
 add_test(NAME schema_test
   COMMAND ${CTAB_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/schema_test.py
     --probe $<TARGET_FILE:config_probe> --source ${PROJECT_SOURCE_DIR})
