@@ -7,6 +7,7 @@ set(CTAB_RUNTIME_SOURCES
   file_bytes.cc
   motion.cc
   motion_advance.cc
+  motion_coarse.cc
   pair_bitmap.cc
   pair_directory.cc
   table.cc

@@ -21,14 +21,20 @@
 //
 // Error bound: f = (p - min) * scale is computed with absolute error at most
 // delta = 4 eps ((|p| + |min|) scale + |f| + 1) (two roundings, generously
-// rounded up), so t = (b - f0) / (f1 - f0) is off by at most about
-// 3 delta / |f1 - f0| plus its own rounding; tol = 4 delta / |f1 - f0| + 4 eps.
+// rounded up), so t = (b - f0) * (1 / (f1 - f0)) is off by at most about
+// 3 delta / |f1 - f0| plus its own rounding (three roundings, each at most
+// eps / 2 relative, of a t in [0, 1]: under 2 eps); tol = 4 delta /
+// |f1 - f0| + 4 eps. The times of one axis are monotone in b (fl of a
+// subtraction and of a product with a constant are monotone), which the
+// jump below relies on.
 #include <cfloat>
 #include <cmath>
 #include <cstring>
 
 #include "ctab/ctab.h"
 #include "runtime/src/motion_advance.h"
+#include "runtime/src/motion_coarse.h"
+#include "runtime/src/pair_bitmap.h"
 #include "runtime/src/pair_lookup.h"
 #include "runtime/src/table.h"
 
@@ -39,18 +45,70 @@ struct AxisWalk {
   int64_t cur = 0;  // cell index now
   int64_t end = 0;  // cell index at `to`
   int dir = 0;      // +1, -1, or 0 when cur == end from the start
-  double f0 = 0, df = 0, tol = 0;
-  // Window start of the next crossing (+inf when the axis is done).
-  double next_lo() const {
-    if (cur == end) return INFINITY;
-    return CrossingTime() - tol;
-  }
-  double CrossingTime() const {
-    const double b = static_cast<double>(dir > 0 ? cur + 1 : cur);
-    double t = (b - f0) / df;
+  double f0 = 0, df = 0, inv_df = 0, tol = 0;
+  double lo = INFINITY;  // window start of the next crossing (+inf when done)
+  // The computed time of the crossing out of cell `from` (towards end).
+  double CrossingTimeFrom(int64_t from) const {
+    const double b = static_cast<double>(dir > 0 ? from + 1 : from);
+    double t = (b - f0) * inv_df;
     return t < 0 ? 0 : t > 1 ? 1 : t;
   }
+  double CrossingTime() const { return CrossingTimeFrom(cur); }
+  // Sets lo from cur: called whenever cur changes.
+  void Update() { lo = cur == end ? INFINITY : CrossingTime() - tol; }
 };
+
+// The axis whose next crossing window starts first (-1 if none is left),
+// its start in *best.
+inline int NextCrossing(const AxisWalk* ax, double* best) noexcept {
+  int j = -1;
+  double b = INFINITY;
+  for (int m = 0; m < 6; ++m) {
+    if (ax[m].lo < b) {
+      b = ax[m].lo;
+      j = m;
+    }
+  }
+  *best = b;
+  return j;
+}
+
+// The jump through a free coarse cell Q (motion_coarse.h), from a state of
+// the walk whose current cell lies in Q. T is the earliest window start of
+// any crossing out of Q (a crossing of a coarse boundary). Each axis skips
+// the crossings whose whole window ends before T: in the real segment they
+// all happen before it leaves Q, so until then it stays in Q's free cells,
+// and from the state after them the walk goes on as it would from any
+// state (its argument above covers every order of the remaining crossings
+// within their windows, which includes the real one). Crossings of one
+// axis have monotone computed times (above), so the skipped ones are a
+// prefix and never include the axis's own coarse crossing (whose window
+// starts at T or later). Returns false if no crossing out of Q is left: the rest of the
+// segment lies in Q.
+bool JumpInFreeCoarseCell(AxisWalk* ax, const CoarseLevel& cm) noexcept {
+  double T = INFINITY;
+  for (int m = 0; m < 6; ++m) {
+    const AxisWalk& w = ax[m];
+    if (w.cur == w.end) continue;
+    const int sh = cm.shift[m];
+    // The last fine cell of Q along the walk's direction: its crossing is
+    // the coarse crossing.
+    const int64_t edge = w.dir > 0 ? (((w.cur >> sh) + 1) << sh) - 1 : (w.cur >> sh) << sh;
+    if (w.dir > 0 ? w.end <= edge : w.end >= edge) continue;  // ends in Q along m
+    T = std::fmin(T, w.CrossingTimeFrom(edge) - w.tol);
+  }
+  if (T == INFINITY) return false;
+  for (int m = 0; m < 6; ++m) {
+    AxisWalk& w = ax[m];
+    bool moved = false;
+    while (w.cur != w.end && w.CrossingTime() + w.tol < T) {
+      w.cur += w.dir;
+      moved = true;
+    }
+    if (moved) w.Update();
+  }
+  return true;
+}
 
 double ErrorOfF(double p, const AxisGrid& g, double f) {
   return 4 * DBL_EPSILON * ((std::fabs(p) + std::fabs(g.min)) * g.scale + std::fabs(f) + 1);
@@ -75,8 +133,25 @@ struct BoundaryResolver {
   }
 };
 
-inline Stretch CellStretch(const PairView& p, const BoundaryResolver* b, const uint32_t* c) noexcept {
-  if (!CellCollides(p, c)) return Stretch::kFree;
+// CellCollides, reading the bitmap's block summary first (pair_bitmap.h):
+// the summary stays in L1/L2 where the bitmap is mostly a DRAM access,
+// and the walk's cells are scattered over it.
+inline bool NotFree(const PairView& p, const uint32_t* c_in) noexcept {
+  if (p.n == 0) return false;
+  if (p.bitmap.empty() || p.summary.empty()) return CellCollides(p, c_in);
+  uint32_t c[6];
+  for (int i = 0; i < 6; ++i) c[i] = c_in[i];
+  FoldCell(p, c);
+  const uint64_t i = BitmapIndex(p, KeyCode(p, c), c);
+  const uint32_t state = SummaryState(p.summary.data(), i >> p.summary_shift);
+  if (state != kSummaryMixed) return state == kSummaryCollides;
+  return BitmapBit(p.bitmap.data(), i);
+}
+
+inline Stretch CellStretch(const PairView& p, const CoarseMap* cm, const BoundaryResolver* b,
+                           const uint32_t* c) noexcept {
+  if (cm != nullptr && cm->FreeLevel(c) >= 0) return Stretch::kFree;
+  if (!NotFree(p, c)) return Stretch::kFree;
   if (b == nullptr || CellCollides(*b->colliding, c)) return Stretch::kColliding;
   return Stretch::kBoundary;
 }
@@ -84,13 +159,14 @@ inline Stretch CellStretch(const PairView& p, const BoundaryResolver* b, const u
 // Looks up every cell of the box between lo[j] and hi[j] (inclusive) on
 // axes in `axes_mask`, other axes fixed at base: kColliding on the first
 // colliding cell, else kBoundary if any cell is one.
-Stretch BoxStretch(const PairView& p, const BoundaryResolver* b, const uint32_t* base,
-                   const int64_t* lo, const int64_t* hi, unsigned axes_mask) noexcept {
+Stretch BoxStretch(const PairView& p, const CoarseMap* cm, const BoundaryResolver* b,
+                   const uint32_t* base, const int64_t* lo, const int64_t* hi,
+                   unsigned axes_mask) noexcept {
   uint32_t c[6];
   for (int j = 0; j < 6; ++j) c[j] = static_cast<uint32_t>((axes_mask >> j) & 1 ? lo[j] : base[j]);
   Stretch out = Stretch::kFree;
   while (true) {
-    const Stretch s = CellStretch(p, b, c);
+    const Stretch s = CellStretch(p, cm, b, c);
     if (s == Stretch::kColliding) return s;
     if (s == Stretch::kBoundary) out = s;
     int j = 0;
@@ -109,7 +185,7 @@ Stretch BoxStretch(const PairView& p, const BoundaryResolver* b, const uint32_t*
 bool SegmentCollides(const PairView& p, const RobotView& ra, const RobotView& rb,
                      const double* from_a, const double* to_a, const double* from_b,
                      const double* to_b, const uint32_t* c_from, const uint32_t* c_to,
-                     BoundaryResolver* resolver) noexcept {
+                     const CoarseMap* cm, BoundaryResolver* resolver) noexcept {
   AxisWalk ax[6];
   uint32_t cell[6];
   for (int j = 0; j < 6; ++j) {
@@ -136,23 +212,26 @@ bool SegmentCollides(const PairView& p, const RobotView& ra, const RobotView& rb
       const double adf = std::fabs(w.df);
       w.tol = adf > 0 ? 4 * delta / adf + 4 * DBL_EPSILON : 1.0;
       if (w.df == 0) w.df = w.dir;  // unreachable in exact terms; keeps t finite
+      w.inv_df = 1 / w.df;
     }
+    w.Update();
   }
   // The current piece: s from piece_lo to the next group's window start.
-  Stretch piece = CellStretch(p, resolver, cell);
+  Stretch piece = CellStretch(p, cm, resolver, cell);
   if (piece == Stretch::kColliding) return true;
   double piece_lo = 0;
   while (true) {
-    // Next crossing: the smallest window start.
-    int j = -1;
-    double best = INFINITY;
-    for (int m = 0; m < 6; ++m) {
-      const double lo = ax[m].next_lo();
-      if (lo < best) {
-        best = lo;
-        j = m;
+    // In a free coarse cell: skip the crossings inside it.
+    if (piece == Stretch::kFree && cm != nullptr) {
+      const int l = cm->FreeLevel(cell);
+      if (l >= 0) {
+        if (!JumpInFreeCoarseCell(ax, cm->level[l])) return false;
+        for (int m = 0; m < 6; ++m) cell[m] = static_cast<uint32_t>(ax[m].cur);
       }
     }
+    // Next crossing: the smallest window start.
+    double best;
+    int j = NextCrossing(ax, &best);
     if (piece == Stretch::kBoundary && !resolver->Apart(piece_lo, j < 0 ? 1.0 : best)) return true;
     if (j < 0) return false;
     const double group_lo = best;
@@ -164,26 +243,19 @@ bool SegmentCollides(const PairView& p, const RobotView& ra, const RobotView& rb
       AxisWalk& w = ax[j];
       group_hi = std::fmax(group_hi, w.CrossingTime() + w.tol);
       w.cur += w.dir;
+      w.Update();
       mask |= 1u << j;
       if (w.cur < lo_box[j]) lo_box[j] = w.cur;
       if (w.cur > hi_box[j]) hi_box[j] = w.cur;
       // The next crossing joins the group if its window overlaps.
-      j = -1;
-      best = INFINITY;
-      for (int m = 0; m < 6; ++m) {
-        const double lo = ax[m].next_lo();
-        if (lo < best) {
-          best = lo;
-          j = m;
-        }
-      }
+      j = NextCrossing(ax, &best);
       if (j >= 0 && best > group_hi) j = -1;
     }
-    const Stretch box = BoxStretch(p, resolver, cell, lo_box, hi_box, mask);
+    const Stretch box = BoxStretch(p, cm, resolver, cell, lo_box, hi_box, mask);
     if (box == Stretch::kColliding) return true;
     if (box == Stretch::kBoundary && !resolver->Apart(group_lo, group_hi)) return true;
     for (int m = 0; m < 6; ++m) cell[m] = static_cast<uint32_t>(ax[m].cur);
-    piece = CellStretch(p, resolver, cell);
+    piece = CellStretch(p, cm, resolver, cell);
     if (piece == Stretch::kColliding) return true;
     piece_lo = group_hi;
   }
@@ -218,6 +290,7 @@ int Table::QueryMotion(const double* from, const double* to, uint64_t* pairs) co
     std::memcpy(ct + 3, c_to + 3 * p.robot_b, 12);
     if (SegmentCollides(p, view_.robots[p.robot_a], view_.robots[p.robot_b], from + 3 * p.robot_a,
                         to + 3 * p.robot_a, from + 3 * p.robot_b, to + 3 * p.robot_b, cf, ct,
+                        k < coarse_.size() && !coarse_[k].empty() ? &coarse_[k] : nullptr,
                         advance_ != nullptr ? &resolver : nullptr)) {
       mask |= uint64_t{1} << k;
       if (pairs == nullptr) break;

@@ -12,9 +12,11 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "runtime/src/fast_query.h"
 #include "runtime/src/file_bytes.h"
+#include "runtime/src/motion_coarse.h"
 #include "runtime/src/table_view.h"
 
 namespace ctab::rt {
@@ -120,6 +122,9 @@ class Table {
   QueryFn inner_fn_ = &PortableNotFreeThunk;
   std::unique_ptr<ExactFallback> exact_;  // three-valued tables only
   std::unique_ptr<MotionAdvance> advance_;  // three-valued tables only
+  // Per pair, the motion walk's coarse map (motion_coarse.h); a pair whose
+  // map is empty is walked cell by cell.
+  std::vector<CoarseMap> coarse_;
   FastPair fast_;
   FastMulti multi_;  // the multi-pair kernel's data (fast_.multi points here)
   FileBytes bytes_;

@@ -41,6 +41,10 @@ ctab_add_test(ctab_runtime_motion_test
   SOURCES motion_test.cc
   LIBS ctab_runtime_testlib)
 
+ctab_add_test(ctab_runtime_motion_coarse_test
+  SOURCES motion_coarse_test.cc
+  LIBS ctab_runtime_testlib)
+
 find_package(Threads REQUIRED)
 ctab_add_test(ctab_runtime_thread_test
   SOURCES thread_test.cc

@@ -202,6 +202,11 @@ INSTANTIATE_TEST_SUITE_P(
         RandomCase{"6d", {8, 4, 8}, {{0, 1, Layout::k6D, {2, 5}, false, true}}, 2},
         RandomCase{"5d_folded", {8, 8, 4}, {{0, 1, Layout::k5D, {5, 0}, true, true}}, 2},
         RandomCase{"4d", {8, 4, 8}, {{0, 1, Layout::k4D, {2, 5}, false, true}}, 2},
+        // Grids with more than 8 cells on an axis: the walk jumps through
+        // clear cells of the coarse map (motion_coarse.h).
+        RandomCase{"6d_coarse", {32, 8, 8}, {{0, 1, Layout::k6D, {2, 5}, false, true}}, 2},
+        RandomCase{"5d_folded_coarse", {16, 16, 8}, {{0, 1, Layout::k5D, {5, 0}, true, true}}, 2},
+        RandomCase{"4d_folded_coarse", {16, 16, 8}, {{0, 1, Layout::k4D, {2, 5}, true, true}}, 2},
         RandomCase{"three_robots",
                    {4, 4, 4},
                    {{0, 1, Layout::k6D, {2, 5}, true, true},

@@ -1,0 +1,106 @@
+// The motion walk's coarse map (runtime/src/motion_coarse.h): on synthetic
+// tables of every layout and fold (4D with both slice kinds), every
+// not-free cell lies in a set coarse cell at every level (the property the
+// walk's jump rests on), some coarse cells are clear (so the jump is
+// exercised), and a build that forgets the fold's reflection is caught.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "common/format/table_writer.h"
+#include "runtime/src/motion_coarse.h"
+#include "runtime/src/pair_lookup.h"
+#include "tests/runtime/synthetic_table.h"
+
+namespace ctab::testing {
+namespace {
+
+struct CoarseCase {
+  std::string name;
+  std::array<uint32_t, 3> grid;
+  PairSpec spec;
+};
+void PrintTo(const CoarseCase& c, std::ostream* os) { *os << c.name; }
+
+class CoarseMapTest : public ::testing::TestWithParam<CoarseCase> {};
+
+// Not-free cells (CellCollides, the query's own lookup) whose coarse cell
+// at some level is clear.
+uint64_t Violations(const rt::PairView& p, const rt::CoarseMap& m, const std::array<uint32_t, 3>& g,
+                    uint64_t* not_free) {
+  uint64_t bad = 0;
+  *not_free = 0;
+  uint32_t c[6] = {};
+  while (true) {
+    if (rt::CellCollides(p, c)) {
+      ++*not_free;
+      for (int l = 0; l < m.levels; ++l) bad += m.level[l].Free(c);
+    }
+    int j = 0;
+    for (; j < 6; ++j) {
+      if (++c[j] < g[j % 3]) break;
+      c[j] = 0;
+    }
+    if (j == 6) return bad;
+  }
+}
+
+// Clear coarse cells of a level (over its whole bit range).
+uint64_t ClearCells(const rt::CoarseLevel& l) {
+  uint64_t cells = 1;
+  for (int j = 0; j < 6; ++j) {
+    const uint32_t n = j == 0 ? static_cast<uint32_t>(l.bits.size() * 64 / l.stride[0])
+                              : l.stride[j - 1] / l.stride[j];
+    cells *= n;
+  }
+  uint64_t clear = 0;
+  for (uint64_t i = 0; i < cells; ++i) clear += !((l.bits[i >> 6] >> (i & 63)) & 1u);
+  return clear;
+}
+
+TEST_P(CoarseMapTest, EveryNotFreeCellIsInASetCoarseCell) {
+  const CoarseCase& cs = GetParam();
+  SyntheticTable s = MakeSyntheticTable(2, cs.grid, {cs.spec}, 91, 3, 20);
+  const std::string bytes = *SerializeTable(s.content);
+  std::unique_ptr<rt::Table> t;
+  std::string detail;
+  ASSERT_EQ(rt::Table::OpenMemory(bytes.data(), bytes.size(), &t, &detail), 0) << detail;
+  const rt::PairView& p = t->view().pairs[0];
+  rt::CoarseMap m;
+  ASSERT_TRUE(rt::BuildCoarseMap(p, &m));
+  ASSERT_EQ(m.levels, rt::kCoarseLevels);
+  uint64_t not_free = 0;
+  EXPECT_EQ(Violations(p, m, cs.grid, &not_free), 0u);
+  EXPECT_GT(not_free, 100u);
+  // The finest two levels have clear cells: the walk jumps there.
+  const uint64_t clear2 = ClearCells(m.level[2]), clear3 = ClearCells(m.level[3]);
+  EXPECT_GT(clear2, 0u);
+  EXPECT_GT(clear3, clear2);
+  std::printf("%s: %llu not-free cells; clear coarse cells %llu (level 2), %llu (level 3)\n",
+              cs.name.c_str(), static_cast<unsigned long long>(not_free),
+              static_cast<unsigned long long>(clear2), static_cast<unsigned long long>(clear3));
+  // Negative control: without the reflection a folded pair's map misses
+  // the reflected cells.
+  if (cs.spec.folded) {
+    rt::CoarseMap dropped;
+    ASSERT_TRUE(rt::BuildCoarseMap(p, &dropped, rt::CoarseBuild::kDropReflection));
+    EXPECT_GT(Violations(p, dropped, cs.grid, &not_free), 0u);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Layouts, CoarseMapTest,
+    ::testing::Values(
+        CoarseCase{"6d", {32, 8, 8}, {0, 1, Layout::k6D, {2, 5}, false, true}},
+        CoarseCase{"6d_folded", {16, 16, 8}, {0, 1, Layout::k6D, {2, 5}, true, true}},
+        CoarseCase{"5d_folded", {16, 16, 8}, {0, 1, Layout::k5D, {5, 0}, true, true}},
+        CoarseCase{"4d_folded", {16, 16, 8}, {0, 1, Layout::k4D, {2, 5}, true, true}},
+        CoarseCase{"4d_bitmap_slices",
+                   {32, 8, 8},
+                   {0, 1, Layout::k4D, {2, 5}, false, true, SliceMark::kCombAll}},
+        CoarseCase{"4d_uncondensed", {16, 16, 8}, {0, 1, Layout::k4D, {0, 4}, true, false}}),
+    [](const auto& info) { return info.param.name; });
+
+}  // namespace
+}  // namespace ctab::testing
