@@ -1,6 +1,7 @@
 #include "runtime/dds/dds_env.h"
 
 #include <time.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <cstring>
@@ -107,11 +108,15 @@ dds_qos_t* QueryReaderQos() {
 
 dds_qos_t* ReplyQos() {
   dds_qos_t* q = Reliable(DDS_MSECS(100));
-  dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+  // Volatile: a reader gets only replies written after it matched, never
+  // other (or earlier) clients' retained ones. The probes of
+  // Client::WaitForService cover the start: a probe answered before the
+  // server's writer matched our reader is lost and the next one is sent.
+  dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, kMaxInFlight);
-  // Replies older than 10 s are useless (every client timeout is shorter)
-  // and would otherwise stay in the server's transient-local history of
-  // every client that ever connected.
+  // Bounds how long unacknowledged replies to a reader that stopped
+  // acknowledging stay in the writer's history (every client timeout is
+  // shorter).
   dds_qset_lifespan(q, DDS_SECS(10));
   return q;
 }
@@ -152,8 +157,19 @@ int64_t RealtimeNs() {
 
 uint64_t RandomId() {
   static std::mutex mu;
-  static std::mt19937_64 rng{std::random_device{}() ^
-                             static_cast<uint64_t>(MonotonicNs())};
+  // 64 random bits per id: the generator is seeded from 256 bits of
+  // random_device plus the clocks and the pid, so two processes (or one
+  // restarted) never share a seed, and a 64-bit id collides with another
+  // live one with odds of about n^2 / 2^65.
+  static std::mt19937_64 rng = [] {
+    std::random_device rd;
+    const uint64_t t1 = static_cast<uint64_t>(MonotonicNs()), t2 = static_cast<uint64_t>(RealtimeNs());
+    std::seed_seq seq{rd(), rd(), rd(), rd(), rd(), rd(), rd(), rd(),
+                      static_cast<unsigned>(t1), static_cast<unsigned>(t1 >> 32),
+                      static_cast<unsigned>(t2), static_cast<unsigned>(t2 >> 32),
+                      static_cast<unsigned>(getpid())};
+    return std::mt19937_64(seq);
+  }();
   std::lock_guard<std::mutex> lock(mu);
   uint64_t v = 0;
   while (v == 0) v = rng();

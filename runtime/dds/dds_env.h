@@ -55,10 +55,11 @@ inline constexpr int kQueryReaderDepth = 4096;
 //            KEEP_LAST kQueryReaderDepth (the topic has no key: the newest
 //            queries of all clients; a server that falls behind drops the
 //            oldest, and their clients hold at their deadlines).
-//   Reply:   reliable, transient-local (a reply written before the server's
-//            writer matched a just-started client's reader is still
-//            delivered), KEEP_LAST kMaxInFlight per client instance,
-//            lifespan 10 s (bounds the history a departed client leaves).
+//   Reply:   reliable, volatile (a late or restarted reader never gets
+//            replies written before it matched: not other clients', not an
+//            earlier incarnation's), KEEP_LAST kMaxInFlight per client
+//            instance, lifespan 10 s (bounds what a reader that stopped
+//            acknowledging keeps in the writer's history).
 //   Version: reliable, transient-local, KEEP_LAST 1 per cell; writes may
 //            block up to 60 s on a slow reader of a 64 MiB blob. The
 //            server's reader (VersionReaderQos) is KEEP_ALL with at most
@@ -80,7 +81,8 @@ dds_qos_t* StatusQos();
 int64_t MonotonicNs();
 int64_t RealtimeNs();
 
-// A random 64-bit id, never 0 (client ids, server ids).
+// A random 64-bit id, never 0 (client ids, server ids), from a generator
+// seeded per process from random_device, the clocks and the pid.
 uint64_t RandomId();
 
 // "dds_create_topic: ... (DDS_RETCODE_...)" from a negative return code.

@@ -6,6 +6,7 @@
 
 #include "ctab_dds.h"  // generated from schemas/ctab_dds.idl
 #include "runtime/dds/publisher.h"
+#include "runtime/dds/qos_events.h"
 #include "runtime/dds/signed_tables.h"
 #include "runtime/dds/version_check.h"
 
@@ -180,20 +181,24 @@ Status Server::Init() {
                                      nullptr, nullptr);
   if (st < 0) return fail("create status topic", st);
 
+  // Peers whose QoS does not match ours are logged (DDS drops them silently).
+  qos_log_ = std::make_unique<QosEventLog>([this](const std::string& line) { Log(line); });
   dds_qos_t* q = QueryReaderQos();
-  query_reader_ = dds_create_reader(participant_, qt, q, nullptr);
+  query_reader_ =
+      dds_create_reader(participant_, qt, q, qos_log_->ForReader(QueryTopicName(options_.cell)));
   dds_delete_qos(q);
   if (query_reader_ < 0) return fail("create query reader", query_reader_);
   q = ReplyQos();
-  reply_writer_ = dds_create_writer(participant_, rt, q, nullptr);
+  reply_writer_ =
+      dds_create_writer(participant_, rt, q, qos_log_->ForWriter(ReplyTopicName(options_.cell)));
   dds_delete_qos(q);
   if (reply_writer_ < 0) return fail("create reply writer", reply_writer_);
   q = VersionReaderQos();
-  version_reader_ = dds_create_reader(participant_, vt, q, nullptr);
+  version_reader_ = dds_create_reader(participant_, vt, q, qos_log_->ForReader(kTableVersionTopic));
   dds_delete_qos(q);
   if (version_reader_ < 0) return fail("create version reader", version_reader_);
   q = StatusQos();
-  status_writer_ = dds_create_writer(participant_, st, q, nullptr);
+  status_writer_ = dds_create_writer(participant_, st, q, qos_log_->ForWriter(kServerStatusTopic));
   dds_delete_qos(q);
   if (status_writer_ < 0) return fail("create status writer", status_writer_);
 

@@ -64,6 +64,7 @@
 #include "runtime/dds/client_limits.h"
 #include "runtime/dds/dds_env.h"
 #include "runtime/dds/live_table.h"
+#include "runtime/dds/qos_events.h"
 #include "runtime/dds/query_admission.h"
 #include "runtime/dds/table_cache.h"
 #include "runtime/dds/version_check.h"
@@ -146,6 +147,9 @@ class Server {
   CellModel model_;
   char cell_key_[64] = {};  // the version topic filter's argument
 
+  // Listeners of the endpoints below; destroyed after the participant
+  // (~Server deletes it in its body).
+  std::unique_ptr<QosEventLog> qos_log_;
   dds_entity_t participant_ = 0;
   dds_entity_t query_reader_ = 0, reply_writer_ = 0;
   dds_entity_t version_reader_ = 0, status_writer_ = 0;

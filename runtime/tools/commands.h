@@ -16,6 +16,7 @@ struct Command {
 int RunQuery(int argc, char** argv);
 int RunInfo(int argc, char** argv);
 int RunServe(int argc, char** argv);  // runtime/dds/serve_cli.cc (only with DDS)
+int RunAsk(int argc, char** argv);    // runtime/dds/ask_command.cc (only with DDS)
 
 }  // namespace ctab::cli
 

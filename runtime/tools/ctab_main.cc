@@ -12,6 +12,7 @@ const Command kCommands[] = {
     {"info", "describe a table: cell, robots, grid, layouts, sections, hashes", RunInfo},
 #ifdef CTAB_WITH_DDS_SERVE
     {"serve", "answer collision queries for a cell over DDS (live table versions)", RunServe},
+    {"ask", "ask a running ctab serve the queries of ctab query, over DDS", RunAsk},
 #endif
     {nullptr, nullptr, nullptr},
 };

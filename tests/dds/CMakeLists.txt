@@ -117,3 +117,18 @@ endif()
 # ctab serve --realtime: SCHED_FIFO, mlockall, affinity, and its refusal
 # without the privilege.
 ctab_add_test(dds_realtime_test SOURCES realtime_test.cc LIBS ctab_dds LABELS dds)
+
+# Replies are volatile: a late reader gets no earlier replies, a restarted
+# client takes only its own.
+ctab_add_test(dds_reply_isolation_test SOURCES reply_isolation_test.cc
+  LIBS ctab_dds ctab_dds_test_tables LABELS dds)
+
+# ctab serve logs peers of incompatible QoS; ctab ask answers as ctab query.
+if(TARGET ctab)
+  ctab_add_test(dds_qos_log_test SOURCES qos_log_test.cc
+    LIBS ctab_dds ctab_dds_test_tables LABELS dds)
+  add_dependencies(dds_qos_log_test ctab)
+  ctab_add_test(dds_ask_cli_test SOURCES ask_cli_test.cc
+    LIBS ctab_dds_test_tables LABELS dds)
+  add_dependencies(dds_ask_cli_test ctab)
+endif()
