@@ -1,7 +1,8 @@
 # ctab_sample: stage 1-3 of a build: every robot cell's swept bodies (and
 # the file that hands them to workers), a pair's 6D space, the culling
 # pyramid, the SAT lanes, the fast sampler and its brute-force reference,
-# and the colliding subset of three-valued tables (colliding_cells.h).
+# the colliding subset of three-valued tables (colliding_cells.h) and
+# their per-robot-cell body bounds (cell_bounds.h).
 add_library(ctab_sample STATIC
   robot_cells.cc
   robot_cells_file.cc
@@ -11,6 +12,7 @@ add_library(ctab_sample STATIC
   sampler.cc
   brute_force.cc
   colliding_cells.cc
+  cell_bounds.cc
 )
 target_link_libraries(ctab_sample PUBLIC ctab_swept ctab_config ctab_model ctab_common
   OpenMP::OpenMP_CXX)

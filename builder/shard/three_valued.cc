@@ -5,6 +5,7 @@
 
 #include "builder/encode/condense.h"
 #include "builder/encode/layout_encode.h"
+#include "builder/sample/cell_bounds.h"
 #include "builder/sample/colliding_cells.h"
 #include "builder/sample/pair_space.h"
 #include "common/model/delta_robot.h"
@@ -39,6 +40,7 @@ Status MakeThreeValued(const CellConfig& config, int threads, TableContent* cont
     content->colliding.push_back(std::move(colliding));
   }
   content->model = ModelOfConfig(config);
+  content->cell_bounds = ComputeCellBounds(config, threads);
   content->three_valued = true;
   return Status::Ok();
 }

@@ -1,7 +1,8 @@
 // Turns a built (two-valued) table into a three-valued one: per pair, the
 // subset of its not-free cells proven colliding (colliding_cells.h),
 // encoded in the pair's layout with the same encoder and no clustering,
-// and the exact model of the cell (TableContent::model).
+// the exact model of the cell (TableContent::model) and its per-robot-cell
+// body bounds (TableContent::cell_bounds, builder/sample/cell_bounds.h).
 //
 // Invariant: content->pairs is not touched (its bytes stay those of the
 // two-valued build); content->colliding[k] holds only cells of pairs[k]

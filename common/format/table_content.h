@@ -100,6 +100,18 @@ struct CellModel {
   std::vector<std::array<uint32_t, 2>> listed_pairs;
 };
 
+// Per-robot-cell bounds of the bodies (the optional CELL_BOUNDS section
+// of a three-valued table, common/model/cell_bounds.h): robot r's box of
+// body b over grid cell (i, j, k) is the 6 bytes at
+// ((((i * grid_y + j) * grid_z + k) * bodies(r)) + b) * 6 of robots[r]:
+// lo x, y, z, hi x, y, z, value q meaning origin[axis] + q * step[axis]
+// (metres in W). Empty robots: the table has no such section.
+struct CellBoundsContent {
+  std::array<double, 3> origin{};
+  std::array<double, 3> step{};
+  std::vector<std::vector<uint8_t>> robots;
+};
+
 struct TableContent {
   std::string cell;
   std::vector<RobotInfo> robots;
@@ -117,6 +129,7 @@ struct TableContent {
   bool three_valued = false;
   std::vector<PairTable> colliding;
   CellModel model;
+  CellBoundsContent cell_bounds;  // optional (three-valued tables only)
 };
 
 inline uint32_t PairTable::slice_count() const {

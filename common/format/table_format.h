@@ -93,6 +93,7 @@ enum SectionKind : uint32_t {
   kSecBoundaryCells = 10,   // per pair, version 3: the colliding set's 96-byte pair record
   kSecRowSlices = 11,       // per pair, 4D, version 2: row-coded slices, RowSliceWords u64
   kSecModel = 12,           // global, version 3: the exact model (geometry, tools, mounts)
+  kSecCellBounds = 13,      // global, version 3, optional: per-robot-cell body bounds
 };
 
 // MODEL section (version 3): fixed part, per-robot part, values.
@@ -103,6 +104,12 @@ inline constexpr uint32_t kModelDelta3Cell = 1;   // model_kind: docs/cell-model
 inline constexpr uint32_t kModelRobotDelta3 = 1;  // robot kind: delta3
 inline constexpr uint32_t kModelPairsAuto = 1u << 0;  // flags bit 0
 inline constexpr uint32_t kMaxModelTools = 8;
+
+// CELL_BOUNDS section (version 3, optional): fixed part, then per robot
+// cells x bodies x kCellBoundsBoxSize bytes.
+inline constexpr uint64_t kCellBoundsFixedSize = 64;
+inline constexpr uint32_t kCellBoundsWorldBytes = 1;  // bounds_kind: world AABBs on a byte grid
+inline constexpr uint64_t kCellBoundsBoxSize = 6;     // lo x, y, z, hi x, y, z (u8)
 
 inline constexpr uint32_t kGlobalSection = 0xFFFFFFFFu;  // directory `pair` of global sections
 

@@ -1,7 +1,7 @@
 // Writes the table file of schemas/table_format.md: version 2 for
 // two-valued tables, version 3 for three-valued ones:
 //
-//   [header 64][META]([MODEL])[pair 0 sections]...[pair P-1 sections]
+//   [header 64][META]([MODEL][CELL_BOUNDS])[pair 0 sections]...[pair P-1 sections]
 //   ([BOUNDARY_CELLS 0][colliding set 0 sections]...)[BUILD_INFO]
 //   [directory: 32 bytes per section][footer 64]
 //
@@ -196,6 +196,25 @@ Status CheckThreeValued(const TableContent& c) {
       return Status::InvalidArgument("table: three-valued: more tools than the model allows");
     }
   }
+  const CellBoundsContent& b = c.cell_bounds;
+  if (!b.robots.empty()) {
+    if (b.robots.size() != c.robots.size()) {
+      return Status::InvalidArgument("table: cell bounds: robot count differs");
+    }
+    const uint64_t cells = uint64_t{c.grid[0]} * c.grid[1] * c.grid[2];
+    for (size_t r = 0; r < b.robots.size(); ++r) {
+      const uint64_t bodies = 3 + c.model.robots[r].tools.size();
+      if (b.robots[r].size() != cells * bodies * fmt::kCellBoundsBoxSize) {
+        return Status::InvalidArgument("table: cell bounds: robot " + std::to_string(r) +
+                                       ": size is not cells x bodies x 6");
+      }
+    }
+    for (int a = 0; a < 3; ++a) {
+      if (!std::isfinite(b.origin[a]) || !(std::isfinite(b.step[a]) && b.step[a] > 0)) {
+        return Status::InvalidArgument("table: cell bounds: origin or step not finite and > 0");
+      }
+    }
+  }
   return Status::Ok();
 }
 
@@ -254,6 +273,20 @@ void WriteModel(const TableContent& c, std::string* out) {
   for (const auto& p : m.listed_pairs) {
     PutU32(out, p[0]);
     PutU32(out, p[1]);
+  }
+}
+
+// The CELL_BOUNDS section of a three-valued table (schemas/table_format.md).
+void WriteCellBounds(const TableContent& c, std::string* out) {
+  const CellBoundsContent& b = c.cell_bounds;
+  PutU32(out, fmt::kCellBoundsWorldBytes);
+  PutU32(out, static_cast<uint32_t>(b.robots.size()));
+  PutU32(out, c.grid[0] * c.grid[1] * c.grid[2]);
+  PutU32(out, 0);
+  for (double v : b.origin) PutF64(out, v);
+  for (double v : b.step) PutF64(out, v);  // 16 + 48 = kCellBoundsFixedSize bytes so far
+  for (const std::vector<uint8_t>& r : b.robots) {
+    out->append(reinterpret_cast<const char*>(r.data()), r.size());
   }
 }
 
@@ -389,6 +422,11 @@ Result<std::string> SerializeTable(const TableContent& c) {
     sw.Begin(fmt::kSecModel, fmt::kGlobalSection);
     WriteModel(c, &out);
     sw.End();
+    if (!c.cell_bounds.robots.empty()) {
+      sw.Begin(fmt::kSecCellBounds, fmt::kGlobalSection);
+      WriteCellBounds(c, &out);
+      sw.End();
+    }
   }
   for (size_t k = 0; k < c.pairs.size(); ++k) {
     WritePair(c.pairs[k], slices[k], static_cast<uint32_t>(k), &sw, &out);

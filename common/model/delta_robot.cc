@@ -137,26 +137,35 @@ bool DeltaRobot::Bodies_B(const Eigen::Vector3d& p_B, BodySet* out) const {
   return true;
 }
 
-bool DeltaRobot::Bodies(const Eigen::Vector3d& p_B, BodySet* out) const {
+bool DeltaRobot::ArmBody(int i, const Eigen::Vector3d& p_B, const Eigen::Vector3d& p_W,
+                         Obb* box) const {
   // Bodies_B's arithmetic for the elbow (in B, where it is defined), then
-  // the boxes from W's vectors.
+  // the box from W's vectors.
   const DeltaGeometry& g = config_.geometry;
-  const Eigen::Vector3d p_W = X_WB_ * p_B;
   const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();  // a yaw keeps W's z
+  double cos_th, minus_sin_th;
+  if (!ElbowTrig(i, p_B, &cos_th, &minus_sin_th)) return false;
+  const Eigen::Vector3d E = actuator_W_[i] + g.upper_arm * (cos_th * e_W_[i] + minus_sin_th * z);
+  ArmBox(E, p_W + g.plate_radius * e_W_[i], t_W_[i], g, box);
+  return true;
+}
+
+void DeltaRobot::ToolBody(int j, const Eigen::Vector3d& p_W, Obb* box) const {
+  const ToolBox& tool = config_.tools[j];
+  box->center = p_W + tool_center_W_[j];
+  box->axes = X_WB_.linear();
+  box->half = Eigen::Vector3d(tool.half_extents[0], tool.half_extents[1], tool.half_extents[2]);
+}
+
+bool DeltaRobot::Bodies(const Eigen::Vector3d& p_B, BodySet* out) const {
+  const Eigen::Vector3d p_W = X_WB_ * p_B;
   for (int i = 0; i < 3; ++i) {
-    double cos_th, minus_sin_th;
-    if (!ElbowTrig(i, p_B, &cos_th, &minus_sin_th)) return false;
-    const Eigen::Vector3d E = actuator_W_[i] + g.upper_arm * (cos_th * e_W_[i] + minus_sin_th * z);
-    ArmBox(E, p_W + g.plate_radius * e_W_[i], t_W_[i], g, &out->body[i]);
+    if (!ArmBody(i, p_B, p_W, &out->body[i])) return false;
   }
   int k = 3;
   for (size_t j = 0; j < config_.tools.size(); ++j) {
     if (k >= kMaxBodies) break;  // REQUIRES tools.size() <= kMaxTools
-    const ToolBox& tool = config_.tools[j];
-    Obb& box = out->body[k++];
-    box.center = p_W + tool_center_W_[j];
-    box.axes = X_WB_.linear();
-    box.half = Eigen::Vector3d(tool.half_extents[0], tool.half_extents[1], tool.half_extents[2]);
+    ToolBody(static_cast<int>(j), p_W, &out->body[k++]);
   }
   out->count = k;
   return true;

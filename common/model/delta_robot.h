@@ -43,6 +43,11 @@ class DeltaRobot {
   // once to W, so they equal ToWorld(Bodies_B) up to rounding (O(1e-16) m
   // per metre from the base origin).
   bool Bodies(const Eigen::Vector3d& p_B, BodySet* out) const;
+  // Body i of Bodies(p_B) alone, bit for bit (Bodies is built from these):
+  // lower arm i (0..2; false if arm i cannot reach p_B) or tool i - 3.
+  // p_W must be X_WB() * p_B. For checks that need only some bodies.
+  bool ArmBody(int i, const Eigen::Vector3d& p_B, const Eigen::Vector3d& p_W, Obb* box) const;
+  void ToolBody(int j, const Eigen::Vector3d& p_W, Obb* box) const;
   // The same in B (no mount transform), for tests and swept bodies.
   bool Bodies_B(const Eigen::Vector3d& p_B, BodySet* out) const;
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <new>
 #include <type_traits>
@@ -28,20 +29,32 @@ void SetBit(uint64_t* mask, int i, bool* truncated) {
 // compares greater, so NaN boxes still reach the SAT (which says overlap).
 constexpr double kAabbApart = 1e-9;
 
-bool Collides(const BodySet& a, const BodySet& b) {
+// The body pairs of `rows` (bit j of rows[i]: body i of a against body j
+// of b; every body they name is computed) in the order of the full check.
+bool Collides(const BodySet& a, const BodySet& b, const uint16_t* rows, unsigned need_b) {
   // Half widths of each body's world AABB: sum_j |axes(i, j)| half_j.
-  Eigen::Vector3d reach_a[kMaxBodies], reach_b[kMaxBodies];
-  for (int i = 0; i < a.count; ++i) reach_a[i] = a.body[i].axes.cwiseAbs() * a.body[i].half;
-  for (int j = 0; j < b.count; ++j) reach_b[j] = b.body[j].axes.cwiseAbs() * b.body[j].half;
+  Eigen::Vector3d reach_b[kMaxBodies];
+  for (unsigned m = need_b; m != 0; m &= m - 1) {
+    const int j = std::countr_zero(m);
+    reach_b[j] = b.body[j].axes.cwiseAbs() * b.body[j].half;
+  }
   for (int i = 0; i < a.count; ++i) {
-    for (int j = 0; j < b.count; ++j) {
+    if (rows[i] == 0) continue;
+    const Eigen::Vector3d reach_a = a.body[i].axes.cwiseAbs() * a.body[i].half;
+    for (unsigned m = rows[i]; m != 0; m &= m - 1) {
+      const int j = std::countr_zero(m);
       const Eigen::Vector3d gap =
-          (a.body[i].center - b.body[j].center).cwiseAbs() - reach_a[i] - reach_b[j];
+          (a.body[i].center - b.body[j].center).cwiseAbs() - reach_a - reach_b[j];
       if (gap[0] > kAabbApart || gap[1] > kAabbApart || gap[2] > kAabbApart) continue;
       if (ObbOverlap(a.body[i], b.body[j])) return true;
     }
   }
   return false;
+}
+
+bool Collides(const BodySet& a, const BodySet& b) {
+  const BodyPairMask all = AllBodyPairs(a.count, b.count);
+  return Collides(a, b, all.rows.data(), all.need_b);
 }
 
 }  // namespace
@@ -66,6 +79,47 @@ int ExactChecker::PairState(int k, const double* tcp) const noexcept {
     return -1;
   }
   return Collides(*a, *b) ? 1 : 0;
+}
+
+bool ExactChecker::EnsureBodies(int r, const double* tcp, unsigned need, int slot,
+                                BodyCache* cache) const noexcept {
+  const unsigned missing = need & ~unsigned{cache->have_[slot]};
+  if (missing == 0) return true;
+  const DeltaRobot& robot = robots_[r];
+  const Eigen::Vector3d p_B(tcp[3 * r], tcp[3 * r + 1], tcp[3 * r + 2]);
+  const Eigen::Vector3d p_W = robot.X_WB() * p_B;
+  BodySet& set = cache->sets_[slot];
+  for (unsigned m = missing; m != 0; m &= m - 1) {
+    const int i = std::countr_zero(m);
+    if (i < 3) {
+      if (!robot.ArmBody(i, p_B, p_W, &set.body[i])) return false;
+    } else {
+      robot.ToolBody(i - 3, p_W, &set.body[i]);
+    }
+  }
+  set.count = robot.body_count();
+  cache->have_[slot] = static_cast<uint16_t>(cache->have_[slot] | missing);
+  return true;
+}
+
+int ExactChecker::PairState(int k, const double* tcp, const BodyPairMask& mask,
+                            BodyCache* cache) const noexcept {
+  if (mask.need_a == 0) return 0;  // no body pair to test: apart
+  const RobotPair& pair = pairs_[k];
+  // Robots beyond the cached ones use a per-side slot, recomputed per call.
+  auto slot = [&](int r, int side) {
+    if (r < kMaxCachedRobots) return r;
+    cache->have_[kMaxCachedRobots + side] = 0;
+    return kMaxCachedRobots + side;
+  };
+  const int sa = slot(pair.a, 0), sb = slot(pair.b, 1);
+  // Every body the mask names is computed before any test, so an
+  // unreachable TCP answers -1 as in the full check.
+  if (!EnsureBodies(pair.a, tcp, mask.need_a, sa, cache) ||
+      !EnsureBodies(pair.b, tcp, mask.need_b, sb, cache)) {
+    return -1;
+  }
+  return Collides(cache->sets_[sa], cache->sets_[sb], mask.rows.data(), mask.need_b) ? 1 : 0;
 }
 
 bool ExactChecker::PairCollides(int k, const double* tcp) const noexcept {

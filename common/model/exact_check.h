@@ -4,11 +4,13 @@
 #ifndef CTAB_COMMON_MODEL_EXACT_CHECK_H_
 #define CTAB_COMMON_MODEL_EXACT_CHECK_H_
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "common/model/cell.h"
+#include "common/model/cell_bounds.h"
 #include "common/model/delta_robot.h"
 #include "common/query_text.h"
 #include "common/status.h"
@@ -19,6 +21,22 @@ namespace ctab {
 // bodies per pair). Masks are 64 bits: they name the first 64 robots or
 // pairs; the answer's kind always accounts for all of them.
 inline constexpr int kMaxCachedRobots = 12;
+
+// The bodies of one query's robots, each computed at most once, on
+// demand, by ExactChecker::PairState's masked form: the robots a query's
+// pairs share (four robots, six pairs) are mapped once. Reset() before
+// each query. Slots beyond kMaxCachedRobots robots are recomputed per
+// call. Not thread-safe: one per thread.
+class BodyCache {
+ public:
+  void Reset() { have_.fill(0); }
+
+ private:
+  friend class ExactChecker;
+  static constexpr int kSlots = kMaxCachedRobots + 2;  // + one per side of a pair beyond them
+  std::array<uint16_t, kSlots> have_{};  // bit i: body i of the slot's robot is computed
+  std::array<BodySet, kSlots> sets_;
+};
 
 struct RobotPair {
   int a = 0;  // robot indices, a < b
@@ -47,6 +65,7 @@ class ExactChecker {
 
   const std::vector<DeltaRobot>& robots() const { return robots_; }
   const std::vector<RobotPair>& pairs() const { return pairs_; }
+  int body_count(int robot) const { return robots_[robot].body_count(); }
   int robot_count() const { return static_cast<int>(robots_.size()); }
 
   // tcp: 3 doubles per robot, config order, base frames. Never throws.
@@ -61,12 +80,24 @@ class ExactChecker {
   // The same as 1 (collides), 0 (free) or -1 (a TCP is unreachable).
   // Allocates nothing.
   int PairState(int k, const double* tcp) const noexcept;
+  // The same, computing only the bodies `mask` needs (in *cache, kept for
+  // the query's other pairs) and testing only its body pairs. With
+  // AllBodyPairs it is PairState(k, tcp); with a MeetingPairs mask of the
+  // robots' cells (cell_bounds.h) it gives the same answer for every TCP
+  // of those cells. An empty mask answers 0 without computing anything.
+  int PairState(int k, const double* tcp, const BodyPairMask& mask,
+                BodyCache* cache) const noexcept;
 
   // "free", "collision left-right", "outside left", "invalid <reason>", as
   // docs/cell-model.md Section 5.
   std::string Format(const ExactAnswer& answer) const;
 
  private:
+  // Computes the bodies `need` names of robot r into cache slot `slot`
+  // (those not computed yet); false if an arm cannot reach its TCP.
+  bool EnsureBodies(int r, const double* tcp, unsigned need, int slot,
+                    BodyCache* cache) const noexcept;
+
   CellConfig config_;
   std::vector<DeltaRobot> robots_;
   std::vector<RobotPair> pairs_;

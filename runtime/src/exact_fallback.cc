@@ -1,9 +1,12 @@
 #include "runtime/src/exact_fallback.h"
 
+#include <array>
+#include <bit>
 #include <new>
 #include <utility>
 #include <vector>
 
+#include "common/model/cell_bounds.h"
 #include "common/model/exact_check.h"
 #include "common/model/table_model.h"
 
@@ -18,6 +21,12 @@ struct ExactFallback::Impl {
     return out;
   }
   ExactChecker checker;
+  // The robots' cell bounds (view.cell_bounds; empty if the table has none),
+  // the grid to index them, each pair's robots.
+  std::vector<const uint8_t*> bounds;
+  std::vector<int> bodies;
+  std::array<uint32_t, 3> grid{};
+  std::vector<RobotPair> pairs;
 };
 
 ExactFallback::ExactFallback(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -29,8 +38,12 @@ std::unique_ptr<ExactFallback> ExactFallback::Create(const TableView& view) {
     for (const PairView& p : view.pairs) {
       pairs.push_back({static_cast<int>(p.robot_a), static_cast<int>(p.robot_b)});
     }
-    return std::unique_ptr<ExactFallback>(
-        new ExactFallback(std::make_unique<Impl>(view, std::move(pairs))));
+    auto impl = std::make_unique<Impl>(view, pairs);
+    impl->bounds = view.cell_bounds;
+    impl->bodies = view.cell_bound_bodies;
+    impl->grid = view.grid;
+    impl->pairs = std::move(pairs);
+    return std::unique_ptr<ExactFallback>(new ExactFallback(std::move(impl)));
   } catch (const std::bad_alloc&) {
     return nullptr;
   }
@@ -41,6 +54,36 @@ const ExactChecker& ExactFallback::checker() const { return impl_->checker; }
 bool ExactFallback::PairCollides(int k, const double* tcp) const noexcept {
   // Unreachable (-1) counts as colliding, see the header.
   return impl_->checker.PairState(k, tcp) != 0;
+}
+
+}  // namespace ctab::rt
+
+namespace ctab::rt {
+
+uint64_t ExactFallback::Collisions(const double* tcp, const uint32_t* cells,
+                                   uint64_t pairs) const noexcept {
+  const Impl& m = *impl_;
+  // Per thread: a BodyCache holds ~18 KB of boxes, which a query must not
+  // initialise; Reset clears only which bodies are computed.
+  thread_local BodyCache cache;
+  cache.Reset();
+  const bool pruned = !m.bounds.empty();
+  auto cell_of = [&](int r) {
+    const uint32_t* c = cells + 3 * r;
+    const uint64_t index = (uint64_t{c[0]} * m.grid[1] + c[1]) * m.grid[2] + c[2];
+    return m.bounds[r] + index * m.bodies[r] * kCellBoundBytes;
+  };
+  uint64_t out = 0;
+  for (uint64_t rest = pairs; rest != 0; rest &= rest - 1) {
+    const int k = std::countr_zero(rest);
+    const RobotPair& p = m.pairs[k];
+    const BodyPairMask mask =
+        pruned ? MeetingPairs(cell_of(p.a), m.bodies[p.a], cell_of(p.b), m.bodies[p.b])
+               : AllBodyPairs(m.checker.body_count(p.a), m.checker.body_count(p.b));
+    // Unreachable (-1) counts as colliding, as in PairCollides.
+    if (m.checker.PairState(k, tcp, mask, &cache) != 0) out |= uint64_t{1} << k;
+  }
+  return out;
 }
 
 }  // namespace ctab::rt

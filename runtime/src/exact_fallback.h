@@ -10,6 +10,7 @@
 #ifndef CTAB_RUNTIME_SRC_EXACT_FALLBACK_H_
 #define CTAB_RUNTIME_SRC_EXACT_FALLBACK_H_
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -32,6 +33,13 @@ class ExactFallback {
   // (which a validated config cannot have inside its workspaces) counts as
   // colliding: never `free` where the model cannot say.
   bool PairCollides(int k, const double* tcp) const noexcept;
+  // The pairs of `pairs` (bit k: pair k) that collide at `tcp` in the
+  // exact model, as PairCollides answers each; cells: every robot's grid
+  // cell of these TCPs (3 per robot, Table::CellsOf). With the table's
+  // CELL_BOUNDS it tests only the body pairs that can meet in those cells
+  // and computes each robot's bodies at most once for all its pairs
+  // (common/model/cell_bounds.h: why the answers are the same).
+  uint64_t Collisions(const double* tcp, const uint32_t* cells, uint64_t pairs) const noexcept;
   // The checker itself (for the motion advancement, motion_advance.h).
   const ExactChecker& checker() const;
 

@@ -1,5 +1,8 @@
 #include "runtime/src/model_reader.h"
 
+#include <cmath>
+#include <vector>
+
 #include "common/format/table_format.h"
 #include "common/le_coding.h"
 #include "common/model/table_model.h"
@@ -106,6 +109,47 @@ int ParseModelSection(const uint8_t* data, uint64_t size, TableView* view, std::
     return fail("the model does not hash to META's config hash");
   }
   view->model = std::move(m);
+  return 0;
+}
+
+int ParseCellBoundsSection(const uint8_t* data, uint64_t size, TableView* view,
+                           std::string* detail) {
+  auto fail = [detail](const std::string& why) {
+    *detail = "CELL_BOUNDS: " + why;
+    return CTAB_E_CORRUPT;
+  };
+  if (size < fmt::kCellBoundsFixedSize) return fail("section too small");
+  const uint32_t kind = LoadU32(data), robots = LoadU32(data + 4), cells = LoadU32(data + 8);
+  if (kind != fmt::kCellBoundsWorldBytes) return fail("unknown bounds kind " + std::to_string(kind));
+  if (robots != view->robots.size() || robots != view->model.robots.size()) {
+    return fail("robot count differs from META");
+  }
+  const uint64_t grid_cells = uint64_t{view->grid[0]} * view->grid[1] * view->grid[2];
+  if (cells != grid_cells) return fail("cells per robot differ from the grid");
+  if (LoadU32(data + 12) != 0) return fail("reserved bytes not zero");
+  for (int a = 0; a < 3; ++a) {
+    const double origin = LoadF64(data + 16 + 8 * a), step = LoadF64(data + 40 + 8 * a);
+    if (!std::isfinite(origin) || !(std::isfinite(step) && step > 0)) {
+      return fail("origin or step not finite and > 0");
+    }
+    view->cell_bounds_origin[a] = origin;
+    view->cell_bounds_step[a] = step;
+  }
+  // robots <= 64, bodies <= 11, cells <= 2^30: no product overflows.
+  uint64_t at = fmt::kCellBoundsFixedSize;
+  std::vector<const uint8_t*> starts;
+  std::vector<int> bodies;
+  for (uint32_t r = 0; r < robots; ++r) {
+    const int b = 3 + static_cast<int>(view->model.robots[r].tools.size());
+    const uint64_t bytes = grid_cells * b * fmt::kCellBoundsBoxSize;
+    if (size - at < bytes) return fail("robot " + std::to_string(r) + ": truncated");
+    starts.push_back(data + at);
+    bodies.push_back(b);
+    at += bytes;
+  }
+  if (at != size) return fail("bytes after the last robot");
+  view->cell_bounds = std::move(starts);
+  view->cell_bound_bodies = std::move(bodies);
   return 0;
 }
 

@@ -53,10 +53,6 @@ int Table::Init(std::string* detail, uint64_t bitmap_budget_bytes) {
     const QueryFn fn =
         SelectFastQuery(view_, &fast_, FastIsa::kBest, FastSummary::kAuto, &multi_);
     if (fn != nullptr) query_fn_ = inner_fn_ = fn;
-    // Motion walk coarse maps; a pair without one (memory short) is walked
-    // cell by cell, with the same answers.
-    coarse_.resize(view_.pairs.size());
-    for (size_t k = 0; k < view_.pairs.size(); ++k) BuildCoarseMap(view_.pairs[k], &coarse_[k]);
     if (view_.three_valued) {
       exact_ = ExactFallback::Create(view_);
       if (exact_ != nullptr) advance_ = MotionAdvance::Create(exact_->checker());
@@ -192,23 +188,25 @@ int Table::QueryPortable(const double* tcp, uint64_t* pairs) const noexcept {
 // swept bodies apart, so the exact check says free (the promise of two-valued
 // tables); one in colliding[k] has cores that overlap, so every
 // configuration of the cell collides (builder/swept/core_bodies.h); the
-// rest are the exact check itself. Only inside every workspace (the caller
-// got CTAB_COLLISION), so every cell index is valid.
+// rest are the exact check itself, all boundary pairs in one call so that
+// robots they share are mapped once. Only inside every workspace (the
+// caller got CTAB_COLLISION), so every cell index is valid.
 int Table::ResolveBoundary(const double* tcp, uint64_t mask, uint64_t* pairs) const noexcept {
   uint32_t cells[3 * format::kMaxRobots];
   if (CellsOf(tcp, cells) != 0) {
     if (pairs != nullptr) *pairs = 0;
     return CTAB_E_INVALID;  // not reached: the not-free lookup mapped these TCPs
   }
-  uint64_t out = 0;
+  uint64_t out = 0, boundary = 0;
   for (uint64_t m = mask; m != 0; m &= m - 1) {
     const int k = std::countr_zero(m);
     const PairView& p = view_.colliding[k];
     uint32_t c[6];
     std::memcpy(c, cells + 3 * p.robot_a, 3 * sizeof(uint32_t));
     std::memcpy(c + 3, cells + 3 * p.robot_b, 3 * sizeof(uint32_t));
-    if (CellCollides(p, c) || exact_->PairCollides(k, tcp)) out |= uint64_t{1} << k;
+    (CellCollides(p, c) ? out : boundary) |= uint64_t{1} << k;
   }
+  if (boundary != 0) out |= exact_->Collisions(tcp, cells, boundary);
   if (pairs != nullptr) *pairs = out;
   return out != 0 ? CTAB_COLLISION : CTAB_FREE;
 }

@@ -46,6 +46,7 @@ const char* KindName(uint32_t kind) {
     case fmt::kSecRowSlices: return "ROW_SLICES";
     case fmt::kSecBoundaryCells: return "BOUNDARY_CELLS";
     case fmt::kSecModel: return "MODEL";
+    case fmt::kSecCellBounds: return "CELL_BOUNDS";
     default: return "unknown";
   }
 }
@@ -228,7 +229,8 @@ class Parser {
       const bool outside = s.offset > content_end_ || (s.offset == content_end_ && s.size > 0);
       if (outside && (s.kind == fmt::kSecMeta || IsPairKind(s.kind) ||
                       (t_->format_version >= 3 &&
-                       (s.kind == fmt::kSecModel || s.kind == fmt::kSecBoundaryCells)))) {
+                       (s.kind == fmt::kSecModel || s.kind == fmt::kSecBoundaryCells ||
+                        s.kind == fmt::kSecCellBounds)))) {
         return Fail(CTAB_E_CORRUPT, std::string(KindName(s.kind)) + " lies outside the hashed content");
       }
     }
@@ -638,12 +640,19 @@ class Parser {
     if (!three) return 0;  // kinds 10 and 12 of a version 1 or 2 file are unknown: skipped
     const size_t P = t_->pairs.size();
     const SectionInfo* model = nullptr;
+    const SectionInfo* bounds = nullptr;
     std::vector<const SectionInfo*> record(P, nullptr);
     for (const SectionInfo& s : t_->sections) {
       if (s.kind == fmt::kSecModel) {
         if (model != nullptr) return Fail(CTAB_E_CORRUPT, "duplicate MODEL");
         if (s.pair != fmt::kGlobalSection) return Fail(CTAB_E_CORRUPT, "MODEL must be a global section");
         model = &s;
+      } else if (s.kind == fmt::kSecCellBounds) {
+        if (bounds != nullptr) return Fail(CTAB_E_CORRUPT, "duplicate CELL_BOUNDS");
+        if (s.pair != fmt::kGlobalSection) {
+          return Fail(CTAB_E_CORRUPT, "CELL_BOUNDS must be a global section");
+        }
+        bounds = &s;
       } else if (s.kind == fmt::kSecBoundaryCells) {
         if (s.pair >= P) {
           return Fail(CTAB_E_CORRUPT, "BOUNDARY_CELLS section for pair " + std::to_string(s.pair) +
@@ -658,6 +667,11 @@ class Parser {
     if (model == nullptr) return Fail(CTAB_E_CORRUPT, "three-valued table without a MODEL section");
     int rc;
     if ((rc = ParseModelSection(d_ + model->offset, model->size, t_, detail_)) != 0) return rc;
+    // Optional: version 3 tables written before it have none.
+    if (bounds != nullptr &&
+        (rc = ParseCellBoundsSection(d_ + bounds->offset, bounds->size, t_, detail_)) != 0) {
+      return rc;
+    }
     uint64_t needed = 0;
     for (size_t k = 0; k < P; ++k) {
       const std::string where = "pair " + std::to_string(k) + ": BOUNDARY_CELLS: ";

@@ -148,6 +148,15 @@ struct TableView {
   // is a boundary cell, answered by the exact model in `model` (verified
   // at open to hash to config_hash). Empty for two-valued tables.
   bool three_valued = false;
+  // CELL_BOUNDS (optional in version 3; common/model/cell_bounds.h):
+  // robot r's boxes over its grid cell (i, j, k) are the
+  // cell_bound_bodies[r] x 6 bytes at cell_bounds[r] +
+  // ((i * grid_y + j) * grid_z + k) * cell_bound_bodies[r] * 6, pointing
+  // into the mapped bytes. Empty if the table has none (the exact check
+  // then tests every body pair).
+  std::vector<const uint8_t*> cell_bounds;
+  std::vector<int> cell_bound_bodies;
+  std::array<double, 3> cell_bounds_origin{}, cell_bounds_step{};
   std::vector<PairView> colliding;
   CellModel model;
 };

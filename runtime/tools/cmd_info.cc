@@ -51,6 +51,7 @@ const char* KindName(uint32_t kind) {
     case fmt::kSecRowSlices: return "row_slices";
     case fmt::kSecBoundaryCells: return "boundary_cells";
     case fmt::kSecModel: return "model";
+    case fmt::kSecCellBounds: return "cell_bounds";
     default: return "unknown";
   }
 }
@@ -221,6 +222,12 @@ int RunInfo(int argc, char** argv) {
     }
     for (const auto& lp : v.model.listed_pairs) {
       std::printf("  listed pair %s-%s\n", v.robots[lp[0]].name.c_str(), v.robots[lp[1]].name.c_str());
+    }
+    if (v.cell_bounds.empty()) {
+      std::printf("cell bounds:     none (the exact check tests every body pair)\n");
+    } else {
+      std::printf("cell bounds:     per robot cell and body, byte grid step [%.4g, %.4g, %.4g] m\n",
+                  v.cell_bounds_step[0], v.cell_bounds_step[1], v.cell_bounds_step[2]);
     }
   }
   std::printf("sections:        %zu\n", v.sections.size());

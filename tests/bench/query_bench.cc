@@ -4,7 +4,8 @@
 // {warm,cold} (rdtsc per query; cold flushes the table's cache lines
 // first), Floor and FloorLoop (the kernel cut short by stage), Loop, Batch,
 // Motion{Short,Long}, MotionLatency/<table>/{sim,short,long} (p50 per
-// motion), Exact{Latency,Loop}; a summary with the ratios follows.
+// motion), Boundary/<table> (three-valued tables: the queries the exact
+// model settles), Exact{Latency,Loop}; a summary with the ratios follows.
 // Run: make bench (ci/bench), or query_bench --benchmark_min_time=0.3 with
 // CTAB_BENCH_TABLES="a.ctab,b.ctab" or CTAB_BENCH_TABLE_DIR (default
 // <build>/bench-tables; without tables: synthetic 16^3 tables),
@@ -37,6 +38,7 @@
 #include "runtime/src/fast_query.h"
 #include "runtime/src/fast_query_ops.h"
 #include "runtime/src/pair_bitmap.h"
+#include "runtime/src/pair_lookup.h"
 #include "runtime/src/table.h"
 #include "tests/runtime/synthetic_table.h"
 
@@ -180,6 +182,51 @@ void BM_Latency(benchmark::State& state, BenchTable* bt, bool cold) {
     g_sink = acc;
   }
   Report(state, bt->name + (cold ? " cold" : " warm"), Summarize(&ticks));
+}
+
+// Boundary/<table>: a three-valued table's queries that some pair settles
+// by the exact model (its cell is neither free nor proven colliding), each
+// timed alone (warm): what the exact check costs where the runtime runs it.
+void BM_Boundary(benchmark::State& state, BenchTable* bt) {
+  const ctab::rt::TableView& v = bt->rt->view();
+  const size_t stride = 3 * bt->robots;
+  std::vector<const double*> picked;
+  for (size_t i = 0; i < g_queries; ++i) {
+    const double* q = &bt->queries[i * stride];
+    uint32_t cells[3 * ctab::format::kMaxRobots];
+    if (bt->rt->CellsOf(q, cells) != 0) continue;
+    bool boundary = false;
+    for (size_t k = 0; k < v.pairs.size(); ++k) {
+      uint32_t c[6];
+      for (int j = 0; j < 3; ++j) {
+        c[j] = cells[3 * v.pairs[k].robot_a + j];
+        c[3 + j] = cells[3 * v.pairs[k].robot_b + j];
+      }
+      boundary |= ctab::rt::CellCollidesBySearch(v.pairs[k], c) &&
+                  !ctab::rt::CellCollidesBySearch(v.colliding[k], c);
+    }
+    if (boundary) picked.push_back(q);
+  }
+  if (picked.empty()) {
+    state.SkipWithError("no query in a boundary cell");
+    return;
+  }
+  const uint64_t overhead = TimerOverhead();
+  const size_t n = 200000;
+  std::vector<uint64_t> ticks(n);
+  for (auto _ : state) {
+    int acc = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const double* q = picked[i % picked.size()];
+      const uint64_t a = TickStart();
+      acc += bt->rt->Query(q, nullptr);
+      const uint64_t b = TickEnd();
+      ticks[i] = b - a > overhead ? b - a - overhead : 0;
+    }
+    g_sink = acc;
+  }
+  state.counters["share"] = static_cast<double>(picked.size()) / g_queries;
+  Report(state, bt->name + " boundary", Summarize(&ticks));
 }
 
 // Kernels cut short (built from the kernels' own steps, fast_query_ops.h):
@@ -500,6 +547,10 @@ int main(int argc, char** argv) {
         benchmark::RegisterBenchmark(("FloorLoop/" + bt->name + "/" + kFloorStage[stage]).c_str(),
                                      BM_FloorLoop, bt, stage);
       }
+    }
+    if (bt->rt->three_valued()) {
+      benchmark::RegisterBenchmark(("Boundary/" + bt->name).c_str(), BM_Boundary, bt)
+          ->Iterations(1)->Unit(benchmark::kMillisecond);
     }
     benchmark::RegisterBenchmark(("Loop/" + bt->name).c_str(), BM_Loop, bt);
     benchmark::RegisterBenchmark(("Batch/" + bt->name).c_str(), BM_Batch, bt);

@@ -28,6 +28,7 @@
 #include <memory>
 #include <utility>
 
+#include "common/model/cell_bounds.h"
 #include "common/model/exact_check.h"
 #include "common/model/table_model.h"
 #include "ctab/ctab.h"
@@ -88,9 +89,27 @@ inline int ReferenceAnswerOf(const rt::Table& t, const double* tcp, uint64_t* ma
     }
     const bool unreachable = e.kind == AnswerKind::kInvalid &&
                              (((e.unreachable_mask >> p.robot_a) | (e.unreachable_mask >> p.robot_b)) & 1);
-    if (rt::CellCollidesBySearch(p, c) || unreachable || model->PairCollides(static_cast<int>(k), tcp)) {
-      out |= uint64_t{1} << k;
+    // A table's CELL_BOUNDS are its claim, like its cell sets: the model
+    // is asked through them (the pruned state equals the full one when the
+    // boxes are bounds, cell_bounds_test; a mutant is held to its own).
+    int state;
+    if (t.view().cell_bounds.empty()) {
+      state = model->PairState(static_cast<int>(k), tcp);
+    } else {
+      const rt::TableView& v = t.view();
+      auto boxes = [&](uint32_t r) {
+        const uint32_t* rc3 = cells + 3 * r;
+        const uint64_t index = (uint64_t{rc3[0]} * v.grid[1] + rc3[1]) * v.grid[2] + rc3[2];
+        return v.cell_bounds[r] + index * v.cell_bound_bodies[r] * kCellBoundBytes;
+      };
+      BodyCache cache;
+      cache.Reset();
+      state = model->PairState(static_cast<int>(k), tcp,
+                               MeetingPairs(boxes(p.robot_a), v.cell_bound_bodies[p.robot_a],
+                                            boxes(p.robot_b), v.cell_bound_bodies[p.robot_b]),
+                               &cache);
     }
+    if (rt::CellCollidesBySearch(p, c) || unreachable || state != 0) out |= uint64_t{1} << k;
   }
   *mask = out;
   return out != 0 ? CTAB_COLLISION : CTAB_FREE;

@@ -21,12 +21,14 @@ inline const std::vector<std::string>& GoldenTableNames() {
 }
 
 // The three-valued (version 3) golden tables, built by the builder's
-// tests (tests/builder/shard/three_valued_golden_test.cc). Apart from
+// tests (tests/builder/shard/three_valued_golden_test.cc): the first four
+// without CELL_BOUNDS (written before it), the rest with it. Apart from
 // GoldenTableNames, whose users hold tables to the two-valued lookup.
 inline const std::vector<std::string>& ThreeValuedGoldenTableNames() {
-  static const std::vector<std::string> names = {"v3_two_delta_4d", "v3_two_delta_booms_6d",
-                                                 "v3_two_delta_booms_4d",
-                                                 "v3_three_delta_line_booms_4d"};
+  static const std::vector<std::string> names = {
+      "v3_two_delta_4d",        "v3_two_delta_booms_6d",        "v3_two_delta_booms_4d",
+      "v3_three_delta_line_booms_4d", "v3_bounds_two_delta_4d", "v3_bounds_two_delta_booms_6d",
+      "v3_bounds_two_delta_booms_4d", "v3_bounds_three_delta_line_booms_4d"};
   return names;
 }
 

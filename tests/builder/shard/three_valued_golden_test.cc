@@ -36,7 +36,9 @@
 #include "ctab/ctab.h"
 #include "runtime/src/pair_lookup.h"
 #include "runtime/src/table.h"
+#include "common/le_coding.h"
 #include "tests/builder/build_test_util.h"
+#include "tests/runtime/table_bytes.h"
 
 namespace ctab {
 namespace {
@@ -51,6 +53,11 @@ struct GoldenV3 {
   // A boom tool on every robot: the shipped configs have no tools, and
   // without them no core overlaps, so no cell is proven colliding.
   bool booms;
+  // Still what the builder writes. The first four files predate the
+  // CELL_BOUNDS section: read (and answered exactly), no longer written.
+  bool written = true;
+  // The file carries CELL_BOUNDS (the runtime prunes the exact check).
+  bool cell_bounds = true;
 };
 
 void PrintTo(const GoldenV3& g, std::ostream* os) { *os << g.name; }
@@ -59,12 +66,18 @@ std::vector<GoldenV3> Goldens() {
   return {
       // As shipped: one pair, 4D slices, clustering on (it only adds
       // boundary cells); every not-free cell is a boundary cell.
-      {"v3_two_delta_4d", "two_delta", 8, Layout::k4D, 5, 301, false},
+      {"v3_two_delta_4d", "two_delta", 8, Layout::k4D, 5, 301, false, false, false},
       // Free, colliding and boundary cells: one pair (folded by symmetry)
       // in 6D and in 4D, and two pairs in 4D.
-      {"v3_two_delta_booms_6d", "two_delta", 4, Layout::k6D, 0, 302, true},
-      {"v3_two_delta_booms_4d", "two_delta", 8, Layout::k4D, 0, 304, true},
-      {"v3_three_delta_line_booms_4d", "three_delta_line", 4, Layout::k4D, 0, 303, true},
+      {"v3_two_delta_booms_6d", "two_delta", 4, Layout::k6D, 0, 302, true, false, false},
+      {"v3_two_delta_booms_4d", "two_delta", 8, Layout::k4D, 0, 304, true, false, false},
+      {"v3_three_delta_line_booms_4d", "three_delta_line", 4, Layout::k4D, 0, 303, true, false,
+       false},
+      // The same builds with CELL_BOUNDS, as the builder writes them now.
+      {"v3_bounds_two_delta_4d", "two_delta", 8, Layout::k4D, 5, 311, false},
+      {"v3_bounds_two_delta_booms_6d", "two_delta", 4, Layout::k6D, 0, 312, true},
+      {"v3_bounds_two_delta_booms_4d", "two_delta", 8, Layout::k4D, 0, 314, true},
+      {"v3_bounds_three_delta_line_booms_4d", "three_delta_line", 4, Layout::k4D, 0, 313, true},
   };
 }
 
@@ -208,6 +221,7 @@ class ThreeValuedGoldenTest : public ::testing::TestWithParam<GoldenV3> {};
 
 TEST_P(ThreeValuedGoldenTest, BuilderStillProducesTheGoldenBytes) {
   const GoldenV3& g = GetParam();
+  if (!g.written) GTEST_SKIP() << g.name << ": predates CELL_BOUNDS; read, no longer written";
   const TableContent content = Build(g);
   ASSERT_TRUE(content.three_valued);
   Result<std::string> bytes = SerializeTable(content);
@@ -250,6 +264,7 @@ TEST_P(ThreeValuedGoldenTest, ReaderStillAnswersFromTheGoldenFileAsTheExactModel
   ASSERT_EQ(rt::Table::OpenFile(path, &t, &detail), 0) << detail;
   EXPECT_EQ(t->view().format_version, 3u);
   ASSERT_TRUE(t->three_valued());
+  EXPECT_EQ(t->view().cell_bounds.empty(), !g.cell_bounds);
   const CellConfig config = ConfigOf(g);
   ASSERT_EQ(ctab_robot_count(h), static_cast<int>(config.robots.size()));
   EXPECT_EQ(ctab_config_hash(h), ConfigHash(config));
@@ -290,6 +305,47 @@ TEST_P(ThreeValuedGoldenTest, ReaderStillAnswersFromTheGoldenFileAsTheExactModel
   if (g.booms) {
     EXPECT_GT(proven, 0u) << g.name << ": no cell proven colliding";
     EXPECT_GT(in_proven, 0) << g.name << ": no answer from a cell proven colliding";
+  }
+}
+
+// The reader checks CELL_BOUNDS' fixed part and size (each lie resealed,
+// so that it reaches the check and not a checksum), while a changed box
+// byte is the builder's claim and opens.
+TEST(CellBoundsSection, ReaderRefusesAMalformedSection) {
+  const std::string golden = ReadFile(Dir() + "v3_bounds_two_delta_booms_4d.ctab");
+  ASSERT_FALSE(golden.empty());
+  const std::vector<testing::RawSection> sections = testing::RawSections(golden);
+  const testing::RawSection* s =
+      testing::FindSection(sections, format::kSecCellBounds, format::kGlobalSection);
+  ASSERT_NE(s, nullptr);
+  struct Lie {
+    const char* what;
+    uint64_t at;  // offset in the section
+    uint32_t value;
+    bool refused;
+  };
+  const Lie lies[] = {
+      {"kind", 0, 2, true},
+      {"robot count", 4, 3, true},
+      {"cells", 8, 4096, true},
+      {"reserved", 12, 1, true},
+      {"step x (high word: negative)", 44, 0xBFF00000u, true},
+      {"a box byte", format::kCellBoundsFixedSize + 3, 7, false},
+  };
+  for (const Lie& lie : lies) {
+    SCOPED_TRACE(lie.what);
+    std::string bytes = golden;
+    StoreU32At(&bytes, s->offset + lie.at, lie.value);
+    testing::Reseal(&bytes);
+    std::unique_ptr<rt::Table> t;
+    std::string detail;
+    const int rc = rt::Table::OpenMemory(bytes.data(), bytes.size(), &t, &detail);
+    if (lie.refused) {
+      EXPECT_EQ(rc, CTAB_E_CORRUPT) << detail;
+      EXPECT_NE(detail.find("CELL_BOUNDS"), std::string::npos) << detail;
+    } else {
+      EXPECT_EQ(rc, 0) << detail;
+    }
   }
 }
 
