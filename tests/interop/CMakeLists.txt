@@ -10,7 +10,11 @@ endif()
 
 set(INTEROP_TABLE ${PROJECT_SOURCE_DIR}/tests/runtime/golden/v3_three_delta_line_booms_4d.ctab)
 set(INTEROP_DRIVER ${CMAKE_CURRENT_SOURCE_DIR}/interop_test.py)
+# The server's configuration, and the shipped client configurations a
+# third party would start from.
 set(INTEROP_CONFIG ${PROJECT_SOURCE_DIR}/configs/dds-loopback.xml)
+set(INTEROP_CYCLONE_CLIENT_CONFIG ${PROJECT_SOURCE_DIR}/configs/dds-client-cyclone.xml)
+set(INTEROP_FASTDDS_PROFILE ${PROJECT_SOURCE_DIR}/configs/fastdds-client-loopback.xml)
 
 # ctab_interop_idl(DIR): copies the IDL into DIR at build time (the clients
 # see only this copy) and sets INTEROP_IDL to it.
@@ -42,7 +46,8 @@ if(IDLC_EXECUTABLE AND TARGET CycloneDDS::ddsc)
   target_link_libraries(interop_cyclone_client PRIVATE CycloneDDS::ddsc)
   add_test(NAME interop_cyclone_c
     COMMAND ${CTAB_DEBIAN_PYTHON3} ${INTEROP_DRIVER} --client $<TARGET_FILE:interop_cyclone_client>
-      --ctab $<TARGET_FILE:ctab> --table ${INTEROP_TABLE} --config ${INTEROP_CONFIG} --tag --status)
+      --ctab $<TARGET_FILE:ctab> --table ${INTEROP_TABLE} --config ${INTEROP_CONFIG}
+      --client-config ${INTEROP_CYCLONE_CLIENT_CONFIG} --tag --status)
   set_tests_properties(interop_cyclone_c PROPERTIES LABELS "dds;interop" TIMEOUT 240)
 else()
   message(STATUS "tests/interop: idlc not found (cyclonedds-tools); Cyclone C client skipped")
@@ -72,11 +77,10 @@ if(FASTDDSGEN_EXECUTABLE AND fastrtps_FOUND AND fastcdr_FOUND)
   # Generated code, not ours: its warnings are not this project's.
   set_source_files_properties(${fastdds_sources} PROPERTIES COMPILE_OPTIONS "-w")
   target_link_libraries(interop_fastdds_client PRIVATE fastrtps fastcdr)
-  set(profile ${CMAKE_CURRENT_SOURCE_DIR}/fastdds-loopback.xml)
   add_test(NAME interop_fastdds
     COMMAND ${CTAB_DEBIAN_PYTHON3} ${INTEROP_DRIVER} --client $<TARGET_FILE:interop_fastdds_client>
       --ctab $<TARGET_FILE:ctab> --table ${INTEROP_TABLE} --config ${INTEROP_CONFIG}
-      --fastdds-profile ${profile} --status)
+      --fastdds-profile ${INTEROP_FASTDDS_PROFILE} --status)
   set_tests_properties(interop_fastdds PROPERTIES LABELS "dds;interop" TIMEOUT 240)
 else()
   message(STATUS "tests/interop: fastddsgen or Fast DDS (libfastrtps-dev) not found; "

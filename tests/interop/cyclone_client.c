@@ -5,7 +5,7 @@
  *   cyclone_client --domain N --cell NAME --robots R --queries FILE
  *                  --out FILE [--status-out FILE] [--timeout-ms MS]
  *
- * The DDS configuration comes from CYCLONEDDS_URI (configs/dds-loopback.xml)
+ * The DDS configuration comes from CYCLONEDDS_URI (configs/dds-client-cyclone.xml)
  * and CTAB_DDS_TAG, as for any Cyclone application. FILE holds one query per
  * line, 3 * R numbers (TCP x y z per robot, config order). --out gets one line
  * per query: "<status> <pairs hex> <table_version> <table_hash hex>". With

@@ -6,8 +6,8 @@
 //                  --out FILE [--status-out FILE] [--timeout-ms MS]
 //
 // The participant takes the default profile of the XML file named by
-// FASTRTPS_DEFAULT_PROFILES_FILE (the loopback profile: UDPv4 on 127.0.0.1
-// only, unicast discovery). Input and output are those of cyclone_client.c:
+// FASTRTPS_DEFAULT_PROFILES_FILE (configs/fastdds-client-loopback.xml: UDPv4
+// on 127.0.0.1 only, unicast discovery). Input and output are those of cyclone_client.c:
 // one query per line (3 * R numbers), one answer line per query
 // "<status> <pairs hex> <table_version> <table_hash hex>", and with
 // --status-out the newest ctab/server_status sample of the cell as
