@@ -41,10 +41,11 @@ struct BatchArgs {
 std::optional<int> ParseBatchArgs(int argc, char** argv, BatchArgs* a) {
   auto app = cli::MakeApp(
       "ctab-build batch",
-      "Builds every cell and variant MANIFEST lists into DIR. A table is named and keyed\n"
-      "by what determines its bytes (config hash, table options, format and builder\n"
-      "version): one whose key is already in DIR is not rebuilt, entries with the same\n"
-      "key share one build. DIR/catalogue.json and catalogue.csv list every table.\n"
+      "Builds every cell and variant MANIFEST lists into DIR. A table is named and\n"
+      "keyed by what determines its bytes (config hash, table options, format and\n"
+      "builder version): one whose key is already in DIR is not rebuilt, entries with\n"
+      "the same key share one build. DIR/catalogue.json and catalogue.csv list every\n"
+      "table.\n"
       "Under MPI: mpirun -np N ctab-build batch MANIFEST [-o DIR] --mpi [OPTIONS]");
   app->add_option("MANIFEST", a->manifest, "the line's manifest (YAML)")->required();
   cli::AddOutput(*app, &a->options.out_dir, "DIR",
@@ -66,8 +67,9 @@ std::optional<int> ParseBatchArgs(int argc, char** argv, BatchArgs* a) {
       ->type_name("N");
   cli::AddQuiet(*app, &a->quiet)->description("no progress and no per-table lines on stderr");
   app->footer(
-      "Ctrl-C stops the batch (exit 130): every finished table stays, with its catalogue\n"
-      "entry, and no partial one is left. The tables record $SOURCE_DATE_EPOCH if set.");
+      "Ctrl-C stops the batch (exit 130): every finished table stays, with its\n"
+      "catalogue entry, and no partial one is left. The tables record\n"
+      "$SOURCE_DATE_EPOCH if set.");
   app->callback([a] {
     if (a->mpi && a->options.processes > 1) {
       throw CLI::ValidationError("--mpi", "excludes --processes P > 1 (use mpirun -np)");

@@ -83,7 +83,8 @@ std::optional<int> ParseBuildArgs(int argc, char** argv, BuildArgs* a) {
   cli::AddQuiet(*app, &a->quiet);
   app->footer(
       "Progress: a bar on a terminal, plain lines otherwise, after the first second.\n"
-      "Ctrl-C stops the build (exit 130) and writes no table; a second Ctrl-C quits at once.\n"
+      "Ctrl-C stops the build (exit 130) and writes no table; a second Ctrl-C quits at\n"
+      "once.\n"
       "The table records the build time: $SOURCE_DATE_EPOCH if set, else now.");
   app->callback([a] {
     if (a->mpi && a->processes > 1) {

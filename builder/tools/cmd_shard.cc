@@ -146,7 +146,7 @@ int RunShard(int argc, char** argv) {
       "ctab-build shard",
       "Computes shard K of S (0 <= K < S) of the build of CONFIG into a shard file;\n"
       "`ctab-build merge` turns a complete set of shard files into the table.\n"
-      "As the worker of `build --processes`: ctab-build shard CONFIG --serve S [OPTIONS]");
+      "The worker of `build --processes`: ctab-build shard CONFIG --serve S [OPTIONS]");
   app->add_option("CONFIG", config_path, "the cell config (YAML)")->required();
   app->add_option_function<std::string>(
          "--shard", [&spec](const std::string& v) { spec = ParseShardSpec(v); },

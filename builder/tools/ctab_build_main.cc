@@ -15,18 +15,18 @@ namespace ctab {
 namespace {
 
 const Command kCommands[] = {
-    {"build", "build the table of a cell config (threads, processes or MPI)", RunBuild},
+    {"build", "build a config's table (threads, processes, MPI)", RunBuild},
     {"shard", "compute one shard of a build into a shard file", RunShard},
     {"merge", "merge a complete set of shard files into the table", RunMerge},
-    {"report", "build every layout and threshold; Table III / Fig. 5 analog", RunReport},
-    {"verify", "measure a table against the exact model (FN must be 0)", RunVerify},
-    {"exact", "answer queries with the exact collision check (no table)", RunExact},
-    {"batch", "build every cell and variant of a manifest, incrementally", RunBatchCommand},
+    {"report", "every layout and threshold: Table III, Fig. 5", RunReport},
+    {"verify", "measure a table against the exact model", RunVerify},
+    {"exact", "answer queries with the exact model (no table)", RunExact},
+    {"batch", "build every table of a manifest, incrementally", RunBatchCommand},
     {"catalogue", "print the catalogue of a batch directory", RunCatalogue},
-    {"keygen", "make an Ed25519 key pair for signing table versions", RunKeygen},
-    {"sign", "sign a table file as version N of a cell (TABLE.sig)", RunSign},
+    {"keygen", "make an Ed25519 key pair to sign table versions", RunKeygen},
+    {"sign", "sign a table as version N of a cell (TABLE.sig)", RunSign},
 #ifdef CTAB_WITH_DDS_PUBLISH
-    {"publish", "publish a table version to the cell servers over DDS", RunPublish},
+    {"publish", "publish a table version to the servers over DDS", RunPublish},
 #endif
 };
 

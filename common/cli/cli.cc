@@ -1,5 +1,6 @@
 #include "common/cli/cli.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -18,26 +19,36 @@ class WrappingFormatter : public CLI::Formatter {
  public:
   std::string make_option_desc(const CLI::Option* opt) const override {
     const std::string text = CLI::Formatter::make_option_desc(opt);
-    const size_t width = kHelpColumns > get_column_width() + 20 ? kHelpColumns - get_column_width()
-                                                                : 20;
-    std::string out, line;
+    const size_t width =
+        kHelpColumns > get_column_width() + 20 ? kHelpColumns - get_column_width() : 20;
+    std::string out;
     size_t start = 0;
-    while (start <= text.size()) {
-      size_t end = text.find_first_of(" \n", start);
-      if (end == std::string::npos) end = text.size();
-      const std::string word = text.substr(start, end - start);
-      if (!line.empty() && line.size() + 1 + word.size() > width) {
-        out += line + "\n";
-        line.clear();
+    while (start <= text.size()) {  // one line of the text at a time
+      size_t stop = text.find('\n', start);
+      if (stop == std::string::npos) stop = text.size();
+      const std::string paragraph = text.substr(start, stop - start);
+      // Continuation lines keep the line's own indentation.
+      const size_t lead = std::min(paragraph.find_first_not_of(' '), paragraph.size());
+      std::string line = paragraph.substr(0, lead);
+      bool first_word = true;
+      for (size_t at = lead; at < paragraph.size();) {
+        size_t end = paragraph.find(' ', at);
+        if (end == std::string::npos) end = paragraph.size();
+        const std::string word = paragraph.substr(at, end - at);
+        if (!first_word && line.size() + 1 + word.size() > width) {
+          out += line + "\n";
+          line = std::string(lead, ' ') + word;
+        } else {
+          line += (first_word ? "" : " ") + word;
+        }
+        first_word = false;
+        at = end + 1;
       }
-      line += (line.empty() ? "" : " ") + word;
-      if (end < text.size() && text[end] == '\n') {
-        out += line + "\n";
-        line.clear();
-      }
-      start = end + 1;
+      out += line;
+      if (stop < text.size()) out += "\n";
+      start = stop + 1;
     }
-    return out + line;
+    return out;
   }
 };
 

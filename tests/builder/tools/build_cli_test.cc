@@ -77,6 +77,13 @@ class BuildCliTest : public ::testing::Test {
     return Write("tiny.yaml", text);
   }
 
+  // Help is read on a terminal: no line beyond 80 columns (option help is
+  // wrapped by common/cli).
+  static void ExpectFitsTerminal(const std::string& help) {
+    std::istringstream in(help);
+    for (std::string line; std::getline(in, line);) EXPECT_LE(line.size(), 80u) << line;
+  }
+
   fs::path dir_;
 };
 
@@ -90,6 +97,7 @@ TEST_F(BuildCliTest, EveryCommandHasHelp) {
         << r.out;
     EXPECT_NE(r.out.find("-h,--help"), std::string::npos) << r.out;
     EXPECT_EQ(r.err, "");
+    ExpectFitsTerminal(r.out);
     // The same text from `ctab-build help COMMAND` and `-h`.
     EXPECT_EQ(Run(std::string("help ") + c.name).out, r.out);
     EXPECT_EQ(Run(std::string(c.name) + " -h").out, r.out);
@@ -173,6 +181,7 @@ TEST_F(BuildCliTest, SharedOptionsHaveOneRange) {
 TEST_F(BuildCliTest, TopLevelHelpVersionAndErrors) {
   const CliRun help = Run("--help");
   EXPECT_EQ(help.status, 0);
+  ExpectFitsTerminal(help.out);
   // ci/demo finds commands by "^  NAME " in this listing.
   for (const CommandCase& c : kCommands) {
     EXPECT_NE(help.out.find("\n  " + std::string(c.name) + " "), std::string::npos) << c.name;
