@@ -27,6 +27,7 @@
 // |f1 - f0| + 4 eps. The times of one axis are monotone in b (fl of a
 // subtraction and of a product with a constant are monotone), which the
 // jump below relies on.
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <cstring>
@@ -100,12 +101,23 @@ bool JumpInFreeCoarseCell(AxisWalk* ax, const CoarseLevel& cm) noexcept {
   if (T == INFINITY) return false;
   for (int m = 0; m < 6; ++m) {
     AxisWalk& w = ax[m];
-    bool moved = false;
-    while (w.cur != w.end && w.CrossingTime() + w.tol < T) {
-      w.cur += w.dir;
-      moved = true;
-    }
-    if (moved) w.Update();
+    if (w.cur == w.end) continue;
+    // The crossings ok(i) of the axis (i = 0 the next one) whose windows
+    // end before T are a prefix (the times are monotone); it is found from
+    // an estimate in real arithmetic corrected by the exact test, so the
+    // estimate only saves work and ok alone decides. At most the axis's
+    // crossings before its end, and never its crossing out of Q (whose
+    // window starts at T or later).
+    auto ok = [&](int64_t i) { return w.CrossingTimeFrom(w.cur + w.dir * i) + w.tol < T; };
+    const int64_t n = w.end > w.cur ? w.end - w.cur : w.cur - w.end;
+    const double x = (T - w.tol) * w.df;
+    const double c = static_cast<double>(w.cur);
+    const double e = std::ceil(w.dir > 0 ? x + w.f0 - c - 1 : c - w.f0 - x);
+    int64_t k = !(e > 0) ? 0 : e >= static_cast<double>(n) ? n : static_cast<int64_t>(e);
+    while (k > 0 && !ok(k - 1)) --k;
+    while (k < n && ok(k)) ++k;
+    w.cur += w.dir * k;
+    w.Update();
   }
   return true;
 }
@@ -114,7 +126,8 @@ double ErrorOfF(double p, const AxisGrid& g, double f) {
   return 4 * DBL_EPSILON * ((std::fabs(p) + std::fabs(g.min)) * g.scale + std::fabs(f) + 1);
 }
 
-// What the cells of a stretch of the segment say for one pair.
+// What the cells of a stretch of the segment say for one pair (ordered:
+// the stretch of two cells says the larger).
 enum class Stretch { kFree, kBoundary, kColliding };
 
 // A three-valued pair's boundary cells, decided by conservative advancement
@@ -251,12 +264,19 @@ bool SegmentCollides(const PairView& p, const RobotView& ra, const RobotView& rb
       j = NextCrossing(ax, &best);
       if (j >= 0 && best > group_hi) j = -1;
     }
-    const Stretch box = BoxStretch(p, cm, resolver, cell, lo_box, hi_box, mask);
+    uint32_t after[6];
+    for (int m = 0; m < 6; ++m) after[m] = static_cast<uint32_t>(ax[m].cur);
+    const Stretch next = CellStretch(p, cm, resolver, after);
+    if (next == Stretch::kColliding) return true;
+    // A group of one crossing: its box is the cell before (the piece) and
+    // the cell after (next), both looked up already.
+    const Stretch box = (mask & (mask - 1)) == 0
+                            ? std::max(piece, next)
+                            : BoxStretch(p, cm, resolver, cell, lo_box, hi_box, mask);
     if (box == Stretch::kColliding) return true;
     if (box == Stretch::kBoundary && !resolver->Apart(group_lo, group_hi)) return true;
-    for (int m = 0; m < 6; ++m) cell[m] = static_cast<uint32_t>(ax[m].cur);
-    piece = CellStretch(p, cm, resolver, cell);
-    if (piece == Stretch::kColliding) return true;
+    std::memcpy(cell, after, sizeof cell);
+    piece = next;
     piece_lo = group_hi;
   }
 }
