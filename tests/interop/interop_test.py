@@ -19,6 +19,7 @@ the queries sent, and the replies with a negative status.
 Exit 0 on agreement, 1 with the first differences otherwise.
 """
 import argparse
+import fcntl
 import math
 import os
 import random
@@ -86,21 +87,24 @@ def expected_answers(ctab, table, queries_path, pairs):
 
 
 def free_domain(first, last):
-    """A domain id in [first, last] whose discovery and data ports of
-    participant indices 0..3 nobody holds on 127.0.0.1 (no server of
-    another run, whatever its tag), starting at a place this process picks."""
+    """(domain id, lock) for a domain in [first, last] that no other interop
+    run holds (an exclusive lock on a file named after it, kept open for the
+    whole run) and whose discovery and data ports of participant indices 0..3
+    nobody holds on 127.0.0.1 (no other server, whatever its tag); the search
+    starts at a place this process picks."""
     span = last - first + 1
     start = os.getpid() % span
     for k in range(span):
         d = first + (start + k) % span
-        ports = [7400 + 250 * d + 10 + p for p in range(8)]
+        lock = open(os.path.join(tempfile.gettempdir(), f"ctab_interop_domain_{d}.lock"), "w")
         try:
-            for port in ports:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            for port in [7400 + 250 * d + 10 + p for p in range(8)]:
                 with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
                     s.bind(("127.0.0.1", port))
-            return d
+            return d, lock
         except OSError:
-            continue
+            lock.close()
     sys.exit(f"no free DDS domain in {first}..{last}")
 
 
@@ -170,7 +174,7 @@ def main():
     if args.fastdds_profile:
         env["FASTRTPS_DEFAULT_PROFILES_FILE"] = os.path.abspath(args.fastdds_profile)
     first, last = (int(x) for x in args.domains.split("-"))
-    domain = free_domain(first, last)
+    domain, domain_lock = free_domain(first, last)  # held until exit
 
     server_log = os.path.join(work, "serve.log")
     out_path = os.path.join(work, "answers.txt")
