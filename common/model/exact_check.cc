@@ -31,30 +31,49 @@ constexpr double kAabbApart = 1e-9;
 
 // The body pairs of `rows` (bit j of rows[i]: body i of a against body j
 // of b; every body they name is computed) in the order of the full check.
-bool Collides(const BodySet& a, const BodySet& b, const uint16_t* rows, unsigned need_b) {
+// kAll: every pair, without reading a mask (the full check's own loop,
+// instantiated apart so that it pays nothing for the masks).
+template <bool kAll>
+bool CollidesImpl(const BodySet& a, const BodySet& b, const uint16_t* rows, unsigned need_b) {
   // Half widths of each body's world AABB: sum_j |axes(i, j)| half_j.
   Eigen::Vector3d reach_b[kMaxBodies];
-  for (unsigned m = need_b; m != 0; m &= m - 1) {
-    const int j = std::countr_zero(m);
-    reach_b[j] = b.body[j].axes.cwiseAbs() * b.body[j].half;
+  if constexpr (kAll) {
+    for (int j = 0; j < b.count; ++j) reach_b[j] = b.body[j].axes.cwiseAbs() * b.body[j].half;
+  } else {
+    for (unsigned m = need_b; m != 0; m &= m - 1) {
+      const int j = std::countr_zero(m);
+      reach_b[j] = b.body[j].axes.cwiseAbs() * b.body[j].half;
+    }
   }
   for (int i = 0; i < a.count; ++i) {
-    if (rows[i] == 0) continue;
+    if (!kAll && rows[i] == 0) continue;
     const Eigen::Vector3d reach_a = a.body[i].axes.cwiseAbs() * a.body[i].half;
-    for (unsigned m = rows[i]; m != 0; m &= m - 1) {
-      const int j = std::countr_zero(m);
+    // The AABB pre-test, then the SAT, of body i of a and body j of b.
+    auto meet = [&](int j) {
       const Eigen::Vector3d gap =
           (a.body[i].center - b.body[j].center).cwiseAbs() - reach_a - reach_b[j];
-      if (gap[0] > kAabbApart || gap[1] > kAabbApart || gap[2] > kAabbApart) continue;
-      if (ObbOverlap(a.body[i], b.body[j])) return true;
+      if (gap[0] > kAabbApart || gap[1] > kAabbApart || gap[2] > kAabbApart) return false;
+      return ObbOverlap(a.body[i], b.body[j]);
+    };
+    if constexpr (kAll) {
+      for (int j = 0; j < b.count; ++j) {
+        if (meet(j)) return true;
+      }
+    } else {
+      for (unsigned m = rows[i]; m != 0; m &= m - 1) {
+        if (meet(std::countr_zero(m))) return true;
+      }
     }
   }
   return false;
 }
 
+bool Collides(const BodySet& a, const BodySet& b, const uint16_t* rows, unsigned need_b) {
+  return CollidesImpl<false>(a, b, rows, need_b);
+}
+
 bool Collides(const BodySet& a, const BodySet& b) {
-  const BodyPairMask all = AllBodyPairs(a.count, b.count);
-  return Collides(a, b, all.rows.data(), all.need_b);
+  return CollidesImpl<true>(a, b, nullptr, 0);
 }
 
 }  // namespace
