@@ -5,8 +5,11 @@
 #            package (find_package(ctab): ctab::ctab, ctab::ctab_static) and
 #            ctab.pc for pkg-config
 #   tools    ctab, ctab-build, ctab-sim and ctab-serve (the last two with DDS)
-# The DDS client library (ctab_dds) is not installed: it links the in-tree
-# ctab_common and the generated IDL types, which the package does not carry.
+# and, with DDS, a fourth:
+#   dds      the DDS client library for controllers: libctab_dds.a,
+#            <ctab/ctab_dds_client.h> (C API) and its CMake targets
+#            (find_package(ctab): ctab::dds), needing Cyclone DDS. Its own
+#            export file, so find_package(ctab) without it still works.
 include(CMakePackageConfigHelpers)
 
 set(CTAB_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ctab)
@@ -18,6 +21,14 @@ install(FILES
   ${PROJECT_SOURCE_DIR}/runtime/include/ctab/ctab.h
   ${PROJECT_SOURCE_DIR}/runtime/include/ctab/ctab.hpp
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ctab COMPONENT dev)
+
+if(TARGET ctab_dds_client)
+  install(TARGETS ctab_dds_client EXPORT ctabDdsTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dds)
+  install(FILES ${PROJECT_SOURCE_DIR}/runtime/dds/ctab_dds_client.h
+    DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ctab COMPONENT dds)
+  install(EXPORT ctabDdsTargets NAMESPACE ctab:: DESTINATION ${CTAB_CMAKE_DIR} COMPONENT dds)
+endif()
 
 foreach(tool ctab ctab-build ctab-sim ctab-serve)
   if(TARGET ${tool})
@@ -60,6 +71,9 @@ set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_GENERATOR DEB)
 set(CPACK_DEB_COMPONENT_INSTALL ON)
 set(CPACK_COMPONENTS_ALL runtime dev tools)
+if(TARGET ctab_dds_client)
+  list(APPEND CPACK_COMPONENTS_ALL dds)
+endif()
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_MAINTAINER "ctab maintainers")
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
@@ -69,9 +83,15 @@ set(CPACK_DEBIAN_RUNTIME_PACKAGE_SECTION libs)
 set(CPACK_DEBIAN_DEV_PACKAGE_NAME libctab-dev)
 set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
 set(CPACK_DEBIAN_TOOLS_PACKAGE_NAME ctab-tools)
+set(CPACK_DEBIAN_DDS_PACKAGE_NAME libctab-dds-dev)
+set(CPACK_DEBIAN_DDS_PACKAGE_SECTION libdevel)
+# A static library: no shlibdeps; it needs Cyclone's development files.
+set(CPACK_DEBIAN_DDS_PACKAGE_DEPENDS cyclonedds-dev)
 set(CPACK_COMPONENT_RUNTIME_DESCRIPTION "ctab runtime library (libctab.so)")
 set(CPACK_COMPONENT_DEV_DESCRIPTION "ctab development files: headers, libctab.a, CMake package, ctab.pc")
 set(CPACK_COMPONENT_TOOLS_DESCRIPTION "ctab tools: ctab, ctab-build, ctab-sim, ctab-serve")
+set(CPACK_COMPONENT_DDS_DESCRIPTION "ctab DDS client library: libctab_dds.a, ctab_dds_client.h, ctab::dds")
+set(CPACK_COMPONENT_DDS_DEPENDS dev)
 set(CPACK_COMPONENT_DEV_DEPENDS runtime)
 # The tools link libctab statically; their other libraries (yaml-cpp,
 # OpenMP, Cyclone DDS, ...) become Depends through dpkg-shlibdeps.

@@ -1,7 +1,8 @@
 #!/bin/sh
 # Builds the Debian packages of the build tree with CPack (runtime, dev and
 # tools components) into a temporary directory and checks what each holds
-# (dpkg-deb -c), that libctab-dev depends on the runtime package and that the
+# (dpkg-deb -c), that libctab-dev depends on the runtime package (and
+# libctab-dds-dev, with DDS, on libctab-dev and Cyclone) and that the
 # packaged ctab.pc names /usr.
 # Usage: deb_test.sh BUILD_DIR
 set -eu
@@ -33,6 +34,14 @@ expect libctab-dev ./usr/include/ctab/ctab.h ./usr/include/ctab/ctab.hpp \
   ./usr/lib/libctab.a ./usr/lib/libctab.so ./usr/lib/pkgconfig/ctab.pc \
   ./usr/lib/cmake/ctab/ctabConfig.cmake ./usr/lib/cmake/ctab/ctabConfigVersion.cmake \
   ./usr/lib/cmake/ctab/ctabTargets.cmake ./usr/lib/cmake/ctab/ctabTargets-release.cmake
+# With DDS: the client library in its own package.
+if [ -e "$bin/runtime/dds/client/libctab_dds.a" ]; then
+  expect libctab-dds-dev ./usr/include/ctab/ctab_dds_client.h ./usr/lib/libctab_dds.a \
+    ./usr/lib/cmake/ctab/ctabDdsTargets.cmake ./usr/lib/cmake/ctab/ctabDdsTargets-release.cmake
+  dds=$(ls "$work"/libctab-dds-dev_*.deb)
+  dpkg-deb -f "$dds" Depends | grep -q 'cyclonedds-dev' || fail "libctab-dds-dev does not depend on cyclonedds-dev"
+  dpkg-deb -f "$dds" Depends | grep -q 'libctab-dev' || fail "libctab-dds-dev does not depend on libctab-dev"
+fi
 tools="./usr/bin/ctab ./usr/bin/ctab-build"
 [ -x "$bin/runtime/sim/ctab-sim" ] && tools="$tools ./usr/bin/ctab-sim"
 [ -x "$bin/runtime/dds/ctab-serve" ] && tools="$tools ./usr/bin/ctab-serve"

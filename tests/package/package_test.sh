@@ -30,7 +30,15 @@ soname=$(readelf -d "$prefix/$libdir/libctab.so" | sed -n 's/.*(SONAME).*\[\(.*\
 [ "$soname" = libctab.so.0 ] || fail "SONAME is '$soname', not libctab.so.0"
 # Only the public headers: the tree's internal headers stay out.
 headers=$(cd "$prefix/include" && find . -type f | sort | tr '\n' ' ')
-[ "$headers" = "./ctab/ctab.h ./ctab/ctab.hpp " ] || fail "installed headers: $headers"
+want_headers="./ctab/ctab.h ./ctab/ctab.hpp "
+# With DDS, the client library (ctab::dds) and its C header.
+dds=no
+if [ -e "$prefix/$libdir/libctab_dds.a" ]; then
+  dds=yes
+  want_headers="./ctab/ctab.h ./ctab/ctab.hpp ./ctab/ctab_dds_client.h "
+  [ -e "$prefix/$libdir/cmake/ctab/ctabDdsTargets.cmake" ] || fail "not installed: ctabDdsTargets.cmake"
+fi
+[ "$headers" = "$want_headers" ] || fail "installed headers: $headers"
 
 export PKG_CONFIG_PATH="$prefix/$libdir/pkgconfig"
 [ "$(pkg-config --variable=prefix ctab)" = "$prefix" ] ||
@@ -87,6 +95,24 @@ for mode in shared static; do
   make -C "$p" CC="$cc" CXX="$cxx" STATIC=$s > "$p.log" 2>&1 || { cat "$p.log"; fail "pkg-config build ($mode)"; }
   check "$p" $mode
 done
+# ctab::dds: examples/controller's controller-dds (C, linked with CMake
+# against the installed libctab_dds.a) asks the installed `ctab serve` on
+# loopback the golden queries.
+if [ $dds = yes ]; then
+  exe=$work/cmake-shared/controller-dds
+  [ -x "$exe" ] || fail "controller-dds not built although ctab::dds is installed"
+  export CTAB_DDS_TAG="ctab-package-$$"
+  domain=127
+  "$prefix/bin/ctab" serve --cell synthetic --table "$golden" --domain $domain \
+    --config "$src/configs/dds-loopback.xml" > "$work/serve.log" 2>&1 &
+  server=$!
+  "$exe" synthetic 3 $domain "$src/configs/dds-client-cyclone.xml" "$work/golden.q" > "$work/out" 2> "$work/err" ||
+    { kill $server; fail "controller-dds: $(cat "$work/err") $(cat "$work/serve.log")"; }
+  kill $server; wait $server || true
+  cmp -s "$work/out" "$work/golden.expected" || fail "controller-dds on golden: wrong answers"
+  echo "ok: $exe (ctab::dds against ctab serve)"
+fi
+
 # A C-only project (no C++ compiler enabled) links ctab::ctab_static too.
 c=$work/cmake-c-only
 mkdir -p "$c/src" && cp "$src/examples/controller/main.c" "$c/src/"
