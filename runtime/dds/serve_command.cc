@@ -3,13 +3,11 @@
 #include <signal.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <string>
 
+#include "common/cli/cli.h"
 #include "runtime/dds/realtime.h"
 #include "runtime/dds/server.h"
 
@@ -17,167 +15,100 @@ namespace ctab::dds {
 
 namespace {
 
-void Usage(FILE* out) {
-  std::fprintf(out,
-               "usage: ctab serve --cell NAME [--table FILE] [--cache DIR] [--domain N]\n"
-               "                  [--config dds.xml] [--expect-config HASH|TABLE]\n"
-               "                  [--max-table-bytes N] [--max-version-jump N]\n"
-               "                  [--trust FILE|DIR] [--max-clients N]\n"
-               "                  [--max-clients-per-participant N] [--client-idle-ms N]\n"
-               "                  [--max-query-rate N] [--max-new-client-rate N] [--quiet]\n"
-               "                  [--realtime [--rt-priority N] [--cpu N]]\n"
-               "Answers collision queries for cell NAME over DDS until SIGINT/SIGTERM.\n"
-               "  --table FILE    initial table (version 0) if the cache has none; with\n"
-               "                  --trust it needs FILE.sig and serves as the signed version\n"
-               "  --cache DIR     keep accepted table versions; load the newest on start\n"
-               "  --domain N      DDS domain id (default 0)\n"
-               "  --config FILE   Cyclone DDS XML (e.g. configs/dds-loopback.xml)\n"
-               "  --expect-config HASH|TABLE\n"
-               "                  serve only this cell model: a config hash (16 hex digits,\n"
-               "                  as ctab info prints it) or the model of a table file (config\n"
-               "                  hash, grid, robot names and workspaces); cell YAML is not\n"
-               "                  read here. Default: the model of the first table loaded\n"
-               "  --realtime      SCHED_FIFO (--rt-priority, default 80), memory locked,\n"
-               "                  pinned to --cpu N if given, for every thread; fails (exit 1)\n"
-               "                  without the privilege (CAP_SYS_NICE, CAP_IPC_LOCK)\n"
-               "  --max-table-bytes N   refuse larger versions and cache entries\n"
-               "                  (default 201326592 = 192 MiB)\n"
-               "  --max-version-jump N  refuse versions more than N ahead of the live one\n"
-               "                  and of the clock in ms (default 86400000 = a day)\n"
-               "                  unless signed (with --trust)\n"
-               "  --trust FILE|DIR  accept only versions signed by these keys (a .pub file\n"
-               "                  of ctab-build keygen, or every .pub in DIR: rotation); a\n"
-               "                  version of another model only if signed as a model change;\n"
-               "                  cache entries need their signature, --table its TABLE.sig.\n"
-               "                  Without it versions are not authenticated (a warning)\n"
-               "  --max-clients N   client reply instances kept registered (default 4096);\n"
-               "                  beyond it the least recently heard client is unregistered\n"
-               "  --max-clients-per-participant N   of which from one participant (default\n"
-               "                  256): a participant inventing ids churns only its own\n"
-               "  --client-idle-ms N  unregister a client unheard this long (default 10000)\n"
-               "  --max-query-rate N  queries per second per participant, 0 = no limit\n"
-               "                  (default 50000, burst a tenth of it); queries over it get no\n"
-               "                  reply (the client holds) and count as refused in the status\n"
-               "  --max-new-client-rate N  new client ids per second per participant, 0 = no\n"
-               "                  limit (default 100, burst as many); queries with ids beyond\n"
-               "                  it are refused the same way\n");
-}
-
-bool ParseInt(const char* s, int* out) {
-  char* end = nullptr;
-  long v = std::strtol(s, &end, 10);
-  if (end == s || *end != '\0' || v < 0 || v > 100000) return false;
-  *out = static_cast<int>(v);
-  return true;
-}
-
-bool ParseU64(const char* s, uint64_t* out) {
-  if (*s < '0' || *s > '9') return false;
-  char* end = nullptr;
-  errno = 0;
-  const unsigned long long v = std::strtoull(s, &end, 10);
-  if (*end != '\0' || errno == ERANGE) return false;
-  *out = v;
-  return true;
-}
+constexpr uint64_t kMaxClientLimit = uint64_t{1} << 40;  // client counts, rates, idle ms
+constexpr int64_t kMaxCpu = 100000;
 
 }  // namespace
 
 int RunServeCommand(int argc, char** argv) {
+  using namespace ::ctab::cli;
   ServerOptions o;
-  bool realtime = false;
+  bool realtime = false, quiet = false;
   RealtimeOptions rt;
-  for (int i = 1; i < argc; ++i) {
-    std::string a = argv[i];
-    auto value = [&](const char* name) -> const char* {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "ctab serve: %s needs a value\n", name);
-        return nullptr;
-      }
-      return argv[++i];
-    };
-    const char* v = nullptr;
-    if (a == "--help" || a == "-h") {
-      Usage(stdout);
-      return 0;
-    } else if (a == "--cell") {
-      if (!(v = value("--cell"))) return 2;
-      o.cell = v;
-    } else if (a == "--table") {
-      if (!(v = value("--table"))) return 2;
-      o.table_path = v;
-    } else if (a == "--cache") {
-      if (!(v = value("--cache"))) return 2;
-      o.cache_dir = v;
-    } else if (a == "--domain") {
-      if (!(v = value("--domain"))) return 2;
-      if (!ParseInt(v, &o.dds.domain)) {
-        std::fprintf(stderr, "ctab serve: bad --domain '%s'\n", v);
-        return 2;
-      }
-    } else if (a == "--config") {
-      if (!(v = value("--config"))) return 2;
-      o.dds.config_path = v;
-    } else if (a == "--trust") {
-      if (!(v = value("--trust"))) return 2;
-      o.trust_path = v;
-    } else if (a == "--expect-config") {
-      if (!(v = value("--expect-config"))) return 2;
-      o.expect_config = v;
-    } else if (a == "--max-table-bytes" || a == "--max-version-jump") {
-      if (!(v = value(a.c_str()))) return 2;
-      uint64_t n = 0;
-      if (!ParseU64(v, &n) || n == 0) {
-        std::fprintf(stderr, "ctab serve: bad %s '%s'\n", a.c_str(), v);
-        return 2;
-      }
-      (a == "--max-table-bytes" ? o.limits.max_table_bytes : o.limits.max_version_jump) = n;
-    } else if (a == "--max-clients" || a == "--max-clients-per-participant" ||
-               a == "--client-idle-ms" || a == "--max-query-rate" ||
-               a == "--max-new-client-rate") {
-      if (!(v = value(a.c_str()))) return 2;
-      uint64_t n = 0;
-      const bool zero_ok = a == "--max-query-rate" || a == "--max-new-client-rate";
-      if (!ParseU64(v, &n) || (n == 0 && !zero_ok) || n > (uint64_t{1} << 40)) {
-        std::fprintf(stderr, "ctab serve: bad %s '%s'\n", a.c_str(), v);
-        return 2;
-      }
-      ClientLimitOptions& cl = o.client_limits;
-      if (a == "--max-clients") {
-        cl.max_clients = n;
-      } else if (a == "--max-clients-per-participant") {
-        cl.max_per_source = n;
-      } else if (a == "--client-idle-ms") {
-        cl.idle_ns = static_cast<int64_t>(n) * 1000000;
-      } else if (a == "--max-query-rate") {
-        cl.rate = static_cast<double>(n);
-        cl.burst = std::max(1.0, cl.rate / 10);
-      } else {
-        cl.new_client_rate = static_cast<double>(n);
-        cl.new_client_burst = std::max(1.0, cl.new_client_rate);
-      }
-    } else if (a == "--realtime") {
-      realtime = true;
-    } else if (a == "--rt-priority" || a == "--cpu") {
-      if (!(v = value(a.c_str()))) return 2;
-      int n = 0;
-      if (!ParseInt(v, &n) || (a == "--rt-priority" && (n < 1 || n > 99))) {
-        std::fprintf(stderr, "ctab serve: bad %s '%s'\n", a.c_str(), v);
-        return 2;
-      }
-      (a == "--rt-priority" ? rt.priority : rt.cpu) = n;
-    } else if (a == "--quiet") {
-      o.log = false;
-    } else {
-      std::fprintf(stderr, "ctab serve: unknown argument '%s'\n", a.c_str());
-      Usage(stderr);
-      return 2;
-    }
+  auto app = MakeApp("ctab serve", "Answers collision queries for cell NAME over DDS until SIGINT/SIGTERM.");
+  AddCell(*app, &o.cell)->required();
+  app->add_option("--table", o.table_path,
+                  "initial table (version 0) if the cache has none; with --trust it needs "
+                  "FILE.sig and serves as the signed version")
+      ->type_name("FILE");
+  app->add_option("--cache", o.cache_dir, "keep accepted table versions; load the newest on start")
+      ->type_name("DIR");
+  AddDomain(*app, &o.dds.domain);
+  AddDdsConfig(*app, &o.dds.config_path);
+  app->add_option("--expect-config", o.expect_config,
+                  "serve only this cell model: a config hash (16 hex digits, as ctab info "
+                  "prints it) or the model of a table file (config hash, grid, robot names "
+                  "and workspaces); cell YAML is not read here. Default: the model of the "
+                  "first table loaded")
+      ->type_name("HASH|TABLE");
+  app->add_option("--max-table-bytes", o.limits.max_table_bytes,
+                  "refuse larger versions and cache entries (default 201326592 = 192 MiB)")
+      ->check(UintRange(1, UINT64_MAX))
+      ->type_name("N");
+  app->add_option("--max-version-jump", o.limits.max_version_jump,
+                  "refuse versions more than N ahead of the live one and of the clock in ms "
+                  "(default 86400000 = a day) unless signed (with --trust)")
+      ->check(UintRange(1, UINT64_MAX))
+      ->type_name("N");
+  app->add_option("--trust", o.trust_path,
+                  "accept only versions signed by these keys (a .pub file of ctab-build "
+                  "keygen, or every .pub in DIR: rotation); a version of another model only "
+                  "if signed as a model change; cache entries need their signature, --table "
+                  "its TABLE.sig. Without it versions are not authenticated (a warning)")
+      ->type_name("FILE|DIR");
+  ClientLimitOptions& cl = o.client_limits;
+  uint64_t idle_ms = 0, query_rate = 0, new_client_rate = 0;
+  app->add_option("--max-clients", cl.max_clients,
+                  "client reply instances kept registered (default 4096); beyond it the least "
+                  "recently heard client is unregistered")
+      ->check(UintRange(1, kMaxClientLimit))
+      ->type_name("N");
+  app->add_option("--max-clients-per-participant", cl.max_per_source,
+                  "of which from one participant (default 256): a participant inventing ids "
+                  "churns only its own")
+      ->check(UintRange(1, kMaxClientLimit))
+      ->type_name("N");
+  CLI::Option* idle =
+      app->add_option("--client-idle-ms", idle_ms, "unregister a client unheard this long (default 10000)")
+          ->check(UintRange(1, kMaxClientLimit))
+          ->type_name("N");
+  CLI::Option* rate =
+      app->add_option("--max-query-rate", query_rate,
+                      "queries per second per participant, 0 = no limit (default 50000, burst a "
+                      "tenth of it); queries over it get no reply (the client holds) and count as "
+                      "refused in the status")
+          ->check(UintRange(0, kMaxClientLimit))
+          ->type_name("N");
+  CLI::Option* new_rate =
+      app->add_option("--max-new-client-rate", new_client_rate,
+                      "new client ids per second per participant, 0 = no limit (default 100, "
+                      "burst as many); queries with ids beyond it are refused the same way")
+          ->check(UintRange(0, kMaxClientLimit))
+          ->type_name("N");
+  CLI::Option* rt_flag =
+      app->add_flag("--realtime", realtime,
+                    "SCHED_FIFO (--rt-priority), memory locked, pinned to --cpu N if given, for "
+                    "every thread; fails (exit 1) without the privilege (CAP_SYS_NICE, "
+                    "CAP_IPC_LOCK)");
+  app->add_option("--rt-priority", rt.priority, "SCHED_FIFO priority with --realtime (default 80)")
+      ->check(IntRange(1, 99))
+      ->type_name("N")
+      ->needs(rt_flag);
+  app->add_option("--cpu", rt.cpu, "with --realtime, pin every thread to CPU N")
+      ->check(IntRange(0, kMaxCpu))
+      ->type_name("N")
+      ->needs(rt_flag);
+  AddQuiet(*app, &quiet);
+  if (auto rc = Parse(*app, argc, argv)) return *rc;
+  o.log = !quiet;
+  if (idle->count() > 0) cl.idle_ns = static_cast<int64_t>(idle_ms) * 1000000;
+  if (rate->count() > 0) {
+    cl.rate = static_cast<double>(query_rate);
+    cl.burst = std::max(1.0, cl.rate / 10);
   }
-  if (o.cell.empty()) {
-    std::fprintf(stderr, "ctab serve: --cell is required\n");
-    Usage(stderr);
-    return 2;
+  if (new_rate->count() > 0) {
+    cl.new_client_rate = static_cast<double>(new_client_rate);
+    cl.new_client_burst = std::max(1.0, cl.new_client_rate);
   }
   // Block the signals before any thread exists (DDS threads inherit the
   // mask), then wait for them here: no async-signal-safety concerns.
@@ -192,17 +123,14 @@ int RunServeCommand(int argc, char** argv) {
     Status s = EnterRealtime(rt, &summary);
     if (!s.ok()) {
       std::fprintf(stderr, "ctab serve: --realtime: %s\n", s.message().c_str());
-      return 1;
+      return kExitFailure;
     }
     if (o.log) std::fprintf(stderr, "ctab serve [%s]: %s\n", o.cell.c_str(), summary.c_str());
-  } else if (rt.priority != RealtimeOptions{}.priority || rt.cpu != -1) {
-    std::fprintf(stderr, "ctab serve: --rt-priority and --cpu need --realtime\n");
-    return 2;
   }
   auto server = Server::Start(o);
   if (!server.ok()) {
     std::fprintf(stderr, "ctab serve: %s\n", server.status().ToString().c_str());
-    return 1;
+    return kExitFailure;
   }
   int sig = 0;
   sigwait(&set, &sig);
@@ -210,7 +138,7 @@ int RunServeCommand(int argc, char** argv) {
                o.cell.c_str(), sig,
                static_cast<unsigned long long>((*server)->counters().queries));
   (*server)->Stop();
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace ctab::dds

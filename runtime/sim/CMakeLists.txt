@@ -18,4 +18,4 @@ add_library(ctab_sim STATIC
 target_link_libraries(ctab_sim PUBLIC ctab_swept ctab_model ctab_config ctab_dds ctab_runtime
   ctab_common)
 add_executable(ctab-sim sim_main.cc)
-target_link_libraries(ctab-sim PRIVATE ctab_sim)
+target_link_libraries(ctab-sim PRIVATE ctab_sim ctab_cli)

@@ -12,11 +12,13 @@
 // not a failure of the run.
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "builder/config/cell_config.h"
+#include "common/cli/cli.h"
 #include "runtime/sim/answer_audit.h"
 #include "runtime/sim/cell_sim.h"
 #include "runtime/sim/exact_comparison.h"
@@ -28,32 +30,6 @@
 
 namespace {
 
-void Usage(FILE* out) {
-  std::fprintf(out,
-               "usage: ctab-sim CONFIG [--table FILE] [--local | --exact-predictor] [--seconds S]\n"
-               "                [--domain N] [--config dds.xml] [--realtime] [--seed N]\n"
-               "                [--shared-zone] [--budget-us N] [--connect-timeout S]\n"
-               "Simulates the cell's robots doing pick-and-place at 1 kHz, asking the\n"
-               "collision table every cycle (over DDS, or in process with --local, which\n"
-               "needs --table), and checks every cycle with the exact model. A --table\n"
-               "must have been built from CONFIG (config hash, cell, grid, robots).\n"
-               "--exact-predictor: no table; every motion is decided by the exact model\n"
-               "  every 1 mm of TCP travel, an idealised reference (not rigorous between\n"
-               "  steps) for the picks per minute a table loses to its false alarms.\n"
-               "--compare-exact: also put every answered query to the exact predictor\n"
-               "  and count the table's false alarms and its free answers where the\n"
-               "  predictor finds a collision (the cell runs on the table's answers).\n"
-               "--shared-zone: stress mode, every pick near the neighbours' ranges.\n"
-               "--audit FILE (repeatable, over DDS): every answer is compared with the\n"
-               "  answer of the table it names (by content hash) among these files; an\n"
-               "  answer that differs or names another table fails the run (exit 1).\n"
-               "  --audit-versions OUT writes the (version, hash, answers) seen.\n"
-               "--budget-us: over DDS, the queries of a cycle are answered within this\n"
-               "  (default 500); later answers are unknown and the robots hold.\n"
-               "--connect-timeout: seconds to wait for a server at start (default 1);\n"
-               "  without one the cell runs held until a server answers.\n");
-}
-
 double Percentile(std::vector<int64_t>& v, double p) {
   if (v.empty()) return 0;
   size_t k = static_cast<size_t>(p * static_cast<double>(v.size() - 1));
@@ -64,87 +40,70 @@ double Percentile(std::vector<int64_t>& v, double p) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  using namespace ::ctab::cli;
   std::string config_path, table, dds_config, audit_versions;
   std::vector<std::string> audit_tables;
   bool local = false, exact = false, compare_exact = false;
   int domain = 0;
   ctab::sim::SimOptions o;
   ctab::sim::DdsBackendOptions dds;
-  for (int i = 1; i < argc; ++i) {
-    std::string a = argv[i];
-    bool v = i + 1 < argc;
-    char* end = nullptr;
-    if (a == "--help" || a == "-h") {
-      Usage(stdout);
-      return 0;
-    } else if (a == "--audit" && v) {
-      audit_tables.push_back(argv[++i]);
-    } else if (a == "--audit-versions" && v) {
-      audit_versions = argv[++i];
-    } else if (a == "--table" && v) {
-      table = argv[++i];
-    } else if (a == "--local") {
-      local = true;
-    } else if (a == "--exact-predictor") {
-      exact = true;
-    } else if (a == "--compare-exact") {
-      compare_exact = true;
-    } else if (a == "--realtime") {
-      o.realtime = true;
-    } else if (a == "--shared-zone") {
-      o.shared_zone_picks = true;
-    } else if (a == "--seconds" && v) {
-      o.seconds = std::strtod(argv[++i], &end);
-      if (*end != '\0' || !(o.seconds > 0) || o.seconds > 1e6) {
-        std::fprintf(stderr, "ctab-sim: bad --seconds\n");
-        return 2;
-      }
-    } else if (a == "--domain" && v) {
-      domain = static_cast<int>(std::strtol(argv[++i], &end, 10));
-      if (*end != '\0' || domain < 0 || domain > 232) {
-        std::fprintf(stderr, "ctab-sim: bad --domain (0..232)\n");
-        return 2;
-      }
-    } else if (a == "--seed" && v) {
-      o.seed = std::strtoull(argv[++i], &end, 10);
-      if (*end != '\0') {
-        std::fprintf(stderr, "ctab-sim: bad --seed\n");
-        return 2;
-      }
-    } else if (a == "--budget-us" && v) {
-      long us = std::strtol(argv[++i], &end, 10);
-      if (*end != '\0' || us < 1 || us > 10000000) {
-        std::fprintf(stderr, "ctab-sim: bad --budget-us (1..10000000)\n");
-        return 2;
-      }
-      dds.cycle_budget = std::chrono::microseconds(us);
-    } else if (a == "--connect-timeout" && v) {
-      double sec = std::strtod(argv[++i], &end);
-      if (*end != '\0' || !(sec >= 0) || sec > 3600) {
-        std::fprintf(stderr, "ctab-sim: bad --connect-timeout (0..3600 s)\n");
-        return 2;
-      }
-      dds.connect_timeout = std::chrono::nanoseconds(static_cast<int64_t>(sec * 1e9));
-    } else if (a == "--config" && v) {
-      dds_config = argv[++i];
-    } else if (!a.empty() && a[0] != '-' && config_path.empty()) {
-      config_path = a;
-    } else {
-      std::fprintf(stderr, "ctab-sim: unexpected argument '%s'\n", a.c_str());
-      Usage(stderr);
-      return 2;
-    }
-  }
-  if (config_path.empty() || (local && table.empty())) {
-    Usage(stderr);
-    return 2;
-  }
-  if (exact && (local || !table.empty() || compare_exact)) {
-    std::fprintf(stderr,
-                 "ctab-sim: --exact-predictor uses no table (not with --local, --table or "
-                 "--compare-exact)\n");
-    return 2;
-  }
+  int64_t budget_us = std::chrono::duration_cast<std::chrono::microseconds>(dds.cycle_budget).count();
+  double connect_timeout_s = std::chrono::duration<double>(dds.connect_timeout).count();
+  auto app = MakeApp(
+      "ctab-sim",
+      "Simulates the cell's robots doing pick-and-place at 1 kHz, asking the\n"
+      "collision table every cycle (over DDS, or in process with --local, which\n"
+      "needs --table), and checks every cycle with the exact model. A --table\n"
+      "must have been built from CONFIG (config hash, cell, grid, robots).\n"
+      "Exit status: 0 ok; 1 the exact model found an actual collision, an audited\n"
+      "answer differed, or the service never answered; 2 usage or setup error.");
+  app->add_option("CONFIG", config_path, "the cell's YAML config")->required();
+  CLI::Option* table_opt = app->add_option("--table", table, "the table (.ctab)")->type_name("FILE");
+  CLI::Option* local_opt =
+      app->add_flag("--local", local, "query the --table in process instead of over DDS")
+          ->needs(table_opt);
+  CLI::Option* compare_opt = app->add_flag(
+      "--compare-exact", compare_exact,
+      "also put every answered query to the exact predictor and count the table's "
+      "false alarms and its free answers where the predictor finds a collision (the "
+      "cell runs on the table's answers)");
+  app->add_flag("--exact-predictor", exact,
+                "no table; every motion is decided by the exact model every 1 mm of TCP "
+                "travel, an idealised reference (not rigorous between steps) for the picks "
+                "per minute a table loses to its false alarms")
+      ->excludes(local_opt)
+      ->excludes(table_opt)
+      ->excludes(compare_opt);
+  app->add_option("--seconds", o.seconds, "simulated seconds (default 10)")
+      ->check(NumberRange(0, 1e6, /*lo_open=*/true))
+      ->type_name("S");
+  AddDomain(*app, &domain);
+  AddDdsConfig(*app, &dds_config);
+  app->add_flag("--realtime", o.realtime, "pace the cycles at 1 kHz in real time");
+  AddSeed(*app, &o.seed, "1");
+  app->add_flag("--shared-zone", o.shared_zone_picks,
+                "stress mode, every pick near the neighbours' ranges");
+  app->add_option("--audit", audit_tables,
+                  "(repeatable, over DDS) compare every answer with the answer of the table it "
+                  "names (by content hash) among these files; an answer that differs or names "
+                  "another table fails the run (exit 1)")
+      ->type_name("FILE")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app->add_option("--audit-versions", audit_versions, "with --audit, write the (version, hash, answers) seen")
+      ->type_name("OUT");
+  app->add_option("--budget-us", budget_us,
+                  "over DDS, the queries of a cycle are answered within this (default 500); "
+                  "later answers are unknown and the robots hold")
+      ->check(IntRange(1, 10000000))
+      ->type_name("N");
+  app->add_option("--connect-timeout", connect_timeout_s,
+                  "seconds to wait for a server at start (default 1); without one the cell "
+                  "runs held until a server answers")
+      ->check(NumberRange(0, 3600))
+      ->type_name("S");
+  if (auto rc = Parse(*app, argc, argv)) return *rc;
+  dds.cycle_budget = std::chrono::microseconds(budget_us);
+  dds.connect_timeout = std::chrono::nanoseconds(static_cast<int64_t>(connect_timeout_s * 1e9));
   auto config = ctab::LoadCellConfig(config_path);
   if (!config.ok()) {
     std::fprintf(stderr, "ctab-sim: %s\n", config.status().ToString().c_str());

@@ -7,4 +7,4 @@ add_executable(ctab
 )
 target_compile_definitions(ctab PRIVATE CTAB_VERSION_STRING="${CTAB_VERSION_STRING}")
 # ctab_trust: `ctab info --trust` checks signatures (libsodium; libctab does not).
-target_link_libraries(ctab PRIVATE ctab_runtime ctab_trust ctab_common)
+target_link_libraries(ctab PRIVATE ctab_runtime ctab_trust ctab_common ctab_cli)

@@ -7,12 +7,12 @@
 // signature (default TABLE.sig) against those keys and prints the signer
 // and `signature: valid | invalid | none` (exit status 1 unless valid).
 #include <cstdio>
-#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <memory>
 #include <string>
 
+#include "common/cli/cli.h"
 #include "common/format/table_format.h"
 #include "common/trust/field_lines.h"
 #include "common/trust/sign_verify.h"
@@ -25,16 +25,6 @@ namespace ctab::cli {
 namespace {
 
 namespace fmt = ::ctab::format;
-
-constexpr const char* kUsage =
-    "usage: ctab info TABLE [--trust FILE|DIR [--signature SIG]]\n"
-    "\n"
-    "Opens and fully verifies TABLE, then prints its cell, robots, workspaces,\n"
-    "grid, per-pair layout, split axes, fold and section sizes, the format\n"
-    "version, content hash, builder version and build time.\n"
-    "--trust: also check the signature SIG (default TABLE.sig) against the public\n"
-    "keys in FILE or DIR/*.pub; prints the signer and 'signature: valid', 'invalid'\n"
-    "or 'none', and exits 1 unless it is valid.\n";
 
 const char* const kAxisNames[6] = {"x", "y", "z", "x'", "y'", "z'"};
 
@@ -73,35 +63,27 @@ std::string Features(uint64_t req) {
 
 int RunInfo(int argc, char** argv) {
   std::string path, trust_path, signature_path;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-    if (std::strcmp(argv[i], "--trust") == 0 && i + 1 < argc) {
-      trust_path = argv[++i];
-      continue;
-    }
-    if (std::strcmp(argv[i], "--signature") == 0 && i + 1 < argc) {
-      signature_path = argv[++i];
-      continue;
-    }
-    if (argv[i][0] == '-' || !path.empty()) {
-      std::fprintf(stderr, "ctab info: unexpected argument '%s'\n%s", argv[i], kUsage);
-      return 2;
-    }
-    path = argv[i];
-  }
-  if (path.empty() || (!signature_path.empty() && trust_path.empty())) {
-    std::fputs(kUsage, stderr);
-    return 2;
-  }
+  auto app = MakeApp("ctab info",
+                     "Opens and fully verifies TABLE, then prints its cell, robots, workspaces,\n"
+                     "grid, per-pair layout, split axes, fold and section sizes, the format\n"
+                     "version, content hash, builder version and build time.");
+  app->add_option("TABLE", path, "the table (.ctab)")->required();
+  CLI::Option* trust =
+      app->add_option("--trust", trust_path,
+                      "also check the signature against the public keys in FILE or DIR/*.pub; "
+                      "prints the signer and 'signature: valid', 'invalid' or 'none', and exits 1 "
+                      "unless it is valid")
+          ->type_name("FILE|DIR");
+  app->add_option("--signature", signature_path, "the signature file (default TABLE.sig)")
+      ->type_name("SIG")
+      ->needs(trust);
+  if (auto rc = Parse(*app, argc, argv)) return *rc;
   std::unique_ptr<trust::TrustedKeys> trusted;
   if (!trust_path.empty()) {
     auto keys = trust::TrustedKeys::Load(trust_path);
     if (!keys.ok()) {
       std::fprintf(stderr, "ctab info: --trust %s\n", keys.status().message().c_str());
-      return 2;
+      return kExitUsage;
     }
     trusted = std::make_unique<trust::TrustedKeys>(std::move(*keys));
   }
@@ -110,7 +92,7 @@ int RunInfo(int argc, char** argv) {
   const int rc = rt::Table::OpenFile(path, &table, &detail);
   if (rc != 0) {
     std::fprintf(stderr, "ctab info: %s: %s\n", ctab_strerror(rc), detail.c_str());
-    return 1;
+    return kExitFailure;
   }
   const rt::TableView& v = table->view();
   char when[64] = "?";
@@ -237,7 +219,7 @@ int RunInfo(int argc, char** argv) {
                 static_cast<unsigned long long>(s.offset), static_cast<unsigned long long>(s.size),
                 static_cast<unsigned long long>(s.checksum));
   }
-  if (trusted == nullptr) return 0;
+  if (trusted == nullptr) return kExitOk;
 
   // The signature, over the file's bytes as read now (the digest covers
   // every byte; the cell and config hash are the opened table's).
@@ -255,7 +237,7 @@ int RunInfo(int argc, char** argv) {
     auto bytes = trust::ReadBoundedFile(path, v.file_size);
     if (!bytes.ok()) {
       std::fprintf(stderr, "ctab info: %s\n", bytes.status().message().c_str());
-      return 1;
+      return kExitFailure;
     }
     c = trust::VerifyTableSignature(*trusted, *text, bytes->data(), bytes->size(),
                                     {v.cell, std::nullopt, v.config_hash});
@@ -271,7 +253,7 @@ int RunInfo(int argc, char** argv) {
   }
   std::printf("signature:       %s%s\n", trust::SignatureStateName(c.state),
               c.valid() ? "" : (" (" + c.reason + ")").c_str());
-  return c.valid() ? 0 : 1;
+  return c.valid() ? kExitOk : kExitFailure;
 }
 
 }  // namespace ctab::cli

@@ -9,56 +9,30 @@
 #include <string>
 #include <vector>
 
+#include "common/cli/cli.h"
 #include "common/query_text.h"
 #include "ctab/ctab.h"
 #include "runtime/tools/commands.h"
 
 namespace ctab::cli {
-namespace {
-
-constexpr const char* kUsage =
-    "usage: ctab query TABLE [--input FILE]\n"
-    "\n"
-    "Answers collision queries from TABLE. Each input line holds 3 numbers per\n"
-    "robot (TCP x y z in that robot's base frame, config order), separated by\n"
-    "spaces or commas; '#' starts a comment line. Each query gets one line:\n"
-    "  free | collision a-b [c-d ...] | outside name [...] | invalid reason\n"
-    "Reads standard input unless --input FILE is given.\n";
-
-}  // namespace
 
 int RunQuery(int argc, char** argv) {
   std::string table_path, input_path;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-    if (std::strcmp(argv[i], "--input") == 0) {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "ctab query: --input needs a file\n%s", kUsage);
-        return 2;
-      }
-      input_path = argv[++i];
-    } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
-      std::fprintf(stderr, "ctab query: unknown option '%s'\n%s", argv[i], kUsage);
-      return 2;
-    } else if (table_path.empty()) {
-      table_path = argv[i];
-    } else {
-      std::fprintf(stderr, "ctab query: unexpected argument '%s'\n%s", argv[i], kUsage);
-      return 2;
-    }
-  }
-  if (table_path.empty()) {
-    std::fputs(kUsage, stderr);
-    return 2;
-  }
+  auto app = MakeApp("ctab query",
+                     "Answers collision queries from TABLE. Each input line holds 3 numbers per\n"
+                     "robot (TCP x y z in that robot's base frame, config order), separated by\n"
+                     "spaces or commas; '#' starts a comment line. Each query gets one line:\n"
+                     "  free | collision a-b [c-d ...] | outside name [...] | invalid reason\n"
+                     "Reads standard input unless --input FILE is given.");
+  app->add_option("TABLE", table_path, "the table (.ctab)")->required();
+  app->add_option("--input", input_path, "read the queries from FILE (default: standard input)")
+      ->type_name("FILE");
+  if (auto rc = Parse(*app, argc, argv)) return *rc;
   ctab_table* t = nullptr;
   int rc = ctab_open(table_path.c_str(), &t);
   if (rc != 0) {
     std::fprintf(stderr, "ctab query: %s: %s\n", ctab_strerror(rc), ctab_last_error_detail());
-    return 1;
+    return kExitFailure;
   }
   std::ifstream file;
   std::istream* in = &std::cin;
@@ -68,7 +42,7 @@ int RunQuery(int argc, char** argv) {
       std::fprintf(stderr, "ctab query: cannot read %s: %s\n", input_path.c_str(),
                    std::strerror(errno));
       ctab_close(t);
-      return 1;
+      return kExitFailure;
     }
     in = &file;
   }
@@ -120,8 +94,8 @@ int RunQuery(int argc, char** argv) {
     std::fwrite(out.data(), 1, out.size(), stdout);
   }
   ctab_close(t);
-  if (std::fflush(stdout) != 0) return 1;
-  return 0;
+  if (std::fflush(stdout) != 0) return kExitFailure;
+  return kExitOk;
 }
 
 }  // namespace ctab::cli

@@ -1,6 +1,7 @@
 // The subcommands of `ctab`, the runtime's command-line tool. Each lives in
-// its own cmd_<name>.cc and returns the exit code (0 ok, 1 failure, 2 usage).
-// To add one (e.g. `ctab serve`): declare it here, add it to kCommands in
+// its own cmd_<name>.cc, parses its arguments with common/cli (MakeApp
+// "ctab <name>", Parse) and returns the exit code (common/cli/cli.h: 0 ok,
+// 1 failure, 2 usage). To add one: declare it here, add it to kCommands in
 // ctab_main.cc and its file to runtime/tools/CMakeLists.txt.
 #ifndef CTAB_RUNTIME_TOOLS_COMMANDS_H_
 #define CTAB_RUNTIME_TOOLS_COMMANDS_H_
@@ -10,7 +11,7 @@ namespace ctab::cli {
 struct Command {
   const char* name;
   const char* summary;  // one line for `ctab --help`
-  int (*run)(int argc, char** argv);  // argv[0] is the command name
+  int (*run)(int argc, char** argv);  // argv[0] is the command name, then its arguments
 };
 
 int RunQuery(int argc, char** argv);

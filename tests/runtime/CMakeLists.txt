@@ -92,6 +92,22 @@ ctab_add_test(ctab_runtime_tool_test
   LIBS ctab_common)
 add_dependencies(ctab_runtime_tool_test ctab)
 
+# The command lines of ctab (query, info, serve with DDS, help) and ctab-sim
+# (when built) as processes; ctab-build keygen for info --trust.
+ctab_add_test(ctab_runtime_command_line_test
+  SOURCES command_line_test.cc)
+if(TARGET ctab_dds)
+  set(CTAB_TEST_HAVE_SERVE 1)
+else()
+  set(CTAB_TEST_HAVE_SERVE 0)
+endif()
+target_compile_definitions(ctab_runtime_command_line_test PRIVATE
+  CTAB_VERSION_STRING="${CTAB_VERSION_STRING}" CTAB_TEST_HAVE_SERVE=${CTAB_TEST_HAVE_SERVE})
+add_dependencies(ctab_runtime_command_line_test ctab ctab-build)
+if(TARGET ctab-sim)
+  add_dependencies(ctab_runtime_command_line_test ctab-sim)
+endif()
+
 ctab_add_test(ctab_runtime_pair_lookup_test
   SOURCES pair_lookup_test.cc
   LIBS ctab_runtime_testlib)

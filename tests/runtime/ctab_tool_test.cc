@@ -95,7 +95,7 @@ TEST(CtabToolTest, InfoAndUsage) {
   EXPECT_EQ(RunShell(kCtab + " --help", &out), 0);
   EXPECT_NE(out.find("query"), std::string::npos);
   EXPECT_EQ(RunShell(kCtab + " query --help", &out), 0);
-  EXPECT_NE(out.find("usage: ctab query"), std::string::npos);
+  EXPECT_NE(out.find("Usage: ctab query"), std::string::npos);
   EXPECT_EQ(RunShell(kCtab + " info --help", &out), 0);
   EXPECT_EQ(RunShell(kCtab + " 2>/dev/null", &out), 2);
   EXPECT_EQ(RunShell(kCtab + " frobnicate 2>/dev/null", &out), 2);
