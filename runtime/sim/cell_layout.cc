@@ -92,6 +92,10 @@ void Sim::SetUpCell() {
     Vec3 box_B = {mid + dir * 0.4 * half, 0, 0};
     rb.box_W = rb.ToWorld(box_B);
     rb.box_W[1] = y_out_;
+    // Robots on both sides of the belt: each box on its robot's own side,
+    // half way from the belt to the home, not across the belt where the
+    // robots facing it work.
+    if (std::abs(dy) > 1e-6) rb.box_W[1] = 0.5 * (y_in_ + rb.home_W[1]);
     rb.box_W[2] = z_place_;
     rb.pos_W = rb.home_W;
     rb.seg = Still(rb.home_W, 0);
@@ -183,19 +187,41 @@ int Sim::CountHomeConflicts() {
     rb.seg = Still(best, 0);
     UpdateOperatingBoxes();
   }
+  // Where the homes cannot clear a higher robot's work (robots facing each
+  // other across a belt: arms that meet whatever the TCPs), the higher
+  // robot's pick range gives up, 2 cm at a time, its end towards the
+  // others (the middle of the mounts), as long as 10 cm of it are left:
+  // the deadlock freedom above needs every lower robot's home clear of the
+  // higher robots' operating boxes.
+  double centre_x = 0;
+  for (const Robot& rb : robots_) centre_x += rb.mount[0] / n;
+  for (int hi = 0; hi + 1 < n; ++hi) {
+    Robot& rb = robots_[hi];
+    const bool trim_max = 0.5 * (rb.pick_x_min + rb.pick_x_max) < centre_x;
+    while (HomeConflictsOf(hi) > 0 && rb.pick_x_max - rb.pick_x_min > 0.12) {
+      (trim_max ? rb.pick_x_max : rb.pick_x_min) += trim_max ? -0.02 : 0.02;
+      UpdateOperatingBoxes();
+    }
+  }
   int conflicts = 0;
   for (int lo = 1; lo < n; ++lo) conflicts += HomeConflicts(lo);
   return conflicts;
 }
 
 int Sim::HomeConflicts(int lo) {
+  int conflicts = 0;
+  for (int hi = 0; hi < lo; ++hi) conflicts += HomeConflictsOf(hi);
+  return conflicts;
+}
+
+int Sim::HomeConflictsOf(int hi) {
   constexpr int kSetupAttempts = 20;
   const int n = static_cast<int>(robots_.size());
   int conflicts = 0;
   std::vector<double> tcp(3 * n);
   std::vector<Vec3> pos(n);
   {
-    for (int hi = 0; hi < lo; ++hi) {
+    {
       for (int ix = 0; ix < 7; ++ix) {
         for (int iy = 0; iy < 7; ++iy) {
           for (int iz = 0; iz < 3; ++iz) {

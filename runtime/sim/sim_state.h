@@ -91,7 +91,11 @@ class Sim {
   void SetUpCell();
   void UpdateOperatingBoxes();
   int CountHomeConflicts();
+  // Sampled points of the higher robots' operating boxes where the table
+  // does not answer free with every other robot at home: over robots
+  // hi < lo, or of robot hi alone.
   int HomeConflicts(int lo);
+  int HomeConflictsOf(int hi);
   double ArchTop() const { return z_top_; }
   Segment Arch(const Vec3& from, const Vec3& to) const {
     Segment s;

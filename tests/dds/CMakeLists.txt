@@ -24,6 +24,8 @@ if(TARGET ctab_sim)
   ctab_add_test(dds_sim_test SOURCES sim_test.cc
     LIBS ctab_sim ctab_shard ctab_format ctab_dds_test_tables LABELS dds)
   add_dependencies(dds_sim_test ctab-sim)
+  ctab_add_test(dds_sim_four_robots_test SOURCES sim_four_robots_test.cc
+    LIBS ctab_sim ctab_shard ctab_format LABELS dds)
 endif()
 
 # The tools as processes (ctab serve, ctab-build publish).

@@ -1,0 +1,97 @@
+// The simulated cell of four robots, two on each side of a conveyor
+// (configs/four_delta_conveyor.yaml), on its three-valued table built here:
+// the robots make picks (no deadlock), never actually collide (exact
+// model), every lower robot's home is clear of the higher robots' work
+// (the deadlock argument of runtime/sim/cell_layout.cc), and without the
+// table they would collide.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "builder/config/cell_config.h"
+#include "builder/shard/build_api.h"
+#include "builder/shard/three_valued.h"
+#include "common/format/table_writer.h"
+#include "ctab/ctab.h"
+#include "runtime/sim/cell_sim.h"
+#include "runtime/sim/query_backend.h"
+
+namespace ctab::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+class AlwaysFree : public QueryBackend {
+ public:
+  void Run(MotionQuery* q, int n) override {
+    for (int i = 0; i < n; ++i) q[i].status = CTAB_FREE;
+  }
+  std::string Describe() const override { return "always free"; }
+};
+
+class FourRobotSimTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    auto config =
+        LoadCellConfig(std::string(CTAB_SOURCE_DIR) + "/configs/four_delta_conveyor.yaml");
+    ASSERT_TRUE(config.ok()) << config.status().ToString();
+    config_ = new CellConfig(*config);
+    BuildOptions o;
+    o.table = config_->table;
+    auto content = BuildTable(*config_, o);
+    ASSERT_TRUE(content.ok()) << content.status().ToString();
+    ASSERT_TRUE(MakeThreeValued(*config_, 2, &*content).ok());
+    auto bytes = SerializeTable(*content);
+    ASSERT_TRUE(bytes.ok());
+    path_ = new std::string(
+        (fs::temp_directory_path() / ("ctab_sim_four_" + std::to_string(::getpid()) + ".ctab"))
+            .string());
+    std::ofstream(*path_, std::ios::binary) << *bytes;
+  }
+  static void TearDownTestSuite() {
+    if (path_) fs::remove(*path_);
+    delete path_;
+    delete config_;
+  }
+  static CellConfig* config_;
+  static std::string* path_;
+};
+CellConfig* FourRobotSimTest::config_ = nullptr;
+std::string* FourRobotSimTest::path_ = nullptr;
+
+TEST_F(FourRobotSimTest, PicksWithoutCollision) {
+  ASSERT_TRUE(config_ && path_);
+  for (uint64_t seed : {1, 2}) {
+    SCOPED_TRACE(seed);
+    auto backend = MakeLocalBackend(*path_, 4);
+    ASSERT_TRUE(backend.ok()) << backend.status().ToString();
+    SimOptions o;
+    o.seconds = 20;
+    o.seed = seed;
+    SimReport r = RunCellSim(*config_, backend->get(), o);
+    EXPECT_EQ(r.actual_collisions, 0u) << r.first_collision;
+    EXPECT_EQ(r.cycles, 20000u);
+    EXPECT_EQ(r.home_conflicts, 0);
+    ASSERT_EQ(r.robots.size(), 4u);
+    int picks = 0;
+    for (const RobotStats& s : r.robots) picks += s.picks;
+    // Before the pick ranges were fitted to the homes: 0 picks (the
+    // highest robot held all the time for lower robots at home).
+    EXPECT_GE(picks, 20);
+    EXPECT_GT(r.predicted_collisions, 0u);  // the robots did meet
+  }
+}
+
+TEST_F(FourRobotSimTest, WithoutTheTableTheRobotsCollide) {
+  ASSERT_TRUE(config_);
+  AlwaysFree free_backend;
+  SimOptions o;
+  o.seconds = 20;
+  SimReport r = RunCellSim(*config_, &free_backend, o);
+  EXPECT_GT(r.actual_collisions, 0u);
+}
+
+}  // namespace
+}  // namespace ctab::sim
