@@ -6,6 +6,7 @@
 
 #include "ctab/ctab.h"
 #include "ctab_dds.h"  // generated from schemas/ctab_dds.idl
+#include "runtime/dds/busy_poll.h"
 #include "runtime/dds/ctab_dds_client.h"
 
 namespace ctab::dds {
@@ -52,9 +53,33 @@ Result<std::unique_ptr<Client>> Client::Connect(const ClientOptions& options) {
     return Status::InvalidArgument("cell name must have 1.." +
                                    std::to_string(ctab_dds_kMaxCellName) + " characters");
   }
+  if (options.realtime && options.participant > 0) {
+    return Status::InvalidArgument(
+        "real-time mode needs the client's own participant (a shared one's Cyclone threads "
+        "exist already): enter real-time mode before creating it (realtime.h)");
+  }
+  RealtimePrevious previous;
+  std::string summary;
+  if (options.realtime) {
+    Status s = EnterRealtime(*options.realtime, &summary, &previous);
+    if (s.code() == StatusCode::kInvalidArgument) return s;
+    if (!s.ok()) return Status::Unsupported("real-time mode refused: " + s.message());
+  }
+  const std::vector<int> threads_before = options.realtime ? ThreadIds() : std::vector<int>{};
   std::unique_ptr<Client> c(new Client(options));
   Status s = c->Init();
-  if (!s.ok()) return s;
+  if (s.ok() && options.realtime) {
+    int threads = 0;
+    s = CheckCycloneThreadsRealtime(threads_before, &threads);
+    if (!s.ok()) s = Status::Unsupported("real-time mode refused: " + s.message());
+    summary += "; " + std::to_string(threads) + " Cyclone threads SCHED_FIFO";
+  }
+  if (!s.ok()) {
+    c.reset();  // its participant first: Cyclone's threads end with the domain's last one
+    LeaveRealtime(previous);
+    return s;
+  }
+  c->realtime_summary_ = summary;
   return c;
 }
 
@@ -342,10 +367,13 @@ Result<QueryResult> Client::Collect(uint64_t seq, std::chrono::nanoseconds deadl
   if (seq == 0 || slot.seq != seq) {
     return Status::InvalidArgument("query " + std::to_string(seq) + " is not in flight");
   }
-  const int64_t until = MonotonicNs() + deadline.count();
+  const int64_t start = MonotonicNs();
+  const int64_t until = start + deadline.count();
+  const int64_t spin_until = std::min(until, start + options_.spin.count());
   for (;;) {
     if (!Drain()) return Status::IoError("dds_take replies failed");
     if (slot.done) break;
+    if (!lost_ && SpinAgain(spin_until)) continue;
     int64_t left = until - MonotonicNs();
     // Lost: no wait at all (a reply already taken above still counts).
     if (left <= 0 || (lost_ && !probing_)) {
@@ -403,8 +431,18 @@ struct ctab_dds_client {
 
 extern "C" {
 
-int ctab_dds_client_open(const char* cell, int domain, const char* config_path,
-                         ctab_dds_client** out) {
+namespace {
+
+void CopyWhy(const std::string& text, char* why, size_t why_size) {
+  if (why == nullptr || why_size == 0) return;
+  const size_t n = std::min(text.size(), why_size - 1);
+  std::memcpy(why, text.data(), n);
+  why[n] = '\0';
+}
+
+int Open(const char* cell, int domain, const char* config_path,
+         const ctab::dds::RealtimeOptions* realtime, ctab_dds_client** out, char* why,
+         size_t why_size) {
   if (cell == nullptr || out == nullptr) return CTAB_DDS_E_ARG;
   *out = nullptr;
   try {
@@ -412,16 +450,36 @@ int ctab_dds_client_open(const char* cell, int domain, const char* config_path,
     o.cell = cell;
     o.dds.domain = domain;
     if (config_path != nullptr) o.dds.config_path = config_path;
+    if (realtime != nullptr) o.realtime = *realtime;
     auto c = ctab::dds::Client::Connect(o);
     if (!c.ok()) {
-      return c.status().code() == ctab::StatusCode::kInvalidArgument ? CTAB_DDS_E_ARG
-                                                                    : CTAB_DDS_E_DDS;
+      CopyWhy(c.status().message(), why, why_size);
+      switch (c.status().code()) {
+        case ctab::StatusCode::kInvalidArgument: return CTAB_DDS_E_ARG;
+        case ctab::StatusCode::kUnsupported: return CTAB_DDS_E_REALTIME;
+        default: return CTAB_DDS_E_DDS;
+      }
     }
+    CopyWhy((*c)->realtime_summary(), why, why_size);
     *out = new ctab_dds_client{std::move(*c)};
     return 0;
   } catch (...) {
     return CTAB_E_NOMEM;
   }
+}
+
+}  // namespace
+
+int ctab_dds_client_open(const char* cell, int domain, const char* config_path,
+                         ctab_dds_client** out) {
+  return Open(cell, domain, config_path, nullptr, out, nullptr, 0);
+}
+
+int ctab_dds_client_open_realtime(const char* cell, int domain, const char* config_path,
+                                  int priority, int cpu, ctab_dds_client** out, char* why,
+                                  size_t why_size) {
+  const ctab::dds::RealtimeOptions rt{.priority = priority, .cpu = cpu};
+  return Open(cell, domain, config_path, &rt, out, why, why_size);
 }
 
 void ctab_dds_client_close(ctab_dds_client* c) { delete c; }
@@ -440,6 +498,12 @@ int ctab_dds_client_wait(ctab_dds_client* c, int timeout_ms) {
 int ctab_dds_client_set_deadline(ctab_dds_client* c, int deadline_us, int lost_after_misses) {
   if (c == nullptr || deadline_us < 0 || lost_after_misses < 1) return CTAB_DDS_E_ARG;
   c->client->SetDeadline(std::chrono::microseconds(deadline_us), lost_after_misses);
+  return 0;
+}
+
+int ctab_dds_client_set_spin(ctab_dds_client* c, int spin_us) {
+  if (c == nullptr || spin_us < 0) return CTAB_DDS_E_ARG;
+  c->client->SetSpin(std::chrono::microseconds(spin_us));
   return 0;
 }
 

@@ -53,6 +53,22 @@
 // collision, unknown, outside, no table, ...) is QueryResult::status, as
 // the C API's codes.
 //
+// Real-time mode (ClientOptions::realtime): Connect first puts the calling
+// thread, the controller's, in real-time mode (realtime.h: SCHED_FIFO at
+// the priority, memory locked, optionally pinned to a CPU), then creates
+// the participant, so Cyclone's threads (receive, timed events, delivery,
+// lease) inherit all three; it then checks that every thread started
+// meanwhile, and every thread named like Cyclone's, runs SCHED_FIFO. It refuses (kUnsupported, naming what is
+// missing: CAP_SYS_NICE / RLIMIT_RTPRIO, CAP_IPC_LOCK / RLIMIT_MEMLOCK, or
+// a domain this process created earlier without real-time mode) and leaves
+// the thread as it was; bad priorities or CPUs are kInvalidArgument. It
+// needs the client's own participant (not ClientOptions::participant).
+// configs/dds-realtime.xml schedules Cyclone's receive thread explicitly.
+//
+// Busy-polling (ClientOptions::spin): Collect checks for the reply in a
+// loop for up to this long before it sleeps on the waitset
+// (busy_poll.h); off (0) by default.
+//
 // Thread safety: a Client is used by one thread at a time. Use one Client
 // per controller thread. No allocation per query on our side once
 // connected (Cyclone allocates its serialized samples internally).
@@ -64,11 +80,13 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "common/status.h"
 #include "runtime/dds/dds_env.h"
+#include "runtime/dds/realtime.h"
 
 namespace ctab::dds {
 
@@ -87,6 +105,10 @@ struct ClientOptions {
   bool log = true;
   // Wait for a reply from every matched server (see the top of this file).
   bool all_servers = false;
+  // Real-time mode for the calling thread and Cyclone's (top of this file).
+  std::optional<RealtimeOptions> realtime;
+  // Busy-poll for a reply this long before sleeping (0: never).
+  std::chrono::nanoseconds spin{0};
 };
 
 // Most distinct servers whose replies to one query are tracked.
@@ -135,6 +157,11 @@ class Client {
   std::chrono::nanoseconds time_lost() const;
   // REQUIRES: deadline >= 0, lost_after_misses >= 1.
   void SetDeadline(std::chrono::nanoseconds deadline, int lost_after_misses);
+  // REQUIRES: spin >= 0.
+  void SetSpin(std::chrono::nanoseconds spin) { options_.spin = spin; }
+  // What real-time mode set ("real-time: SCHED_FIFO priority 80, memory
+  // locked, pinned to cpu 0; 5 Cyclone threads SCHED_FIFO"); empty without.
+  const std::string& realtime_summary() const { return realtime_summary_; }
 
   // tcp: 3 * robots doubles; target (may be nullptr): 3 * robots doubles,
   // then the server answers ctab_query_motion(tcp -> target).
@@ -216,6 +243,7 @@ class Client {
   uint64_t logged_events_ = 0; // lost_events_ at that line
   bool logged_spell_ = false;  // this spell's "lost" line was printed
   const char* lost_why_ = "";  // a string literal
+  std::string realtime_summary_;
   struct Buffers;                  // preallocated query + reply samples (client.cc)
   std::unique_ptr<Buffers> bufs_;
 };

@@ -5,6 +5,7 @@
 #ifndef CTAB_RUNTIME_DDS_CTAB_DDS_CLIENT_H_
 #define CTAB_RUNTIME_DDS_CTAB_DDS_CLIENT_H_
 
+#include <stddef.h>
 #include <stdint.h>
 
 #ifdef __cplusplus
@@ -21,11 +22,27 @@ typedef struct ctab_dds_client ctab_dds_client;
    service is lost: unknown, so HOLD (never treat it as free). Not an error
    of the call; never sent on the wire. */
 #define CTAB_DDS_UNKNOWN -203
+/* Real-time mode refused (ctab_dds_client_open_realtime): no privilege for
+   SCHED_FIFO or mlockall, or Cyclone's threads of this process not real-time. */
+#define CTAB_DDS_E_REALTIME -204
 
 /* config_path may be NULL (Cyclone's defaults / CYCLONEDDS_URI).
    Returns 0 and *out, or a negative code. */
 int ctab_dds_client_open(const char *cell, int domain, const char *config_path,
                          ctab_dds_client **out);
+/* As ctab_dds_client_open, in real-time mode (runtime/dds/client.h): the
+   calling thread (call it on the controller thread, before any other DDS
+   use in the process) goes SCHED_FIFO at priority (1..99), all memory is
+   locked (mlockall), the thread is pinned to cpu (-1: not pinned), and
+   Cyclone's threads, created now, inherit all three. Needs CAP_SYS_NICE
+   (or RLIMIT_RTPRIO >= priority) and CAP_IPC_LOCK (or a large enough
+   RLIMIT_MEMLOCK). Returns 0, CTAB_DDS_E_ARG (bad priority or cpu),
+   CTAB_DDS_E_REALTIME (refused: the thread is left as it was) or
+   CTAB_DDS_E_DDS. why (may be NULL, why_size bytes) gets the reason of a
+   failure, NUL-terminated, or what was set on success. */
+int ctab_dds_client_open_realtime(const char *cell, int domain, const char *config_path,
+                                  int priority, int cpu, ctab_dds_client **out, char *why,
+                                  size_t why_size);
 void ctab_dds_client_close(ctab_dds_client *c);
 /* 0 once a server is matched, CTAB_DDS_E_TIMEOUT otherwise (the service
    then counts as lost). */
@@ -34,6 +51,9 @@ int ctab_dds_client_wait(ctab_dds_client *c, int timeout_ms);
    unless set) and the number of missed deadlines in a row after which the
    service counts as lost (3 unless set). 0 or CTAB_DDS_E_ARG. */
 int ctab_dds_client_set_deadline(ctab_dds_client *c, int deadline_us, int lost_after_misses);
+/* Busy-poll: wait for a reply by checking for it for up to spin_us before
+   sleeping (0, the default: sleep at once). 0 or CTAB_DDS_E_ARG. */
+int ctab_dds_client_set_spin(ctab_dds_client *c, int spin_us);
 /* 1 while the service is lost: queries answer CTAB_DDS_UNKNOWN at once,
    until a server answers again (the client goes on sending them and
    resumes by itself). 0 otherwise. */

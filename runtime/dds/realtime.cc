@@ -6,11 +6,15 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 
 namespace ctab::dds {
 
-Status EnterRealtime(const RealtimeOptions& o, std::string* summary) {
+Status EnterRealtime(const RealtimeOptions& o, std::string* summary, RealtimePrevious* previous) {
   const int lo = sched_get_priority_min(SCHED_FIFO), hi = sched_get_priority_max(SCHED_FIFO);
   if (o.priority < lo || o.priority > hi) {
     return Status::InvalidArgument("real-time priority " + std::to_string(o.priority) +
@@ -26,6 +30,9 @@ Status EnterRealtime(const RealtimeOptions& o, std::string* summary) {
   cpu_set_t old_set;
   CPU_ZERO(&old_set);
   sched_getaffinity(0, sizeof old_set, &old_set);
+  int old_policy = sched_getscheduler(0);
+  sched_param old_param{};
+  sched_getparam(0, &old_param);
   if (o.cpu >= 0) {
     cpu_set_t set;
     CPU_ZERO(&set);
@@ -51,10 +58,74 @@ Status EnterRealtime(const RealtimeOptions& o, std::string* summary) {
                            std::strerror(e) +
                            " (needs CAP_SYS_NICE or RLIMIT_RTPRIO >= the priority, ulimit -r)");
   }
+  if (previous != nullptr) {
+    previous->entered = true;
+    previous->policy = old_policy < 0 ? SCHED_OTHER : old_policy;
+    previous->param = old_param;
+    previous->affinity = old_set;
+  }
   if (summary != nullptr) {
     *summary = "real-time: SCHED_FIFO priority " + std::to_string(o.priority) +
                ", memory locked" + (o.cpu >= 0 ? ", pinned to cpu " + std::to_string(o.cpu) : "");
   }
+  return Status::Ok();
+}
+
+void LeaveRealtime(const RealtimePrevious& p) {
+  if (!p.entered) return;
+  sched_setscheduler(0, p.policy, &p.param);
+  munlockall();
+  sched_setaffinity(0, sizeof p.affinity, &p.affinity);
+}
+
+std::vector<ThreadScheduling> ProcessThreads() {
+  std::vector<ThreadScheduling> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator("/proc/self/task", ec)) {
+    ThreadScheduling t;
+    t.tid = std::atoi(e.path().filename().c_str());
+    if (t.tid <= 0) continue;
+    std::ifstream comm(e.path() / "comm");
+    std::getline(comm, t.name);
+    // The thread may have ended since the directory was read: skipped.
+    t.policy = sched_getscheduler(t.tid);
+    sched_param sp{};
+    if (t.policy < 0 || sched_getparam(t.tid, &sp) != 0) continue;
+    t.priority = sp.sched_priority;
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
+std::vector<int> ThreadIds() {
+  std::vector<int> ids;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator("/proc/self/task", ec)) {
+    const int tid = std::atoi(e.path().filename().c_str());
+    if (tid > 0) ids.push_back(tid);
+  }
+  return ids;
+}
+
+Status CheckCycloneThreadsRealtime(const std::vector<int>& before, int* count) {
+  // Cyclone DDS 0.10's thread names (ddsrt_thread_create names each one).
+  static const char* const kNames[] = {"recv", "recvUC", "recvMC", "tev",       "dq.builtins",
+                                       "dq.user", "gc", "lease",  "xmit.user", "fsm"};
+  int n = 0;
+  for (const ThreadScheduling& t : ProcessThreads()) {
+    bool check = std::find(before.begin(), before.end(), t.tid) == before.end();
+    for (const char* k : kNames) check |= t.name == k;
+    if (!check) continue;
+    ++n;
+    if (t.policy != SCHED_FIFO) {
+      if (count != nullptr) *count = n;
+      return Status::Unsupported("Cyclone DDS thread '" + t.name + "' (tid " +
+                                 std::to_string(t.tid) +
+                                 ") is not SCHED_FIFO: its domain was created before real-time "
+                                 "mode was entered");
+    }
+  }
+  if (count != nullptr) *count = n;
   return Status::Ok();
 }
 

@@ -3,9 +3,11 @@
 #include <signal.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "common/cli/cli.h"
 #include "runtime/dds/realtime.h"
@@ -98,8 +100,15 @@ int RunServeCommand(int argc, char** argv) {
       ->check(IntRange(0, kMaxCpu))
       ->type_name("N")
       ->needs(rt_flag);
+  int64_t spin_us = 0;
+  app->add_option("--spin-us", spin_us,
+                  "busy-poll for the next query this long after each batch before sleeping "
+                  "(default 0: sleep at once); costs CPU, saves a wake-up per query")
+      ->check(IntRange(0, 1000000))
+      ->type_name("N");
   AddQuiet(*app, &quiet);
   if (auto rc = Parse(*app, argc, argv)) return *rc;
+  o.spin = std::chrono::microseconds(spin_us);
   o.log = !quiet;
   if (idle->count() > 0) cl.idle_ns = static_cast<int64_t>(idle_ms) * 1000000;
   if (rate->count() > 0) {
@@ -127,10 +136,25 @@ int RunServeCommand(int argc, char** argv) {
     }
     if (o.log) std::fprintf(stderr, "ctab serve [%s]: %s\n", o.cell.c_str(), summary.c_str());
   }
+  const std::vector<int> threads_before = ThreadIds();
   auto server = Server::Start(o);
   if (!server.ok()) {
     std::fprintf(stderr, "ctab serve: %s\n", server.status().ToString().c_str());
     return kExitFailure;
+  }
+  if (realtime) {
+    // Cyclone's threads exist now: each must have inherited the policy
+    // (or been given one by the DDS config, configs/dds-realtime.xml).
+    int threads = 0;
+    Status s = CheckCycloneThreadsRealtime(threads_before, &threads);
+    if (!s.ok()) {
+      std::fprintf(stderr, "ctab serve: --realtime: %s\n", s.message().c_str());
+      return kExitFailure;
+    }
+    if (o.log) {
+      std::fprintf(stderr, "ctab serve [%s]: %d DDS and server threads SCHED_FIFO\n",
+                   o.cell.c_str(), threads);
+    }
   }
   int sig = 0;
   sigwait(&set, &sig);

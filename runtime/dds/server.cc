@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "ctab_dds.h"  // generated from schemas/ctab_dds.idl
+#include "runtime/dds/busy_poll.h"
 #include "runtime/dds/publisher.h"
 #include "runtime/dds/qos_events.h"
 #include "runtime/dds/signed_tables.h"
@@ -305,8 +306,11 @@ void Server::QueryLoop() {
     dds_return_t w = dds_waitset_wait(query_ws_, nullptr, 0, DDS_SECS(1));
     if (w < 0) break;
     if (w == 0) admission_->AfterBatch(MonotonicNs());
+    int64_t spin_until = MonotonicNs() + options_.spin.count();
     for (;;) {
       dds_return_t n = dds_take(query_reader_, ptrs, infos, kTakeBatch, kTakeBatch);
+      // Busy-poll (ServerOptions::spin) for the next query before sleeping.
+      if (n == 0 && w > 0 && SpinAgain(spin_until)) continue;
       if (n <= 0) break;
       const int64_t t_recv = MonotonicNs();
       const LoadedTable* lt = live_.Acquire(0);
@@ -347,6 +351,7 @@ void Server::QueryLoop() {
       }
       live_.Release(0);
       admission_->AfterBatch(t_recv);
+      spin_until = MonotonicNs() + options_.spin.count();
     }
   }
 }

@@ -52,6 +52,7 @@
 #define CTAB_RUNTIME_DDS_SERVER_H_
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -87,6 +88,9 @@ struct ServerOptions {
   ClientLimitOptions client_limits;
   DdsOptions dds;
   bool log = true;         // one line per event on stderr
+  // Busy-poll (busy_poll.h): after a batch of queries the query thread
+  // checks for the next one this long before it sleeps (0: never).
+  std::chrono::nanoseconds spin{0};
 };
 
 struct ServerCounters {

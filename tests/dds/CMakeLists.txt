@@ -116,9 +116,11 @@ if(TARGET ctab AND TARGET ctab-build)
   add_dependencies(dds_exact_service_test ctab ctab-build)
 endif()
 
-# ctab serve --realtime: SCHED_FIFO, mlockall, affinity, and its refusal
-# without the privilege.
-ctab_add_test(dds_realtime_test SOURCES realtime_test.cc LIBS ctab_dds LABELS dds)
+# Real-time mode (ctab serve --realtime, ClientOptions::realtime): SCHED_FIFO,
+# mlockall, affinity, Cyclone's threads, and the refusals.
+ctab_add_test(dds_realtime_test SOURCES realtime_test.cc LIBS ctab_dds ctab_dds_test_tables
+  LABELS dds)
+target_compile_definitions(dds_realtime_test PRIVATE CTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Replies are volatile: a late reader gets no earlier replies, a restarted
 # client takes only its own.
