@@ -41,6 +41,10 @@ class AnswerAudit : public QueryBackend {
   void Run(MotionQuery* queries, int n) override;
   void BeginCycle() override { inner_->BeginCycle(); }
   std::string Describe() const override { return inner_->Describe(); }
+  uint64_t deadline_misses() const override { return inner_->deadline_misses(); }
+  uint64_t lost_events() const override { return inner_->lost_events(); }
+  double seconds_lost() const override { return inner_->seconds_lost(); }
+  bool service_lost() const override { return inner_->service_lost(); }
 
   uint64_t checked() const { return checked_; }        // answers compared
   uint64_t differ() const { return differ_; }          // answer differs from the named table's

@@ -24,7 +24,11 @@ SimReport Sim::Run() {
   for (uint64_t c = 0; c < cycles; ++c) {
     t_ = static_cast<double>(c) * o_.dt;
     backend_->BeginCycle();
-    if (backend_->service_lost()) ++report_.safe_state_cycles;
+    // In the safe state if the service was lost at any time in the cycle:
+    // at its start, at its end, or for a spell in between (lost and back
+    // within the cycle's queries).
+    const bool lost_at_start = backend_->service_lost();
+    const uint64_t lost_events_at_start = backend_->lost_events();
     // Conveyor: spawn and lose items.
     while (next_spawn_ <= t_) {
       Item it;
@@ -256,6 +260,10 @@ SimReport Sim::Run() {
         std::snprintf(buf, sizeof buf, "t=%.3f s: ", t_);
         report_.first_collision = buf + checker_.Format(ex);
       }
+    }
+    if (lost_at_start || backend_->service_lost() ||
+        backend_->lost_events() != lost_events_at_start) {
+      ++report_.safe_state_cycles;
     }
     ++report_.cycles;
     if (trace_ && c % 2000 == 0) {

@@ -90,7 +90,9 @@ struct SimReport {
   uint64_t queries = 0;
   uint64_t predicted_collisions = 0;  // answers CTAB_COLLISION
   uint64_t query_errors = 0;          // negative answers / no answer
-  uint64_t safe_state_cycles = 0;     // cycles begun with the service lost (all held)
+  // Cycles during which the service was lost at any time (its queries
+  // then answered unknown at once: those robots held).
+  uint64_t safe_state_cycles = 0;
   uint64_t fallback_holds = 0;        // cycles where the final check failed
   uint64_t actual_collisions = 0;     // exact model: must be 0
   std::string first_collision;

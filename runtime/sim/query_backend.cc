@@ -48,8 +48,14 @@ class LocalBackend : public QueryBackend {
 class DdsBackend : public QueryBackend {
  public:
   DdsBackend(std::unique_ptr<dds::Client> c, const DdsBackendOptions& o)
-      : client_(std::move(c)), robots_(o.robots), domain_(o.domain), budget_ns_(o.cycle_budget.count()) {
+      : client_(std::move(c)),
+        robots_(o.robots),
+        domain_(o.domain),
+        budget_ns_(o.cycle_budget.count()),
+        spin_us_(std::chrono::duration_cast<std::chrono::microseconds>(o.spin).count()) {
     latencies_.reserve(1 << 20);
+    to_server_.reserve(1 << 20);
+    from_server_.reserve(1 << 20);
     BeginCycle();
   }
   void BeginCycle() override { cycle_end_ns_ = dds::MonotonicNs() + budget_ns_; }
@@ -87,11 +93,16 @@ class DdsBackend : public QueryBackend {
           continue;
         }
         latencies_.push_back(r->receive_ns - r->send_ns);
+        to_server_.push_back(r->server_receive_ns - r->send_ns);
+        from_server_.push_back(r->receive_ns - r->server_send_ns);
       }
     }
   }
   std::string Describe() const override {
-    return "over DDS (domain " + std::to_string(domain_) + ", cell " + client_->cell() + ")";
+    std::string d = "over DDS (domain " + std::to_string(domain_) + ", cell " + client_->cell();
+    if (!client_->realtime_summary().empty()) d += "; " + client_->realtime_summary();
+    if (spin_us_ > 0) d += "; busy-poll " + std::to_string(spin_us_) + " us";
+    return d + ")";
   }
   uint64_t deadline_misses() const override { return client_->deadline_misses(); }
   uint64_t lost_events() const override { return client_->lost_events(); }
@@ -105,6 +116,7 @@ class DdsBackend : public QueryBackend {
   int robots_;
   int domain_;
   int64_t budget_ns_;
+  int64_t spin_us_;
   int64_t cycle_end_ns_ = 0;
 };
 
@@ -176,6 +188,8 @@ Result<std::unique_ptr<QueryBackend>> MakeDdsBackend(const DdsBackendOptions& op
   o.deadline = options.cycle_budget;
   o.lost_after_misses = options.lost_after_misses;
   o.log = options.log;
+  o.realtime = options.realtime;
+  o.spin = options.spin;
   auto c = dds::Client::Connect(o);
   if (!c.ok()) return c.status();
   // No server in time is no error: the client starts lost and the cell runs held.

@@ -14,11 +14,13 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "common/model/cell.h"
 #include "common/status.h"
+#include "runtime/dds/realtime.h"
 
 namespace ctab::sim {
 
@@ -54,10 +56,17 @@ class QueryBackend {
   virtual bool service_lost() const { return false; }
   // Latencies of all queries so far, nanoseconds.
   const std::vector<int64_t>& latencies_ns() const { return latencies_; }
+  // Over DDS, per answered query as latencies_ns(): from send to the
+  // server's receive time, and from the server's send time to the reply
+  // taken (both ends read CLOCK_MONOTONIC, one clock on one host); the rest
+  // of the latency is the server's. Empty in process.
+  const std::vector<int64_t>& to_server_ns() const { return to_server_; }
+  const std::vector<int64_t>& from_server_ns() const { return from_server_; }
   uint64_t failures() const { return failures_; }  // no answer (unknown)
 
  protected:
   std::vector<int64_t> latencies_;
+  std::vector<int64_t> to_server_, from_server_;
   uint64_t failures_ = 0;
 };
 
@@ -84,6 +93,10 @@ struct DdsBackendOptions {
   // until a server answers. *found_server tells which.
   std::chrono::nanoseconds connect_timeout = std::chrono::seconds(1);
   bool log = true;  // the client's lost / back lines
+  // The client's real-time mode and busy-polling (runtime/dds/client.h);
+  // Describe() then says what was set.
+  std::optional<dds::RealtimeOptions> realtime;
+  std::chrono::nanoseconds spin{0};
 };
 Result<std::unique_ptr<QueryBackend>> MakeDdsBackend(const DdsBackendOptions& options,
                                                      bool* found_server = nullptr);

@@ -1,5 +1,6 @@
 // ctab-sim CONFIG [--table FILE] [--local | --exact-predictor] [--seconds S]
-//                 [--domain N] [--config dds.xml] [--realtime] [--seed N]
+//                 [--domain N] [--config dds.xml] [--seed N]
+//                 [--realtime [--rt-priority N [--cpu N]]] [--spin-us N]
 //                 [--budget-us N] [--connect-timeout S]
 //
 // Runs the simulated cell (cell_sim.h) and prints its report; the first
@@ -35,6 +36,30 @@ double Percentile(std::vector<int64_t>& v, double p) {
   size_t k = static_cast<size_t>(p * static_cast<double>(v.size() - 1));
   std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
   return static_cast<double>(v[k]) / 1000.0;  // us
+}
+
+// Over DDS: where the time of the slowest queries went. For the queries
+// above p99.9 (and the slowest one), the median time from send to the
+// server's receive, in the server, and from the server's send to the reply.
+void PrintTailSplit(const ctab::sim::QueryBackend& b, double p999_us) {
+  const std::vector<int64_t>& lat = b.latencies_ns();
+  const std::vector<int64_t>& up = b.to_server_ns();
+  const std::vector<int64_t>& down = b.from_server_ns();
+  if (lat.empty() || up.size() != lat.size() || down.size() != lat.size()) return;
+  std::vector<int64_t> u, s, d;
+  size_t worst = 0;
+  for (size_t i = 0; i < lat.size(); ++i) {
+    if (lat[i] > lat[worst]) worst = i;
+    if (static_cast<double>(lat[i]) / 1000.0 <= p999_us) continue;
+    u.push_back(up[i]);
+    d.push_back(down[i]);
+    s.push_back(lat[i] - up[i] - down[i]);
+  }
+  const size_t n = u.size();
+  std::printf("  tail split (%zu queries above p99.9): to server %.1f us, in server %.1f us, back "
+              "%.1f us (medians); slowest query: %.1f / %.1f / %.1f us\n",
+              n, Percentile(u, 0.5), Percentile(s, 0.5), Percentile(d, 0.5), up[worst] / 1000.0,
+              (lat[worst] - up[worst] - down[worst]) / 1000.0, down[worst] / 1000.0);
 }
 
 }  // namespace
@@ -79,7 +104,26 @@ int main(int argc, char** argv) {
       ->type_name("S");
   AddDomain(*app, &domain);
   AddDdsConfig(*app, &dds_config);
-  app->add_flag("--realtime", o.realtime, "pace the cycles at 1 kHz in real time");
+  CLI::Option* realtime_opt =
+      app->add_flag("--realtime", o.realtime, "pace the cycles at 1 kHz in real time");
+  int rt_priority = 80, rt_cpu = -1;
+  int64_t spin_us = 0;
+  CLI::Option* rt_opt =
+      app->add_option("--rt-priority", rt_priority,
+                      "with --realtime, over DDS: the client's real-time mode, SCHED_FIFO at N "
+                      "for the sim's thread and Cyclone's, memory locked; refused (exit 2) "
+                      "without the privilege (CAP_SYS_NICE, CAP_IPC_LOCK)")
+          ->check(IntRange(1, 99))
+          ->type_name("N")
+          ->needs(realtime_opt);
+  app->add_option("--cpu", rt_cpu, "with --rt-priority, pin those threads to CPU N")
+      ->check(IntRange(0, 100000))
+      ->type_name("N")
+      ->needs(rt_opt);
+  app->add_option("--spin-us", spin_us,
+                  "over DDS, busy-poll for a reply this long before sleeping (default 0)")
+      ->check(IntRange(0, 1000000))
+      ->type_name("N");
   AddSeed(*app, &o.seed, "1");
   app->add_flag("--shared-zone", o.shared_zone_picks,
                 "stress mode, every pick near the neighbours' ranges");
@@ -103,6 +147,15 @@ int main(int argc, char** argv) {
       ->type_name("S");
   if (auto rc = Parse(*app, argc, argv)) return *rc;
   dds.cycle_budget = std::chrono::microseconds(budget_us);
+  dds.spin = std::chrono::microseconds(spin_us);
+  if (rt_opt->count() > 0) {
+    if (local || exact) {
+      std::fprintf(stderr, "ctab-sim: --rt-priority is the DDS client's real-time mode (not with "
+                           "--local or --exact-predictor)\n");
+      return 2;
+    }
+    dds.realtime = ctab::dds::RealtimeOptions{.priority = rt_priority, .cpu = rt_cpu};
+  }
   dds.connect_timeout = std::chrono::nanoseconds(static_cast<int64_t>(connect_timeout_s * 1e9));
   auto config = ctab::LoadCellConfig(config_path);
   if (!config.ok()) {
@@ -239,8 +292,13 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(backend->failures() - startup_failures),
               static_cast<unsigned long long>(r.fallback_holds), r.home_conflicts);
   if (over_dds) {
+    // Missed deadlines: queries that waited their cycle's budget in vain.
+    // Lost: spells of the safe state (queries answer unknown at once) and
+    // their total time; a cycle counts in the safe state if the service
+    // was lost at any time in it, so short spells within a cycle count too.
     std::printf("  service: %llu missed deadlines (budget %.0f us per cycle), lost %llu times, "
-                "%.3f s in the safe state (%llu cycles held, %.1f%% of the run)%s\n",
+                "%.3f s in the safe state; %llu cycles (%.1f%% of the run) had the service lost "
+                "at some time in them%s\n",
                 static_cast<unsigned long long>(backend->deadline_misses()),
                 std::chrono::duration<double, std::micro>(dds.cycle_budget).count(),
                 static_cast<unsigned long long>(backend->lost_events()), backend->seconds_lost(),
@@ -252,6 +310,7 @@ int main(int argc, char** argv) {
   double mx = lat.empty() ? 0 : *std::max_element(lat.begin(), lat.end()) / 1000.0;
   std::printf("  query latency: p50 %.1f us, p99 %.1f us, p99.9 %.1f us, max %.1f us\n", p50, p99,
               p999, mx);
+  PrintTailSplit(*backend, p999);
   std::printf("  exact check: %llu cycles, actual collisions: %llu%s%s\n",
               static_cast<unsigned long long>(r.cycles),
               static_cast<unsigned long long>(r.actual_collisions),

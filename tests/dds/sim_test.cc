@@ -14,6 +14,7 @@
 #include "builder/shard/build_api.h"
 #include "common/format/table_writer.h"
 #include "builder/config/cell_config.h"
+#include "runtime/sim/answer_audit.h"
 #include "runtime/sim/cell_sim.h"
 #include "runtime/sim/query_backend.h"
 #include "ctab/ctab.h"
@@ -152,6 +153,75 @@ TEST_F(SimTest, UnansweredQuestionsPauseTheRobotsWithoutGivingUpTheirItems) {
     EXPECT_LE(r.robots[k].missed, plain.robots[k].missed + 2);
     EXPECT_GE(r.robots[k].picks, plain.robots[k].picks * 8 / 10);
   }
+}
+
+// The table's answers, but in every 10th cycle the service is lost for a
+// short spell inside the cycle: after the first question (the rest of the
+// cycle's questions answer unknown) and back before the cycle ends, as a
+// client is when its third missed deadline in a row is followed by a late
+// reply within the same cycle. The service is never lost when a cycle
+// begins.
+class LostWithinCycles : public QueryBackend {
+ public:
+  explicit LostWithinCycles(QueryBackend* inner) : inner_(inner) {}
+  void BeginCycle() override {
+    ++cycle_;
+    in_cycle_ = 0;
+  }
+  void Run(MotionQuery* q, int n) override {
+    if (cycle_ % 10 != 0) return inner_->Run(q, n);
+    for (int i = 0; i < n; ++i) {
+      if (in_cycle_++ == 0) {
+        inner_->Run(&q[i], 1);
+        lost_ = true;  // a spell begins
+        ++lost_events_;
+        continue;
+      }
+      q[i].status = CTAB_DDS_UNKNOWN;
+    }
+    if (lost_) {
+      lost_ = false;  // and ends before the cycle does
+      seconds_lost_ += 1e-4;
+    }
+  }
+  std::string Describe() const override { return "lost within cycles"; }
+  uint64_t lost_events() const override { return lost_events_; }
+  double seconds_lost() const override { return seconds_lost_; }
+  bool service_lost() const override { return lost_; }
+
+ private:
+  QueryBackend* inner_;
+  uint64_t cycle_ = 0, lost_events_ = 0;
+  int in_cycle_ = 0;
+  bool lost_ = false;
+  double seconds_lost_ = 0;
+};
+
+TEST_F(SimTest, CyclesInTheSafeStateCountSpellsWithinACycle) {
+  ASSERT_TRUE(config_ && path_);
+  auto local = MakeLocalBackend(*path_, 2);
+  ASSERT_TRUE(local.ok());
+  LostWithinCycles flapping(local->get());
+  SimOptions o;
+  o.seconds = 3;
+  const SimReport r = RunCellSim(*config_, &flapping, o);
+  EXPECT_EQ(r.actual_collisions, 0u) << r.first_collision;
+  // Time lost, so cycles in the safe state: one in ten (counting only the
+  // cycles that began lost read 0 here).
+  EXPECT_GT(flapping.seconds_lost(), 0);
+  EXPECT_EQ(r.safe_state_cycles, r.cycles / 10);
+  // The audit (ctab-sim --audit) passes the safe state through.
+  auto audit = AnswerAudit::Create(&flapping, {*path_});
+  ASSERT_TRUE(audit.ok()) << audit.status().ToString();
+  EXPECT_EQ((*audit)->lost_events(), flapping.lost_events());
+  EXPECT_EQ((*audit)->seconds_lost(), flapping.seconds_lost());
+  auto local2 = MakeLocalBackend(*path_, 2);
+  ASSERT_TRUE(local2.ok());
+  LostWithinCycles flapping2(local2->get());
+  auto audit2 = AnswerAudit::Create(&flapping2, {*path_});
+  ASSERT_TRUE(audit2.ok()) << audit2.status().ToString();
+  const SimReport ra = RunCellSim(*config_, audit2->get(), o);
+  EXPECT_EQ(ra.safe_state_cycles, ra.cycles / 10);
 }
 
 TEST_F(SimTest, OverDdsAgainstServer) {
@@ -309,7 +379,8 @@ TEST_F(SimTest, CtabSimRefusesTableOfAnotherModelAndRunsHeldWithoutServer) {
             1);
   EXPECT_NE(out.find("no server for cell 'two_delta' within 0.2 s"), std::string::npos) << out;
   EXPECT_NE(out.find("(1000 cycles,"), std::string::npos) << out;
-  EXPECT_NE(out.find("1000 cycles held, 100.0% of the run"), std::string::npos) << out;
+  EXPECT_NE(out.find("1000 cycles (100.0% of the run) had the service lost"), std::string::npos)
+      << out;
   EXPECT_NE(out.find("actual collisions: 0"), std::string::npos) << out;
 }
 
