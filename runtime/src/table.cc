@@ -53,6 +53,10 @@ int Table::Init(std::string* detail, uint64_t bitmap_budget_bytes) {
     const QueryFn fn =
         SelectFastQuery(view_, &fast_, FastIsa::kBest, FastSummary::kAuto, &multi_);
     if (fn != nullptr) query_fn_ = inner_fn_ = fn;
+    // Motion walk coarse maps; a pair without one (memory short) is walked
+    // cell by cell, with the same answers.
+    coarse_.resize(view_.pairs.size());
+    for (size_t k = 0; k < view_.pairs.size(); ++k) BuildCoarseMap(view_.pairs[k], &coarse_[k]);
     if (view_.three_valued) {
       exact_ = ExactFallback::Create(view_);
       if (exact_ != nullptr) advance_ = MotionAdvance::Create(exact_->checker());

@@ -116,7 +116,7 @@ TEST_F(CommandLineTest, EveryCommandHasHelp) {
          {"--cell", "--table", "--cache", "--domain", "--config", "--expect-config",
           "--max-table-bytes", "--max-version-jump", "--trust", "--max-clients",
           "--max-clients-per-participant", "--client-idle-ms", "--max-query-rate",
-          "--max-new-client-rate", "--realtime", "--rt-priority", "--cpu", "--quiet"}});
+          "--max-new-client-rate", "--realtime", "--rt-priority", "--cpu", "--spin-us", "--quiet"}});
   }
   for (const auto& [name, options] : commands) {
     for (const char* flag : {" --help", " -h"}) {
