@@ -51,8 +51,8 @@ Layout LayoutOf(const ctab_dds_ServerStatus& s) {
   Layout l;
   l.robots = s.robot_count;
   for (int r = 0; r < l.robots; ++r) {
-    const char* n = s.robot_names[r];
-    std::string name(n, strnlen(n, sizeof s.robot_names[r]));
+    const char* n = s.robot_names[r].name;
+    std::string name(n, strnlen(n, sizeof s.robot_names[r].name));
     // A name longer than the IDL's bound comes as "": name it by index.
     l.robot_names.push_back(name.empty() ? "robot" + std::to_string(r) : name);
   }

@@ -43,7 +43,7 @@ void FillLayout(const LoadedTable* lt, ctab_dds_ServerStatus& s) {
   }
   s.robot_count = static_cast<uint16_t>(robots);
   for (int r = 0; r < robots; ++r) {
-    CopyBounded(lt->robot_names[r], s.robot_names[r], sizeof s.robot_names[r]);  // "" if too long
+    CopyBounded(lt->robot_names[r], s.robot_names[r].name, sizeof s.robot_names[r].name);  // "" if too long
     for (int a = 0; a < 3; ++a) {
       s.workspace_min[3 * r + a] = lt->workspaces[r][a];
       s.workspace_max[3 * r + a] = lt->workspaces[r][3 + a];

@@ -125,7 +125,7 @@ static void write_status(FILE *f, const ctab_dds_ServerStatus *s) {
   fprintf(f, "robot_count %u\npair_count %u\n", robots, pairs);
   if (robots > ctab_dds_kMaxRobots || pairs > ctab_dds_kMaxPairs) return;
   fprintf(f, "robots");
-  for (unsigned r = 0; r < robots; ++r) fprintf(f, " %.*s", 64, s->robot_names[r]);
+  for (unsigned r = 0; r < robots; ++r) fprintf(f, " %.*s", 64, s->robot_names[r].name);
   fprintf(f, "\n");
   for (unsigned r = 0; r < robots; ++r) {
     fprintf(f, "workspace %u", r);
@@ -138,7 +138,7 @@ static void write_status(FILE *f, const ctab_dds_ServerStatus *s) {
   for (unsigned k = 0; k < pairs; ++k) {
     const unsigned a = s->pair_robot_a[k], b = s->pair_robot_b[k];
     if (a < robots && b < robots) {
-      fprintf(f, " %.*s-%.*s", 64, s->robot_names[a], 64, s->robot_names[b]);
+      fprintf(f, " %.*s-%.*s", 64, s->robot_names[a].name, 64, s->robot_names[b].name);
     } else {
       fprintf(f, " bad-index-%u-%u", a, b);
     }

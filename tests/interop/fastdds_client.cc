@@ -130,7 +130,7 @@ void WriteStatus(std::FILE* f, const ctab::dds::ServerStatus& s) {
   std::fprintf(f, "robot_count %u\npair_count %u\n", robots, pairs);
   if (robots > ctab::dds::kMaxRobots || pairs > ctab::dds::kMaxPairs) return;
   std::fprintf(f, "robots");
-  for (unsigned r = 0; r < robots; ++r) std::fprintf(f, " %s", s.robot_names()[r].c_str());
+  for (unsigned r = 0; r < robots; ++r) std::fprintf(f, " %s", s.robot_names()[r].name().c_str());
   std::fprintf(f, "\n");
   for (unsigned r = 0; r < robots; ++r) {
     std::fprintf(f, "workspace %u", r);
@@ -143,7 +143,7 @@ void WriteStatus(std::FILE* f, const ctab::dds::ServerStatus& s) {
   for (unsigned k = 0; k < pairs; ++k) {
     const unsigned a = s.pair_robot_a()[k], b = s.pair_robot_b()[k];
     if (a < robots && b < robots) {
-      std::fprintf(f, " %s-%s", s.robot_names()[a].c_str(), s.robot_names()[b].c_str());
+      std::fprintf(f, " %s-%s", s.robot_names()[a].name().c_str(), s.robot_names()[b].name().c_str());
     } else {
       std::fprintf(f, " bad-index-%u-%u", a, b);
     }
