@@ -7,12 +7,6 @@
 
 namespace ctab {
 
-struct Command {
-  const char* name;
-  const char* summary;  // one line for `ctab-build --help`
-  int (*run)(int argc, char** argv);  // argv[0] is the command name
-};
-
 // Declarations of every command; the table is in ctab_build_main.cc.
 // (Add yours here and in kCommands, and its file to tools/CMakeLists.txt.)
 int RunBuild(int argc, char** argv);  // cmd_build.cc

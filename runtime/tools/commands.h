@@ -8,12 +8,6 @@
 
 namespace ctab::cli {
 
-struct Command {
-  const char* name;
-  const char* summary;  // one line for `ctab --help`
-  int (*run)(int argc, char** argv);  // argv[0] is the command name, then its arguments
-};
-
 int RunQuery(int argc, char** argv);
 int RunInfo(int argc, char** argv);
 int RunServe(int argc, char** argv);  // runtime/dds/serve_cli.cc (only with DDS)
