@@ -24,6 +24,11 @@ Status Fail(const std::string& path, const std::string& step, int err) {
 }  // namespace
 
 Status WriteFileAtomically(const std::string& path, std::string_view bytes, FileSync sync) {
+  return WriteFileAtomically(path, bytes, sync, AtomicWriteHooks{});
+}
+
+Status WriteFileAtomically(const std::string& path, std::string_view bytes, FileSync sync,
+                           const AtomicWriteHooks& hooks) {
   if (path.empty() || path.back() == '/') {
     return Status::IoError("'" + path + "': cannot write a file: no file name");
   }
@@ -35,7 +40,9 @@ Status WriteFileAtomically(const std::string& path, std::string_view bytes, File
   std::string tmp;
   int fd = -1;
   for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
-    tmp = path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+    tmp = hooks.temp_name ? hooks.temp_name()
+                          : path + ".tmp." + std::to_string(::getpid()) + "." +
+                                std::to_string(counter++);
     fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
     if (fd < 0 && errno != EEXIST) break;
   }
@@ -63,6 +70,13 @@ Status WriteFileAtomically(const std::string& path, std::string_view bytes, File
     return fail_unlinking("fsync " + tmp, e);
   }
   if (::close(fd) != 0) return fail_unlinking("close " + tmp, errno);
+  if (hooks.verify) {
+    Status v = hooks.verify(tmp);
+    if (!v.ok()) {
+      ::unlink(tmp.c_str());
+      return v;
+    }
+  }
   if (::rename(tmp.c_str(), path.c_str()) != 0) return fail_unlinking("rename " + tmp, errno);
   if (sync == FileSync::kNoSync) return Status::Ok();
   const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);

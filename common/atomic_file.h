@@ -8,6 +8,7 @@
 #ifndef CTAB_COMMON_ATOMIC_FILE_H_
 #define CTAB_COMMON_ATOMIC_FILE_H_
 
+#include <functional>
 #include <string>
 #include <string_view>
 
@@ -30,6 +31,19 @@ enum class FileSync { kDurable, kNoSync };
 // the step that failed with the system's reason.
 Status WriteFileAtomically(const std::string& path, std::string_view bytes,
                            FileSync sync = FileSync::kDurable);
+
+// The same with two hooks, for writers with their own rules (the DDS table
+// cache): `temp_name` gives the temporary file's path (called again if that
+// file exists), so a writer can name its temporary files for its own
+// clean-up; `verify`, if set, runs on the written (and synced) temporary
+// file before the rename, and its failure is returned as is, with the
+// temporary file removed and `path` left as it was.
+struct AtomicWriteHooks {
+  std::function<std::string()> temp_name;
+  std::function<Status(const std::string& temp_path)> verify;
+};
+Status WriteFileAtomically(const std::string& path, std::string_view bytes, FileSync sync,
+                           const AtomicWriteHooks& hooks);
 
 }  // namespace ctab
 

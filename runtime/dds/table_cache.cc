@@ -11,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "common/atomic_file.h"
 #include "runtime/dds/dds_env.h"
 
 namespace ctab::dds {
@@ -115,28 +116,15 @@ Status VerifyWritten(const std::string& path, const void* bytes, size_t size) {
 }  // namespace
 
 Status TableCache::Store(uint64_t version, const void* bytes, size_t size) {
-  std::string final_path = EntryPath(version);
-  std::string tmp = TempPath();
-  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0) return Status::IoError(tmp + ": open: " + std::strerror(errno));
-  Status s = WriteAll(fd, bytes, size, tmp);
-  if (s.ok() && ::fsync(fd) != 0) s = Status::IoError(tmp + ": fsync: " + std::strerror(errno));
-  if (::close(fd) != 0 && s.ok()) s = Status::IoError(tmp + ": close: " + std::strerror(errno));
-  if (s.ok()) s = VerifyWritten(tmp, bytes, size);
-  if (s.ok() && ::rename(tmp.c_str(), final_path.c_str()) != 0) {
-    s = Status::IoError(final_path + ": rename: " + std::strerror(errno));
-  }
-  if (!s.ok()) {
-    ::unlink(tmp.c_str());
-    return s;
-  }
-  // Make the rename itself durable.
-  int dfd = ::open(dir_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd < 0) return Status::IoError(dir_ + ": open directory: " + std::strerror(errno));
-  const int sync_rc = ::fsync(dfd);
-  const int sync_errno = errno;
-  ::close(dfd);
-  if (sync_rc != 0) return Status::IoError(dir_ + ": fsync directory: " + std::strerror(sync_errno));
+  // Stored durably and read back before it gets its entry name: a version
+  // is never live from a cache file that does not hold its bytes.
+  AtomicWriteHooks hooks;
+  hooks.temp_name = [this] { return TempPath(); };
+  hooks.verify = [&](const std::string& tmp) { return VerifyWritten(tmp, bytes, size); };
+  Status s = WriteFileAtomically(EntryPath(version),
+                                 std::string_view(static_cast<const char*>(bytes), size),
+                                 FileSync::kDurable, hooks);
+  if (!s.ok()) return s;
   // Prune the oldest entries beyond keep_, never the live one or this one.
   std::vector<uint64_t> versions = Versions();
   int excess = static_cast<int>(versions.size()) - keep_;

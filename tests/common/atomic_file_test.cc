@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -164,6 +165,37 @@ TEST_F(AtomicFileTest, RelativePathUsesTheCurrentDirectory) {
   ASSERT_TRUE(s.ok()) << s.ToString();
   EXPECT_EQ(Read(dir_ + "/rel.txt"), "r");
   EXPECT_EQ(Names(), std::vector<std::string>{"rel.txt"});
+}
+
+TEST_F(AtomicFileTest, HooksNameTheTemporaryFileAndVerifyItBeforeTheRename) {
+  const std::string path = dir_ + "/entry";
+  ASSERT_TRUE(WriteFileAtomically(path, "old").ok());
+  int names = 0;
+  std::string verified_path, verified_bytes;
+  AtomicWriteHooks hooks;
+  hooks.temp_name = [&] { return dir_ + "/.tmp.mine." + std::to_string(names++); };
+  hooks.verify = [&](const std::string& tmp) {
+    verified_path = tmp;
+    verified_bytes = Read(tmp);  // the whole file is there before the rename
+    return Status::Ok();
+  };
+  // A leftover with the first name is skipped, not overwritten.
+  { std::ofstream(dir_ + "/.tmp.mine.0") << "stale"; }
+  ASSERT_TRUE(WriteFileAtomically(path, "new bytes", FileSync::kDurable, hooks).ok());
+  EXPECT_EQ(verified_path, dir_ + "/.tmp.mine.1");
+  EXPECT_EQ(verified_bytes, "new bytes");
+  EXPECT_EQ(Read(path), "new bytes");
+  EXPECT_EQ(Read(dir_ + "/.tmp.mine.0"), "stale");
+
+  // A failed check is returned as is; the old file stays, the temporary goes.
+  hooks.verify = [](const std::string&) { return Status::Corrupt("read back differs"); };
+  const Status s = WriteFileAtomically(path, "bad", FileSync::kDurable, hooks);
+  EXPECT_EQ(s.code(), StatusCode::kCorrupt) << s.ToString();
+  EXPECT_NE(s.message().find("read back differs"), std::string::npos) << s.ToString();
+  EXPECT_EQ(Read(path), "new bytes");
+  std::vector<std::string> left = Names();
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, (std::vector<std::string>{".tmp.mine.0", "entry"}));
 }
 
 }  // namespace
