@@ -304,7 +304,9 @@ TEST_P(MotionAdvanceTest, AWrongSpeedBoundIsCaught) {
     const Tally t = RunMotions(table_.get(), motions, ref);
     std::printf("%-22s speed bound x %.2f: %d grazing motions, missed %d\n",
                 GetParam().name.c_str(), scale, t.motions, t.missed);
-    if (scale == 0.0) EXPECT_GT(t.missed, 0) << "a zero speed bound went unnoticed";
+    if (scale == 0.0) {
+      EXPECT_GT(t.missed, 0) << "a zero speed bound went unnoticed";
+    }
   }
   table_->SetMotionSpeedScaleForTesting(1.0);
   EXPECT_EQ(RunMotions(table_.get(), motions, ref).missed, 0);
