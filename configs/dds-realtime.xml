@@ -20,8 +20,9 @@
 
   Use it only together with the real-time mode: Cyclone creates "recv"
   with an explicit SCHED_FIFO policy, which needs CAP_SYS_NICE (or an
-  RLIMIT_RTPRIO of 85); without the privilege Cyclone cannot start the
-  domain (ctab's real-time mode refuses first, saying what is missing).
+  RLIMIT_RTPRIO of 85); without the privilege Cyclone would abort the
+  process, so ctab refuses such a config before it starts the domain,
+  saying what is missing.
 -->
 <CycloneDDS xmlns="https://cdds.io/config">
   <Domain id="any">

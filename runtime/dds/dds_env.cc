@@ -10,6 +10,8 @@
 #include <random>
 #include <set>
 
+#include "runtime/dds/realtime.h"
+
 namespace ctab::dds {
 
 Result<dds_entity_t> CreateParticipant(const DdsOptions& options) {
@@ -27,6 +29,8 @@ Result<dds_entity_t> CreateParticipant(const DdsOptions& options) {
       if (ec || !std::filesystem::exists(p, ec)) {
         return Status::NotFound("DDS config not found: " + options.config_path);
       }
+      // Cyclone aborts the process on a thread it may not schedule as told.
+      if (Status s = CheckConfigScheduling(p.string()); !s.ok()) return s;
       std::string uri = "file://" + p.string();
       dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(options.domain), uri.c_str());
       // PRECONDITION_NOT_MET: the domain exists already (created implicitly

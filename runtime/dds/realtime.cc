@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -126,6 +127,81 @@ Status CheckCycloneThreadsRealtime(const std::vector<int>& before, int* count) {
     }
   }
   if (count != nullptr) *count = n;
+  return Status::Ok();
+}
+
+namespace {
+
+void* ProbeThread(void*) { return nullptr; }
+
+// 0 if a thread can be started SCHED_FIFO at priority, else the error.
+int ProbeFifoThread(int priority) {
+  pthread_attr_t attr;
+  pthread_attr_init(&attr);
+  sched_param param{};
+  param.sched_priority = priority;
+  int rc = pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED);
+  if (rc == 0) rc = pthread_attr_setschedpolicy(&attr, SCHED_FIFO);
+  if (rc == 0) rc = pthread_attr_setschedparam(&attr, &param);
+  pthread_t t;
+  if (rc == 0) rc = pthread_create(&t, &attr, ProbeThread, nullptr);
+  if (rc == 0) pthread_join(t, nullptr);
+  pthread_attr_destroy(&attr);
+  return rc;
+}
+
+}  // namespace
+
+Status CheckConfigScheduling(const std::string& config_path) {
+  std::ifstream in(config_path, std::ios::binary);
+  if (!in) return Status::Ok();  // the domain's own error names a missing file
+  std::string xml;
+  constexpr size_t kMaxConfigBytes = size_t{1} << 20;
+  xml.resize(kMaxConfigBytes);
+  in.read(xml.data(), static_cast<std::streamsize>(xml.size()));
+  xml.resize(static_cast<size_t>(in.gcount()));
+  // Lower case, comments removed; then every <scheduling> block.
+  std::string text;
+  for (size_t i = 0; i < xml.size();) {
+    if (xml.compare(i, 4, "<!--") == 0) {
+      const size_t end = xml.find("-->", i + 4);
+      if (end == std::string::npos) break;
+      i = end + 3;
+      continue;
+    }
+    text.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(xml[i++]))));
+  }
+  auto element = [](const std::string& block, const std::string& tag) -> std::string {
+    const size_t open = block.find("<" + tag + ">");
+    if (open == std::string::npos) return "";
+    const size_t from = open + tag.size() + 2;
+    const size_t close = block.find("</" + tag + ">", from);
+    if (close == std::string::npos) return "";
+    std::string v = block.substr(from, close - from);
+    v.erase(0, v.find_first_not_of(" \t\r\n"));
+    v.erase(v.find_last_not_of(" \t\r\n") + 1);
+    return v;
+  };
+  for (size_t at = text.find("<scheduling>"); at != std::string::npos;
+       at = text.find("<scheduling>", at + 1)) {
+    const size_t end = text.find("</scheduling>", at);
+    if (end == std::string::npos) break;
+    const std::string block = text.substr(at, end - at);
+    if (element(block, "class") != "realtime") continue;
+    const std::string p = element(block, "priority");
+    const bool numeric = !p.empty() && p.size() <= 3 &&
+                         p.find_first_not_of("0123456789") == std::string::npos;
+    const int priority = numeric ? std::atoi(p.c_str()) : sched_get_priority_min(SCHED_FIFO);
+    const int rc = ProbeFifoThread(priority);
+    if (rc != 0) {
+      return Status::Unsupported(
+          config_path + " schedules a Cyclone thread SCHED_FIFO at priority " +
+          std::to_string(priority) + ", which this process may not (" + std::strerror(rc) +
+          "; needs CAP_SYS_NICE or RLIMIT_RTPRIO >= " + std::to_string(priority) +
+          ", ulimit -r): use it with the real-time mode's privilege, or a config without "
+          "real-time scheduling (configs/dds-loopback.xml)");
+    }
+  }
   return Status::Ok();
 }
 

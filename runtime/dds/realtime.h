@@ -66,6 +66,15 @@ std::vector<int> ThreadIds();
 // were). *count (may be nullptr) gets how many were checked.
 Status CheckCycloneThreadsRealtime(const std::vector<int>& before, int* count);
 
+// Ok unless the Cyclone XML at config_path schedules a thread SCHED_FIFO
+// (<Scheduling><Class>realtime</Class><Priority>N</Priority>, as
+// configs/dds-realtime.xml does) at a priority this process may not use:
+// then kUnsupported naming the file, the priority and what is needed.
+// Cyclone itself aborts the process when it cannot create such a thread,
+// so this runs before the domain is created. Probed by starting a thread at
+// that policy and priority, the way Cyclone will.
+Status CheckConfigScheduling(const std::string& config_path);
+
 }  // namespace ctab::dds
 
 #endif  // CTAB_RUNTIME_DDS_REALTIME_H_

@@ -232,6 +232,36 @@ TEST(RealtimeTest, RealtimeConfigSchedulesTheReceiveThread) {
                       "not FIFO 10, 34 not pinned";
 }
 
+// Cyclone aborts a process that may not create a thread its config
+// schedules SCHED_FIFO; the domain is refused before that, with the reason.
+TEST(RealtimeTest, RealtimeConfigWithoutPrivilegeIsRefusedNotAborted) {
+  testing::UseProcessTag();
+  const std::string config = std::string(CTAB_SOURCE_DIR) + "/configs/dds-realtime.xml";
+  const int rc = InChild([&] {
+    if (!DropPrivilege()) return 40;
+    ClientOptions o = RealtimeClient(191, config, 10);
+    o.realtime.reset();  // a plain client, only its config asks for SCHED_FIFO
+    auto c = Client::Connect(o);
+    if (c.ok()) return 41;
+    std::fprintf(stderr, "real-time config without privilege: %s\n",
+                 c.status().message().c_str());
+    if (c.status().code() != StatusCode::kUnsupported) return 42;
+    if (c.status().message().find("SCHED_FIFO at priority 85") == std::string::npos) return 43;
+    return 0;
+  });
+  EXPECT_EQ(rc, 0) << "-1 aborted (Cyclone's own failure), 40 cannot drop privilege, 41 "
+                      "connected anyway, 42 another code, 43 reason does not name the priority";
+  // With the privilege the same config passes the check (the probe thread
+  // starts), so the check is not a blanket refusal.
+  const int ok = InChild([&] {
+    if (CheckConfigScheduling(config).ok()) return 0;
+    std::string summary;
+    return EnterRealtime({.priority = 85, .cpu = -1}, &summary).ok() ? 1 : 77;
+  });
+  if (ok == 77) GTEST_SKIP() << "no CAP_SYS_NICE here: the privileged half cannot run";
+  EXPECT_EQ(ok, 0) << "refused although this process may schedule SCHED_FIFO 85";
+}
+
 TEST(RealtimeTest, ClientRefusesADomainStartedWithoutTheMode) {
   testing::UseProcessTag();
   const std::string config = testing::LoopbackConfig();
