@@ -30,7 +30,7 @@ Result<dds_entity_t> CreateParticipant(const DdsOptions& options) {
         return Status::NotFound("DDS config not found: " + options.config_path);
       }
       // Cyclone aborts the process on a thread it may not schedule as told.
-      if (Status s = CheckConfigScheduling(p.string()); !s.ok()) return s;
+      if (Status s = CheckConfigScheduling(options.config_path); !s.ok()) return s;
       std::string uri = "file://" + p.string();
       dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(options.domain), uri.c_str());
       // PRECONDITION_NOT_MET: the domain exists already (created implicitly
