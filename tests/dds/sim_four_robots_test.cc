@@ -5,56 +5,20 @@
 // (the deadlock argument of runtime/sim/cell_layout.cc), and without the
 // table they would collide.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
-#include <filesystem>
-#include <fstream>
-
-#include "builder/config/cell_config.h"
-#include "builder/shard/build_api.h"
-#include "builder/shard/three_valued.h"
-#include "common/format/table_writer.h"
-#include "ctab/ctab.h"
 #include "runtime/sim/cell_sim.h"
 #include "runtime/sim/query_backend.h"
+#include "tests/dds/sim_cell_table.h"
 
 namespace ctab::sim {
 namespace {
 
-namespace fs = std::filesystem;
-
-class AlwaysFree : public QueryBackend {
- public:
-  void Run(MotionQuery* q, int n) override {
-    for (int i = 0; i < n; ++i) q[i].status = CTAB_FREE;
-  }
-  std::string Describe() const override { return "always free"; }
-};
-
 class FourRobotSimTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    auto config =
-        LoadCellConfig(std::string(CTAB_SOURCE_DIR) + "/configs/four_delta_conveyor.yaml");
-    ASSERT_TRUE(config.ok()) << config.status().ToString();
-    config_ = new CellConfig(*config);
-    BuildOptions o;
-    o.table = config_->table;
-    auto content = BuildTable(*config_, o);
-    ASSERT_TRUE(content.ok()) << content.status().ToString();
-    ASSERT_TRUE(MakeThreeValued(*config_, 2, &*content).ok());
-    auto bytes = SerializeTable(*content);
-    ASSERT_TRUE(bytes.ok());
-    path_ = new std::string(
-        (fs::temp_directory_path() / ("ctab_sim_four_" + std::to_string(::getpid()) + ".ctab"))
-            .string());
-    std::ofstream(*path_, std::ios::binary) << *bytes;
+    BuildSimCellTable("four_delta_conveyor.yaml", true, "ctab_sim_four_", &config_, &path_);
   }
-  static void TearDownTestSuite() {
-    if (path_) fs::remove(*path_);
-    delete path_;
-    delete config_;
-  }
+  static void TearDownTestSuite() { RemoveSimCellTable(&config_, &path_); }
   static CellConfig* config_;
   static std::string* path_;
 };

@@ -11,8 +11,6 @@
 #include <filesystem>
 #include <fstream>
 
-#include "builder/shard/build_api.h"
-#include "common/format/table_writer.h"
 #include "builder/config/cell_config.h"
 #include "runtime/sim/answer_audit.h"
 #include "runtime/sim/cell_sim.h"
@@ -20,6 +18,7 @@
 #include "ctab/ctab.h"
 #include "runtime/dds/ctab_dds_client.h"
 #include "runtime/dds/server.h"
+#include "tests/dds/sim_cell_table.h"
 #include "tests/dds/test_tables.h"
 
 namespace ctab::sim {
@@ -27,41 +26,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Answers every query "free": the cell without collision avoidance.
-class AlwaysFree : public QueryBackend {
- public:
-  void Run(MotionQuery* q, int n) override {
-    for (int i = 0; i < n; ++i) q[i].status = CTAB_FREE;
-  }
-  std::string Describe() const override { return "always free"; }
-};
-
 class SimTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    auto config = LoadCellConfig(std::string(CTAB_SOURCE_DIR) + "/configs/two_delta.yaml");
-    ASSERT_TRUE(config.ok()) << config.status().ToString();
-    config_ = new CellConfig(*config);
     // The shipped 16^3 grid (a few seconds to build). A coarser grid (8^3)
     // leaves no home of the right robot clear of the left robot's work
     // area, and the run reports home conflicts and starves (this test
     // caught that).
-    BuildOptions o;
-    o.table = config_->table;
-    auto content = BuildTable(*config_, o);
-    ASSERT_TRUE(content.ok()) << content.status().ToString();
-    auto bytes = SerializeTable(*content);
-    ASSERT_TRUE(bytes.ok());
-    path_ = new std::string((fs::temp_directory_path() /
-                             ("ctab_sim_test_" + std::to_string(::getpid()) + ".ctab"))
-                                .string());
-    std::ofstream(*path_, std::ios::binary) << *bytes;
+    BuildSimCellTable("two_delta.yaml", false, "ctab_sim_test_", &config_, &path_);
   }
-  static void TearDownTestSuite() {
-    if (path_) fs::remove(*path_);
-    delete path_;
-    delete config_;
-  }
+  static void TearDownTestSuite() { RemoveSimCellTable(&config_, &path_); }
   static CellConfig* config_;
   static std::string* path_;
 };
