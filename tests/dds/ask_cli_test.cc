@@ -22,13 +22,8 @@ namespace {
 namespace fs = std::filesystem;
 using testing::Bin;
 using testing::ChildProcess;
+using testing::ReadFile;
 
-std::string ReadFile(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // Runs a shell command line (bounded by timeout(1)); its exit status.
 int Shell(const std::string& cmd) {

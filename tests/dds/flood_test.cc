@@ -28,6 +28,7 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using testing::Bin;
 using testing::ChildProcess;
+using testing::ReadFile;
 using testing::StatusWatcher;
 
 // Resident set of a process, bytes (VmRSS in /proc/PID/status); 0 if unknown.
@@ -82,10 +83,6 @@ class FloodTest : public ::testing::Test {
     EXPECT_TRUE(c.ok()) << c.status().ToString();
     if (!c.ok() || !(*c)->WaitForService(20s).ok()) return nullptr;
     return std::move(*c);
-  }
-  static std::string ReadFile(const fs::path& p) {
-    std::ifstream in(p);
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   }
 
   // The victim: a query every `period` until stop, each compared with the

@@ -20,13 +20,8 @@ namespace {
 namespace fs = std::filesystem;
 using testing::Bin;
 using testing::ChildProcess;
+using testing::ReadFile;
 
-std::string ReadFile(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 TEST(QosLogTest, IncompatiblePeersAreLoggedWithTopicAndPolicy) {
   testing::UseProcessTag();

@@ -27,6 +27,7 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using testing::Bin;
 using testing::ChildProcess;
+using testing::ReadFile;
 using testing::Reference;
 using testing::TestTableSpec;
 
@@ -107,10 +108,6 @@ class SecurityTest : public ::testing::Test {
     a.insert(a.end(), args.begin(), args.end());
     ChildProcess p(a, Log(log), env);
     return p.Wait();
-  }
-  static std::string ReadFile(const std::string& p) {
-    std::ifstream in(p);
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   }
 
   int domain_ = 0;
