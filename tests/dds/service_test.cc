@@ -52,6 +52,7 @@ class ServiceTest : public ::testing::Test {
         {"OtherModelsRefusedOldServes", 148},       {"ExpectConfigPinsModelAndCache", 149},
         {"LimitsRefuseOversizeFarAndWideVersions", 150},
         {"JunkFloodCannotFlushAGoodVersion", 151},
+        {"BusyPollingAnswersTheSame", 152},
     };
     dds_.domain = testing::TestDomain(kDomains);
     ASSERT_GE(dds_.domain, 0);
@@ -76,6 +77,7 @@ class ServiceTest : public ::testing::Test {
     o.client_limits.rate = 0;
     o.dds = dds_;
     o.log = false;
+    o.spin = server_spin_;
     auto s = Server::Start(o);
     EXPECT_TRUE(s.ok()) << s.status().ToString();
     return s.ok() ? std::move(*s) : nullptr;
@@ -84,6 +86,7 @@ class ServiceTest : public ::testing::Test {
     ClientOptions o;
     o.cell = cell;
     o.dds = dds_;
+    o.spin = client_spin_;
     auto c = Client::Connect(o);
     EXPECT_TRUE(c.ok()) << c.status().ToString();
     if (!c.ok()) return nullptr;
@@ -99,6 +102,7 @@ class ServiceTest : public ::testing::Test {
 
   DdsOptions dds_;
   fs::path dir_;
+  std::chrono::nanoseconds server_spin_{0}, client_spin_{0};  // busy-polling
 };
 
 TEST_F(ServiceTest, ConcurrentClientsMatchInProcess) {
@@ -148,6 +152,46 @@ TEST_F(ServiceTest, ConcurrentClientsMatchInProcess) {
   for (auto& c : clients) EXPECT_EQ(c->misrouted(), 0u);
   // The server counts a query after writing its reply: allow it to catch up.
   EXPECT_TRUE(WaitFor([&] { return server->counters().queries == uint64_t{kClients * kQueries}; }))
+      << server->counters().queries;
+}
+
+// Busy-polling (ServerOptions::spin, ClientOptions::spin) only changes how
+// the threads wait: every answer is still the table's, and none is lost.
+TEST_F(ServiceTest, BusyPollingAnswersTheSame) {
+  const std::string bytes = MakeTable({.variant = 0});
+  Reference ref(bytes);
+  server_spin_ = 50us;
+  client_spin_ = 50us;
+  auto server = StartServer(WriteFile("t.ctab", bytes));
+  ASSERT_TRUE(server);
+  auto client = Connect();
+  ASSERT_TRUE(client);
+  int mismatches = 0, failures = 0, collisions = 0;
+  uint64_t state = 77;
+  const int kQueries = 600;
+  for (int q = 0; q < kQueries; ++q) {
+    std::vector<double> tcp = testing::RandomTcp(2, &state);
+    if (q % 4 == 0) {  // where the test table collides
+      tcp[0] = 0.39;
+      tcp[3] = -0.39;
+      tcp[4] = tcp[1];
+      tcp[5] = tcp[2];
+    }
+    auto r = client->Query(tcp.data(), 2, nullptr, kReplyTimeout);
+    if (!r.ok()) {
+      ++failures;
+      continue;
+    }
+    uint64_t pairs;
+    const int expect = ref.Query(tcp.data(), nullptr, &pairs);
+    if (r->status != expect || r->pairs != pairs || r->table_hash != ref.hash()) ++mismatches;
+    if (r->status == CTAB_COLLISION) ++collisions;
+  }
+  EXPECT_EQ(failures, 0);
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(collisions, 0);  // both answers compared
+  EXPECT_EQ(client->misrouted(), 0u);
+  EXPECT_TRUE(WaitFor([&] { return server->counters().queries == uint64_t{kQueries}; }))
       << server->counters().queries;
 }
 
@@ -323,6 +367,7 @@ TEST_F(ServiceTest, ExpectConfigPinsModelAndCache) {
     o.expect_config = "0000000000001111";
     o.dds = dds_;
     o.log = false;
+    o.spin = server_spin_;
     auto s = Server::Start(o);
     ASSERT_FALSE(s.ok());
     EXPECT_NE(s.status().ToString().find("config hash"), std::string::npos)
@@ -360,6 +405,7 @@ TEST_F(ServiceTest, LimitsRefuseOversizeFarAndWideVersions) {
     o.table_path = WriteFile("nine.ctab", nine);
     o.dds = dds_;
     o.log = false;
+    o.spin = server_spin_;
     auto s = Server::Start(o);
     ASSERT_FALSE(s.ok());
     EXPECT_NE(s.status().ToString().find("9 robots"), std::string::npos) << s.status().ToString();
