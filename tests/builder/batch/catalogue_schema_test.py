@@ -24,33 +24,10 @@ try:
 except ImportError as e:  # a test that cannot run must fail, not pass
     sys.exit(f"catalogue_schema_test: {e}: install python3-jsonschema (ci/install-deps)")
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "common"))
+from schema_support import ignored_keywords, path_text  # noqa: E402
+
 ARGS = None
-ANNOTATIONS = {"$schema", "$id", "$defs", "$comment", "title", "description", "default",
-               "examples"}
-
-
-def keywords(schema, out):
-    """Every keyword used anywhere in the schema."""
-    if isinstance(schema, list):
-        for s in schema:
-            keywords(s, out)
-    elif isinstance(schema, dict):
-        for k, v in schema.items():
-            out.add(k)
-            if k in ("properties", "$defs"):
-                for s in v.values():
-                    keywords(s, out)
-            elif k in ("items", "not", "oneOf", "anyOf", "allOf"):
-                keywords(v, out)
-
-
-def path_text(error):
-    out = ""
-    for part in error.absolute_path:
-        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else part)
-    return out or "(document)"
-
-
 class CatalogueSchemaTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -85,10 +62,8 @@ class CatalogueSchemaTest(unittest.TestCase):
 
     def test_schema_is_valid_and_fully_understood(self):
         jsonschema.Draft202012Validator.check_schema(self.schema)
-        used = set()
-        keywords(self.schema, used)
-        unknown = used - set(jsonschema.Draft202012Validator.VALIDATORS) - ANNOTATIONS
-        self.assertEqual(unknown, set(), "keywords the validator would ignore")
+        self.assertEqual(ignored_keywords(self.schema, jsonschema.Draft202012Validator), set(),
+                         "keywords the validator would ignore")
         self.assertIs(self.schema["additionalProperties"], False)
 
     def test_real_catalogues_conform(self):

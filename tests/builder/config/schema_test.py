@@ -22,6 +22,7 @@ import argparse
 import copy
 import json
 import math
+import os
 import re
 import subprocess
 import sys
@@ -74,9 +75,8 @@ Validator = jsonschema.validators.extend(
     jsonschema.Draft202012Validator,
     type_checker=jsonschema.Draft202012Validator.TYPE_CHECKER.redefine("number", _finite_number))
 
-# Keywords that only annotate or structure (no assertion of their own).
-ANNOTATIONS = {"$schema", "$id", "$defs", "$comment", "title", "description", "default",
-               "examples"}
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "common"))
+from schema_support import ignored_keywords, path_text  # noqa: E402
 
 
 def load_yaml(text):
@@ -86,14 +86,6 @@ def load_yaml(text):
 def read(path):
     with open(path, encoding="utf-8") as f:
         return f.read()
-
-
-def path_text(error):
-    """"robots[0].geometry.upper_arm", or "(document)" for the root."""
-    out = ""
-    for part in error.absolute_path:
-        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else part)
-    return out or "(document)"
 
 
 def probe(*args, stdin=None):
@@ -125,21 +117,6 @@ def walk(schema, root, prefix, documented, required, depth=0):
     for k in ("oneOf", "anyOf"):
         for branch in schema.get(k, []):
             walk(branch, root, prefix, documented, required, depth + 1)
-
-
-def keywords(schema, out):
-    """Every keyword used anywhere in the schema."""
-    if isinstance(schema, list):
-        for s in schema:
-            keywords(s, out)
-    elif isinstance(schema, dict):
-        for k, v in schema.items():
-            out.add(k)
-            if k in ("properties", "$defs"):  # maps of name -> schema
-                for s in v.values():
-                    keywords(s, out)
-            elif k in ("items", "not", "oneOf", "anyOf", "allOf"):
-                keywords(v, out)
 
 
 def remove_all(node, parts):
@@ -180,10 +157,8 @@ class SchemaTest(unittest.TestCase):
         self.assertEqual(self.schema["$schema"], "https://json-schema.org/draft/2020-12/schema")
         self.assertIs(self.schema["additionalProperties"], False)
         Validator.check_schema(self.schema)  # raises SchemaError if invalid
-        used = set()
-        keywords(self.schema, used)
-        unknown = used - set(Validator.VALIDATORS) - ANNOTATIONS
-        self.assertEqual(unknown, set(), "keywords the validator would ignore")
+        self.assertEqual(ignored_keywords(self.schema, Validator), set(),
+                         "keywords the validator would ignore")
 
     def test_shipped_configs_conform(self):
         for name in SHIPPED:
