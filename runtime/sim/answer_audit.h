@@ -30,7 +30,7 @@
 
 namespace ctab::sim {
 
-class AnswerAudit : public QueryBackend {
+class AnswerAudit : public WrappingBackend {
  public:
   // inner: not owned, outlives the audit. tables: table files, each opened
   // and verified (ctab_open) and keyed by content hash.
@@ -39,12 +39,6 @@ class AnswerAudit : public QueryBackend {
   ~AnswerAudit() override;
 
   void Run(MotionQuery* queries, int n) override;
-  void BeginCycle() override { inner_->BeginCycle(); }
-  std::string Describe() const override { return inner_->Describe(); }
-  uint64_t deadline_misses() const override { return inner_->deadline_misses(); }
-  uint64_t lost_events() const override { return inner_->lost_events(); }
-  double seconds_lost() const override { return inner_->seconds_lost(); }
-  bool service_lost() const override { return inner_->service_lost(); }
 
   uint64_t checked() const { return checked_; }        // answers compared
   uint64_t differ() const { return differ_; }          // answer differs from the named table's
@@ -56,9 +50,8 @@ class AnswerAudit : public QueryBackend {
   void PrintVersions(FILE* out) const;
 
  private:
-  explicit AnswerAudit(QueryBackend* inner) : inner_(inner) {}
+  explicit AnswerAudit(QueryBackend* inner) : WrappingBackend(inner) {}
 
-  QueryBackend* inner_;
   int robots_ = 0;
   std::map<uint64_t, ctab_table*> by_hash_;
   std::map<std::pair<uint64_t, uint64_t>, uint64_t> versions_;  // (version, hash) -> answers

@@ -6,7 +6,7 @@
 namespace ctab::sim {
 
 ExactComparison::ExactComparison(QueryBackend* inner, const CellConfig& config)
-    : inner_(inner), exact_(MakeExactPredictor(config)) {}
+    : WrappingBackend(inner), exact_(MakeExactPredictor(config)) {}
 
 void ExactComparison::Run(MotionQuery* q, int n) {
   inner_->Run(q, n);

@@ -22,18 +22,12 @@
 
 namespace ctab::sim {
 
-class ExactComparison : public QueryBackend {
+class ExactComparison : public WrappingBackend {
  public:
   // REQUIRES: config validated; inner outlives this.
   ExactComparison(QueryBackend* inner, const CellConfig& config);
 
   void Run(MotionQuery* queries, int n) override;
-  void BeginCycle() override { inner_->BeginCycle(); }
-  std::string Describe() const override { return inner_->Describe(); }
-  uint64_t deadline_misses() const override { return inner_->deadline_misses(); }
-  uint64_t lost_events() const override { return inner_->lost_events(); }
-  double seconds_lost() const override { return inner_->seconds_lost(); }
-  bool service_lost() const override { return inner_->service_lost(); }
 
   uint64_t compared() const { return compared_; }
   uint64_t exact_free() const { return exact_free_; }      // of the compared
@@ -41,7 +35,6 @@ class ExactComparison : public QueryBackend {
   uint64_t free_but_exact_collides() const { return free_but_collides_; }
 
  private:
-  QueryBackend* inner_;
   std::unique_ptr<QueryBackend> exact_;
   std::vector<MotionQuery> copy_;
   uint64_t compared_ = 0, exact_free_ = 0, false_alarms_ = 0, free_but_collides_ = 0;

@@ -70,6 +70,24 @@ class QueryBackend {
   uint64_t failures_ = 0;
 };
 
+// A backend that wraps another (an answer audit, an exact comparison): the
+// cycle start, the description and the safe state are the inner backend's,
+// so a wrapper never hides that the service is lost. Latencies and failures
+// are counted by the inner backend; read them there.
+class WrappingBackend : public QueryBackend {
+ public:
+  explicit WrappingBackend(QueryBackend* inner) : inner_(inner) {}
+  void BeginCycle() override { inner_->BeginCycle(); }
+  std::string Describe() const override { return inner_->Describe(); }
+  uint64_t deadline_misses() const override { return inner_->deadline_misses(); }
+  uint64_t lost_events() const override { return inner_->lost_events(); }
+  double seconds_lost() const override { return inner_->seconds_lost(); }
+  bool service_lost() const override { return inner_->service_lost(); }
+
+ protected:
+  QueryBackend* inner_;  // not owned
+};
+
 // Ok if the table at table_path was built from this config's model: its
 // config hash is ConfigHash(config), and its cell name, robot names (in
 // order) and grid are the config's. Else kMismatch naming what differs
