@@ -42,31 +42,8 @@ const CommandCase kCommands[] = {
 #endif
 };
 
-class BuildCliTest : public ::testing::Test {
+class BuildCliTest : public testing::CtabBuildCliTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("ctab_build_cli_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-    ASSERT_TRUE(fs::exists(testing::CtabBuildBinary())) << testing::CtabBuildBinary();
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  CliRun Run(const std::string& args, const std::string& stdin_path = "") {
-    return testing::RunCtabBuild(args, dir_, stdin_path);
-  }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  std::string Write(const std::string& name, const std::string& text) {
-    std::ofstream(dir_ / name) << text;
-    return Path(name);
-  }
-  static std::string Read(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
   // two_delta at 8 cells per axis: a build of a fraction of a second.
   std::string TinyConfig() {
     std::string text = Read(kConfig);
@@ -83,8 +60,6 @@ class BuildCliTest : public ::testing::Test {
     std::istringstream in(help);
     for (std::string line; std::getline(in, line);) EXPECT_LE(line.size(), 80u) << line;
   }
-
-  fs::path dir_;
 };
 
 TEST_F(BuildCliTest, EveryCommandHasHelp) {

@@ -4,7 +4,9 @@
 #ifndef CTAB_TESTS_BUILDER_TOOLS_CLI_RUN_H_
 #define CTAB_TESTS_BUILDER_TOOLS_CLI_RUN_H_
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -55,6 +57,38 @@ inline CliRun RunCtabBuild(const std::string& args, const std::filesystem::path&
   r.err = read(dir / "err");
   return r;
 }
+
+// A fixture with a directory of its own per test (removed after it) and
+// ctab-build run in it.
+class CtabBuildCliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const ::testing::TestInfo* t = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = std::filesystem::temp_directory_path() /
+           ("ctab_" + std::string(t->test_suite_name()) + "_" + std::to_string(::getpid()) + "_" +
+            t->name());
+    std::filesystem::create_directories(dir_);
+    ASSERT_TRUE(std::filesystem::exists(CtabBuildBinary())) << CtabBuildBinary();
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  CliRun Run(const std::string& args, const std::string& stdin_path = "") {
+    return RunCtabBuild(args, dir_, stdin_path);
+  }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string Write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name, std::ios::binary) << text;
+    return Path(name);
+  }
+  static std::string Read(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+  std::filesystem::path dir_;
+};
 
 }  // namespace ctab::testing
 

@@ -25,39 +25,12 @@ namespace fs = std::filesystem;
 using testing::CliRun;
 using testing::ShellQuote;
 
-
-
-
-class ExactCliTest : public ::testing::Test {
+class ExactCliTest : public testing::CtabBuildCliTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("ctab_exact_cli_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-    ASSERT_TRUE(fs::exists(testing::CtabBuildBinary())) << testing::CtabBuildBinary();
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string Write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p.string();
-  }
-
-  static std::string Read(const fs::path& p) {
-    std::ifstream in(p);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-
   // Runs `ctab-build exact ARGS` with `stdin_text` on stdin.
   CliRun Exact(const std::string& args, const std::string& stdin_text = "") {
     return testing::RunCtabBuild("exact " + args, dir_, Write("stdin.txt", stdin_text));
   }
-
-  fs::path dir_;
 };
 
 std::vector<std::string> Lines(const std::string& text) {

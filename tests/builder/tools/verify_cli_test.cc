@@ -33,8 +33,6 @@ using testing::ShellQuote;
 
 const std::string kConfig = std::string(CTAB_SOURCE_DIR) + "/configs/two_delta.yaml";
 
-
-
 // The number after `label` on the line starting with `line_prefix`, or -1.
 long long Figure(const std::string& out, const std::string& line_prefix, const std::string& label) {
   std::istringstream in(out);
@@ -46,19 +44,8 @@ long long Figure(const std::string& out, const std::string& line_prefix, const s
   return -1;
 }
 
-class VerifyCliTest : public ::testing::Test {
+class VerifyCliTest : public testing::CtabBuildCliTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("ctab_verify_cli_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-    ASSERT_TRUE(fs::exists(testing::CtabBuildBinary())) << testing::CtabBuildBinary();
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  CliRun Run(const std::string& args) { return testing::RunCtabBuild(args, dir_); }
-
   CliRun Verify(const std::string& table) {
     return Run("verify " + ShellQuote(kConfig) + " " + ShellQuote(table) +
                " --samples 20000 --boundary 2000 --motions 200 --steps 200");
@@ -78,8 +65,6 @@ class VerifyCliTest : public ::testing::Test {
     EXPECT_TRUE(MakeThreeValued(*config, 2, &content).ok());
     return content;
   }
-
-  fs::path dir_;
 };
 
 TEST_F(VerifyCliTest, ThreeValuedTableHasNoFalsePositivesOrNegatives) {
