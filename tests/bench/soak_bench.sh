@@ -8,10 +8,13 @@
 #
 # Prints the server's RSS (VmRSS every 10 s; growth from the first sample
 # after a 60 s warm-up to the last, and that growth scaled to MiB per hour),
-# the clients' unanswered queries (lost replies), missed deadlines (500 us
+# the clients' unanswered queries (no answer within the cycle; a query
+# asked again counts again, so this bounds lost replies from above and is
+# not a count of them), missed deadlines (500 us
 # cycle budget) and actual collisions summed over every run, and the worst
 # per-run query latency p99.9 and max. Bounded: every process it starts is
-# stopped at the end. Target: RSS growth <= 1 MiB per hour, 0 lost replies.
+# stopped at the end. Target: RSS growth <= 1 MiB per hour (and 0 lost
+# replies, which this script does not measure).
 set -uo pipefail
 cd "$(dirname "$0")/../.."
 build_dir=${1:?usage: soak_bench.sh BUILD_DIR [SECONDS] [CLIENTS]}
@@ -86,7 +89,7 @@ p999=$(sed -nE 's/.*query latency: .*p99.9 ([0-9.]+) us.*/\1/p' "$work"/sim.*.lo
 maxl=$(sed -nE 's/.*query latency: .*max ([0-9.]+) us.*/\1/p' "$work"/sim.*.log | sort -g | tail -1)
 read -r rss_t0 rss0 < <(awk '$1 >= 60 {print; exit}' "$work/rss.txt")
 read -r rss_t1 rss1 < <(tail -1 "$work/rss.txt")
-echo "  client runs: $run, queries $queries, unanswered (lost replies) $unanswered, missed deadlines $missed, actual collisions $collisions"
+echo "  client runs: $run, queries $queries, unanswered (retries counted again) $unanswered, missed deadlines $missed, actual collisions $collisions"
 echo "  worst run's query latency: p99.9 ${p999:-?} us, max ${maxl:-?} us"
 if [ -n "${rss0:-}" ] && [ -n "${rss1:-}" ] && [ "$rss_t1" -gt "$rss_t0" ]; then
   awk -v a="$rss0" -v b="$rss1" -v t0="$rss_t0" -v t1="$rss_t1" 'BEGIN {
