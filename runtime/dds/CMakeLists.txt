@@ -30,6 +30,7 @@ idlc_generate(TARGET ctab_dds_types
 add_library(ctab_dds_client STATIC
   dds_env.cc
   realtime.cc
+  reply_ledger.cc
   client.cc
   ${CMAKE_CURRENT_BINARY_DIR}/ctab_dds.c
 )

@@ -282,6 +282,7 @@ Result<uint64_t> Client::Send(const double* tcp, int robots, const double* targe
   }
   ++next_seq_;
   ++in_flight_;
+  if (!probing) ledger_.Sent();
   return seq;
 }
 
@@ -309,6 +310,7 @@ bool Client::Drain() {
         }
         // A probe answered after its own wait ended is expected, not late.
         if (r.seq > probe_floor_ || r.status != ctab_dds_kStatusProbe) ++late_;
+        ledger_.Reply(r.seq);
         continue;  // timed out earlier, or a duplicate after collection
       }
       if (slot.servers == 0) {
@@ -389,7 +391,15 @@ Result<QueryResult> Client::Collect(uint64_t seq, std::chrono::nanoseconds deadl
       r.receive_ns = MonotonicNs();
       slot.seq = 0;
       --in_flight_;
-      if (!probing_) ++unknowns_;
+      if (!probing_) {
+        ++unknowns_;
+        // all_servers: some server replied in time, so it is no lost reply.
+        if (slot.servers > 0) {
+          ledger_.OnTime();
+        } else {
+          ledger_.GaveUp(seq);
+        }
+      }
       // A query given no time at all (its batch's budget already spent)
       // cannot tell a dead server from a busy cycle: only waits count.
       if (!lost_ && !probing_ && deadline.count() > 0) {
@@ -407,7 +417,30 @@ Result<QueryResult> Client::Collect(uint64_t seq, std::chrono::nanoseconds deadl
   slot.collected_pairs = r.pairs;
   --in_flight_;
   misses_in_row_ = 0;
+  if (!probing_) ledger_.OnTime();
   return r;
+}
+
+Result<ReplyCounts> Client::Settle(std::chrono::nanoseconds grace) {
+  if (!Drain()) return Status::IoError("dds_take replies failed");
+  for (Slot& slot : ring_) {
+    if (slot.seq == 0) continue;
+    if (slot.servers > 0) {
+      ledger_.OnTime();
+    } else {
+      ledger_.GaveUp(slot.seq);
+    }
+    slot.seq = 0;
+    --in_flight_;
+  }
+  const int64_t until = MonotonicNs() + grace.count();
+  while (ledger_.awaited() > 0) {
+    const int64_t left = until - MonotonicNs();
+    if (left <= 0) break;
+    dds_waitset_wait(waitset_, nullptr, 0, left);
+    if (!Drain()) return Status::IoError("dds_take replies failed");
+  }
+  return ledger_.counts();
 }
 
 Result<QueryResult> Client::Query(const double* tcp, int robots, const double* target) {
@@ -509,6 +542,31 @@ int ctab_dds_client_set_spin(ctab_dds_client* c, int spin_us) {
 
 int ctab_dds_client_lost(const ctab_dds_client* c) {
   return c != nullptr && c->client->service_lost() ? 1 : 0;
+}
+
+namespace {
+
+void CopyCounts(const ctab::dds::ReplyCounts& n, ctab_dds_reply_counts* out) {
+  out->sent = n.sent;
+  out->on_time = n.on_time;
+  out->late = n.late;
+  out->unanswered = n.unanswered;
+}
+
+}  // namespace
+
+int ctab_dds_client_reply_counts(const ctab_dds_client* c, ctab_dds_reply_counts* out) {
+  if (c == nullptr || out == nullptr) return CTAB_DDS_E_ARG;
+  CopyCounts(c->client->reply_counts(), out);
+  return 0;
+}
+
+int ctab_dds_client_settle(ctab_dds_client* c, int grace_ms, ctab_dds_reply_counts* out) {
+  if (c == nullptr || out == nullptr || grace_ms < 0) return CTAB_DDS_E_ARG;
+  auto n = c->client->Settle(std::chrono::milliseconds(grace_ms));
+  if (!n.ok()) return CTAB_DDS_E_DDS;
+  CopyCounts(*n, out);
+  return 0;
 }
 
 int ctab_dds_query(ctab_dds_client* c, const double* tcp, int robots, const double* target,

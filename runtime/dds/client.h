@@ -65,6 +65,14 @@
 // needs the client's own participant (not ClientOptions::participant).
 // configs/dds-realtime.xml schedules Cyclone's receive thread explicitly.
 //
+// Reply counts (reply_counts(), reply_ledger.h): queries sent, answered
+// in time, answered late (the first reply came after Collect had answered
+// unknown: the controller held, but the service did answer) and not
+// answered. At the end of a run, Settle(grace) gives the replies still on
+// their way up to `grace` (100 ms is ample on loopback) and returns the
+// counts; its `unanswered` are then lost replies (or lost queries: a
+// query the server never received counts the same).
+//
 // Busy-polling (ClientOptions::spin): Collect checks for the reply in a
 // loop for up to this long before it sleeps on the waitset
 // (busy_poll.h); off (0) by default.
@@ -87,6 +95,7 @@
 #include "common/status.h"
 #include "runtime/dds/dds_env.h"
 #include "runtime/dds/realtime.h"
+#include "runtime/dds/reply_ledger.h"
 
 namespace ctab::dds {
 
@@ -189,6 +198,15 @@ class Client {
   uint64_t disagreements() const { return disagreements_; }
   uint64_t late_disagreements() const { return late_disagreements_; }
 
+  // What became of the queries so far (top of this file); unanswered
+  // includes the queries still in flight or whose reply is on its way.
+  ReplyCounts reply_counts() const { return ledger_.counts(); }
+  // For the end of a run: gives up every query still in flight (one whose
+  // reply has been taken counts as answered in time), then waits up to
+  // `grace` for the replies of the queries given up, and returns the
+  // counts. The client stays usable. REQUIRES: grace >= 0.
+  Result<ReplyCounts> Settle(std::chrono::nanoseconds grace);
+
  private:
   explicit Client(const ClientOptions& options);
   Status Init();
@@ -230,6 +248,7 @@ class Client {
   dds_entity_t query_writer_ = 0, reply_reader_ = 0, reply_topic_ = 0;
   dds_entity_t waitset_ = 0, read_cond_ = 0;
   uint64_t misrouted_ = 0, late_ = 0;
+  ReplyLedger ledger_;
   uint64_t disagreements_ = 0, late_disagreements_ = 0;
   int64_t last_disagreement_log_ns_ = 0;
   uint64_t probe_floor_ = 0;      // last probe's sequence number

@@ -67,6 +67,26 @@ int ctab_dds_client_lost(const ctab_dds_client *c);
    answered. */
 int ctab_dds_query(ctab_dds_client *c, const double *tcp, int robots, const double *target,
                    int timeout_ms, uint64_t *pairs, uint64_t *version);
+/* What became of the queries (runtime/dds/client.h, reply counts):
+   sent (probes not counted), answered in time (a reply before the query's
+   deadline), answered late (the first reply came after the call had
+   answered CTAB_DDS_UNKNOWN: the controller held, but the service did
+   answer; not lost) and unanswered = sent - on_time - late (no reply yet;
+   lost once settled). */
+typedef struct ctab_dds_reply_counts {
+  uint64_t sent;
+  uint64_t on_time;
+  uint64_t late;
+  uint64_t unanswered;
+} ctab_dds_reply_counts;
+/* The counts so far (unanswered includes replies still on their way).
+   0 or CTAB_DDS_E_ARG. */
+int ctab_dds_client_reply_counts(const ctab_dds_client *c, ctab_dds_reply_counts *out);
+/* Before closing: waits up to grace_ms for the replies still on their way
+   (100 ms is ample on loopback), then fills *out; its unanswered are the
+   lost replies. The client stays usable. 0, CTAB_DDS_E_ARG or
+   CTAB_DDS_E_DDS. */
+int ctab_dds_client_settle(ctab_dds_client *c, int grace_ms, ctab_dds_reply_counts *out);
 
 #ifdef __cplusplus
 }

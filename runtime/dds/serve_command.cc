@@ -158,9 +158,14 @@ int RunServeCommand(int argc, char** argv) {
   }
   int sig = 0;
   sigwait(&set, &sig);
-  std::fprintf(stderr, "ctab serve [%s]: stopping (signal %d), %llu queries answered\n",
-               o.cell.c_str(), sig,
-               static_cast<unsigned long long>((*server)->counters().queries));
+  // Replies written = answered - write failures (refused queries get none).
+  const ServerCounters n = (*server)->counters();
+  std::fprintf(stderr,
+               "ctab serve [%s]: stopping (signal %d), %llu queries answered (%llu reply writes "
+               "failed), %llu refused over their rate\n",
+               o.cell.c_str(), sig, static_cast<unsigned long long>(n.queries),
+               static_cast<unsigned long long>(n.reply_write_failures),
+               static_cast<unsigned long long>(n.queries_refused));
   (*server)->Stop();
   return kExitOk;
 }

@@ -344,8 +344,9 @@ void Server::QueryLoop() {
         reply.status = status;
         reply.pairs = status == CTAB_COLLISION ? pairs : 0;
         reply.server_send_ns = MonotonicNs();
-        dds_write(reply_writer_, &reply);
+        const bool written = dds_write(reply_writer_, &reply) == 0;
         if (status == ctab_dds_kStatusProbe) continue;
+        if (!written) reply_write_failures_.fetch_add(1, std::memory_order_relaxed);
         queries_.fetch_add(1, std::memory_order_relaxed);
         if (status < 0) query_errors_.fetch_add(1, std::memory_order_relaxed);
       }
@@ -483,6 +484,7 @@ uint64_t Server::live_version() const { return live_version_.load(); }
 uint64_t Server::live_hash() const { return live_hash_.load(); }
 ServerCounters Server::counters() const {
   ServerCounters c{queries_.load(), query_errors_.load(), accepted_.load(), rejected_.load()};
+  c.reply_write_failures = reply_write_failures_.load();
   if (admission_) {
     c.queries_refused = admission_->refused();
     c.clients = admission_->clients();

@@ -110,6 +110,11 @@ class DdsBackend : public QueryBackend {
     return std::chrono::duration<double>(client_->time_lost()).count();
   }
   bool service_lost() const override { return client_->service_lost(); }
+  std::optional<dds::ReplyCounts> SettleReplies(std::chrono::nanoseconds grace) override {
+    auto n = client_->Settle(grace);
+    if (!n.ok()) return std::nullopt;
+    return *n;
+  }
 
  private:
   std::unique_ptr<dds::Client> client_;

@@ -21,6 +21,7 @@
 #include "common/model/cell.h"
 #include "common/status.h"
 #include "runtime/dds/realtime.h"
+#include "runtime/dds/reply_ledger.h"
 
 namespace ctab::sim {
 
@@ -54,6 +55,12 @@ class QueryBackend {
   virtual uint64_t lost_events() const { return 0; }
   virtual double seconds_lost() const { return 0; }
   virtual bool service_lost() const { return false; }
+  // Over DDS, at the end of a run: the client's reply counts once the
+  // replies still on their way have had `grace` to arrive
+  // (dds::Client::Settle); nothing in process or on a DDS error.
+  virtual std::optional<dds::ReplyCounts> SettleReplies(std::chrono::nanoseconds /*grace*/) {
+    return std::nullopt;
+  }
   // Latencies of all queries so far, nanoseconds.
   const std::vector<int64_t>& latencies_ns() const { return latencies_; }
   // Over DDS, per answered query as latencies_ns(): from send to the
@@ -83,6 +90,9 @@ class WrappingBackend : public QueryBackend {
   uint64_t lost_events() const override { return inner_->lost_events(); }
   double seconds_lost() const override { return inner_->seconds_lost(); }
   bool service_lost() const override { return inner_->service_lost(); }
+  std::optional<dds::ReplyCounts> SettleReplies(std::chrono::nanoseconds grace) override {
+    return inner_->SettleReplies(grace);
+  }
 
  protected:
   QueryBackend* inner_;  // not owned

@@ -124,6 +124,12 @@ int main(int argc, char** argv) {
                   "over DDS, busy-poll for a reply this long before sleeping (default 0)")
       ->check(IntRange(0, 1000000))
       ->type_name("N");
+  int reply_grace_ms = 100;
+  app->add_option("--reply-grace-ms", reply_grace_ms,
+                  "over DDS, how long the replies still on their way at the end may take "
+                  "before they count as lost (default 100)")
+      ->check(IntRange(0, 60000))
+      ->type_name("MS");
   AddSeed(*app, &o.seed, "1");
   app->add_flag("--shared-zone", o.shared_zone_picks,
                 "stress mode, every pick near the neighbours' ranges");
@@ -305,6 +311,15 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(r.safe_state_cycles),
                 r.cycles ? 100.0 * static_cast<double>(r.safe_state_cycles) / r.cycles : 0.0,
                 backend->service_lost() ? ", lost at the end" : "");
+    // Replies still on their way get the grace; what is left then is lost.
+    if (auto n = asked->SettleReplies(std::chrono::milliseconds(reply_grace_ms))) {
+      std::printf("  replies: %llu queries sent, %llu answered in time, %llu late (after the "
+                  "deadline), %llu lost (no reply %d ms after the run)\n",
+                  static_cast<unsigned long long>(n->sent),
+                  static_cast<unsigned long long>(n->on_time),
+                  static_cast<unsigned long long>(n->late),
+                  static_cast<unsigned long long>(n->unanswered), reply_grace_ms);
+    }
   }
   double p50 = Percentile(lat, 0.5), p99 = Percentile(lat, 0.99), p999 = Percentile(lat, 0.999);
   double mx = lat.empty() ? 0 : *std::max_element(lat.begin(), lat.end()) / 1000.0;

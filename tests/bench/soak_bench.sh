@@ -7,23 +7,29 @@
 #   tests/bench/soak_bench.sh BUILD_DIR [SECONDS] [CLIENTS]
 #
 # Prints the server's RSS (VmRSS every 10 s; growth from the first sample
-# after a 60 s warm-up to the last, and that growth scaled to MiB per hour),
-# the clients' unanswered queries (no answer within the cycle; a query
-# asked again counts again, so this bounds lost replies from above and is
-# not a count of them), missed deadlines (500 us
-# cycle budget) and actual collisions summed over every run, and the worst
-# per-run query latency p99.9 and max. Bounded: every process it starts is
-# stopped at the end. Target: RSS growth <= 1 MiB per hour (and 0 lost
-# replies, which this script does not measure).
+# after a 60 s warm-up to the last, and that growth scaled to MiB per hour);
+# the clients' reply counts summed over every run (ctab-sim's "replies"
+# line, the client library's counts: queries sent, answered in time,
+# answered late, and lost = sent - in time - late, a query with no reply
+# 100 ms after its client's run); the server's own count of queries
+# answered (its stop line); missed deadlines (500 us cycle budget) and
+# actual collisions summed over every run; and the per-run query latency
+# p50, p99, p99.9 and max (median and worst run). The binaries are copied
+# first, so a rebuild during the run does not change them. Bounded: every
+# process it starts is stopped at the end. Targets: RSS growth <= 1 MiB
+# per hour, 0 lost replies.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
 build_dir=${1:?usage: soak_bench.sh BUILD_DIR [SECONDS] [CLIENTS]}
 seconds=${2:-3600}
 clients=${3:-8}
-ctab=$build_dir/runtime/tools/ctab
-ctab_build=$build_dir/builder/tools/ctab-build
-ctab_sim=$build_dir/runtime/sim/ctab-sim
 work=$(mktemp -d)
+mkdir "$work/bin"
+cp "$build_dir/runtime/tools/ctab" "$build_dir/builder/tools/ctab-build" \
+  "$build_dir/runtime/sim/ctab-sim" "$work/bin/" || exit 2
+ctab=$work/bin/ctab
+ctab_build=$work/bin/ctab-build
+ctab_sim=$work/bin/ctab-sim
 server=""
 sampler=""
 cleanup() {
@@ -68,7 +74,7 @@ while :; do
     [ "$len" -gt "$left" ] && len=$left
     run=$((run + 1))
     "$ctab_sim" configs/two_delta.yaml --domain "$domain" --config "$dds_config" \
-      --seconds "$len" --realtime --seed "$run" --connect-timeout 10 > "$work/sim.$run.log" 2>&1 &
+      ${SOAK_SIM_ARGS:-} --seconds "$len" --realtime --seed "$run" --connect-timeout 10 > "$work/sim.$run.log" 2>&1 &
     running=$((running + 1))
     continue
   fi
@@ -79,18 +85,35 @@ done
 kill "$sampler" 2>/dev/null
 wait "$sampler" 2>/dev/null
 sampler=""
+# The server's count of queries answered is in its stop line.
+kill -TERM "$server" 2>/dev/null
+wait "$server" 2>/dev/null
+server=""
+served=$(sed -nE 's/.*stopping \(signal [0-9]+\), (.*)/\1/p' "$work/serve.log")
 
 sum() { sed -nE "$1" "$work"/sim.*.log | awk '{s += $1} END {print s + 0}'; }
-unanswered=$(sum 's/.*queries: [0-9]+ \([0-9]+ predicted collisions, [0-9]+ errors, ([0-9]+) unanswered\).*/\1/p')
-queries=$(sum 's/.*queries: ([0-9]+) .*/\1/p')
+replies() { sum "s/.*  replies: ([0-9]+) queries sent, ([0-9]+) answered in time, ([0-9]+) late .*, ([0-9]+) lost \\(.*/\\$1/p"; }
+sent=$(replies 1)
+on_time=$(replies 2)
+late=$(replies 3)
+lost=$(replies 4)
+with_counts=$(grep -l '^  replies: ' "$work"/sim.*.log | wc -l)
 missed=$(sum 's/.*service: ([0-9]+) missed deadlines.*/\1/p')
 collisions=$(sum 's/.*actual collisions: ([0-9]+).*/\1/p')
-p999=$(sed -nE 's/.*query latency: .*p99.9 ([0-9.]+) us.*/\1/p' "$work"/sim.*.log | sort -g | tail -1)
-maxl=$(sed -nE 's/.*query latency: .*max ([0-9.]+) us.*/\1/p' "$work"/sim.*.log | sort -g | tail -1)
+# "median worst" over the runs of one latency figure.
+tail_of() {
+  sed -nE "s/.*query latency: .*$1 ([0-9.]+) us.*/\\1/p" "$work"/sim.*.log | sort -g |
+    awk '{v[NR] = $1} END {if (NR) printf "%s %s", v[int((NR + 1) / 2)], v[NR]; else print "? ?"}'
+}
 read -r rss_t0 rss0 < <(awk '$1 >= 60 {print; exit}' "$work/rss.txt")
 read -r rss_t1 rss1 < <(tail -1 "$work/rss.txt")
-echo "  client runs: $run, queries $queries, unanswered (retries counted again) $unanswered, missed deadlines $missed, actual collisions $collisions"
-echo "  worst run's query latency: p99.9 ${p999:-?} us, max ${maxl:-?} us"
+echo "  client runs: $run ($with_counts with reply counts), missed deadlines $missed, actual collisions $collisions"
+echo "  replies: $sent queries sent, $on_time answered in time, $late late (after the deadline), $lost lost (no reply 100 ms after the run)"
+echo "  server: ${served:-no stop line}"
+for f in p50 p99 p99.9 max; do
+  read -r med worst < <(tail_of "$f")
+  printf '  query latency %-5s median run %s us, worst run %s us\n' "$f" "$med" "$worst"
+done
 if [ -n "${rss0:-}" ] && [ -n "${rss1:-}" ] && [ "$rss_t1" -gt "$rss_t0" ]; then
   awk -v a="$rss0" -v b="$rss1" -v t0="$rss_t0" -v t1="$rss_t1" 'BEGIN {
     printf "  server RSS: %.1f MiB at %d s, %.1f MiB at %d s: %+.2f MiB, %+.2f MiB per hour\n",

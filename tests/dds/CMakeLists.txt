@@ -67,6 +67,15 @@ if(TARGET ctab)
   add_dependencies(dds_redundant_servers_test ctab)
 endif()
 
+# Reply counts: sent, answered in time, late and lost, the ledger alone
+# and against a `ctab serve` that answers, is stopped and is killed.
+ctab_add_test(dds_reply_ledger_test SOURCES reply_ledger_test.cc LIBS ctab_dds LABELS dds)
+if(TARGET ctab)
+  ctab_add_test(dds_reply_counts_test SOURCES reply_counts_test.cc
+    LIBS ctab_dds ctab_dds_test_tables LABELS dds)
+  add_dependencies(dds_reply_counts_test ctab)
+endif()
+
 # ci/chaos, short: a 1 kHz sim over two servers while versions are
 # published every second and a seeded schedule kills servers and the
 # publisher, corrupts cache entries and fills the cache (the 10-minute run
