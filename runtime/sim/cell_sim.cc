@@ -20,10 +20,26 @@ SimReport Sim::Run() {
       toC(3 * n), last_free(3 * n), finalB(3 * n), toX(3 * n);
   std::vector<char> forced(n), moved(n);
   auto wall0 = std::chrono::steady_clock::now();
+  // Wall-clock periods of paced cycles, and how many cycles a run of
+  // missed deadlines took to end in a lost-service report.
+  auto previous_start = wall0;
+  bool previous_safe = false;
+  bool missing = false;
+  uint64_t first_miss_cycle = 0;
 
   for (uint64_t c = 0; c < cycles; ++c) {
     t_ = static_cast<double>(c) * o_.dt;
+    const auto cycle_start = std::chrono::steady_clock::now();
+    if (o_.realtime && c > 0) {
+      const int64_t period = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                 cycle_start - previous_start).count();
+      report_.timing.all.Add(period);
+      if (previous_safe) report_.timing.safe.Add(period);
+    }
+    previous_start = cycle_start;
     backend_->BeginCycle();
+    const uint64_t misses_at_start = backend_->deadline_misses();
+    const uint64_t queries_at_start = report_.queries;
     // In the safe state if the service was lost at any time in the cycle:
     // at its start, at its end, or for a spell in between (lost and back
     // within the cycle's queries).
@@ -261,9 +277,21 @@ SimReport Sim::Run() {
         report_.first_collision = buf + checker_.Format(ex);
       }
     }
-    if (lost_at_start || backend_->service_lost() ||
-        backend_->lost_events() != lost_events_at_start) {
-      ++report_.safe_state_cycles;
+    const bool went_lost = backend_->lost_events() != lost_events_at_start;
+    previous_safe = lost_at_start || backend_->service_lost() || went_lost;
+    if (previous_safe) ++report_.safe_state_cycles;
+    const bool missed = backend_->deadline_misses() != misses_at_start;
+    if (missed && !missing && !lost_at_start) {
+      missing = true;
+      first_miss_cycle = c;
+    }
+    if (went_lost) {
+      const uint64_t took = missing ? c - first_miss_cycle + 1 : 1;
+      ++report_.timing.detections;
+      report_.timing.detect_cycles_max = std::max(report_.timing.detect_cycles_max, took);
+      missing = false;
+    } else if (!missed && report_.queries != queries_at_start) {
+      missing = false;  // answered in time: the run of misses is over
     }
     ++report_.cycles;
     if (trace_ && c % 2000 == 0) {

@@ -46,6 +46,7 @@
 #include <vector>
 
 #include "builder/config/cell_config.h"
+#include "runtime/sim/cycle_timing.h"
 #include "runtime/sim/query_backend.h"
 
 namespace ctab::sim {
@@ -93,6 +94,7 @@ struct SimReport {
   // Cycles during which the service was lost at any time (its queries
   // then answered unknown at once: those robots held).
   uint64_t safe_state_cycles = 0;
+  CycleTiming timing;                 // periods only when paced (realtime)
   uint64_t fallback_holds = 0;        // cycles where the final check failed
   uint64_t actual_collisions = 0;     // exact model: must be 0
   std::string first_collision;

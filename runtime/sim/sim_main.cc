@@ -62,6 +62,26 @@ void PrintTailSplit(const ctab::sim::QueryBackend& b, double p999_us) {
               (lat[worst] - up[worst] - down[worst]) / 1000.0, down[worst] / 1000.0);
 }
 
+// A paced run: the cycles' wall-clock periods (start to next start), all
+// of them and those in the safe state, against the 1.1 ms a 1 kHz loop may
+// take.
+void PrintCyclePeriods(const ctab::sim::CycleTiming& t) {
+  constexpr int64_t kLimitNs = 1100000;
+  std::printf("  cycle periods: p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.1f us, %llu of %llu "
+              "over 1.1 ms",
+              t.all.QuantileUs(0.5), t.all.QuantileUs(0.99), t.all.QuantileUs(0.999),
+              static_cast<double>(t.all.max_ns()) / 1000.0,
+              static_cast<unsigned long long>(t.all.Over(kLimitNs)),
+              static_cast<unsigned long long>(t.all.count()));
+  if (t.safe.count() > 0) {
+    std::printf("; in the safe state: max %.1f us, %llu of %llu over 1.1 ms",
+                static_cast<double>(t.safe.max_ns()) / 1000.0,
+                static_cast<unsigned long long>(t.safe.Over(kLimitNs)),
+                static_cast<unsigned long long>(t.safe.count()));
+  }
+  std::printf("\n");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -321,6 +341,13 @@ int main(int argc, char** argv) {
                   static_cast<unsigned long long>(n->unanswered), reply_grace_ms);
     }
   }
+  if (over_dds && r.timing.detections > 0) {
+    std::printf("  lost reported %llu times, at most %llu cycles after the first missed deadline "
+                "of its spell\n",
+                static_cast<unsigned long long>(r.timing.detections),
+                static_cast<unsigned long long>(r.timing.detect_cycles_max));
+  }
+  if (r.timing.all.count() > 0) PrintCyclePeriods(r.timing);
   double p50 = Percentile(lat, 0.5), p99 = Percentile(lat, 0.99), p999 = Percentile(lat, 0.999);
   double mx = lat.empty() ? 0 : *std::max_element(lat.begin(), lat.end()) / 1000.0;
   std::printf("  query latency: p50 %.1f us, p99 %.1f us, p99.9 %.1f us, max %.1f us\n", p50, p99,

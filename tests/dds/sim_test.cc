@@ -198,6 +198,139 @@ TEST_F(SimTest, CyclesInTheSafeStateCountSpellsWithinACycle) {
   EXPECT_EQ(ra.safe_state_cycles, ra.cycles / 10);
 }
 
+// A server killed at the sim's cycle kKill (counted after the setup's
+// own BeginCycle calls, setup_cycles of them), as the client sees it: each
+// cycle's
+// first question waits its deadline in vain (a missed deadline), the rest
+// get no time left (unknown, no miss); the third miss in a row makes the
+// service lost, and from then on questions answer unknown at once.
+// Before kKill, answers come in time, except that every 50th cycle has one
+// miss (a slow reply), which the next answered cycle forgives.
+class KilledAtCycle : public QueryBackend {
+ public:
+  static constexpr uint64_t kKill = 400;
+  KilledAtCycle(QueryBackend* inner, int misses_to_lost, uint64_t setup_cycles)
+      : inner_(inner), misses_to_lost_(misses_to_lost), setup_cycles_(setup_cycles) {}
+  void BeginCycle() override {
+    ++cycle_;
+    first_ = true;
+  }
+  void Run(MotionQuery* q, int n) override {
+    const uint64_t c = cycle_ > setup_cycles_ ? cycle_ - setup_cycles_ : 0;
+    const bool dead = c > kKill;
+    const bool slow = !dead && c > 0 && c % 50 == 0;
+    if (!dead && !slow) {
+      in_row_ = 0;
+      return inner_->Run(q, n);
+    }
+    for (int i = 0; i < n; ++i) {
+      q[i].status = CTAB_DDS_UNKNOWN;
+      if (lost_ || !first_) continue;
+      first_ = false;
+      ++misses_;
+      if (++in_row_ >= misses_to_lost_) {
+        lost_ = true;
+        ++lost_events_;
+        lost_at_ = cycle_;
+      }
+    }
+  }
+  std::string Describe() const override { return "killed"; }
+  uint64_t cycles() const { return cycle_; }  // BeginCycle calls, setup's too
+  uint64_t lost_at() const { return lost_at_; }
+  uint64_t deadline_misses() const override { return misses_; }
+  uint64_t lost_events() const override { return lost_events_; }
+  bool service_lost() const override { return lost_; }
+
+ private:
+  QueryBackend* inner_;
+  int misses_to_lost_;
+  uint64_t setup_cycles_;
+  uint64_t cycle_ = 0, misses_ = 0, lost_events_ = 0, lost_at_ = 0;
+  int in_row_ = 0;
+  bool first_ = true, lost_ = false;
+};
+
+// The BeginCycle calls of the sim's setup (its startup checks), before its
+// first cycle.
+class CycleCounter : public QueryBackend {
+ public:
+  explicit CycleCounter(QueryBackend* inner) : inner_(inner) {}
+  void BeginCycle() override { ++cycles_; }
+  void Run(MotionQuery* q, int n) override { inner_->Run(q, n); }
+  std::string Describe() const override { return "counter"; }
+  uint64_t cycles() const { return cycles_; }
+
+ private:
+  QueryBackend* inner_;
+  uint64_t cycles_ = 0;
+};
+
+uint64_t SetupCycles(const CellConfig& config, const std::string& table) {
+  auto local = MakeLocalBackend(table, 2);
+  if (!local.ok()) return 0;
+  CycleCounter counter(local->get());
+  SimOptions o;
+  o.seconds = 0;
+  RunCellSim(config, &counter, o);
+  return counter.cycles();
+}
+
+TEST_F(SimTest, ReportsHowManyCyclesALostServerTookToBeReported) {
+  ASSERT_TRUE(config_ && path_);
+  const uint64_t setup = SetupCycles(*config_, *path_);
+  for (int misses : {3, 5}) {
+    SCOPED_TRACE(misses);
+    auto local = MakeLocalBackend(*path_, 2);
+    ASSERT_TRUE(local.ok());
+    KilledAtCycle killed(local->get(), misses, setup);
+    SimOptions o;
+    o.seconds = 0.6;
+    const SimReport r = RunCellSim(*config_, &killed, o);
+    EXPECT_EQ(r.actual_collisions, 0u) << r.first_collision;
+    // One miss per cycle: lost in the cycle of the last miss, counted from
+    // the first; the slow replies before never made it lost.
+    EXPECT_EQ(r.timing.detections, 1u);
+    EXPECT_EQ(r.timing.detect_cycles_max, static_cast<uint64_t>(misses));
+    // The safe state: from the cycle it was reported in to the end.
+    EXPECT_EQ(r.safe_state_cycles, killed.cycles() - killed.lost_at() + 1);
+    EXPECT_GT(r.safe_state_cycles, 100u);
+    // Not paced: no periods recorded.
+    EXPECT_EQ(r.timing.all.count(), 0u);
+  }
+}
+
+TEST_F(SimTest, PacedRunRecordsEveryCyclePeriod) {
+  ASSERT_TRUE(config_ && path_);
+  auto local = MakeLocalBackend(*path_, 2);
+  ASSERT_TRUE(local.ok());
+  KilledAtCycle killed(local->get(), 3, SetupCycles(*config_, *path_));
+  SimOptions o;
+  o.seconds = 0.5;
+  o.realtime = true;
+  const SimReport r = RunCellSim(*config_, &killed, o);
+  // A period per cycle after the first; the safe state's are those that
+  // follow a cycle in it (the last cycle's period is never closed).
+  EXPECT_EQ(r.timing.all.count(), r.cycles - 1);
+  EXPECT_EQ(r.timing.safe.count(), r.safe_state_cycles - 1);
+  EXPECT_GE(r.timing.all.max_ns(), r.timing.safe.max_ns());
+  EXPECT_LE(r.timing.all.Over(1100000), r.timing.all.count());
+}
+
+TEST(PeriodHistogram, QuantilesAndCountsOverALimit) {
+  PeriodHistogram h;
+  EXPECT_EQ(h.QuantileUs(0.5), 0);
+  for (int i = 0; i < 98; ++i) h.Add(1000000);  // 1 ms
+  h.Add(1100000);                               // exactly the limit: not over
+  h.Add(250000000);                             // beyond the last bin
+  EXPECT_EQ(h.count(), 100u);
+  EXPECT_EQ(h.QuantileUs(0.5), 1000);
+  EXPECT_EQ(h.QuantileUs(1.0), PeriodHistogram::kMaxBinUs);
+  EXPECT_EQ(h.Over(1100000), 1u);
+  EXPECT_EQ(h.Over(999000), 2u + 98u);
+  EXPECT_EQ(h.max_ns(), 250000000);
+}
+
 TEST_F(SimTest, OverDdsAgainstServer) {
   ASSERT_TRUE(config_ && path_);
   dds::testing::UseProcessTag();
