@@ -3,8 +3,8 @@
 // safe state, and how many cycles a lost service took to be reported.
 //
 // Periods go into 1 us bins up to kMaxBinUs (longer ones share the last
-// bin; the maximum is kept exactly), so an hour at 1 kHz costs no memory
-// growth.
+// bin; the maximum is kept exactly), allocated before the loop starts, so
+// recording never allocates (or faults a page in) during a cycle.
 #ifndef CTAB_RUNTIME_SIM_CYCLE_TIMING_H_
 #define CTAB_RUNTIME_SIM_CYCLE_TIMING_H_
 
@@ -16,10 +16,10 @@ namespace ctab::sim {
 
 class PeriodHistogram {
  public:
-  static constexpr int64_t kMaxBinUs = 100000;
+  static constexpr int64_t kMaxBinUs = 20000;
 
+  PeriodHistogram() : bins_(kMaxBinUs + 1, 0) {}
   void Add(int64_t period_ns) {
-    if (bins_.empty()) bins_.assign(kMaxBinUs + 1, 0);
     const int64_t us = std::clamp<int64_t>(period_ns / 1000, 0, kMaxBinUs);
     ++bins_[static_cast<size_t>(us)];
     ++count_;
@@ -35,7 +35,8 @@ class PeriodHistogram {
     }
     return n;
   }
-  // The q-quantile in us (the lower edge of its bin); 0 when empty.
+  // The q-quantile in us (the lower edge of its bin, kMaxBinUs for any
+  // longer period); 0 when empty.
   double QuantileUs(double q) const {
     if (count_ == 0) return 0;
     const uint64_t rank = static_cast<uint64_t>(q * static_cast<double>(count_ - 1));
