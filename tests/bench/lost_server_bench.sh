@@ -19,6 +19,12 @@
 #              "service back" line, per kill (target: <= 100 ms); both
 #              stamped as they are written (bash's EPOCHREALTIME)
 #   collisions the exact model's count over the run (must be 0)
+# Beside each, a "local" row: the same paced ctab-sim in process (--local,
+# no DDS, no server; the real-time row under chrt -f 80 / taskset -c 0 as
+# the client library would set it), the period floor of the loop itself on
+# this machine.
+# CTAB_BENCH_KEEP=1 keeps the logs (each row's serve.log and sim.err
+# overwrite the previous row's; run one cell at a time to read them).
 # The real-time rows need root (or CAP_SYS_NICE + CAP_IPC_LOCK); they are
 # reported as not run otherwise.
 set -uo pipefail
@@ -37,7 +43,7 @@ sim=""
 cleanup() {
   for p in $server $hog $sim; do kill -9 "$p" 2>/dev/null; done
   wait 2>/dev/null
-  rm -rf "$work"
+  if [ -n "${CTAB_BENCH_KEEP:-}" ]; then echo "lost_server_bench: logs kept in $work" >&2; else rm -rf "$work"; fi
 }
 trap cleanup EXIT
 "$ctab_build" build configs/two_delta.yaml -o "$work/t.ctab" --quiet || exit 2
@@ -66,6 +72,34 @@ wait_ready() {  # $1 = how many "ready" lines serve.log must hold
   return 1
 }
 
+start_hog() {
+  stress-ng --cpu "$cpus" --timeout $((seconds + 10))s > /dev/null 2>&1 &
+  hog=$!
+  sleep 1
+}
+
+stop_hog() {
+  [ -n "$hog" ] && kill "$hog" 2>/dev/null && wait "$hog" 2>/dev/null
+  hog=""
+}
+
+local_run() {  # $1 = plain | rt, $2 = quiet | hog: the loop without DDS
+  local sched=()
+  [ "$1" = rt ] && sched=(chrt -f 80 taskset -c 0)
+  [ "$2" = hog ] && start_hog
+  "${sched[@]}" "$ctab_sim" configs/two_delta.yaml --table "$work/t.ctab" --local \
+    --seconds "$seconds" --realtime > "$work/local.log" 2>&1
+  stop_hog
+  local periods collisions
+  periods=$(sed -nE 's/.*cycle periods: p50 ([0-9.]+) us, p99 [0-9.]+ us, p99.9 [0-9.]+ us, max ([0-9.]+) us, ([0-9]+ of [0-9]+) over 1.1 ms.*/\1 | \2 | \3/p' "$work/local.log")
+  collisions=$(sed -nE 's/.*actual collisions: ([0-9]+).*/\1/p' "$work/local.log")
+  if [ -z "$periods" ]; then
+    printf "| %-5s | %-5s | local: not run: %s |\n" "$1" "$2" "$(head -1 "$work/local.log")"
+  else
+    printf "| %-5s | %-5s | local (no DDS) | %s | - | - | - | %s |\n" "$1" "$2" "$periods" "${collisions:-?}"
+  fi
+}
+
 run() {  # $1 = plain | rt, $2 = quiet | hog
   local serve_rt=() sim_rt=()
   if [ "$1" = rt ]; then
@@ -79,11 +113,7 @@ run() {  # $1 = plain | rt, $2 = quiet | hog
     kill "$server" 2>/dev/null; wait "$server" 2>/dev/null; server=""
     return
   fi
-  if [ "$2" = hog ]; then
-    stress-ng --cpu "$cpus" --timeout $((seconds + 10))s > /dev/null 2>&1 &
-    hog=$!
-    sleep 1
-  fi
+  [ "$2" = hog ] && start_hog
   "$ctab_sim" configs/two_delta.yaml --domain "$domain" --config "$config" --seconds "$seconds" \
     --realtime "${sim_rt[@]}" --connect-timeout 10 > "$work/sim.log" 2> >(stamp > "$work/sim.err") &
   sim=$!
@@ -117,8 +147,7 @@ run() {  # $1 = plain | rt, $2 = quiet | hog
       "${safe:-none | none}" \
       "${back:-?}" "${collisions:-?}"
   fi
-  [ -n "$hog" ] && kill "$hog" 2>/dev/null && wait "$hog" 2>/dev/null
-  hog=""
+  stop_hog
   kill "$server" 2>/dev/null
   wait "$server" 2>/dev/null
   server=""
@@ -129,6 +158,9 @@ echo "lost_server_bench: ${seconds} s per cell at 1 kHz, $rounds kills per run, 
 echo "| mode  | load  | detect, cycles | period p50 us | max us | over 1.1 ms | safe-state max us | safe-state over 1.1 ms | back after ready, ms | collisions |"
 echo "|---|---|---|---|---|---|---|---|---|---|"
 for load in quiet hog; do
-  for mode in plain rt; do run "$mode" "$load"; done
+  for mode in plain rt; do
+    local_run "$mode" "$load"
+    run "$mode" "$load"
+  done
 done
 echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
