@@ -117,7 +117,7 @@ dds_qos_t* ReplyQos() {
   // Client::WaitForService cover the start: a probe answered before the
   // server's writer matched our reader is lost and the next one is sent.
   dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
-  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, kMaxInFlight);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, kReplyDepth);
   // Bounds how long unacknowledged replies to a reader that stopped
   // acknowledging stay in the writer's history (every client timeout is
   // shorter).

@@ -40,11 +40,16 @@ std::string ReplyTopicName(const std::string& cell);
 inline constexpr const char* kTableVersionTopic = "ctab/table_version";
 inline constexpr const char* kServerStatusTopic = "ctab/server_status";
 
-// Most queries one client may have in flight (pipelining). The reply
-// writer's KEEP_LAST depth per client instance equals this, so as long as a
-// client respects it no reply is ever dropped from the history before it
-// is acknowledged.
+// Most queries one client may have in flight (pipelining).
 inline constexpr int kMaxInFlight = 256;
+
+// Replies kept per client instance (writer and reader history): more than
+// kMaxInFlight, as a client that gives up a query (its deadline passed, or
+// the service is lost) sends the next ones at once; a server that falls
+// behind answers the backlog in a burst, all of which must reach the
+// client (to count late, not lost). The server's query reader holds at
+// most kQueryReaderDepth queries, so no client has more replies owed.
+inline constexpr int kReplyDepth = 4096;
 
 // Queries the server's reader holds before it drops the oldest: 16 clients'
 // full pipelines, and about 50 ms of the server's throughput.
@@ -57,7 +62,7 @@ inline constexpr int kQueryReaderDepth = 4096;
 //            oldest, and their clients hold at their deadlines).
 //   Reply:   reliable, volatile (a late or restarted reader never gets
 //            replies written before it matched: not other clients', not an
-//            earlier incarnation's), KEEP_LAST kMaxInFlight per client
+//            earlier incarnation's), KEEP_LAST kReplyDepth per client
 //            instance, lifespan 10 s (bounds what a reader that stopped
 //            acknowledging keeps in the writer's history).
 //   Version: reliable, transient-local, KEEP_LAST 1 per cell; writes may

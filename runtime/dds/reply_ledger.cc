@@ -6,7 +6,11 @@ void ReplyLedger::GaveUp(uint64_t seq) {
   uint64_t& slot = given_up_[seq % kLateWindow];
   // An older query still awaited in this slot leaves the window: it stays
   // unanswered for good.
-  if (slot == 0) ++awaited_;
+  if (slot == 0) {
+    ++awaited_;
+  } else {
+    ++expired_;
+  }
   slot = seq;
 }
 

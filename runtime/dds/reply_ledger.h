@@ -42,12 +42,16 @@ class ReplyLedger {
   bool Reply(uint64_t seq);
   // Queries given up whose reply may still come (within the window).
   size_t awaited() const { return awaited_; }
+  // Queries given up that left the window unanswered (counted unanswered
+  // even if a reply comes later).
+  uint64_t expired() const { return expired_; }
   ReplyCounts counts() const { return {sent_, on_time_, late_, sent_ - on_time_ - late_}; }
 
  private:
   std::vector<uint64_t> given_up_;  // slot seq % kLateWindow: seq, or 0
   uint64_t sent_ = 0, on_time_ = 0, late_ = 0;
   size_t awaited_ = 0;
+  uint64_t expired_ = 0;
 };
 
 }  // namespace ctab::dds

@@ -17,6 +17,7 @@
 #include "ctab/ctab.h"
 #include "runtime/dds/client.h"
 #include "runtime/dds/ctab_dds_client.h"
+#include "runtime/dds/dds_env.h"
 #include "tests/dds/child_process.h"
 #include "tests/dds/test_tables.h"
 
@@ -123,6 +124,35 @@ TEST(ReplyCountsTest, HeldBackRepliesCountLateNotLost) {
   EXPECT_EQ(n->sent, 1u + kHeld);
   EXPECT_EQ(n->on_time, 1u);
   EXPECT_EQ(n->late, static_cast<uint64_t>(kHeld));
+  EXPECT_EQ(n->unanswered, 0u);
+}
+
+// A client that gives up its queries goes on sending: a server that falls
+// behind owes it more replies than kMaxInFlight, and answers them in one
+// burst once it catches up. Every one must arrive (the reply history holds
+// kReplyDepth per client); with a history of kMaxInFlight the oldest were
+// dropped and counted lost.
+TEST(ReplyCountsTest, ABacklogBeyondThePipelineArrivesLate) {
+  testing::UseProcessTag();
+  Served s = StartServer("backlog");
+  ASSERT_TRUE(s.server->running());
+  auto c = ConnectClient();
+  ASSERT_NE(c, nullptr);
+  uint64_t rng = 11;
+  std::vector<double> tcp = testing::RandomTcp(2, &rng);
+  ASSERT_TRUE(StopServer(*s.server));
+  constexpr int kOwed = 3 * kMaxInFlight;
+  static_assert(kOwed < kReplyDepth && kOwed < kQueryReaderDepth);
+  for (int i = 0; i < kOwed; ++i) {
+    auto r = c->Query(tcp.data(), 2, nullptr, 0ms);  // given up at once
+    ASSERT_TRUE(r.ok());
+    ASSERT_EQ(r->status, CTAB_DDS_UNKNOWN);
+  }
+  ASSERT_EQ(kill(s.server->pid(), SIGCONT), 0);
+  auto n = c->Settle(kGrace);
+  ASSERT_TRUE(n.ok());
+  EXPECT_EQ(n->sent, static_cast<uint64_t>(kOwed));
+  EXPECT_EQ(n->late, static_cast<uint64_t>(kOwed));
   EXPECT_EQ(n->unanswered, 0u);
 }
 

@@ -16,6 +16,7 @@ TEST(ReplyLedgerTest, CountsOnTimeLateAndUnanswered) {
   l.GaveUp(4);
   l.GaveUp(5);
   EXPECT_EQ(l.awaited(), 3u);
+  EXPECT_EQ(l.expired(), 0u);
   EXPECT_TRUE(l.Reply(4));   // late
   EXPECT_FALSE(l.Reply(4));  // a second server's reply: counted once
   EXPECT_FALSE(l.Reply(2));  // a duplicate of a query answered in time
@@ -36,6 +37,7 @@ TEST(ReplyLedgerTest, AQueryBeyondTheWindowStaysUnanswered) {
   l.GaveUp(old);
   l.GaveUp(newer);
   EXPECT_EQ(l.awaited(), 1u);
+  EXPECT_EQ(l.expired(), 1u);
   EXPECT_FALSE(l.Reply(old));  // too late to be told from a stray reply
   EXPECT_TRUE(l.Reply(newer));
   EXPECT_EQ(l.awaited(), 0u);
