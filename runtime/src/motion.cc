@@ -61,53 +61,68 @@ struct AxisWalk {
 
 // The axis whose next crossing window starts first (-1 if none is left),
 // its start in *best.
+// Selects, not branches: which axis comes next is data-dependent and
+// mispredicted (the walk of a new motion finds the predictor cold).
 inline int NextCrossing(const AxisWalk* ax, double* best) noexcept {
-  int j = -1;
-  double b = INFINITY;
-  for (int m = 0; m < 6; ++m) {
-    if (ax[m].lo < b) {
-      b = ax[m].lo;
-      j = m;
-    }
+  int j = 0;
+  double b = ax[0].lo;
+  for (int m = 1; m < 6; ++m) {
+    const bool lt = ax[m].lo < b;
+    b = lt ? ax[m].lo : b;
+    j = lt ? m : j;
   }
   *best = b;
-  return j;
+  return b == INFINITY ? -1 : j;
 }
 
-// The jump through a free coarse cell Q (motion_coarse.h), from a state of
-// the walk whose current cell lies in Q. T is the earliest window start of
-// any crossing out of Q (a crossing of a coarse boundary). Each axis skips
-// the crossings whose whole window ends before T: in the real segment they
-// all happen before it leaves Q, so until then it stays in Q's free cells,
-// and from the state after them the walk goes on as it would from any
-// state (its argument above covers every order of the remaining crossings
-// within their windows, which includes the real one). Crossings of one
-// axis have monotone computed times (above), so the skipped ones are a
-// prefix and never include the axis's own coarse crossing (whose window
-// starts at T or later). Returns false if no crossing out of Q is left: the rest of the
-// segment lies in Q.
-bool JumpInFreeCoarseCell(AxisWalk* ax, const CoarseLevel& cm) noexcept {
+// The jump through a box Q of free cells containing the walk's current
+// cell (a clear coarse cell of motion_coarse.h, or the box of clear coarse
+// cells its clearance gives). T is the earliest window start of any
+// crossing out of Q. Each axis skips the crossings whose whole window ends
+// before T: in the real segment they all happen before it leaves Q, so
+// until then it stays in Q's free cells, and from the state after them the
+// walk goes on as it would from any state (its argument above covers
+// every order of the remaining crossings within their windows, which
+// includes the real one). Crossings of one axis have monotone computed
+// times (above), so the skipped ones are a prefix and never include the
+// axis's own crossing out of Q (whose window starts at T or later).
+//
+// ExitStart: T for the box of fine cells [lo[m], hi[m]] per axis (+inf if
+// the segment ends in Q: no crossing out of it is left). Selects rather
+// than branches per axis (as NextCrossing): an axis that is done (cur ==
+// end) or ends in Q along m has no crossing out of Q.
+inline double ExitStart(const AxisWalk* ax, const int64_t* lo, const int64_t* hi) noexcept {
   double T = INFINITY;
   for (int m = 0; m < 6; ++m) {
     const AxisWalk& w = ax[m];
-    if (w.cur == w.end) continue;
-    const int sh = cm.shift[m];
-    // The last fine cell of Q along the walk's direction: its crossing is
-    // the coarse crossing.
-    const int64_t edge = w.dir > 0 ? (((w.cur >> sh) + 1) << sh) - 1 : (w.cur >> sh) << sh;
-    if (w.dir > 0 ? w.end <= edge : w.end >= edge) continue;  // ends in Q along m
-    T = std::fmin(T, w.CrossingTimeFrom(edge) - w.tol);
+    // The last cell of Q along the walk's direction: its crossing is the
+    // crossing out of Q.
+    const int64_t edge = w.dir > 0 ? hi[m] : lo[m];
+    const bool in_q = w.dir > 0 ? w.end <= edge : w.end >= edge;  // also when done
+    const double t = w.CrossingTimeFrom(edge) - w.tol;
+    T = std::fmin(T, in_q ? INFINITY : t);
   }
-  if (T == INFINITY) return false;
+  return T;
+}
+
+// The box of fine cells of the coarse cell of `cur` with shifts sh.
+inline void CoarseBox(const AxisWalk* ax, const int* sh, int64_t* lo, int64_t* hi) noexcept {
+  for (int m = 0; m < 6; ++m) {
+    lo[m] = (ax[m].cur >> sh[m]) << sh[m];
+    hi[m] = lo[m] + (int64_t{1} << sh[m]) - 1;
+  }
+}
+
+// Skips, on every axis, the crossings whose window ends before T (finite).
+inline void SkipBefore(AxisWalk* ax, double T) noexcept {
   for (int m = 0; m < 6; ++m) {
     AxisWalk& w = ax[m];
-    if (w.cur == w.end) continue;
     // The crossings ok(i) of the axis (i = 0 the next one) whose windows
     // end before T are a prefix (the times are monotone); it is found from
     // an estimate in real arithmetic corrected by the exact test, so the
     // estimate only saves work and ok alone decides. At most the axis's
-    // crossings before its end, and never its crossing out of Q (whose
-    // window starts at T or later).
+    // crossings before its end (none when done: n = 0), and never its
+    // crossing out of Q (whose window starts at T or later).
     auto ok = [&](int64_t i) { return w.CrossingTimeFrom(w.cur + w.dir * i) + w.tol < T; };
     const int64_t n = w.end > w.cur ? w.end - w.cur : w.cur - w.end;
     const double x = (T - w.tol) * w.df;
@@ -119,6 +134,34 @@ bool JumpInFreeCoarseCell(AxisWalk* ax, const CoarseLevel& cm) noexcept {
     w.cur += w.dir * k;
     w.Update();
   }
+}
+
+// The jump from a free cell whose coarse cell is clear at `level` (>= 0)
+// of cm: through that coarse cell, or through the larger box the clearance
+// gives (whichever lets the segment go further). False if the segment
+// ends in the box. The clearance box is clipped to the grid (the segment
+// never leaves it).
+bool JumpFromFreeCell(AxisWalk* ax, const CoarseMap& cm, int level, const uint32_t* cur) noexcept {
+  int64_t lo[6], hi[6];
+  CoarseBox(ax, cm.level[level].shift.data(), lo, hi);
+  double T = ExitStart(ax, lo, hi);
+  if (T == INFINITY) return false;
+  {
+    const int r = cm.ClearRadius(cur);  // -1 if its coarse cell is set
+    if (r > 0) {
+      const uint32_t* cells = cm.cells.data();
+      const int* sh = cm.level[kClearanceLevel].shift.data();
+      for (int m = 0; m < 6; ++m) {
+        const int64_t q = ax[m].cur >> sh[m];
+        lo[m] = std::max<int64_t>(q - r, 0) << sh[m];
+        hi[m] = std::min<int64_t>((q + r + 1) << sh[m], cells[m]) - 1;
+      }
+      const double Tb = ExitStart(ax, lo, hi);
+      if (Tb == INFINITY) return false;
+      T = std::fmax(T, Tb);
+    }
+  }
+  SkipBefore(ax, T);
   return true;
 }
 
@@ -161,9 +204,13 @@ inline bool NotFree(const PairView& p, const uint32_t* c_in) noexcept {
   return BitmapBit(p.bitmap.data(), i);
 }
 
+// *free_level (if not null): the coarsest level whose coarse cell of c is
+// clear, or -1 (also without a map), for the walk's jump.
 inline Stretch CellStretch(const PairView& p, const CoarseMap* cm, const BoundaryResolver* b,
-                           const uint32_t* c) noexcept {
-  if (cm != nullptr && cm->FreeLevel(c) >= 0) return Stretch::kFree;
+                           const uint32_t* c, int* free_level = nullptr) noexcept {
+  const int l = cm != nullptr ? cm->FreeLevel(c) : -1;
+  if (free_level != nullptr) *free_level = l;
+  if (l >= 0) return Stretch::kFree;
   if (!NotFree(p, c)) return Stretch::kFree;
   if (b == nullptr || CellCollides(*b->colliding, c)) return Stretch::kColliding;
   return Stretch::kBoundary;
@@ -230,17 +277,15 @@ bool SegmentCollides(const PairView& p, const RobotView& ra, const RobotView& rb
     w.Update();
   }
   // The current piece: s from piece_lo to the next group's window start.
-  Stretch piece = CellStretch(p, cm, resolver, cell);
+  int piece_level;  // the piece's cell's clear coarse level, or -1
+  Stretch piece = CellStretch(p, cm, resolver, cell, &piece_level);
   if (piece == Stretch::kColliding) return true;
   double piece_lo = 0;
   while (true) {
     // In a free coarse cell: skip the crossings inside it.
-    if (piece == Stretch::kFree && cm != nullptr) {
-      const int l = cm->FreeLevel(cell);
-      if (l >= 0) {
-        if (!JumpInFreeCoarseCell(ax, cm->level[l])) return false;
-        for (int m = 0; m < 6; ++m) cell[m] = static_cast<uint32_t>(ax[m].cur);
-      }
+    if (piece_level >= 0) {
+      if (!JumpFromFreeCell(ax, *cm, piece_level, cell)) return false;
+      for (int m = 0; m < 6; ++m) cell[m] = static_cast<uint32_t>(ax[m].cur);
     }
     // Next crossing: the smallest window start.
     double best;
@@ -266,7 +311,8 @@ bool SegmentCollides(const PairView& p, const RobotView& ra, const RobotView& rb
     }
     uint32_t after[6];
     for (int m = 0; m < 6; ++m) after[m] = static_cast<uint32_t>(ax[m].cur);
-    const Stretch next = CellStretch(p, cm, resolver, after);
+    int next_level;
+    const Stretch next = CellStretch(p, cm, resolver, after, &next_level);
     if (next == Stretch::kColliding) return true;
     // A group of one crossing: its box is the cell before (the piece) and
     // the cell after (next), both looked up already.
@@ -277,6 +323,7 @@ bool SegmentCollides(const PairView& p, const RobotView& ra, const RobotView& rb
     if (box == Stretch::kBoundary && !resolver->Apart(group_lo, group_hi)) return true;
     std::memcpy(cell, after, sizeof cell);
     piece = next;
+    piece_level = next_level;
     piece_lo = group_hi;
   }
 }

@@ -196,6 +196,55 @@ bool Halve(const CoarseLevel& fine, CoarseLevel* out) noexcept {
   return true;
 }
 
+// CoarseMap::clearance of level m: the Chebyshev distance D to the nearest
+// set cell (cells outside the grid do not count), by one pass per axis of
+// D(x) = min over the line's y of max(|x_j - y_j|, D(y)) (the L-infinity
+// distance transform is separable), then r = D - 1. The bits past the last
+// cell (bits.size() is rounded up to 64) are never read. cells: the
+// pair's unfolded fine counts.
+bool BuildClearance(const CoarseLevel& m, const std::array<uint32_t, 6>& cells, CoarseBuild mode,
+                    std::vector<int8_t>* out) noexcept {
+  std::array<uint32_t, 6> n{};
+  for (int j = 0; j < 6; ++j) {
+    n[j] = std::max<uint32_t>(1, cells[j] >> m.shift[j]);
+    if (n[j] > 16) return false;  // not a level of this map
+  }
+  for (int j = 0; j < 5; ++j) {
+    if (m.stride[j] != m.stride[j + 1] * n[j + 1]) return false;
+  }
+  const uint64_t count = uint64_t{m.stride[0]} * n[0];
+  std::vector<uint8_t> d;
+  try {
+    d.resize(count);
+    out->resize(count);
+  } catch (const std::bad_alloc&) {
+    return false;
+  }
+  for (uint64_t i = 0; i < count; ++i) d[i] = ((m.bits[i >> 6] >> (i & 63)) & 1u) ? 0 : 128;
+  uint8_t line[16], res[16];
+  for (int j = 0; j < 6; ++j) {
+    const uint64_t st = m.stride[j];
+    for (uint64_t base = 0; base < count; ++base) {
+      if ((base / st) % n[j] != 0) continue;  // one line per cell with index 0 on axis j
+      for (uint32_t x = 0; x < n[j]; ++x) line[x] = d[base + x * st];
+      for (uint32_t x = 0; x < n[j]; ++x) {
+        uint8_t best = 128;
+        for (uint32_t y = 0; y < n[j]; ++y) {
+          const uint8_t dist = static_cast<uint8_t>(x > y ? x - y : y - x);
+          best = std::min(best, std::max(dist, line[y]));
+        }
+        res[x] = best;
+      }
+      for (uint32_t x = 0; x < n[j]; ++x) d[base + x * st] = res[x];
+    }
+  }
+  const int extra = mode == CoarseBuild::kClearanceOneTooFar ? 1 : 0;
+  for (uint64_t i = 0; i < count; ++i) {
+    (*out)[i] = static_cast<int8_t>(d[i] == 0 ? -1 : std::min(127, d[i] - 1 + extra));
+  }
+  return true;
+}
+
 }  // namespace
 
 bool BuildCoarseMap(const PairView& p, CoarseMap* out, CoarseBuild mode) noexcept {
@@ -205,6 +254,10 @@ bool BuildCoarseMap(const PairView& p, CoarseMap* out, CoarseBuild mode) noexcep
   for (int l = kCoarseLevels - 2; l >= 0; --l) {
     if (!Halve(m.level[l + 1], &m.level[l])) return false;
   }
+  std::array<uint32_t, 6> cells = p.axis_cells;
+  if (p.folded) cells[1] = p.grid_y;
+  if (!BuildClearance(m.level[kClearanceLevel], cells, mode, &m.clearance)) return false;
+  m.cells = cells;
   *out = std::move(m);
   return true;
 }

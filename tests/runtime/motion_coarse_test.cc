@@ -5,6 +5,8 @@
 // exercised), and a build that forgets the fold's reflection is caught.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <bit>
 #include <string>
 #include <vector>
 
@@ -59,6 +61,56 @@ uint64_t ClearCells(const rt::CoarseLevel& l) {
   return clear;
 }
 
+// Clear cells of level kClearanceLevel whose clearance box (every cell
+// within Chebyshev distance r, clipped to the level's grid) holds a set
+// cell: a 6D prefix sum of the set cells, each box summed by
+// inclusion-exclusion over its 64 corners. *clear_wide: clear cells with
+// r > 0 (boxes larger than the cell).
+uint64_t ClearanceViolations(const rt::CoarseMap& m, uint64_t* clear_wide) {
+  const rt::CoarseLevel& l = m.level[rt::kClearanceLevel];
+  int64_t n[6];
+  for (int j = 0; j < 6; ++j) n[j] = std::max<int64_t>(1, m.cells[j] >> l.shift[j]);
+  int64_t count = 1;
+  for (int j = 0; j < 6; ++j) count *= n[j];
+  // sum[i]: set cells at or below cell i on every axis (i in bit order).
+  std::vector<int64_t> sum(static_cast<size_t>(count));
+  for (int64_t i = 0; i < count; ++i) sum[i] = (l.bits[i >> 6] >> (i & 63)) & 1u;
+  for (int j = 0; j < 6; ++j) {
+    for (int64_t i = 0; i < count; ++i) {
+      if ((i / l.stride[j]) % n[j] != 0) sum[i] += sum[i - l.stride[j]];
+    }
+  }
+  uint64_t bad = 0;
+  *clear_wide = 0;
+  for (int64_t i = 0; i < count; ++i) {
+    const int r = m.clearance[i];
+    const bool set = (l.bits[i >> 6] >> (i & 63)) & 1u;
+    if (set != (r < 0)) ++bad;  // -1 exactly for the set cells
+    if (r < 0) continue;
+    *clear_wide += r > 0;
+    int64_t lo[6], hi[6];
+    for (int j = 0; j < 6; ++j) {
+      const int64_t q = (i / l.stride[j]) % n[j];
+      lo[j] = std::max<int64_t>(q - r, 0);
+      hi[j] = std::min<int64_t>(q + r, n[j] - 1);
+    }
+    int64_t inside = 0;
+    for (int corner = 0; corner < 64; ++corner) {
+      int64_t idx = 0;
+      bool empty = false;
+      for (int j = 0; j < 6; ++j) {
+        const int64_t x = (corner >> j) & 1 ? hi[j] : lo[j] - 1;
+        if (x < 0) empty = true;
+        idx += x * l.stride[j];
+      }
+      // Sign (-1)^(axes at lo - 1) = (-1)^(6 - axes at hi).
+      if (!empty) inside += (std::popcount(static_cast<unsigned>(corner)) % 2 == 0 ? 1 : -1) * sum[idx];
+    }
+    if (inside != 0) ++bad;
+  }
+  return bad;
+}
+
 TEST_P(CoarseMapTest, EveryNotFreeCellIsInASetCoarseCell) {
   const CoarseCase& cs = GetParam();
   SyntheticTable s = MakeSyntheticTable(2, cs.grid, {cs.spec}, 91, 3, 20);
@@ -80,6 +132,16 @@ TEST_P(CoarseMapTest, EveryNotFreeCellIsInASetCoarseCell) {
   std::printf("%s: %llu not-free cells; clear coarse cells %llu (level 2), %llu (level 3)\n",
               cs.name.c_str(), static_cast<unsigned long long>(not_free),
               static_cast<unsigned long long>(clear2), static_cast<unsigned long long>(clear3));
+  // The clearance boxes hold only clear cells of their level (which, by
+  // the check above, hold only free cells), and some are larger than one
+  // coarse cell, so the walk's box jump is exercised.
+  uint64_t clear_wide = 0;
+  EXPECT_EQ(ClearanceViolations(m, &clear_wide), 0u);
+  EXPECT_GT(clear_wide, 0u);
+  // Negative control: a clearance one cell too far reaches a set cell.
+  rt::CoarseMap too_far;
+  ASSERT_TRUE(rt::BuildCoarseMap(p, &too_far, rt::CoarseBuild::kClearanceOneTooFar));
+  EXPECT_GT(ClearanceViolations(too_far, &clear_wide), 0u);
   // Negative control: without the reflection a folded pair's map misses
   // the reflected cells.
   if (cs.spec.folded) {
