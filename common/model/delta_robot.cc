@@ -26,6 +26,27 @@ DeltaRobot::DeltaRobot(const RobotConfig& config) : config_(config) {
     tool_center_W_[k] =
         X_WB_.linear() * Eigen::Vector3d(tool.center[0], tool.center[1], tool.center[2]);
   }
+  const DeltaGeometry& g = config_.geometry;
+  for (int i = 0; i < 3; ++i) {
+    ArmConstants& c = arm_[i];
+    for (int k = 0; k < 3; ++k) {
+      c.e_B[k] = e_[i][k];
+      c.e_W[k] = e_W_[i][k];
+      c.t_W[k] = t_W_[i][k];
+      c.actuator_W[k] = actuator_W_[i][k];
+    }
+    // The same expressions as ElbowTrig and ArmBox: the same bits.
+    c.plate_minus_base = g.plate_radius - g.base_radius;
+    c.upper = g.upper_arm;
+    c.upper_sq = g.upper_arm * g.upper_arm;
+    c.lower_sq = g.lower_arm * g.lower_arm;
+    c.two_upper = 2.0 * g.upper_arm;
+    c.plate = g.plate_radius;
+    c.lower = g.lower_arm;
+    c.half_lower = 0.5 * g.lower_arm;
+    c.half_width = 0.5 * g.lower_arm_width;
+    c.rod = g.rod_radius;
+  }
 }
 
 bool DeltaRobot::InverseKinematics(const Eigen::Vector3d& p_B, Eigen::Vector3d* theta) const {
@@ -157,11 +178,37 @@ void DeltaRobot::ToolBody(int j, const Eigen::Vector3d& p_W, Obb* box) const {
   box->half = Eigen::Vector3d(tool.half_extents[0], tool.half_extents[1], tool.half_extents[2]);
 }
 
+uint32_t DeltaRobot::ArmBodies(const ArmRequest* requests, int n) {
+  if (n <= 0) return 0;
+  ArmLaneJob jobs[kMaxArmLaneJobs];
+  for (int j = 0; j < n; ++j) {
+    const ArmRequest& r = requests[j];
+    jobs[j] = {&r.robot->arm_[r.arm], r.p_B->data(),     r.p_W->data(),
+               r.box->center.data(),  r.box->axes.data(), r.box->half.data()};
+  }
+  // GCC cannot see that the loop above wrote jobs[0..n) (n >= 1).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+  const uint64_t lanes = ArmBoxLanes(jobs, n);
+#pragma GCC diagnostic pop
+  uint32_t reach = 0;
+  for (int j = 0; j < n; ++j) {
+    bool ok = lanes >> (2 * j) & 1;
+    if (lanes >> (2 * j + 1) & 1) {  // a rare branch: ArmBody itself
+      const ArmRequest& r = requests[j];
+      ok = r.robot->ArmBody(r.arm, *r.p_B, *r.p_W, r.box);
+    }
+    reach |= uint32_t{ok} << j;
+  }
+  return reach;
+}
+
 bool DeltaRobot::Bodies(const Eigen::Vector3d& p_B, BodySet* out) const {
   const Eigen::Vector3d p_W = X_WB_ * p_B;
-  for (int i = 0; i < 3; ++i) {
-    if (!ArmBody(i, p_B, p_W, &out->body[i])) return false;
-  }
+  const ArmRequest arms[3] = {{this, 0, &p_B, &p_W, &out->body[0]},
+                              {this, 1, &p_B, &p_W, &out->body[1]},
+                              {this, 2, &p_B, &p_W, &out->body[2]}};
+  if (ArmBodies(arms, 3) != 7) return false;
   int k = 3;
   for (size_t j = 0; j < config_.tools.size(); ++j) {
     if (k >= kMaxBodies) break;  // REQUIRES tools.size() <= kMaxTools

@@ -11,10 +11,23 @@
 #include <array>
 #include <string>
 
+#include "common/model/arm_lanes.h"
 #include "common/model/cell.h"
 #include "common/model/obb.h"
 
 namespace ctab {
+
+class DeltaRobot;
+
+// One lower arm for DeltaRobot::ArmBodies: arm `arm` (0..2) of `robot` at
+// TCP *p_B (B) and *p_W (= robot->X_WB() * *p_B), into *box.
+struct ArmRequest {
+  const DeltaRobot* robot;
+  int arm;
+  const Eigen::Vector3d* p_B;
+  const Eigen::Vector3d* p_W;
+  Obb* box;
+};
 
 class DeltaRobot {
  public:
@@ -43,11 +56,18 @@ class DeltaRobot {
   // once to W, so they equal ToWorld(Bodies_B) up to rounding (O(1e-16) m
   // per metre from the base origin).
   bool Bodies(const Eigen::Vector3d& p_B, BodySet* out) const;
-  // Body i of Bodies(p_B) alone, bit for bit (Bodies is built from these):
+  // Body i of Bodies(p_B) alone, bit for bit (Bodies is built from
+  // ArmBodies, which gives these bits, and ToolBody):
   // lower arm i (0..2; false if arm i cannot reach p_B) or tool i - 3.
   // p_W must be X_WB() * p_B. For checks that need only some bodies.
   bool ArmBody(int i, const Eigen::Vector3d& p_B, const Eigen::Vector3d& p_W, Obb* box) const;
   void ToolBody(int j, const Eigen::Vector3d& p_W, Obb* box) const;
+  // ArmBody for requests[0..n) of any robots (n <= kMaxArmLaneJobs), bit
+  // for bit, with the arms computed side by side (arm_lanes.h). Bit j of
+  // the result: request j's arm reaches its TCP (its box is written).
+  static uint32_t ArmBodies(const ArmRequest* requests, int n);
+  // What ArmBody reads of arm i (arm_lanes.h).
+  const ArmConstants& arm_constants(int i) const { return arm_[i]; }
   // The same in B (no mount transform), for tests and swept bodies.
   bool Bodies_B(const Eigen::Vector3d& p_B, BodySet* out) const;
 
@@ -65,6 +85,7 @@ class DeltaRobot {
   // and the tools' centres and axes in W's orientation.
   Eigen::Vector3d e_W_[3], t_W_[3], actuator_W_[3];
   std::array<Eigen::Vector3d, kMaxTools> tool_center_W_{};
+  ArmConstants arm_[3];
 };
 
 }  // namespace ctab

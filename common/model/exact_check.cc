@@ -84,40 +84,76 @@ ExactChecker::ExactChecker(const CellConfig& config, std::vector<RobotPair> pair
   for (const RobotConfig& r : config_.robots) robots_.emplace_back(r);
 }
 
+uint32_t ExactChecker::AllBodies(const int* robots, int count, const double* tcp,
+                                 BodySet* const* sets) const noexcept {
+  if (count <= 0) return 0;
+  constexpr int kMax = kMaxArmLaneJobs / 3;
+  Eigen::Vector3d p_B[kMax], p_W[kMax];
+  ArmRequest arms[kMaxArmLaneJobs];
+  for (int s = 0; s < count; ++s) {
+    const DeltaRobot& robot = robots_[robots[s]];
+    const double* p = tcp + 3 * robots[s];
+    p_B[s] = Eigen::Vector3d(p[0], p[1], p[2]);
+    p_W[s] = robot.X_WB() * p_B[s];
+    for (int i = 0; i < 3; ++i) arms[3 * s + i] = {&robot, i, &p_B[s], &p_W[s], &sets[s]->body[i]};
+  }
+  // GCC cannot see that the loop above wrote arms[0..3 count) (count >= 1).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+  const uint32_t reach = DeltaRobot::ArmBodies(arms, 3 * count);
+#pragma GCC diagnostic pop
+  uint32_t out = 0;
+  for (int s = 0; s < count; ++s) {
+    if ((reach >> (3 * s) & 7) != 7) continue;
+    const DeltaRobot& robot = robots_[robots[s]];
+    const int tools = robot.body_count() - 3;
+    for (int j = 0; j < tools; ++j) robot.ToolBody(j, p_W[s], &sets[s]->body[3 + j]);
+    sets[s]->count = robot.body_count();
+    out |= 1u << s;
+  }
+  return out;
+}
+
 int ExactChecker::PairState(int k, const double* tcp) const noexcept {
   const RobotPair& pair = pairs_[k];
   // Per thread, so that a check does not initialise 2 x 11 boxes (a large
-  // share of its cost) each time; Bodies() writes every box it counts.
+  // share of its cost) each time; AllBodies writes every box it counts.
   thread_local BodySet storage_a, storage_b;
-  BodySet* a = &storage_a;
-  BodySet* b = &storage_b;
-  if (!robots_[pair.a].Bodies(
-          Eigen::Vector3d(tcp[3 * pair.a], tcp[3 * pair.a + 1], tcp[3 * pair.a + 2]), a) ||
-      !robots_[pair.b].Bodies(
-          Eigen::Vector3d(tcp[3 * pair.b], tcp[3 * pair.b + 1], tcp[3 * pair.b + 2]), b)) {
-    return -1;
-  }
-  return Collides(*a, *b) ? 1 : 0;
+  const int robots[2] = {pair.a, pair.b};
+  BodySet* const sets[2] = {&storage_a, &storage_b};
+  if (AllBodies(robots, 2, tcp, sets) != 3) return -1;
+  return Collides(storage_a, storage_b) ? 1 : 0;
 }
 
-bool ExactChecker::EnsureBodies(int r, const double* tcp, unsigned need, int slot,
-                                BodyCache* cache) const noexcept {
-  const unsigned missing = need & ~unsigned{cache->have_[slot]};
-  if (missing == 0) return true;
-  const DeltaRobot& robot = robots_[r];
-  const Eigen::Vector3d p_B(tcp[3 * r], tcp[3 * r + 1], tcp[3 * r + 2]);
-  const Eigen::Vector3d p_W = robot.X_WB() * p_B;
-  BodySet& set = cache->sets_[slot];
-  for (unsigned m = missing; m != 0; m &= m - 1) {
-    const int i = std::countr_zero(m);
-    if (i < 3) {
-      if (!robot.ArmBody(i, p_B, p_W, &set.body[i])) return false;
-    } else {
-      robot.ToolBody(i - 3, p_W, &set.body[i]);
+bool ExactChecker::EnsureBodies(const int* robots, const unsigned* need, const int* slots,
+                                int count, const double* tcp, BodyCache* cache) const noexcept {
+  Eigen::Vector3d p_B[2], p_W[2];
+  ArmRequest arms[6];
+  unsigned missing[2];
+  int n = 0;
+  for (int s = 0; s < count; ++s) {
+    missing[s] = need[s] & ~unsigned{cache->have_[slots[s]]};
+    if (missing[s] == 0) continue;
+    const int r = robots[s];
+    const DeltaRobot& robot = robots_[r];
+    p_B[s] = Eigen::Vector3d(tcp[3 * r], tcp[3 * r + 1], tcp[3 * r + 2]);
+    p_W[s] = robot.X_WB() * p_B[s];
+    BodySet& set = cache->sets_[slots[s]];
+    for (unsigned m = missing[s]; m != 0; m &= m - 1) {
+      const int i = std::countr_zero(m);
+      if (i < 3) {
+        arms[n++] = {&robot, i, &p_B[s], &p_W[s], &set.body[i]};
+      } else {
+        robot.ToolBody(i - 3, p_W[s], &set.body[i]);
+      }
     }
   }
-  set.count = robot.body_count();
-  cache->have_[slot] = static_cast<uint16_t>(cache->have_[slot] | missing);
+  if (n > 0 && DeltaRobot::ArmBodies(arms, n) != (1u << n) - 1) return false;
+  for (int s = 0; s < count; ++s) {
+    if (missing[s] == 0) continue;
+    cache->sets_[slots[s]].count = robots_[robots[s]].body_count();
+    cache->have_[slots[s]] = static_cast<uint16_t>(cache->have_[slots[s]] | missing[s]);
+  }
   return true;
 }
 
@@ -131,14 +167,15 @@ int ExactChecker::PairState(int k, const double* tcp, const BodyPairMask& mask,
     cache->have_[kMaxCachedRobots + side] = 0;
     return kMaxCachedRobots + side;
   };
-  const int sa = slot(pair.a, 0), sb = slot(pair.b, 1);
+  const int robots[2] = {pair.a, pair.b};
+  const unsigned need[2] = {mask.need_a, mask.need_b};
+  const int slots[2] = {slot(pair.a, 0), slot(pair.b, 1)};
   // Every body the mask names is computed before any test, so an
   // unreachable TCP answers -1 as in the full check.
-  if (!EnsureBodies(pair.a, tcp, mask.need_a, sa, cache) ||
-      !EnsureBodies(pair.b, tcp, mask.need_b, sb, cache)) {
-    return -1;
-  }
-  return Collides(cache->sets_[sa], cache->sets_[sb], mask.rows.data(), mask.need_b) ? 1 : 0;
+  if (!EnsureBodies(robots, need, slots, 2, tcp, cache)) return -1;
+  return Collides(cache->sets_[slots[0]], cache->sets_[slots[1]], mask.rows.data(), mask.need_b)
+             ? 1
+             : 0;
 }
 
 bool ExactChecker::PairCollides(int k, const double* tcp) const noexcept {
@@ -184,11 +221,21 @@ ExactAnswer ExactChecker::Check(const double* tcp) const noexcept {
     static_assert(std::is_trivially_destructible_v<BodySet>);
     BodySet* bodies = storage.sets;
     for (int r = 0; r < n; ++r) new (&bodies[r]) BodySet;
-    for (int r = 0; r < n; ++r) {
-      if (!robots_[r].Bodies(Eigen::Vector3d(tcp[3 * r], tcp[3 * r + 1], tcp[3 * r + 2]),
-                             &bodies[r])) {
+    // All robots' arms side by side, as many robots per call as fit.
+    constexpr int kChunk = kMaxArmLaneJobs / 3;
+    for (int r0 = 0; r0 < n; r0 += kChunk) {
+      const int count = std::min(kChunk, n - r0);
+      int robots[kChunk];
+      BodySet* sets[kChunk];
+      for (int s = 0; s < count; ++s) {
+        robots[s] = r0 + s;
+        sets[s] = &bodies[r0 + s];
+      }
+      const uint32_t reach = AllBodies(robots, count, tcp, sets);
+      for (int s = 0; s < count; ++s) {
+        if (reach >> s & 1) continue;
         unreachable = true;
-        SetBit(&answer.unreachable_mask, r, &answer.truncated);
+        SetBit(&answer.unreachable_mask, r0 + s, &answer.truncated);
       }
     }
     if (!unreachable) {

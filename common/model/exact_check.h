@@ -93,10 +93,16 @@ class ExactChecker {
   std::string Format(const ExactAnswer& answer) const;
 
  private:
-  // Computes the bodies `need` names of robot r into cache slot `slot`
-  // (those not computed yet); false if an arm cannot reach its TCP.
-  bool EnsureBodies(int r, const double* tcp, unsigned need, int slot,
-                    BodyCache* cache) const noexcept;
+  // Computes the bodies need[s] names of robot robots[s] into cache slot
+  // slots[s] (those not computed yet), s < count <= 2, all arms side by
+  // side; false if an arm cannot reach its TCP.
+  bool EnsureBodies(const int* robots, const unsigned* need, const int* slots, int count,
+                    const double* tcp, BodyCache* cache) const noexcept;
+  // Every body of robots[0..count) (count <= kMaxArmLaneJobs / 3) into
+  // *sets[s], all arms side by side. Bit s of the result: robots[s]
+  // reaches its TCP (its set is then Bodies()).
+  uint32_t AllBodies(const int* robots, int count, const double* tcp,
+                     BodySet* const* sets) const noexcept;
 
   CellConfig config_;
   std::vector<DeltaRobot> robots_;

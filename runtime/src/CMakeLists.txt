@@ -25,6 +25,8 @@ set(CTAB_RUNTIME_MODEL_SOURCES
   ${PROJECT_SOURCE_DIR}/common/model/config_hash.cc
   ${PROJECT_SOURCE_DIR}/common/model/obb.cc
   ${PROJECT_SOURCE_DIR}/common/model/sat.cc
+  ${PROJECT_SOURCE_DIR}/common/model/arm_lanes.cc
+  ${PROJECT_SOURCE_DIR}/common/model/arm_lanes_avx.cc
   ${PROJECT_SOURCE_DIR}/common/model/delta_robot.cc
   ${PROJECT_SOURCE_DIR}/common/model/exact_check.cc
   ${PROJECT_SOURCE_DIR}/common/model/table_model.cc
@@ -33,6 +35,8 @@ list(APPEND CTAB_RUNTIME_SOURCES ${CTAB_RUNTIME_MODEL_SOURCES})
 set_source_files_properties(${CTAB_RUNTIME_MODEL_SOURCES} model_reader.cc exact_fallback.cc
   motion_advance.cc
   PROPERTIES COMPILE_OPTIONS "-fvisibility=hidden;-fvisibility-inlines-hidden")
+# No fused multiply-add in the model, as in common/model/CMakeLists.txt.
+set_property(SOURCE ${CTAB_RUNTIME_MODEL_SOURCES} APPEND PROPERTY COMPILE_OPTIONS -ffp-contract=off)
 
 # One object library compiled once (PIC) for both the static and the shared
 # library. ctab_common's objects are folded into both, so each is
