@@ -193,21 +193,22 @@ std::vector<Path> Paths() {
 }
 
 TEST(ArmLanesTest, EveryArmHasArmBodysBitsOnEveryShippedConfig) {
-  for (const Path& path : Paths()) {
-    size_t total = 0;
-    for (const std::string& name : AllShipped()) {
-      const CellConfig config = LoadShipped(name);
-      ASSERT_FALSE(config.robots.empty()) << name;
-      const std::vector<DeltaRobot> robots = RobotsOf(config);
-      const std::vector<Tcp> tcps = MakeTcps(robots, 1'000'000 / robots.size(), 11);
+  const std::vector<Path> paths = Paths();
+  std::vector<size_t> total(paths.size(), 0);
+  for (const std::string& name : AllShipped()) {
+    const CellConfig config = LoadShipped(name);
+    ASSERT_FALSE(config.robots.empty()) << name;
+    const std::vector<DeltaRobot> robots = RobotsOf(config);
+    const std::vector<Tcp> tcps = MakeTcps(robots, 1'000'000 / robots.size(), 11);
+    for (size_t i = 0; i < paths.size(); ++i) {
       size_t compared = 0;
-      EXPECT_EQ(CountDifferences(robots, tcps, 5, &compared, path.run), 0u)
-          << path.name << " " << name;
+      EXPECT_EQ(CountDifferences(robots, tcps, 5, &compared, paths[i].run), 0u)
+          << paths[i].name << " " << name;
       EXPECT_GE(compared, tcps.size()) << name;
-      total += compared;
+      total[i] += compared;
     }
-    EXPECT_GE(total, 4'000'000u) << path.name;
   }
+  for (size_t i = 0; i < paths.size(); ++i) EXPECT_GE(total[i], 4'000'000u) << paths[i].name;
 }
 
 TEST(ArmLanesTest, TheComparisonSeesOneReorderedDotProduct) {
