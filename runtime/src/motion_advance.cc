@@ -87,6 +87,15 @@
 // (5) Work. Every step (also one whose window was cut) uses one of the
 //     motion's kMaxMotionSteps; with none left the proof fails: bounded
 //     work, and never `free` on a shortcut.
+//
+// (6) Probes. Steps shrink as the gap closes, and towards a contact they
+//     shrink without end, so a colliding motion would run to the step cap.
+//     After kProbeAfter (and 4 kProbeAfter) short steps of one stretch, the
+//     exact check is run at s + 2^i dt (i = 1..kProbes, dt the last step,
+//     at most s = 1): if the pair collides there, a point of the motion
+//     collides in the exact model and the answer is collision. A probe only
+//     ever ends a proof as failed (the answer the cap would give), never
+//     proves anything, so it cannot make a motion free.
 #include "runtime/src/motion_advance.h"
 
 #include <algorithm>
@@ -104,6 +113,8 @@ constexpr double kGapFloor = 1e-9;       // m: the exact check's SAT band, with 
 constexpr double kAxisReserve = 1e-12;   // relative, per axis test (1)
 constexpr double kMinAxisLength = 1e-6;  // shorter cross products are skipped (1)
 constexpr double kMinStartWindow = 1.0 / 32;  // of the motion
+constexpr int kProbeAfter = 16;  // short steps of one stretch before probing (6)
+constexpr int kProbes = 7;
 
 // Per robot: what the speed bound needs, in B.
 struct RobotMotionModel {
@@ -256,6 +267,21 @@ std::unique_ptr<MotionAdvance> MotionAdvance::Create(const ExactChecker& checker
   }
 }
 
+bool MotionAdvance::CollidesAhead(int k, const double* from, const double* to, double s,
+                                  double dt) const noexcept {
+  const ExactChecker& c = impl_->checker;
+  const int n = c.robot_count();
+  double tcp[3 * 64];
+  if (n > 64) return false;
+  for (int i = 1; i <= kProbes; ++i) {
+    const double at = std::min(1.0, s + std::ldexp(dt, i));
+    for (int j = 0; j < 3 * n; ++j) tcp[j] = from[j] + at * (to[j] - from[j]);
+    if (c.PairState(k, tcp) == 1) return true;
+    if (at >= 1.0) break;
+  }
+  return false;
+}
+
 bool MotionAdvance::ProveFree(int k, const double* from, const double* to, double s0, double s1,
                               AdvanceState* state) const noexcept {
   const ExactChecker& c = impl_->checker;
@@ -283,6 +309,7 @@ bool MotionAdvance::ProveFree(int k, const double* from, const double* to, doubl
     }
     pad[r] = 1e-12 * mag;
   }
+  int short_steps = 0;
   while (true) {
     double p0[2][3];
     for (int r = 0; r < 2; ++r) {
@@ -328,10 +355,14 @@ bool MotionAdvance::ProveFree(int k, const double* from, const double* to, doubl
       } else {
         next = s + (dt * (1 - 1e-9) - 4 * DBL_EPSILON);
         state->window = 2 * dt;
+        ++short_steps;
       }
       break;
     }
     if (!(next > s)) return false;  // no progress left to make
+    if (short_steps == kProbeAfter || short_steps == 4 * kProbeAfter) {
+      if (CollidesAhead(k, from, to, next, next - s)) return false;
+    }
     state->proven_to = next;
     if (next >= s1) return true;
     s = next;

@@ -52,6 +52,10 @@ class MotionAdvance {
   void SetSpeedScaleForTesting(double scale) { speed_scale_ = scale; }
 
  private:
+  // True if the exact check finds pair k colliding at one of the probes
+  // ahead of s (motion_advance.cc (6)); dt: the last step.
+  bool CollidesAhead(int k, const double* from, const double* to, double s,
+                     double dt) const noexcept;
   struct Impl;
   explicit MotionAdvance(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
