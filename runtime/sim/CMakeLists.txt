@@ -10,6 +10,7 @@ add_library(ctab_sim STATIC
   cell_sim.cc
   cell_layout.cc
   robot_motion.cc
+  priority_order.cc
   query_backend.cc
   answer_audit.cc
   exact_predictor.cc

@@ -205,6 +205,29 @@ int Sim::CountHomeConflicts() {
   }
   int conflicts = 0;
   for (int lo = 1; lo < n; ++lo) conflicts += HomeConflicts(lo);
+  // Any priority order (priority_order.cc) needs the argument for every
+  // pair both ways: each robot's box clear of every other robot's home.
+  // The lowest robot's pick range is trimmed as the others' were; where
+  // that does not clear it (a robot between two others has its home in
+  // the middle of its box, three_delta_line) its range stays as it was and
+  // the cell keeps config order; so does starvation_seconds 0 (nothing
+  // trimmed).
+  any_order_ = false;
+  if (!(o_.starvation_seconds > 0)) return conflicts;
+  Robot& last = robots_[n - 1];
+  const double keep_min = last.pick_x_min, keep_max = last.pick_x_max;
+  const bool trim_max = 0.5 * (last.pick_x_min + last.pick_x_max) < centre_x;
+  while (HomeConflictsOf(n - 1) > 0 && last.pick_x_max - last.pick_x_min > 0.12) {
+    (trim_max ? last.pick_x_max : last.pick_x_min) += trim_max ? -0.02 : 0.02;
+    UpdateOperatingBoxes();
+  }
+  any_order_ = true;
+  for (int r = 0; r < n && any_order_; ++r) any_order_ = HomeConflictsOf(r) == 0;
+  if (!any_order_) {
+    last.pick_x_min = keep_min;
+    last.pick_x_max = keep_max;
+    UpdateOperatingBoxes();
+  }
   return conflicts;
 }
 

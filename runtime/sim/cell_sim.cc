@@ -60,8 +60,10 @@ SimReport Sim::Run() {
         ++report_.items_lost;
       }
     }
-    // Idle robots look for work every cycle (cheap: a handful of items).
-    for (int r = 0; r < n; ++r) {
+    // This cycle's priority order (priority_order.cc); idle robots look
+    // for work every cycle (cheap: a handful of items), in that order.
+    UpdatePriorities();
+    for (const int r : order_) {
       Robot& rb = robots_[r];
       if (rb.phase == Phase::kIdle && !rb.retreating && !SeekItem(r) &&
           Distance(rb.pos_W, rb.home_W) > 1e-6) {
@@ -77,14 +79,17 @@ SimReport Sim::Run() {
     }
     PackBase(cur, curB.data());
     bool have_free = false;
+    // Rank k decides robot r = order_[k]: order_[0..k-1] are the higher
+    // robots, order_[k+1..n-1] the lower ones.
     for (int k = 0; k < n; ++k) {
-      Robot& rb = robots_[k];
-      if (forced[k]) StartRetreat(rb);
-      prop[k] = Proposal(k);
+      const int r = order_[k];
+      Robot& rb = robots_[r];
+      if (forced[r]) StartRetreat(rb);
+      prop[r] = Proposal(r);
       // A: this step with the higher robots' decisions, the lower ones still.
       std::vector<Vec3> a = cur;
-      for (int j = 0; j < k; ++j) a[j] = next[j];
-      a[k] = prop[k];
+      for (int j = 0; j < k; ++j) a[order_[j]] = next[order_[j]];
+      a[r] = prop[r];
       PackBase(a, toA.data());
       MotionQuery q[3];
       int nq = 1;
@@ -94,14 +99,14 @@ SimReport Sim::Run() {
         // robot at its proposal (B) or where it is (C).
         std::vector<Vec3> f = a, g = a;
         for (int j = 0; j < k; ++j) {
-          const Robot& h = robots_[j];
+          const Robot& h = robots_[order_[j]];
           double tj = h.seg_t + o_.lookahead;
-          g[j] = h.seg.At(tj);
+          g[order_[j]] = h.seg.At(tj);
         }
         PackBase(f, fromB.data());
         PackBase(g, toB.data());
-        f[k] = cur[k];
-        g[k] = cur[k];
+        f[r] = cur[r];
+        g[r] = cur[r];
         PackBase(f, fromC.data());
         PackBase(g, toC.data());
         q[1] = {fromB.data(), toB.data()};
@@ -118,7 +123,7 @@ SimReport Sim::Run() {
         unanswered |= q[i].status != CTAB_FREE && q[i].status != CTAB_COLLISION;
       }
       if (unanswered) {
-        next[k] = cur[k];
+        next[r] = cur[r];
         ++rb.stats.unanswered_holds;
         continue;
       }
@@ -126,8 +131,8 @@ SimReport Sim::Run() {
       // A retreat moves out of the higher robots' way: only A applies.
       bool b_free = k == 0 || rb.retreating || q[1].status == CTAB_FREE;
       if (a_free && b_free) {
-        next[k] = prop[k];
-        moved[k] = 1;
+        next[r] = prop[r];
+        moved[r] = 1;
         last_free = toA;
         have_free = true;
         continue;
@@ -136,8 +141,8 @@ SimReport Sim::Run() {
       bool lower_blocks = false;
       if (!a_free && q[0].status == CTAB_COLLISION) {
         for (int j = k + 1; j < n; ++j) {
-          if (PairInvolves(q[0].pairs, k, j)) {
-            forced[j] = 1;
+          if (PairInvolves(q[0].pairs, r, order_[j])) {
+            forced[order_[j]] = 1;
             lower_blocks = true;
           }
         }
@@ -145,30 +150,31 @@ SimReport Sim::Run() {
       if (lower_blocks && b_free) {
         std::vector<Vec3> x = a;
         for (int j = k + 1; j < n; ++j) {
-          if (!forced[j]) continue;
-          StartRetreat(robots_[j]);
-          x[j] = robots_[j].seg.At(robots_[j].seg_t + o_.dt);
+          const int lo = order_[j];
+          if (!forced[lo]) continue;
+          StartRetreat(robots_[lo]);
+          x[lo] = robots_[lo].seg.At(robots_[lo].seg_t + o_.dt);
         }
         PackBase(x, toX.data());
         MotionQuery qx{curB.data(), toX.data()};
         RunQueries(&qx, 1);
         if (qx.status == CTAB_FREE) {
-          next[k] = prop[k];
-          moved[k] = 1;
+          next[r] = prop[r];
+          moved[r] = 1;
           continue;  // last_free not updated: the lower robots decide later
         }
         ++rb.stats.priority_inversions;
         if (trace_ && rb.stats.priority_inversions < 5) {
-          std::fprintf(stderr, "t=%.3f robot %d blocked by lower: qx=%d\n", t_, k, qx.status);
-          for (int r = 0; r < n; ++r) {
-            std::fprintf(stderr, "   r%d cur %.3f %.3f %.3f x %.3f %.3f %.3f phase %d retreat %d\n", r,
-                         cur[r][0], cur[r][1], cur[r][2], x[r][0], x[r][1], x[r][2],
-                         static_cast<int>(robots_[r].phase), robots_[r].retreating);
+          std::fprintf(stderr, "t=%.3f robot %d blocked by lower: qx=%d\n", t_, r, qx.status);
+          for (int i = 0; i < n; ++i) {
+            std::fprintf(stderr, "   r%d cur %.3f %.3f %.3f x %.3f %.3f %.3f phase %d retreat %d\n", i,
+                         cur[i][0], cur[i][1], cur[i][2], x[i][0], x[i][1], x[i][2],
+                         static_cast<int>(robots_[i].phase), robots_[i].retreating);
           }
         }
       }
       // Hold. If holding here is unsafe for the near future, retreat.
-      next[k] = cur[k];
+      next[r] = cur[r];
       if (trace_ && k > 0 && rb.stats.hold_cycles % 5000 == 1) {
         MotionQuery qc{curB.data(), curB.data()};
         backend_->Run(&qc, 1);
@@ -179,7 +185,7 @@ SimReport Sim::Run() {
         std::fprintf(stderr, "\n   cells from/to:");
         for (int i = 0; i < 3 * n; ++i) std::fprintf(stderr, " %u/%u(%.3g)", grids_[i / 3][i % 3].CellOf(curB[i]), grids_[i / 3][i % 3].CellOf(toA[i]), toA[i] - curB[i]);
         std::fprintf(stderr, "\n");
-        std::fprintf(stderr, "t=%.3f robot %d holds: A=%d B=%d C=%d retreating %d seg_t %.4f dur %.4f\n", t_, k,
+        std::fprintf(stderr, "t=%.3f robot %d holds: A=%d B=%d C=%d retreating %d seg_t %.4f dur %.4f\n", t_, r,
                      q[0].status, nq > 1 ? q[1].status : 9, nq > 2 ? q[2].status : 9, rb.retreating,
                      rb.seg_t, rb.seg.duration);
       }
@@ -187,13 +193,13 @@ SimReport Sim::Run() {
       // free: then its next position, and the last query answered free.
       auto take_if_free = [&](const Vec3& step) {
         std::vector<Vec3> x = a;
-        x[k] = step;
+        x[r] = step;
         PackBase(x, toX.data());
         MotionQuery qx{curB.data(), toX.data()};
         RunQueries(&qx, 1);
         if (qx.status != CTAB_FREE) return false;
-        next[k] = step;
-        moved[k] = 1;
+        next[r] = step;
+        moved[r] = 1;
         last_free = toX;
         have_free = true;
         return true;
@@ -207,10 +213,10 @@ SimReport Sim::Run() {
       // first free step among "away from the higher robots", up, down and
       // the four horizontal directions. Without this the two robots could
       // wait for each other forever.
-      if (k > 0 && rb.retreating && !moved[k]) {
+      if (k > 0 && rb.retreating && !moved[r]) {
         Vec3 away{};
         for (int j = 0; j < k; ++j) {
-          for (int i = 0; i < 2; ++i) away[i] += cur[k][i] - cur[j][i];
+          for (int i = 0; i < 2; ++i) away[i] += cur[r][i] - cur[order_[j]][i];
         }
         double len = std::hypot(away[0], away[1]);
         // The last escape direction first (an escape that keeps changing
@@ -225,8 +231,8 @@ SimReport Sim::Run() {
         for (const Vec3& d : dirs) {
           if (d[0] == 0 && d[1] == 0 && d[2] == 0) continue;
           if (len > 0 && d[0] * away[0] + d[1] * away[1] < 0) continue;
-          Vec3 step = {cur[k][0] + kEscapeStep * d[0], cur[k][1] + kEscapeStep * d[1],
-                       cur[k][2] + kEscapeStep * d[2]};
+          Vec3 step = {cur[r][0] + kEscapeStep * d[0], cur[r][1] + kEscapeStep * d[1],
+                       cur[r][2] + kEscapeStep * d[2]};
           if (!rb.Contains(step)) continue;
           if (take_if_free(step)) {
             rb.escaped = true;
@@ -235,7 +241,7 @@ SimReport Sim::Run() {
             break;
           }
         }
-        if (moved[k]) continue;
+        if (moved[r]) continue;
       }
       if (!rb.retreating) rb.replan = true;
     }
@@ -248,7 +254,7 @@ SimReport Sim::Run() {
       if (qf.status != CTAB_FREE) {
         ++report_.fallback_holds;
         for (int r = 0; r < n; ++r) {
-          if (moved[r] && r == 0) ++robots_[r].stats.priority_inversions;
+          if (moved[r] && r == order_[0]) ++robots_[r].stats.priority_inversions;
           moved[r] = 0;
           next[r] = cur[r];
         }

@@ -10,7 +10,9 @@
 // robot has a home on its far side from its neighbours.
 //
 // The cycle. Every robot proposes its next TCP (its trajectory advanced by
-// dt). Robots decide in priority order (config order: robot 0 highest):
+// dt). Robots decide in priority order (config order, robot 0 highest,
+// except that a robot gone SimOptions::starvation_seconds without a pick
+// moves ahead until it picks: priority_order.cc):
 //   A  the motion from the current TCPs to (higher robots' decided next,
 //      this robot's proposal, lower robots' current) must be free;
 //   B  (lower robots) the proposal must stay free while the higher robots
@@ -68,6 +70,12 @@ struct SimOptions {
   // the time (tests use it to make sure the robots would collide without
   // the table).
   bool shared_zone_picks = false;
+  // A robot that has gone this long without a pick decides before the
+  // robots that have not (the longest waiting first) until it picks, so
+  // that no robot starves behind higher ones; 0: config order always.
+  // Only in a cell where every robot's home is clear of every other
+  // robot's operating box (see cell_layout.cc); others keep config order.
+  double starvation_seconds = 0.5;
 };
 
 struct RobotStats {
@@ -81,6 +89,7 @@ struct RobotStats {
   uint64_t priority_inversions = 0;  // cycles it held because of a lower robot
   uint64_t escape_steps = 0;  // sideways steps when the way home was blocked
   uint64_t unanswered_holds = 0;  // cycles it paused for a question without an answer
+  uint64_t promotions = 0;  // times it moved ahead of the order for its wait
 };
 
 struct SimReport {

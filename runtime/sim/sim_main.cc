@@ -153,6 +153,11 @@ int main(int argc, char** argv) {
   AddSeed(*app, &o.seed, "1");
   app->add_flag("--shared-zone", o.shared_zone_picks,
                 "stress mode, every pick near the neighbours' ranges");
+  app->add_option("--starvation-s", o.starvation_seconds,
+                  "a robot this long without a pick decides before those that have not, the "
+                  "longest waiting first, until it picks (default 0.5; 0: config order always)")
+      ->check(NumberRange(0, 1e6))
+      ->type_name("S");
   app->add_option("--audit", audit_tables,
                   "(repeatable, over DDS) compare every answer with the answer of the table it "
                   "names (by content hash) among these files; an answer that differs or names "
@@ -296,14 +301,15 @@ int main(int argc, char** argv) {
   for (const auto& s : r.robots) {
     std::printf("  robot %-8s %4d picks (%5.1f per minute), %d boxes, %d missed, held %llu cycles "
                 "in %llu holds (%llu unanswered), retreated %llu cycles (%llu escape steps), "
-                "priority inversions %llu\n",
+                "priority inversions %llu, promoted %llu\n",
                 s.name.c_str(), s.picks, s.picks / minutes, s.boxes, s.missed,
                 static_cast<unsigned long long>(s.hold_cycles),
                 static_cast<unsigned long long>(s.hold_events),
                 static_cast<unsigned long long>(s.unanswered_holds),
                 static_cast<unsigned long long>(s.retreat_cycles),
                 static_cast<unsigned long long>(s.escape_steps),
-                static_cast<unsigned long long>(s.priority_inversions));
+                static_cast<unsigned long long>(s.priority_inversions),
+                static_cast<unsigned long long>(s.promotions));
   }
   int picks = 0;
   for (const auto& s : r.robots) picks += s.picks;

@@ -96,6 +96,10 @@ class Sim {
   // hi < lo, or of robot hi alone.
   int HomeConflicts(int lo);
   int HomeConflictsOf(int hi);
+  // The priority order of this cycle (order_, priority_order.cc): a robot
+  // that has gone starvation_seconds without a pick moves ahead of the
+  // others, the longest waiting first, until its next pick.
+  void UpdatePriorities();
   double ArchTop() const { return z_top_; }
   Segment Arch(const Vec3& from, const Vec3& to) const {
     Segment s;
@@ -155,6 +159,11 @@ class Sim {
   ExactChecker checker_;
   std::mt19937_64 rng_;
   std::vector<Robot> robots_;
+  std::vector<int> order_;           // robot indices, highest priority first
+  std::vector<double> waiting_since_;  // per robot: its last pick (or the start)
+  std::vector<int> picks_seen_;        // per robot: picks at the last update
+  std::vector<char> promoted_;         // per robot: ahead of the order for its wait
+  bool any_order_ = false;  // every home clear of every other robot's work
   std::vector<std::array<AxisGrid, 3>> grids_;  // per robot, the table's grid
   std::vector<Item> items_;
   double t_ = 0;

@@ -6,6 +6,8 @@
 // table they would collide.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "runtime/sim/cell_sim.h"
 #include "runtime/sim/query_backend.h"
 #include "tests/dds/sim_cell_table.h"
@@ -45,6 +47,36 @@ TEST_F(FourRobotSimTest, PicksWithoutCollision) {
     // highest robot held all the time for lower robots at home).
     EXPECT_GE(picks, 20);
     EXPECT_GT(r.predicted_collisions, 0u);  // the robots did meet
+  }
+}
+
+// Every robot gets a fair share of the picks: with the strict config order
+// the two robots across the belt (lowest in priority) made about one pick
+// a minute each while the near ones picked; now a robot gone
+// starvation_seconds without a pick decides first until it picks
+// (runtime/sim/priority_order.cc). Simulated time, deterministic per seed.
+TEST_F(FourRobotSimTest, EveryRobotGetsAFairShareOfThePicks) {
+  ASSERT_TRUE(config_ && path_);
+  for (uint64_t seed : {1, 2}) {
+    SCOPED_TRACE(seed);
+    auto backend = MakeLocalBackend(*path_, 4);
+    ASSERT_TRUE(backend.ok()) << backend.status().ToString();
+    SimOptions o;
+    o.seconds = 30;
+    o.seed = seed;
+    SimReport r = RunCellSim(*config_, backend->get(), o);
+    EXPECT_EQ(r.actual_collisions, 0u) << r.first_collision;
+    EXPECT_EQ(r.home_conflicts, 0);
+    ASSERT_EQ(r.robots.size(), 4u);
+    int picks = 0, fewest = 1 << 30;
+    for (const RobotStats& s : r.robots) {
+      picks += s.picks;
+      fewest = std::min(fewest, s.picks);
+      // At least 16 a minute each (the old order: 0-3 for the far side).
+      EXPECT_GE(s.picks, 8) << s.name;
+    }
+    // No robot below half of an equal share.
+    EXPECT_GE(4 * fewest * 2, picks);
   }
 }
 

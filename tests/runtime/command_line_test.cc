@@ -137,7 +137,7 @@ TEST_F(CommandLineTest, EveryCommandHasHelp) {
     for (const char* o : {"CONFIG", "--table", "--local", "--exact-predictor", "--compare-exact",
                           "--seconds", "--domain", "--config", "--realtime", "--seed",
                           "--shared-zone", "--audit", "--audit-versions", "--budget-us",
-                          "--connect-timeout"}) {
+                          "--connect-timeout", "--starvation-s"}) {
       EXPECT_NE(r.out.find(o), std::string::npos) << "ctab-sim --help lacks " << o;
     }
   }
@@ -202,7 +202,8 @@ TEST_F(CommandLineTest, ValuesOutOfRangeNameTheOption) {
     for (const char* a : {"--seconds 0", "--seconds -1", "--seconds nan", "--seconds inf",
                           "--seconds 1000001", "--budget-us 0", "--budget-us 10000001",
                           "--connect-timeout -1", "--connect-timeout 3601",
-                          "--connect-timeout nan", "--seed -1", "--seed 1e3"}) {
+                          "--connect-timeout nan", "--seed -1", "--seed 1e3",
+                          "--starvation-s -1", "--starvation-s nan", "--starvation-s 1000001"}) {
       const std::string args(a);
       ExpectUsageError(kSim, kConfig + " --exact-predictor " + args, args.substr(0, args.find(' ')));
     }
