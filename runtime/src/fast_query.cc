@@ -202,13 +202,17 @@ bool DeriveMasks(const PairView& p, bool bitmap, FastPair* f) {
 namespace {
 
 // The multi-pair kernel: FastMulti's mapping, then each pair's index and
-// bit (fast_query.h).
-CTAB_FAST_TARGET int QueryMultiBitmap(const void* ctx, const double* tcp,
-                                      uint64_t* pairs) noexcept {
-  const FastMulti& m = *static_cast<const FastPair*>(ctx)->multi;
+// bit (fast_query.h), every robot's cells left in `cells`. In three
+// rounds over the pairs so that their misses overlap: every index and
+// summary state (the summaries stay in L1/L2), a prefetch of each pair's
+// bitmap word (branch-free: a pair whose block is not mixed prefetches its
+// summary word again, already in cache), then the bits. One round per pair
+// with the summary branch in it let a mispredicted branch discard the
+// other pairs' loads in flight.
+CTAB_FAST_TARGET inline int MultiLookup(const FastMulti& m, const double* tcp, uint64_t* pairs,
+                                        uint32_t* cells) noexcept {
   if (tcp == nullptr) [[unlikely]]
     return BadQueryN(tcp, m.axes, pairs);
-  alignas(16) uint32_t cells[4 * kFastMultiMaxRobots];
   int ok = 0;
   for (int g = 0; g < 4 * kFastMultiMaxRobots; g += 4) {
     if (g >= m.axes) break;
@@ -223,21 +227,41 @@ CTAB_FAST_TARGET int QueryMultiBitmap(const void* ctx, const double* tcp,
   }
   if (ok != (1 << ((m.axes + 3) / 4 * 4)) - 1) [[unlikely]]
     return BadQueryN(tcp, m.axes, pairs);
-  uint64_t hits = 0;
-  for (int k = 0; k < m.pairs; ++k) {
+  uint64_t index[kFastMultiMaxPairs];
+  uint32_t state[kFastMultiMaxPairs];
+  const int n = m.pairs;
+  for (int k = 0; k < n; ++k) {
     const FastMulti::Pair& pr = m.pair[k];
     const uint32_t* ca = cells + 3 * pr.a;
     const uint32_t* cb = cells + 3 * pr.b;
     const uint64_t i = DepositSix(pr.mask, ca[0], ca[1], ca[2], cb[0], cb[1], cb[2]) ^
                        (pr.fold_xor & FlipOf(pr.fold_shift, ca[1]));
+    index[k] = i;
     // The table decides whether the pairs have summaries: predictable.
-    uint32_t s = kSummaryMixed;
-    if (pr.summary != nullptr) s = SummaryState(pr.summary, i >> pr.summary_shift);
-    if (s == kSummaryMixed) s = static_cast<uint32_t>(BitmapBit(pr.bitmap, i));
+    state[k] = pr.summary != nullptr ? SummaryState(pr.summary, i >> pr.summary_shift)
+                                     : kSummaryMixed;
+  }
+  for (int k = 0; k < n; ++k) {
+    const FastMulti::Pair& pr = m.pair[k];
+    const uint64_t* word = pr.bitmap + (index[k] >> 6);
+    const uint64_t* own =
+        pr.summary != nullptr ? pr.summary + ((index[k] >> pr.summary_shift) >> 5) : word;
+    __builtin_prefetch(state[k] == kSummaryMixed ? word : own);
+  }
+  uint64_t hits = 0;
+  for (int k = 0; k < n; ++k) {
+    uint32_t s = state[k];
+    if (s == kSummaryMixed) s = static_cast<uint32_t>(BitmapBit(m.pair[k].bitmap, index[k]));
     hits |= uint64_t{s} << k;
   }
   if (pairs != nullptr) *pairs = hits;
   return hits != 0 ? CTAB_COLLISION : CTAB_FREE;
+}
+
+CTAB_FAST_TARGET int QueryMultiBitmap(const void* ctx, const double* tcp,
+                                      uint64_t* pairs) noexcept {
+  alignas(16) uint32_t cells[4 * kFastMultiMaxRobots];
+  return MultiLookup(*static_cast<const FastPair*>(ctx)->multi, tcp, pairs, cells);
 }
 
 // Fills *m for v (3..kFastMultiMaxRobots robots, 1..kFastMultiMaxPairs
@@ -357,6 +381,16 @@ int FastBatchBitmap(const FastPair& f, size_t n, const double* tcp, int* results
   return BatchBitmapImpl(f, n, tcp, results, pairs);
 }
 
+bool IsFastMulti(QueryFn fn) { return fn == &QueryMultiBitmap; }
+
+int FastMultiNotFree(const FastPair& f, const double* tcp, uint64_t* pairs,
+                     uint32_t* cells) noexcept {
+  alignas(16) uint32_t all[4 * kFastMultiMaxRobots];
+  const int rc = MultiLookup(*f.multi, tcp, pairs, all);
+  std::memcpy(cells, all, static_cast<size_t>(f.multi->axes) * sizeof(uint32_t));
+  return rc;
+}
+
 #else  // no x86-64 kernels: every table keeps the portable path
 
 FastIsa BestFastIsa() { return FastIsa::kNone; }
@@ -365,6 +399,10 @@ QueryFn SelectFastQuery(const TableView&, FastPair*, FastIsa, FastSummary, FastM
   return nullptr;
 }
 int FastBatchBitmap(const FastPair&, size_t, const double*, int*, uint64_t*) noexcept {
+  return CTAB_E_INVALID;  // never called: no kernel is ever selected
+}
+bool IsFastMulti(QueryFn) { return false; }
+int FastMultiNotFree(const FastPair&, const double*, uint64_t*, uint32_t*) noexcept {
   return CTAB_E_INVALID;  // never called: no kernel is ever selected
 }
 

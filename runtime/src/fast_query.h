@@ -169,6 +169,19 @@ QueryFn SelectFastQuery(const TableView& v, FastPair* f, FastIsa isa = FastIsa::
 int FastBatchBitmap(const FastPair& f, size_t n, const double* tcp, int* results,
                     uint64_t* pairs) noexcept;
 
+// True if fn is the multi-pair kernel (SelectFastQuery returned it).
+bool IsFastMulti(QueryFn fn);
+
+// The multi-pair kernel for a three-valued table's not-free cells: its
+// answer and *pairs (the not-free pairs) as the kernel gives them, and on
+// CTAB_COLLISION or CTAB_FREE every robot's cells in cells[0 .. 3 *
+// robots) (AxisGrid::CellOf's cells, Table::CellsOf's: the kernel maps
+// with the same operations), so the boundary pairs' exact check needs no
+// second mapping. REQUIRES: IsFastMulti(the kernel SelectFastQuery
+// returned for f); pairs and cells not null.
+int FastMultiNotFree(const FastPair& f, const double* tcp, uint64_t* pairs,
+                     uint32_t* cells) noexcept;
+
 // The best kernel instruction set this CPU runs (checked once).
 FastIsa BestFastIsa();
 // True if this CPU runs any kernel (BestFastIsa() != kNone).

@@ -53,6 +53,7 @@ int Table::Init(std::string* detail, uint64_t bitmap_budget_bytes) {
     const QueryFn fn =
         SelectFastQuery(view_, &fast_, FastIsa::kBest, FastSummary::kAuto, &multi_);
     if (fn != nullptr) query_fn_ = inner_fn_ = fn;
+    const bool multi_kernel = fn != nullptr && IsFastMulti(fn);
     // Motion walk coarse maps; a pair without one (memory short) is walked
     // cell by cell, with the same answers.
     coarse_.resize(view_.pairs.size());
@@ -64,7 +65,7 @@ int Table::Init(std::string* detail, uint64_t bitmap_budget_bytes) {
         *detail = "out of memory while setting up the exact model";
         return CTAB_E_NOMEM;
       }
-      query_fn_ = &ThreeValuedThunk;
+      query_fn_ = multi_kernel ? &ThreeValuedMultiThunk : &ThreeValuedThunk;
     }
   }
   fast_.owner = this;
@@ -99,6 +100,19 @@ int Table::ThreeValuedThunk(const void* fast, const double* tcp, uint64_t* pairs
     return rc;
   }
   return t->ResolveBoundary(tcp, mask, pairs);
+}
+
+int Table::ThreeValuedMultiThunk(const void* fast, const double* tcp, uint64_t* pairs) noexcept {
+  const FastPair& f = *static_cast<const FastPair*>(fast);
+  const Table* t = static_cast<const Table*>(f.owner);
+  uint64_t mask = 0;
+  uint32_t cells[3 * format::kMaxRobots];
+  const int rc = FastMultiNotFree(f, tcp, &mask, cells);
+  if (rc != CTAB_COLLISION) {
+    if (pairs != nullptr) *pairs = 0;
+    return rc;
+  }
+  return t->ResolveBoundaryAt(tcp, cells, mask, pairs);
 }
 
 namespace {
@@ -201,6 +215,11 @@ int Table::ResolveBoundary(const double* tcp, uint64_t mask, uint64_t* pairs) co
     if (pairs != nullptr) *pairs = 0;
     return CTAB_E_INVALID;  // not reached: the not-free lookup mapped these TCPs
   }
+  return ResolveBoundaryAt(tcp, cells, mask, pairs);
+}
+
+int Table::ResolveBoundaryAt(const double* tcp, const uint32_t* cells, uint64_t mask,
+                             uint64_t* pairs) const noexcept {
   uint64_t out = 0, boundary = 0;
   for (uint64_t m = mask; m != 0; m &= m - 1) {
     const int k = std::countr_zero(m);

@@ -107,12 +107,18 @@ class Table {
   // Query of a three-valued table: inner_fn_ on the not-free cells, then
   // ResolveBoundary.
   static int ThreeValuedThunk(const void* table, const double* tcp, uint64_t* pairs) noexcept;
+  // The same with the multi-pair kernel (FastMultiNotFree), whose cells
+  // the exact check takes instead of mapping the TCPs again.
+  static int ThreeValuedMultiThunk(const void* table, const double* tcp, uint64_t* pairs) noexcept;
   // The portable lookup of the pairs' (not-free) cells.
   int QueryPortableNotFree(const double* tcp, uint64_t* pairs) const noexcept;
   // The answer of a three-valued table from the not-free pairs `mask` of a
   // query inside every workspace: a pair whose cell is in its colliding set
   // collides, one in a boundary cell is decided by the exact model.
   int ResolveBoundary(const double* tcp, uint64_t mask, uint64_t* pairs) const noexcept;
+  // The same with every robot's cells of tcp already mapped (CellsOf's).
+  int ResolveBoundaryAt(const double* tcp, const uint32_t* cells, uint64_t mask,
+                        uint64_t* pairs) const noexcept;
 
   // The query kernel, set by Init; its argument is fast_ (fast_.owner ==
   // this for the portable path). For a three-valued table query_fn_ is
