@@ -203,22 +203,32 @@ int RunVerify(int argc, char** argv) {
   // True if some pair of tcp lies in a boundary cell of a three-valued
   // table (not proven free, not proven colliding): the runtime asked the
   // exact model.
-  auto needs_exact = [&](const double* q) {
+  // Per pair, the uniform queries in its boundary cells and in its proven
+  // colliding cells; and those with some pair boundary but none proven
+  // colliding (what a query that asks no pair mask leaves to the exact
+  // model: a proven colliding pair answers it).
+  std::vector<uint64_t> pair_boundary(pairs, 0), pair_colliding(pairs, 0);
+  uint64_t exact_unsettled = 0;
+  auto needs_exact = [&](const double* q, bool count = false) {
     if (!three_valued) return false;
     const rt::TableView& v = inner->view();
     uint32_t cells[3 * format::kMaxRobots];
     if (inner->CellsOf(q, cells) != 0) return false;
+    bool boundary = false, colliding = false;
     for (size_t k = 0; k < v.pairs.size(); ++k) {
       uint32_t c[6];
       for (int i = 0; i < 3; ++i) {
         c[i] = cells[3 * v.pairs[k].robot_a + i];
         c[3 + i] = cells[3 * v.pairs[k].robot_b + i];
       }
-      if (rt::CellCollidesBySearch(v.pairs[k], c) && !rt::CellCollidesBySearch(v.colliding[k], c)) {
-        return true;
-      }
+      if (!rt::CellCollidesBySearch(v.pairs[k], c)) continue;
+      const bool proven = rt::CellCollidesBySearch(v.colliding[k], c);
+      if (count) ++(proven ? pair_colliding : pair_boundary)[k];
+      colliding |= proven;
+      boundary |= !proven;
     }
-    return false;
+    if (count) exact_unsettled += boundary && !colliding;
+    return boundary;
   };
   Rng rng(seed);
   auto sample = [&](double* tcp) {
@@ -240,7 +250,7 @@ int RunVerify(int argc, char** argv) {
   uint64_t uniform_exact = 0;  // uniform queries in a boundary cell
   for (uint64_t i = 0; i < samples; ++i) {
     sample(tcp.data());
-    uniform_exact += needs_exact(tcp.data());
+    uniform_exact += needs_exact(tcp.data(), /*count=*/true);
     const uint64_t e = exact_mask(tcp.data());
     uint64_t m = 0;
     const int q = ctab_query(t, tcp.data(), &m);
@@ -395,6 +405,16 @@ int RunVerify(int argc, char** argv) {
                 static_cast<unsigned long long>(samples), Percent(uniform_exact, samples),
                 static_cast<unsigned long long>(edge_exact),
                 static_cast<unsigned long long>(2 * done), Percent(edge_exact, 2 * done));
+    if (pairs > 1) {
+      std::printf("          uniform, some pair boundary and none proven colliding %llu (%.3f%%); "
+                  "per pair boundary / proven colliding:",
+                  static_cast<unsigned long long>(exact_unsettled), Percent(exact_unsettled, samples));
+      for (int k = 0; k < pairs; ++k) {
+        std::printf(" %d %.2f%% / %.2f%%", k, Percent(pair_boundary[k], samples),
+                    Percent(pair_colliding[k], samples));
+      }
+      std::printf("\n");
+    }
   }
   uint64_t pair_fn = 0, pair_fp = 0;
   for (const Counts& c : per_pair) {
