@@ -208,10 +208,8 @@ int Sim::CountHomeConflicts() {
   // Any priority order (priority_order.cc) needs the argument for every
   // pair both ways: each robot's box clear of every other robot's home.
   // The lowest robot's pick range is trimmed as the others' were; where
-  // that does not clear it (a robot between two others has its home in
-  // the middle of its box, three_delta_line) its range stays as it was and
-  // the cell keeps config order; so does starvation_seconds 0 (nothing
-  // trimmed).
+  // that does not clear it its range stays as it was and the cell keeps
+  // config order; so does starvation_seconds 0 (nothing trimmed).
   any_order_ = false;
   if (!(o_.starvation_seconds > 0)) return conflicts;
   Robot& last = robots_[n - 1];
