@@ -146,8 +146,11 @@ bool JumpFromFreeCell(AxisWalk* ax, const CoarseMap& cm, int level, const uint32
   CoarseBox(ax, cm.level[level].shift.data(), lo, hi);
   double T = ExitStart(ax, lo, hi);
   if (T == INFINITY) return false;
-  {
-    const int r = cm.ClearRadius(cur);  // -1 if its coarse cell is set
+  // Only when the clearance level's cell is clear (the levels nest: a
+  // coarse cell is clear only if all its halves are), so the finest level
+  // alone does not read the clearance (a cache miss, r would be -1).
+  if (level <= kClearanceLevel) {
+    const int r = cm.ClearRadius(cur);
     if (r > 0) {
       const uint32_t* cells = cm.cells.data();
       const int* sh = cm.level[kClearanceLevel].shift.data();
