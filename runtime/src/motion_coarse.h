@@ -50,7 +50,8 @@ struct CoarseLevel {
 // most 8 B + 512 B + 32 KiB + 2 MiB: the walk reads the coarse levels from
 // L1/L2 where the bitmap of the cells is mostly a DRAM access).
 inline constexpr int kCoarseLevels = 4;
-// The level the clearance is kept for (at most 8 coarse cells per axis).
+// The level the clearance is kept for (at most 8 coarse cells per axis:
+// one byte per coarse cell, at most 256 KiB).
 inline constexpr int kClearanceLevel = kCoarseLevels - 2;
 struct CoarseMap {
   CoarseLevel level[kCoarseLevels];
