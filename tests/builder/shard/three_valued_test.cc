@@ -253,6 +253,12 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"two_delta_4d_t9_booms", "two_delta", 8, Layout::k4D,
                            SymmetryMode::kAuto, 9},
                       Case{"three_delta_line_4d", "three_delta_line", 8, Layout::k4D,
+                           SymmetryMode::kAuto, 0},
+                      // Six pairs: the multi-pair kernel's cells go to the
+                      // exact check of every boundary pair at once.
+                      Case{"four_delta_conveyor_4d", "four_delta_conveyor", 8, Layout::k4D,
+                           SymmetryMode::kAuto, 0},
+                      Case{"four_delta_conveyor_6d", "four_delta_conveyor", 8, Layout::k6D,
                            SymmetryMode::kAuto, 0}),
     [](const ::testing::TestParamInfo<Case>& i) { return i.param.name; });
 
