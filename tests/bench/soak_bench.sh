@@ -18,6 +18,13 @@
 # first, so a rebuild during the run does not change them. Bounded: every
 # process it starts is stopped at the end. Targets: RSS growth <= 1 MiB
 # per hour, 0 lost replies.
+#
+# Environment: SOAK_SIM_ARGS, extra ctab-sim flags for every client (for
+# example "--rt-priority 80 --cpu 0": the client library's real-time mode);
+# SOAK_SERVE_ARGS, extra ctab serve flags (for example "--realtime
+# --rt-priority 85 --cpu 1"). Without them, everything runs at normal
+# priority: 8 clients at 1 kHz then need more CPU than two shared cores
+# give, the server falls behind and most replies come late or not at all.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
 build_dir=${1:?usage: soak_bench.sh BUILD_DIR [SECONDS] [CLIENTS]}
@@ -46,7 +53,7 @@ export CTAB_DDS_TAG="ctab-soak-$$"
 dds_config=$PWD/configs/dds-loopback.xml
 
 "$ctab" serve --cell two_delta --table "$work/t.ctab" --domain "$domain" \
-  --config "$dds_config" > "$work/serve.log" 2>&1 &
+  --config "$dds_config" ${SOAK_SERVE_ARGS:-} > "$work/serve.log" 2>&1 &
 server=$!
 sleep 1
 kill -0 "$server" 2>/dev/null || { echo "soak_bench: ctab serve did not start:" >&2; cat "$work/serve.log" >&2; exit 2; }
@@ -61,7 +68,7 @@ start=$(date +%s)
 ) > "$work/rss.txt" &
 sampler=$!
 
-echo "soak_bench: $clients clients at 1 kHz joining and leaving for $seconds s (domain $domain)"
+echo "soak_bench: $clients clients at 1 kHz joining and leaving for $seconds s (domain $domain), clients: ${SOAK_SIM_ARGS:-plain}, server: ${SOAK_SERVE_ARGS:-plain}, load average $(cut -d" " -f1-3 /proc/loadavg)"
 end=$((start + seconds))
 run=0
 running=0
