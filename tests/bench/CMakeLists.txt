@@ -29,6 +29,12 @@ if(TARGET ctab_dds AND TARGET ctab_dds_test_tables)
   add_dependencies(dds_bench ctab-serve)
 endif()
 
+# A light 1 kHz DDS client for tests/bench/soak_bench.sh (SOAK_CLIENT=light).
+if(TARGET ctab_dds AND TARGET ctab_config AND TARGET ctab_cli)
+  add_executable(soak_client soak_client.cc)
+  target_link_libraries(soak_client PRIVATE ctab_dds ctab_config ctab_cli)
+endif()
+
 # Sampler build throughput vs the brute-force reference, thread scaling and
 # peak memory (tests/bench/build_bench.cc).
 add_executable(build_bench build_bench.cc)

@@ -19,8 +19,12 @@
 # process it starts is stopped at the end. Targets: RSS growth <= 1 MiB
 # per hour, 0 lost replies.
 #
-# Environment: SOAK_SIM_ARGS, extra ctab-sim flags for every client (for
-# example "--rt-priority 80 --cpu 0": the client library's real-time mode);
+# Environment: SOAK_CLIENT=light runs tests/bench/soak_client (a plain
+# 1 kHz DDS client: two point queries a cycle, no simulated cell, no exact
+# model) instead of ctab-sim, so that the clients' own work does not take
+# the server's CPU; SOAK_SIM_ARGS, extra flags for every client (ctab-sim:
+# for example "--rt-priority 80 --cpu 0", the client library's real-time
+# mode; soak_client: for example "--queries 4");
 # SOAK_SERVE_ARGS, extra ctab serve flags (for example "--realtime
 # --rt-priority 85 --cpu 1"). Without them, everything runs at normal
 # priority: 8 clients at 1 kHz then need more CPU than two shared cores
@@ -34,6 +38,9 @@ work=$(mktemp -d)
 mkdir "$work/bin"
 cp "$build_dir/runtime/tools/ctab" "$build_dir/builder/tools/ctab-build" \
   "$build_dir/runtime/sim/ctab-sim" "$work/bin/" || exit 2
+if [ "${SOAK_CLIENT:-sim}" = light ]; then
+  cp "$build_dir/tests/bench/soak_client" "$work/bin/" || exit 2
+fi
 ctab=$work/bin/ctab
 ctab_build=$work/bin/ctab-build
 ctab_sim=$work/bin/ctab-sim
@@ -68,7 +75,7 @@ start=$(date +%s)
 ) > "$work/rss.txt" &
 sampler=$!
 
-echo "soak_bench: $clients clients at 1 kHz joining and leaving for $seconds s (domain $domain), clients: ${SOAK_SIM_ARGS:-plain}, server: ${SOAK_SERVE_ARGS:-plain}, load average $(cut -d" " -f1-3 /proc/loadavg)"
+echo "soak_bench: $clients clients at 1 kHz joining and leaving for $seconds s (domain $domain), clients: ${SOAK_CLIENT:-sim} ${SOAK_SIM_ARGS:-}, server: ${SOAK_SERVE_ARGS:-plain}, load average $(cut -d" " -f1-3 /proc/loadavg)"
 end=$((start + seconds))
 run=0
 running=0
@@ -80,8 +87,13 @@ while :; do
     len=$((20 + RANDOM % 101))
     [ "$len" -gt "$left" ] && len=$left
     run=$((run + 1))
-    "$ctab_sim" configs/two_delta.yaml --domain "$domain" --config "$dds_config" \
-      ${SOAK_SIM_ARGS:-} --seconds "$len" --realtime --seed "$run" --connect-timeout 10 > "$work/sim.$run.log" 2>&1 &
+    if [ "${SOAK_CLIENT:-sim}" = light ]; then
+      "$work/bin/soak_client" configs/two_delta.yaml --domain "$domain" --config "$dds_config" \
+        ${SOAK_SIM_ARGS:-} --seconds "$len" --seed "$run" > "$work/sim.$run.log" 2>&1 &
+    else
+      "$ctab_sim" configs/two_delta.yaml --domain "$domain" --config "$dds_config" \
+        ${SOAK_SIM_ARGS:-} --seconds "$len" --realtime --seed "$run" --connect-timeout 10 > "$work/sim.$run.log" 2>&1 &
+    fi
     running=$((running + 1))
     continue
   fi
