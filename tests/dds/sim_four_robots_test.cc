@@ -21,6 +21,21 @@ class FourRobotSimTest : public ::testing::Test {
     BuildSimCellTable("four_delta_conveyor.yaml", true, "ctab_sim_four_", &config_, &path_);
   }
   static void TearDownTestSuite() { RemoveSimCellTable(&config_, &path_); }
+  // One in-process run on the suite's table; checks what every run must
+  // hold (no actual collision, no home conflict, four robots' stats).
+  static SimReport RunChecked(uint64_t seed, double seconds) {
+    auto backend = MakeLocalBackend(*path_, 4);
+    EXPECT_TRUE(backend.ok()) << backend.status().ToString();
+    if (!backend.ok()) return {};
+    SimOptions o;
+    o.seconds = seconds;
+    o.seed = seed;
+    SimReport r = RunCellSim(*config_, backend->get(), o);
+    EXPECT_EQ(r.actual_collisions, 0u) << r.first_collision;
+    EXPECT_EQ(r.home_conflicts, 0);
+    EXPECT_EQ(r.robots.size(), 4u);
+    return r;
+  }
   static CellConfig* config_;
   static std::string* path_;
 };
@@ -31,16 +46,8 @@ TEST_F(FourRobotSimTest, PicksWithoutCollision) {
   ASSERT_TRUE(config_ && path_);
   for (uint64_t seed : {1, 2}) {
     SCOPED_TRACE(seed);
-    auto backend = MakeLocalBackend(*path_, 4);
-    ASSERT_TRUE(backend.ok()) << backend.status().ToString();
-    SimOptions o;
-    o.seconds = 20;
-    o.seed = seed;
-    SimReport r = RunCellSim(*config_, backend->get(), o);
-    EXPECT_EQ(r.actual_collisions, 0u) << r.first_collision;
+    const SimReport r = RunChecked(seed, 20);
     EXPECT_EQ(r.cycles, 20000u);
-    EXPECT_EQ(r.home_conflicts, 0);
-    ASSERT_EQ(r.robots.size(), 4u);
     int picks = 0;
     for (const RobotStats& s : r.robots) picks += s.picks;
     // Before the pick ranges were fitted to the homes: 0 picks (the
@@ -59,14 +66,7 @@ TEST_F(FourRobotSimTest, EveryRobotGetsAFairShareOfThePicks) {
   ASSERT_TRUE(config_ && path_);
   for (uint64_t seed : {1, 2}) {
     SCOPED_TRACE(seed);
-    auto backend = MakeLocalBackend(*path_, 4);
-    ASSERT_TRUE(backend.ok()) << backend.status().ToString();
-    SimOptions o;
-    o.seconds = 30;
-    o.seed = seed;
-    SimReport r = RunCellSim(*config_, backend->get(), o);
-    EXPECT_EQ(r.actual_collisions, 0u) << r.first_collision;
-    EXPECT_EQ(r.home_conflicts, 0);
+    const SimReport r = RunChecked(seed, 30);
     ASSERT_EQ(r.robots.size(), 4u);
     int picks = 0, fewest = 1 << 30;
     for (const RobotStats& s : r.robots) {
