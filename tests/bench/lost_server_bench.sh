@@ -23,8 +23,8 @@
 # no DDS, no server; the real-time row under chrt -f 80 / taskset -c 0 as
 # the client library would set it), the period floor of the loop itself on
 # this machine.
-# CTAB_BENCH_KEEP=1 keeps the logs (each row's serve.log and sim.err
-# overwrite the previous row's; run one cell at a time to read them).
+# CTAB_BENCH_KEEP=1 keeps the work directory: the last row's serve.log,
+# sim.log and sim.err (each row overwrites the previous row's).
 # The real-time rows need root (or CAP_SYS_NICE + CAP_IPC_LOCK); they are
 # reported as not run otherwise.
 set -uo pipefail
