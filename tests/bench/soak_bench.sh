@@ -7,7 +7,9 @@
 #   tests/bench/soak_bench.sh BUILD_DIR [SECONDS] [CLIENTS]
 #
 # Prints the server's RSS (VmRSS every 10 s; growth from the first sample
-# after a 60 s warm-up to the last, and that growth scaled to MiB per hour);
+# after a 60 s warm-up to the last, and that growth scaled to MiB per hour;
+# the same over the second half of the run alone, which tells a warm-up
+# that levels off from steady growth);
 # the clients' reply counts summed over every run (ctab-sim's "replies"
 # line, the client library's counts: queries sent, answered in time,
 # answered late, and lost = sent - in time - late, a query with no reply
@@ -26,7 +28,8 @@
 # for example "--rt-priority 80 --cpu 0", the client library's real-time
 # mode; soak_client: for example "--queries 4");
 # SOAK_SERVE_ARGS, extra ctab serve flags (for example "--realtime
-# --rt-priority 85 --cpu 1"). Without them, everything runs at normal
+# --rt-priority 85 --cpu 1"); SOAK_RSS_OUT, a file to keep the RSS samples
+# in. Without them, everything runs at normal
 # priority: 8 clients at 1 kHz then need more CPU than two shared cores
 # give, the server falls behind and most replies come late or not at all.
 set -uo pipefail
@@ -51,6 +54,7 @@ cleanup() {
   jobs -p | xargs -r kill 2>/dev/null
   [ -n "$server" ] && kill "$server" 2>/dev/null
   wait 2>/dev/null
+  [ -n "${SOAK_RSS_OUT:-}" ] && cp "$work/rss.txt" "$SOAK_RSS_OUT"
   rm -rf "$work"
 }
 trap cleanup EXIT
@@ -137,6 +141,12 @@ if [ -n "${rss0:-}" ] && [ -n "${rss1:-}" ] && [ "$rss_t1" -gt "$rss_t0" ]; then
   awk -v a="$rss0" -v b="$rss1" -v t0="$rss_t0" -v t1="$rss_t1" 'BEGIN {
     printf "  server RSS: %.1f MiB at %d s, %.1f MiB at %d s: %+.2f MiB, %+.2f MiB per hour\n",
       a / 1024, t0, b / 1024, t1, (b - a) / 1024, (b - a) / 1024 * 3600 / (t1 - t0) }'
+  read -r rss_th rssh < <(awk -v half="$((rss_t1 / 2))" '$1 >= half {print; exit}' "$work/rss.txt")
+  if [ -n "${rssh:-}" ] && [ "$rss_t1" -gt "$rss_th" ]; then
+    awk -v a="$rssh" -v b="$rss1" -v t0="$rss_th" -v t1="$rss_t1" 'BEGIN {
+      printf "  server RSS, second half: %.1f MiB at %d s, %.1f MiB at %d s: %+.2f MiB, %+.2f MiB per hour\n",
+        a / 1024, t0, b / 1024, t1, (b - a) / 1024, (b - a) / 1024 * 3600 / (t1 - t0) }'
+  fi
 else
   echo "  server RSS: run too short for a growth figure (needs more than 60 s)"
 fi
