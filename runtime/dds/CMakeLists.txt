@@ -31,6 +31,7 @@ add_library(ctab_dds_client STATIC
   dds_env.cc
   realtime.cc
   reply_ledger.cc
+  matched_servers.cc
   client.cc
   ${CMAKE_CURRENT_BINARY_DIR}/ctab_dds.c
 )
@@ -57,6 +58,7 @@ add_library(ctab_dds STATIC
   table_cache.cc
   client_limits.cc
   query_admission.cc
+  reply_router.cc
   qos_events.cc
   server.cc
   serve_command.cc

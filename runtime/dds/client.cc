@@ -44,6 +44,7 @@ Client::~Client() {
     if (waitset_ > 0) dds_delete(waitset_);
     if (query_writer_ > 0) dds_delete(query_writer_);
     if (reply_reader_ > 0) dds_delete(reply_reader_);
+    if (subscriber_ > 0) dds_delete(subscriber_);
     if (reply_topic_ > 0) dds_delete(reply_topic_);
   }
 }
@@ -110,10 +111,25 @@ Status Client::Init() {
   query_writer_ = dds_create_writer(participant_, qt, q, nullptr);
   dds_delete_qos(q);
   if (query_writer_ < 0) return Status::IoError(DdsError("create query writer", query_writer_));
+  // Routed replies: the default partition ("", where every server's
+  // broadcast writer and every legacy writer is) and our own, where a
+  // server of this version writes our replies alone.
+  dds_entity_t reply_parent = participant_;
+  if (options_.routed_replies) {
+    const std::string own = RoutedReplyPartition(client_id_);
+    const char* names[2] = {"", own.c_str()};
+    dds_qos_t* sq = dds_create_qos();
+    dds_qset_partition(sq, 2, names);
+    subscriber_ = dds_create_subscriber(participant_, sq, nullptr);
+    dds_delete_qos(sq);
+    if (subscriber_ < 0) return Status::IoError(DdsError("create reply subscriber", subscriber_));
+    reply_parent = subscriber_;
+  }
   q = ReplyQos();
-  reply_reader_ = dds_create_reader(participant_, reply_topic_, q, nullptr);
+  reply_reader_ = dds_create_reader(reply_parent, reply_topic_, q, nullptr);
   dds_delete_qos(q);
   if (reply_reader_ < 0) return Status::IoError(DdsError("create reply reader", reply_reader_));
+  servers_.set_reader(reply_reader_);
 
   waitset_ = dds_create_waitset(participant_);
   if (waitset_ < 0) return Status::IoError(DdsError("create waitset", waitset_));
@@ -268,12 +284,7 @@ Result<uint64_t> Client::Send(const double* tcp, int robots, const double* targe
   slot.done = false;
   slot.servers = 0;
   slot.servers_wanted = 1;
-  if (options_.all_servers) {
-    dds_subscription_matched_status_t sm;
-    if (dds_get_subscription_matched_status(reply_reader_, &sm) == 0) {
-      slot.servers_wanted = std::clamp<int>(static_cast<int>(sm.current_count), 1, kMaxServers);
-    }
-  }
+  if (options_.all_servers) slot.servers_wanted = std::clamp(servers_.Count(), 1, kMaxServers);
   slot.result.send_ns = MonotonicNs();
   dds_return_t rc = dds_write(query_writer_, &q);
   if (rc != 0) {
@@ -323,13 +334,16 @@ bool Client::Drain() {
         out.receive_ns = now;
         out.disagreed = false;
       }
-      Merge(slot, r.status, r.pairs, bufs_->infos[i].publication_handle);
+      // A server's two writers (routed replies) are one server.
+      Merge(slot, r.status, r.pairs,
+            options_.all_servers ? servers_.ServerOf(bufs_->infos[i].publication_handle)
+                                 : bufs_->infos[i].publication_handle);
     }
     if (n < kTakeBatch) return true;
   }
 }
 
-void Client::Merge(Slot& slot, int status, uint64_t pairs, dds_instance_handle_t writer) {
+void Client::Merge(Slot& slot, int status, uint64_t pairs, uint64_t server) {
   if (slot.servers == 0) {
     slot.first_status = status;
     slot.first_pairs = pairs;
@@ -344,8 +358,8 @@ void Client::Merge(Slot& slot, int status, uint64_t pairs, dds_instance_handle_t
     slot.result.disagreed = true;
   }
   bool known = false;
-  for (int k = 0; k < slot.servers; ++k) known |= slot.writers[k] == writer;
-  if (!known && slot.servers < kMaxServers) slot.writers[slot.servers++] = writer;
+  for (int k = 0; k < slot.servers; ++k) known |= slot.writers[k] == server;
+  if (!known && slot.servers < kMaxServers) slot.writers[slot.servers++] = server;
   if (slot.servers == 0) slot.servers = 1;  // defensive: a reply always counts
   slot.done = slot.servers >= slot.servers_wanted;
 }

@@ -23,7 +23,9 @@
 // cannot change that answer; it is counted (late_disagreements()) and
 // logged. With ClientOptions::all_servers the client instead waits, up to
 // the deadline, for one reply from each server matched when the query was
-// sent (distinct reply writers, at most kMaxServers), and answers
+// sent (distinct participants with a matched reply writer: a server of
+// this version may answer over two writers, matched_servers.h; at most
+// kMaxServers), and answers
 // CTAB_DDS_UNKNOWN unless they all replied: a server that answers `free`
 // faster than the others can then never decide alone, at the price of the
 // slowest server's latency. Which servers may reply at all is DDS
@@ -33,7 +35,9 @@
 //
 // Pipelining: Send() several queries, then Collect() each by its sequence
 // number, in any order; at most kMaxInFlight outstanding. A reply that
-// arrives after its Collect timed out is dropped (counted in late()).
+// arrives after its Collect timed out, or a second copy of a reply (a
+// server sends both copies for a while when it starts routing a client's
+// replies, reply_router.h), is dropped (counted in late()).
 //
 // Deadlines and the safe state. Every query has a deadline: the
 // controller's budget for it (ClientOptions::deadline, or per call). A
@@ -95,6 +99,7 @@
 #include "common/status.h"
 #include "runtime/dds/dds_env.h"
 #include "runtime/dds/realtime.h"
+#include "runtime/dds/matched_servers.h"
 #include "runtime/dds/reply_ledger.h"
 
 namespace ctab::dds {
@@ -114,6 +119,12 @@ struct ClientOptions {
   bool log = true;
   // Wait for a reply from every matched server (see the top of this file).
   bool all_servers = false;
+  // Routed replies (docs/dds-protocol.md section 5): the reply reader is
+  // also in the partition RoutedReplyPartition(client_id), so a server of
+  // this version sends this client its own replies only. false: the
+  // default partition only (every reply of the cell, filtered here), as
+  // a client of an earlier version.
+  bool routed_replies = true;
   // Real-time mode for the calling thread and Cyclone's (top of this file).
   std::optional<RealtimeOptions> realtime;
   // Busy-poll for a reply this long before sleeping (0: never).
@@ -230,12 +241,12 @@ class Client {
     uint64_t collected_seq = 0;
     int collected_status = 0;
     uint64_t collected_pairs = 0;
-    int servers_wanted = 1;  // all_servers: matched reply writers at Send
-    int servers = 0;         // distinct reply writers heard
-    dds_instance_handle_t writers[kMaxServers] = {};
+    int servers_wanted = 1;  // all_servers: matched servers at Send
+    int servers = 0;         // distinct servers heard
+    uint64_t writers[kMaxServers] = {};  // MatchedServers::ServerOf
   };
-  // A reply r (status, pairs) from `writer` for the slot's query.
-  void Merge(Slot& slot, int status, uint64_t pairs, dds_instance_handle_t writer);
+  // A reply r (status, pairs) from `server` for the slot's query.
+  void Merge(Slot& slot, int status, uint64_t pairs, uint64_t server);
   void NoteLateDisagreement();
 
   ClientOptions options_;
@@ -245,7 +256,8 @@ class Client {
   std::vector<Slot> ring_;  // kMaxInFlight slots, slot of seq = seq % size
   bool own_participant_ = false;
   dds_entity_t participant_ = 0;
-  dds_entity_t query_writer_ = 0, reply_reader_ = 0, reply_topic_ = 0;
+  dds_entity_t query_writer_ = 0, reply_reader_ = 0, reply_topic_ = 0, subscriber_ = 0;
+  MatchedServers servers_;  // of reply_reader_
   dds_entity_t waitset_ = 0, read_cond_ = 0;
   uint64_t misrouted_ = 0, late_ = 0;
   ReplyLedger ledger_;

@@ -3,6 +3,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -92,6 +93,12 @@ dds_qos_t* Reliable(dds_duration_t max_blocking) {
 
 std::string QueryTopicName(const std::string& cell) { return "ctab/" + EncodeCell(cell) + "/query"; }
 std::string ReplyTopicName(const std::string& cell) { return "ctab/" + EncodeCell(cell) + "/reply"; }
+
+std::string RoutedReplyPartition(uint64_t client_id) {
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(client_id));
+  return std::string(kRoutedReplyPrefix) + hex;
+}
 
 dds_qos_t* QueryWriterQos() {
   // 100 ms: a write blocks only if kMaxInFlight queries are unacknowledged,

@@ -37,6 +37,12 @@ Result<dds_entity_t> CreateParticipant(const DdsOptions& options);
 // "__", any other byte -> "_xx" hex).
 std::string QueryTopicName(const std::string& cell);
 std::string ReplyTopicName(const std::string& cell);
+// Routed replies (reply_router.h): a client's reply reader is in the
+// default partition and in RoutedReplyPartition(its id), "ctab.reply."
+// and the id as 16 lowercase hex digits; the server's routed writer for
+// that client is in the latter only.
+inline constexpr const char* kRoutedReplyPrefix = "ctab.reply.";
+std::string RoutedReplyPartition(uint64_t client_id);
 inline constexpr const char* kTableVersionTopic = "ctab/table_version";
 inline constexpr const char* kServerStatusTopic = "ctab/server_status";
 

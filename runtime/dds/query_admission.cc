@@ -2,13 +2,11 @@
 
 #include <cstring>
 
-#include "ctab_dds.h"  // generated from schemas/ctab_dds.idl
-
 namespace ctab::dds {
 
-QueryAdmission::QueryAdmission(dds_entity_t query_reader, dds_entity_t reply_writer,
+QueryAdmission::QueryAdmission(dds_entity_t query_reader, ReplyRouter* router,
                                const ClientLimitOptions& options)
-    : query_reader_(query_reader), reply_writer_(reply_writer), limits_(options) {
+    : query_reader_(query_reader), router_(router), limits_(options) {
   sources_.reserve(2 * limits_.options().max_sources + 1);
 }
 
@@ -46,14 +44,7 @@ void QueryAdmission::AfterBatch(int64_t now_ns) {
   }
   std::vector<uint64_t>& ids = limits_.released();
   if (!ids.empty()) {
-    ctab_dds_Reply key;
-    std::memset(&key, 0, sizeof key);
-    for (uint64_t id : ids) {
-      key.client_id = id;
-      // Unregister (and, with the default writer QoS, dispose): the writer
-      // drops the instance and what it retains of it.
-      dds_unregister_instance(reply_writer_, &key);
-    }
+    for (uint64_t id : ids) router_->Release(id);
     ids.clear();
   }
   clients_.store(limits_.clients(), std::memory_order_relaxed);

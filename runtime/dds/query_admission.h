@@ -1,9 +1,10 @@
 // The server's admission of queries (ClientLimits on DDS): which
 // participant wrote a query (from the sample's publication handle, looked
-// up once per writer), whether the query is admitted, and the
-// unregistering of released clients' reply instances on the reply writer.
+// up once per writer), whether the query is admitted, and the release of
+// released clients' replies (ReplyRouter::Release: the routed writer, the
+// broadcast instance).
 //
-//   QueryAdmission adm(query_reader, reply_writer, options);
+//   QueryAdmission adm(query_reader, &router, options);
 //   for each taken query: if (!adm.Admit(info, q.client_id, now)) skip it;
 //   after each take:      adm.AfterBatch(now);
 //   with no query for a second: adm.AfterBatch(now) (idle clients).
@@ -23,19 +24,21 @@
 #include <unordered_map>
 
 #include "runtime/dds/client_limits.h"
+#include "runtime/dds/reply_router.h"
 
 namespace ctab::dds {
 
 class QueryAdmission {
  public:
-  QueryAdmission(dds_entity_t query_reader, dds_entity_t reply_writer,
+  // router: not owned, outlives this.
+  QueryAdmission(dds_entity_t query_reader, ReplyRouter* router,
                  const ClientLimitOptions& options);
   QueryAdmission(const QueryAdmission&) = delete;
   QueryAdmission& operator=(const QueryAdmission&) = delete;
 
   bool Admit(const dds_sample_info_t& info, uint64_t client_id, int64_t now_ns);
-  // Unregisters released clients' reply instances; sweeps idle clients at
-  // most once a second.
+  // Releases the released clients' replies (router); sweeps idle clients
+  // at most once a second.
   void AfterBatch(int64_t now_ns);
 
   uint64_t refused() const { return refused_.load(std::memory_order_relaxed); }
@@ -45,7 +48,8 @@ class QueryAdmission {
  private:
   uint64_t SourceOf(dds_instance_handle_t publication);
 
-  dds_entity_t query_reader_, reply_writer_;
+  dds_entity_t query_reader_;
+  ReplyRouter* router_;
   ClientLimits limits_;
   // Publication handle -> participant; bounded (cleared when full).
   std::unordered_map<dds_instance_handle_t, uint64_t> sources_;

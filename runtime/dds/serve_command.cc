@@ -87,6 +87,19 @@ int RunServeCommand(int argc, char** argv) {
                       "burst as many); queries with ids beyond it are refused the same way")
           ->check(UintRange(0, kMaxClientLimit))
           ->type_name("N");
+  ReplyRouterOptions& ro = o.routing;
+  uint64_t overlap_ms = ro.overlap_ns / 1'000'000;
+  app->add_option("--max-routed-clients", ro.max_routed,
+                  "clients answered over a reply writer of their own (default 64), so that a "
+                  "client receives only its own replies; 0 = every reply to every client, as "
+                  "before; clients beyond it and legacy clients get the broadcast replies")
+      ->check(UintRange(0, 4096))
+      ->type_name("N");
+  app->add_option("--routed-overlap-ms", overlap_ms,
+                  "replies go to both writers this long after a client's routed writer matched "
+                  "its reader (default 1000): none is lost while the client discovers it")
+      ->check(UintRange(0, 60000))
+      ->type_name("N");
   CLI::Option* rt_flag =
       app->add_flag("--realtime", realtime,
                     "SCHED_FIFO (--rt-priority), memory locked, pinned to --cpu N if given, for "
@@ -108,6 +121,7 @@ int RunServeCommand(int argc, char** argv) {
       ->type_name("N");
   AddQuiet(*app, &quiet);
   if (auto rc = Parse(*app, argc, argv)) return *rc;
+  ro.overlap_ns = static_cast<int64_t>(overlap_ms) * 1'000'000;
   o.spin = std::chrono::microseconds(spin_us);
   o.log = !quiet;
   if (idle->count() > 0) cl.idle_ns = static_cast<int64_t>(idle_ms) * 1000000;
@@ -162,10 +176,14 @@ int RunServeCommand(int argc, char** argv) {
   const ServerCounters n = (*server)->counters();
   std::fprintf(stderr,
                "ctab serve [%s]: stopping (signal %d), %llu queries answered (%llu reply writes "
-               "failed), %llu refused over their rate\n",
+               "failed), %llu refused over their rate, %llu routed reply writers created "
+               "(%llu failed, the longest in %.0f us)\n",
                o.cell.c_str(), sig, static_cast<unsigned long long>(n.queries),
                static_cast<unsigned long long>(n.reply_write_failures),
-               static_cast<unsigned long long>(n.queries_refused));
+               static_cast<unsigned long long>(n.queries_refused),
+               static_cast<unsigned long long>(n.routed_created),
+               static_cast<unsigned long long>(n.routed_create_failures),
+               static_cast<double>(n.routed_longest_create_ns) * 1e-3);
   (*server)->Stop();
   return kExitOk;
 }

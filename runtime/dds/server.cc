@@ -64,6 +64,7 @@ Server::Server(const ServerOptions& options) : options_(options), server_id_(Ran
 
 Server::~Server() {
   Stop();
+  router_.reset();  // its writers, before the participant goes
   if (participant_ > 0) dds_delete(participant_);
 }
 
@@ -220,7 +221,8 @@ Status Server::Init() {
   if (rc != 0) return fail("dds_waitset_attach", rc);
   stop_guard2_ = stop_guard2;
 
-  admission_ = std::make_unique<QueryAdmission>(query_reader_, reply_writer_,
+  router_ = std::make_unique<ReplyRouter>(participant_, rt, reply_writer_, options_.routing);
+  admission_ = std::make_unique<QueryAdmission>(query_reader_, router_.get(),
                                                 options_.client_limits);
   PublishStatus();
   query_thread_ = std::thread([this] { QueryLoop(); });
@@ -344,7 +346,7 @@ void Server::QueryLoop() {
         reply.status = status;
         reply.pairs = status == CTAB_COLLISION ? pairs : 0;
         reply.server_send_ns = MonotonicNs();
-        const bool written = dds_write(reply_writer_, &reply) == 0;
+        const bool written = router_->Write(reply, reply.server_send_ns) == 0;
         if (status == ctab_dds_kStatusProbe) continue;
         if (!written) reply_write_failures_.fetch_add(1, std::memory_order_relaxed);
         queries_.fetch_add(1, std::memory_order_relaxed);
@@ -489,6 +491,12 @@ ServerCounters Server::counters() const {
     c.queries_refused = admission_->refused();
     c.clients = admission_->clients();
     c.clients_released = admission_->released();
+  }
+  if (router_) {
+    c.routed_clients = router_->routed();
+    c.routed_created = router_->created();
+    c.routed_create_failures = router_->create_failures();
+    c.routed_longest_create_ns = router_->longest_create_ns();
   }
   return c;
 }

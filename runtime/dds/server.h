@@ -14,6 +14,10 @@
 // A table version being verified (up to ~100 ms for 64 MiB) therefore
 // never delays a query.
 //
+// Routed replies (reply_router.h): a client of this version receives only
+// its own replies, over a writer of its own; other clients get every reply
+// of the cell from the default-partition writer, as before.
+//
 // Per-client limits (query_admission.h): a query over its participant's
 // rate is refused without a reply (counted on the status topic); the
 // reply instances of clients unheard for a while, or beyond a bound, are
@@ -67,6 +71,7 @@
 #include "runtime/dds/live_table.h"
 #include "runtime/dds/qos_events.h"
 #include "runtime/dds/query_admission.h"
+#include "runtime/dds/reply_router.h"
 #include "runtime/dds/table_cache.h"
 #include "runtime/dds/version_check.h"
 
@@ -86,6 +91,9 @@ struct ServerOptions {
   // Per-client limits (client_limits.h): --max-clients, --client-idle-ms,
   // --max-query-rate.
   ClientLimitOptions client_limits;
+  // Routed replies: --max-routed-clients (0: every reply broadcast),
+  // --routed-overlap-ms.
+  ReplyRouterOptions routing;
   DdsOptions dds;
   bool log = true;         // one line per event on stderr
   // Busy-poll (busy_poll.h): after a batch of queries the query thread
@@ -102,6 +110,10 @@ struct ServerCounters {
   uint64_t clients = 0;           // reply instances registered now
   uint64_t clients_released = 0;  // reply instances unregistered so far
   uint64_t reply_write_failures = 0;  // answered, but dds_write failed
+  uint64_t routed_clients = 0;        // routed reply writers now
+  uint64_t routed_created = 0;        // routed reply writers created so far
+  uint64_t routed_create_failures = 0;
+  int64_t routed_longest_create_ns = 0;  // ReplyRouter::longest_create_ns
 };
 
 class Server {
@@ -159,6 +171,7 @@ class Server {
   dds_entity_t query_reader_ = 0, reply_writer_ = 0;
   dds_entity_t version_reader_ = 0, status_writer_ = 0;
   dds_entity_t query_ws_ = 0, version_ws_ = 0;
+  std::unique_ptr<ReplyRouter> router_;        // query thread; counters any
   std::unique_ptr<QueryAdmission> admission_;  // query thread; counters any
   dds_entity_t stop_guard_ = 0, stop_guard2_ = 0;
   std::thread query_thread_, version_thread_;

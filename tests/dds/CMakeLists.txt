@@ -135,6 +135,10 @@ target_compile_definitions(dds_realtime_test PRIVATE CTAB_SOURCE_DIR="${PROJECT_
 # client takes only its own.
 ctab_add_test(dds_reply_isolation_test SOURCES reply_isolation_test.cc
   LIBS ctab_dds ctab_dds_test_tables LABELS dds)
+# Routed replies: a routed client's replies reach it alone (after the
+# overlap), legacy clients and clients beyond the bound get broadcast ones.
+ctab_add_test(dds_routed_replies_test SOURCES routed_replies_test.cc
+  LIBS ctab_dds ctab_dds_test_tables LABELS dds)
 
 # ctab serve logs peers of incompatible QoS; ctab ask answers as ctab query.
 if(TARGET ctab)

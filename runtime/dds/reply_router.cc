@@ -1,0 +1,109 @@
+#include "runtime/dds/reply_router.h"
+
+#include <algorithm>
+#include <cstring>
+#include <string>
+
+#include "runtime/dds/dds_env.h"
+
+namespace ctab::dds {
+
+ReplyRouter::ReplyRouter(dds_entity_t participant, dds_entity_t reply_topic,
+                         dds_entity_t broadcast, const ReplyRouterOptions& options)
+    : participant_(participant), topic_(reply_topic), broadcast_(broadcast), options_(options) {
+  options_.max_creations_per_s = std::max(options_.max_creations_per_s, 1);
+  routes_.reserve(std::min<size_t>(options_.max_routed, 4096) + 1);
+}
+
+ReplyRouter::~ReplyRouter() {
+  for (auto& [id, r] : routes_) Delete(r);
+}
+
+void ReplyRouter::Delete(Route& r) {
+  if (r.publisher > 0) {
+    dds_delete(r.publisher);
+    deleted_.fetch_add(1, std::memory_order_relaxed);
+    routed_.fetch_sub(1, std::memory_order_relaxed);
+  }
+  r = Route{};
+}
+
+ReplyRouter::Route* ReplyRouter::RouteOf(uint64_t client_id, int64_t now_ns) {
+  auto it = routes_.find(client_id);
+  if (it != routes_.end()) return &it->second;
+  if (routes_.size() >= options_.max_routed) return nullptr;
+  if (now_ns - window_start_ns_ >= 1'000'000'000) {
+    window_start_ns_ = now_ns;
+    window_creations_ = 0;
+  }
+  if (window_creations_ >= options_.max_creations_per_s) return nullptr;
+  ++window_creations_;
+  // A failed creation (e.g. access control refusing the partition) is not
+  // retried until the client is released: the entry stays, writer 0, and
+  // the client is served by broadcast.
+  Route& r = routes_[client_id];
+  const int64_t t0 = MonotonicNs();
+  const std::string partition = RoutedReplyPartition(client_id);
+  const char* names[1] = {partition.c_str()};
+  dds_qos_t* pq = dds_create_qos();
+  dds_qset_partition(pq, 1, names);
+  dds_entity_t pub = dds_create_publisher(participant_, pq, nullptr);
+  dds_delete_qos(pq);
+  if (pub < 0) {
+    create_failures_.fetch_add(1, std::memory_order_relaxed);
+    return &r;
+  }
+  dds_qos_t* q = ReplyQos();
+  dds_entity_t w = dds_create_writer(pub, topic_, q, nullptr);
+  dds_delete_qos(q);
+  if (w < 0) {
+    dds_delete(pub);
+    create_failures_.fetch_add(1, std::memory_order_relaxed);
+    return &r;
+  }
+  r.publisher = pub;
+  r.writer = w;
+  const int64_t took = MonotonicNs() - t0;
+  if (took > longest_create_ns_.load(std::memory_order_relaxed)) {
+    longest_create_ns_.store(took, std::memory_order_relaxed);
+  }
+  created_.fetch_add(1, std::memory_order_relaxed);
+  routed_.fetch_add(1, std::memory_order_relaxed);
+  return &r;
+}
+
+dds_return_t ReplyRouter::Write(const ctab_dds_Reply& reply, int64_t now_ns) {
+  Route* r = options_.max_routed > 0 ? RouteOf(reply.client_id, now_ns) : nullptr;
+  bool routed = false, broadcast = true;
+  if (r != nullptr && r->writer > 0) {
+    dds_publication_matched_status_t m;
+    if (dds_get_publication_matched_status(r->writer, &m) == 0 && m.current_count > 0) {
+      if (r->matched_ns < 0) r->matched_ns = now_ns;
+      routed = true;
+      broadcast = now_ns - r->matched_ns < options_.overlap_ns;
+    } else {
+      r->matched_ns = -1;  // no reader (yet, or any more): broadcast
+    }
+  }
+  const dds_return_t rc = routed ? dds_write(r->writer, &reply) : 0;
+  if (!broadcast) return rc;
+  const dds_return_t b = dds_write(broadcast_, &reply);
+  // In the overlap one write that succeeded delivers the reply.
+  return routed && rc == 0 ? 0 : b;
+}
+
+void ReplyRouter::Release(uint64_t client_id) {
+  auto it = routes_.find(client_id);
+  if (it != routes_.end()) {
+    Delete(it->second);
+    routes_.erase(it);
+  }
+  ctab_dds_Reply key;
+  std::memset(&key, 0, sizeof key);
+  key.client_id = client_id;
+  // Unregister (and, with the default writer QoS, dispose): the writer
+  // drops the instance and what it retains of it.
+  dds_unregister_instance(broadcast_, &key);
+}
+
+}  // namespace ctab::dds

@@ -1,0 +1,100 @@
+// Routed replies: which reply writer(s) of the server a reply goes to, so
+// that a client of this version receives its own replies only instead of
+// every reply of the cell (docs/dds-protocol.md section 5).
+//
+// The server has one broadcast reply writer in the default partition:
+// every reader of the reply topic receives what it writes and drops the
+// other clients' replies with its filter (old and third-party clients
+// read only this). For each client it answers, the router also creates,
+// on the client's first reply, a routed writer (same topic, same QoS) in
+// a publisher whose only partition is RoutedReplyPartition(client id);
+// a client of this version has its reader in that partition too, a legacy
+// client never matches it. A reply goes
+//   - to the broadcast writer while the routed writer has no matched
+//     reader (a legacy client, or one not discovered yet);
+//   - to both for options.overlap after the routed writer matched a
+//     reader: the writer matches as soon as it knows the reader, the
+//     reader accepts the writer's data only once it has discovered the
+//     writer in turn, and a reply written in between would be lost. The
+//     client takes the first reply per sequence number (as with redundant
+//     servers) and drops the second;
+//   - then to the routed writer only; back to broadcast if it loses its
+//     reader (e.g. the client left and another id took its place).
+//
+// Bounds (a client id is whatever a query says): at most options.max_routed
+// routed writers (0: none, every reply is broadcast), at most
+// options.max_creations_per_s created a second; clients beyond either are
+// served by broadcast (creation is retried on a later reply once there is
+// room). Release(client) deletes the client's routed writer and
+// unregisters its broadcast instance: the server calls it for every client
+// ClientLimits releases (idle, or beyond its bounds).
+//
+// Thread safety: none; the server's query thread owns the router.
+#ifndef CTAB_RUNTIME_DDS_REPLY_ROUTER_H_
+#define CTAB_RUNTIME_DDS_REPLY_ROUTER_H_
+
+#include <dds/dds.h>
+
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <unordered_map>
+
+#include "ctab_dds.h"  // generated from schemas/ctab_dds.idl
+
+namespace ctab::dds {
+
+struct ReplyRouterOptions {
+  size_t max_routed = 64;                // routed writers at once; 0: routing off
+  int64_t overlap_ns = 1'000'000'000;    // both writers after the match (1 s)
+  int max_creations_per_s = 32;          // routed writers created per second, >= 1
+};
+
+class ReplyRouter {
+ public:
+  // participant / reply_topic: where routed writers are created;
+  // broadcast: the default-partition reply writer (not owned).
+  ReplyRouter(dds_entity_t participant, dds_entity_t reply_topic, dds_entity_t broadcast,
+              const ReplyRouterOptions& options);
+  ~ReplyRouter();  // deletes the routed writers
+  ReplyRouter(const ReplyRouter&) = delete;
+  ReplyRouter& operator=(const ReplyRouter&) = delete;
+
+  // Writes reply (to reply.client_id) as described above. Returns 0 if
+  // every write made succeeded, else the first failure's return code.
+  dds_return_t Write(const ctab_dds_Reply& reply, int64_t now_ns);
+  // The client is released: its routed writer is deleted, its instance
+  // on the broadcast writer unregistered.
+  void Release(uint64_t client_id);
+
+  // Routed writers now, created and deleted so far, creations that failed.
+  uint64_t routed() const { return routed_.load(std::memory_order_relaxed); }
+  uint64_t created() const { return created_.load(std::memory_order_relaxed); }
+  uint64_t deleted() const { return deleted_.load(std::memory_order_relaxed); }
+  uint64_t create_failures() const { return create_failures_.load(std::memory_order_relaxed); }
+  // The longest creation of a routed writer so far (publisher and writer),
+  // in nanoseconds: what a new client costs the query thread.
+  int64_t longest_create_ns() const { return longest_create_ns_.load(std::memory_order_relaxed); }
+
+ private:
+  struct Route {
+    dds_entity_t publisher = 0;  // owns the writer
+    dds_entity_t writer = 0;
+    int64_t matched_ns = -1;     // when it matched a reader; -1: no reader
+  };
+  // The client's route, created if there is room; nullptr if none.
+  Route* RouteOf(uint64_t client_id, int64_t now_ns);
+  void Delete(Route& r);
+
+  dds_entity_t participant_, topic_, broadcast_;
+  ReplyRouterOptions options_;
+  std::unordered_map<uint64_t, Route> routes_;
+  int64_t window_start_ns_ = 0;  // creation rate: a one-second window
+  int window_creations_ = 0;
+  std::atomic<uint64_t> routed_{0}, created_{0}, deleted_{0}, create_failures_{0};
+  std::atomic<int64_t> longest_create_ns_{0};
+};
+
+}  // namespace ctab::dds
+
+#endif  // CTAB_RUNTIME_DDS_REPLY_ROUTER_H_
