@@ -23,6 +23,10 @@
 //     magnitude at most M = |T|_1 + sum of half extents; the computed gap is
 //     within ~20 eps M / |L| of the true gap along the true unit axis of the
 //     computed boxes. We subtract 1e-12 (M + 1 m) / |L| (over 200 times that).
+//     The search may stop at the first axis whose gap gives the body pair
+//     a step beyond the window (g / V >= e - s_k in (4)'s terms): the pair
+//     then does not limit the step, so the steps are those of the full
+//     search. It starts at the axis that decided last for the body pair.
 //
 // (2) Speed of a body. A box at s is x(xi, s) = c + sum_k xi_k h_k a_k,
 //     |xi_k| <= 1. If |dx/ds| <= V for every xi, the box at s' lies within
@@ -44,11 +48,15 @@
 //       L = l_t / L and |tu| <= tau, the bound of |t_i.p| / L over the
 //       window. v = q / |q| with q = t_i - tu u, |q| = sigma: |v'| <= |q'| /
 //       sigma <= (|tu'| + tau |u'|) / sigma_min; n = u x v: |n'| <= |u'| +
-//       |v'|. Writing h_1 v = (w/2) q + r v (the sigma cancels) and
-//       differentiating each term:
-//         |x'| <= |c'| + w |tu'| + (L/2 + w tau + 2 r) |u'| + 2 r |v'|,
-//       with |c'| <= l (1 + kappa) / 2. |tu| is not differentiable at 0 but
-//       is 1-Lipschitz in tu, which is all the bound uses.
+//       |v'|. The rod's part of x is exact: c + xi_1 (L/2) u = ((1 - xi_1)
+//       E + (1 + xi_1) P) / 2 (u = (P - E) / L), whose derivative is a
+//       convex combination of E' and P', so at most l max(1, kappa). Writing
+//       the rest of h_1 as (w/2)|tu| + r, h_2 v = (w/2) q + r v (the sigma
+//       cancels) and h_3 n = r n, and differentiating each term:
+//         |x'| <= l max(1, kappa) + w |tu'| + (w tau + 2 r) |u'| + 2 r |v'|.
+//       |tu| is not differentiable at 0 but is 1-Lipschitz in tu, which is
+//       all the bound uses. (Bounding c' and (L/2) u' apart instead gives
+//       l (1 + kappa) for the rod's part: up to twice the step's speed.)
 //
 // (3) kappa over a window. The window's TCPs lie in the box spanned by
 //     p(s_k) and p(e). Over it a = d.e_i, b = d.z and c = d.t_i = p.t_i
@@ -101,6 +109,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <cstring>
 #include <new>
 #include <vector>
 
@@ -115,6 +124,8 @@ constexpr double kMinAxisLength = 1e-6;  // shorter cross products are skipped (
 constexpr double kMinStartWindow = 1.0 / 32;  // of the motion
 constexpr int kProbeAfter = 16;  // short steps of one stretch before probing (6)
 constexpr int kProbes = 7;
+constexpr int kAxes = 15;  // of the separating axis test (1)
+static_assert(kAdvanceBodies == kMaxBodies);
 
 // Per robot: what the speed bound needs, in B.
 struct RobotMotionModel {
@@ -127,36 +138,58 @@ struct RobotMotionModel {
 };
 
 // The certified gap of (1) between boxes a and b: a lower bound on their
-// distance (negative if no axis separates them).
-double CertifiedGap(const Obb& a, const Obb& b) noexcept {
+// distance (negative if no axis separates them). Axes are tried from
+// *hint (the one that decided last time for this body pair) on, and the
+// search stops at the first axis whose gap reaches `enough` (returned
+// then; any axis's gap is a lower bound, and one that reaches `enough`
+// does not limit the step, so the rest would change nothing). Otherwise
+// the largest over the 15 axes, as in (1); *hint gets the axis returned.
+double CertifiedGap(const Obb& a, const Obb& b, double enough, uint8_t* hint) noexcept {
   const Eigen::Matrix3d R = a.axes.transpose() * b.axes;
   const Eigen::Vector3d T = a.axes.transpose() * (b.center - a.center);
   const Eigen::Vector3d& ea = a.half;
   const Eigen::Vector3d& eb = b.half;
   const Eigen::Matrix3d AbsR = R.cwiseAbs();
   const double reserve = kAxisReserve * (T.cwiseAbs().sum() + ea.sum() + eb.sum() + 1.0);
-  double best = -INFINITY;
-  for (int i = 0; i < 3; ++i) {
-    const double rb = eb[0] * AbsR(i, 0) + eb[1] * AbsR(i, 1) + eb[2] * AbsR(i, 2);
-    best = std::max(best, std::abs(T[i]) - ea[i] - rb - reserve);
-  }
-  for (int j = 0; j < 3; ++j) {
-    const double s = T[0] * R(0, j) + T[1] * R(1, j) + T[2] * R(2, j);
-    const double ra = ea[0] * AbsR(0, j) + ea[1] * AbsR(1, j) + ea[2] * AbsR(2, j);
-    best = std::max(best, std::abs(s) - eb[j] - ra - reserve);
-  }
-  for (int i = 0; i < 3; ++i) {
+  // Axis k: 0..2 the faces of a, 3..5 those of b, 6 + 3 i + j the edge
+  // cross product a_i x b_j (-inf when shorter than kMinAxisLength).
+  auto axis = [&](int k) -> double {
+    if (k < 3) {
+      const double rb = eb[0] * AbsR(k, 0) + eb[1] * AbsR(k, 1) + eb[2] * AbsR(k, 2);
+      return std::abs(T[k]) - ea[k] - rb - reserve;
+    }
+    if (k < 6) {
+      const int j = k - 3;
+      const double s = T[0] * R(0, j) + T[1] * R(1, j) + T[2] * R(2, j);
+      const double ra = ea[0] * AbsR(0, j) + ea[1] * AbsR(1, j) + ea[2] * AbsR(2, j);
+      return std::abs(s) - eb[j] - ra - reserve;
+    }
+    const int i = (k - 6) / 3, j = (k - 6) % 3;
     const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
-    for (int j = 0; j < 3; ++j) {
-      const double len2 = R(i1, j) * R(i1, j) + R(i2, j) * R(i2, j);
-      if (!(len2 >= kMinAxisLength * kMinAxisLength)) continue;
-      const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
-      const double s = T[i2] * R(i1, j) - T[i1] * R(i2, j);
-      const double ra = ea[i1] * AbsR(i2, j) + ea[i2] * AbsR(i1, j);
-      const double rb = eb[j1] * AbsR(i, j2) + eb[j2] * AbsR(i, j1);
-      best = std::max(best, (std::abs(s) - ra - rb - reserve) / std::sqrt(len2));
+    const double len2 = R(i1, j) * R(i1, j) + R(i2, j) * R(i2, j);
+    if (!(len2 >= kMinAxisLength * kMinAxisLength)) return -INFINITY;
+    const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+    const double s = T[i2] * R(i1, j) - T[i1] * R(i2, j);
+    const double ra = ea[i1] * AbsR(i2, j) + ea[i2] * AbsR(i1, j);
+    const double rb = eb[j1] * AbsR(i, j2) + eb[j2] * AbsR(i, j1);
+    return (std::abs(s) - ra - rb - reserve) / std::sqrt(len2);
+  };
+  const int first = *hint < kAxes ? *hint : 0;
+  double best = -INFINITY;
+  int best_k = first;
+  const double g0 = axis(first);
+  if (g0 >= enough) return g0;
+  if (g0 > best) best = g0;
+  for (int k = 0; k < kAxes; ++k) {
+    if (k == first) continue;
+    const double g = axis(k);
+    if (g > best) {
+      best = g;
+      best_k = k;
+      if (g >= enough) break;
     }
   }
+  *hint = static_cast<uint8_t>(best_k);
   return best;
 }
 
@@ -204,7 +237,7 @@ bool WindowSpeeds(const RobotMotionModel& m, const double* p0, const double* p1,
     const double du = l * (1 + kappa) / m.L;
     const double dtu = lt / m.L;
     const double dv = (dtu + tau * du) / sigma;
-    const double v = l * (1 + kappa) / 2 + m.w * dtu + (m.L / 2 + m.w * tau + 2 * m.r) * du +
+    const double v = l * std::max(1.0, kappa) + m.w * dtu + (m.w * tau + 2 * m.r) * du +
                      2 * m.r * dv;
     speed[i] = v * (1 + 1e-9);
     kappa_max = std::max(kappa_max, kappa);
@@ -267,6 +300,12 @@ std::unique_ptr<MotionAdvance> MotionAdvance::Create(const ExactChecker& checker
   }
 }
 
+bool MotionAdvance::BodySpeedsForTesting(int r, const double* p0, const double* p1,
+                                         const double* dp, double* speed) const noexcept {
+  double delta;
+  return WindowSpeeds(impl_->robots[r], p0, p1, dp, 0.0, speed, &delta);
+}
+
 bool MotionAdvance::CollidesAhead(int k, const double* from, const double* to, double s,
                                   double dt) const noexcept {
   const ExactChecker& c = impl_->checker;
@@ -289,6 +328,10 @@ bool MotionAdvance::ProveFree(int k, const double* from, const double* to, doubl
   const int ids[2] = {pair.a, pair.b};
   s1 = std::min(s1, 1.0);
   if (state->proven_to >= s1) return true;
+  if (!state->hints_set) {  // set on first use: most motions never get here
+    std::memset(state->axis_hint, 0, sizeof state->axis_hint);
+    state->hints_set = true;
+  }
   double s = std::max(0.0, s0);
   if (state->proven_to >= s) {
     s = state->proven_to;  // continues the stretch proven so far
@@ -338,17 +381,25 @@ bool MotionAdvance::ProveFree(int k, const double* from, const double* to, doubl
         if (!(state->window > 1e-12)) return false;
         continue;
       }
+      const double reach = e - s;
+      const double reserves = delta[0] + delta[1] + kGapFloor;
       double dt = INFINITY;
       for (int i = 0; i < bodies[0].count; ++i) {
         for (int j = 0; j < bodies[1].count; ++j) {
-          const double g = CertifiedGap(bodies[0].body[i], bodies[1].body[j]) - delta[0] -
-                           delta[1] - kGapFloor;
-          if (!(g > 0)) return false;
           const double v = (speed[0][i] + speed[1][j]) * speed_scale_;
+          // A gap this large gives the body pair a step beyond the window
+          // (g / v >= reach below, with room for the rounding), so it does
+          // not limit the step: the gap search may stop there.
+          const double enough =
+              full_gap_ ? INFINITY : (reach * v + reserves) * (1 + 1e-12) + 1e-300;
+          const double g =
+              CertifiedGap(bodies[0].body[i], bodies[1].body[j], enough,
+                           &state->axis_hint[i * kAdvanceBodies + j]) -
+              delta[0] - delta[1] - kGapFloor;
+          if (!(g > 0)) return false;
           if (v > 0) dt = std::min(dt, g / v);
         }
       }
-      const double reach = e - s;
       if (dt >= reach) {
         next = e;  // the whole window: its speed bound holds up to e
         state->window *= 2;

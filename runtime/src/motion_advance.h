@@ -10,6 +10,7 @@
 #ifndef CTAB_RUNTIME_SRC_MOTION_ADVANCE_H_
 #define CTAB_RUNTIME_SRC_MOTION_ADVANCE_H_
 
+#include <cstdint>
 #include <memory>
 
 namespace ctab {
@@ -26,10 +27,18 @@ inline constexpr int kMaxMotionSteps = 256;
 // s in [0, 1] up to which the pair is proven apart, the window length the
 // next speed bound is taken over, and the steps left for the whole motion
 // (shared by every pair of the motion).
+// The most bodies of one robot (kMaxBodies of common/model/obb.h).
+inline constexpr int kAdvanceBodies = 11;
 struct AdvanceState {
   double proven_to = -1;  // nothing proven yet
   double window = 1;
   int* steps_left = nullptr;
+  // Per body pair (i, j) at i * kAdvanceBodies + j: the separating axis
+  // that decided its gap last (motion_advance.cc (1)), tried first. Only
+  // speeds the search up; any value is correct. Set by ProveFree on its
+  // first call (hints_set), so a motion that never needs it pays nothing.
+  bool hints_set = false;
+  uint8_t axis_hint[kAdvanceBodies * kAdvanceBodies];
 };
 
 class MotionAdvance {
@@ -50,6 +59,16 @@ class MotionAdvance {
   // Test hook: multiplies every speed bound by `scale` (a negative control:
   // 0.5 or 0 must let the tests find missed motions). Not thread-safe.
   void SetSpeedScaleForTesting(double scale) { speed_scale_ = scale; }
+  // Test hook: every gap searched over all 15 axes (no early stop), which
+  // must give the same answers, proofs and step counts.
+  void SetFullGapForTesting(bool full) { full_gap_ = full; }
+
+  // Test hook: the speed bounds of motion_advance.cc (2) and (3) for robot
+  // r over the window whose TCPs lie between p0 and p1 (3 each, B), the
+  // robot's travel per unit s being dp: speed[b] per body (at most
+  // kMaxBodies). False if the window may reach the reach limit.
+  bool BodySpeedsForTesting(int r, const double* p0, const double* p1, const double* dp,
+                            double* speed) const noexcept;
 
  private:
   // True if the exact check finds pair k colliding at one of the probes
@@ -60,6 +79,7 @@ class MotionAdvance {
   explicit MotionAdvance(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
   double speed_scale_ = 1.0;
+  bool full_gap_ = false;
 };
 
 }  // namespace ctab::rt
