@@ -353,12 +353,14 @@ bool MotionAdvance::ProveFree(int k, const double* from, const double* to, doubl
     pad[r] = 1e-12 * mag;
   }
   int short_steps = 0;
+  // Outside the loop: a BodySet's boxes are value-initialised (over 1 KiB
+  // each), and Bodies overwrites every box it reports.
+  BodySet bodies[2];
   while (true) {
     double p0[2][3];
     for (int r = 0; r < 2; ++r) {
       for (int j = 0; j < 3; ++j) p0[r][j] = from[3 * ids[r] + j] + s * dp[r][j];
     }
-    BodySet bodies[2];
     for (int r = 0; r < 2; ++r) {
       if (!c.robots()[ids[r]].Bodies(Eigen::Vector3d(p0[r][0], p0[r][1], p0[r][2]), &bodies[r])) {
         return false;  // unreachable: no model to prove anything with
