@@ -144,6 +144,11 @@ inline void SkipBefore(AxisWalk* ax, double T) noexcept {
 bool JumpFromFreeCell(AxisWalk* ax, const CoarseMap& cm, int level, const uint32_t* cur) noexcept {
   int64_t lo[6], hi[6];
   CoarseBox(ax, cm.level[level].shift.data(), lo, hi);
+  // A segment that ends in Q (most of the sim's short ones) is free: the
+  // same as ExitStart's +inf, found with integer compares alone.
+  bool ends_in_q = true;
+  for (int m = 0; m < 6; ++m) ends_in_q &= lo[m] <= ax[m].end && ax[m].end <= hi[m];
+  if (ends_in_q) return false;
   double T = ExitStart(ax, lo, hi);
   if (T == INFINITY) return false;
   // Only when the clearance level's cell is clear (the levels nest: a
