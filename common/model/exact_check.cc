@@ -178,6 +178,62 @@ int ExactChecker::PairState(int k, const double* tcp, const BodyPairMask& mask,
              : 0;
 }
 
+void ExactChecker::PairStates(int k, const double* const* tcps, const BodyPairMask* masks,
+                              int n, int* states) const noexcept {
+  const RobotPair& pair = pairs_[k];
+  const int robots[2] = {pair.a, pair.b};
+  // Per thread, as in PairState: no boxes initialised per call. Every box
+  // a mask names is written below before Collides reads it.
+  thread_local BodySet sets[kMaxPairStates][2];
+  Eigen::Vector3d p_B[kMaxPairStates][2], p_W[kMaxPairStates][2];
+  ArmRequest arms[kMaxArmLaneJobs];
+  int owner[kMaxArmLaneJobs];  // the query of each request
+  bool reach[kMaxPairStates];
+  int m = 0;
+  auto flush = [&] {
+    const uint32_t ok = DeltaRobot::ArmBodies(arms, m);
+    for (int j = 0; j < m; ++j) {
+      if (!(ok >> j & 1)) reach[owner[j]] = false;
+    }
+    m = 0;
+  };
+  for (int q = 0; q < n; ++q) {
+    reach[q] = true;
+    const BodyPairMask& mask = masks[q];
+    if (mask.need_a == 0) continue;  // no body pair to test: apart
+    const unsigned need[2] = {mask.need_a, mask.need_b};
+    for (int s = 0; s < 2; ++s) {
+      const DeltaRobot& robot = robots_[robots[s]];
+      const double* t = tcps[q] + 3 * robots[s];
+      p_B[q][s] = Eigen::Vector3d(t[0], t[1], t[2]);
+      p_W[q][s] = robot.X_WB() * p_B[q][s];
+      BodySet& set = sets[q][s];
+      set.count = robot.body_count();
+      for (unsigned bits = need[s]; bits != 0; bits &= bits - 1) {
+        const int i = std::countr_zero(bits);
+        if (i < 3) {
+          if (m == kMaxArmLaneJobs) flush();
+          arms[m] = {&robot, i, &p_B[q][s], &p_W[q][s], &set.body[i]};
+          owner[m++] = q;
+        } else {
+          robot.ToolBody(i - 3, p_W[q][s], &set.body[i]);
+        }
+      }
+    }
+  }
+  if (m > 0) flush();
+  for (int q = 0; q < n; ++q) {
+    const BodyPairMask& mask = masks[q];
+    if (mask.need_a == 0) {
+      states[q] = 0;
+    } else if (!reach[q]) {
+      states[q] = -1;  // as PairState: every named body before any test
+    } else {
+      states[q] = Collides(sets[q][0], sets[q][1], mask.rows.data(), mask.need_b) ? 1 : 0;
+    }
+  }
+}
+
 bool ExactChecker::PairCollides(int k, const double* tcp) const noexcept {
   return PairState(k, tcp) == 1;
 }

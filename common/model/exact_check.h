@@ -22,6 +22,9 @@ namespace ctab {
 // pairs; the answer's kind always accounts for all of them.
 inline constexpr int kMaxCachedRobots = 12;
 
+// The most queries one ExactChecker::PairStates call takes.
+inline constexpr int kMaxPairStates = 16;
+
 // The bodies of one query's robots, each computed at most once, on
 // demand, by ExactChecker::PairState's masked form: the robots a query's
 // pairs share (four robots, six pairs) are mapped once. Reset() before
@@ -87,6 +90,14 @@ class ExactChecker {
   // of those cells. An empty mask answers 0 without computing anything.
   int PairState(int k, const double* tcp, const BodyPairMask& mask,
                 BodyCache* cache) const noexcept;
+  // The masked PairState of pair k for n queries at once (n <=
+  // kMaxPairStates): states[q] = PairState(k, tcps[q], masks[q], fresh
+  // cache). The arms of all n queries are computed side by side, so the
+  // lanes are full and the queries' latency chains overlap; ArmBodies gives
+  // ArmBody's bits in any grouping, so every body, and so every state, is
+  // the one-query call's. Allocates nothing.
+  void PairStates(int k, const double* const* tcps, const BodyPairMask* masks, int n,
+                  int* states) const noexcept;
 
   // "free", "collision left-right", "outside left", "invalid <reason>", as
   // docs/cell-model.md Section 5.

@@ -86,4 +86,39 @@ uint64_t ExactFallback::Collisions(const double* tcp, const uint32_t* cells,
   return out;
 }
 
+int ExactFallback::MaxGroup() { return kMaxPairStates; }
+
+uint32_t ExactFallback::PairCollisions(int k, const double* const* tcp,
+                                       const uint32_t* const* cells, int n) const noexcept {
+  const Impl& m = *impl_;
+  const RobotPair& p = m.pairs[k];
+  BodyPairMask masks[kMaxPairStates];
+  if (!m.bounds.empty()) {
+    // Every query's two records first (prefetched), then their masks: the
+    // records' cache misses overlap instead of queueing.
+    const uint8_t* rec[kMaxPairStates][2];
+    for (int q = 0; q < n; ++q) {
+      for (int s = 0; s < 2; ++s) {
+        const int r = s == 0 ? p.a : p.b;
+        const uint32_t* c = cells[q] + 3 * r;
+        const uint64_t index = (uint64_t{c[0]} * m.grid[1] + c[1]) * m.grid[2] + c[2];
+        rec[q][s] = m.bounds[r] + index * m.bodies[r] * kCellBoundBytes;
+        __builtin_prefetch(rec[q][s]);
+      }
+    }
+    for (int q = 0; q < n; ++q) {
+      masks[q] = MeetingPairs(rec[q][0], m.bodies[p.a], rec[q][1], m.bodies[p.b]);
+    }
+  } else {
+    const BodyPairMask all = AllBodyPairs(m.checker.body_count(p.a), m.checker.body_count(p.b));
+    for (int q = 0; q < n; ++q) masks[q] = all;
+  }
+  int states[kMaxPairStates];
+  m.checker.PairStates(k, tcp, masks, n, states);
+  uint32_t out = 0;
+  // Unreachable (-1) counts as colliding, as in PairCollides.
+  for (int q = 0; q < n; ++q) out |= uint32_t{states[q] != 0} << q;
+  return out;
+}
+
 }  // namespace ctab::rt

@@ -40,6 +40,13 @@ class ExactFallback {
   // and computes each robot's bodies at most once for all its pairs
   // (common/model/cell_bounds.h: why the answers are the same).
   uint64_t Collisions(const double* tcp, const uint32_t* cells, uint64_t pairs) const noexcept;
+  // Collisions(tcp[q], cells[q], bit k) != 0 for each of n queries of the
+  // one pair k (n <= MaxGroup()), as bit q of the result: their arms
+  // side by side in one ExactChecker::PairStates call, so a batch's
+  // boundary queries fill the lanes (the same bodies, so the same answers).
+  uint32_t PairCollisions(int k, const double* const* tcp, const uint32_t* const* cells,
+                          int n) const noexcept;
+  static int MaxGroup();
   // The checker itself (for the motion advancement, motion_advance.h).
   const ExactChecker& checker() const;
 

@@ -1,5 +1,6 @@
 #include "runtime/src/table.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #if defined(__SSE2__)
@@ -234,6 +235,44 @@ int Table::ResolveBoundaryAt(const double* tcp, const uint32_t* cells, uint64_t 
   return out != 0 ? CTAB_COLLISION : CTAB_FREE;
 }
 
+void Table::ResolveBoundaryBatch(size_t n, const double* tcp, int* results,
+                                 uint64_t* pairs) const noexcept {
+  constexpr int kMaxGroup = 16;
+  const int group = std::min(kMaxGroup, ExactFallback::MaxGroup());
+  const PairView& colliding = view_.colliding[0];
+  uint32_t cells[kMaxGroup][6];
+  const uint32_t* cell_of[kMaxGroup];
+  const double* query[kMaxGroup];
+  size_t at[kMaxGroup];
+  int m = 0;
+  auto settle = [&] {
+    const uint32_t hit = exact_->PairCollisions(0, query, cell_of, m);
+    for (int j = 0; j < m; ++j) {
+      const bool collides = hit >> j & 1;
+      results[at[j]] = collides ? CTAB_COLLISION : CTAB_FREE;
+      if (pairs != nullptr) pairs[at[j]] = collides ? 1 : 0;
+    }
+    m = 0;
+  };
+  for (size_t i = 0; i < n; ++i) {
+    if (results[i] != CTAB_COLLISION) continue;
+    const double* q = tcp + 6 * i;
+    // Two robots, one pair: robots 0 and 1, so the cells are the pair's
+    // cell as they come (ResolveBoundaryAt's copy is the identity).
+    if (CellsOf(q, cells[m]) != 0) {
+      results[i] = CTAB_E_INVALID;  // not reached: the not-free lookup mapped these TCPs
+      if (pairs != nullptr) pairs[i] = 0;
+      continue;
+    }
+    if (CellCollides(colliding, cells[m])) continue;  // proven: stays CTAB_COLLISION, pair 1
+    cell_of[m] = cells[m];
+    query[m] = q;
+    at[m] = i;
+    if (++m == group) settle();
+  }
+  if (m > 0) settle();
+}
+
 int Table::QueryPortableNotFree(const double* tcp, uint64_t* pairs) const noexcept {
   if (pairs != nullptr) *pairs = 0;
   if (tcp == nullptr) return CTAB_E_INVALID;
@@ -306,6 +345,10 @@ int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs
   // a not-free answer of the single pair has mask 1.
   const int rc = QueryBatchNotFree(n, tcp, results, pairs);
   if (rc != 0) return rc;
+  if (two_robots_) {
+    ResolveBoundaryBatch(n, tcp, results, pairs);
+    return 0;
+  }
   for (size_t i = 0; i < n; ++i) {
     if (results[i] != CTAB_COLLISION) continue;
     results[i] = ResolveBoundary(tcp + i * stride, 1, pairs != nullptr ? pairs + i : nullptr);

@@ -119,6 +119,13 @@ class Table {
   // The same with every robot's cells of tcp already mapped (CellsOf's).
   int ResolveBoundaryAt(const double* tcp, const uint32_t* cells, uint64_t mask,
                         uint64_t* pairs) const noexcept;
+  // ResolveBoundary(tcp + i * 6, 1, ...) for every query i < n of a
+  // two-robot, one-pair table whose results[i] is CTAB_COLLISION (the
+  // not-free answer), into results[i] and pairs[i]: the boundary queries
+  // are gathered in groups whose arms the exact model computes side by
+  // side (ExactFallback::PairCollisions). Same answers.
+  void ResolveBoundaryBatch(size_t n, const double* tcp, int* results,
+                            uint64_t* pairs) const noexcept;
 
   // The query kernel, set by Init; its argument is fast_ (fast_.owner ==
   // this for the portable path). For a three-valued table query_fn_ is

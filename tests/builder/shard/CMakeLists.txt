@@ -11,3 +11,6 @@ ctab_add_test(motion_exact_test SOURCES motion_exact_test.cc
 # motion, and its gap search's early stop against the full search.
 ctab_add_test(motion_advance_test SOURCES motion_advance_test.cc
   LIBS ctab_shard ctab_runtime_testlib)
+# The batch's grouped boundary queries against single queries and the exact
+# model on three-valued tables of every shipped config.
+ctab_add_test(batch_exact_test SOURCES batch_exact_test.cc LIBS ctab_shard ctab_runtime)

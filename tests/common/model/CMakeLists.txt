@@ -4,3 +4,4 @@ ctab_add_test(obb_sat_test SOURCES obb_test.cc sat_fcl_test.cc LIBS ctab_model f
 ctab_add_test(delta_robot_test SOURCES delta_robot_test.cc LIBS ctab_model ctab_config)
 ctab_add_test(exact_check_test SOURCES exact_check_test.cc LIBS ctab_swept ctab_config ctab_model fcl)
 ctab_add_test(arm_lanes_test SOURCES arm_lanes_test.cc LIBS ctab_model ctab_config)
+ctab_add_test(pair_states_test SOURCES pair_states_test.cc LIBS ctab_swept ctab_config ctab_model)
