@@ -88,6 +88,16 @@ uint64_t ExactFallback::Collisions(const double* tcp, const uint32_t* cells,
 
 int ExactFallback::MaxGroup() { return kMaxPairStates; }
 
+void ExactFallback::PrefetchPair(int k, const uint32_t* cells) const noexcept {
+  const Impl& m = *impl_;
+  if (m.bounds.empty()) return;
+  for (const int r : {m.pairs[k].a, m.pairs[k].b}) {
+    const uint32_t* c = cells + 3 * r;
+    const uint64_t index = (uint64_t{c[0]} * m.grid[1] + c[1]) * m.grid[2] + c[2];
+    __builtin_prefetch(m.bounds[r] + index * m.bodies[r] * kCellBoundBytes);
+  }
+}
+
 uint32_t ExactFallback::PairCollisions(int k, const double* const* tcp,
                                        const uint32_t* const* cells, int n) const noexcept {
   const Impl& m = *impl_;

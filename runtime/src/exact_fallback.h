@@ -47,6 +47,10 @@ class ExactFallback {
   uint32_t PairCollisions(int k, const double* const* tcp, const uint32_t* const* cells,
                           int n) const noexcept;
   static int MaxGroup();
+  // Starts loading what PairCollisions will read for pair k in these
+  // cells (their CELL_BOUNDS records), so that a group's misses overlap
+  // its gathering. Reads nothing.
+  void PrefetchPair(int k, const uint32_t* cells) const noexcept;
   // The checker itself (for the motion advancement, motion_advance.h).
   const ExactChecker& checker() const;
 

@@ -265,6 +265,7 @@ void Table::ResolveBoundaryBatch(size_t n, const double* tcp, int* results,
       continue;
     }
     if (CellCollides(colliding, cells[m])) continue;  // proven: stays CTAB_COLLISION, pair 1
+    exact_->PrefetchPair(0, cells[m]);
     cell_of[m] = cells[m];
     query[m] = q;
     at[m] = i;
