@@ -342,8 +342,9 @@ int Table::QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs
     return 0;
   }
   // One pair: the not-free cells by the two-valued pipeline (which never
-  // calls Query for one pair), then the boundary queries one at a time;
-  // a not-free answer of the single pair has mask 1.
+  // calls Query for one pair), then the boundary queries (two robots: in
+  // groups, ResolveBoundaryBatch; else one at a time); a not-free answer
+  // of the single pair has mask 1.
   const int rc = QueryBatchNotFree(n, tcp, results, pairs);
   if (rc != 0) return rc;
   if (two_robots_) {
