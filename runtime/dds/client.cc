@@ -324,11 +324,20 @@ bool Client::Drain() {
       // Any reply of ours, late or not, proves a server is there.
       if (lost_) SetBack();
       Slot& slot = ring_[r.seq % ring_.size()];
+      // The server (participant) of the writer: a server answers over two
+      // writers for a while when it starts routing our replies
+      // (reply_router.h), and its second copy is neither late nor another
+      // server's answer.
+      const uint64_t server = servers_.ServerOf(bufs_->infos[i].publication_handle);
       if (slot.seq != r.seq) {
-        // Collected already: a second server's answer to it, compared.
-        if (slot.collected_seq == r.seq && r.seq != 0 &&
-            (r.status != slot.collected_status || r.pairs != slot.collected_pairs)) {
-          NoteLateDisagreement();
+        if (slot.collected_seq == r.seq && r.seq != 0) {
+          if (HeardFrom(slot, server)) continue;
+          // Collected already: a second server's answer to it, compared
+          // (and remembered, so that its own second copy is not).
+          if (r.status != slot.collected_status || r.pairs != slot.collected_pairs) {
+            NoteLateDisagreement();
+          }
+          if (slot.servers < kMaxServers) slot.writers[slot.servers++] = server;
         }
         // A probe answered after its own wait ended is expected, not late.
         if (r.seq > probe_floor_ || r.status != ctab_dds_kStatusProbe) ++late_;
@@ -345,13 +354,18 @@ bool Client::Drain() {
         out.receive_ns = now;
         out.disagreed = false;
       }
-      // A server's two writers (routed replies) are one server.
-      Merge(slot, r.status, r.pairs,
-            options_.all_servers ? servers_.ServerOf(bufs_->infos[i].publication_handle)
-                                 : bufs_->infos[i].publication_handle);
+      if (HeardFrom(slot, server)) continue;  // the same server's second copy
+      Merge(slot, r.status, r.pairs, server);
     }
     if (n < kTakeBatch) return true;
   }
+}
+
+bool Client::HeardFrom(const Slot& slot, uint64_t server) {
+  for (int k = 0; k < slot.servers; ++k) {
+    if (slot.writers[k] == server) return true;
+  }
+  return false;
 }
 
 void Client::Merge(Slot& slot, int status, uint64_t pairs, uint64_t server) {

@@ -35,9 +35,10 @@
 //
 // Pipelining: Send() several queries, then Collect() each by its sequence
 // number, in any order; at most kMaxInFlight outstanding. A reply that
-// arrives after its Collect timed out, or a second copy of a reply (a
-// server sends both copies for a while when it starts routing a client's
-// replies, reply_router.h), is dropped (counted in late()).
+// arrives after its Collect timed out is dropped (counted in late()). A
+// second copy of a reply from the same server (a server sends two for a
+// while when it starts routing a client's replies, reply_router.h) is
+// dropped and counted nowhere: servers are told apart by participant.
 //
 // Deadlines and the safe state. Every query has a deadline: the
 // controller's budget for it (ClientOptions::deadline, or per call). A
@@ -261,6 +262,8 @@ class Client {
   };
   // A reply r (status, pairs) from `server` for the slot's query.
   void Merge(Slot& slot, int status, uint64_t pairs, uint64_t server);
+  // The slot's query (in flight, or collected last) has a reply of server.
+  static bool HeardFrom(const Slot& slot, uint64_t server);
   void NoteLateDisagreement();
 
   ClientOptions options_;

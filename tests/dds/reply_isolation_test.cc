@@ -51,11 +51,12 @@ class ReplyIsolationTest : public ::testing::Test {
     server_.reset();
     fs::remove_all(dir_);
   }
-  std::unique_ptr<Client> Connect() {
+  std::unique_ptr<Client> Connect(bool routed_replies = true) {
     ClientOptions o;
     o.cell = "test_cell";
     o.dds = dds_;
     o.deadline = 5s;
+    o.routed_replies = routed_replies;
     auto c = Client::Connect(o);
     EXPECT_TRUE(c.ok()) << c.status().ToString();
     if (!c.ok()) return nullptr;
@@ -78,7 +79,10 @@ TEST_F(ReplyIsolationTest, LateReaderGetsNoEarlierReplies) {
   testing::Reference ref(bytes_);
   uint64_t pairs = 0;
   ASSERT_EQ(ref.Query(kCollide, &pairs), CTAB_COLLISION);
-  auto a = Connect();
+  // A client in the default partition only: its replies go to the
+  // broadcast writer, whose history the late reader below would see (a
+  // routed client's replies never reach that reader: routed_replies_test).
+  auto a = Connect(/*routed_replies=*/false);
   ASSERT_TRUE(a);
   for (int i = 0; i < 100; ++i) {
     auto r = a->Query(kCollide, 2, nullptr);

@@ -303,6 +303,8 @@ TEST(RoutedReplyPartitions, ADefaultPartitionWriterReachesTheRoutedReader) {
 
 TEST_F(RoutedRepliesTest, ClientsJoiningWhileOthersRunLoseNothing) {
   ASSERT_NO_FATAL_FAILURE(StartServer({}));
+  RawReplyReader legacy(dds_);
+  ASSERT_TRUE(testing::WaitFor([&] { return legacy.Matched(); }));
   // Two clients query all along; five others join one after the other and
   // ask at once, in the window where the server's routed writer for them
   // may have matched before their reader knows it.
@@ -325,10 +327,16 @@ TEST_F(RoutedRepliesTest, ClientsJoiningWhileOthersRunLoseNothing) {
     auto c = Connect();
     ASSERT_TRUE(c);
     ASSERT_NO_FATAL_FAILURE(Ask(*c, 600));
+    // Each copy counted once: ExpectNoneLost checks on_time == sent and no
+    // late reply (the same server's second copy is neither).
     ASSERT_NO_FATAL_FAILURE(ExpectNoneLost(*c)) << "join " << join;
-    // Within the overlap (1 s, longer than these queries take) every reply
-    // came twice; the second copies were dropped, none counted again.
-    EXPECT_GT(c->late(), 0u) << "join " << join << ": no reply came over both writers";
+    EXPECT_EQ(c->late(), 0u) << "join " << join;
+    // Within the overlap (1 s, longer than these queries take) the replies
+    // went to the broadcast writer too, which the legacy reader sees.
+    EXPECT_TRUE(testing::WaitFor([&] {
+      legacy.Drain();
+      return legacy.ReceivedFor(c->client_id()) > 0;
+    })) << "join " << join << ": no reply went over both writers";
   }
   stop = true;
   for (std::thread& t : running) t.join();
