@@ -107,7 +107,7 @@ Status Client::Init() {
   dds_return_t rc = dds_set_topic_filter_and_arg(reply_topic_, OwnReply, &client_id_);
   if (rc != 0) return Status::IoError(DdsError("dds_set_topic_filter_and_arg", rc));
 
-  dds_qos_t* q = QueryWriterQos(options_.query_lifespan);
+  dds_qos_t* q = QueryWriterQos();
   query_writer_ = dds_create_writer(participant_, qt, q, nullptr);
   dds_delete_qos(q);
   if (query_writer_ < 0) return Status::IoError(DdsError("create query writer", query_writer_));
@@ -143,17 +143,6 @@ Status Client::Init() {
 void Client::SetDeadline(std::chrono::nanoseconds deadline, int lost_after_misses) {
   options_.deadline = deadline;
   options_.lost_after_misses = lost_after_misses;
-}
-
-Status Client::SetQueryLifespan(std::chrono::nanoseconds lifespan) {
-  if (lifespan.count() < 0) return Status::InvalidArgument("query lifespan must be >= 0");
-  dds_qos_t* q = dds_create_qos();
-  dds_qset_lifespan(q, lifespan.count() > 0 ? lifespan.count() : DDS_INFINITY);
-  const dds_return_t rc = dds_set_qos(query_writer_, q);
-  dds_delete_qos(q);
-  if (rc != 0) return Status::IoError(DdsError("set the query lifespan", rc));
-  options_.query_lifespan = lifespan;
-  return Status::Ok();
 }
 
 std::chrono::nanoseconds Client::time_lost() const {
@@ -571,11 +560,6 @@ int ctab_dds_client_set_deadline(ctab_dds_client* c, int deadline_us, int lost_a
   if (c == nullptr || deadline_us < 0 || lost_after_misses < 1) return CTAB_DDS_E_ARG;
   c->client->SetDeadline(std::chrono::microseconds(deadline_us), lost_after_misses);
   return 0;
-}
-
-int ctab_dds_client_set_query_lifespan(ctab_dds_client* c, int lifespan_us) {
-  if (c == nullptr || lifespan_us < 0) return CTAB_DDS_E_ARG;
-  return c->client->SetQueryLifespan(std::chrono::microseconds(lifespan_us)).ok() ? 0 : CTAB_DDS_E_DDS;
 }
 
 int ctab_dds_client_set_spin(ctab_dds_client* c, int spin_us) {

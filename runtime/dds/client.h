@@ -53,14 +53,6 @@
 // so and waits again. So a dead server costs a controller a few deadlines,
 // not one deadline per query.
 //
-// Overload: with a query lifespan (ClientOptions::query_lifespan, the
-// controller's cycle budget), a server that has fallen behind drops a
-// query that waited longer than that in its reader, and it answers the
-// newest it holds first, so overload costs some answers rather than all
-// of them (docs/dds-protocol.md section 5). Keep it at least the longest
-// deadline the controller gives a query: an expired query answers
-// unknown (hold) at its deadline.
-//
 // Errors: kInvalidArgument for bad input, kIoError for DDS failures,
 // kCancelled for WaitForService's timeout. The answer itself (free,
 // collision, unknown, outside, no table, ...) is QueryResult::status, as
@@ -124,9 +116,6 @@ struct ClientOptions {
   std::chrono::nanoseconds deadline = std::chrono::milliseconds(1);
   // Missed deadlines in a row after which the service counts as lost (>= 1).
   int lost_after_misses = 3;
-  // Lifespan of a query (0: none): how long a server that has fallen
-  // behind may hold it before it expires unanswered (top of this file).
-  std::chrono::nanoseconds query_lifespan{0};
   // The lost / back log lines on stderr.
   bool log = true;
   // Wait for a reply from every matched server (see the top of this file).
@@ -189,9 +178,6 @@ class Client {
   std::chrono::nanoseconds time_lost() const;
   // REQUIRES: deadline >= 0, lost_after_misses >= 1.
   void SetDeadline(std::chrono::nanoseconds deadline, int lost_after_misses);
-  // Changes ClientOptions::query_lifespan (>= 0) for the queries sent from
-  // now on; servers learn it by discovery, within milliseconds.
-  Status SetQueryLifespan(std::chrono::nanoseconds lifespan);
   // REQUIRES: spin >= 0.
   void SetSpin(std::chrono::nanoseconds spin) { options_.spin = spin; }
   // What real-time mode set ("real-time: SCHED_FIFO priority 80, memory

@@ -51,13 +51,6 @@ int ctab_dds_client_wait(ctab_dds_client *c, int timeout_ms);
    unless set) and the number of missed deadlines in a row after which the
    service counts as lost (3 unless set). 0 or CTAB_DDS_E_ARG. */
 int ctab_dds_client_set_deadline(ctab_dds_client *c, int deadline_us, int lost_after_misses);
-/* How long a server that has fallen behind may hold a query before it
-   expires unanswered (0, the default: no limit). Set it to the cycle
-   budget, at least the longest deadline given to a query: the server then
-   answers the newest queries first and drops those whose clients hold
-   already, so overload costs some answers rather than all. 0,
-   CTAB_DDS_E_ARG or CTAB_DDS_E_DDS. */
-int ctab_dds_client_set_query_lifespan(ctab_dds_client *c, int lifespan_us);
 /* Busy-poll: wait for a reply by checking for it for up to spin_us before
    sleeping (0, the default: sleep at once). 0 or CTAB_DDS_E_ARG. */
 int ctab_dds_client_set_spin(ctab_dds_client *c, int spin_us);

@@ -100,12 +100,11 @@ std::string RoutedReplyPartition(uint64_t client_id) {
   return std::string(kRoutedReplyPrefix) + hex;
 }
 
-dds_qos_t* QueryWriterQos(std::chrono::nanoseconds lifespan) {
+dds_qos_t* QueryWriterQos() {
   // 100 ms: a write blocks only if kMaxInFlight queries are unacknowledged,
   // which means the server is gone; fail fast rather than stall a 1 ms cycle.
   dds_qos_t* q = Reliable(DDS_MSECS(100));
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, kMaxInFlight);
-  if (lifespan.count() > 0) dds_qset_lifespan(q, lifespan.count());
   return q;
 }
 

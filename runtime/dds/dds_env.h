@@ -9,7 +9,6 @@
 
 #include <dds/dds.h>
 
-#include <chrono>
 #include <cstdint>
 #include <string>
 
@@ -66,11 +65,7 @@ inline constexpr int kQueryReaderDepth = 4096;
 //   Query:   reliable, volatile, writer KEEP_LAST kMaxInFlight, reader
 //            KEEP_LAST kQueryReaderDepth (the topic has no key: the newest
 //            queries of all clients; a server that falls behind drops the
-//            oldest, and their clients hold at their deadlines). The
-//            writer's lifespan is the client's query lifespan (when > 0;
-//            else none): a query that waited longer than that in a
-//            server's reader expires there, unanswered, as its client has
-//            answered unknown already.
+//            oldest, and their clients hold at their deadlines).
 //   Reply:   reliable, volatile (a late or restarted reader never gets
 //            replies written before it matched: not other clients', not an
 //            earlier incarnation's), KEEP_LAST kReplyDepth per client
@@ -84,7 +79,7 @@ inline constexpr int kQueryReaderDepth = 4096;
 //            version out before it is examined); when it is full, reliable
 //            delivery waits until the server has taken one.
 //   Status:  reliable, transient-local, KEEP_LAST 1 per (cell, server).
-dds_qos_t* QueryWriterQos(std::chrono::nanoseconds lifespan);
+dds_qos_t* QueryWriterQos();
 dds_qos_t* QueryReaderQos();
 dds_qos_t* ReplyQos();
 dds_qos_t* VersionQos();

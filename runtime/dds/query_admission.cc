@@ -7,40 +7,32 @@ namespace ctab::dds {
 QueryAdmission::QueryAdmission(dds_entity_t query_reader, ReplyRouter* router,
                                const ClientLimitOptions& options)
     : query_reader_(query_reader), router_(router), limits_(options) {
-  writers_.reserve(2 * limits_.options().max_sources + 1);
+  sources_.reserve(2 * limits_.options().max_sources + 1);
 }
 
-const QueryAdmission::Writer& QueryAdmission::WriterOf(dds_instance_handle_t publication,
-                                                       int64_t now_ns) {
-  auto it = writers_.find(publication);
-  if (it != writers_.end() && now_ns - it->second.looked_up_ns < 1000000000) return it->second;
+uint64_t QueryAdmission::SourceOf(dds_instance_handle_t publication) {
+  auto it = sources_.find(publication);
+  if (it != sources_.end()) return it->second;
   // A writer unknown here (gone already, or the lookup fails) is its own
   // source: still rate-limited, just not together with its participant.
-  Writer w{publication, INT64_MAX, now_ns};
+  uint64_t source = publication;
   if (dds_builtintopic_endpoint_t* ep =
           dds_get_matched_publication_data(query_reader_, publication)) {
     uint64_t k[2];
     static_assert(sizeof k == sizeof ep->participant_key.v);
     std::memcpy(k, ep->participant_key.v, sizeof k);
-    w.source = k[0] ^ (k[1] * 0x9e3779b97f4a7c15ull);
-    dds_duration_t lifespan;
-    if (ep->qos != nullptr && dds_qget_lifespan(ep->qos, &lifespan) && lifespan > 0 &&
-        lifespan != DDS_INFINITY) {
-      w.lifespan_ns = lifespan;
-    }
+    source = k[0] ^ (k[1] * 0x9e3779b97f4a7c15ull);
     dds_builtintopic_free_endpoint(ep);
   }
-  if (it != writers_.end()) return it->second = w;
   // Writers come and go; the map only caches lookups, so clearing it when
   // full bounds it without losing anything but a lookup per writer.
-  if (writers_.size() >= 2 * limits_.options().max_sources) writers_.clear();
-  return writers_.emplace(publication, w).first->second;
+  if (sources_.size() >= 2 * limits_.options().max_sources) sources_.clear();
+  sources_.emplace(publication, source);
+  return source;
 }
 
 bool QueryAdmission::Admit(const dds_sample_info_t& info, uint64_t client_id, int64_t now_ns) {
-  const Writer& w = WriterOf(info.publication_handle, now_ns);
-  lifespan_ns_ = w.lifespan_ns;
-  if (limits_.Admit(w.source, client_id, now_ns)) return true;
+  if (limits_.Admit(SourceOf(info.publication_handle), client_id, now_ns)) return true;
   refused_.store(limits_.refused(), std::memory_order_relaxed);
   return false;
 }

@@ -1,7 +1,6 @@
 // The server's admission of queries (ClientLimits on DDS): which
-// participant wrote a query and the writer's LIFESPAN (from the sample's
-// publication handle, looked up once per writer and second), whether the
-// query is admitted, and the release of
+// participant wrote a query (from the sample's publication handle, looked
+// up once per writer), whether the query is admitted, and the release of
 // released clients' replies (ReplyRouter::Release: the routed writer, the
 // broadcast instance).
 //
@@ -38,10 +37,6 @@ class QueryAdmission {
   QueryAdmission& operator=(const QueryAdmission&) = delete;
 
   bool Admit(const dds_sample_info_t& info, uint64_t client_id, int64_t now_ns);
-  // The LIFESPAN of the writer of a sample admitted last (Admit looks it
-  // up): how long its client waits for the reply, in ns; INT64_MAX when
-  // the writer sets none (a client of an earlier version) or is unknown.
-  int64_t lifespan_ns() const { return lifespan_ns_; }
   // Releases the released clients' replies (router); sweeps idle clients
   // at most once a second.
   void AfterBatch(int64_t now_ns);
@@ -51,21 +46,13 @@ class QueryAdmission {
   uint64_t released() const { return released_.load(std::memory_order_relaxed); }
 
  private:
-  struct Writer {
-    uint64_t source;      // the participant, or the publication handle
-    int64_t lifespan_ns;  // INT64_MAX: none
-    int64_t looked_up_ns;
-  };
-  const Writer& WriterOf(dds_instance_handle_t publication, int64_t now_ns);
+  uint64_t SourceOf(dds_instance_handle_t publication);
 
   dds_entity_t query_reader_;
   ReplyRouter* router_;
   ClientLimits limits_;
-  // Publication handle -> participant and lifespan; bounded (cleared when
-  // full), looked up again after a second (a client may change its
-  // lifespan with its deadline).
-  std::unordered_map<dds_instance_handle_t, Writer> writers_;
-  int64_t lifespan_ns_ = INT64_MAX;
+  // Publication handle -> participant; bounded (cleared when full).
+  std::unordered_map<dds_instance_handle_t, uint64_t> sources_;
   int64_t last_sweep_ns_ = 0;
   std::atomic<uint64_t> refused_{0}, clients_{0}, released_{0};
 };

@@ -176,13 +176,11 @@ int RunServeCommand(int argc, char** argv) {
   const ServerCounters n = (*server)->counters();
   std::fprintf(stderr,
                "ctab serve [%s]: stopping (signal %d), %llu queries answered (%llu reply writes "
-               "failed), %llu refused over their rate, %llu expired before their answer, "
-               "%llu routed reply writers created "
+               "failed), %llu refused over their rate, %llu routed reply writers created "
                "(%llu failed, the longest in %.0f us)\n",
                o.cell.c_str(), sig, static_cast<unsigned long long>(n.queries),
                static_cast<unsigned long long>(n.reply_write_failures),
                static_cast<unsigned long long>(n.queries_refused),
-               static_cast<unsigned long long>(n.queries_expired),
                static_cast<unsigned long long>(n.routed_created),
                static_cast<unsigned long long>(n.routed_create_failures),
                static_cast<double>(n.routed_longest_create_ns) * 1e-3);

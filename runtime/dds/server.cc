@@ -316,21 +316,10 @@ void Server::QueryLoop() {
       if (n <= 0) break;
       const int64_t t_recv = MonotonicNs();
       const LoadedTable* lt = live_.Acquire(0);
-      // Newest first: a server that has fallen behind answers the queries
-      // whose clients still wait, rather than the oldest, whose deadlines
-      // are the nearest or gone. A query is skipped (no reply) once the
-      // time since the take exceeds its writer's lifespan (the client's
-      // query lifespan, at least its deadline): it was at least that old,
-      // so its client holds already.
-      // Queries older than that in the reader expired there (Cyclone).
-      for (int i = n - 1; i >= 0; --i) {
+      for (int i = 0; i < n; ++i) {
         if (!infos[i].valid_data) continue;
         const ctab_dds_Query& qu = samples[i];
         if (!admission_->Admit(infos[i], qu.client_id, t_recv)) continue;  // no reply
-        if (MonotonicNs() - t_recv > admission_->lifespan_ns()) {
-          queries_expired_.fetch_add(1, std::memory_order_relaxed);
-          continue;
-        }
         std::memset(&reply, 0, sizeof reply);
         reply.client_id = qu.client_id;
         reply.seq = qu.seq;
@@ -500,7 +489,6 @@ ServerCounters Server::counters() const {
   c.reply_write_failures = reply_write_failures_.load();
   if (admission_) {
     c.queries_refused = admission_->refused();
-    c.queries_expired = queries_expired_.load();
     c.clients = admission_->clients();
     c.clients_released = admission_->released();
   }

@@ -107,7 +107,6 @@ struct ServerCounters {
   uint64_t versions_accepted = 0;
   uint64_t versions_rejected = 0;
   uint64_t queries_refused = 0;   // over a participant's rate: no reply
-  uint64_t queries_expired = 0;   // taken, but older than their lifespan: no reply
   uint64_t clients = 0;           // reply instances registered now
   uint64_t clients_released = 0;  // reply instances unregistered so far
   uint64_t reply_write_failures = 0;  // answered, but dds_write failed
@@ -179,7 +178,6 @@ class Server {
   std::atomic<bool> stop_{false};
 
   std::atomic<uint64_t> queries_{0}, query_errors_{0}, reply_write_failures_{0};
-  std::atomic<uint64_t> queries_expired_{0};
   std::atomic<uint64_t> accepted_{0}, rejected_{0};
   // Mirror of the live table's identity for accessors on other threads.
   std::atomic<bool> has_table_{false};

@@ -191,7 +191,6 @@ Result<std::unique_ptr<QueryBackend>> MakeDdsBackend(const DdsBackendOptions& op
   o.dds.domain = options.domain;
   o.dds.config_path = options.config;
   o.deadline = options.cycle_budget;
-  o.query_lifespan = options.cycle_budget;
   o.lost_after_misses = options.lost_after_misses;
   o.log = options.log;
   o.realtime = options.realtime;

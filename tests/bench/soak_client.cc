@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
   std::string config_path, dds_config;
   int domain = 0, queries = 2, grace_ms = 100;
   uint64_t seed = 1;
-  double seconds = 10, budget_us = 500, lifespan_us = -1;
+  double seconds = 10, budget_us = 500;
   auto app = MakeApp("soak_client", "a light 1 kHz DDS client for the soak benchmark");
   app->add_option("CONFIG", config_path, "cell config (YAML)")->required();
   AddDomain(*app, &domain);
@@ -54,9 +54,6 @@ int main(int argc, char** argv) {
       ->check(IntRange(1, 64));
   app->add_option("--budget-us", budget_us, "the cycle's budget for its queries (default 500)")
       ->check(NumberRange(1, 1e6));
-  app->add_option("--lifespan-us", lifespan_us,
-                  "the queries' lifespan (default: the budget; 0: none)")
-      ->check(NumberRange(0, 1e6));
   app->add_option("--reply-grace-ms", grace_ms, "wait for replies at the end (default 100)")
       ->check(IntRange(0, 60000));
   if (auto rc = Parse(*app, argc, argv)) return *rc;
@@ -71,8 +68,6 @@ int main(int argc, char** argv) {
   o.cell = config->cell;
   o.dds.domain = domain;
   o.dds.config_path = dds_config;
-  o.query_lifespan = std::chrono::nanoseconds(
-      static_cast<int64_t>((lifespan_us < 0 ? budget_us : lifespan_us) * 1e3));
   auto client = ctab::dds::Client::Connect(o);
   if (!client.ok()) {
     std::fprintf(stderr, "soak_client: %s\n", client.status().ToString().c_str());

@@ -139,10 +139,6 @@ ctab_add_test(dds_reply_isolation_test SOURCES reply_isolation_test.cc
 # overlap), legacy clients and clients beyond the bound get broadcast ones.
 ctab_add_test(dds_routed_replies_test SOURCES routed_replies_test.cc
   LIBS ctab_dds ctab_dds_test_tables LABELS dds)
-# Queries carry the client's query lifespan: a query older than that in a
-# server's reader expires there.
-ctab_add_test(dds_query_lifespan_test SOURCES query_lifespan_test.cc
-  LIBS ctab_dds ctab_dds_test_tables LABELS dds)
 
 # ctab serve logs peers of incompatible QoS; ctab ask answers as ctab query.
 if(TARGET ctab)

@@ -127,8 +127,7 @@ int Run(int argc, char** argv) {
     return 0;
   }
 
-  dds_entity_t qw = Writer(*pp, &ctab_dds_Query_desc, QueryTopicName(cell),
-                         QueryWriterQos(std::chrono::nanoseconds(0)));
+  dds_entity_t qw = Writer(*pp, &ctab_dds_Query_desc, QueryTopicName(cell), QueryWriterQos());
   if (qw < 0) return Fail(DdsError("query writer", qw));
   ctab_dds_Query q;
   std::memset(&q, 0, sizeof q);

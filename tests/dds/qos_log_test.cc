@@ -45,7 +45,7 @@ TEST(QosLogTest, IncompatiblePeersAreLoggedWithTopicAndPolicy) {
                                      nullptr, nullptr);
   ASSERT_GT(qt, 0);
   ASSERT_GT(rt, 0);
-  dds_qos_t* q = QueryWriterQos(std::chrono::nanoseconds(0));
+  dds_qos_t* q = QueryWriterQos();
   dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
   dds_entity_t writer = dds_create_writer(*pp, qt, q, nullptr);
   dds_delete_qos(q);
