@@ -13,10 +13,89 @@ ReplyRouter::ReplyRouter(dds_entity_t participant, dds_entity_t reply_topic,
     : participant_(participant), topic_(reply_topic), broadcast_(broadcast), options_(options) {
   options_.max_creations_per_s = std::max(options_.max_creations_per_s, 1);
   routes_.reserve(std::min<size_t>(options_.max_routed, 4096) + 1);
+  if (options_.max_routed > 0) creator_ = std::thread([this] { CreateLoop(); });
 }
 
 ReplyRouter::~ReplyRouter() {
+  if (creator_.joinable()) {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      stop_ = true;
+    }
+    wake_.notify_one();
+    creator_.join();
+  }
+  Collect();  // writers made after their client was released are deleted
   for (auto& [id, r] : routes_) Delete(r);
+}
+
+void ReplyRouter::CreateLoop() {
+  std::unique_lock<std::mutex> lock(mu_);
+  for (;;) {
+    wake_.wait(lock, [this] { return stop_ || !requests_.empty(); });
+    if (stop_) return;
+    const uint64_t client_id = requests_.front();
+    requests_.pop_front();
+    lock.unlock();
+    Made m{client_id, 0, 0};
+    const int64_t t0 = MonotonicNs();
+    const std::string partition = RoutedReplyPartition(client_id);
+    const char* names[1] = {partition.c_str()};
+    dds_qos_t* pq = dds_create_qos();
+    dds_qset_partition(pq, 1, names);
+    const dds_entity_t pub = dds_create_publisher(participant_, pq, nullptr);
+    dds_delete_qos(pq);
+    if (pub > 0) {
+      dds_qos_t* q = ReplyQos();
+      const dds_entity_t w = dds_create_writer(pub, topic_, q, nullptr);
+      dds_delete_qos(q);
+      if (w > 0) {
+        m.publisher = pub;
+        m.writer = w;
+      } else {
+        dds_delete(pub);
+      }
+    }
+    if (m.writer > 0) {
+      const int64_t took = MonotonicNs() - t0;
+      if (took > longest_create_ns_.load(std::memory_order_relaxed)) {
+        longest_create_ns_.store(took, std::memory_order_relaxed);
+      }
+      created_.fetch_add(1, std::memory_order_relaxed);
+    } else {
+      create_failures_.fetch_add(1, std::memory_order_relaxed);
+    }
+    lock.lock();
+    made_.push_back(m);
+    has_made_.store(true, std::memory_order_release);
+  }
+}
+
+void ReplyRouter::Collect() {
+  if (!has_made_.load(std::memory_order_acquire)) return;
+  std::vector<Made> made;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    made.swap(made_);
+    has_made_.store(false, std::memory_order_relaxed);
+  }
+  for (const Made& m : made) {
+    auto it = routes_.find(m.client_id);
+    if (it != routes_.end() && it->second.pending) {
+      // A failed creation (e.g. access control refusing the partition) is
+      // not asked for again until the client is released: the entry
+      // stays, writer 0, and the client is served by broadcast.
+      it->second.pending = false;
+      it->second.publisher = m.publisher;
+      it->second.writer = m.writer;
+      if (m.publisher > 0) routed_.fetch_add(1, std::memory_order_relaxed);
+    } else if (m.publisher > 0) {
+      // Released while it was being made (or made twice: released and
+      // back): not needed.
+      dds_delete(m.publisher);
+      deleted_.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
 }
 
 void ReplyRouter::Delete(Route& r) {
@@ -38,41 +117,18 @@ ReplyRouter::Route* ReplyRouter::RouteOf(uint64_t client_id, int64_t now_ns) {
   }
   if (window_creations_ >= options_.max_creations_per_s) return nullptr;
   ++window_creations_;
-  // A failed creation (e.g. access control refusing the partition) is not
-  // retried until the client is released: the entry stays, writer 0, and
-  // the client is served by broadcast.
   Route& r = routes_[client_id];
-  const int64_t t0 = MonotonicNs();
-  const std::string partition = RoutedReplyPartition(client_id);
-  const char* names[1] = {partition.c_str()};
-  dds_qos_t* pq = dds_create_qos();
-  dds_qset_partition(pq, 1, names);
-  dds_entity_t pub = dds_create_publisher(participant_, pq, nullptr);
-  dds_delete_qos(pq);
-  if (pub < 0) {
-    create_failures_.fetch_add(1, std::memory_order_relaxed);
-    return &r;
+  r.pending = true;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    requests_.push_back(client_id);  // bounded by the creation rate
   }
-  dds_qos_t* q = ReplyQos();
-  dds_entity_t w = dds_create_writer(pub, topic_, q, nullptr);
-  dds_delete_qos(q);
-  if (w < 0) {
-    dds_delete(pub);
-    create_failures_.fetch_add(1, std::memory_order_relaxed);
-    return &r;
-  }
-  r.publisher = pub;
-  r.writer = w;
-  const int64_t took = MonotonicNs() - t0;
-  if (took > longest_create_ns_.load(std::memory_order_relaxed)) {
-    longest_create_ns_.store(took, std::memory_order_relaxed);
-  }
-  created_.fetch_add(1, std::memory_order_relaxed);
-  routed_.fetch_add(1, std::memory_order_relaxed);
+  wake_.notify_one();
   return &r;
 }
 
 dds_return_t ReplyRouter::Write(const ctab_dds_Reply& reply, int64_t now_ns) {
+  Collect();
   Route* r = options_.max_routed > 0 ? RouteOf(reply.client_id, now_ns) : nullptr;
   bool routed = false, broadcast = true;
   if (r != nullptr && r->writer > 0) {

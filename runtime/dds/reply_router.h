@@ -21,24 +21,35 @@
 //   - then to the routed writer only; back to broadcast if it loses its
 //     reader (e.g. the client left and another id took its place).
 //
+// Routed writers are created on a thread of the router's own: creating a
+// publisher and a writer takes milliseconds (tens under load), which the
+// query thread, answering every client, must not wait for. Until the
+// writer is there the client's replies are broadcast.
+//
 // Bounds (a client id is whatever a query says): at most options.max_routed
-// routed writers (0: none, every reply is broadcast), at most
-// options.max_creations_per_s created a second; clients beyond either are
-// served by broadcast (creation is retried on a later reply once there is
-// room). Release(client) deletes the client's routed writer and
+// routed writers, made or being made (0: none, every reply is broadcast),
+// at most options.max_creations_per_s requested a second; clients beyond
+// either are served by broadcast (creation is asked for again on a later
+// reply once there is room). Release(client) deletes the client's routed writer and
 // unregisters its broadcast instance: the server calls it for every client
 // ClientLimits releases (idle, or beyond its bounds).
 //
-// Thread safety: none; the server's query thread owns the router.
+// Thread safety: Write and Release from one thread (the server's query
+// thread); the counters from any thread.
 #ifndef CTAB_RUNTIME_DDS_REPLY_ROUTER_H_
 #define CTAB_RUNTIME_DDS_REPLY_ROUTER_H_
 
 #include <dds/dds.h>
 
 #include <atomic>
+#include <condition_variable>
 #include <cstddef>
 #include <cstdint>
+#include <deque>
+#include <mutex>
+#include <thread>
 #include <unordered_map>
+#include <vector>
 
 #include "ctab_dds.h"  // generated from schemas/ctab_dds.idl
 
@@ -56,7 +67,7 @@ class ReplyRouter {
   // broadcast: the default-partition reply writer (not owned).
   ReplyRouter(dds_entity_t participant, dds_entity_t reply_topic, dds_entity_t broadcast,
               const ReplyRouterOptions& options);
-  ~ReplyRouter();  // deletes the routed writers
+  ~ReplyRouter();  // stops the creation thread, deletes the routed writers
   ReplyRouter(const ReplyRouter&) = delete;
   ReplyRouter& operator=(const ReplyRouter&) = delete;
 
@@ -73,7 +84,8 @@ class ReplyRouter {
   uint64_t deleted() const { return deleted_.load(std::memory_order_relaxed); }
   uint64_t create_failures() const { return create_failures_.load(std::memory_order_relaxed); }
   // The longest creation of a routed writer so far (publisher and writer),
-  // in nanoseconds: what a new client costs the query thread.
+  // in nanoseconds, on the creation thread: how long a new client's
+  // replies are broadcast at least.
   int64_t longest_create_ns() const { return longest_create_ns_.load(std::memory_order_relaxed); }
 
  private:
@@ -81,16 +93,32 @@ class ReplyRouter {
     dds_entity_t publisher = 0;  // owns the writer
     dds_entity_t writer = 0;
     int64_t matched_ns = -1;     // when it matched a reader; -1: no reader
+    bool pending = false;        // asked of the creation thread
   };
-  // The client's route, created if there is room; nullptr if none.
+  struct Made {
+    uint64_t client_id;
+    dds_entity_t publisher, writer;  // 0, 0: the creation failed
+  };
+  // The client's route, asked for if there is room; nullptr if none.
   Route* RouteOf(uint64_t client_id, int64_t now_ns);
   void Delete(Route& r);
+  // Takes the creation thread's finished writers into their routes.
+  void Collect();
+  void CreateLoop();
 
   dds_entity_t participant_, topic_, broadcast_;
   ReplyRouterOptions options_;
   std::unordered_map<uint64_t, Route> routes_;
   int64_t window_start_ns_ = 0;  // creation rate: a one-second window
   int window_creations_ = 0;
+  // The creation thread's queue (client ids) and its results, under mu_.
+  std::mutex mu_;
+  std::condition_variable wake_;
+  std::deque<uint64_t> requests_;
+  std::vector<Made> made_;
+  bool stop_ = false;
+  std::atomic<bool> has_made_{false};
+  std::thread creator_;
   std::atomic<uint64_t> routed_{0}, created_{0}, deleted_{0}, create_failures_{0};
   std::atomic<int64_t> longest_create_ns_{0};
 };

@@ -18,6 +18,7 @@
 #include "ctab/ctab.h"
 #include "ctab_dds.h"
 #include "runtime/dds/client.h"
+#include "runtime/dds/reply_router.h"
 #include "runtime/dds/server.h"
 #include "tests/dds/loopback_env.h"
 #include "tests/dds/test_tables.h"
@@ -298,6 +299,47 @@ TEST(RoutedReplyPartitions, ADefaultPartitionWriterReachesTheRoutedReader) {
   dds_publication_matched_status_t m{};
   ASSERT_EQ(dds_get_publication_matched_status(w2, &m), 0);
   EXPECT_EQ(m.current_count, 0u);
+  dds_delete(*pp);
+}
+
+TEST(ReplyRouterCreation, WritersAreMadeOffTheCallersThreadAndDroppedIfReleasedMeanwhile) {
+  // The router alone: Write never waits for a routed writer (the reply is
+  // broadcast until it is there), a client released while its writer is
+  // being made gets none, and one that stays gets its own.
+  testing::UseProcessTag();
+  DdsOptions dds;
+  dds.domain = 223;
+  dds.config_path = testing::LoopbackConfig();
+  auto pp = CreateParticipant(dds);
+  ASSERT_TRUE(pp.ok());
+  dds_entity_t rt = dds_create_topic(*pp, &ctab_dds_Reply_desc,
+                                     ReplyTopicName("test_cell").c_str(), nullptr, nullptr);
+  ASSERT_GT(rt, 0);
+  dds_qos_t* q = ReplyQos();
+  dds_entity_t broadcast = dds_create_writer(*pp, rt, q, nullptr);
+  dds_delete_qos(q);
+  ASSERT_GT(broadcast, 0);
+  {
+    ReplyRouter router(*pp, rt, broadcast, ReplyRouterOptions{});
+    ctab_dds_Reply r;
+    std::memset(&r, 0, sizeof r);
+    r.client_id = 7;
+    r.seq = 1;
+    ASSERT_EQ(router.Write(r, MonotonicNs()), 0);
+    router.Release(7);  // before (or while) its writer is made
+    r.client_id = 8;
+    ASSERT_EQ(router.Write(r, MonotonicNs()), 0);
+    ASSERT_TRUE(testing::WaitFor([&] { return router.created() == 2; }));
+    EXPECT_EQ(router.create_failures(), 0u);
+    // The next write takes both in: 7's is deleted, 8's is 8's route.
+    r.seq = 2;
+    ASSERT_EQ(router.Write(r, MonotonicNs()), 0);
+    EXPECT_EQ(router.deleted(), 1u);
+    EXPECT_EQ(router.routed(), 1u);
+    router.Release(8);
+    EXPECT_EQ(router.routed(), 0u);
+    EXPECT_EQ(router.deleted(), 2u);
+  }
   dds_delete(*pp);
 }
 
