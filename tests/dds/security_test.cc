@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <thread>
 
 #include "ctab/ctab.h"
@@ -172,6 +173,14 @@ TEST_F(SecurityTest, SecuredRoundTripAndVersion) {
   EXPECT_EQ(client->disagreements(), 0u);
   EXPECT_EQ(pub.Terminate(), 0) << ReadFile(Log("publish.log"));
   EXPECT_EQ(server->Terminate(), 0) << ReadFile(Log("serve.log"));
+  // The permissions let the server make the client's routed writer (a
+  // refused one would only be counted, its replies broadcast).
+  std::smatch m;
+  const std::string log = ReadFile(Log("serve.log"));
+  const std::regex stop_line("([0-9]+) routed reply writers created \\(([0-9]+) failed");
+  ASSERT_TRUE(std::regex_search(log, m, stop_line)) << log;
+  EXPECT_GE(std::stoi(m[1].str()), 1) << log;
+  EXPECT_EQ(m[2].str(), "0") << log;
 }
 
 TEST_F(SecurityTest, NoCredentialsOrWrongRoleChangesNothing) {
