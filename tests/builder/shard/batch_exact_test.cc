@@ -23,6 +23,7 @@
 #include "ctab/ctab.h"
 #include "runtime/src/table.h"
 #include "tests/builder/build_test_util.h"
+#include "tests/builder/shard/three_valued_table.h"
 
 namespace ctab {
 namespace {
@@ -47,16 +48,9 @@ TEST_P(BatchExactness, EveryBatchAnswerIsTheSingleQueryAnswer) {
   BuildOptions options;
   options.table.layout = Layout::k4D;
   options.threads = 2;
-  Result<TableContent> built = BuildTable(config, options);
-  ASSERT_TRUE(built.ok());
-  TableContent content = std::move(built).value();
-  ASSERT_TRUE(MakeThreeValued(config, 2, &content).ok());
-  Result<std::string> bytes = SerializeTable(content);
-  ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
+  TableContent content;
   std::unique_ptr<rt::Table> table;
-  std::string detail;
-  ASSERT_EQ(rt::Table::OpenMemory(bytes->data(), bytes->size(), &table, &detail), 0) << detail;
-  ASSERT_TRUE(table->three_valued());
+  ASSERT_NO_FATAL_FAILURE(testing::OpenThreeValued(config, options, &content, &table));
   const ExactChecker exact = MakeExactChecker(config);
   const int robots = static_cast<int>(config.robots.size());
   const size_t stride = 3 * robots;

@@ -28,6 +28,7 @@
 #include "runtime/src/pair_lookup.h"
 #include "runtime/src/table.h"
 #include "tests/builder/build_test_util.h"
+#include "tests/builder/shard/three_valued_table.h"
 
 namespace ctab {
 namespace {
@@ -160,16 +161,9 @@ TEST_P(RuntimeExactness, EveryQueryAnsweredAsTheExactModel) {
   const Case& c = GetParam();
   CellConfig config = testing::LoadConfig(c.config, {c.grid, c.grid, c.grid});
   if (c.name.find("booms") != std::string::npos) config = WithBooms(config);
-  Result<TableContent> built = BuildTable(config, OptionsOf(c));
-  ASSERT_TRUE(built.ok());
-  TableContent content = std::move(built).value();
-  ASSERT_TRUE(MakeThreeValued(config, 2, &content).ok());
-  Result<std::string> bytes = SerializeTable(content);
-  ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
+  TableContent content;
   std::unique_ptr<rt::Table> table;
-  std::string detail;
-  ASSERT_EQ(rt::Table::OpenMemory(bytes->data(), bytes->size(), &table, &detail), 0) << detail;
-  ASSERT_TRUE(table->three_valued());
+  ASSERT_NO_FATAL_FAILURE(testing::OpenThreeValued(config, OptionsOf(c), &content, &table));
   const ExactChecker exact = MakeExactChecker(config);
   ASSERT_EQ(exact.pairs().size(), content.pairs.size());
   const int n = static_cast<int>(config.robots.size());
