@@ -136,9 +136,17 @@ dds_return_t ReplyRouter::Write(const ctab_dds_Reply& reply, int64_t now_ns) {
     if (dds_get_publication_matched_status(r->writer, &m) == 0 && m.current_count > 0) {
       if (r->matched_ns < 0) r->matched_ns = now_ns;
       routed = true;
-      broadcast = now_ns - r->matched_ns < options_.overlap_ns;
+      // Routed only once the overlap has passed and the reader has
+      // acknowledged all the routed writer has written (so it has
+      // discovered the writer: under load that can take longer than the
+      // overlap); a reader that never does keeps getting both.
+      if (!r->acked && now_ns - r->matched_ns >= options_.overlap_ns) {
+        r->acked = dds_wait_for_acks(r->writer, 0) == DDS_RETCODE_OK;
+      }
+      broadcast = !r->acked;
     } else {
       r->matched_ns = -1;  // no reader (yet, or any more): broadcast
+      r->acked = false;
     }
   }
   const dds_return_t rc = routed ? dds_write(r->writer, &reply) : 0;

@@ -18,8 +18,11 @@
 //     writer in turn, and a reply written in between would be lost. The
 //     client takes the first reply per sequence number (as with redundant
 //     servers) and drops the second;
-//   - then to the routed writer only; back to broadcast if it loses its
-//     reader (e.g. the client left and another id took its place).
+//   - then to the routed writer only, once the reader has also
+//     acknowledged everything the routed writer wrote (proof that it has
+//     discovered it; under load that can take longer than the overlap);
+//     back to broadcast if it loses its reader (e.g. the client left and
+//     another id took its place).
 //
 // Routed writers are created on a thread of the router's own: creating a
 // publisher and a writer takes milliseconds (tens under load), which the
@@ -93,6 +96,7 @@ class ReplyRouter {
     dds_entity_t publisher = 0;  // owns the writer
     dds_entity_t writer = 0;
     int64_t matched_ns = -1;     // when it matched a reader; -1: no reader
+    bool acked = false;          // the reader acknowledged it after the overlap
     bool pending = false;        // asked of the creation thread
   };
   struct Made {
