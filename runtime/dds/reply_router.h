@@ -5,8 +5,8 @@
 // The server has one broadcast reply writer in the default partition:
 // every reader of the reply topic receives what it writes and drops the
 // other clients' replies with its filter (old and third-party clients
-// read only this). For each client it answers, the router also creates,
-// on the client's first reply, a routed writer (same topic, same QoS) in
+// read only this). For each client it answers, the router also asks, on
+// the client's first reply, for a routed writer (same topic, same QoS) in
 // a publisher whose only partition is RoutedReplyPartition(client id);
 // a client of this version has its reader in that partition too, a legacy
 // client never matches it. A reply goes
@@ -33,9 +33,9 @@
 // routed writers, made or being made (0: none, every reply is broadcast),
 // at most options.max_creations_per_s requested a second; clients beyond
 // either are served by broadcast (creation is asked for again on a later
-// reply once there is room). Release(client) deletes the client's routed writer and
-// unregisters its broadcast instance: the server calls it for every client
-// ClientLimits releases (idle, or beyond its bounds).
+// reply once there is room). Release(client) deletes the client's routed
+// writer and unregisters its broadcast instance: the server calls it for
+// every client ClientLimits releases (idle, or beyond its bounds).
 //
 // Thread safety: Write and Release from one thread (the server's query
 // thread); the counters from any thread.
