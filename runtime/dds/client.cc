@@ -282,7 +282,7 @@ Result<uint64_t> Client::Send(const double* tcp, int robots, const double* targe
   if (target != nullptr) std::memcpy(q.target, target, sizeof(double) * 3 * robots);
   slot.seq = seq;
   slot.done = false;
-  slot.servers = 0;
+  slot.heard = {};
   slot.servers_wanted = 1;
   if (options_.all_servers) slot.servers_wanted = std::clamp(servers_.Count(), 1, kMaxServers);
   slot.result.send_ns = MonotonicNs();
@@ -320,20 +320,20 @@ bool Client::Drain() {
       const uint64_t server = servers_.ServerOf(bufs_->infos[i].publication_handle);
       if (slot.seq != r.seq) {
         if (slot.collected_seq == r.seq && r.seq != 0) {
-          if (HeardFrom(slot, server)) continue;
+          if (slot.collected_heard.Has(server)) continue;
           // Collected already: a second server's answer to it, compared
           // (and remembered, so that its own second copy is not).
           if (r.status != slot.collected_status || r.pairs != slot.collected_pairs) {
             NoteLateDisagreement();
           }
-          if (slot.servers < kMaxServers) slot.writers[slot.servers++] = server;
+          slot.collected_heard.Add(server);
         }
         // A probe answered after its own wait ended is expected, not late.
         if (r.seq > probe_floor_ || r.status != ctab_dds_kStatusProbe) ++late_;
         ledger_.Reply(r.seq);
         continue;  // timed out earlier, or a duplicate after collection
       }
-      if (slot.servers == 0) {
+      if (slot.heard.count == 0) {
         QueryResult& out = slot.result;
         out.seq = r.seq;
         out.table_version = r.table_version;
@@ -343,22 +343,15 @@ bool Client::Drain() {
         out.receive_ns = now;
         out.disagreed = false;
       }
-      if (HeardFrom(slot, server)) continue;  // the same server's second copy
+      if (slot.heard.Has(server)) continue;  // the same server's second copy
       Merge(slot, r.status, r.pairs, server);
     }
     if (n < kTakeBatch) return true;
   }
 }
 
-bool Client::HeardFrom(const Slot& slot, uint64_t server) {
-  for (int k = 0; k < slot.servers; ++k) {
-    if (slot.writers[k] == server) return true;
-  }
-  return false;
-}
-
 void Client::Merge(Slot& slot, int status, uint64_t pairs, uint64_t server) {
-  if (slot.servers == 0) {
+  if (slot.heard.count == 0) {
     slot.first_status = status;
     slot.first_pairs = pairs;
     slot.result.status = status;
@@ -371,11 +364,8 @@ void Client::Merge(Slot& slot, int status, uint64_t pairs, uint64_t server) {
     slot.result.pairs |= pairs;
     slot.result.disagreed = true;
   }
-  bool known = false;
-  for (int k = 0; k < slot.servers; ++k) known |= slot.writers[k] == server;
-  if (!known && slot.servers < kMaxServers) slot.writers[slot.servers++] = server;
-  if (slot.servers == 0) slot.servers = 1;  // defensive: a reply always counts
-  slot.done = slot.servers >= slot.servers_wanted;
+  slot.heard.Add(server);
+  slot.done = slot.heard.count >= slot.servers_wanted;
 }
 
 void Client::NoteLateDisagreement() {
@@ -422,7 +412,7 @@ Result<QueryResult> Client::Collect(uint64_t seq, std::chrono::nanoseconds deadl
       if (!probing_) {
         ++unknowns_;
         // all_servers: some server replied in time, so it is no lost reply.
-        if (slot.servers > 0) {
+        if (slot.heard.count > 0) {
           ledger_.OnTime();
         } else {
           ledger_.GaveUp(seq);
@@ -443,6 +433,7 @@ Result<QueryResult> Client::Collect(uint64_t seq, std::chrono::nanoseconds deadl
   slot.collected_seq = seq;
   slot.collected_status = r.status;
   slot.collected_pairs = r.pairs;
+  slot.collected_heard = slot.heard;
   --in_flight_;
   misses_in_row_ = 0;
   if (!probing_) ledger_.OnTime();
@@ -453,7 +444,7 @@ Result<ReplyCounts> Client::Settle(std::chrono::nanoseconds grace) {
   if (!Drain()) return Status::IoError("dds_take replies failed");
   for (Slot& slot : ring_) {
     if (slot.seq == 0) continue;
-    if (slot.servers > 0) {
+    if (slot.heard.count > 0) {
       ledger_.OnTime();
     } else {
       ledger_.GaveUp(slot.seq);

@@ -230,6 +230,20 @@ class Client {
   void SetBack();
   void LogLost(int64_t now);
 
+  // The servers (MatchedServers::ServerOf) one query has replies from.
+  struct HeardServers {
+    int count = 0;
+    uint64_t ids[kMaxServers] = {};
+    bool Has(uint64_t server) const {
+      for (int k = 0; k < count; ++k) {
+        if (ids[k] == server) return true;
+      }
+      return false;
+    }
+    void Add(uint64_t server) {
+      if (!Has(server) && count < kMaxServers) ids[count++] = server;
+    }
+  };
   struct Slot {
     uint64_t seq = 0;  // 0 = free
     bool done = false;
@@ -243,13 +257,13 @@ class Client {
     int collected_status = 0;
     uint64_t collected_pairs = 0;
     int servers_wanted = 1;  // all_servers: matched servers at Send
-    int servers = 0;         // distinct servers heard
-    uint64_t writers[kMaxServers] = {};  // MatchedServers::ServerOf
+    HeardServers heard;      // the query in flight
+    // The collected query's, apart: the slot's next query must not count
+    // a late copy of the previous one's reply as its own.
+    HeardServers collected_heard;
   };
   // A reply r (status, pairs) from `server` for the slot's query.
   void Merge(Slot& slot, int status, uint64_t pairs, uint64_t server);
-  // The slot's query (in flight, or collected last) has a reply of server.
-  static bool HeardFrom(const Slot& slot, uint64_t server);
   void NoteLateDisagreement();
 
   ClientOptions options_;

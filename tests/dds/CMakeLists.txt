@@ -135,6 +135,10 @@ target_compile_definitions(dds_realtime_test PRIVATE CTAB_SOURCE_DIR="${PROJECT_
 # client takes only its own.
 ctab_add_test(dds_reply_isolation_test SOURCES reply_isolation_test.cc
   LIBS ctab_dds ctab_dds_test_tables LABELS dds)
+# A late copy of a reply (a routed writer's backlog, a second server's)
+# never counts for the query now in its ring slot.
+ctab_add_test(dds_late_copy_test SOURCES late_copy_test.cc
+  LIBS ctab_dds ctab_dds_test_tables LABELS dds)
 # Routed replies: a routed client's replies reach it alone (after the
 # overlap), legacy clients and clients beyond the bound get broadcast ones.
 ctab_add_test(dds_routed_replies_test SOURCES routed_replies_test.cc

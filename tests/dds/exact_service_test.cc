@@ -103,7 +103,7 @@ std::vector<Query> MakeQueries(const ExactChecker& checker) {
 struct Tally {
   int asked = 0, unanswered = 0, differ = 0, differ_boundary_free = 0;
   int missed = 0;  // served free where the exact model collides
-  std::string first;
+  std::string first, first_unanswered;
 };
 
 // Asks every query over DDS (a deadline of seconds: this is about the
@@ -114,7 +114,11 @@ Tally AskAll(Client* client, const std::vector<Query>& qs) {
     ++t.asked;
     auto r = client->Query(q.tcp.data(), 2, nullptr, 5s);
     if (!r.ok() || r->status == CTAB_DDS_UNKNOWN) {
-      ++t.unanswered;
+      if (t.unanswered++ == 0) {
+        t.first_unanswered = "query " + std::to_string(t.asked - 1) + " of " +
+                             std::to_string(qs.size()) +
+                             (r.ok() ? ", seq " + std::to_string(r->seq) : r.status().ToString());
+      }
       continue;
     }
     const uint64_t pairs = r->status == CTAB_COLLISION ? r->pairs : 0;
@@ -192,14 +196,14 @@ TEST_F(ExactServiceTest, ThreeValuedTableAnswersAsTheExactModel) {
   const std::string three = Build("three");
   Tally t = Serve(three, 191, qs);
   EXPECT_EQ(t.asked, static_cast<int>(qs.size()));
-  EXPECT_EQ(t.unanswered, 0);
+  EXPECT_EQ(t.unanswered, 0) << "first: " << t.first_unanswered;
   EXPECT_EQ(t.differ, 0) << "first: " << t.first;
   EXPECT_EQ(t.missed, 0);
 
   // Control: the two-valued table is conservative, not exact.
   const std::string two = Build("two");
   Tally c = Serve(two, 192, qs);
-  EXPECT_EQ(c.unanswered, 0);
+  EXPECT_EQ(c.unanswered, 0) << "first: " << c.first_unanswered;
   EXPECT_GT(c.differ_boundary_free, 0);
   EXPECT_EQ(c.missed, 0);  // its differences are false alarms only
 }
