@@ -6,6 +6,8 @@ add_library(ctab_model STATIC
   config_hash.cc
   obb.cc
   sat.cc
+  sat_lanes.cc
+  sat_lanes_avx.cc
   arm_lanes.cc
   arm_lanes_avx.cc
   delta_robot.cc

@@ -4,11 +4,13 @@
 #include <array>
 #include <bit>
 #include <cmath>
+#include <cstddef>
 #include <new>
 #include <type_traits>
 #include <utility>
 
 #include "common/model/sat.h"
+#include "common/model/sat_lanes.h"
 #include "common/grid.h"
 
 namespace ctab {
@@ -30,11 +32,14 @@ void SetBit(uint64_t* mask, int i, bool* truncated) {
 constexpr double kAabbApart = 1e-9;
 
 // The body pairs of `rows` (bit j of rows[i]: body i of a against body j
-// of b; every body they name is computed) in the order of the full check.
-// kAll: every pair, without reading a mask (the full check's own loop,
-// instantiated apart so that it pays nothing for the masks).
-template <bool kAll>
-bool CollidesImpl(const BodySet& a, const BodySet& b, const uint16_t* rows, unsigned need_b) {
+// of b; every body they name is computed) in the order of the full check:
+// true at the first pair that passes the AABB pre-test and for which
+// sat(box of a, box of b) is true. kAll: every pair, without reading a
+// mask (the full check's own loop, instantiated apart so that it pays
+// nothing for the masks).
+template <bool kAll, class Sat>
+bool CollidesImpl(const BodySet& a, const BodySet& b, const uint16_t* rows, unsigned need_b,
+                  Sat&& sat) {
   // Half widths of each body's world AABB: sum_j |axes(i, j)| half_j.
   Eigen::Vector3d reach_b[kMaxBodies];
   if constexpr (kAll) {
@@ -53,7 +58,7 @@ bool CollidesImpl(const BodySet& a, const BodySet& b, const uint16_t* rows, unsi
       const Eigen::Vector3d gap =
           (a.body[i].center - b.body[j].center).cwiseAbs() - reach_a - reach_b[j];
       if (gap[0] > kAabbApart || gap[1] > kAabbApart || gap[2] > kAabbApart) return false;
-      return ObbOverlap(a.body[i], b.body[j]);
+      return sat(a.body[i], b.body[j]);
     };
     if constexpr (kAll) {
       for (int j = 0; j < b.count; ++j) {
@@ -68,13 +73,20 @@ bool CollidesImpl(const BodySet& a, const BodySet& b, const uint16_t* rows, unsi
   return false;
 }
 
+bool Sat(const Obb& a, const Obb& b) { return ObbOverlap(a, b); }
+
 bool Collides(const BodySet& a, const BodySet& b, const uint16_t* rows, unsigned need_b) {
-  return CollidesImpl<false>(a, b, rows, need_b);
+  return CollidesImpl<false>(a, b, rows, need_b, Sat);
 }
 
 bool Collides(const BodySet& a, const BodySet& b) {
-  return CollidesImpl<true>(a, b, nullptr, 0);
+  return CollidesImpl<true>(a, b, nullptr, 0, Sat);
 }
+
+// The box as ObbOverlapLanes reads it: its 15 doubles in a row.
+static_assert(sizeof(Obb) == 15 * sizeof(double) && offsetof(Obb, axes) == 3 * sizeof(double) &&
+              offsetof(Obb, half) == 12 * sizeof(double));
+const double* LaneBox(const Obb& box) { return box.center.data(); }
 
 }  // namespace
 
@@ -222,6 +234,36 @@ void ExactChecker::PairStates(int k, const double* const* tcps, const BodyPairMa
     }
   }
   if (m > 0) flush();
+  // Collides for every query, its SATs in lanes: each query's body pairs
+  // that pass the AABB pre-test (Collides' own loop) are queued, and bit q
+  // of `hit` is the OR of their ObbOverlapLanes bits, which are
+  // ObbOverlap's (sat_lanes.h): Collides' answer, which is true at the
+  // first such pair that overlaps. A query already known to collide
+  // queues no more.
+  SatLaneJob jobs[kMaxSatLaneJobs];
+  int job_query[kMaxSatLaneJobs];
+  uint32_t hit = 0;
+  int queued = 0;
+  auto test = [&] {
+    const uint32_t overlap = ObbOverlapLanes(jobs, queued);
+    for (int j = 0; j < queued; ++j) hit |= (overlap >> j & 1u) << job_query[j];
+    queued = 0;
+  };
+  for (int q = 0; q < n; ++q) {
+    const BodyPairMask& mask = masks[q];
+    if (mask.need_a == 0 || !reach[q]) continue;
+    CollidesImpl<false>(sets[q][0], sets[q][1], mask.rows.data(), mask.need_b,
+                        [&](const Obb& a, const Obb& b) {
+                          if (queued == kMaxSatLaneJobs) {
+                            test();
+                            if (hit >> q & 1) return true;  // stop: q collides
+                          }
+                          jobs[queued] = {LaneBox(a), LaneBox(b)};
+                          job_query[queued++] = q;
+                          return false;
+                        });
+  }
+  if (queued > 0) test();
   for (int q = 0; q < n; ++q) {
     const BodyPairMask& mask = masks[q];
     if (mask.need_a == 0) {
@@ -229,7 +271,7 @@ void ExactChecker::PairStates(int k, const double* const* tcps, const BodyPairMa
     } else if (!reach[q]) {
       states[q] = -1;  // as PairState: every named body before any test
     } else {
-      states[q] = Collides(sets[q][0], sets[q][1], mask.rows.data(), mask.need_b) ? 1 : 0;
+      states[q] = hit >> q & 1 ? 1 : 0;
     }
   }
 }

@@ -94,7 +94,9 @@ class ExactChecker {
   // kMaxPairStates): states[q] = PairState(k, tcps[q], masks[q], fresh
   // cache). The arms of all n queries are computed side by side, so the
   // lanes are full and the queries' latency chains overlap; ArmBodies gives
-  // ArmBody's bits in any grouping, so every body, and so every state, is
+  // ArmBody's bits in any grouping, so every body is the one-query call's.
+  // The body pairs that pass the AABB pre-test go through the SAT side by
+  // side too (ObbOverlapLanes, ObbOverlap's decisions), so every state is
   // the one-query call's. Allocates nothing.
   void PairStates(int k, const double* const* tcps, const BodyPairMask* masks, int n,
                   int* states) const noexcept;
