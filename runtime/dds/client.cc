@@ -162,6 +162,7 @@ void Client::SetLost(const char* why) {
   lost_ = true;
   ++lost_events_;
   lost_since_ns_ = MonotonicNs();
+  lost_from_seq_ = next_seq_;
   lost_why_ = why;
   logged_spell_ = false;
   if (options_.log && (lost_events_ == 1 || lost_since_ns_ - last_log_ns_ >= kLogPeriodNs)) {
@@ -310,8 +311,9 @@ bool Client::Drain() {
         ++misrouted_;
         continue;
       }
-      // Any reply of ours, late or not, proves a server is there.
-      if (lost_) SetBack();
+      // A reply of ours to a query sent since the loss, late or not,
+      // proves a server is there.
+      if (lost_ && r.seq >= lost_from_seq_) SetBack();
       Slot& slot = ring_[r.seq % ring_.size()];
       // The server (participant) of the writer: a server answers over two
       // writers for a while when it starts routing our replies

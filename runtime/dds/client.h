@@ -48,9 +48,11 @@
 // when no server is matched, the
 // client reports the service lost at once (service_lost(), one log line)
 // and from then on answers CTAB_DDS_UNKNOWN without waiting, while it
-// keeps sending the queries: the first reply that comes back from a
-// server (even a late one) proves the service is back, the client says
-// so and waits again. So a dead server costs a controller a few deadlines,
+// keeps sending the queries: the first reply to a query sent since the
+// loss (even a late one) proves the service is back, the client says so
+// and waits again. A reply to an earlier query proves nothing: it may
+// have been on its way from a server that is gone since (a second copy,
+// a resent one). So a dead server costs a controller a few deadlines,
 // not one deadline per query.
 //
 // Errors: kInvalidArgument for bad input, kIoError for DDS failures,
@@ -287,6 +289,7 @@ class Client {
   int misses_in_row_ = 0;
   uint64_t misses_ = 0, unknowns_ = 0, lost_events_ = 0;
   int64_t lost_since_ns_ = 0, lost_total_ns_ = 0;
+  uint64_t lost_from_seq_ = 0;  // the first query sent since the loss
   int64_t last_log_ns_ = 0;    // last "lost" line
   uint64_t logged_events_ = 0; // lost_events_ at that line
   bool logged_spell_ = false;  // this spell's "lost" line was printed

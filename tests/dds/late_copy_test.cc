@@ -1,4 +1,5 @@
-// A late copy of a reply never counts for another query. The client keeps
+// A late reply never counts for another query, nor ends a lost service
+// it was not sent in. The client keeps
 // its queries in a ring of kMaxInFlight slots (seq % kMaxInFlight) and
 // remembers, per slot, which servers answered the query it collected last
 // there, so that a second copy of that reply (a server answering over its
@@ -95,6 +96,14 @@ class ScriptedServer {
     thread_.join();
   }
   int copies_written() const { return copies_.load(); }
+  // Off: queries are taken and dropped (a stalled server).
+  void set_answering(bool on) { answering_ = on; }
+  uint64_t client_id() const { return client_id_.load(); }
+  // A reply to `seq` of the last client that asked, written now.
+  void WriteReply(uint64_t seq) {
+    const ctab_dds_Reply r = ScriptedReply(client_id_.load(), seq, false);
+    EXPECT_EQ(dds_write(own_.writer, &r), 0);
+  }
 
  private:
   void Loop() {
@@ -108,6 +117,8 @@ class ScriptedServer {
         continue;
       }
       if (!info.valid_data) continue;
+      client_id_ = q.client_id;
+      if (!answering_) continue;
       if (copy_before_.count(q.seq) != 0) {
         const ctab_dds_Reply late = ScriptedReply(q.client_id, q.seq - kMaxInFlight, false);
         EXPECT_EQ(dds_write(copier_->writer, &late), 0);
@@ -125,7 +136,8 @@ class ScriptedServer {
   const ReplyWriter* copier_;
   std::set<uint64_t> copy_before_;
   dds_entity_t reader_ = 0;
-  std::atomic<bool> stop_{false};
+  std::atomic<bool> stop_{false}, answering_{true};
+  std::atomic<uint64_t> client_id_{0};
   std::atomic<int> copies_{0};
   std::thread thread_;
 };
@@ -135,7 +147,8 @@ class LateCopyTest : public ::testing::Test {
   void SetUp() override {
     testing::UseProcessTag();
     dds_ = {testing::TestDomain({{"SameServersCopyDoesNotCountForTheNextQueryInItsSlot", 230},
-                                 {"OtherServersCopyDoesNotCountForTheNextQueryInItsSlot", 231}}),
+                                 {"OtherServersCopyDoesNotCountForTheNextQueryInItsSlot", 231},
+                                 {"AReplyToAQueryFromBeforeTheLossDoesNotEndIt", 232}}),
             testing::LoopbackConfig()};
   }
 
@@ -207,6 +220,55 @@ TEST_F(LateCopyTest, OtherServersCopyDoesNotCountForTheNextQueryInItsSlot) {
   EXPECT_GE(client->late(), 3u);  // another server's late answers
   // The copies agree with what was collected: no disagreement either.
   EXPECT_EQ(client->late_disagreements(), 0u);
+}
+
+// The service lost, a reply to a query sent before the loss arrives (a
+// second copy or a resent reply still on its way from a server that is
+// gone since): the client stays in the safe state. A reply to a query sent
+// since the loss ends it.
+TEST_F(LateCopyTest, AReplyToAQueryFromBeforeTheLossDoesNotEndIt) {
+  ScriptedServer server(dds_, {});
+  auto client = Connect();
+  ASSERT_NE(client, nullptr);
+  AskUpTo(*client, 20);
+  server.set_answering(false);
+  uint64_t before_loss = 0;
+  for (int i = 0; i < 10 && !client->service_lost(); ++i) {
+    auto r = client->Query(kTcp, 2, nullptr, 50ms);
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r->status, CTAB_DDS_UNKNOWN);
+    before_loss = r->seq;
+  }
+  ASSERT_TRUE(client->service_lost());
+  ASSERT_EQ(client->lost_events(), 1u);
+  // Replies to a collected query and to one that timed out before the loss.
+  server.WriteReply(10);
+  server.WriteReply(before_loss);
+  for (int i = 0; i < 20; ++i) {  // 200 ms: both are in the client's reader
+    auto r = client->Query(kTcp, 2, nullptr, 10ms);
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r->status, CTAB_DDS_UNKNOWN);
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_TRUE(client->service_lost());
+  EXPECT_EQ(client->lost_events(), 1u);
+  // Taken: the timed-out query's as late, the collected one's as the
+  // server's second copy.
+  EXPECT_GE(client->late(), 1u);
+
+  server.set_answering(true);
+  // While lost a query answers at once; its reply ends the loss once it
+  // arrives (within the next queries).
+  bool back = false;
+  for (int i = 0; i < 2000 && !back; ++i) {
+    auto r = client->Query(kTcp, 2, nullptr, 100ms);
+    ASSERT_TRUE(r.ok());
+    back = r->status != CTAB_DDS_UNKNOWN;
+    if (!back) std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_TRUE(back);
+  EXPECT_FALSE(client->service_lost());
+  EXPECT_EQ(client->lost_events(), 1u);
 }
 
 }  // namespace
