@@ -9,6 +9,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "common/model/pretest.h"
 #include "common/model/sat.h"
 #include "common/model/sat_lanes.h"
 #include "common/grid.h"
@@ -25,40 +26,29 @@ void SetBit(uint64_t* mask, int i, bool* truncated) {
   }
 }
 
-// AABBs apart by more than this prove two boxes apart by more than the
-// SAT's epsilon can bridge (about 1e-12 m per metre of box size), so the
-// SAT would say "apart" too: skipping it changes no answer. NaN never
-// compares greater, so NaN boxes still reach the SAT (which says overlap).
-constexpr double kAabbApart = 1e-9;
-
 // The body pairs of `rows` (bit j of rows[i]: body i of a against body j
-// of b; every body they name is computed) in the order of the full check:
-// true at the first pair that passes the AABB pre-test and for which
-// sat(box of a, box of b) is true. kAll: every pair, without reading a
-// mask (the full check's own loop, instantiated apart so that it pays
-// nothing for the masks).
-template <bool kAll, class Sat>
-bool CollidesImpl(const BodySet& a, const BodySet& b, const uint16_t* rows, unsigned need_b,
-                  Sat&& sat) {
-  // Half widths of each body's world AABB: sum_j |axes(i, j)| half_j.
+// of b; every body they name is computed) in the order of the full check.
+// kAll: every pair, without reading a mask (the full check's own loop,
+// instantiated apart so that it pays nothing for the masks).
+template <bool kAll>
+bool CollidesImpl(const BodySet& a, const BodySet& b, const uint16_t* rows, unsigned need_b) {
+  // Half widths of each body's world AABB (pretest.h).
   Eigen::Vector3d reach_b[kMaxBodies];
   if constexpr (kAll) {
-    for (int j = 0; j < b.count; ++j) reach_b[j] = b.body[j].axes.cwiseAbs() * b.body[j].half;
+    for (int j = 0; j < b.count; ++j) reach_b[j] = AabbReach(b.body[j]);
   } else {
     for (unsigned m = need_b; m != 0; m &= m - 1) {
       const int j = std::countr_zero(m);
-      reach_b[j] = b.body[j].axes.cwiseAbs() * b.body[j].half;
+      reach_b[j] = AabbReach(b.body[j]);
     }
   }
   for (int i = 0; i < a.count; ++i) {
     if (!kAll && rows[i] == 0) continue;
-    const Eigen::Vector3d reach_a = a.body[i].axes.cwiseAbs() * a.body[i].half;
+    const Eigen::Vector3d reach_a = AabbReach(a.body[i]);
     // The AABB pre-test, then the SAT, of body i of a and body j of b.
     auto meet = [&](int j) {
-      const Eigen::Vector3d gap =
-          (a.body[i].center - b.body[j].center).cwiseAbs() - reach_a - reach_b[j];
-      if (gap[0] > kAabbApart || gap[1] > kAabbApart || gap[2] > kAabbApart) return false;
-      return sat(a.body[i], b.body[j]);
+      if (AabbsApart(a.body[i], reach_a, b.body[j], reach_b[j])) return false;
+      return ObbOverlap(a.body[i], b.body[j]);
     };
     if constexpr (kAll) {
       for (int j = 0; j < b.count; ++j) {
@@ -73,17 +63,15 @@ bool CollidesImpl(const BodySet& a, const BodySet& b, const uint16_t* rows, unsi
   return false;
 }
 
-bool Sat(const Obb& a, const Obb& b) { return ObbOverlap(a, b); }
-
 bool Collides(const BodySet& a, const BodySet& b, const uint16_t* rows, unsigned need_b) {
-  return CollidesImpl<false>(a, b, rows, need_b, Sat);
+  return CollidesImpl<false>(a, b, rows, need_b);
 }
 
 bool Collides(const BodySet& a, const BodySet& b) {
-  return CollidesImpl<true>(a, b, nullptr, 0, Sat);
+  return CollidesImpl<true>(a, b, nullptr, 0);
 }
 
-// The box as ObbOverlapLanes reads it: its 15 doubles in a row.
+// The box as the SAT lanes read it: its 15 doubles in a row.
 static_assert(sizeof(Obb) == 15 * sizeof(double) && offsetof(Obb, axes) == 3 * sizeof(double) &&
               offsetof(Obb, half) == 12 * sizeof(double));
 const double* LaneBox(const Obb& box) { return box.center.data(); }
@@ -234,34 +222,54 @@ void ExactChecker::PairStates(int k, const double* const* tcps, const BodyPairMa
     }
   }
   if (m > 0) flush();
-  // Collides for every query, its SATs in lanes: each query's body pairs
-  // that pass the AABB pre-test (Collides' own loop) are queued, and bit q
-  // of `hit` is the OR of their ObbOverlapLanes bits, which are
-  // ObbOverlap's (sat_lanes.h): Collides' answer, which is true at the
-  // first such pair that overlaps. A query already known to collide
-  // queues no more.
+  // Collides for every query, in lanes: the body pairs each mask names are
+  // queued, and bit q of `hit` is the OR of their BodyPairsMeetLanes bits,
+  // each the pre-test then ObbOverlap as Collides tests a pair
+  // (sat_lanes.h): Collides' answer, which is true at the first pair that
+  // passes both. First the first kFirst pairs of every query, then the
+  // rest of those not known to collide by then (most that collide do so
+  // at their first pairs, and a query that collides needs no more tests).
+  constexpr int kFirst = 2;
   SatLaneJob jobs[kMaxSatLaneJobs];
   int job_query[kMaxSatLaneJobs];
   uint32_t hit = 0;
   int queued = 0;
   auto test = [&] {
-    const uint32_t overlap = ObbOverlapLanes(jobs, queued);
-    for (int j = 0; j < queued; ++j) hit |= (overlap >> j & 1u) << job_query[j];
+    const uint32_t meet = BodyPairsMeetLanes(jobs, queued);
+    for (int j = 0; j < queued; ++j) hit |= (meet >> j & 1u) << job_query[j];
     queued = 0;
   };
+  // Where each query's next pair is: row[q], and the bits of that row not
+  // queued yet.
+  int row[kMaxPairStates];
+  unsigned rest[kMaxPairStates];
+  // Queues up to `limit` more pairs of query q, in Collides' order.
+  auto queue = [&](int q, int limit) {
+    const BodySet& a = sets[q][0];
+    const BodySet& b = sets[q][1];
+    while (row[q] < a.count) {
+      if (rest[q] == 0) {
+        if (++row[q] < a.count) rest[q] = masks[q].rows[row[q]];
+        continue;
+      }
+      if (limit-- == 0) return;
+      if (queued == kMaxSatLaneJobs) {
+        test();
+        if (hit >> q & 1) return;  // q collides
+      }
+      jobs[queued] = {LaneBox(a.body[row[q]]), LaneBox(b.body[std::countr_zero(rest[q])])};
+      job_query[queued++] = q;
+      rest[q] &= rest[q] - 1;
+    }
+  };
   for (int q = 0; q < n; ++q) {
-    const BodyPairMask& mask = masks[q];
-    if (mask.need_a == 0 || !reach[q]) continue;
-    CollidesImpl<false>(sets[q][0], sets[q][1], mask.rows.data(), mask.need_b,
-                        [&](const Obb& a, const Obb& b) {
-                          if (queued == kMaxSatLaneJobs) {
-                            test();
-                            if (hit >> q & 1) return true;  // stop: q collides
-                          }
-                          jobs[queued] = {LaneBox(a), LaneBox(b)};
-                          job_query[queued++] = q;
-                          return false;
-                        });
+    row[q] = 0;
+    rest[q] = masks[q].rows[0];
+    if (masks[q].need_a != 0 && reach[q]) queue(q, kFirst);
+  }
+  if (queued > 0) test();
+  for (int q = 0; q < n; ++q) {
+    if (masks[q].need_a != 0 && reach[q] && !(hit >> q & 1)) queue(q, kMaxBodies * kMaxBodies);
   }
   if (queued > 0) test();
   for (int q = 0; q < n; ++q) {

@@ -95,9 +95,9 @@ class ExactChecker {
   // cache). The arms of all n queries are computed side by side, so the
   // lanes are full and the queries' latency chains overlap; ArmBodies gives
   // ArmBody's bits in any grouping, so every body is the one-query call's.
-  // The body pairs that pass the AABB pre-test go through the SAT side by
-  // side too (ObbOverlapLanes, ObbOverlap's decisions), so every state is
-  // the one-query call's. Allocates nothing.
+  // The body pairs the masks name are tested side by side too
+  // (BodyPairsMeetLanes: the pre-test's and ObbOverlap's decisions), so
+  // every state is the one-query call's. Allocates nothing.
   void PairStates(int k, const double* const* tcps, const BodyPairMask* masks, int n,
                   int* states) const noexcept;
 

@@ -1,4 +1,4 @@
-// ObbOverlapLanes on four AVX lanes (vaddpd, vmulpd, vcmppd ... on ymm
+// The SAT lanes (sat_lanes.h) on four AVX lanes (vaddpd, vmulpd, vcmppd ... on ymm
 // registers: the scalar operations on each lane), for CPUs that have AVX;
 // sat_lanes.cc chooses at run time. AVX only, never FMA: the target below
 // names no "fma", and the model is compiled with -ffp-contract=off.
@@ -49,9 +49,9 @@ struct Avx {
 
 }  // namespace
 
-uint32_t ObbOverlapLanesAvx(const SatLaneJob* jobs, int n, double r_epsilon,
-                            double t_epsilon) noexcept {
-  return sat_lanes::Run<Avx>(jobs, n, r_epsilon, t_epsilon);
+uint32_t ObbLanesAvx(const SatLaneJob* jobs, int n, double r_epsilon, double t_epsilon,
+                     double aabb_apart) noexcept {
+  return sat_lanes::Run<Avx>(jobs, n, r_epsilon, t_epsilon, aabb_apart);
 }
 
 }  // namespace ctab

@@ -57,7 +57,22 @@ struct Terms {
   T Tv[3];       // A^T (c_b - c_a)
   T ea[3], eb[3];
   T slack;  // t_epsilon * |T|_1
+  T reach_a[3], reach_b[3];  // AabbReach (pretest.h)
+  T gap[3];                  // (|c_a - c_b| - reach_a) - reach_b
 };
+
+// AabbReach(box): sum_j |axes(k, j)| half_j, rows 0 and 1 summed as
+// (x0 + x1) + x2 and row 2 as x0 + (x1 + x2), Eigen's order (pretest.h).
+template <class V>
+void Reach(const typename V::T* axes, const typename V::T* half, typename V::T* reach) noexcept {
+  using T = typename V::T;
+  for (int k = 0; k < 3; ++k) {
+    const T x0 = V::Mul(V::Abs(axes[k]), half[0]);
+    const T x1 = V::Mul(V::Abs(axes[3 + k]), half[1]);
+    const T x2 = V::Mul(V::Abs(axes[6 + k]), half[2]);
+    reach[k] = k < 2 ? V::Add(V::Add(x0, x1), x2) : V::Add(x0, V::Add(x1, x2));
+  }
+}
 
 // The terms of the pairs lane[0..W) (each a job).
 template <class V>
@@ -79,6 +94,13 @@ void ComputeTerms(const SatLaneJob* const* lane, double r_epsilon, double t_epsi
     out->ea[k] = a_box[12 + k];
     out->eb[k] = b_box[12 + k];
   }
+  // The pre-test's gap (AabbsApart): |c_a - c_b| is |d| (x - y = -(y - x)
+  // in IEEE arithmetic), then minus each reach in turn.
+  Reach<V>(A, out->ea, out->reach_a);
+  Reach<V>(B, out->eb, out->reach_b);
+  for (int k = 0; k < 3; ++k) {
+    out->gap[k] = V::Sub(V::Sub(V::Abs(d[k]), out->reach_a[k]), out->reach_b[k]);
+  }
   const T r_eps = V::Splat(r_epsilon);
   for (int i = 0; i < 3; ++i) {
     // Column i of A is row i of A^T: (A(0,i) x0 + A(1,i) x1) + A(2,i) x2.
@@ -95,8 +117,12 @@ void ComputeTerms(const SatLaneJob* const* lane, double r_epsilon, double t_epsi
                       V::Add(V::Add(V::Abs(out->Tv[0]), V::Abs(out->Tv[1])), V::Abs(out->Tv[2])));
 }
 
+// Bit j: job j's pair passes the pre-test at aabb_apart (no gap component
+// > aabb_apart; +infinity: no pre-test) and overlaps
+// (ObbOverlapWithEpsilon).
 template <class V>
-uint32_t Run(const SatLaneJob* jobs, int n, double r_epsilon, double t_epsilon) noexcept {
+uint32_t Run(const SatLaneJob* jobs, int n, double r_epsilon, double t_epsilon,
+             double aabb_apart) noexcept {
   using T = typename V::T;
   constexpr int W = V::kWidth;
   constexpr unsigned kAll = (1u << W) - 1;
@@ -108,10 +134,13 @@ uint32_t Run(const SatLaneJob* jobs, int n, double r_epsilon, double t_epsilon) 
     ComputeTerms<V>(lane, r_epsilon, t_epsilon, &t);
     const T* ea = t.ea;
     const T* eb = t.eb;
-    // Bit j: lane j has a separating axis (some |s| > r + slack).
-    unsigned apart = 0;
+    // Bit j: lane j is apart by the pre-test, or has a separating axis
+    // (some |s| > r + slack).
+    const T limit = V::Splat(aabb_apart);
+    unsigned apart =
+        V::GtMask(t.gap[0], limit) | V::GtMask(t.gap[1], limit) | V::GtMask(t.gap[2], limit);
     // Face normals of a: eb[0] * AbsR(i, 0) + eb[1] * AbsR(i, 1) + eb[2] * AbsR(i, 2).
-    for (int i = 0; i < 3; ++i) {
+    for (int i = 0; i < 3 && apart != kAll; ++i) {
       const T rb = V::Add(V::Add(V::Mul(eb[0], t.AbsR[i][0]), V::Mul(eb[1], t.AbsR[i][1])),
                           V::Mul(eb[2], t.AbsR[i][2]));
       apart |= V::GtMask(V::Abs(t.Tv[i]), V::Add(V::Add(ea[i], rb), t.slack));

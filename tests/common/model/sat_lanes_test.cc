@@ -1,14 +1,16 @@
-// The SAT lanes (common/model/sat_lanes.h) against ObbOverlapWithEpsilon,
-// the scalar test (sat.cc, itself held to FCL by sat_fcl_test): the same
-// decision for every pair, on every path (SSE2, AVX, the dispatching entry
-// point), over millions of pairs of random boxes, boxes bisected to within
-// an ulp of touching (so that the decisive comparison sits on its rounding
-// edge), boxes with equal, permuted or nearly parallel axes (the edge axes
-// degenerate), flat, needle and point boxes, the model's own arm and tool
-// bodies, and non-finite and extreme values; in batches of every size. The
-// terms every axis reads (R, T and the slack) are also compared bit for bit
-// with Eigen's, as sat.cc computes them. Controls run the comparison on
-// lanes with one operation altered and must see differences.
+// The SAT lanes (common/model/sat_lanes.h) against the scalar tests they
+// reproduce, the AABB pre-test (pretest.h) and ObbOverlapWithEpsilon
+// (sat.cc, itself held to FCL by sat_fcl_test): the same decision for
+// every pair, on every path (SSE2, AVX, the dispatching entry point), with
+// and without the pre-test, over millions of pairs of random boxes, boxes
+// bisected to within an ulp of touching or of the pre-test's limit (so
+// that the decisive comparison sits on its rounding edge), boxes with
+// equal, permuted or nearly parallel axes (the edge axes degenerate), flat,
+// needle and point boxes, the model's own arm and tool bodies, and
+// non-finite and extreme values; in batches of every size. The terms the
+// tests read (R, T, the slack, the reaches, the gap) are also compared bit
+// for bit with the scalar code's. Controls run the comparison on lanes
+// with one operation altered and must see differences.
 #include "common/model/sat_lanes.h"
 
 #include <gtest/gtest.h>
@@ -23,6 +25,7 @@
 
 #include "common/model/delta_robot.h"
 #include "common/model/obb.h"
+#include "common/model/pretest.h"
 #include "common/model/sat.h"
 #include "common/model/sat_lanes_kernel.h"
 #include "model_test_util.h"
@@ -81,15 +84,25 @@ Eigen::Vector3d RandomHalf(std::mt19937_64& rng) {
   return h;
 }
 
-// Moves b along `dir` from a's centre until the scalar test is on its
-// edge: the last offset where it says overlap and the first where it says
-// apart (adjacent within an ulp after enough halvings); adds both pairs.
-void AddBisected(const Obb& a, Obb b, const Eigen::Vector3d& dir, double r_eps, double t_eps,
+// The scalar decision the lanes reproduce: the pre-test if aabb_apart is
+// kAabbApart (AabbsApart's limit), none if it is +infinity; then the SAT.
+bool Scalar(const Obb& a, const Obb& b, double r_eps, double t_eps, double aabb_apart) {
+  if (aabb_apart == kAabbApart && AabbsApart(a, AabbReach(a), b, AabbReach(b))) return false;
+  return ObbOverlapWithEpsilon(a, b, r_eps, t_eps);
+}
+
+constexpr double kNoPretest = std::numeric_limits<double>::infinity();
+
+// Moves b along `dir` from a's centre until `meet` is on its edge: the last
+// offset where it says overlap and the first where it says apart (adjacent
+// within an ulp after enough halvings); adds both pairs.
+template <class Meet>
+void AddBisected(const Obb& a, Obb b, const Eigen::Vector3d& dir, Meet meet,
                  std::vector<Pair>* out) {
   double in = 0.0, apart = 4.0;
   auto place = [&](double t) {
     b.center = a.center + t * dir;
-    return ObbOverlapWithEpsilon(a, b, r_eps, t_eps);
+    return meet(a, b);
   };
   if (!place(in) || place(apart)) return;
   for (int it = 0; it < 80 && std::nextafter(in, apart) != apart; ++it) {
@@ -105,6 +118,11 @@ void AddBisected(const Obb& a, Obb b, const Eigen::Vector3d& dir, double r_eps, 
 // The families of the header, `count` pairs of each kind (about; the
 // bisected ones give two per draw), for the scalar test at these epsilons.
 std::vector<Pair> MakePairs(size_t count, uint64_t seed, double r_eps, double t_eps) {
+  auto sat = [&](const Obb& a, const Obb& b) { return ObbOverlapWithEpsilon(a, b, r_eps, t_eps); };
+  auto model = [&](const Obb& a, const Obb& b) { return Scalar(a, b, r_eps, t_eps, kAabbApart); };
+  auto aabbs = [](const Obb& a, const Obb& b) {
+    return !AabbsApart(a, AabbReach(a), b, AabbReach(b));
+  };
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::normal_distribution<double> normal;
@@ -151,7 +169,18 @@ std::vector<Pair> MakePairs(size_t count, uint64_t seed, double r_eps, double t_
     // Random pairs on the edge of touching.
     {
       const Obb a = random_box(), b = random_box();
-      AddBisected(a, b, direction(), r_eps, t_eps, &out);
+      AddBisected(a, b, direction(), sat, &out);
+      AddBisected(a, b, direction(), model, &out);
+    }
+    // Pairs on the edge of the pre-test, along a world axis and in any
+    // direction; half of them axis-aligned, where the AABBs are the boxes
+    // and a large SAT epsilon (1e-6) calls boxes 1e-9 apart overlapping, so
+    // the pre-test decides.
+    {
+      Obb a = random_box(), b = random_box();
+      if (rng() % 2) a.axes = b.axes = Eigen::Matrix3d::Identity();
+      AddBisected(a, b, Eigen::Vector3d::Unit(static_cast<int>(rng() % 3)), aabbs, &out);
+      AddBisected(a, b, direction(), aabbs, &out);
     }
     // Parallel and nearly parallel axes, on the edge of touching and random.
     {
@@ -160,9 +189,13 @@ std::vector<Pair> MakePairs(size_t count, uint64_t seed, double r_eps, double t_
       if (rng() % 4 == 0) {
         // Along one of a's axes: face to face.
         const Eigen::Vector3d d = a.axes.col(static_cast<int>(rng() % 3));
-        AddBisected(a, b, rng() % 2 ? d : Eigen::Vector3d(-d), r_eps, t_eps, &out);
+        AddBisected(a, b, rng() % 2 ? d : Eigen::Vector3d(-d), sat, &out);
       } else {
-        AddBisected(a, b, direction(), r_eps, t_eps, &out);
+        if (rng() % 2) {
+          AddBisected(a, b, direction(), sat, &out);
+        } else {
+          AddBisected(a, b, direction(), model, &out);
+        }
       }
       out.push_back({a, b});
     }
@@ -258,11 +291,11 @@ struct Tally {
   size_t compared = 0, overlap = 0, differ = 0;
 };
 
-// Compares run(jobs, n) with the scalar test over `pairs`, in batches of
+// Compares run(jobs, n) with the scalar decision over `pairs`, in batches of
 // 1..kMaxSatLaneJobs consecutive pairs (a random length each).
 template <class Run>
-Tally Compare(const std::vector<Pair>& pairs, double r_eps, double t_eps, uint64_t seed,
-              Run run) {
+Tally Compare(const std::vector<Pair>& pairs, double r_eps, double t_eps, double aabb_apart,
+              uint64_t seed, Run run) {
   std::mt19937_64 rng(seed);
   Tally t;
   for (size_t next = 0; next < pairs.size();) {
@@ -276,7 +309,7 @@ Tally Compare(const std::vector<Pair>& pairs, double r_eps, double t_eps, uint64
     const uint32_t bits = run(jobs, n);
     for (int j = 0; j < n; ++j) {
       const Pair& p = pairs[next + j];
-      const bool ref = ObbOverlapWithEpsilon(p.a, p.b, r_eps, t_eps);
+      const bool ref = Scalar(p.a, p.b, r_eps, t_eps, aabb_apart);
       ++t.compared;
       t.overlap += ref;
       t.differ += ref != static_cast<bool>(bits >> j & 1);
@@ -291,13 +324,12 @@ Tally Compare(const std::vector<Pair>& pairs, double r_eps, double t_eps, uint64
 
 struct Path {
   const char* name;
-  uint32_t (*run)(const SatLaneJob*, int, double, double) noexcept;
+  uint32_t (*run)(const SatLaneJob*, int, double, double, double) noexcept;
 };
 
 std::vector<Path> Paths() {
-  std::vector<Path> paths = {{"sse2", &ObbOverlapLanesSse2},
-                             {"dispatch", &ObbOverlapLanesWithEpsilon}};
-  if (SatLanesHaveAvx()) paths.push_back({"avx", &ObbOverlapLanesAvx});
+  std::vector<Path> paths = {{"sse2", &ObbLanesSse2}, {"dispatch", &ObbLanes}};
+  if (SatLanesHaveAvx()) paths.push_back({"avx", &ObbLanesAvx});
   return paths;
 }
 
@@ -309,19 +341,23 @@ constexpr Epsilons kEpsilons[] = {{kSatEpsilon, kSatEpsilon}, {0.0, 0.0}, {1e-6,
 TEST(SatLanesTest, EveryPathGivesTheScalarDecisionOnEveryFamily) {
   size_t total = 0;
   for (const Epsilons& e : kEpsilons) {
-    // In chunks (a pair is 240 bytes), 400k draws at the model's epsilons.
-    const int chunks = e.r == kSatEpsilon ? 20 : 5;
+    // In chunks (a pair is 240 bytes), 200k draws at the model's epsilons.
+    const int chunks = e.r == kSatEpsilon ? 10 : 3;
     for (int chunk = 0; chunk < chunks; ++chunk) {
       const std::vector<Pair> pairs = MakePairs(20000, 7 + chunk, e.r, e.t);
       for (const Path& path : Paths()) {
-        const Tally t = Compare(pairs, e.r, e.t, 11 + chunk, [&](const SatLaneJob* jobs, int n) {
-          return path.run(jobs, n, e.r, e.t);
-        });
-        EXPECT_EQ(t.differ, 0u) << path.name << " at epsilons " << e.r << ", " << e.t;
-        // Both answers, in quantity: the bisected families sit on the edge.
-        EXPECT_GT(t.overlap, t.compared / 4) << path.name;
-        EXPECT_LT(t.overlap, t.compared * 3 / 4) << path.name;
-        total += t.compared;
+        for (const double aabb : {kAabbApart, kNoPretest}) {
+          const Tally t =
+              Compare(pairs, e.r, e.t, aabb, 11 + chunk, [&](const SatLaneJob* jobs, int n) {
+                return path.run(jobs, n, e.r, e.t, aabb);
+              });
+          EXPECT_EQ(t.differ, 0u) << path.name << " at epsilons " << e.r << ", " << e.t
+                                  << ", pre-test limit " << aabb;
+          // Both answers, in quantity: the bisected families sit on the edge.
+          EXPECT_GT(t.overlap, t.compared / 4) << path.name;
+          EXPECT_LT(t.overlap, t.compared * 3 / 4) << path.name;
+          total += t.compared;
+        }
       }
     }
   }
@@ -329,15 +365,18 @@ TEST(SatLanesTest, EveryPathGivesTheScalarDecisionOnEveryFamily) {
   EXPECT_GT(total, 5000000u);
 }
 
-TEST(SatLanesTest, ObbOverlapLanesIsObbOverlapOnTheModelsBodies) {
+TEST(SatLanesTest, TheEntryPointsAreTheScalarTestsOnTheModelsBodies) {
   Tally total;
   for (int chunk = 0; chunk < 4; ++chunk) {
     const std::vector<Pair> pairs = ModelPairs(5000, 3 + chunk);
     const Tally t =
-        Compare(pairs, kSatEpsilon, kSatEpsilon, 5 + chunk, [](const SatLaneJob* jobs, int n) {
-          return ObbOverlapLanes(jobs, n);
-        });
+        Compare(pairs, kSatEpsilon, kSatEpsilon, kNoPretest, 5 + chunk,
+                [](const SatLaneJob* jobs, int n) { return ObbOverlapLanes(jobs, n); });
     EXPECT_EQ(t.differ, 0u);
+    const Tally m =
+        Compare(pairs, kSatEpsilon, kSatEpsilon, kAabbApart, 5 + chunk,
+                [](const SatLaneJob* jobs, int n) { return BodyPairsMeetLanes(jobs, n); });
+    EXPECT_EQ(m.differ, 0u);
     total.compared += t.compared;
     total.overlap += t.overlap;
   }
@@ -345,9 +384,10 @@ TEST(SatLanesTest, ObbOverlapLanesIsObbOverlapOnTheModelsBodies) {
   EXPECT_GT(total.overlap, 1000u);
 }
 
-TEST(SatLanesTest, TermsHaveEigensBits) {
+TEST(SatLanesTest, TermsHaveTheScalarBits) {
   // R = A^T B, T = A^T (c_b - c_a) and the slack as sat.cc writes them
-  // with Eigen, against the kernel's terms on SSE2 lanes.
+  // with Eigen, and the pre-test's reaches and gap as pretest.h does,
+  // against the kernel's terms on SSE2 lanes.
   const std::vector<Pair> pairs = MakePairs(40000, 13, kSatEpsilon, kSatEpsilon);
   size_t differ = 0, compared = 0;
   for (size_t g = 0; g + 2 <= pairs.size(); g += 2) {
@@ -379,12 +419,18 @@ TEST(SatLanesTest, TermsHaveEigensBits) {
         if (std::isnan(want) && std::isnan(g_value)) return;
         if (std::memcmp(&want, &g_value, sizeof want) != 0) ++differ;
       };
+      // The pre-test's, as AabbsApart computes them.
+      const Eigen::Vector3d reach_a = AabbReach(p.a), reach_b = AabbReach(p.b);
+      const Eigen::Vector3d gap = (p.a.center - p.b.center).cwiseAbs() - reach_a - reach_b;
       for (int r = 0; r < 3; ++r) {
         for (int c = 0; c < 3; ++c) {
           same(R(r, c), terms.R[r][c]);
           same(AbsR(r, c), terms.AbsR[r][c]);
         }
         same(T[r], terms.Tv[r]);
+        same(reach_a[r], terms.reach_a[r]);
+        same(reach_b[r], terms.reach_b[r]);
+        same(gap[r], terms.gap[r]);
       }
       same(slack, terms.slack);
     }
@@ -398,8 +444,8 @@ TEST(SatLanesTest, ControlsWithOneOperationAlteredDiffer) {
   // give other decisions on the families above.
   {
     const std::vector<Pair> pairs = MakePairs(20000, 17, 0.0, 0.0);
-    const Tally t = Compare(pairs, 0.0, 0.0, 19, [](const SatLaneJob* jobs, int n) {
-      return sat_lanes::Run<GreaterEqual>(jobs, n, 0.0, 0.0);
+    const Tally t = Compare(pairs, 0.0, 0.0, kNoPretest, 19, [](const SatLaneJob* jobs, int n) {
+      return sat_lanes::Run<GreaterEqual>(jobs, n, 0.0, 0.0, kNoPretest);
     });
     std::printf(">= for >: %zu of %zu decisions differ\n", t.differ, t.compared);
     EXPECT_GT(t.differ, 1000u);
@@ -407,10 +453,20 @@ TEST(SatLanesTest, ControlsWithOneOperationAlteredDiffer) {
   {
     const std::vector<Pair> pairs = MakePairs(20000, 23, kSatEpsilon, kSatEpsilon);
     const Tally t =
-        Compare(pairs, kSatEpsilon, kSatEpsilon, 29, [](const SatLaneJob* jobs, int n) {
-          return sat_lanes::Run<LastBit>(jobs, n, kSatEpsilon, kSatEpsilon);
+        Compare(pairs, kSatEpsilon, kSatEpsilon, kAabbApart, 29, [](const SatLaneJob* jobs, int n) {
+          return sat_lanes::Run<LastBit>(jobs, n, kSatEpsilon, kSatEpsilon, kAabbApart);
         });
     std::printf("sums off by an ulp: %zu of %zu decisions differ\n", t.differ, t.compared);
+    EXPECT_GT(t.differ, 1000u);
+  }
+  {
+    // The pre-test at 2e-9 instead of 1e-9: the pairs on its edge that
+    // only the pre-test calls apart now overlap.
+    const std::vector<Pair> pairs = MakePairs(20000, 31, 1e-6, 0.0);
+    const Tally t = Compare(pairs, 1e-6, 0.0, kAabbApart, 37, [](const SatLaneJob* jobs, int n) {
+      return ObbLanes(jobs, n, 1e-6, 0.0, 2 * kAabbApart);
+    });
+    std::printf("pre-test limit doubled: %zu of %zu decisions differ\n", t.differ, t.compared);
     EXPECT_GT(t.differ, 1000u);
   }
 }
