@@ -25,6 +25,8 @@ set(CTAB_RUNTIME_MODEL_SOURCES
   ${PROJECT_SOURCE_DIR}/common/model/config_hash.cc
   ${PROJECT_SOURCE_DIR}/common/model/obb.cc
   ${PROJECT_SOURCE_DIR}/common/model/sat.cc
+  ${PROJECT_SOURCE_DIR}/common/model/sat_lanes.cc
+  ${PROJECT_SOURCE_DIR}/common/model/sat_lanes_avx.cc
   ${PROJECT_SOURCE_DIR}/common/model/arm_lanes.cc
   ${PROJECT_SOURCE_DIR}/common/model/arm_lanes_avx.cc
   ${PROJECT_SOURCE_DIR}/common/model/delta_robot.cc
