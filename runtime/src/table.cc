@@ -258,8 +258,9 @@ void Table::ResolveBoundaryBatch(size_t n, const double* tcp, int* results,
     if (results[i] != CTAB_COLLISION) continue;
     const double* q = tcp + 6 * i;
     // Two robots, one pair: robots 0 and 1, so the cells are the pair's
-    // cell as they come (ResolveBoundaryAt's copy is the identity).
-    if (CellsOf(q, cells[m]) != 0) {
+    // cell as they come (ResolveBoundaryAt's copy is the identity);
+    // AxisCells6 gives CellsOf's cells, as in the not-free lookup.
+    if (AxisCells6(view_.packed, q, cells[m])) {
       results[i] = CTAB_E_INVALID;  // not reached: the not-free lookup mapped these TCPs
       if (pairs != nullptr) pairs[i] = 0;
       continue;
