@@ -380,6 +380,7 @@ TEST(SatLanesTest, TheEntryPointsAreTheScalarTestsOnTheModelsBodies) {
     total.compared += t.compared;
     total.overlap += t.overlap;
   }
+  std::printf("%zu body pairs of the model, %zu overlapping\n", total.compared, total.overlap);
   EXPECT_GT(total.compared, 500000u);
   EXPECT_GT(total.overlap, 1000u);
 }
@@ -435,6 +436,7 @@ TEST(SatLanesTest, TermsHaveTheScalarBits) {
       same(slack, terms.slack);
     }
   }
+  std::printf("%zu terms compared bit for bit\n", compared);
   EXPECT_EQ(differ, 0u) << "of " << compared;
   EXPECT_GT(compared, 1000000u);
 }
