@@ -39,6 +39,10 @@ set_source_files_properties(${CTAB_RUNTIME_MODEL_SOURCES} model_reader.cc exact_
   PROPERTIES COMPILE_OPTIONS "-fvisibility=hidden;-fvisibility-inlines-hidden")
 # No fused multiply-add in the model, as in common/model/CMakeLists.txt.
 set_property(SOURCE ${CTAB_RUNTIME_MODEL_SOURCES} APPEND PROPERTY COMPILE_OPTIONS -ffp-contract=off)
+# The advancement's square roots as sqrtsd alone, without the call into
+# libm that GCC keeps for a negative argument only to set errno: the same
+# values (IEEE sqrt either way), nothing else changes.
+set_property(SOURCE motion_advance.cc APPEND PROPERTY COMPILE_OPTIONS -fno-math-errno)
 
 # One object library compiled once (PIC) for both the static and the shared
 # library. ctab_common's objects are folded into both, so each is

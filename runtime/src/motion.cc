@@ -28,9 +28,13 @@
 // subtraction and of a product with a constant are monotone), which the
 // jump below relies on.
 #include <algorithm>
+#include <bit>
 #include <cfloat>
 #include <cmath>
 #include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "ctab/ctab.h"
 #include "runtime/src/motion_advance.h"
@@ -42,34 +46,60 @@
 namespace ctab::rt {
 namespace {
 
+// Selects without branches: the walk's data-dependent choices (which axis
+// crosses next, where a jump lands) mispredict, for a new motion finds the
+// predictor cold. Min and Max are minsd and maxsd (GCC compiles the plain
+// selects against a constant to branches, and std::fmin to a call into
+// libm); no operand is ever NaN (both ends of the motion are finite and
+// inside the workspaces).
+inline double Min(double a, double b) {
+#if defined(__SSE2__)
+  return _mm_cvtsd_f64(_mm_min_sd(_mm_set_sd(a), _mm_set_sd(b)));  // a < b ? a : b
+#else
+  return a < b ? a : b;
+#endif
+}
+inline double Max(double a, double b) {
+#if defined(__SSE2__)
+  return _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(a), _mm_set_sd(b)));  // a > b ? a : b
+#else
+  return a > b ? a : b;
+#endif
+}
+// +inf if c, else +0: added to a finite time, the time or +inf.
+inline double InfIf(bool c) { return std::bit_cast<double>(uint64_t{c} * 0x7FF0000000000000u); }
+// a if c, else b.
+inline int64_t Pick(bool c, int64_t a, int64_t b) { return b ^ ((a ^ b) & -int64_t{c}); }
+
+// Every field is set by SegmentCollides (no default member initialisers:
+// six of these per pair per motion would be zeroed for nothing).
 struct AxisWalk {
-  int64_t cur = 0;  // cell index now
-  int64_t end = 0;  // cell index at `to`
-  int dir = 0;      // +1, -1, or 0 when cur == end from the start
-  double f0 = 0, df = 0, inv_df = 0, tol = 0;
-  double lo = INFINITY;  // window start of the next crossing (+inf when done)
+  int64_t cur;  // cell index now
+  int64_t end;  // cell index at `to`
+  int64_t up;   // 1 if dir > 0, else 0
+  int dir;      // +1, -1, or 0 when cur == end from the start
+  double f0, df, inv_df, tol;
+  double lo;  // window start of the next crossing (+inf when done)
   // The computed time of the crossing out of cell `from` (towards end).
   double CrossingTimeFrom(int64_t from) const {
-    const double b = static_cast<double>(dir > 0 ? from + 1 : from);
-    double t = (b - f0) * inv_df;
-    return t < 0 ? 0 : t > 1 ? 1 : t;
+    const double b = static_cast<double>(from + up);
+    const double t = (b - f0) * inv_df;
+    return Min(Max(t, 0.0), 1.0);  // t < 0 ? 0 : t > 1 ? 1 : t
   }
   double CrossingTime() const { return CrossingTimeFrom(cur); }
   // Sets lo from cur: called whenever cur changes.
-  void Update() { lo = cur == end ? INFINITY : CrossingTime() - tol; }
+  void Update() { lo = CrossingTime() - tol + InfIf(cur == end); }
 };
 
 // The axis whose next crossing window starts first (-1 if none is left),
 // its start in *best.
-// Selects, not branches: which axis comes next is data-dependent and
-// mispredicted (the walk of a new motion finds the predictor cold).
 inline int NextCrossing(const AxisWalk* ax, double* best) noexcept {
   int j = 0;
   double b = ax[0].lo;
   for (int m = 1; m < 6; ++m) {
     const bool lt = ax[m].lo < b;
-    b = lt ? ax[m].lo : b;
-    j = lt ? m : j;
+    b = Min(ax[m].lo, b);
+    j ^= (m ^ j) & -static_cast<int>(lt);
   }
   *best = b;
   return b == INFINITY ? -1 : j;
@@ -96,11 +126,11 @@ inline double ExitStart(const AxisWalk* ax, const int64_t* lo, const int64_t* hi
   for (int m = 0; m < 6; ++m) {
     const AxisWalk& w = ax[m];
     // The last cell of Q along the walk's direction: its crossing is the
-    // crossing out of Q.
-    const int64_t edge = w.dir > 0 ? hi[m] : lo[m];
-    const bool in_q = w.dir > 0 ? w.end <= edge : w.end >= edge;  // also when done
-    const double t = w.CrossingTimeFrom(edge) - w.tol;
-    T = std::fmin(T, in_q ? INFINITY : t);
+    // crossing out of Q. The end lies in Q along m if it is not beyond
+    // that edge (also when done: cur == end, in Q).
+    const int64_t edge = Pick(w.up != 0, hi[m], lo[m]);
+    const bool in_q = (w.end - edge) * (2 * w.up - 1) <= 0;
+    T = Min(T, w.CrossingTimeFrom(edge) - w.tol + InfIf(in_q));
   }
   return T;
 }
@@ -123,14 +153,20 @@ inline void SkipBefore(AxisWalk* ax, double T) noexcept {
     // estimate only saves work and ok alone decides. At most the axis's
     // crossings before its end (none when done: n = 0), and never its
     // crossing out of Q (whose window starts at T or later).
+    // The estimate: crossing i's boundary lies before (T - tol) df + f0
+    // for i < e, so k = ceil(e), computed as floor(e + 1) of e clamped to
+    // [-1, n - 1] (they differ only at integers, which ok corrects).
     auto ok = [&](int64_t i) { return w.CrossingTimeFrom(w.cur + w.dir * i) + w.tol < T; };
-    const int64_t n = w.end > w.cur ? w.end - w.cur : w.cur - w.end;
+    const int64_t sign = 2 * w.up - 1;
+    const int64_t n = (w.end - w.cur) * sign;  // 0 when done (also dir == 0)
     const double x = (T - w.tol) * w.df;
     const double c = static_cast<double>(w.cur);
-    const double e = std::ceil(w.dir > 0 ? x + w.f0 - c - 1 : c - w.f0 - x);
-    int64_t k = !(e > 0) ? 0 : e >= static_cast<double>(n) ? n : static_cast<int64_t>(e);
-    while (k > 0 && !ok(k - 1)) --k;
-    while (k < n && ok(k)) ++k;
+    const double e = static_cast<double>(sign) * (x + w.f0 - c) - static_cast<double>(w.up);
+    int64_t k = static_cast<int64_t>(Max(Min(e, static_cast<double>(n - 1)), -1.0) + 1.0);
+    // `&`, not `&&`: the tests run either way (ok of index -1 or n is just
+    // a number), so the only branch is whether the estimate was off.
+    while ((k > 0) & !ok(k - 1)) --k;
+    while ((k < n) & ok(k)) ++k;
     w.cur += w.dir * k;
     w.Update();
   }
@@ -166,7 +202,7 @@ bool JumpFromFreeCell(AxisWalk* ax, const CoarseMap& cm, int level, const uint32
       }
       const double Tb = ExitStart(ax, lo, hi);
       if (Tb == INFINITY) return false;
-      T = std::fmax(T, Tb);
+      T = Max(T, Tb);
     }
   }
   SkipBefore(ax, T);
@@ -271,9 +307,12 @@ bool SegmentCollides(const PairView& p, const RobotView& ra, const RobotView& rb
     w.end = c_to[j];
     cell[j] = c_from[j];
     w.dir = w.end > w.cur ? 1 : w.end < w.cur ? -1 : 0;
+    w.up = w.dir > 0 ? 1 : 0;
     w.f0 = (p0 - g.min) * g.scale;
     const double f1 = (p1 - g.min) * g.scale;
     w.df = f1 - w.f0;
+    w.inv_df = 0;
+    w.tol = 0;
     if (w.dir != 0) {
       // Different cells imply different f, so df != 0; guard anyway.
       const double delta = std::fmax(ErrorOfF(p0, g, w.f0), ErrorOfF(p1, g, f1));
@@ -307,12 +346,12 @@ bool SegmentCollides(const PairView& p, const RobotView& ra, const RobotView& rb
     double group_hi = -INFINITY;
     while (j >= 0) {
       AxisWalk& w = ax[j];
-      group_hi = std::fmax(group_hi, w.CrossingTime() + w.tol);
+      group_hi = Max(group_hi, w.CrossingTime() + w.tol);
       w.cur += w.dir;
       w.Update();
       mask |= 1u << j;
-      if (w.cur < lo_box[j]) lo_box[j] = w.cur;
-      if (w.cur > hi_box[j]) hi_box[j] = w.cur;
+      lo_box[j] = std::min(lo_box[j], w.cur);
+      hi_box[j] = std::max(hi_box[j], w.cur);
       // The next crossing joins the group if its window overlaps.
       j = NextCrossing(ax, &best);
       if (j >= 0 && best > group_hi) j = -1;
@@ -347,16 +386,21 @@ int Table::QueryMotion(const double* from, const double* to, uint64_t* pairs) co
   if (r0 != 0 || r1 != 0) return CTAB_E_OUTSIDE;  // workspaces are boxes: inside at both ends = inside throughout
   uint64_t mask = 0;
   int steps_left = kMaxMotionSteps;  // shared by the pairs of this motion
+  MotionScratch scratch;              // so are the robots' bodies at s = 0
   for (size_t k = 0; k < view_.pairs.size(); ++k) {
     const PairView& p = view_.pairs[k];
     BoundaryResolver resolver;
     if (advance_ != nullptr) {
       resolver.colliding = &view_.colliding[k];
       resolver.advance = advance_.get();
+      resolver.state.exact = exact_.get();
+      resolver.state.cells_from = c_from;
+      resolver.state.cells_to = c_to;
       resolver.pair = static_cast<int>(k);
       resolver.from = from;
       resolver.to = to;
       resolver.state.steps_left = &steps_left;
+      resolver.state.scratch = &scratch;
     }
     uint32_t cf[6], ct[6];
     std::memcpy(cf, c_from + 3 * p.robot_a, 12);

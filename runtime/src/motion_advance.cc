@@ -101,9 +101,14 @@
 //     After kProbeAfter (and 4 kProbeAfter) short steps of one stretch, the
 //     exact check is run at s + 2^i dt (i = 1..kProbes, dt the last step,
 //     at most s = 1): if the pair collides there, a point of the motion
-//     collides in the exact model and the answer is collision. A probe only
-//     ever ends a proof as failed (the answer the cap would give), never
-//     proves anything, so it cannot make a motion free.
+//     collides in the exact model and the answer is collision. Before the
+//     first step of a pair the exact check (with the table's cell bounds,
+//     ExactFallback::Collisions) is run at the motion's ends too, s = 1
+//     and, if the proof starts there, s = 0: most colliding motions collide
+//     at an end, and the one at s = 1 would otherwise be reached only after
+//     the steps have shrunk towards it. A probe only ever ends a proof as
+//     failed (the answer the cap would give), never proves anything, so it
+//     cannot make a motion free.
 #include "runtime/src/motion_advance.h"
 
 #include <algorithm>
@@ -114,6 +119,7 @@
 #include <vector>
 
 #include "common/model/exact_check.h"
+#include "runtime/src/exact_fallback.h"
 
 namespace ctab::rt {
 namespace {
@@ -352,19 +358,62 @@ bool MotionAdvance::ProveFree(int k, const double* from, const double* to, doubl
     }
     pad[r] = 1e-12 * mag;
   }
+  // (6): the motion's ends, once per pair before its first step (`from`
+  // only if the proof starts there: a later stretch's pair is free at s =
+  // 0, in a free cell).
+  if (!state->ends_checked && state->exact != nullptr && end_checks_ && k < 64) {
+    state->ends_checked = true;
+    const uint64_t bit = uint64_t{1} << k;
+    if (s == 0 && state->exact->Collisions(from, state->cells_from, bit) != 0) return false;
+    if (state->exact->Collisions(to, state->cells_to, bit) != 0) return false;
+  }
   int short_steps = 0;
-  // Outside the loop: a BodySet's boxes are value-initialised (over 1 KiB
-  // each), and Bodies overwrites every box it reports.
-  BodySet bodies[2];
+  // The bodies live in the motion's scratch (motion_advance.h): at s = 0
+  // each robot's are computed once for all its pairs, and a BodySet is
+  // built (its boxes value-initialised, over 1 KiB) only when first used;
+  // Bodies overwrites every box it reports.
+  static_assert(sizeof(BodySet) <= MotionScratch::kSlotBytes && alignof(BodySet) <= 64);
+  MotionScratch own;
+  MotionScratch& sc = state->scratch != nullptr ? *state->scratch : own;
   while (true) {
     double p0[2][3];
     for (int r = 0; r < 2; ++r) {
       for (int j = 0; j < 3; ++j) p0[r][j] = from[3 * ids[r] + j] + s * dp[r][j];
     }
+    // Start slots of the robots at s = 0 (-1: not kept), their bodies.
+    int slot[2] = {-1, -1};
+    const BodySet* bodies[2];
     for (int r = 0; r < 2; ++r) {
-      if (!c.robots()[ids[r]].Bodies(Eigen::Vector3d(p0[r][0], p0[r][1], p0[r][2]), &bodies[r])) {
+      const int i = ids[r] % MotionScratch::kStartSlots;
+      if (s == 0 && (sc.tag_[i] < 0 || sc.tag_[i] == ids[r]) && (r == 0 || slot[0] != i)) {
+        slot[r] = i;
+        if (sc.tag_[i] < 0) {
+          sc.tag_[i] = ids[r];
+          sc.speeds_[i].e = -1;
+        }
+      }
+      BodySet* set;
+      if (slot[r] >= 0) {
+        set = reinterpret_cast<BodySet*>(sc.start_[slot[r]]);
+        if ((sc.have_ >> slot[r]) & 1u) {
+          bodies[r] = set;
+          continue;
+        }
+        new (set) BodySet;
+      } else {
+        if (!sc.moving_built_) {
+          new (sc.moving_[0]) BodySet;
+          new (sc.moving_[1]) BodySet;
+          sc.moving_built_ = true;
+        }
+        set = reinterpret_cast<BodySet*>(sc.moving_[r]);
+      }
+      if (!c.robots()[ids[r]].Bodies(Eigen::Vector3d(p0[r][0], p0[r][1], p0[r][2]), set)) {
+        if (slot[r] >= 0) sc.tag_[slot[r]] = -1;  // not kept: built afresh next time
         return false;  // unreachable: no model to prove anything with
       }
+      if (slot[r] >= 0) sc.have_ |= 1u << slot[r];
+      bodies[r] = set;
     }
     double next = s;
     while (true) {
@@ -374,9 +423,20 @@ bool MotionAdvance::ProveFree(int k, const double* from, const double* to, doubl
       double speed[2][kMaxBodies], delta[2];
       bool ok = true;
       for (int r = 0; r < 2 && ok; ++r) {
+        MotionScratch::Speeds* kept = slot[r] >= 0 ? &sc.speeds_[slot[r]] : nullptr;
+        if (kept != nullptr && kept->e == e) {
+          std::memcpy(speed[r], kept->speed, sizeof kept->speed);
+          delta[r] = kept->delta;
+          continue;
+        }
         double p1[3];
         for (int j = 0; j < 3; ++j) p1[j] = from[3 * ids[r] + j] + e * dp[r][j];
         ok = WindowSpeeds(impl_->robots[ids[r]], p0[r], p1, dp[r], pad[r], speed[r], &delta[r]);
+        if (ok && kept != nullptr) {
+          kept->e = e;
+          kept->delta = delta[r];
+          std::memcpy(kept->speed, speed[r], sizeof kept->speed);
+        }
       }
       if (!ok) {
         state->window *= 0.125;
@@ -386,8 +446,8 @@ bool MotionAdvance::ProveFree(int k, const double* from, const double* to, doubl
       const double reach = e - s;
       const double reserves = delta[0] + delta[1] + kGapFloor;
       double dt = INFINITY;
-      for (int i = 0; i < bodies[0].count; ++i) {
-        for (int j = 0; j < bodies[1].count; ++j) {
+      for (int i = 0; i < bodies[0]->count; ++i) {
+        for (int j = 0; j < bodies[1]->count; ++j) {
           const double v = (speed[0][i] + speed[1][j]) * speed_scale_;
           // A gap this large gives the body pair a step beyond the window
           // (g / v >= reach below, with room for the rounding), so it does
@@ -395,7 +455,7 @@ bool MotionAdvance::ProveFree(int k, const double* from, const double* to, doubl
           const double enough =
               full_gap_ ? INFINITY : (reach * v + reserves) * (1 + 1e-12) + 1e-300;
           const double g =
-              CertifiedGap(bodies[0].body[i], bodies[1].body[j], enough,
+              CertifiedGap(bodies[0]->body[i], bodies[1]->body[j], enough,
                            &state->axis_hint[i * kAdvanceBodies + j]) -
               delta[0] - delta[1] - kGapFloor;
           if (!(g > 0)) return false;

@@ -73,8 +73,8 @@ int Table::Init(std::string* detail, uint64_t bitmap_budget_bytes) {
   return rc;
 }
 
-void Table::SetMotionSpeedScaleForTesting(double scale) {
-  if (advance_ != nullptr) advance_->SetSpeedScaleForTesting(scale);
+void Table::SetMotionSpeedScaleForTesting(double scale, bool end_checks) {
+  if (advance_ != nullptr) advance_->SetSpeedScaleForTesting(scale, end_checks);
 }
 
 void Table::UsePortableQueryForTesting() {

@@ -74,8 +74,10 @@ class Table {
   // the exact model (motion_advance.h).
   int QueryMotion(const double* from, const double* to, uint64_t* pairs) const noexcept;
   // Test hook: multiplies the motion advancement's speed bounds by scale
-  // (a negative control). Three-valued tables only; not thread-safe.
-  void SetMotionSpeedScaleForTesting(double scale);
+  // (a negative control) and, with end_checks false, leaves out its exact
+  // checks at the motion's ends (so that only the steps decide).
+  // Three-valued tables only; not thread-safe.
+  void SetMotionSpeedScaleForTesting(double scale, bool end_checks = true);
   // ctab_query_batch.
   int QueryBatch(size_t n, const double* tcp, int* results, uint64_t* pairs) const noexcept;
 

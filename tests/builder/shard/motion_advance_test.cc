@@ -9,7 +9,9 @@
 //   of the bound (it is not slack there), so a bound 10 % too small fails.
 // - the gap search's early stop (1): on random motions, cut into random
 //   stretches as the walk cuts them, ProveFree gives the same answers,
-//   proofs, windows and step counts as with every gap searched in full.
+//   proofs, windows and step counts as with every gap searched in full;
+//   and so does the motion's shared scratch (the robots' bodies and speed
+//   bounds at s = 0 kept for all their pairs) against none.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -163,6 +165,66 @@ TEST_P(MotionAdvanceTest, EarlyStopChangesNothing) {
   EXPECT_EQ(differ, 0);
   EXPECT_GT(proven, 100);
   EXPECT_GT(steps, 2000);
+}
+
+// The bodies and speed bounds at s = 0 kept in one MotionScratch for all
+// pairs of a motion (motion_advance.h) give what each pair computes
+// afresh: every pair of random motions (long and short), proved over
+// stretches from s = 0 to random ends and on to 1 as the walk hands them
+// over, in turn with one scratch and with none, the same answers, proofs,
+// windows and step counts.
+TEST_P(MotionAdvanceTest, SharedStartChangesNothing) {
+  const CellConfig config = Config();
+  std::vector<RobotPair> pairs;
+  const int n = static_cast<int>(config.robots.size());
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) pairs.push_back({a, b});
+  }
+  ExactChecker checker(config, pairs);
+  const std::unique_ptr<rt::MotionAdvance> advance = rt::MotionAdvance::Create(checker);
+  ASSERT_NE(advance, nullptr);
+  testing::SplitMix rng(29);
+  const int kp = static_cast<int>(pairs.size());
+  int64_t calls = 0, proven = 0, differ = 0;
+  for (int m = 0; m < 300; ++m) {
+    std::vector<double> from(3 * n), to(3 * n);
+    for (int r = 0; r < n; ++r) {
+      RandomTcp(config, r, &rng, &from[3 * r]);
+      RandomTcp(config, r, &rng, &to[3 * r]);
+      if (m % 2 == 1) {  // short motions: most first steps prove the whole window
+        for (int k = 0; k < 3; ++k) to[3 * r + k] = from[3 * r + k] + 0.01 * (to[3 * r + k] - from[3 * r + k]);
+      }
+    }
+    // Per pair the end of its first stretch: 1 (the whole motion) or
+    // random (another window over [0, e]), then the rest.
+    std::vector<double> first(kp);
+    for (double& e : first) e = rng.Below(3) == 0 ? rng.Uniform() : 1.0;
+    rt::MotionScratch shared;
+    int left[2] = {rt::kMaxMotionSteps, rt::kMaxMotionSteps};  // per motion, as the walk
+    for (int k = 0; k < kp; ++k) {
+      rt::AdvanceState state[2];
+      state[0].scratch = &shared;
+      bool alive[2];
+      for (int v = 0; v < 2; ++v) {
+        state[v].steps_left = &left[v];
+        alive[v] = advance->ProveFree(k, from.data(), to.data(), 0.0, first[k], &state[v]);
+        if (alive[v] && first[k] < 1.0) {
+          alive[v] = advance->ProveFree(k, from.data(), to.data(), first[k], 1.0, &state[v]);
+        }
+      }
+      ++calls;
+      proven += alive[0];
+      if (alive[0] != alive[1] || state[0].proven_to != state[1].proven_to ||
+          state[0].window != state[1].window || left[0] != left[1]) {
+        ++differ;
+      }
+    }
+  }
+  std::printf("%s: %lld pair proofs (%lld proven), %lld differ\n", GetParam().config.c_str(),
+              static_cast<long long>(calls), static_cast<long long>(proven),
+              static_cast<long long>(differ));
+  EXPECT_EQ(differ, 0);
+  EXPECT_GT(proven, 100);
 }
 
 INSTANTIATE_TEST_SUITE_P(Configs, MotionAdvanceTest,

@@ -295,17 +295,27 @@ TEST_P(MotionAdvanceTest, NoMissedMotionAndFewFalseAlarms) {
 // (x 0.25, x 0.1) are printed, not asserted: on these motions they are not
 // caught, since a step lands in a contact rather than beyond it unless it
 // jumps a whole brief contact, and the bound is several times the rate at
-// which the gap closes along a contact.
+// which the gap closes along a contact. Run without the checks at the
+// motion's ends (motion_advance.cc (6)), so that the steps alone decide:
+// the motions the zero bound misses here collide at an end, where those
+// checks find them whatever the bound (asserted: with them fewer are
+// missed).
 TEST_P(MotionAdvanceTest, AWrongSpeedBoundIsCaught) {
   const std::vector<Motion> motions = Motions(config_, *exact_, 23, 0, 80);
   const Reference ref{exact_.get(), grown_.get()};
   for (double scale : {0.0, 0.1, 0.25}) {
-    table_->SetMotionSpeedScaleForTesting(scale);
+    table_->SetMotionSpeedScaleForTesting(scale, /*end_checks=*/false);
     const Tally t = RunMotions(table_.get(), motions, ref);
     std::printf("%-22s speed bound x %.2f: %d grazing motions, missed %d\n",
                 GetParam().name.c_str(), scale, t.motions, t.missed);
     if (scale == 0.0) {
       EXPECT_GT(t.missed, 0) << "a zero speed bound went unnoticed";
+      // The ends' checks find motions the steps miss.
+      table_->SetMotionSpeedScaleForTesting(scale, /*end_checks=*/true);
+      const int with_ends = RunMotions(table_.get(), motions, ref).missed;
+      std::printf("%-22s speed bound x 0.00 with the ends' checks: missed %d\n",
+                  GetParam().name.c_str(), with_ends);
+      EXPECT_LT(with_ends, t.missed);
     }
   }
   table_->SetMotionSpeedScaleForTesting(1.0);
