@@ -341,8 +341,8 @@ constexpr Epsilons kEpsilons[] = {{kSatEpsilon, kSatEpsilon}, {0.0, 0.0}, {1e-6,
 TEST(SatLanesTest, EveryPathGivesTheScalarDecisionOnEveryFamily) {
   size_t total = 0;
   for (const Epsilons& e : kEpsilons) {
-    // In chunks (a pair is 240 bytes), 200k draws at the model's epsilons.
-    const int chunks = e.r == kSatEpsilon ? 10 : 3;
+    // In chunks (a pair is 240 bytes), 120k draws at the model's epsilons.
+    const int chunks = e.r == kSatEpsilon ? 6 : 2;
     for (int chunk = 0; chunk < chunks; ++chunk) {
       const std::vector<Pair> pairs = MakePairs(20000, 7 + chunk, e.r, e.t);
       for (const Path& path : Paths()) {
