@@ -327,8 +327,20 @@ bool MotionAdvance::CollidesAhead(int k, const double* from, const double* to, d
   return false;
 }
 
+bool MotionAdvance::ProveFreeOwnScratch(int k, const double* from, const double* to, double s0,
+                                        double s1, AdvanceState* state) const noexcept {
+  MotionScratch own;
+  state->scratch = &own;
+  const bool apart = ProveFree(k, from, to, s0, s1, state);
+  state->scratch = nullptr;
+  return apart;
+}
+
 bool MotionAdvance::ProveFree(int k, const double* from, const double* to, double s0, double s1,
                               AdvanceState* state) const noexcept {
+  // Without the motion's scratch, one for this call alone (in a frame of
+  // its own: the caller's scratch is not doubled on the stack).
+  if (state->scratch == nullptr) return ProveFreeOwnScratch(k, from, to, s0, s1, state);
   const ExactChecker& c = impl_->checker;
   const RobotPair& pair = c.pairs()[k];
   const int ids[2] = {pair.a, pair.b};
@@ -373,8 +385,7 @@ bool MotionAdvance::ProveFree(int k, const double* from, const double* to, doubl
   // built (its boxes value-initialised, over 1 KiB) only when first used;
   // Bodies overwrites every box it reports.
   static_assert(sizeof(BodySet) <= MotionScratch::kSlotBytes && alignof(BodySet) <= 64);
-  MotionScratch own;
-  MotionScratch& sc = state->scratch != nullptr ? *state->scratch : own;
+  MotionScratch& sc = *state->scratch;
   while (true) {
     double p0[2][3];
     for (int r = 0; r < 2; ++r) {

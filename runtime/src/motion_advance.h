@@ -64,8 +64,8 @@ struct AdvanceState {
 // 0 and its motion), so only the work changes. Its storage is left
 // uninitialised and each slot built on first use (ProveFree), so a motion
 // that never advances pays nothing. Robots share kStartSlots slots by
-// index (a robot whose slot another holds recomputes). Not thread-safe:
-// one per motion.
+// index (a robot whose slot another holds recomputes). About 8.5 KiB, on
+// the caller's stack. Not thread-safe: one per motion.
 class MotionScratch {
  public:
   MotionScratch() { tag_.fill(-1); }
@@ -128,6 +128,11 @@ class MotionAdvance {
                             double* speed) const noexcept;
 
  private:
+  // ProveFree with a scratch of its own for the call (state->scratch is
+  // null, and null again after).
+  [[gnu::noinline]] bool ProveFreeOwnScratch(int k, const double* from, const double* to,
+                                             double s0, double s1,
+                                             AdvanceState* state) const noexcept;
   // True if the exact check finds pair k colliding at one of the probes
   // ahead of s (motion_advance.cc (6)); dt: the last step.
   bool CollidesAhead(int k, const double* from, const double* to, double s,
