@@ -185,25 +185,29 @@ bool JumpFromFreeCell(AxisWalk* ax, const CoarseMap& cm, int level, const uint32
   bool ends_in_q = true;
   for (int m = 0; m < 6; ++m) ends_in_q &= lo[m] <= ax[m].end && ax[m].end <= hi[m];
   if (ends_in_q) return false;
-  double T = ExitStart(ax, lo, hi);
-  if (T == INFINITY) return false;
   // Only when the clearance level's cell is clear (the levels nest: a
   // coarse cell is clear only if all its halves are), so the finest level
   // alone does not read the clearance (a cache miss, r would be -1).
-  if (level <= kClearanceLevel) {
-    const int r = cm.ClearRadius(cur);
-    if (r > 0) {
-      const uint32_t* cells = cm.cells.data();
-      const int* sh = cm.level[kClearanceLevel].shift.data();
-      for (int m = 0; m < 6; ++m) {
-        const int64_t q = ax[m].cur >> sh[m];
-        lo[m] = std::max<int64_t>(q - r, 0) << sh[m];
-        hi[m] = std::min<int64_t>((q + r + 1) << sh[m], cells[m]) - 1;
-      }
-      const double Tb = ExitStart(ax, lo, hi);
-      if (Tb == INFINITY) return false;
-      T = Max(T, Tb);
+  const int r = level <= kClearanceLevel ? cm.ClearRadius(cur) : -1;
+  // When Q is the clearance level's cell, the clearance box (r > 0) holds
+  // it: on every axis its far edge is at or beyond Q's, so its exit comes
+  // no earlier (the times are monotone), and the box alone decides.
+  double T = -INFINITY;
+  if (level != kClearanceLevel || r <= 0) {
+    T = ExitStart(ax, lo, hi);
+    if (T == INFINITY) return false;
+  }
+  if (r > 0) {
+    const uint32_t* cells = cm.cells.data();
+    const int* sh = cm.level[kClearanceLevel].shift.data();
+    for (int m = 0; m < 6; ++m) {
+      const int64_t q = ax[m].cur >> sh[m];
+      lo[m] = std::max<int64_t>(q - r, 0) << sh[m];
+      hi[m] = std::min<int64_t>((q + r + 1) << sh[m], cells[m]) - 1;
     }
+    const double Tb = ExitStart(ax, lo, hi);
+    if (Tb == INFINITY) return false;
+    T = Max(T, Tb);
   }
   SkipBefore(ax, T);
   return true;
