@@ -60,6 +60,7 @@ add_library(ctab_dds STATIC
   query_admission.cc
   reply_router.cc
   qos_events.cc
+  heap_trim.cc
   server.cc
   serve_command.cc
   publisher.cc

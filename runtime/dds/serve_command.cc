@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "common/cli/cli.h"
+#include "runtime/dds/heap_trim.h"
 #include "runtime/dds/realtime.h"
 #include "runtime/dds/server.h"
 
@@ -119,11 +120,29 @@ int RunServeCommand(int argc, char** argv) {
                   "(default 0: sleep at once); costs CPU, saves a wake-up per query")
       ->check(IntRange(0, 1000000))
       ->type_name("N");
+  uint64_t heap_trim_s = 10;
+  app->add_option("--heap-trim-s", heap_trim_s,
+                  "give freed heap memory back to the system at most every N s, after clients "
+                  "left (default 10; glibc's malloc_trim, on the version thread); 0 = never")
+      ->check(UintRange(0, 86400))
+      ->type_name("N");
+  int malloc_arenas = 1;
+  app->add_option("--malloc-arenas", malloc_arenas,
+                  "at most N glibc malloc arenas for all threads (default 1: less memory kept "
+                  "in per-thread arenas); 0 = glibc's default (8 per core)")
+      ->check(IntRange(0, 1024))
+      ->type_name("N");
   AddQuiet(*app, &quiet);
   if (auto rc = Parse(*app, argc, argv)) return *rc;
   ro.overlap_ns = static_cast<int64_t>(overlap_ms) * 1'000'000;
   o.spin = std::chrono::microseconds(spin_us);
+  o.heap_trim_interval = std::chrono::seconds(heap_trim_s);
   o.log = !quiet;
+  // Before any thread allocates (Cyclone's and ours start in Server::Start).
+  if (!LimitMallocArenas(malloc_arenas) && o.log) {
+    std::fprintf(stderr, "ctab serve [%s]: --malloc-arenas %d not applied (not glibc's malloc)\n",
+                 o.cell.c_str(), malloc_arenas);
+  }
   if (idle->count() > 0) cl.idle_ns = static_cast<int64_t>(idle_ms) * 1000000;
   if (rate->count() > 0) {
     cl.rate = static_cast<double>(query_rate);
@@ -177,13 +196,16 @@ int RunServeCommand(int argc, char** argv) {
   std::fprintf(stderr,
                "ctab serve [%s]: stopping (signal %d), %llu queries answered (%llu reply writes "
                "failed), %llu refused over their rate, %llu routed reply writers created "
-               "(%llu failed, the longest in %.0f us)\n",
+               "(%llu failed, the longest in %.0f us), %llu heap trims (the longest in "
+               "%.0f us)\n",
                o.cell.c_str(), sig, static_cast<unsigned long long>(n.queries),
                static_cast<unsigned long long>(n.reply_write_failures),
                static_cast<unsigned long long>(n.queries_refused),
                static_cast<unsigned long long>(n.routed_created),
                static_cast<unsigned long long>(n.routed_create_failures),
-               static_cast<double>(n.routed_longest_create_ns) * 1e-3);
+               static_cast<double>(n.routed_longest_create_ns) * 1e-3,
+               static_cast<unsigned long long>(n.heap_trims),
+               static_cast<double>(n.heap_trim_longest_ns) * 1e-3);
   (*server)->Stop();
   return kExitOk;
 }

@@ -60,7 +60,8 @@ void FillLayout(const LoadedTable* lt, ctab_dds_ServerStatus& s) {
 
 }  // namespace
 
-Server::Server(const ServerOptions& options) : options_(options), server_id_(RandomId()) {}
+Server::Server(const ServerOptions& options)
+    : options_(options), server_id_(RandomId()), heap_trim_(options.heap_trim_interval.count()) {}
 
 Server::~Server() {
   Stop();
@@ -383,6 +384,8 @@ void Server::VersionLoop() {
       PublishStatus();
       last_status = now;
     }
+    // Here, not on the query thread (heap_trim.h).
+    heap_trim_.Maybe(now, admission_->released());
   }
 }
 
@@ -498,6 +501,8 @@ ServerCounters Server::counters() const {
     c.routed_create_failures = router_->create_failures();
     c.routed_longest_create_ns = router_->longest_create_ns();
   }
+  c.heap_trims = heap_trim_.trims();
+  c.heap_trim_longest_ns = heap_trim_.longest_ns();
   return c;
 }
 std::string Server::last_rejection() const {

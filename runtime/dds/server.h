@@ -68,6 +68,7 @@
 #include "runtime/dds/cache_health.h"
 #include "runtime/dds/client_limits.h"
 #include "runtime/dds/dds_env.h"
+#include "runtime/dds/heap_trim.h"
 #include "runtime/dds/live_table.h"
 #include "runtime/dds/qos_events.h"
 #include "runtime/dds/query_admission.h"
@@ -99,6 +100,10 @@ struct ServerOptions {
   // Busy-poll (busy_poll.h): after a batch of queries the query thread
   // checks for the next one this long before it sleeps (0: never).
   std::chrono::nanoseconds spin{0};
+  // Freed heap memory given back to the system (heap_trim.h), by the
+  // version thread at most this often and only after clients were
+  // released (--heap-trim-s; 0: never).
+  std::chrono::nanoseconds heap_trim_interval = std::chrono::seconds(10);
 };
 
 struct ServerCounters {
@@ -114,6 +119,8 @@ struct ServerCounters {
   uint64_t routed_created = 0;        // routed reply writers created so far
   uint64_t routed_create_failures = 0;
   int64_t routed_longest_create_ns = 0;  // ReplyRouter::longest_create_ns
+  uint64_t heap_trims = 0;               // HeapTrim::trims
+  int64_t heap_trim_longest_ns = 0;      // HeapTrim::longest_ns
 };
 
 class Server {
@@ -176,6 +183,7 @@ class Server {
   dds_entity_t stop_guard_ = 0, stop_guard2_ = 0;
   std::thread query_thread_, version_thread_;
   std::atomic<bool> stop_{false};
+  HeapTrim heap_trim_;  // version thread; counters any
 
   std::atomic<uint64_t> queries_{0}, query_errors_{0}, reply_write_failures_{0};
   std::atomic<uint64_t> accepted_{0}, rejected_{0};

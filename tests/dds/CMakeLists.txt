@@ -14,6 +14,8 @@ ctab_add_test(dds_table_cache_test SOURCES table_cache_test.cc
   LIBS ctab_dds ctab_dds_test_tables LABELS dds)
 ctab_add_test(dds_client_limits_test SOURCES client_limits_test.cc
   LIBS ctab_dds LABELS dds)
+ctab_add_test(dds_heap_trim_test SOURCES heap_trim_test.cc
+  LIBS ctab_dds LABELS dds)
 ctab_add_test(dds_disagreement_test SOURCES disagreement_test.cc
   LIBS ctab_dds ctab_dds_test_tables LABELS dds)
 ctab_add_test(dds_service_test SOURCES service_test.cc

@@ -343,6 +343,63 @@ TEST(ReplyRouterCreation, WritersAreMadeOffTheCallersThreadAndDroppedIfReleasedM
   dds_delete(*pp);
 }
 
+TEST(ReplyRouterCreation, ClientsComingAndGoingLeaveNoWriterBehind) {
+  // A soak's clients in miniature (without their readers): every routed
+  // writer made is deleted once its client is released, whether the
+  // release came before the writer was there or after it was in use.
+  testing::UseProcessTag();
+  DdsOptions dds;
+  dds.domain = 225;
+  dds.config_path = testing::LoopbackConfig();
+  auto pp = CreateParticipant(dds);
+  ASSERT_TRUE(pp.ok());
+  dds_entity_t rt = dds_create_topic(*pp, &ctab_dds_Reply_desc,
+                                     ReplyTopicName("test_cell").c_str(), nullptr, nullptr);
+  ASSERT_GT(rt, 0);
+  dds_qos_t* q = ReplyQos();
+  dds_entity_t broadcast = dds_create_writer(*pp, rt, q, nullptr);
+  dds_delete_qos(q);
+  ASSERT_GT(broadcast, 0);
+  {
+    ReplyRouterOptions o;
+    o.max_routed = 4;
+    o.max_creations_per_s = 1000;
+    ReplyRouter router(*pp, rt, broadcast, o);
+    ctab_dds_Reply r;
+    std::memset(&r, 0, sizeof r);
+    constexpr uint64_t kClients = 24;
+    for (uint64_t k = 0; k < kClients; ++k) {
+      r.client_id = 1000 + k;
+      r.seq = 1;
+      ASSERT_EQ(router.Write(r, MonotonicNs()), 0);
+      if (k % 2 == 1) {
+        // This one's writer is made and taken in before it leaves.
+        ASSERT_TRUE(testing::WaitFor([&] { return router.created() == k + 1; }));
+        r.seq = 2;
+        ASSERT_EQ(router.Write(r, MonotonicNs()), 0);
+        EXPECT_EQ(router.routed(), 1u) << "client " << k;
+      }
+      router.Release(r.client_id);
+      EXPECT_EQ(router.routed(), 0u) << "client " << k;
+    }
+    ASSERT_TRUE(testing::WaitFor([&] { return router.created() == kClients; }));
+    // A last client's write takes in the writers made after their client
+    // left; they are deleted there.
+    r.client_id = 1;
+    ASSERT_EQ(router.Write(r, MonotonicNs()), 0);
+    router.Release(1);
+    ASSERT_TRUE(testing::WaitFor([&] { return router.created() == kClients + 1; }));
+    r.client_id = 2;
+    ASSERT_EQ(router.Write(r, MonotonicNs()), 0);
+    router.Release(2);
+    EXPECT_EQ(router.create_failures(), 0u);
+    EXPECT_EQ(router.routed(), 0u);
+    // Client 2's writer, taken in by no later write, goes with the router.
+    EXPECT_EQ(router.deleted(), kClients + 1);
+  }
+  dds_delete(*pp);
+}
+
 TEST_F(RoutedRepliesTest, ClientsJoiningWhileOthersRunLoseNothing) {
   ASSERT_NO_FATAL_FAILURE(StartServer({}));
   RawReplyReader legacy(dds_);
