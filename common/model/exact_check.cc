@@ -76,6 +76,60 @@ static_assert(sizeof(Obb) == 15 * sizeof(double) && offsetof(Obb, axes) == 3 * s
               offsetof(Obb, half) == 12 * sizeof(double));
 const double* LaneBox(const Obb& box) { return box.center.data(); }
 
+// Collides(*a[i], *b[i], rows[i], ...) as bit i for i < n (n <= 64), in
+// SAT lanes: bit i is the OR of the BodyPairsMeetLanes bits of the body
+// pairs rows[i] names (each the pre-test then ObbOverlap, as Collides tests
+// a pair; sat_lanes.h), which is Collides' answer. First the first kFirst
+// body pairs of every i, then the rest of those not known to collide by
+// then (a pair that collides needs no more tests). rows[i] == nullptr: i
+// is not tested (bit 0). Every body rows[i] names must be computed.
+uint64_t CollidesLanes(const BodySet* const* a, const BodySet* const* b,
+                       const uint16_t* const* rows, int n) noexcept {
+  constexpr int kFirst = 2;
+  SatLaneJob jobs[kMaxSatLaneJobs];
+  int job_pair[kMaxSatLaneJobs];
+  uint64_t hit = 0;
+  int queued = 0;
+  auto test = [&] {
+    const uint32_t meet = BodyPairsMeetLanes(jobs, queued);
+    for (int j = 0; j < queued; ++j) hit |= uint64_t{meet >> j & 1u} << job_pair[j];
+    queued = 0;
+  };
+  // Where each i's next body pair is: row[i], and the bits of that row not
+  // queued yet.
+  int row[64];
+  unsigned rest[64];
+  // Queues up to `limit` more body pairs of i, in Collides' order.
+  auto queue = [&](int i, int limit) {
+    while (row[i] < a[i]->count) {
+      if (rest[i] == 0) {
+        if (++row[i] < a[i]->count) rest[i] = rows[i][row[i]];
+        continue;
+      }
+      if (limit-- == 0) return;
+      if (queued == kMaxSatLaneJobs) {
+        test();
+        if (hit >> i & 1) return;  // i collides
+      }
+      jobs[queued] = {LaneBox(a[i]->body[row[i]]), LaneBox(b[i]->body[std::countr_zero(rest[i])])};
+      job_pair[queued++] = i;
+      rest[i] &= rest[i] - 1;
+    }
+  };
+  for (int i = 0; i < n; ++i) {
+    if (rows[i] == nullptr) continue;
+    row[i] = 0;
+    rest[i] = rows[i][0];
+    queue(i, kFirst);
+  }
+  if (queued > 0) test();
+  for (int i = 0; i < n; ++i) {
+    if (rows[i] != nullptr && !(hit >> i & 1)) queue(i, kMaxBodies * kMaxBodies);
+  }
+  if (queued > 0) test();
+  return hit;
+}
+
 }  // namespace
 
 ExactChecker::ExactChecker(const CellConfig& config, std::vector<RobotPair> pairs)
@@ -280,6 +334,87 @@ void ExactChecker::PairStates(int k, const double* const* tcps, const BodyPairMa
       states[q] = -1;  // as PairState: every named body before any test
     } else {
       states[q] = hit >> q & 1 ? 1 : 0;
+    }
+  }
+}
+
+void ExactChecker::QueryPairStates(const double* tcp, const int* ks, const BodyPairMask* masks,
+                                   int n, int* states) const noexcept {
+  // The bodies of each robot that some mask names.
+  unsigned need[kMaxCachedRobots] = {};
+  for (int i = 0; i < n; ++i) {
+    if (masks[i].need_a == 0) continue;
+    const RobotPair& pair = pairs_[ks[i]];
+    if (pair.a >= kMaxCachedRobots || pair.b >= kMaxCachedRobots) {
+      // Robots beyond the cached ones: one pair at a time.
+      thread_local BodyCache cache;
+      cache.Reset();
+      for (int j = 0; j < n; ++j) states[j] = PairState(ks[j], tcp, masks[j], &cache);
+      return;
+    }
+    need[pair.a] |= masks[i].need_a;
+    need[pair.b] |= masks[i].need_b;
+  }
+  // Per thread, as in PairState: no boxes initialised per call. Every box
+  // a mask names is written below before it is tested.
+  thread_local BodySet sets[kMaxCachedRobots];
+  Eigen::Vector3d p_B[kMaxCachedRobots], p_W[kMaxCachedRobots];
+  ArmRequest arms[kMaxArmLaneJobs];
+  int owner[kMaxArmLaneJobs];  // the robot of each request
+  // Bit i of lost[r]: arm i of robot r cannot reach its TCP.
+  unsigned lost[kMaxCachedRobots] = {};
+  int m = 0;
+  auto flush = [&] {
+    const uint32_t ok = DeltaRobot::ArmBodies(arms, m);
+    for (int j = 0; j < m; ++j) {
+      if (!(ok >> j & 1)) lost[owner[j]] |= 1u << arms[j].arm;
+    }
+    m = 0;
+  };
+  const int robots = std::min(robot_count(), kMaxCachedRobots);
+  for (int r = 0; r < robots; ++r) {
+    if (need[r] == 0) continue;
+    const DeltaRobot& robot = robots_[r];
+    p_B[r] = Eigen::Vector3d(tcp[3 * r], tcp[3 * r + 1], tcp[3 * r + 2]);
+    p_W[r] = robot.X_WB() * p_B[r];
+    BodySet& set = sets[r];
+    set.count = robot.body_count();
+    for (unsigned bits = need[r]; bits != 0; bits &= bits - 1) {
+      const int i = std::countr_zero(bits);
+      if (i < 3) {
+        if (m == kMaxArmLaneJobs) flush();
+        arms[m] = {&robot, i, &p_B[r], &p_W[r], &set.body[i]};
+        owner[m++] = r;
+      } else {
+        robot.ToolBody(i - 3, p_W[r], &set.body[i]);
+      }
+    }
+  }
+  if (m > 0) flush();
+  // As PairState: -1 if an arm the mask names cannot reach its TCP (every
+  // named body before any test), else Collides, in lanes.
+  const BodySet* a[64];
+  const BodySet* b[64];
+  const uint16_t* rows[64];
+  bool reach[64];
+  for (int i = 0; i < n; ++i) {
+    rows[i] = nullptr;
+    reach[i] = true;
+    if (masks[i].need_a == 0) continue;  // no body pair to test: apart
+    const RobotPair& pair = pairs_[ks[i]];
+    reach[i] = (masks[i].need_a & lost[pair.a]) == 0 && (masks[i].need_b & lost[pair.b]) == 0;
+    a[i] = &sets[pair.a];
+    b[i] = &sets[pair.b];
+    if (reach[i]) rows[i] = masks[i].rows.data();
+  }
+  const uint64_t hit = CollidesLanes(a, b, rows, n);
+  for (int i = 0; i < n; ++i) {
+    if (masks[i].need_a == 0) {
+      states[i] = 0;
+    } else if (!reach[i]) {
+      states[i] = -1;
+    } else {
+      states[i] = hit >> i & 1 ? 1 : 0;
     }
   }
 }

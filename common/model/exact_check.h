@@ -100,6 +100,13 @@ class ExactChecker {
   // every state is the one-query call's. Allocates nothing.
   void PairStates(int k, const double* const* tcps, const BodyPairMask* masks, int n,
                   int* states) const noexcept;
+  // The masked PairState of n pairs of one query (n <= 64): states[i] =
+  // PairState(ks[i], tcp, masks[i], fresh cache). Each robot's bodies the
+  // masks name are computed once, all arms side by side, and the body pairs
+  // of all n pairs are tested side by side (BodyPairsMeetLanes), so every
+  // state is the one-pair call's. Allocates nothing.
+  void QueryPairStates(const double* tcp, const int* ks, const BodyPairMask* masks, int n,
+                       int* states) const noexcept;
 
   // "free", "collision left-right", "outside left", "invalid <reason>", as
   // docs/cell-model.md Section 5.

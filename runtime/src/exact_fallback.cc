@@ -3,6 +3,7 @@
 #include <array>
 #include <bit>
 #include <new>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -63,26 +64,50 @@ namespace ctab::rt {
 uint64_t ExactFallback::Collisions(const double* tcp, const uint32_t* cells,
                                    uint64_t pairs) const noexcept {
   const Impl& m = *impl_;
-  // Per thread: a BodyCache holds ~18 KB of boxes, which a query must not
-  // initialise; Reset clears only which bodies are computed.
-  thread_local BodyCache cache;
-  cache.Reset();
   const bool pruned = !m.bounds.empty();
   auto cell_of = [&](int r) {
     const uint32_t* c = cells + 3 * r;
     const uint64_t index = (uint64_t{c[0]} * m.grid[1] + c[1]) * m.grid[2] + c[2];
     return m.bounds[r] + index * m.bodies[r] * kCellBoundBytes;
   };
-  uint64_t out = 0;
+  auto mask_of = [&](int k) {
+    const RobotPair& p = m.pairs[k];
+    return pruned ? MeetingPairs(cell_of(p.a), m.bodies[p.a], cell_of(p.b), m.bodies[p.b])
+                  : AllBodyPairs(m.checker.body_count(p.a), m.checker.body_count(p.b));
+  };
+  if ((pairs & (pairs - 1)) == 0) {
+    // One pair (every two-robot query): its bodies and the scalar tests,
+    // which for the few body pairs of one pair beat a lanes call.
+    if (pairs == 0) return 0;
+    const int k = std::countr_zero(pairs);
+    // Per thread: a BodyCache holds ~18 KB of boxes, which a query must not
+    // initialise; Reset clears only which bodies are computed.
+    thread_local BodyCache cache;
+    cache.Reset();
+    // Unreachable (-1) counts as colliding, as in PairCollides.
+    return m.checker.PairState(k, tcp, mask_of(k), &cache) != 0 ? pairs : 0;
+  }
+  // Several pairs in one call: each robot's bodies once, all arms side by
+  // side, and the body pairs of all pairs in SAT lanes.
+  int ks[64];
+  // Not initialised (64 masks are ~1.7 KB): each is assigned before use.
+  union Masks {
+    Masks() {}
+    BodyPairMask m[64];
+  } storage;
+  static_assert(std::is_trivially_copyable_v<BodyPairMask> &&
+                std::is_trivially_destructible_v<BodyPairMask>);
+  int n = 0;
   for (uint64_t rest = pairs; rest != 0; rest &= rest - 1) {
     const int k = std::countr_zero(rest);
-    const RobotPair& p = m.pairs[k];
-    const BodyPairMask mask =
-        pruned ? MeetingPairs(cell_of(p.a), m.bodies[p.a], cell_of(p.b), m.bodies[p.b])
-               : AllBodyPairs(m.checker.body_count(p.a), m.checker.body_count(p.b));
-    // Unreachable (-1) counts as colliding, as in PairCollides.
-    if (m.checker.PairState(k, tcp, mask, &cache) != 0) out |= uint64_t{1} << k;
+    ks[n] = k;
+    storage.m[n++] = mask_of(k);
   }
+  int states[64];
+  m.checker.QueryPairStates(tcp, ks, storage.m, n, states);
+  uint64_t out = 0;
+  // Unreachable (-1) counts as colliding, as in PairCollides.
+  for (int i = 0; i < n; ++i) out |= uint64_t{states[i] != 0} << ks[i];
   return out;
 }
 

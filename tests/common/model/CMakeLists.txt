@@ -9,3 +9,4 @@ ctab_add_test(pair_states_test SOURCES pair_states_test.cc LIBS ctab_swept ctab_
 # multiply-add here either, as in ctab_model.
 ctab_add_test(sat_lanes_test SOURCES sat_lanes_test.cc LIBS ctab_model ctab_config)
 target_compile_options(sat_lanes_test PRIVATE -ffp-contract=off)
+ctab_add_test(query_pair_states_test SOURCES query_pair_states_test.cc LIBS ctab_swept ctab_config ctab_model)
