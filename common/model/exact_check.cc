@@ -480,12 +480,38 @@ ExactAnswer ExactChecker::Check(const double* tcp) const noexcept {
       }
     }
     if (!unreachable) {
-      for (size_t k = 0; k < pairs_.size(); ++k) {
-        if (Collides(bodies[pairs_[k].a], bodies[pairs_[k].b])) {
+      // Each body's pre-test reach once, the pre-test of every body pair,
+      // and the SAT of those it leaves in lanes (ObbOverlapLanes).
+      Eigen::Vector3d reach[kMaxCachedRobots][kMaxBodies];
+      for (int r = 0; r < n; ++r) {
+        for (int i = 0; i < bodies[r].count; ++i) reach[r][i] = AabbReach(bodies[r].body[i]);
+      }
+      SatLaneJob jobs[kMaxSatLaneJobs];
+      size_t job_pair[kMaxSatLaneJobs];
+      int queued = 0;
+      auto test = [&] {
+        const uint32_t meet = ObbOverlapLanes(jobs, queued);
+        for (int j = 0; j < queued; ++j) {
+          if (!(meet >> j & 1)) continue;
           collision = true;
-          SetBit(&answer.pair_mask, static_cast<int>(k), &answer.truncated);
+          SetBit(&answer.pair_mask, static_cast<int>(job_pair[j]), &answer.truncated);
+        }
+        queued = 0;
+      };
+      for (size_t k = 0; k < pairs_.size(); ++k) {
+        const int ra = pairs_[k].a, rb = pairs_[k].b;
+        const BodySet& a = bodies[ra];
+        const BodySet& b = bodies[rb];
+        for (int i = 0; i < a.count; ++i) {
+          for (int j = 0; j < b.count; ++j) {
+            if (AabbsApart(a.body[i], reach[ra][i], b.body[j], reach[rb][j])) continue;
+            if (queued == kMaxSatLaneJobs) test();
+            jobs[queued] = {LaneBox(a.body[i]), LaneBox(b.body[j])};
+            job_pair[queued++] = k;
+          }
         }
       }
+      if (queued > 0) test();
     }
   } else {
     Eigen::Vector3d theta;

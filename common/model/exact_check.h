@@ -75,7 +75,10 @@ class ExactChecker {
   // Precedence: a non-finite coordinate (kInvalid), then any TCP outside its
   // closed workspace box (kOutside, every such robot listed), then an
   // unreachable TCP (kInvalid), then kCollision / kFree.
-  // Allocates nothing for up to kMaxCachedRobots robots.
+  // Allocates nothing for up to kMaxCachedRobots robots. Each body's
+  // pre-test reach is computed once, and the SAT of the body pairs the
+  // pre-test leaves runs in lanes (ObbOverlapLanes: ObbOverlap's
+  // decisions), so every pair's answer is the one PairState gives.
   ExactAnswer Check(const double* tcp) const noexcept;
   // True if pair k collides at these TCPs (no workspace check; false if
   // either TCP is unreachable: no bodies).

@@ -1,11 +1,12 @@
 // ExactChecker::QueryPairStates (several pairs of one query: each robot's
 // bodies once, all body pairs in SAT lanes) against the scalar PairState of
-// each pair with a fresh BodyCache, its reference: the same state for every
-// pair of every query, over a million queries per shipped config (and one
-// with a tool box per robot), uniform in the workspaces, beyond them
-// (unreachable arms), and bisected onto the collision surface, with every
-// body pair, random subsets of body pairs, and no body pair, for random
-// subsets of the pairs in random order.
+// each pair with a fresh BodyCache, and Check (the SAT of the body pairs
+// its pre-test leaves, in lanes) against the scalar PairState of every
+// pair: the same states for every query, over a million queries per
+// shipped config (and one with a tool box per robot), uniform in the
+// workspaces, beyond them (unreachable arms), and bisected onto the
+// collision surface, with every body pair, random subsets of body pairs,
+// and no body pair, for random subsets of the pairs in random order.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -82,6 +83,7 @@ TEST_P(QueryPairStatesTest, EveryStateIsTheScalarPairState) {
   };
   constexpr int kQueries = 1'000'000;
   uint64_t compared = 0, colliding = 0, unreachable = 0, surface = 0, queries = 0;
+  uint64_t full_compared = 0, full_colliding = 0;
   std::vector<std::vector<double>> hits, misses;
   BodyCache cache;
   std::vector<int> order(pairs);
@@ -102,6 +104,17 @@ TEST_P(QueryPairStatesTest, EveryStateIsTheScalarPairState) {
       colliding += want == 1;
       unreachable += want == -1;
       ++compared;
+    }
+    // Check (its SAT in lanes too) against the scalar PairState of every
+    // pair.
+    const ExactAnswer full = checker.Check(q.data());
+    if (full.kind == AnswerKind::kFree || full.kind == AnswerKind::kCollision) {
+      uint64_t want = 0;
+      for (int k = 0; k < pairs; ++k) want |= uint64_t{checker.PairState(k, q.data()) == 1} << k;
+      ASSERT_EQ(full.pair_mask, want) << GetParam().config << " query " << queries;
+      ASSERT_EQ(full.kind == AnswerKind::kCollision, want != 0);
+      full_colliding += want != 0;
+      ++full_compared;
     }
     ++queries;
   };
@@ -125,17 +138,21 @@ TEST_P(QueryPairStatesTest, EveryStateIsTheScalarPairState) {
     }
   }
   std::printf("%s%s: %llu queries, %llu states compared, %llu colliding, %llu unreachable, "
-              "%llu surface pairs\n",
+              "%llu surface pairs; %llu full checks, %llu colliding\n",
               GetParam().config.c_str(), GetParam().booms ? " with booms" : "",
               static_cast<unsigned long long>(queries),
               static_cast<unsigned long long>(compared),
               static_cast<unsigned long long>(colliding),
               static_cast<unsigned long long>(unreachable),
-              static_cast<unsigned long long>(surface));
+              static_cast<unsigned long long>(surface),
+              static_cast<unsigned long long>(full_compared),
+              static_cast<unsigned long long>(full_colliding));
   // The draws reach every state, so a wrong one would show.
   EXPECT_GT(colliding, compared / 100);
   EXPECT_GT(unreachable, compared / 200);
   EXPECT_GT(surface, 1000u);
+  EXPECT_GT(full_colliding, full_compared / 100);
+  EXPECT_LT(full_colliding, full_compared);
 }
 
 INSTANTIATE_TEST_SUITE_P(Shipped, QueryPairStatesTest,
