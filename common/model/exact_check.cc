@@ -276,56 +276,23 @@ void ExactChecker::PairStates(int k, const double* const* tcps, const BodyPairMa
     }
   }
   if (m > 0) flush();
-  // Collides for every query, in lanes: the body pairs each mask names are
-  // queued, and bit q of `hit` is the OR of their BodyPairsMeetLanes bits,
-  // each the pre-test then ObbOverlap as Collides tests a pair
-  // (sat_lanes.h): Collides' answer, which is true at the first pair that
-  // passes both. First the first kFirst pairs of every query, then the
-  // rest of those not known to collide by then (most that collide do so
-  // at their first pairs, and a query that collides needs no more tests).
-  constexpr int kFirst = 2;
-  SatLaneJob jobs[kMaxSatLaneJobs];
-  int job_query[kMaxSatLaneJobs];
-  uint32_t hit = 0;
-  int queued = 0;
-  auto test = [&] {
-    const uint32_t meet = BodyPairsMeetLanes(jobs, queued);
-    for (int j = 0; j < queued; ++j) hit |= (meet >> j & 1u) << job_query[j];
-    queued = 0;
-  };
-  // Where each query's next pair is: row[q], and the bits of that row not
-  // queued yet.
-  int row[kMaxPairStates];
-  unsigned rest[kMaxPairStates];
-  // Queues up to `limit` more pairs of query q, in Collides' order.
-  auto queue = [&](int q, int limit) {
-    const BodySet& a = sets[q][0];
-    const BodySet& b = sets[q][1];
-    while (row[q] < a.count) {
-      if (rest[q] == 0) {
-        if (++row[q] < a.count) rest[q] = masks[q].rows[row[q]];
-        continue;
-      }
-      if (limit-- == 0) return;
-      if (queued == kMaxSatLaneJobs) {
-        test();
-        if (hit >> q & 1) return;  // q collides
-      }
-      jobs[queued] = {LaneBox(a.body[row[q]]), LaneBox(b.body[std::countr_zero(rest[q])])};
-      job_query[queued++] = q;
-      rest[q] &= rest[q] - 1;
-    }
-  };
+  // Collides for every query whose mask names a body pair and whose arms
+  // all reach, in lanes (CollidesLanes: most that collide do so at their
+  // first body pairs, and one that collides needs no more tests).
+  const BodySet* a[kMaxPairStates];
+  const BodySet* b[kMaxPairStates];
+  const uint16_t* rows[kMaxPairStates];
   for (int q = 0; q < n; ++q) {
-    row[q] = 0;
-    rest[q] = masks[q].rows[0];
-    if (masks[q].need_a != 0 && reach[q]) queue(q, kFirst);
+    a[q] = &sets[q][0];
+    b[q] = &sets[q][1];
+    rows[q] = masks[q].need_a != 0 && reach[q] ? masks[q].rows.data() : nullptr;
   }
-  if (queued > 0) test();
-  for (int q = 0; q < n; ++q) {
-    if (masks[q].need_a != 0 && reach[q] && !(hit >> q & 1)) queue(q, kMaxBodies * kMaxBodies);
-  }
-  if (queued > 0) test();
+  // GCC cannot see that the loop above wrote every entry CollidesLanes
+  // reads (i < n; a[i] and b[i] only where rows[i] is not null).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+  const uint64_t hit = CollidesLanes(a, b, rows, n);
+#pragma GCC diagnostic pop
   for (int q = 0; q < n; ++q) {
     const BodyPairMask& mask = masks[q];
     if (mask.need_a == 0) {
@@ -407,7 +374,12 @@ void ExactChecker::QueryPairStates(const double* tcp, const int* ks, const BodyP
     b[i] = &sets[pair.b];
     if (reach[i]) rows[i] = masks[i].rows.data();
   }
+  // GCC cannot see that the loop above wrote every entry CollidesLanes
+  // reads (i < n; a[i] and b[i] only where rows[i] is not null).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
   const uint64_t hit = CollidesLanes(a, b, rows, n);
+#pragma GCC diagnostic pop
   for (int i = 0; i < n; ++i) {
     if (masks[i].need_a == 0) {
       states[i] = 0;
