@@ -66,10 +66,13 @@ inline double Max(double a, double b) {
   return a > b ? a : b;
 #endif
 }
-// +inf if c, else +0: added to a finite time, the time or +inf.
-inline double InfIf(bool c) { return std::bit_cast<double>(uint64_t{c} * 0x7FF0000000000000u); }
 // a if c, else b.
 inline int64_t Pick(bool c, int64_t a, int64_t b) { return b ^ ((a ^ b) & -int64_t{c}); }
+// +inf if c, else t, without arithmetic (t may be -inf or NaN: t + inf
+// would be NaN).
+inline double InfOr(bool c, double t) {
+  return std::bit_cast<double>(Pick(c, std::bit_cast<int64_t>(double{INFINITY}), std::bit_cast<int64_t>(t)));
+}
 
 // Every field is set by SegmentCollides (no default member initialisers:
 // six of these per pair per motion would be zeroed for nothing).
@@ -88,7 +91,7 @@ struct AxisWalk {
   }
   double CrossingTime() const { return CrossingTimeFrom(cur); }
   // Sets lo from cur: called whenever cur changes.
-  void Update() { lo = CrossingTime() - tol + InfIf(cur == end); }
+  void Update() { lo = InfOr(cur == end, CrossingTime() - tol); }
 };
 
 // The axis whose next crossing window starts first (-1 if none is left),
@@ -130,7 +133,8 @@ inline double ExitStart(const AxisWalk* ax, const int64_t* lo, const int64_t* hi
     // that edge (also when done: cur == end, in Q).
     const int64_t edge = Pick(w.up != 0, hi[m], lo[m]);
     const bool in_q = (w.end - edge) * (2 * w.up - 1) <= 0;
-    T = Min(T, w.CrossingTimeFrom(edge) - w.tol + InfIf(in_q));
+    // Min(candidate, T): a NaN candidate leaves T (as fmin would).
+    T = Min(InfOr(in_q, w.CrossingTimeFrom(edge) - w.tol), T);
   }
   return T;
 }
