@@ -67,6 +67,7 @@ class DdsBackend : public QueryBackend {
       for (int i = 0; i < m; ++i) {
         auto s = client_->Send(q[base + i].from, robots_, q[base + i].to);
         seqs[i] = s.ok() ? *s : 0;
+        if (!s.ok()) NoteFailure("a query could not be sent: " + s.status().ToString());
       }
       for (int i = 0; i < m; ++i) {
         MotionQuery& mq = q[base + i];
@@ -76,11 +77,13 @@ class DdsBackend : public QueryBackend {
           continue;
         }
         // What is left of the cycle's budget (0: only what has arrived).
-        const int64_t left = std::max<int64_t>(0, cycle_end_ns_ - dds::MonotonicNs());
+        const int64_t start = dds::MonotonicNs();
+        const int64_t left = std::max<int64_t>(0, cycle_end_ns_ - start);
         auto r = client_->Collect(seqs[i], std::chrono::nanoseconds(left));
         if (!r.ok()) {
           mq.status = CTAB_E_INVALID;
           ++failures_;
+          NoteFailure("query " + std::to_string(seqs[i]) + ": " + r.status().ToString());
           continue;
         }
         mq.status = r->status;
@@ -90,6 +93,7 @@ class DdsBackend : public QueryBackend {
         mq.disagreed = r->disagreed;
         if (r->status == CTAB_DDS_UNKNOWN) {
           ++failures_;
+          NoteUnknown(seqs[i], start, left);
           continue;
         }
         latencies_.push_back(r->receive_ns - r->send_ns);
@@ -117,12 +121,30 @@ class DdsBackend : public QueryBackend {
   }
 
  private:
+  void NoteFailure(const std::string& what) {
+    if (first_failure_.empty()) first_failure_ = what;
+  }
+  void NoteUnknown(uint64_t seq, int64_t start_ns, int64_t budget_ns) {
+    if (!first_failure_.empty()) return;
+    const int64_t now = dds::MonotonicNs();
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "query %llu: unknown after %.3f ms of a %.3f ms budget, %.3f s into the run "
+                  "(%s)",
+                  static_cast<unsigned long long>(seq), static_cast<double>(now - start_ns) * 1e-6,
+                  static_cast<double>(budget_ns) * 1e-6,
+                  static_cast<double>(now - created_ns_) * 1e-9,
+                  client_->service_lost() ? "service lost" : "deadline missed");
+    first_failure_ = text;
+  }
+
   std::unique_ptr<dds::Client> client_;
   int robots_;
   int domain_;
   int64_t budget_ns_;
   int64_t spin_us_;
   int64_t cycle_end_ns_ = 0;
+  int64_t created_ns_ = dds::MonotonicNs();
 };
 
 }  // namespace

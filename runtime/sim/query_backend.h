@@ -70,11 +70,15 @@ class QueryBackend {
   const std::vector<int64_t>& to_server_ns() const { return to_server_; }
   const std::vector<int64_t>& from_server_ns() const { return from_server_; }
   uint64_t failures() const { return failures_; }  // no answer (unknown)
+  // The first query without an answer, in words (which query, what the
+  // client said, how long it waited); empty while failures() is 0.
+  const std::string& first_failure() const { return first_failure_; }
 
  protected:
   std::vector<int64_t> latencies_;
   std::vector<int64_t> to_server_, from_server_;
   uint64_t failures_ = 0;
+  std::string first_failure_;
 };
 
 // A backend that wraps another (an answer audit, an exact comparison): the

@@ -331,6 +331,25 @@ TEST(PeriodHistogram, QuantilesAndCountsOverALimit) {
   EXPECT_EQ(h.max_ns(), 250000000);
 }
 
+// What a run over DDS that missed an answer leaves to go on: the first
+// query without one, whether its reply came later, and the server's side.
+std::string Diagnosis(QueryBackend* backend, const dds::Server* server) {
+  std::string d = "first: " + backend->first_failure();
+  d += "; deadline misses " + std::to_string(backend->deadline_misses());
+  d += ", lost events " + std::to_string(backend->lost_events());
+  if (auto n = backend->SettleReplies(std::chrono::seconds(2))) {
+    d += "; replies sent " + std::to_string(n->sent) + ", on time " + std::to_string(n->on_time) +
+         ", late " + std::to_string(n->late) + ", unanswered " + std::to_string(n->unanswered);
+  }
+  const dds::ServerCounters c = server->counters();
+  d += "; server: queries " + std::to_string(c.queries) + ", refused " +
+       std::to_string(c.queries_refused) + ", write failures " +
+       std::to_string(c.reply_write_failures) + ", routed writers created " +
+       std::to_string(c.routed_created) + " (longest " +
+       std::to_string(c.routed_longest_create_ns / 1000000) + " ms)";
+  return d;
+}
+
 TEST_F(SimTest, OverDdsAgainstServer) {
   ASSERT_TRUE(config_ && path_);
   dds::testing::UseProcessTag();
@@ -357,7 +376,7 @@ TEST_F(SimTest, OverDdsAgainstServer) {
   o.seconds = 3;
   SimReport r = RunCellSim(*config_, backend->get(), o);
   EXPECT_EQ(r.actual_collisions, 0u) << r.first_collision;
-  EXPECT_EQ((*backend)->failures(), 0u);
+  EXPECT_EQ((*backend)->failures(), 0u) << Diagnosis(backend->get(), server->get());
   EXPECT_EQ(r.query_errors, 0u);
   EXPECT_GT(r.queries, 3000u);
   // The same run in process gives the same decisions (same answers).
