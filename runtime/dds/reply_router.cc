@@ -25,8 +25,22 @@ ReplyRouter::~ReplyRouter() {
     wake_.notify_one();
     creator_.join();
   }
-  Collect();  // writers made after their client was released are deleted
-  for (auto& [id, r] : routes_) Delete(r);
+  Collect();  // writers made after their client was released: to delete
+  // What the thread left undone: publishers to delete (writers asked for
+  // and not made are not made now).
+  for (const Request& q : requests_) {
+    if (q.kind == Request::kDelete) {
+      dds_delete(q.entity);
+      deleted_.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+  for (auto& [id, r] : routes_) {
+    if (r.publisher > 0) {
+      dds_delete(r.publisher);
+      deleted_.fetch_add(1, std::memory_order_relaxed);
+      routed_.fetch_sub(1, std::memory_order_relaxed);
+    }
+  }
 }
 
 void ReplyRouter::CreateLoop() {
@@ -34,49 +48,81 @@ void ReplyRouter::CreateLoop() {
   for (;;) {
     wake_.wait(lock, [this] { return stop_ || !requests_.empty(); });
     if (stop_) return;
-    const uint64_t client_id = requests_.front();
+    const Request q = requests_.front();
     requests_.pop_front();
     lock.unlock();
-    Made m{client_id, 0, 0};
-    const int64_t t0 = MonotonicNs();
-    const std::string partition = RoutedReplyPartition(client_id);
-    const char* names[1] = {partition.c_str()};
-    dds_qos_t* pq = dds_create_qos();
-    dds_qset_partition(pq, 1, names);
-    const dds_entity_t pub = dds_create_publisher(participant_, pq, nullptr);
-    dds_delete_qos(pq);
-    if (pub > 0) {
-      dds_qos_t* q = ReplyQos();
-      const dds_entity_t w = dds_create_writer(pub, topic_, q, nullptr);
-      dds_delete_qos(q);
-      if (w > 0) {
-        m.publisher = pub;
-        m.writer = w;
-      } else {
-        dds_delete(pub);
+    switch (q.kind) {
+      case Request::kCreate:
+        Create(q.client_id);
+        break;
+      case Request::kAckWait: {
+        // Everything the writer has written by now, acknowledged within
+        // the wait: later writes do not move the point waited for.
+        const bool ok = dds_wait_for_acks(q.entity, options_.ack_wait_ns) == DDS_RETCODE_OK;
+        std::lock_guard<std::mutex> done(mu_);
+        acked_.push_back({q.client_id, q.entity, q.match, ok});
+        has_made_.store(true, std::memory_order_release);
+        break;
       }
-    }
-    if (m.writer > 0) {
-      const int64_t took = MonotonicNs() - t0;
-      if (took > longest_create_ns_.load(std::memory_order_relaxed)) {
-        longest_create_ns_.store(took, std::memory_order_relaxed);
-      }
-      created_.fetch_add(1, std::memory_order_relaxed);
-    } else {
-      create_failures_.fetch_add(1, std::memory_order_relaxed);
+      case Request::kDelete:
+        dds_delete(q.entity);
+        deleted_.fetch_add(1, std::memory_order_relaxed);
+        break;
     }
     lock.lock();
-    made_.push_back(m);
-    has_made_.store(true, std::memory_order_release);
   }
+}
+
+void ReplyRouter::Create(uint64_t client_id) {
+  Made m{client_id, 0, 0};
+  const int64_t t0 = MonotonicNs();
+  const std::string partition = RoutedReplyPartition(client_id);
+  const char* names[1] = {partition.c_str()};
+  dds_qos_t* pq = dds_create_qos();
+  dds_qset_partition(pq, 1, names);
+  const dds_entity_t pub = dds_create_publisher(participant_, pq, nullptr);
+  dds_delete_qos(pq);
+  if (pub > 0) {
+    dds_qos_t* q = ReplyQos();
+    const dds_entity_t w = dds_create_writer(pub, topic_, q, nullptr);
+    dds_delete_qos(q);
+    if (w > 0) {
+      m.publisher = pub;
+      m.writer = w;
+    } else {
+      dds_delete(pub);
+    }
+  }
+  if (m.writer > 0) {
+    const int64_t took = MonotonicNs() - t0;
+    if (took > longest_create_ns_.load(std::memory_order_relaxed)) {
+      longest_create_ns_.store(took, std::memory_order_relaxed);
+    }
+    created_.fetch_add(1, std::memory_order_relaxed);
+  } else {
+    create_failures_.fetch_add(1, std::memory_order_relaxed);
+  }
+  std::lock_guard<std::mutex> lock(mu_);
+  made_.push_back(m);
+  has_made_.store(true, std::memory_order_release);
+}
+
+void ReplyRouter::Ask(const Request& request) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    requests_.push_back(request);  // bounded: one per route, and creations by their rate
+  }
+  wake_.notify_one();
 }
 
 void ReplyRouter::Collect() {
   if (!has_made_.load(std::memory_order_acquire)) return;
   std::vector<Made> made;
+  std::vector<Acked> acked;
   {
     std::lock_guard<std::mutex> lock(mu_);
     made.swap(made_);
+    acked.swap(acked_);
     has_made_.store(false, std::memory_order_relaxed);
   }
   for (const Made& m : made) {
@@ -92,16 +138,28 @@ void ReplyRouter::Collect() {
     } else if (m.publisher > 0) {
       // Released while it was being made (or made twice: released and
       // back): not needed.
-      dds_delete(m.publisher);
-      deleted_.fetch_add(1, std::memory_order_relaxed);
+      Ask({Request::kDelete, m.client_id, m.publisher, 0});
+    }
+  }
+  for (const Acked& a : acked) {
+    auto it = routes_.find(a.client_id);
+    if (it == routes_.end() || it->second.writer != a.writer) continue;  // released since
+    Route& r = it->second;
+    r.asking = false;
+    // An answer about an earlier match (the reader left meanwhile) says
+    // nothing about this one: asked again.
+    if (a.ok && a.match == r.match && r.matched_ns >= 0) {
+      r.acked = true;
+      switched_.fetch_add(1, std::memory_order_relaxed);
+    } else if (!a.ok) {
+      r.ask_after_ns = MonotonicNs() + options_.ack_retry_ns;
     }
   }
 }
 
 void ReplyRouter::Delete(Route& r) {
   if (r.publisher > 0) {
-    dds_delete(r.publisher);
-    deleted_.fetch_add(1, std::memory_order_relaxed);
+    Ask({Request::kDelete, 0, r.publisher, 0});
     routed_.fetch_sub(1, std::memory_order_relaxed);
   }
   r = Route{};
@@ -119,11 +177,7 @@ ReplyRouter::Route* ReplyRouter::RouteOf(uint64_t client_id, int64_t now_ns) {
   ++window_creations_;
   Route& r = routes_[client_id];
   r.pending = true;
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    requests_.push_back(client_id);  // bounded by the creation rate
-  }
-  wake_.notify_one();
+  Ask({Request::kCreate, client_id, 0, 0});
   return &r;
 }
 
@@ -134,14 +188,27 @@ dds_return_t ReplyRouter::Write(const ctab_dds_Reply& reply, int64_t now_ns) {
   if (r != nullptr && r->writer > 0) {
     dds_publication_matched_status_t m;
     if (dds_get_publication_matched_status(r->writer, &m) == 0 && m.current_count > 0) {
-      if (r->matched_ns < 0) r->matched_ns = now_ns;
+      if (r->matched_ns < 0) {
+        r->matched_ns = now_ns;
+        ++r->match;
+      }
       routed = true;
       // Routed only once the overlap has passed and the reader has
-      // acknowledged all the routed writer has written (so it has
-      // discovered the writer: under load that can take longer than the
-      // overlap); a reader that never does keeps getting both.
-      if (!r->acked && now_ns - r->matched_ns >= options_.overlap_ns) {
-        r->acked = dds_wait_for_acks(r->writer, 0) == DDS_RETCODE_OK;
+      // acknowledged what the routed writer had written by then (so it
+      // has discovered the writer: under load that can take longer than
+      // the overlap), waited for on the router thread. Meanwhile the
+      // routed writer is left idle (broadcast only): Cyclone asks its
+      // readers for an acknowledgement only once a writer has not written
+      // for a heartbeat interval, never while it writes every
+      // millisecond. A reader that does not acknowledge in time gets both
+      // again, and is asked again later.
+      if (!r->acked) {
+        if (!r->asking && now_ns - r->matched_ns >= options_.overlap_ns &&
+            now_ns >= r->ask_after_ns) {
+          r->asking = true;
+          Ask({Request::kAckWait, reply.client_id, r->writer, r->match});
+        }
+        if (r->asking) routed = false;
       }
       broadcast = !r->acked;
     } else {

@@ -18,14 +18,20 @@
 //     writer in turn, and a reply written in between would be lost. The
 //     client takes the first reply per sequence number (as with redundant
 //     servers) and drops the second;
-//   - then to the routed writer only, once the reader has also
-//     acknowledged everything the routed writer wrote (proof that it has
-//     discovered it; under load that can take longer than the overlap);
-//     back to broadcast if it loses its reader (e.g. the client left and
-//     another id took its place).
+//   - then to the broadcast writer alone while the router's thread waits
+//     for the reader to acknowledge everything the routed writer wrote
+//     (proof that it has discovered it; under load that can take longer
+//     than the overlap). The routed writer is idle meanwhile because
+//     Cyclone asks readers for an acknowledgement only from a writer that
+//     has not written for a heartbeat interval (100 ms): a client asking
+//     every millisecond would never be asked, and so never switched;
+//   - then to the routed writer only; back to both for a while if the
+//     acknowledgement did not come in time; back to broadcast if it loses
+//     its reader (e.g. the client left and another id took its place).
 //
-// Routed writers are created on a thread of the router's own: creating a
-// publisher and a writer takes milliseconds (tens under load), which the
+// Routed writers are created, their acknowledgements waited for and their
+// publishers deleted on a thread of the router's own: each takes
+// milliseconds (tens under load; a wait up to ack_wait_ns), which the
 // query thread, answering every client, must not wait for. Until the
 // writer is there the client's replies are broadcast.
 //
@@ -62,6 +68,12 @@ struct ReplyRouterOptions {
   size_t max_routed = 64;                // routed writers at once; 0: routing off
   int64_t overlap_ns = 1'000'000'000;    // both writers after the match (1 s)
   int max_creations_per_s = 32;          // routed writers created per second, >= 1
+  // The router thread's wait for a routed writer's acknowledgements (the
+  // writer idle meanwhile: a heartbeat interval, 100 ms by default, and a
+  // round trip), and the pause before it is asked again if they did not
+  // come in time (both writers meanwhile).
+  int64_t ack_wait_ns = 500'000'000;     // 500 ms
+  int64_t ack_retry_ns = 1'000'000'000;  // 1 s
 };
 
 class ReplyRouter {
@@ -86,6 +98,9 @@ class ReplyRouter {
   uint64_t created() const { return created_.load(std::memory_order_relaxed); }
   uint64_t deleted() const { return deleted_.load(std::memory_order_relaxed); }
   uint64_t create_failures() const { return create_failures_.load(std::memory_order_relaxed); }
+  // Clients whose replies went to their routed writer alone so far (the
+  // broadcast copies stopped): the switch counted once per route.
+  uint64_t switched() const { return switched_.load(std::memory_order_relaxed); }
   // The longest creation of a routed writer so far (publisher and writer),
   // in nanoseconds, on the creation thread: how long a new client's
   // replies are broadcast at least.
@@ -96,19 +111,40 @@ class ReplyRouter {
     dds_entity_t publisher = 0;  // owns the writer
     dds_entity_t writer = 0;
     int64_t matched_ns = -1;     // when it matched a reader; -1: no reader
+    uint64_t match = 0;          // counts the matches (an answer names the one it is for)
     bool acked = false;          // the reader acknowledged it after the overlap
-    bool pending = false;        // asked of the creation thread
+    bool pending = false;        // asked of the router thread: creation
+    bool asking = false;         // asked of the router thread: acknowledgements
+    int64_t ask_after_ns = 0;    // not asked again before this
+  };
+  // The router thread's work, in order: a writer to create, a writer's
+  // acknowledgements to wait for, a released client's publisher to delete
+  // (there, so that it never waits for a wait on its writer).
+  struct Request {
+    enum Kind { kCreate, kAckWait, kDelete } kind;
+    uint64_t client_id;
+    dds_entity_t entity;  // kAckWait: the writer; kDelete: the publisher
+    uint64_t match;       // kAckWait: Route::match when asked
   };
   struct Made {
     uint64_t client_id;
     dds_entity_t publisher, writer;  // 0, 0: the creation failed
   };
+  struct Acked {
+    uint64_t client_id;
+    dds_entity_t writer;
+    uint64_t match;
+    bool ok;
+  };
   // The client's route, asked for if there is room; nullptr if none.
   Route* RouteOf(uint64_t client_id, int64_t now_ns);
   void Delete(Route& r);
-  // Takes the creation thread's finished writers into their routes.
+  // Takes the router thread's finished writers and answers into their
+  // routes.
   void Collect();
   void CreateLoop();
+  void Ask(const Request& request);
+  void Create(uint64_t client_id);
 
   dds_entity_t participant_, topic_, broadcast_;
   ReplyRouterOptions options_;
@@ -118,12 +154,13 @@ class ReplyRouter {
   // The creation thread's queue (client ids) and its results, under mu_.
   std::mutex mu_;
   std::condition_variable wake_;
-  std::deque<uint64_t> requests_;
+  std::deque<Request> requests_;
   std::vector<Made> made_;
+  std::vector<Acked> acked_;
   bool stop_ = false;
   std::atomic<bool> has_made_{false};
   std::thread creator_;
-  std::atomic<uint64_t> routed_{0}, created_{0}, deleted_{0}, create_failures_{0};
+  std::atomic<uint64_t> routed_{0}, created_{0}, deleted_{0}, create_failures_{0}, switched_{0};
   std::atomic<int64_t> longest_create_ns_{0};
 };
 

@@ -196,14 +196,15 @@ int RunServeCommand(int argc, char** argv) {
   std::fprintf(stderr,
                "ctab serve [%s]: stopping (signal %d), %llu queries answered (%llu reply writes "
                "failed), %llu refused over their rate, %llu routed reply writers created "
-               "(%llu failed, the longest in %.0f us), %llu heap trims (the longest in "
-               "%.0f us)\n",
+               "(%llu failed, the longest in %.0f us; %llu clients switched to theirs alone), "
+               "%llu heap trims (the longest in %.0f us)\n",
                o.cell.c_str(), sig, static_cast<unsigned long long>(n.queries),
                static_cast<unsigned long long>(n.reply_write_failures),
                static_cast<unsigned long long>(n.queries_refused),
                static_cast<unsigned long long>(n.routed_created),
                static_cast<unsigned long long>(n.routed_create_failures),
                static_cast<double>(n.routed_longest_create_ns) * 1e-3,
+               static_cast<unsigned long long>(n.routed_switched),
                static_cast<unsigned long long>(n.heap_trims),
                static_cast<double>(n.heap_trim_longest_ns) * 1e-3);
   (*server)->Stop();

@@ -498,6 +498,7 @@ ServerCounters Server::counters() const {
   if (router_) {
     c.routed_clients = router_->routed();
     c.routed_created = router_->created();
+    c.routed_switched = router_->switched();
     c.routed_create_failures = router_->create_failures();
     c.routed_longest_create_ns = router_->longest_create_ns();
   }

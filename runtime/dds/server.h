@@ -117,6 +117,7 @@ struct ServerCounters {
   uint64_t reply_write_failures = 0;  // answered, but dds_write failed
   uint64_t routed_clients = 0;        // routed reply writers now
   uint64_t routed_created = 0;        // routed reply writers created so far
+  uint64_t routed_switched = 0;       // clients switched to their routed writer alone
   uint64_t routed_create_failures = 0;
   int64_t routed_longest_create_ns = 0;  // ReplyRouter::longest_create_ns
   uint64_t heap_trims = 0;               // HeapTrim::trims

@@ -145,6 +145,9 @@ ctab_add_test(dds_late_copy_test SOURCES late_copy_test.cc
 # overlap), legacy clients and clients beyond the bound get broadcast ones.
 ctab_add_test(dds_routed_replies_test SOURCES routed_replies_test.cc
   LIBS ctab_dds ctab_dds_test_tables LABELS dds)
+if(TARGET ctab)
+  add_dependencies(dds_routed_replies_test ctab)
+endif()
 
 # ctab serve logs peers of incompatible QoS; ctab ask answers as ctab query.
 if(TARGET ctab)

@@ -20,6 +20,7 @@
 #include "runtime/dds/client.h"
 #include "runtime/dds/reply_router.h"
 #include "runtime/dds/server.h"
+#include "tests/dds/child_process.h"
 #include "tests/dds/loopback_env.h"
 #include "tests/dds/test_tables.h"
 
@@ -107,7 +108,8 @@ class RoutedRepliesTest : public ::testing::Test {
         {"LegacyClientGetsEveryReply", 226},
         {"RoutingOffBroadcastsEveryReply", 227},
         {"ClientsJoiningWhileOthersRunLoseNothing", 228},
-        {"ClientsBeyondTheBoundAreBroadcastAndReleasedOnesDeleted", 229}};
+        {"ClientsBeyondTheBoundAreBroadcastAndReleasedOnesDeleted", 229},
+        {"AClientQueryingWithoutPauseIsSwitchedToItsRoutedWriter", 224}};
     dds_.domain = testing::TestDomain(kDomains);
     ASSERT_GE(dds_.domain, 0);
     dds_.config_path = testing::LoopbackConfig();
@@ -207,6 +209,42 @@ TEST_F(RoutedRepliesTest, LegacyReaderStopsReceivingARoutedClientsReplies) {
   const ServerCounters n = server_->counters();
   EXPECT_EQ(n.routed_created, 1u);
   EXPECT_EQ(n.routed_clients, 1u);
+}
+
+TEST_F(RoutedRepliesTest, AClientQueryingWithoutPauseIsSwitchedToItsRoutedWriter) {
+  // A 1 kHz controller's client against `ctab serve` in another process
+  // (in one process Cyclone delivers without acknowledgements, which the
+  // switch waits for): its server writes to it every millisecond and
+  // never pauses. It must still be switched to its routed writer alone
+  // within a few seconds, or every client keeps receiving every reply.
+  const std::string log = (dir_ / "serve.log").string();
+  testing::ChildProcess server({testing::Bin("runtime/tools/ctab"), "serve", "--cell",
+                                "test_cell", "--table", table_path_, "--domain",
+                                std::to_string(dds_.domain), "--config", dds_.config_path,
+                                "--routed-overlap-ms", "200", "--max-query-rate", "0"},
+                               log);
+  ASSERT_TRUE(server.running());
+  RawReplyReader legacy(dds_);
+  ASSERT_TRUE(testing::WaitFor([&] { return legacy.Matched(); })) << testing::ReadFile(log);
+  auto a = Connect();
+  ASSERT_TRUE(a) << testing::ReadFile(log);
+  // Switched: a quiet half second on the default partition for a's replies.
+  int quiet_ms = 0;
+  const auto until = std::chrono::steady_clock::now() + 10s;
+  while (quiet_ms < 500 && std::chrono::steady_clock::now() < until) {
+    for (int k = 0; k < 100; ++k) {
+      ASSERT_NO_FATAL_FAILURE(Ask(*a, 1));
+      std::this_thread::sleep_for(900us);
+    }
+    legacy.Drain();
+    quiet_ms = legacy.ReceivedFor(a->client_id()) == 0 ? quiet_ms + 100 : 0;
+    legacy.Clear();
+  }
+  EXPECT_GE(quiet_ms, 500) << "a's replies still broadcast after 10 s at 1 kHz";
+  ASSERT_NO_FATAL_FAILURE(ExpectNoneLost(*a));
+  EXPECT_EQ(server.Terminate(), 0);
+  EXPECT_NE(testing::ReadFile(log).find("1 clients switched to theirs alone"), std::string::npos)
+      << testing::ReadFile(log);
 }
 
 TEST_F(RoutedRepliesTest, LegacyClientGetsEveryReply) {
@@ -334,11 +372,12 @@ TEST(ReplyRouterCreation, WritersAreMadeOffTheCallersThreadAndDroppedIfReleasedM
     // The next write takes both in: 7's is deleted, 8's is 8's route.
     r.seq = 2;
     ASSERT_EQ(router.Write(r, MonotonicNs()), 0);
-    EXPECT_EQ(router.deleted(), 1u);
     EXPECT_EQ(router.routed(), 1u);
+    // Deleted on the router's thread too.
+    EXPECT_TRUE(testing::WaitFor([&] { return router.deleted() == 1; }));
     router.Release(8);
     EXPECT_EQ(router.routed(), 0u);
-    EXPECT_EQ(router.deleted(), 2u);
+    EXPECT_TRUE(testing::WaitFor([&] { return router.deleted() == 2; }));
   }
   dds_delete(*pp);
 }
@@ -395,6 +434,8 @@ TEST(ReplyRouterCreation, ClientsComingAndGoingLeaveNoWriterBehind) {
     EXPECT_EQ(router.create_failures(), 0u);
     EXPECT_EQ(router.routed(), 0u);
     // Client 2's writer, taken in by no later write, goes with the router.
+    EXPECT_TRUE(testing::WaitFor([&] { return router.deleted() == kClients + 1; }));
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
     EXPECT_EQ(router.deleted(), kClients + 1);
   }
   dds_delete(*pp);

@@ -346,7 +346,8 @@ std::string Diagnosis(QueryBackend* backend, const dds::Server* server) {
        std::to_string(c.queries_refused) + ", write failures " +
        std::to_string(c.reply_write_failures) + ", routed writers created " +
        std::to_string(c.routed_created) + " (longest " +
-       std::to_string(c.routed_longest_create_ns / 1000000) + " ms)";
+       std::to_string(c.routed_longest_create_ns / 1000000) + " ms), switched " +
+       std::to_string(c.routed_switched);
   return d;
 }
 
