@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -116,7 +117,8 @@ TEST_F(CommandLineTest, EveryCommandHasHelp) {
          {"--cell", "--table", "--cache", "--domain", "--config", "--expect-config",
           "--max-table-bytes", "--max-version-jump", "--trust", "--max-clients",
           "--max-clients-per-participant", "--client-idle-ms", "--max-query-rate",
-          "--max-new-client-rate", "--realtime", "--rt-priority", "--cpu", "--spin-us", "--quiet"}});
+          "--max-new-client-rate", "--max-routed-clients", "--routed-overlap-ms", "--realtime",
+          "--rt-priority", "--cpu", "--spin-us", "--heap-trim-s", "--malloc-arenas", "--quiet"}});
   }
   for (const auto& [name, options] : commands) {
     for (const char* flag : {" --help", " -h"}) {
@@ -193,6 +195,12 @@ TEST_F(CommandLineTest, ValuesOutOfRangeNameTheOption) {
     }
     ExpectUsageError(kCtab, "serve --cell c --max-table-bytes 18446744073709551616",
                      "--max-table-bytes");
+    for (const char* a : {"--max-routed-clients 4097", "--routed-overlap-ms 60001",
+                          "--heap-trim-s 86401", "--malloc-arenas 1025", "--malloc-arenas -1",
+                          "--spin-us 1000001", "--heap-trim-s=-1"}) {
+      const std::string o(a, std::strcspn(a, " ="));
+      ExpectUsageError(kCtab, std::string("serve --cell c ") + a, o);
+    }
   }
   if (HaveSim()) {
     for (const std::string& d : bad_domains) {
