@@ -9,7 +9,8 @@
 # Prints the server's RSS (VmRSS every 10 s; growth from the first sample
 # after a 60 s warm-up to the last, and that growth scaled to MiB per hour;
 # the same over the second half of the run alone, which tells a warm-up
-# that levels off from steady growth);
+# that levels off from steady growth; and the lowest sample of each sixth
+# of the run, which tells retained memory from the backlog of the moment);
 # the clients' reply counts summed over every run (ctab-sim's "replies"
 # line, the client library's counts: queries sent, answered in time,
 # answered late, and lost = sent - in time - late, a query with no reply
@@ -147,6 +148,13 @@ if [ -n "${rss0:-}" ] && [ -n "${rss1:-}" ] && [ "$rss_t1" -gt "$rss_t0" ]; then
       printf "  server RSS, second half: %.1f MiB at %d s, %.1f MiB at %d s: %+.2f MiB, %+.2f MiB per hour\n",
         a / 1024, t0, b / 1024, t1, (b - a) / 1024, (b - a) / 1024 * 3600 / (t1 - t0) }'
   fi
+  # The end points follow the backlog of the moment; the lowest sample of
+  # each sixth of the run (from 60 s on) is what the server retains.
+  awk -v t0="$rss_t0" -v t1="$rss_t1" '$1 >= t0 {
+      k = int(6 * ($1 - t0) / (t1 - t0 + 1)); if (!(k in lo) || $2 < lo[k]) lo[k] = $2 }
+    END { printf "  server RSS, lowest per sixth of the run:"
+          for (k = 0; k < 6; ++k) if (k in lo) printf " %.1f", lo[k] / 1024
+          print " MiB" }' "$work/rss.txt"
 else
   echo "  server RSS: run too short for a growth figure (needs more than 60 s)"
 fi

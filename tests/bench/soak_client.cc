@@ -126,10 +126,14 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(n->late),
                 static_cast<unsigned long long>(n->unanswered), grace_ms);
   }
+  if (latencies.empty()) {
+    // No figure rather than zeros: a run with no answer in time has no latency.
+    std::printf("  query latency: none (no answer in time)\n");
+    return 0;
+  }
   const double p50 = Percentile(latencies, 0.5), p99 = Percentile(latencies, 0.99),
                p999 = Percentile(latencies, 0.999);
-  const double mx =
-      latencies.empty() ? 0 : *std::max_element(latencies.begin(), latencies.end()) / 1000.0;
+  const double mx = *std::max_element(latencies.begin(), latencies.end()) / 1000.0;
   std::printf("  query latency: p50 %.1f us, p99 %.1f us, p99.9 %.1f us, max %.1f us\n", p50, p99,
               p999, mx);
   return 0;
