@@ -362,14 +362,15 @@ TEST_F(SimTest, OverDdsAgainstServer) {
   so.log = false;
   auto server = dds::Server::Start(so);
   ASSERT_TRUE(server.ok()) << server.status().ToString();
-  // 2 s per cycle: never a missed deadline on a loaded test machine, so decisions
-  // are exactly those of the in-process run below.
+  // 10 s per cycle: never a missed deadline on a loaded test machine, so
+  // decisions are exactly those of the in-process run below. (A missing
+  // answer then means a lost reply, not a slow one: the failure says which.)
   DdsBackendOptions bo;
   bo.cell = config_->cell;
   bo.robots = 2;
   bo.domain = so.dds.domain;
   bo.config = so.dds.config_path;
-  bo.cycle_budget = std::chrono::seconds(2);
+  bo.cycle_budget = std::chrono::seconds(10);
   bo.connect_timeout = std::chrono::seconds(20);
   auto backend = MakeDdsBackend(bo);
   ASSERT_TRUE(backend.ok()) << backend.status().ToString();
