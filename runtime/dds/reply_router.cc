@@ -61,7 +61,7 @@ void ReplyRouter::CreateLoop() {
         const bool ok = dds_wait_for_acks(q.entity, options_.ack_wait_ns) == DDS_RETCODE_OK;
         std::lock_guard<std::mutex> done(mu_);
         acked_.push_back({q.client_id, q.entity, q.match, ok});
-        has_made_.store(true, std::memory_order_release);
+        has_results_.store(true, std::memory_order_release);
         break;
       }
       case Request::kDelete:
@@ -104,7 +104,7 @@ void ReplyRouter::Create(uint64_t client_id) {
   }
   std::lock_guard<std::mutex> lock(mu_);
   made_.push_back(m);
-  has_made_.store(true, std::memory_order_release);
+  has_results_.store(true, std::memory_order_release);
 }
 
 void ReplyRouter::Ask(const Request& request) {
@@ -116,14 +116,14 @@ void ReplyRouter::Ask(const Request& request) {
 }
 
 void ReplyRouter::Collect() {
-  if (!has_made_.load(std::memory_order_acquire)) return;
+  if (!has_results_.load(std::memory_order_acquire)) return;
   std::vector<Made> made;
   std::vector<Acked> acked;
   {
     std::lock_guard<std::mutex> lock(mu_);
     made.swap(made_);
     acked.swap(acked_);
-    has_made_.store(false, std::memory_order_relaxed);
+    has_results_.store(false, std::memory_order_relaxed);
   }
   for (const Made& m : made) {
     auto it = routes_.find(m.client_id);

@@ -82,7 +82,7 @@ class ReplyRouter {
   // broadcast: the default-partition reply writer (not owned).
   ReplyRouter(dds_entity_t participant, dds_entity_t reply_topic, dds_entity_t broadcast,
               const ReplyRouterOptions& options);
-  ~ReplyRouter();  // stops the creation thread, deletes the routed writers
+  ~ReplyRouter();  // stops the router thread, deletes the routed writers
   ReplyRouter(const ReplyRouter&) = delete;
   ReplyRouter& operator=(const ReplyRouter&) = delete;
 
@@ -102,7 +102,7 @@ class ReplyRouter {
   // broadcast copies stopped): the switch counted once per route.
   uint64_t switched() const { return switched_.load(std::memory_order_relaxed); }
   // The longest creation of a routed writer so far (publisher and writer),
-  // in nanoseconds, on the creation thread: how long a new client's
+  // in nanoseconds, on the router thread: how long a new client's
   // replies are broadcast at least.
   int64_t longest_create_ns() const { return longest_create_ns_.load(std::memory_order_relaxed); }
 
@@ -151,14 +151,14 @@ class ReplyRouter {
   std::unordered_map<uint64_t, Route> routes_;
   int64_t window_start_ns_ = 0;  // creation rate: a one-second window
   int window_creations_ = 0;
-  // The creation thread's queue (client ids) and its results, under mu_.
+  // The router thread's queue and its results (made_, acked_), under mu_.
   std::mutex mu_;
   std::condition_variable wake_;
   std::deque<Request> requests_;
   std::vector<Made> made_;
   std::vector<Acked> acked_;
   bool stop_ = false;
-  std::atomic<bool> has_made_{false};
+  std::atomic<bool> has_results_{false};
   std::thread creator_;
   std::atomic<uint64_t> routed_{0}, created_{0}, deleted_{0}, create_failures_{0}, switched_{0};
   std::atomic<int64_t> longest_create_ns_{0};
