@@ -67,7 +67,9 @@ class DdsBackend : public QueryBackend {
       for (int i = 0; i < m; ++i) {
         auto s = client_->Send(q[base + i].from, robots_, q[base + i].to);
         seqs[i] = s.ok() ? *s : 0;
-        if (!s.ok()) NoteFailure("a query could not be sent: " + s.status().ToString());
+        if (!s.ok() && first_failure_.empty()) {
+          first_failure_ = "a query could not be sent: " + s.status().ToString();
+        }
       }
       for (int i = 0; i < m; ++i) {
         MotionQuery& mq = q[base + i];
@@ -83,7 +85,9 @@ class DdsBackend : public QueryBackend {
         if (!r.ok()) {
           mq.status = CTAB_E_INVALID;
           ++failures_;
-          NoteFailure("query " + std::to_string(seqs[i]) + ": " + r.status().ToString());
+          if (first_failure_.empty()) {
+            first_failure_ = "query " + std::to_string(seqs[i]) + ": " + r.status().ToString();
+          }
           continue;
         }
         mq.status = r->status;
@@ -121,9 +125,7 @@ class DdsBackend : public QueryBackend {
   }
 
  private:
-  void NoteFailure(const std::string& what) {
-    if (first_failure_.empty()) first_failure_ = what;
-  }
+  // Only the first: a run held by a lost service misses thousands.
   void NoteUnknown(uint64_t seq, int64_t start_ns, int64_t budget_ns) {
     if (!first_failure_.empty()) return;
     const int64_t now = dds::MonotonicNs();
