@@ -166,6 +166,19 @@ class RoutedRepliesTest : public ::testing::Test {
       }
     }
   }
+  // Queries from each client until the server has switched `switched`
+  // clients to their routed writer alone (a reply after the overlap asks
+  // for the acknowledgement; the answer comes back from the router's
+  // thread, later under load).
+  void AskUntilSwitched(const std::vector<Client*>& clients, uint64_t switched) {
+    const auto until = std::chrono::steady_clock::now() + 10s;
+    while (server_->counters().routed_switched < switched &&
+           std::chrono::steady_clock::now() < until) {
+      for (Client* c : clients) ASSERT_NO_FATAL_FAILURE(Ask(*c, 1));
+      std::this_thread::sleep_for(20ms);
+    }
+    ASSERT_EQ(server_->counters().routed_switched, switched) << "not switched within 10 s";
+  }
   // Every query sent was answered in time, and each counted once.
   static void ExpectNoneLost(Client& c) {
     auto n = c.Settle(kGrace);
@@ -195,7 +208,7 @@ TEST_F(RoutedRepliesTest, LegacyReaderStopsReceivingARoutedClientsReplies) {
   // replies (the broadcast copies) at first.
   ASSERT_NO_FATAL_FAILURE(Ask(*a, 200));
   std::this_thread::sleep_for(600ms);
-  ASSERT_NO_FATAL_FAILURE(Ask(*a, 1));  // the first reply after the overlap
+  ASSERT_NO_FATAL_FAILURE(AskUntilSwitched({a.get()}, 1));  // past the overlap
   std::this_thread::sleep_for(200ms);
   legacy.Drain();
   legacy.Clear();
@@ -505,7 +518,9 @@ TEST_F(RoutedRepliesTest, ClientsBeyondTheBoundAreBroadcastAndReleasedOnesDelete
   // only the broadcast clients' replies.
   for (auto& c : clients) ASSERT_NO_FATAL_FAILURE(Ask(*c, 1));
   std::this_thread::sleep_for(400ms);
-  for (auto& c : clients) ASSERT_NO_FATAL_FAILURE(Ask(*c, 1));
+  std::vector<Client*> all;
+  for (auto& c : clients) all.push_back(c.get());
+  ASSERT_NO_FATAL_FAILURE(AskUntilSwitched(all, 2));  // the two routed ones
   std::this_thread::sleep_for(200ms);
   raw.Drain();
   raw.Clear();
