@@ -353,25 +353,41 @@ TEST(RoutedReplyPartitions, ADefaultPartitionWriterReachesTheRoutedReader) {
   dds_delete(*pp);
 }
 
+// What a ReplyRouter needs and nothing else: a participant on the test
+// domain, the reply topic and the broadcast writer (the participant is
+// deleted with them at the end of the test).
+struct RouterAlone {
+  void Open(int domain) {
+    testing::UseProcessTag();
+    DdsOptions dds;
+    dds.domain = domain;
+    dds.config_path = testing::LoopbackConfig();
+    auto pp = CreateParticipant(dds);
+    ASSERT_TRUE(pp.ok());
+    participant = *pp;
+    topic = dds_create_topic(participant, &ctab_dds_Reply_desc,
+                             ReplyTopicName("test_cell").c_str(), nullptr, nullptr);
+    ASSERT_GT(topic, 0);
+    dds_qos_t* q = ReplyQos();
+    broadcast = dds_create_writer(participant, topic, q, nullptr);
+    dds_delete_qos(q);
+    ASSERT_GT(broadcast, 0);
+  }
+  ~RouterAlone() {
+    if (participant > 0) dds_delete(participant);
+  }
+  dds_entity_t participant = 0, topic = 0, broadcast = 0;
+};
+
 TEST(ReplyRouterCreation, WritersAreMadeOffTheCallersThreadAndDroppedIfReleasedMeanwhile) {
   // The router alone: Write never waits for a routed writer (the reply is
   // broadcast until it is there), a client released while its writer is
   // being made gets none, and one that stays gets its own.
-  testing::UseProcessTag();
-  DdsOptions dds;
-  dds.domain = 223;
-  dds.config_path = testing::LoopbackConfig();
-  auto pp = CreateParticipant(dds);
-  ASSERT_TRUE(pp.ok());
-  dds_entity_t rt = dds_create_topic(*pp, &ctab_dds_Reply_desc,
-                                     ReplyTopicName("test_cell").c_str(), nullptr, nullptr);
-  ASSERT_GT(rt, 0);
-  dds_qos_t* q = ReplyQos();
-  dds_entity_t broadcast = dds_create_writer(*pp, rt, q, nullptr);
-  dds_delete_qos(q);
-  ASSERT_GT(broadcast, 0);
+  RouterAlone parts;
+  ASSERT_NO_FATAL_FAILURE(parts.Open(223));
+  const dds_entity_t pp = parts.participant, rt = parts.topic, broadcast = parts.broadcast;
   {
-    ReplyRouter router(*pp, rt, broadcast, ReplyRouterOptions{});
+    ReplyRouter router(pp, rt, broadcast, ReplyRouterOptions{});
     ctab_dds_Reply r;
     std::memset(&r, 0, sizeof r);
     r.client_id = 7;
@@ -392,31 +408,20 @@ TEST(ReplyRouterCreation, WritersAreMadeOffTheCallersThreadAndDroppedIfReleasedM
     EXPECT_EQ(router.routed(), 0u);
     EXPECT_TRUE(testing::WaitFor([&] { return router.deleted() == 2; }));
   }
-  dds_delete(*pp);
 }
 
 TEST(ReplyRouterCreation, ClientsComingAndGoingLeaveNoWriterBehind) {
   // A soak's clients in miniature (without their readers): every routed
   // writer made is deleted once its client is released, whether the
   // release came before the writer was there or after it was in use.
-  testing::UseProcessTag();
-  DdsOptions dds;
-  dds.domain = 225;
-  dds.config_path = testing::LoopbackConfig();
-  auto pp = CreateParticipant(dds);
-  ASSERT_TRUE(pp.ok());
-  dds_entity_t rt = dds_create_topic(*pp, &ctab_dds_Reply_desc,
-                                     ReplyTopicName("test_cell").c_str(), nullptr, nullptr);
-  ASSERT_GT(rt, 0);
-  dds_qos_t* q = ReplyQos();
-  dds_entity_t broadcast = dds_create_writer(*pp, rt, q, nullptr);
-  dds_delete_qos(q);
-  ASSERT_GT(broadcast, 0);
+  RouterAlone parts;
+  ASSERT_NO_FATAL_FAILURE(parts.Open(225));
+  const dds_entity_t pp = parts.participant, rt = parts.topic, broadcast = parts.broadcast;
   {
     ReplyRouterOptions o;
     o.max_routed = 4;
     o.max_creations_per_s = 1000;
-    ReplyRouter router(*pp, rt, broadcast, o);
+    ReplyRouter router(pp, rt, broadcast, o);
     ctab_dds_Reply r;
     std::memset(&r, 0, sizeof r);
     constexpr uint64_t kClients = 24;
@@ -451,7 +456,6 @@ TEST(ReplyRouterCreation, ClientsComingAndGoingLeaveNoWriterBehind) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     EXPECT_EQ(router.deleted(), kClients + 1);
   }
-  dds_delete(*pp);
 }
 
 TEST_F(RoutedRepliesTest, ClientsJoiningWhileOthersRunLoseNothing) {
