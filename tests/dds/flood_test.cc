@@ -129,7 +129,6 @@ TEST_F(FloodTest, ClientIdFloodLeavesServerMemoryBounded) {
 
   Victim v;
   std::thread victim([&] { RunVictim(client.get(), &v, 2ms, 500ms); });
-  const int64_t t0 = RealtimeNs();
   auto flood = Intruder({"flood-ids", "50000"});
   EXPECT_EQ(flood->Wait(), 0) << ReadFile(dir_ / "intruder.log");
   std::this_thread::sleep_for(1s);  // the server drains what is queued
@@ -137,9 +136,12 @@ TEST_F(FloodTest, ClientIdFloodLeavesServerMemoryBounded) {
   victim.join();
   const uint64_t rss1 = RssBytes(server->pid());
 
+  // A status published after the drain: one from during the flood (a
+  // second a status) counts only the refusals made by then.
+  const int64_t drained = RealtimeNs();
   StatusWatcher status(dds_);
   ctab_dds_ServerStatus s;
-  ASSERT_TRUE(status.WaitNewer(&s, t0, 10s));
+  ASSERT_TRUE(status.WaitNewer(&s, drained, 10s));
   std::printf("server RSS %.1f MB before, %.1f MB after 50000 client ids; registered %llu, "
               "released %llu, refused %llu; victim %d answered, %d unknown\n",
               rss0 / 1e6, rss1 / 1e6, static_cast<unsigned long long>(s.clients),
