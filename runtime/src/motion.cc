@@ -337,8 +337,9 @@ bool SegmentCollides(const PairView& p, const RobotView& ra, const RobotView& rb
   if (piece == Stretch::kColliding) return true;
   double piece_lo = 0;
   while (true) {
-    // In a free coarse cell: skip the crossings inside it.
-    if (piece_level >= 0) {
+    // In a free coarse cell wide enough to repay it: skip the crossings
+    // inside it.
+    if (piece_level >= 0 && piece_level < cm->jump_levels) {
       if (!JumpFromFreeCell(ax, *cm, piece_level, cell)) return false;
       for (int m = 0; m < 6; ++m) cell[m] = static_cast<uint32_t>(ax[m].cur);
     }

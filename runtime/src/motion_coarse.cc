@@ -258,6 +258,14 @@ bool BuildCoarseMap(const PairView& p, CoarseMap* out, CoarseBuild mode) noexcep
   if (p.folded) cells[1] = p.grid_y;
   if (!BuildClearance(m.level[kClearanceLevel], cells, mode, &m.clearance)) return false;
   m.cells = cells;
+  // Levels are coarsest first, so the ones worth a jump are a prefix.
+  while (m.jump_levels < m.levels) {
+    const CoarseLevel& l = m.level[m.jump_levels];
+    bool wide = true;
+    for (int j = 0; j < 6; ++j) wide &= (uint32_t{1} << l.shift[j]) >= std::min<uint32_t>(kMinJumpCells, cells[j]);
+    if (!wide) break;
+    ++m.jump_levels;
+  }
   *out = std::move(m);
   return true;
 }

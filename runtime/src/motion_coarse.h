@@ -53,9 +53,16 @@ inline constexpr int kCoarseLevels = 4;
 // The level the clearance is kept for (at most 8 coarse cells per axis:
 // one byte per coarse cell, at most 256 KiB).
 inline constexpr int kClearanceLevel = kCoarseLevels - 2;
+inline constexpr int kMinJumpCells = 4;
 struct CoarseMap {
   CoarseLevel level[kCoarseLevels];
   int levels = 0;  // 0: no map (the walk looks up every cell)
+  // The walk jumps only from a clear cell of the first jump_levels levels
+  // (those whose coarse cells span at least kMinJumpCells fine cells on
+  // every axis): a jump costs several crossings' work, and through a
+  // smaller box the segment makes too few crossings to repay it (the
+  // crossing steps skip nothing there that is not free anyway).
+  int jump_levels = 0;
   // Per coarse cell of level kClearanceLevel (in its bit order): -1 if
   // set, else the largest r (at most 127) such that every coarse cell of
   // that level within Chebyshev distance r of it (in coarse cells, clipped

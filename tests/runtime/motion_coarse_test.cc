@@ -138,6 +138,18 @@ TEST_P(CoarseMapTest, EveryNotFreeCellIsInASetCoarseCell) {
   uint64_t clear_wide = 0;
   EXPECT_EQ(ClearanceViolations(m, &clear_wide), 0u);
   EXPECT_GT(clear_wide, 0u);
+  // The walk jumps from the levels whose coarse cells span at least
+  // kMinJumpCells fine cells (or the whole axis) on every axis, and from
+  // no other: the levels are coarsest first, so those are a prefix.
+  EXPECT_GT(m.jump_levels, 0);
+  for (int l = 0; l < m.levels; ++l) {
+    bool wide = true;
+    for (int j = 0; j < 6; ++j) {
+      const uint32_t span = uint32_t{1} << m.level[l].shift[j];
+      wide &= span >= rt::kMinJumpCells || span >= m.cells[j];
+    }
+    EXPECT_EQ(l < m.jump_levels, wide) << "level " << l;
+  }
   // Negative control: a clearance one cell too far reaches a set cell.
   rt::CoarseMap too_far;
   ASSERT_TRUE(rt::BuildCoarseMap(p, &too_far, rt::CoarseBuild::kClearanceOneTooFar));
