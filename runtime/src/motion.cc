@@ -82,7 +82,6 @@ struct AxisWalk {
   int64_t up;   // 1 if dir > 0, else 0
   int dir;      // +1, -1, or 0 when cur == end from the start
   double f0, df, inv_df, tol;
-  double lo;  // window start of the next crossing (+inf when done)
   // The computed time of the crossing out of cell `from` (towards end).
   double CrossingTimeFrom(int64_t from) const {
     const double b = static_cast<double>(from + up);
@@ -90,22 +89,49 @@ struct AxisWalk {
     return Min(Max(t, 0.0), 1.0);  // t < 0 ? 0 : t > 1 ? 1 : t
   }
   double CrossingTime() const { return CrossingTimeFrom(cur); }
-  // Sets lo from cur: called whenever cur changes.
-  void Update() { lo = InfOr(cur == end, CrossingTime() - tol); }
 };
 
-// The axis whose next crossing window starts first (-1 if none is left),
-// its start in *best.
-inline int NextCrossing(const AxisWalk* ax, double* best) noexcept {
+// The six axes of one pair's walk, with each axis's next crossing kept
+// beside them (one array each, so that the search for the earliest is a
+// few vector instructions).
+struct Walk {
+  AxisWalk ax[6];
+  alignas(16) double lo[6];  // window start of the next crossing (+inf when done)
+  double t[6];               // its computed time, ax[m].CrossingTime() (when not done)
+  // Sets lo[m] and t[m] from ax[m].cur: called whenever it changes.
+  void Update(int m) {
+    const AxisWalk& w = ax[m];
+    t[m] = w.CrossingTime();
+    lo[m] = InfOr(w.cur == w.end, t[m] - w.tol);
+  }
+};
+
+// The axis whose next crossing window starts first (the lowest such axis
+// on a tie; -1 if none is left), its start in *best. No lo is NaN (a
+// crossing time is clamped to [0, 1] by maxsd and minsd, which give a
+// NaN's other operand; a done axis is +inf).
+inline int NextCrossing(const double* lo, double* best) noexcept {
+#if defined(__SSE2__)
+  const __m128d a = _mm_load_pd(lo), b = _mm_load_pd(lo + 2), c = _mm_load_pd(lo + 4);
+  __m128d m = _mm_min_pd(_mm_min_pd(a, b), c);
+  m = _mm_min_sd(m, _mm_unpackhi_pd(m, m));
+  const __m128d all = _mm_unpacklo_pd(m, m);
+  const int eq = _mm_movemask_pd(_mm_cmpeq_pd(a, all)) | _mm_movemask_pd(_mm_cmpeq_pd(b, all)) << 2 |
+                 _mm_movemask_pd(_mm_cmpeq_pd(c, all)) << 4;
+  *best = _mm_cvtsd_f64(m);
+  return *best == INFINITY ? -1 : std::countr_zero(static_cast<unsigned>(eq));
+#else
   int j = 0;
-  double b = ax[0].lo;
+  double b = lo[0];
   for (int m = 1; m < 6; ++m) {
-    const bool lt = ax[m].lo < b;
-    b = Min(ax[m].lo, b);
-    j ^= (m ^ j) & -static_cast<int>(lt);
+    if (lo[m] < b) {
+      b = lo[m];
+      j = m;
+    }
   }
   *best = b;
   return b == INFINITY ? -1 : j;
+#endif
 }
 
 // The jump through a box Q of free cells containing the walk's current
@@ -148,9 +174,9 @@ inline void CoarseBox(const AxisWalk* ax, const int* sh, int64_t* lo, int64_t* h
 }
 
 // Skips, on every axis, the crossings whose window ends before T (finite).
-inline void SkipBefore(AxisWalk* ax, double T) noexcept {
+inline void SkipBefore(Walk& wk, double T) noexcept {
   for (int m = 0; m < 6; ++m) {
-    AxisWalk& w = ax[m];
+    AxisWalk& w = wk.ax[m];
     // The crossings ok(i) of the axis (i = 0 the next one) whose windows
     // end before T are a prefix (the times are monotone); it is found from
     // an estimate in real arithmetic corrected by the exact test, so the
@@ -172,7 +198,7 @@ inline void SkipBefore(AxisWalk* ax, double T) noexcept {
     while ((k > 0) & !ok(k - 1)) --k;
     while ((k < n) & ok(k)) ++k;
     w.cur += w.dir * k;
-    w.Update();
+    wk.Update(m);
   }
 }
 
@@ -181,7 +207,8 @@ inline void SkipBefore(AxisWalk* ax, double T) noexcept {
 // gives (whichever lets the segment go further). False if the segment
 // ends in the box. The clearance box is clipped to the grid (the segment
 // never leaves it).
-bool JumpFromFreeCell(AxisWalk* ax, const CoarseMap& cm, int level, const uint32_t* cur) noexcept {
+bool JumpFromFreeCell(Walk& wk, const CoarseMap& cm, int level, const uint32_t* cur) noexcept {
+  const AxisWalk* ax = wk.ax;
   int64_t lo[6], hi[6];
   CoarseBox(ax, cm.level[level].shift.data(), lo, hi);
   // A segment that ends in Q (most of the sim's short ones) is free: the
@@ -213,7 +240,7 @@ bool JumpFromFreeCell(AxisWalk* ax, const CoarseMap& cm, int level, const uint32
     if (Tb == INFINITY) return false;
     T = Max(T, Tb);
   }
-  SkipBefore(ax, T);
+  SkipBefore(wk, T);
   return true;
 }
 
@@ -298,7 +325,8 @@ bool SegmentCollides(const PairView& p, const RobotView& ra, const RobotView& rb
                      const double* from_a, const double* to_a, const double* from_b,
                      const double* to_b, const uint32_t* c_from, const uint32_t* c_to,
                      const CoarseMap* cm, BoundaryResolver* resolver) noexcept {
-  AxisWalk ax[6];
+  Walk wk;
+  AxisWalk* ax = wk.ax;
   uint32_t cell[6];
   for (int j = 0; j < 6; ++j) {
     // Plain locals, not `(j < 3 ? from_a : from_b)[j % 3]`: GCC 12 with
@@ -329,7 +357,7 @@ bool SegmentCollides(const PairView& p, const RobotView& ra, const RobotView& rb
       if (w.df == 0) w.df = w.dir;  // unreachable in exact terms; keeps t finite
       w.inv_df = 1 / w.df;
     }
-    w.Update();
+    wk.Update(j);
   }
   // The current piece: s from piece_lo to the next group's window start.
   int piece_level;  // the piece's cell's clear coarse level, or -1
@@ -340,41 +368,48 @@ bool SegmentCollides(const PairView& p, const RobotView& ra, const RobotView& rb
     // In a free coarse cell wide enough to repay it: skip the crossings
     // inside it.
     if (piece_level >= 0 && piece_level < cm->jump_levels) {
-      if (!JumpFromFreeCell(ax, *cm, piece_level, cell)) return false;
+      if (!JumpFromFreeCell(wk, *cm, piece_level, cell)) return false;
       for (int m = 0; m < 6; ++m) cell[m] = static_cast<uint32_t>(ax[m].cur);
     }
     // Next crossing: the smallest window start.
     double best;
-    int j = NextCrossing(ax, &best);
+    int j = NextCrossing(wk.lo, &best);
     if (piece == Stretch::kBoundary && !resolver->Apart(piece_lo, j < 0 ? 1.0 : best)) return true;
     if (j < 0) return false;
     const double group_lo = best;
-    int64_t lo_box[6], hi_box[6];
+    uint32_t after[6];
+    std::memcpy(after, cell, sizeof after);
     unsigned mask = 0;
-    for (int m = 0; m < 6; ++m) lo_box[m] = hi_box[m] = cell[m];
     double group_hi = -INFINITY;
     while (j >= 0) {
       AxisWalk& w = ax[j];
-      group_hi = Max(group_hi, w.CrossingTime() + w.tol);
+      group_hi = Max(group_hi, wk.t[j] + w.tol);
       w.cur += w.dir;
-      w.Update();
+      wk.Update(j);
       mask |= 1u << j;
-      lo_box[j] = std::min(lo_box[j], w.cur);
-      hi_box[j] = std::max(hi_box[j], w.cur);
+      after[j] = static_cast<uint32_t>(w.cur);
       // The next crossing joins the group if its window overlaps.
-      j = NextCrossing(ax, &best);
+      j = NextCrossing(wk.lo, &best);
       if (j >= 0 && best > group_hi) j = -1;
     }
-    uint32_t after[6];
-    for (int m = 0; m < 6; ++m) after[m] = static_cast<uint32_t>(ax[m].cur);
     int next_level;
     const Stretch next = CellStretch(p, cm, resolver, after, &next_level);
     if (next == Stretch::kColliding) return true;
     // A group of one crossing: its box is the cell before (the piece) and
-    // the cell after (next), both looked up already.
-    const Stretch box = (mask & (mask - 1)) == 0
-                            ? std::max(piece, next)
-                            : BoxStretch(p, cm, resolver, cell, lo_box, hi_box, mask);
+    // the cell after (next), both looked up already. Else the box between
+    // them on the group's axes (each axis moves monotonically, so its
+    // cells in the group lie between the two).
+    Stretch box;
+    if ((mask & (mask - 1)) == 0) {
+      box = std::max(piece, next);
+    } else {
+      int64_t lo_box[6], hi_box[6];
+      for (int m = 0; m < 6; ++m) {
+        lo_box[m] = std::min(cell[m], after[m]);
+        hi_box[m] = std::max(cell[m], after[m]);
+      }
+      box = BoxStretch(p, cm, resolver, cell, lo_box, hi_box, mask);
+    }
     if (box == Stretch::kColliding) return true;
     if (box == Stretch::kBoundary && !resolver->Apart(group_lo, group_hi)) return true;
     std::memcpy(cell, after, sizeof cell);
