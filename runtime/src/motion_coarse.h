@@ -3,9 +3,9 @@
 // box of 2^shift[j] fine cells along axis j. A clear bit
 // means every fine cell of the box is free for the pair; a set bit means
 // nothing (some may be free). The walk skips the crossings inside a clear
-// coarse cell without looking up their cells (motion.cc: the jump), or
-// inside the larger box of clear coarse cells around it that the
-// clearance gives.
+// coarse cell of a level wide enough (jump_levels) without looking up
+// their cells (motion.cc: the jump), or inside the larger box of clear
+// coarse cells around it that the clearance gives.
 //
 // Built at open from the pair's nodes (the not-free cells: for a
 // three-valued table the boundary and colliding cells both), in memory
