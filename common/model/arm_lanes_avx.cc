@@ -15,13 +15,12 @@
 #pragma GCC target("avx")
 
 #include "common/model/arm_lanes_kernel.h"
+#include "common/model/lane_ops_avx.h"
 
 namespace ctab {
 namespace {
 
-struct Avx {
-  using T = __m256d;
-  static constexpr int kWidth = 4;
+struct Avx : lane_ops::AvxOps {
   static T Gather(const double* const* p) { return _mm256_set_pd(*p[3], *p[2], *p[1], *p[0]); }
   static void Scatter(T x, double* const* p) {
     const __m128d lo = _mm256_castpd256_pd128(x), hi = _mm256_extractf128_pd(x, 1);
@@ -29,22 +28,6 @@ struct Avx {
     _mm_storeh_pd(p[1], lo);
     _mm_storel_pd(p[2], hi);
     _mm_storeh_pd(p[3], hi);
-  }
-  static T Splat(double x) { return _mm256_set1_pd(x); }
-  static T Add(T a, T b) { return _mm256_add_pd(a, b); }
-  static T Sub(T a, T b) { return _mm256_sub_pd(a, b); }
-  static T Mul(T a, T b) { return _mm256_mul_pd(a, b); }
-  static T Div(T a, T b) { return _mm256_div_pd(a, b); }
-  static T Sqrt(T a) { return _mm256_sqrt_pd(a); }
-  static T Abs(T a) { return _mm256_andnot_pd(_mm256_set1_pd(-0.0), a); }  // fabs
-  // vmaxpd(x, y) is x > y ? x : y, as maxpd (arm_lanes_kernel.h, Sse2).
-  static T Max(T x, T y) { return _mm256_max_pd(x, y); }
-  // Ordered, non-signalling: false on NaN, as the scalar <= and >.
-  static unsigned LeMask(T a, T b) {
-    return static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(a, b, _CMP_LE_OQ)));
-  }
-  static unsigned GtMask(T a, T b) {
-    return static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(a, b, _CMP_GT_OQ)));
   }
   static T Dot3(const T* a, const T* b) {
     return Add(Add(Mul(a[0], b[0]), Mul(a[1], b[1])), Mul(a[2], b[2]));

@@ -21,6 +21,7 @@
 #include <cstdint>
 
 #include "common/model/arm_lanes.h"
+#include "common/model/lane_ops_sse2.h"
 
 // Internal linkage: arm_lanes_avx.cc compiles this header for AVX, so no
 // function of it may be shared with the baseline translation units.
@@ -29,29 +30,11 @@ namespace {
 
 // Two lanes of SSE2, the x86-64 baseline: each operation is the scalar
 // one (addsd, mulsd, divsd, sqrtsd ...) on each lane.
-struct Sse2 {
-  using T = __m128d;
-  static constexpr int kWidth = 2;
+struct Sse2 : lane_ops::Sse2Ops {
   static T Gather(const double* const* p) { return _mm_set_pd(*p[1], *p[0]); }
   static void Scatter(T x, double* const* p) {
     _mm_storel_pd(p[0], x);
     _mm_storeh_pd(p[1], x);
-  }
-  static T Splat(double x) { return _mm_set1_pd(x); }
-  static T Add(T a, T b) { return _mm_add_pd(a, b); }
-  static T Sub(T a, T b) { return _mm_sub_pd(a, b); }
-  static T Mul(T a, T b) { return _mm_mul_pd(a, b); }
-  static T Div(T a, T b) { return _mm_div_pd(a, b); }
-  static T Sqrt(T a) { return _mm_sqrt_pd(a); }
-  static T Abs(T a) { return _mm_andnot_pd(_mm_set1_pd(-0.0), a); }  // fabs: clears the sign
-  // maxpd(x, y) is x > y ? x : y, which is std::max(y, x) = (y < x) ? x : y
-  // (NaN and equal operands give y in both).
-  static T Max(T x, T y) { return _mm_max_pd(x, y); }
-  static unsigned LeMask(T a, T b) {
-    return static_cast<unsigned>(_mm_movemask_pd(_mm_cmple_pd(a, b)));
-  }
-  static unsigned GtMask(T a, T b) {
-    return static_cast<unsigned>(_mm_movemask_pd(_mm_cmpgt_pd(a, b)));
   }
   static T Dot3(const T* a, const T* b) {
     return Add(Add(Mul(a[0], b[0]), Mul(a[1], b[1])), Mul(a[2], b[2]));

@@ -13,14 +13,13 @@
 #pragma GCC push_options
 #pragma GCC target("avx")
 
+#include "common/model/lane_ops_avx.h"
 #include "common/model/sat_lanes_kernel.h"
 
 namespace ctab {
 namespace {
 
-struct Avx {
-  using T = __m256d;
-  static constexpr int kWidth = 4;
+struct Avx : lane_ops::AvxOps {
   // Four lanes' 15 doubles as four 4 x 4 transposes (the last one reads
   // doubles 11..14, so that no load passes the box's end).
   static void Load15(const double* const* p, T* x) {
@@ -35,15 +34,6 @@ struct Avx {
       x[k + 2] = _mm256_permute2f128_pd(lo01, lo23, 0x31);
       x[k + 3] = _mm256_permute2f128_pd(hi01, hi23, 0x31);
     }
-  }
-  static T Splat(double x) { return _mm256_set1_pd(x); }
-  static T Add(T a, T b) { return _mm256_add_pd(a, b); }
-  static T Sub(T a, T b) { return _mm256_sub_pd(a, b); }
-  static T Mul(T a, T b) { return _mm256_mul_pd(a, b); }
-  static T Abs(T a) { return _mm256_andnot_pd(_mm256_set1_pd(-0.0), a); }  // fabs
-  // Ordered, non-signalling: false on NaN, as the scalar >.
-  static unsigned GtMask(T a, T b) {
-    return static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(a, b, _CMP_GT_OQ)));
   }
 };
 

@@ -17,6 +17,7 @@
 
 #include <cstdint>
 
+#include "common/model/lane_ops_sse2.h"
 #include "common/model/sat_lanes.h"
 
 // Internal linkage: sat_lanes_avx.cc compiles this header for AVX, so no
@@ -26,9 +27,7 @@ namespace {
 
 // Two lanes of SSE2, the x86-64 baseline: each operation is the scalar one
 // (addsd, mulsd ...) on each lane.
-struct Sse2 {
-  using T = __m128d;
-  static constexpr int kWidth = 2;
+struct Sse2 : lane_ops::Sse2Ops {
   static void Load15(const double* const* p, T* x) {
     for (int k = 0; k < 14; k += 2) {
       const T u = _mm_loadu_pd(p[0] + k), v = _mm_loadu_pd(p[1] + k);
@@ -36,15 +35,6 @@ struct Sse2 {
       x[k + 1] = _mm_unpackhi_pd(u, v);
     }
     x[14] = _mm_set_pd(p[1][14], p[0][14]);
-  }
-  static T Splat(double x) { return _mm_set1_pd(x); }
-  static T Add(T a, T b) { return _mm_add_pd(a, b); }
-  static T Sub(T a, T b) { return _mm_sub_pd(a, b); }
-  static T Mul(T a, T b) { return _mm_mul_pd(a, b); }
-  static T Abs(T a) { return _mm_andnot_pd(_mm_set1_pd(-0.0), a); }  // fabs: clears the sign
-  // Ordered: false on NaN, as the scalar >.
-  static unsigned GtMask(T a, T b) {
-    return static_cast<unsigned>(_mm_movemask_pd(_mm_cmpgt_pd(a, b)));
   }
 };
 
