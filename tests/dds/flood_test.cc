@@ -177,19 +177,21 @@ TEST_F(FloodTest, QueryFloodIsRateLimitedPerParticipant) {
   Victim v;
   std::thread victim([&] { RunVictim(client.get(), &v, 2ms, 500ms); });
   std::this_thread::sleep_for(300ms);
-  const int64_t t0 = RealtimeNs();
   const auto wall0 = std::chrono::steady_clock::now();
   auto flood = Intruder({"flood", "3"});
   EXPECT_EQ(flood->Wait(), 0) << ReadFile(dir_ / "intruder.log");
   const double flood_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  std::this_thread::sleep_for(1s);
+  std::this_thread::sleep_for(1s);  // the server drains what is queued
   v.stop = true;
   victim.join();
 
+  // A status published after the drain (as in the client-id flood), not
+  // whichever one the watcher hears first.
+  const int64_t drained = RealtimeNs();
   StatusWatcher status(dds_);
   ctab_dds_ServerStatus s;
-  ASSERT_TRUE(status.WaitNewer(&s, t0, 10s));
+  ASSERT_TRUE(status.WaitNewer(&s, drained, 10s));
   const std::string wrote = ReadFile(dir_ / "intruder.log");
   std::printf("%s refused %llu, answered %llu in %.1f s; victim %d answered, %d unknown\n",
               wrote.c_str(), static_cast<unsigned long long>(s.queries_refused),
