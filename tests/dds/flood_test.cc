@@ -153,7 +153,13 @@ TEST_F(FloodTest, ClientIdFloodLeavesServerMemoryBounded) {
   // participant). Unbounded, 50000 instances with their histories take
   // well over 100 MB (docs/benchmarks.md).
   EXPECT_LE(s.clients, 256u + 1u);
-  EXPECT_GE(s.queries_refused, 40000u);
+  // The flood reached the server, and nearly every new id was refused
+  // rather than registered. Not all 50000: beside a parallel ctest the
+  // server's reader (KEEP_LAST 4096) overflows and drops samples before
+  // they are counted (31,080 and 38,927 refusals seen so, about 49,800 on
+  // a quiet machine).
+  EXPECT_GE(s.queries_refused, 20000u);
+  EXPECT_GE(s.queries_refused, 10 * (s.clients + s.clients_released));
   EXPECT_LT(rss1, rss0 + (48u << 20)) << "RSS " << rss0 << " -> " << rss1;
   // The victim was answered, correctly.
   EXPECT_EQ(v.wrong.load(), 0);
