@@ -116,7 +116,8 @@ inline int NextCrossing(const double* lo, double* best) noexcept {
   __m128d m = _mm_min_pd(_mm_min_pd(a, b), c);
   m = _mm_min_sd(m, _mm_unpackhi_pd(m, m));
   const __m128d all = _mm_unpacklo_pd(m, m);
-  const int eq = _mm_movemask_pd(_mm_cmpeq_pd(a, all)) | _mm_movemask_pd(_mm_cmpeq_pd(b, all)) << 2 |
+  const int eq = _mm_movemask_pd(_mm_cmpeq_pd(a, all)) |
+                 _mm_movemask_pd(_mm_cmpeq_pd(b, all)) << 2 |
                  _mm_movemask_pd(_mm_cmpeq_pd(c, all)) << 4;
   *best = _mm_cvtsd_f64(m);
   return *best == INFINITY ? -1 : std::countr_zero(static_cast<unsigned>(eq));

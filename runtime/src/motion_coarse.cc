@@ -262,7 +262,9 @@ bool BuildCoarseMap(const PairView& p, CoarseMap* out, CoarseBuild mode) noexcep
   while (m.jump_levels < m.levels) {
     const CoarseLevel& l = m.level[m.jump_levels];
     bool wide = true;
-    for (int j = 0; j < 6; ++j) wide &= (uint32_t{1} << l.shift[j]) >= std::min<uint32_t>(kMinJumpCells, cells[j]);
+    for (int j = 0; j < 6; ++j) {
+      wide &= (uint32_t{1} << l.shift[j]) >= std::min<uint32_t>(kMinJumpCells, cells[j]);
+    }
     if (!wide) break;
     ++m.jump_levels;
   }
