@@ -27,6 +27,7 @@
 #include "runtime/dds/ctab_dds_client.h"
 #include "runtime/dds/dds_env.h"
 #include "tests/dds/loopback_env.h"
+#include "tests/dds/reply_endpoints.h"
 #include "tests/dds/test_tables.h"
 
 namespace ctab::dds {
@@ -59,12 +60,9 @@ struct ReplyWriter {
     EXPECT_TRUE(pp.ok());
     if (!pp.ok()) return;
     participant = *pp;
-    const dds_entity_t rt = dds_create_topic(participant, &ctab_dds_Reply_desc,
-                                             ReplyTopicName(kCell).c_str(), nullptr, nullptr);
+    const dds_entity_t rt = testing::ReplyTopic(participant, kCell);
     EXPECT_GT(rt, 0);
-    dds_qos_t* q = ReplyQos();
-    writer = dds_create_writer(participant, rt, q, nullptr);
-    dds_delete_qos(q);
+    writer = testing::ReplyWriter(participant, rt);
     EXPECT_GT(writer, 0);
   }
   ~ReplyWriter() {

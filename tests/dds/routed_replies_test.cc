@@ -22,6 +22,7 @@
 #include "runtime/dds/server.h"
 #include "tests/dds/child_process.h"
 #include "tests/dds/loopback_env.h"
+#include "tests/dds/reply_endpoints.h"
 #include "tests/dds/test_tables.h"
 
 namespace ctab::dds {
@@ -57,12 +58,9 @@ class RawReplyReader {
       dds_delete_qos(sq);
       EXPECT_GT(parent, 0);
     }
-    dds_entity_t rt = dds_create_topic(pp_, &ctab_dds_Reply_desc,
-                                       ReplyTopicName("test_cell").c_str(), nullptr, nullptr);
+    const dds_entity_t rt = testing::ReplyTopic(pp_, "test_cell");
     EXPECT_GT(rt, 0);
-    dds_qos_t* q = ReplyQos();
-    reader_ = dds_create_reader(parent, rt, q, nullptr);
-    dds_delete_qos(q);
+    reader_ = testing::ReplyReader(parent, rt);
     EXPECT_GT(reader_, 0);
   }
   ~RawReplyReader() {
@@ -315,12 +313,9 @@ TEST(RoutedReplyPartitions, ADefaultPartitionWriterReachesTheRoutedReader) {
   ASSERT_GT(reader.reader(), 0);
   auto pp = CreateParticipant(dds);
   ASSERT_TRUE(pp.ok());
-  dds_entity_t rt = dds_create_topic(*pp, &ctab_dds_Reply_desc,
-                                     ReplyTopicName("test_cell").c_str(), nullptr, nullptr);
+  const dds_entity_t rt = testing::ReplyTopic(*pp, "test_cell");
   ASSERT_GT(rt, 0);
-  dds_qos_t* q = ReplyQos();
-  dds_entity_t w = dds_create_writer(*pp, rt, q, nullptr);
-  dds_delete_qos(q);
+  const dds_entity_t w = testing::ReplyWriter(*pp, rt);
   ASSERT_GT(w, 0);
   ASSERT_TRUE(testing::WaitFor([&] {
     dds_publication_matched_status_t m{};
@@ -342,9 +337,7 @@ TEST(RoutedReplyPartitions, ADefaultPartitionWriterReachesTheRoutedReader) {
   dds_qset_partition(pq, 1, names);
   dds_entity_t pub = dds_create_publisher(*pp, pq, nullptr);
   dds_delete_qos(pq);
-  q = ReplyQos();
-  dds_entity_t w2 = dds_create_writer(pub, rt, q, nullptr);
-  dds_delete_qos(q);
+  const dds_entity_t w2 = testing::ReplyWriter(pub, rt);
   ASSERT_GT(w2, 0);
   std::this_thread::sleep_for(500ms);
   dds_publication_matched_status_t m{};
@@ -365,12 +358,9 @@ struct RouterAlone {
     auto pp = CreateParticipant(dds);
     ASSERT_TRUE(pp.ok());
     participant = *pp;
-    topic = dds_create_topic(participant, &ctab_dds_Reply_desc,
-                             ReplyTopicName("test_cell").c_str(), nullptr, nullptr);
+    topic = testing::ReplyTopic(participant, "test_cell");
     ASSERT_GT(topic, 0);
-    dds_qos_t* q = ReplyQos();
-    broadcast = dds_create_writer(participant, topic, q, nullptr);
-    dds_delete_qos(q);
+    broadcast = testing::ReplyWriter(participant, topic);
     ASSERT_GT(broadcast, 0);
   }
   ~RouterAlone() {
